@@ -1,0 +1,340 @@
+#!/usr/bin/python3
+"""Shared helpers for the bipedmc analysis scripts.
+
+Reading `bipedmc` HDF5 files (attributes, datasets with their units and column
+names), masking non-finite values (+inf friction ratios when a normal force is
+<= 0), output naming, JSON that never contains bare inf/NaN, and a plain-text
+table for stdout.  Plotting scripts import this module *before* pyplot so that
+the non-interactive Agg backend is always selected.
+
+Interpreter: Debian's /usr/bin/python3 (python3-h5py, python3-numpy,
+python3-matplotlib).  A pyenv `python3` earlier on PATH may lack h5py.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Optional, Sequence
+
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")  # before any pyplot import; no display needed
+    import numpy as np
+    import h5py
+except ImportError as exc:  # pragma: no cover - depends on the interpreter
+    sys.exit(
+        "error: %s lacks a required module (%s).\n"
+        "Run the analysis scripts with Debian's interpreter: /usr/bin/python3 "
+        "(apt-get install python3-h5py python3-numpy python3-matplotlib)."
+        % (sys.executable, exc)
+    )
+
+
+# --------------------------------------------------------------------------
+# Names and units of the simulate layout (src/sim/simulation_result.hpp).
+# Used when a dataset carries no `units` / `columns` attribute of its own.
+# --------------------------------------------------------------------------
+
+LINK_NAMES = ("rear_shank", "rear_thigh", "torso", "front_thigh", "front_shank")
+COORD_NAMES = ("x_h", "y_h", "theta_3")
+ACTUATOR_NAMES = ("rear_ankle", "rear_knee", "rear_hip", "front_hip", "front_knee", "front_ankle")
+GRF_NAMES = ("F_x", "F_y")
+
+DEFAULT_UNITS = {
+    "t": "s",
+    "theta": "rad",
+    "theta_dot": "rad/s",
+    "theta_ddot": "rad/s^2",
+    "T": "N m",
+    "tau": "N m",
+    "p": ("m", "m", "rad"),
+    "p_dot": ("m/s", "m/s", "rad/s"),
+    "p_ref": ("m", "m", "rad"),
+    "p_dot_ref": ("m/s", "m/s", "rad/s"),
+    "e": ("m", "m", "rad"),
+    "s": "",
+    "lambda": "N",
+    "grf_rear": "N",
+    "grf_front": "N",
+    "mu_required": "1",
+    "l": "m",
+    "d": "m",
+    "m": "kg",
+    "I": "kg m^2",
+}
+
+DEFAULT_COLUMNS = {
+    "theta": LINK_NAMES,
+    "theta_dot": LINK_NAMES,
+    "theta_ddot": LINK_NAMES,
+    "T": LINK_NAMES,
+    "tau": ACTUATOR_NAMES,
+    "p": COORD_NAMES,
+    "p_dot": COORD_NAMES,
+    "p_ref": COORD_NAMES,
+    "p_dot_ref": COORD_NAMES,
+    "e": COORD_NAMES,
+    "s": COORD_NAMES,
+    "lambda": GRF_NAMES,
+    "grf_rear": GRF_NAMES,
+    "grf_front": GRF_NAMES,
+    "l": LINK_NAMES,
+    "d": LINK_NAMES,
+    "m": LINK_NAMES,
+    "I": LINK_NAMES,
+}
+
+
+class AnalysisError(RuntimeError):
+    """A file that cannot be analysed (missing dataset, wrong shape, ...)."""
+
+
+# --------------------------------------------------------------------------
+# Files and attributes
+# --------------------------------------------------------------------------
+
+def open_h5(path: str) -> "h5py.File":
+    """Open an HDF5 file read-only with a readable error message."""
+    if not os.path.isfile(path):
+        raise AnalysisError("no such file: %s" % path)
+    try:
+        return h5py.File(path, "r")
+    except OSError as exc:
+        raise AnalysisError("cannot open %s as HDF5: %s" % (path, exc)) from exc
+
+
+def _to_python(value: Any) -> Any:
+    """h5py attribute value -> plain Python (str, float, int, list)."""
+    if isinstance(value, bytes):
+        return value.decode("utf-8", errors="replace")
+    if isinstance(value, np.ndarray):
+        if value.shape == () or value.size == 1 and value.ndim <= 1:
+            return _to_python(value.reshape(-1)[0] if value.ndim else value[()])
+        return [_to_python(v) for v in value.tolist()]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (list, tuple)):
+        return [_to_python(v) for v in value]
+    return value
+
+
+def read_attr(obj: Any, name: str, default: Any = None) -> Any:
+    """Attribute `name` of a file/group/dataset as plain Python, or `default`."""
+    if name not in obj.attrs:
+        return default
+    return _to_python(obj.attrs[name])
+
+
+def study_name(f: "h5py.File", fallback: Optional[str] = None) -> str:
+    """Root attribute `study_name` (falls back to `name`, then the file stem)."""
+    for key in ("study_name", "name"):
+        value = read_attr(f, key)
+        if value not in (None, ""):
+            return str(value)
+    if fallback is not None:
+        return fallback
+    return os.path.splitext(os.path.basename(f.filename))[0]
+
+
+@dataclass
+class Dataset:
+    """A dataset read into memory with its metadata."""
+
+    path: str
+    data: np.ndarray
+    units: Any = ""  # str for all columns, or a tuple with one unit per column
+    columns: Sequence[str] = field(default_factory=tuple)
+
+    def unit(self, column: int = 0) -> str:
+        if isinstance(self.units, (list, tuple)):
+            return str(self.units[column]) if column < len(self.units) else ""
+        return str(self.units)
+
+    def column(self, name_or_index: Any) -> np.ndarray:
+        if isinstance(name_or_index, str):
+            name_or_index = list(self.columns).index(name_or_index)
+        return self.data[:, name_or_index]
+
+
+def has_dataset(f: "h5py.File", path: str) -> bool:
+    return path in f and isinstance(f[path], h5py.Dataset)
+
+
+def read_dataset(
+    f: "h5py.File",
+    path: str,
+    ndim: Optional[int] = None,
+    ncols: Optional[int] = None,
+    nrows: Optional[int] = None,
+) -> Dataset:
+    """Read `path` as float64 with units and column names.
+
+    Units come from the dataset's `units` (or `unit`) attribute, else from
+    DEFAULT_UNITS keyed by the last path component; likewise `columns`.
+    `ndim`, `ncols`, `nrows` are checked when given (a 1-D dataset is
+    accepted for ndim=2, ncols=1 and reshaped to N x 1).
+    """
+    if not has_dataset(f, path):
+        raise AnalysisError("%s: dataset %s is missing" % (f.filename, path))
+    dset = f[path]
+    data = np.asarray(dset[()], dtype=float)
+    key = path.rstrip("/").split("/")[-1]
+    if ndim == 2 and data.ndim == 1 and ncols == 1:
+        data = data.reshape(-1, 1)
+    if ndim is not None and data.ndim != ndim:
+        raise AnalysisError("%s: %s has shape %s, expected %d-D" % (f.filename, path, data.shape, ndim))
+    if ncols is not None and (data.ndim < 2 or data.shape[1] != ncols):
+        raise AnalysisError("%s: %s has shape %s, expected %d columns" % (f.filename, path, data.shape, ncols))
+    if nrows is not None and data.shape[0] != nrows:
+        raise AnalysisError("%s: %s has %d rows, expected %d (rows of /trajectory/t)"
+                            % (f.filename, path, data.shape[0], nrows))
+    units = read_attr(dset, "units", read_attr(dset, "unit", DEFAULT_UNITS.get(key, "")))
+    if isinstance(units, list):
+        units = tuple(units)
+    columns = read_attr(dset, "columns", DEFAULT_COLUMNS.get(key, ()))
+    if isinstance(columns, str):
+        columns = tuple(c.strip() for c in columns.split(","))
+    return Dataset(path=path, data=data, units=units, columns=tuple(columns))
+
+
+# --------------------------------------------------------------------------
+# Non-finite values
+# --------------------------------------------------------------------------
+
+def mask_nonfinite(values: np.ndarray) -> np.ma.MaskedArray:
+    """Masked array hiding +-inf and NaN (matplotlib leaves gaps there)."""
+    values = np.asarray(values, dtype=float)
+    return np.ma.masked_invalid(values)
+
+
+def count_nonfinite(values: np.ndarray) -> int:
+    return int(np.count_nonzero(~np.isfinite(np.asarray(values, dtype=float))))
+
+
+def finite_max(values: np.ndarray) -> Optional[float]:
+    """Largest finite value, or None if there is none."""
+    values = np.asarray(values, dtype=float)
+    finite = values[np.isfinite(values)]
+    return float(finite.max()) if finite.size else None
+
+
+def finite_min(values: np.ndarray) -> Optional[float]:
+    values = np.asarray(values, dtype=float)
+    finite = values[np.isfinite(values)]
+    return float(finite.min()) if finite.size else None
+
+
+def argmax_abs(values: np.ndarray) -> Optional[int]:
+    """Index of the largest finite |value|, or None."""
+    a = np.abs(np.asarray(values, dtype=float))
+    a = np.where(np.isfinite(a), a, -np.inf)
+    if a.size == 0 or not np.isfinite(a.max()):
+        return None
+    return int(np.argmax(a))
+
+
+def friction_ratio(grf: np.ndarray) -> np.ndarray:
+    """|F_x| / F_y per row of an N x 2 force, +inf where F_y <= 0 (as the C++ tool)."""
+    fx, fy = grf[:, 0], grf[:, 1]
+    out = np.full(fx.shape, np.inf)
+    ok = fy > 0
+    out[ok] = np.abs(fx[ok]) / fy[ok]
+    return out
+
+
+def true_runs(mask: np.ndarray) -> list:
+    """[(first, last)] index ranges where a boolean array is True."""
+    runs, start = [], None
+    for i, m in enumerate(np.asarray(mask, dtype=bool)):
+        if m and start is None:
+            start = i
+        elif not m and start is not None:
+            runs.append((start, i - 1))
+            start = None
+    if start is not None:
+        runs.append((start, len(mask) - 1))
+    return runs
+
+
+# --------------------------------------------------------------------------
+# Output
+# --------------------------------------------------------------------------
+
+def output_base(input_path: str, outdir: Optional[str], prefix: Optional[str]) -> str:
+    """DIR/NAME without suffix: DIR defaults to the input's directory, NAME to its stem."""
+    outdir = outdir if outdir else (os.path.dirname(os.path.abspath(input_path)))
+    prefix = prefix if prefix else os.path.splitext(os.path.basename(input_path))[0]
+    os.makedirs(outdir, exist_ok=True)
+    return os.path.join(outdir, prefix)
+
+
+def save_figure(fig: Any, path: str, dpi: int = 150) -> str:
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
+def json_safe(value: Any) -> Any:
+    """Recursively replace inf/NaN by strings "inf"/"-inf"/"nan" and numpy by Python."""
+    if isinstance(value, dict):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return [json_safe(v) for v in value.tolist()]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    return value
+
+
+def write_json(path: str, payload: Any) -> str:
+    with open(path, "w", encoding="utf-8") as fh:
+        json.dump(json_safe(payload), fh, indent=2, allow_nan=False)
+        fh.write("\n")
+    return path
+
+
+def format_table(rows: Iterable[Sequence[Any]], header: Optional[Sequence[str]] = None) -> str:
+    """Plain left/right aligned text table (numbers right-aligned)."""
+    rows = [[("" if c is None else str(c)) for c in r] for r in rows]
+    if header is not None:
+        rows = [list(header)] + rows
+    if not rows:
+        return ""
+    widths = [max(len(r[i]) if i < len(r) else 0 for r in rows) for i in range(max(len(r) for r in rows))]
+
+    def is_num(s: str) -> bool:
+        try:
+            float(s)
+            return True
+        except ValueError:
+            return False
+
+    lines = []
+    for n, r in enumerate(rows):
+        cells = []
+        for i, w in enumerate(widths):
+            c = r[i] if i < len(r) else ""
+            cells.append(c.rjust(w) if is_num(c) else c.ljust(w))
+        lines.append("  ".join(cells).rstrip())
+        if header is not None and n == 0:
+            lines.append("  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def fmt(value: Optional[float], digits: int = 4) -> str:
+    """Number for a table: `digits` significant digits, 'inf', or '-'."""
+    if value is None:
+        return "-"
+    if not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    return "%.*g" % (digits, value)

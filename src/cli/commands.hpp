@@ -1,0 +1,22 @@
+// Sub-commands of the bipedmc executable.  Each registers its options on the CLI11 app
+// and returns the process exit status when run (see docs/cli.md for the codes).
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace bipedmc::cli {
+
+/// Exit statuses shared by every sub-command.
+enum ExitCode : int {
+  kExitOk = 0,         ///< success
+  kExitRunFailed = 1,  ///< the run completed but a simulation failed or lost contact (recorded in the output)
+  kExitBadInput = 2,   ///< bad command line or study file; no output touched
+  kExitIoError = 3,    ///< the output could not be written
+};
+
+/// Adds `simulate` to the app; the returned function runs it after parsing.
+std::function<int()> add_simulate_command(CLI::App& app);
+
+} // namespace bipedmc::cli

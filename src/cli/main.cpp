@@ -1,0 +1,23 @@
+// bipedmc: robustness of the sliding mode control of a five-link biped in double support.
+#include <iostream>
+#include <vector>
+
+#include "cli/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"bipedmc: closed-loop simulation and robustness campaigns of a five-link biped in the "
+               "double support phase under sliding mode control"};
+  app.set_version_flag("--version", std::string("bipedmc ") + BIPEDMC_VERSION);
+  app.require_subcommand(1);
+  const auto simulate = bipedmc::cli::add_simulate_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e); // prints help/version (code 0) or the error
+    return code == 0 ? bipedmc::cli::kExitOk : bipedmc::cli::kExitBadInput;
+  }
+  for (CLI::App* sub : app.get_subcommands()) {
+    if (sub->get_name() == "simulate") return simulate();
+  }
+  return bipedmc::cli::kExitBadInput;
+}

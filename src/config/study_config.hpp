@@ -1,0 +1,96 @@
+// Plain configuration structs of a study, with their defaults.  Filled from a study
+// file by io/study_file.hpp and written back into every HDF5 file as attributes.
+// Units are SI (m, kg, s, N, N m, rad).
+#pragma once
+
+#include <string>
+
+#include "model/biped_params.hpp"
+#include "model/types.hpp"
+
+namespace bipedmc {
+
+/// Which side of the loop the parameter error is applied to.
+enum class UncertaintyMode {
+  kModelError,     ///< the paper's: plant = nominal, controller estimate = (1 + E) nominal
+  kPlantVariation, ///< controller = nominal, plant = (1 + E) nominal
+};
+const char* to_string(UncertaintyMode mode);
+
+/// One fixed parameter error, used by `simulate`.  Relative errors are signed:
+/// the study gives magnitudes E in [0, 1) and a direction +1 or -1 per group.
+struct PerturbationConfig {
+  UncertaintyMode mode = UncertaintyMode::kModelError;
+  RelativeErrors errors; ///< signed relative errors, all zero by default
+};
+
+/// Switching function of the sliding mode controller.
+enum class Switching {
+  kTanh, ///< (18), smooth
+  kSign, ///< (17), discontinuous
+};
+const char* to_string(Switching s);
+
+/// Gains of the sliding mode controller (14)-(18) and of its Lyapunov design (20)-(21).
+/// Consistent reading of the paper's indices (docs/controller.md):
+///  eta (5) bounds the torque-space uncertainty |Delta_D,k| <= eta_k, sigma (3) is a margin
+///  in the sliding-variable space, alpha (3) the tanh slope, epsilon (3) the boundary layer.
+struct ControllerConfig {
+  Vec3 Lambda = Vec3::Constant(20.0);  ///< diagonal of Lambda [1/s]; K_d = 2 Lambda, K_p = Lambda^2
+  Vec3 alpha = Vec3::Constant(200.0);  ///< tanh slopes [s/m] (x_h, y_h), [s/rad] (theta_3)
+  Vec3 sigma = Vec3::Constant(5.0);    ///< robustness margin [m/s^2] (x_h, y_h), [rad/s^2] (theta_3)
+  Vec5 eta = Vec5::Constant(20.0);     ///< torque-space uncertainty bound [N m]
+  Vec3 epsilon = Vec3::Constant(0.01); ///< boundary-layer widths [m/s], [rad/s]
+  double k_min = 0.5;                  ///< lower bound K_min of C Chat^- used in (20) [-]
+  Switching switching = Switching::kTanh;
+  bool alpha_from_epsilon = false;     ///< choose alpha through (21) from epsilon
+  double alpha_safety = 1.1;           ///< alpha = alpha_safety * (21)'s bound, > 1
+};
+
+/// Boundary data of one coordinate's quintic over the DSP [unit, unit/s, unit/s^2].
+struct QuinticBoundary {
+  double start = 0.0, end = 0.0;
+  double v_start = 0.0, v_end = 0.0;
+  double a_start = 0.0, a_end = 0.0;
+};
+
+/// DSP reference p_d(t) = (x_h, y_h, theta_3): one quintic per coordinate (C^2 at
+/// both ends by construction, docs/reference.md for the design and its numbers).
+struct ReferenceConfig {
+  double duration = 0.1; ///< DSP duration [s]
+  QuinticBoundary x_h{0.29, 0.39, 1.0, 1.0, 0.0, 0.0};
+  QuinticBoundary y_h{0.47, 0.47, 0.0, 0.0, 0.0, 0.0};
+  QuinticBoundary theta_3{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+};
+
+/// Initial state of the plant relative to the reference at t = 0.
+struct InitialStateConfig {
+  Vec3 p_error = Vec3::Zero();     ///< p(0) - p_d(0) [m, m, rad]
+  Vec3 p_dot_error = Vec3::Zero(); ///< p_dot(0) - p_dot_d(0) [m/s, m/s, rad/s]
+};
+
+/// Odeint stepper and tolerances.
+struct IntegratorConfig {
+  std::string stepper = "dopri5"; ///< "dopri5" (dense output, error controlled) or "rk4" (fixed step)
+  double abs_tol = 1e-10;         ///< absolute tolerance of the error-controlled stepper
+  double rel_tol = 1e-10;         ///< relative tolerance
+  double dt_output = 1e-3;        ///< uniform output grid [s]
+  double dt_fixed = 1e-5;         ///< step of the fixed-step stepper [s]
+  long max_steps = 2000000;       ///< steps before the integration counts as failed
+};
+
+/// A complete study: everything needed to reproduce a run.
+struct StudyConfig {
+  std::string name = "unnamed";
+  std::string description;
+  BipedParams robot = table1_params(); ///< nominal robot (Table 1 unless overridden)
+  PerturbationConfig perturbation;
+  ControllerConfig controller;
+  ReferenceConfig reference;
+  InitialStateConfig initial;
+  IntegratorConfig integrator;
+  std::string source_path; ///< study file it was read from
+  std::string source_text; ///< the study file's text, stored in every output
+};
+
+} // namespace bipedmc

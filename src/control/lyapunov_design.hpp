@@ -1,0 +1,30 @@
+// The sliding condition (20) and the choice of alpha through (21); derivation in docs/controller.md.
+#pragma once
+
+#include <stdexcept>
+
+#include "config/study_config.hpp"
+#include "model/biped_model.hpp"
+#include "reference/dsp_reference.hpp"
+
+namespace bipedmc {
+
+/// nu_i of (20) for one C_hat:  nu_i = (|C_hat| eta)_i / (K_min ((|C_hat| eta)_i + sigma_i)).
+Vec3 sliding_condition_nu(const Mat35& C_hat, const ControllerConfig& config);
+
+/// Largest nu_i of (20) along the reference (n_points uniform times over the DSP), with
+/// C_hat of the estimated model at the reference configuration (theta from its inverse
+/// kinematics, theta_dot from p_dot_d).  Throws DesignError if the reference is unreachable.
+Vec3 max_nu_along_reference(const BipedModel& estimate, const ControllerConfig& config,
+                            const DspReference& reference, int n_points = 101);
+
+/// alpha_i = safety / (2 eps_i) ln((1 + nu_i) / (1 - nu_i)), (21).  Throws DesignError when
+/// some nu_i >= 1: then no alpha satisfies (20) and sigma (or K_min) must grow.
+Vec3 alpha_from_nu(const Vec3& nu, const Vec3& epsilon, double safety);
+
+class DesignError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+} // namespace bipedmc

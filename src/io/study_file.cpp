@@ -1,0 +1,465 @@
+// Study file reader.  Schema (every section and key optional; unknown keys are errors):
+//
+//   [study]        name, description                                   strings
+//   [robot]        m, I, l (vec5, > 0), d (vec5, in [0, l_i]), g, L (> 0); then validate()
+//   [perturbation] mode = "model_error" | "plant_variation"
+//                  m, I, l, d: vec5 magnitudes E in [0, 1)
+//                  direction = +1 | -1, or a table {m, I, l, d} of +1 | -1 (missing: +1)
+//                  errors.<group> = direction_<group> * E_<group>
+//   [controller]   Lambda, alpha, epsilon (vec3, > 0), sigma (vec3, >= 0), eta (vec5, >= 0),
+//                  k_min in (0, 2], switching = "tanh" | "sign", alpha_from_epsilon (bool),
+//                  alpha_safety > 1
+//   [reference]    duration > 0; x_h, y_h, theta_3: tables with any of
+//                  start, end, v_start, v_end, a_start, a_end
+//   [initial]      p_error, p_dot_error (vec3)
+//   [integrator]   stepper = "dopri5" | "rk4", abs_tol, rel_tol, dt_fixed (> 0),
+//                  dt_output in (0, reference.duration], max_steps (integer > 0)
+//
+// A vecN is a number (broadcast to all N entries) or an array of exactly N numbers;
+// integers are accepted wherever a number is.  Numbers must be finite.
+//
+// To add a section: write `void read_xxx(TableReader& t, XxxConfig& out)` calling
+// t.read(...) once per key, and add `root.section("xxx", read_xxx, cfg.xxx)` to
+// read_study().  The keys a reader asks for are the allowed keys of its table.
+#include "io/study_file.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+#include <toml.hpp>
+
+namespace bipedmc {
+
+namespace {
+
+/// Replaces line breaks so that a message stays on one line.
+std::string one_line(std::string s) {
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  std::replace(s.begin(), s.end(), '\r', ' ');
+  return s;
+}
+
+} // namespace
+
+StudyError::StudyError(std::string file, std::string key, std::string what)
+    : std::runtime_error(one_line(key.empty() ? file + ": " + what : file + ": key '" + key + "': " + what)),
+      file_(std::move(file)), key_(std::move(key)), problem_(std::move(what)) {}
+
+namespace {
+
+/// Tables keep their keys sorted, so that error messages do not depend on hashing.
+using Value = toml::basic_value<toml::discard_comments, std::map, std::vector>;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Shortest decimal form that reads back as `x` (-3, 0.1, 1e-10).
+std::string format_number(double x) {
+  char buf[32];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, x);
+    if (std::strtod(buf, nullptr) == x) break;
+  }
+  return buf;
+}
+
+std::string quoted(const std::string& s) {
+  return '"' + s + '"';
+}
+
+/// "a, b, c".
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items)
+    out += (out.empty() ? "" : ", ") + item;
+  return out;
+}
+
+/// The interval a number must lie in.  Each end is open or closed and may be infinite.
+struct Interval {
+  double lo = -kInf, hi = kInf;
+  bool lo_open = false, hi_open = false;
+
+  bool contains(double x) const {
+    return std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+  }
+
+  /// "must be > 0", "must be in [0, 1)", ...
+  std::string describe() const {
+    if (lo == -kInf && hi == kInf) return "must be finite";
+    if (hi == kInf) return std::string("must be ") + (lo_open ? "> " : ">= ") + format_number(lo);
+    if (lo == -kInf) return std::string("must be ") + (hi_open ? "< " : "<= ") + format_number(hi);
+    return std::string("must be in ") + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
+           (hi_open ? ")" : "]");
+  }
+};
+
+constexpr Interval kFinite{};
+constexpr Interval kPositive{0.0, kInf, true, false};
+constexpr Interval kNonNegative{0.0, kInf, false, false};
+constexpr Interval kUnitFraction{0.0, 1.0, false, true}; ///< [0, 1), relative error magnitudes
+constexpr Interval kKMin{0.0, 2.0, true, false};         ///< (0, 2]
+constexpr Interval kAboveOne{1.0, kInf, true, false};
+
+std::string type_name(const Value& v) {
+  std::ostringstream out;
+  out << v.type();
+  return out.str();
+}
+
+bool is_number(const Value& v) {
+  return v.is_integer() || v.is_floating();
+}
+
+/// Prefix of a message about entry i (0-based) of an array of n: "element 2 of 5: ".
+std::string element_label(int i, int n) {
+  return "element " + std::to_string(i + 1) + " of " + std::to_string(n) + ": ";
+}
+
+/// One TOML table being read, with its dotted path for messages.  Every key the reader
+/// is asked for is recorded, and finish() rejects the table's other keys: the list of
+/// allowed keys is the list of reads and cannot drift from it.
+class TableReader {
+public:
+  TableReader(const Value& table, std::string path, const std::string& file)
+      : table_(table), path_(std::move(path)), file_(file) {}
+
+  /// Dotted path of `key` in this table; the table's own path for an empty key.
+  std::string path_of(const std::string& key) const {
+    if (key.empty()) return path_;
+    return path_.empty() ? key : path_ + "." + key;
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
+    throw StudyError(file_, path_of(key), problem);
+  }
+
+  /// The value of `key`, or nullptr when the table does not have it.
+  const Value* find(const std::string& key) {
+    if (std::find(known_.begin(), known_.end(), key) == known_.end()) known_.push_back(key);
+    const auto& entries = table_.as_table();
+    const auto it = entries.find(key);
+    return it == entries.end() ? nullptr : &it->second;
+  }
+
+  bool has_table(const std::string& key) {
+    const Value* v = find(key);
+    return v != nullptr && v->is_table();
+  }
+
+  /// Rejects the first key of the table that no read asked for.
+  void finish() const {
+    for (const auto& [key, value] : table_.as_table()) {
+      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
+      fail(key, std::string(value.is_table() ? "unknown section" : "unknown key") +
+                    " (allowed: " + join(known_) + ")");
+    }
+  }
+
+  /// When the table has `key`, reads that sub-table with read_fields(reader, out) and
+  /// rejects its unknown keys.
+  template <typename ReadFields, typename T>
+  void section(const std::string& key, ReadFields read_fields, T& out) {
+    const Value* v = find(key);
+    if (v == nullptr) return;
+    if (!v->is_table()) fail(key, "expected a table, got " + type_name(*v));
+    TableReader sub(*v, path_of(key), file_);
+    read_fields(sub, out);
+    sub.finish();
+  }
+
+  void read(const std::string& key, double& out, const Interval& range = kFinite) {
+    if (const Value* v = find(key)) out = number(key, *v, range, "");
+  }
+
+  /// An integer (a float is refused).
+  void read(const std::string& key, long& out, const Interval& range) {
+    const Value* v = find(key);
+    if (v == nullptr) return;
+    const auto n = typed(key, *v, toml::value_t::integer, "an integer").as_integer();
+    if (!range.contains(static_cast<double>(n))) fail(key, range.describe() + ", got " + std::to_string(n));
+    out = static_cast<long>(n);
+  }
+
+  void read(const std::string& key, bool& out) {
+    if (const Value* v = find(key)) out = typed(key, *v, toml::value_t::boolean, "a boolean").as_boolean();
+  }
+
+  void read(const std::string& key, std::string& out) {
+    if (const Value* v = find(key))
+      out = toml::get<std::string>(typed(key, *v, toml::value_t::string, "a string"));
+  }
+
+  /// A number (broadcast) or an array of exactly N numbers, each in `range`.
+  template <int N>
+  void read(const std::string& key, Eigen::Matrix<double, N, 1>& out, const Interval& range = kFinite) {
+    const Value* v = find(key);
+    if (v == nullptr) return;
+    if (is_number(*v)) {
+      out.setConstant(number(key, *v, range, ""));
+      return;
+    }
+    const std::string expected = "expected a number or an array of " + std::to_string(N) + " numbers, got ";
+    if (!v->is_array()) fail(key, expected + type_name(*v));
+    const auto& items = v->as_array();
+    if (items.size() != static_cast<std::size_t>(N))
+      fail(key, expected + "an array of " + std::to_string(items.size()));
+    for (int i = 0; i < N; ++i)
+      out[i] = number(key, items[static_cast<std::size_t>(i)], range, element_label(i, N));
+  }
+
+  /// A string naming one of `choices`; stores the matching value.
+  template <typename T>
+  void read_choice(const std::string& key, std::initializer_list<std::pair<const char*, T>> choices, T& out) {
+    const Value* v = find(key);
+    if (v == nullptr) return;
+    const auto name = toml::get<std::string>(typed(key, *v, toml::value_t::string, "a string"));
+    std::vector<std::string> names;
+    for (const auto& [choice_name, choice] : choices) {
+      if (name == choice_name) {
+        out = choice;
+        return;
+      }
+      names.push_back(quoted(choice_name));
+    }
+    fail(key, "must be one of " + join(names) + ", got " + quoted(name));
+  }
+
+  /// The integer +1 or -1.
+  void read_sign(const std::string& key, double& out) {
+    const Value* v = find(key);
+    if (v == nullptr) return;
+    const auto n = typed(key, *v, toml::value_t::integer, "the integer +1 or -1").as_integer();
+    if (n != 1 && n != -1) fail(key, "must be +1 or -1, got " + std::to_string(n));
+    out = static_cast<double>(n);
+  }
+
+private:
+  const Value& typed(const std::string& key, const Value& v, toml::value_t type, const char* expected) const {
+    if (v.type() != type) fail(key, std::string("expected ") + expected + ", got " + type_name(v));
+    return v;
+  }
+
+  /// `v` as a number in `range`; `element` prefixes the message for array entries.
+  double number(const std::string& key, const Value& v, const Interval& range,
+                const std::string& element) const {
+    if (!is_number(v)) fail(key, element + "expected a number, got " + type_name(v));
+    const double x = v.is_integer() ? static_cast<double>(v.as_integer()) : v.as_floating();
+    if (!range.contains(x)) fail(key, element + range.describe() + ", got " + format_number(x));
+    return x;
+  }
+
+  const Value& table_;
+  std::string path_;
+  const std::string& file_;
+  std::vector<std::string> known_; ///< keys asked for, in order: the allowed keys
+};
+
+// --- Sections ----------------------------------------------------------------------------
+
+/// The parameter groups of the robot and of the uncertainty model, by study-file key.
+struct ParamGroupKey {
+  const char* key;
+  Vec5 BipedParams::*param;
+  Vec5 RelativeErrors::*error;
+  Interval robot_range;
+};
+const std::array<ParamGroupKey, 4> kParamGroups = {{
+    {"m", &BipedParams::m, &RelativeErrors::m, kPositive},
+    {"I", &BipedParams::I, &RelativeErrors::I, kPositive},
+    {"l", &BipedParams::l, &RelativeErrors::l, kPositive},
+    {"d", &BipedParams::d, &RelativeErrors::d, kNonNegative},
+}};
+using GroupSigns = std::array<double, kParamGroups.size()>;
+
+void read_header(TableReader& t, StudyConfig& cfg) {
+  t.read("name", cfg.name);
+  t.read("description", cfg.description);
+}
+
+void read_robot(TableReader& t, BipedParams& robot) {
+  for (const auto& group : kParamGroups)
+    t.read(group.key, robot.*group.param, group.robot_range);
+  t.read("g", robot.g, kPositive);
+  t.read("L", robot.L, kPositive);
+  for (int i = 0; i < kNumLinks; ++i) {
+    if (robot.d[i] > robot.l[i])
+      t.fail("d", element_label(i, kNumLinks) + "must be <= l = " + format_number(robot.l[i]) + ", got " +
+                      format_number(robot.d[i]));
+  }
+  const std::string problem = validate(robot);
+  if (!problem.empty()) t.fail("", problem);
+}
+
+void read_group_signs(TableReader& t, GroupSigns& signs) {
+  for (std::size_t k = 0; k < kParamGroups.size(); ++k)
+    t.read_sign(kParamGroups[k].key, signs[k]);
+}
+
+void read_perturbation(TableReader& t, PerturbationConfig& p) {
+  t.read_choice(
+      "mode",
+      {{"model_error", UncertaintyMode::kModelError}, {"plant_variation", UncertaintyMode::kPlantVariation}},
+      p.mode);
+  GroupSigns signs;
+  signs.fill(1.0);
+  if (t.has_table("direction")) {
+    t.section("direction", read_group_signs, signs);
+  } else {
+    double sign = 1.0;
+    t.read_sign("direction", sign);
+    signs.fill(sign);
+  }
+  for (std::size_t k = 0; k < kParamGroups.size(); ++k) {
+    Vec5& error = p.errors.*kParamGroups[k].error;
+    t.read(kParamGroups[k].key, error, kUnitFraction);
+    error *= signs[k];
+  }
+}
+
+void read_controller(TableReader& t, ControllerConfig& c) {
+  t.read("Lambda", c.Lambda, kPositive);
+  t.read("alpha", c.alpha, kPositive);
+  t.read("sigma", c.sigma, kNonNegative);
+  t.read("eta", c.eta, kNonNegative);
+  t.read("epsilon", c.epsilon, kPositive);
+  t.read("k_min", c.k_min, kKMin);
+  t.read_choice("switching", {{"tanh", Switching::kTanh}, {"sign", Switching::kSign}}, c.switching);
+  t.read("alpha_from_epsilon", c.alpha_from_epsilon);
+  t.read("alpha_safety", c.alpha_safety, kAboveOne);
+}
+
+void read_quintic(TableReader& t, QuinticBoundary& q) {
+  const std::pair<const char*, double QuinticBoundary::*> fields[] = {
+      {"start", &QuinticBoundary::start},     {"end", &QuinticBoundary::end},
+      {"v_start", &QuinticBoundary::v_start}, {"v_end", &QuinticBoundary::v_end},
+      {"a_start", &QuinticBoundary::a_start}, {"a_end", &QuinticBoundary::a_end},
+  };
+  for (const auto& [key, field] : fields)
+    t.read(key, q.*field);
+}
+
+void read_reference(TableReader& t, ReferenceConfig& r) {
+  t.read("duration", r.duration, kPositive);
+  const std::pair<const char*, QuinticBoundary ReferenceConfig::*> coords[] = {
+      {"x_h", &ReferenceConfig::x_h}, {"y_h", &ReferenceConfig::y_h}, {"theta_3", &ReferenceConfig::theta_3}};
+  for (const auto& [key, coord] : coords)
+    t.section(key, read_quintic, r.*coord);
+}
+
+void read_initial(TableReader& t, InitialStateConfig& s) {
+  t.read("p_error", s.p_error);
+  t.read("p_dot_error", s.p_dot_error);
+}
+
+void read_integrator(TableReader& t, IntegratorConfig& c) {
+  t.read_choice<std::string>("stepper", {{"dopri5", "dopri5"}, {"rk4", "rk4"}}, c.stepper);
+  t.read("abs_tol", c.abs_tol, kPositive);
+  t.read("rel_tol", c.rel_tol, kPositive);
+  t.read("dt_output", c.dt_output, kPositive);
+  t.read("dt_fixed", c.dt_fixed, kPositive);
+  t.read("max_steps", c.max_steps, kPositive);
+}
+
+/// Checks between sections, once all of them are read.
+void check_consistency(const TableReader& root, const StudyConfig& cfg) {
+  if (cfg.integrator.dt_output > cfg.reference.duration)
+    root.fail("integrator.dt_output",
+              "must be <= reference.duration = " + format_number(cfg.reference.duration) + ", got " +
+                  format_number(cfg.integrator.dt_output));
+}
+
+StudyConfig read_study(const Value& document, const std::string& file) {
+  StudyConfig cfg;
+  TableReader root(document, "", file);
+  root.section("study", read_header, cfg);
+  root.section("robot", read_robot, cfg.robot);
+  root.section("perturbation", read_perturbation, cfg.perturbation);
+  root.section("controller", read_controller, cfg.controller);
+  root.section("reference", read_reference, cfg.reference);
+  root.section("initial", read_initial, cfg.initial);
+  root.section("integrator", read_integrator, cfg.integrator);
+  root.finish();
+  check_consistency(root, cfg);
+  return cfg;
+}
+
+// --- TOML syntax errors ------------------------------------------------------------------
+
+/// toml11's multi-line report, e.g.
+///   [error] toml::parse_key_value_pair: missing value after key-value separator '='
+///    --> f.toml
+///      |
+///    1 | a =
+///      |    ^--- expected value, but got nothing
+/// condensed to one line: "missing value after key-value separator '=' (line 1, column 4:
+/// expected value, but got nothing)".  Several marked places are joined with "; ".
+std::string condense_toml_report(const std::string& report) {
+  static const std::regex kHeader(R"(^\[error\] (toml::\w+: )?)");
+  static const std::regex kCodeLine(R"(^\s*(\d+) \|)");
+  static const std::regex kMarkerLine(R"(^\s*\| ( *)[\^~]+-*\s*(.*)$)");
+  std::istringstream lines(report);
+  std::string line, message, line_number = "?";
+  std::vector<std::string> places;
+  std::getline(lines, message);
+  message = std::regex_replace(message, kHeader, "");
+  std::smatch match;
+  while (std::getline(lines, line)) {
+    if (std::regex_search(line, match, kCodeLine)) {
+      line_number = match[1];
+    } else if (std::regex_match(line, match, kMarkerLine)) {
+      std::string place = "line " + line_number + ", column " + std::to_string(match[1].length() + 1);
+      if (match[2].length() > 0) place += ": " + match[2].str();
+      places.push_back(place);
+    }
+  }
+  std::string condensed = message;
+  for (std::size_t i = 0; i < places.size(); ++i)
+    condensed += (i == 0 ? " (" : "; ") + places[i];
+  return places.empty() ? condensed : condensed + ")";
+}
+
+Value parse_toml(const std::string& text, const std::string& file) {
+  std::istringstream in(text);
+  try {
+    return toml::parse<toml::discard_comments, std::map, std::vector>(in, file);
+  } catch (const std::exception& e) {
+    throw StudyError(file, "", "invalid TOML: " + condense_toml_report(e.what()));
+  }
+}
+
+} // namespace
+
+StudyConfig parse_study(const std::string& text, const std::string& file_name) {
+  StudyConfig cfg = read_study(parse_toml(text, file_name), file_name);
+  cfg.source_text = text;
+  return cfg;
+}
+
+StudyConfig load_study(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw StudyError(path, "", "cannot read file: is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw StudyError(path, "", std::string("cannot open file: ") + std::strerror(errno));
+  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (in.bad()) throw StudyError(path, "", "cannot read file");
+  StudyConfig cfg = parse_study(text, path);
+  cfg.source_path = path;
+  return cfg;
+}
+
+} // namespace bipedmc

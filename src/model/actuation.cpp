@@ -1,0 +1,26 @@
+#include "model/actuation.hpp"
+
+namespace bipedmc {
+
+Vec5 generalized_from_actuator(const Vec6& tau) {
+  Vec5 T;
+  T[kRearShank] = -tau[kRearAnkle] + tau[kRearKnee];
+  T[kRearThigh] = -tau[kRearKnee] + tau[kRearHip];
+  T[kTorso] = -tau[kRearHip] - tau[kFrontHip];
+  T[kFrontThigh] = tau[kFrontHip] - tau[kFrontKnee];
+  T[kFrontShank] = tau[kFrontKnee] - tau[kFrontAnkle];
+  return T;
+}
+
+Vec6 actuator_from_generalized(const Vec5& T) {
+  Vec6 tau;
+  tau[kRearAnkle] = 0.0; // passive
+  tau[kRearKnee] = T[kRearShank];
+  tau[kRearHip] = T[kRearShank] + T[kRearThigh];
+  tau[kFrontHip] = -(T[kRearShank] + T[kRearThigh] + T[kTorso]);
+  tau[kFrontKnee] = tau[kFrontHip] - T[kFrontThigh];
+  tau[kFrontAnkle] = tau[kFrontKnee] - T[kFrontShank];
+  return tau;
+}
+
+} // namespace bipedmc

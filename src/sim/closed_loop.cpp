@@ -1,0 +1,45 @@
+#include "sim/closed_loop.hpp"
+
+#include <sstream>
+
+namespace bipedmc {
+
+namespace {
+Eigen::Map<const Vec3> block(const State& x, int offset) { return Eigen::Map<const Vec3>(x.data() + offset); }
+} // namespace
+
+void ClosedLoop::evaluate(const State& x, double t, LoopWorkspace& ws) const {
+  LoopSnapshot& s = ws.snap;
+  s.p = block(x, kStateP);
+  s.p_dot = block(x, kStatePdot);
+  const InverseKinematics ik = inverse_kinematics(plant_.params, s.p);
+  if (ik.status != KinematicStatus::kOk) {
+    std::ostringstream msg;
+    msg << "t = " << t << " s, p = (" << s.p.transpose() << "): " << to_string(ik.status);
+    throw SimulationFailure(
+        ik.status == KinematicStatus::kSingular ? SimStatus::kSingular : SimStatus::kUnreachable, msg.str());
+  }
+  s.theta = ik.theta;
+  const Mat35 R = task_jacobian(plant_.params, s.theta);
+  const Mat25 J = constraint_jacobian(plant_.params, s.theta);
+  s.theta_dot = joint_velocity(R, J, s.p_dot);
+
+  s.ref = reference_.at(t);
+  const ControllerInput in{s.theta, s.theta_dot, s.p, s.p_dot, block(x, kStateEint), s.ref};
+  controller_.compute(in, ws.controller, s.control);
+
+  evaluate_reduced_dynamics(plant_, s.theta, s.theta_dot, ws.plant);
+  s.p_ddot = reduced_acceleration(ws.plant, s.p_dot, s.control.T);
+}
+
+void ClosedLoop::rhs(const State& x, State& dxdt, double t, LoopWorkspace& ws) const {
+  evaluate(x, t, ws);
+  const LoopSnapshot& s = ws.snap;
+  for (int i = 0; i < kNumCoords; ++i) {
+    dxdt[kStateP + i] = s.p_dot[i];
+    dxdt[kStatePdot + i] = s.p_ddot[i];
+    dxdt[kStateEint + i] = s.control.e[i];
+  }
+}
+
+} // namespace bipedmc

@@ -1,0 +1,32 @@
+// Integration driver: one closed-loop DSP simulation on a uniform output grid.
+#pragma once
+
+#include "config/study_config.hpp"
+#include "control/sliding_mode_controller.hpp"
+#include "model/biped_model.hpp"
+#include "reference/dsp_reference.hpp"
+#include "sim/simulation_result.hpp"
+
+namespace bipedmc {
+
+/// Plant, controller and reference of one run, built from a study and a parameter error.
+struct SimulationSetup {
+  BipedModel plant;
+  BipedModel estimate;
+  ControllerConfig controller; ///< with alpha resolved through (21) when the study asks
+  Vec3 nu = Vec3::Zero();      ///< max nu_i of (20) along the reference (estimated model)
+  DspReference reference;
+};
+
+/// Applies `errors` to the plant or to the estimate according to `mode`.  Throws
+/// DesignError when alpha must come from (21) and nu_i >= 1, or the reference is unreachable.
+SimulationSetup make_setup(const StudyConfig& study, UncertaintyMode mode, const RelativeErrors& errors);
+
+/// Simulates the study's own perturbation and initial state.
+SimulationResult simulate(const StudyConfig& study);
+
+/// Simulates a given setup from a given initial error; never throws on a numerical
+/// failure: the result's status and message say what happened.
+SimulationResult simulate(const StudyConfig& study, const SimulationSetup& setup, const InitialStateConfig& initial);
+
+} // namespace bipedmc

@@ -1,0 +1,58 @@
+// Time series and outcome of one closed-loop DSP simulation.
+#pragma once
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "config/study_config.hpp"
+#include "model/biped_params.hpp"
+
+namespace bipedmc {
+
+/// Outcome of a simulation.  A failing run is reported with its reason, never as NaN.
+enum class SimStatus : int {
+  kOk = 0,
+  kUnreachable = 1,       ///< inverse kinematics failed: a leg cannot span its distance
+  kSingular = 2,          ///< straight knee: [R; J] lost rank
+  kIntegrationFailed = 3, ///< step budget exhausted, step size underflow or non-finite state
+  kContactLost = 4,       ///< a normal force <= 0 at an output time (the run is still complete)
+};
+const char* to_string(SimStatus status);
+
+/// Row-major N x k series, one row per output time; contiguous for HDF5.
+using Series = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct SimulationResult {
+  SimStatus status = SimStatus::kOk;
+  std::string message; ///< reason when status != kOk
+
+  BipedParams true_params;     ///< plant
+  BipedParams estimate_params; ///< controller's model
+  ControllerConfig controller; ///< gains actually used (alpha resolved through (21) if asked)
+  Vec3 nu = Vec3::Zero();      ///< nu_i of (20) used for alpha (max over the reference), see docs
+
+  // Uniform output grid, N rows (N = number of output times actually reached).
+  Eigen::VectorXd t;     ///< [s]
+  Series theta;          ///< N x 5 [rad]
+  Series theta_dot;      ///< N x 5 [rad/s]
+  Series theta_ddot;     ///< N x 5 [rad/s^2]
+  Series T;              ///< N x 5 generalized torques conjugate to theta [N m]
+  Series tau;            ///< N x 6 actuator torques (rear ankle ... front ankle) [N m]
+  Series p;              ///< N x 3 (x_h [m], y_h [m], theta_3 [rad])
+  Series p_dot;          ///< N x 3
+  Series p_ref;          ///< N x 3
+  Series p_dot_ref;      ///< N x 3
+  Series e;              ///< N x 3, e = p - p_d
+  Series s;              ///< N x 3, sliding variable (14)
+  Series lambda;         ///< N x 2, ground force on the front foot tip (== grf_front) [N]
+  Series grf_rear;       ///< N x 2, ground force on the rear foot (x forward, y up) [N]
+  Series grf_front;      ///< N x 2, ground force on the front foot [N]
+  Eigen::VectorXd mu_required; ///< N, max over both feet of |F_x| / F_y (inf when F_y <= 0)
+
+  long steps = 0;          ///< accepted integrator steps
+  long rhs_evaluations = 0;///< right-hand-side evaluations
+  double wall_time = 0.0;  ///< [s]
+};
+
+} // namespace bipedmc

@@ -1,0 +1,15 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per tests/test_*.cpp, every TEST registered with ctest.
+file(GLOB BIPEDMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(test_source ${BIPEDMC_TEST_SOURCES})
+  get_filename_component(test_name ${test_source} NAME_WE)
+  add_executable(${test_name} ${test_source})
+  target_link_libraries(${test_name} PRIVATE bipedmc_core GTest::gtest_main)
+  target_compile_definitions(${test_name} PRIVATE
+    BIPEDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BIPEDMC_BINARY="$<TARGET_FILE:bipedmc>")
+  add_dependencies(${test_name} bipedmc)
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
+endforeach()
