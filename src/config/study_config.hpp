@@ -36,12 +36,12 @@ const char* to_string(Switching s);
 ///  eta (5) bounds the torque-space uncertainty |Delta_D,k| <= eta_k, sigma (3) is a margin
 ///  in the sliding-variable space, alpha (3) the tanh slope, epsilon (3) the boundary layer.
 struct ControllerConfig {
-  Vec3 Lambda = Vec3::Constant(20.0);  ///< diagonal of Lambda [1/s]; K_d = 2 Lambda, K_p = Lambda^2
-  Vec3 alpha = Vec3::Constant(200.0);  ///< tanh slopes [s/m] (x_h, y_h), [s/rad] (theta_3)
-  Vec3 sigma = Vec3::Constant(5.0);    ///< robustness margin [m/s^2] (x_h, y_h), [rad/s^2] (theta_3)
-  Vec5 eta = Vec5::Constant(20.0);     ///< torque-space uncertainty bound [N m]
-  Vec3 epsilon = Vec3::Constant(0.01); ///< boundary-layer widths [m/s], [rad/s]
-  double k_min = 0.5;                  ///< lower bound K_min of C Chat^- used in (20) [-]
+  Vec3 Lambda = Vec3::Constant(30.0);     ///< diagonal of Lambda [1/s]; K_d = 2 Lambda, K_p = Lambda^2
+  Vec3 alpha = Vec3::Constant(100.0);     ///< tanh slopes [s/m] (x_h, y_h), [s/rad] (theta_3)
+  Vec3 sigma = Vec3(5.0, 5.0, 20.0);      ///< robustness margin [m/s^2] (x_h, y_h), [rad/s^2] (theta_3)
+  Vec5 eta = (Vec5() << 60.0, 20.0, 30.0, 10.0, 10.0).finished(); ///< torque-space bound [N m]
+  Vec3 epsilon = Vec3(0.02, 0.02, 0.05);  ///< boundary-layer widths [m/s], [rad/s]
+  double k_min = 0.9;                     ///< lower bound K_min of C Chat^- used in (20) [-]
   Switching switching = Switching::kTanh;
   bool alpha_from_epsilon = false;     ///< choose alpha through (21) from epsilon
   double alpha_safety = 1.1;           ///< alpha = alpha_safety * (21)'s bound, > 1
@@ -58,9 +58,10 @@ struct QuinticBoundary {
 /// both ends by construction, docs/reference.md for the design and its numbers).
 struct ReferenceConfig {
   double duration = 0.1; ///< DSP duration [s]
-  QuinticBoundary x_h{0.29, 0.39, 1.0, 1.0, 0.0, 0.0};
-  QuinticBoundary y_h{0.47, 0.47, 0.0, 0.0, 0.0, 0.0};
-  QuinticBoundary theta_3{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  // Defaults: the design of docs/reference.md.
+  QuinticBoundary x_h{0.31, 0.41, 0.85, 1.00, 1.0, -1.0};  ///< [m], [m/s], [m/s^2]
+  QuinticBoundary y_h{0.42, 0.435, 0.00, 0.25, 5.5, 2.5};  ///< [m], [m/s], [m/s^2]
+  QuinticBoundary theta_3{0.05, 0.00, 0.00, -0.35, 5.0, 5.0}; ///< [rad], [rad/s], [rad/s^2]
 };
 
 /// Initial state of the plant relative to the reference at t = 0.

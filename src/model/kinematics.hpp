@@ -46,7 +46,7 @@ enum class KinematicStatus : int {
 const char* to_string(KinematicStatus status);
 
 /// Smallest |sin(knee angle)| accepted before a configuration counts as singular.
-inline constexpr double kMinKneeSine = 1e-6;
+inline constexpr double kMinKneeSine = 1e-2; // knee flexion below 0.57 deg
 
 struct InverseKinematics {
   Vec5 theta = Vec5::Zero();

@@ -1,0 +1,562 @@
+#include "io/hdf5_file.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace bipedmc {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// Errors
+
+/// Switches off HDF5's printing of its error stack to stderr; failures are reported
+/// through exceptions instead.  (Serial HDF5: one global setting.)
+void silence_hdf5_errors() {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+herr_t innermost_error(unsigned n, const H5E_error2_t* err, void* client) {
+  if (n != 0 || err == nullptr) return 0;
+  auto* out = static_cast<std::string*>(client);
+  char minor[256] = "";
+  if (H5Eget_msg(err->min_num, nullptr, minor, sizeof minor) < 0) minor[0] = '\0';
+  *out = err->desc != nullptr ? err->desc : "";
+  if (minor[0] != '\0') *out = out->empty() ? std::string(minor) : *out + " (" + minor + ")";
+  return 0;
+}
+
+/// The innermost entry of the current HDF5 error stack, then clears the stack.
+/// Must be called right after the failing call (every API call resets the stack).
+std::string error_detail() {
+  std::string detail;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost_error, &detail);
+  H5Eclear2(H5E_DEFAULT);
+  return detail;
+}
+
+[[noreturn]] void fail(const std::string& action, const std::string& where) {
+  const std::string detail = error_detail();
+  throw std::runtime_error("HDF5: cannot " + action + " '" + where + "'" +
+                           (detail.empty() ? "" : ": " + detail));
+}
+
+hid_t check_id(hid_t id, const std::string& action, const std::string& where) {
+  if (id < 0) fail(action, where);
+  return id;
+}
+
+void check(herr_t status, const std::string& action, const std::string& where) {
+  if (status < 0) fail(action, where);
+}
+
+H5Id owned(hid_t id, H5Id::Closer closer, const std::string& action, const std::string& where) {
+  return H5Id(check_id(id, action, where), closer);
+}
+
+// ---------------------------------------------------------------------------------------
+// Types
+
+template <class T> struct Traits;
+template <> struct Traits<double> {
+  static hid_t mem() { return H5T_NATIVE_DOUBLE; }
+  static hid_t file() { return H5T_IEEE_F64LE; }
+  static constexpr H5T_class_t kClass = H5T_FLOAT;
+};
+template <> struct Traits<std::int64_t> {
+  static hid_t mem() { return H5T_NATIVE_INT64; }
+  static hid_t file() { return H5T_STD_I64LE; }
+  static constexpr H5T_class_t kClass = H5T_INTEGER;
+};
+
+/// Variable-length string type (also usable as the memory type: char* per element).
+H5Id vlen_string_type(H5T_cset_t cset, const std::string& where) {
+  const std::string action = "make a string type for";
+  H5Id type = owned(H5Tcopy(H5T_C_S1), H5Tclose, action, where);
+  check(H5Tset_size(type.get(), H5T_VARIABLE), action, where);
+  check(H5Tset_cset(type.get(), cset), action, where);
+  return type;
+}
+
+H5Id simple_space(const std::vector<hsize_t>& dims, const std::vector<hsize_t>* maxdims,
+                  const std::string& where) {
+  if (dims.empty()) return owned(H5Screate(H5S_SCALAR), H5Sclose, "make a dataspace for", where);
+  return owned(
+      H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims ? maxdims->data() : nullptr),
+      H5Sclose, "make a dataspace for", where);
+}
+
+std::vector<hsize_t> space_dims(hid_t space, const std::string& where) {
+  const int rank = H5Sget_simple_extent_ndims(space);
+  if (rank < 0) fail("read the shape of", where);
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  if (rank > 0) check(H5Sget_simple_extent_dims(space, dims.data(), nullptr), "read the shape of", where);
+  return dims;
+}
+
+hsize_t product(const std::vector<hsize_t>& dims) {
+  hsize_t n = 1;
+  for (hsize_t d : dims)
+    n *= d;
+  return n;
+}
+
+/// Link creation property list that creates missing intermediate groups ("a/b/c").
+H5Id link_plist(const std::string& where) {
+  H5Id lcpl = owned(H5Pcreate(H5P_LINK_CREATE), H5Pclose, "make a property list for", where);
+  check(H5Pset_create_intermediate_group(lcpl.get(), 1), "make a property list for", where);
+  return lcpl;
+}
+
+/// Object creation property list (group or dataset) without modification times.
+H5Id object_plist(hid_t cls, const std::string& where) {
+  H5Id plist = owned(H5Pcreate(cls), H5Pclose, "make a property list for", where);
+  check(H5Pset_obj_track_times(plist.get(), 0), "make a property list for", where);
+  return plist;
+}
+
+/// Chunked layout, with shuffle + deflate when level > 0 and deflate is available.
+void set_chunking(hid_t dcpl, const std::vector<hsize_t>& chunk, int deflate_level,
+                  const std::string& where) {
+  if (deflate_level < 0 || deflate_level > 9)
+    throw std::invalid_argument("deflate level " + std::to_string(deflate_level) + " outside 0..9 for '" +
+                                where + "'");
+  check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), "set the chunks of", where);
+  if (deflate_level > 0 && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+    check(H5Pset_shuffle(dcpl), "set the filters of", where);
+    check(H5Pset_deflate(dcpl, static_cast<unsigned>(deflate_level)), "set the filters of", where);
+  }
+  H5Eclear2(H5E_DEFAULT);
+}
+
+// ---------------------------------------------------------------------------------------
+// Attributes
+
+std::string attribute_where(const std::string& where, const std::string& name) {
+  return where + "@" + name;
+}
+
+/// Creates (replacing an existing one) and writes an attribute of n elements of
+/// mem_type from buf (rank 0 when scalar).
+void write_attribute(hid_t obj, const std::string& where, const std::string& name, hid_t file_type,
+                     hid_t mem_type, const std::vector<hsize_t>& dims, const void* buf) {
+  const std::string aw = attribute_where(where, name);
+  const htri_t exists = H5Aexists(obj, name.c_str());
+  if (exists < 0) fail("look up attribute", aw);
+  if (exists > 0) check(H5Adelete(obj, name.c_str()), "replace attribute", aw);
+  H5Id space = simple_space(dims, nullptr, aw);
+  H5Id attr = owned(H5Acreate2(obj, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                    "create attribute", aw);
+  if (product(dims) > 0) check(H5Awrite(attr.get(), mem_type, buf), "write attribute", aw);
+  check(attr.close(), "close attribute", aw);
+}
+
+template <class T>
+void write_numeric_attribute(hid_t obj, const std::string& where, const std::string& name, const T* data,
+                             const std::vector<hsize_t>& dims) {
+  write_attribute(obj, where, name, Traits<T>::file(), Traits<T>::mem(), dims, data);
+}
+
+void write_string_attribute_impl(hid_t obj, const std::string& where, const std::string& name,
+                                 const std::vector<std::string>& values, bool scalar) {
+  const std::string aw = attribute_where(where, name);
+  H5Id type = vlen_string_type(H5T_CSET_UTF8, aw);
+  std::vector<const char*> ptrs;
+  ptrs.reserve(values.size());
+  for (const std::string& v : values)
+    ptrs.push_back(v.c_str());
+  const std::vector<hsize_t> dims = scalar ? std::vector<hsize_t>{} : std::vector<hsize_t>{values.size()};
+  write_attribute(obj, where, name, type.get(), type.get(), dims, ptrs.data());
+}
+
+struct OpenAttribute {
+  H5Id attr, type, space;
+  hsize_t n = 0;
+  std::string where;
+};
+
+OpenAttribute open_attribute(hid_t obj, const std::string& where, const std::string& name) {
+  OpenAttribute a;
+  a.where = attribute_where(where, name);
+  a.attr = owned(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, "open attribute", a.where);
+  a.type = owned(H5Aget_type(a.attr.get()), H5Tclose, "read the type of attribute", a.where);
+  a.space = owned(H5Aget_space(a.attr.get()), H5Sclose, "read the shape of attribute", a.where);
+  const hssize_t n = H5Sget_simple_extent_npoints(a.space.get());
+  if (n < 0) fail("read the shape of attribute", a.where);
+  a.n = static_cast<hsize_t>(n);
+  return a;
+}
+
+std::vector<std::string> read_strings_impl(hid_t obj, const std::string& where, const std::string& name) {
+  OpenAttribute a = open_attribute(obj, where, name);
+  if (H5Tget_class(a.type.get()) != H5T_STRING)
+    throw std::runtime_error("HDF5: attribute '" + a.where + "' is not a string");
+  std::vector<std::string> out;
+  out.reserve(a.n);
+  if (a.n == 0) return out;
+  const htri_t is_vlen = H5Tis_variable_str(a.type.get());
+  if (is_vlen < 0) fail("read the type of attribute", a.where);
+  if (is_vlen > 0) {
+    H5Id mem = vlen_string_type(H5Tget_cset(a.type.get()), a.where);
+    std::vector<char*> buf(a.n, nullptr);
+    check(H5Aread(a.attr.get(), mem.get(), buf.data()), "read attribute", a.where);
+    for (const char* s : buf)
+      out.emplace_back(s != nullptr ? s : "");
+#if H5_VERSION_GE(1, 12, 0)
+    H5Treclaim(mem.get(), a.space.get(), H5P_DEFAULT, buf.data());
+#else
+    H5Dvlen_reclaim(mem.get(), a.space.get(), H5P_DEFAULT, buf.data());
+#endif
+    return out;
+  }
+  // Fixed-length strings: read as NUL-terminated strings one byte longer.
+  const std::size_t size = H5Tget_size(a.type.get()) + 1;
+  H5Id mem = owned(H5Tcopy(H5T_C_S1), H5Tclose, "make a string type for", a.where);
+  check(H5Tset_size(mem.get(), size), "make a string type for", a.where);
+  check(H5Tset_strpad(mem.get(), H5T_STR_NULLTERM), "make a string type for", a.where);
+  std::vector<char> buf(a.n * size, '\0');
+  check(H5Aread(a.attr.get(), mem.get(), buf.data()), "read attribute", a.where);
+  for (hsize_t i = 0; i < a.n; ++i)
+    out.emplace_back(buf.data() + i * size);
+  return out;
+}
+
+template <class T>
+std::vector<T> read_numeric_attribute(hid_t obj, const std::string& where, const std::string& name) {
+  OpenAttribute a = open_attribute(obj, where, name);
+  const H5T_class_t cls = H5Tget_class(a.type.get());
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT)
+    throw std::runtime_error("HDF5: attribute '" + a.where + "' is not numeric");
+  std::vector<T> out(a.n);
+  if (a.n > 0) check(H5Aread(a.attr.get(), Traits<T>::mem(), out.data()), "read attribute", a.where);
+  return out;
+}
+
+template <class T> T single(std::vector<T> values, const std::string& where, const std::string& name) {
+  if (values.size() != 1)
+    throw std::runtime_error("HDF5: attribute '" + attribute_where(where, name) + "' has " +
+                             std::to_string(values.size()) + " elements, expected 1");
+  return values.front();
+}
+
+herr_t collect_attribute_name(hid_t, const char* name, const H5A_info_t*, void* client) {
+  static_cast<std::vector<std::string>*>(client)->emplace_back(name);
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------
+// Datasets
+
+template <class T>
+H5Id create_dataset(hid_t loc, const std::string& name, const std::string& where, const T* data,
+                    const std::vector<hsize_t>& dims, const DatasetOptions& options) {
+  const hsize_t total = product(dims);
+  if (total > 0 && data == nullptr) throw std::invalid_argument("null data for dataset '" + where + "'");
+  H5Id space = simple_space(dims, nullptr, where);
+  H5Id dcpl = object_plist(H5P_DATASET_CREATE, where);
+  if (total * sizeof(T) > options.contiguous_max_bytes && !dims.empty()) {
+    std::vector<hsize_t> chunk = dims;
+    const hsize_t row_bytes = product(std::vector<hsize_t>(dims.begin() + 1, dims.end())) * sizeof(T);
+    chunk[0] = std::clamp<hsize_t>(options.chunk_bytes / std::max<hsize_t>(row_bytes, 1), 1, dims[0]);
+    set_chunking(dcpl.get(), chunk, options.deflate_level, where);
+  }
+  H5Id lcpl = link_plist(where);
+  H5Id dset = owned(
+      H5Dcreate2(loc, name.c_str(), Traits<T>::file(), space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
+      H5Dclose, "create dataset", where);
+  if (total > 0)
+    check(H5Dwrite(dset.get(), Traits<T>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset",
+          where);
+  return dset;
+}
+
+template <class T> H5Array<T> read_dataset(hid_t dset, const std::string& where) {
+  H5Id space = owned(H5Dget_space(dset), H5Sclose, "read the shape of dataset", where);
+  H5Array<T> out;
+  out.shape = space_dims(space.get(), where);
+  out.values.resize(product(out.shape));
+  if (!out.values.empty())
+    check(H5Dread(dset, Traits<T>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.values.data()), "read dataset",
+          where);
+  return out;
+}
+
+template <class T>
+void append_dataset_rows(hid_t dset, const std::string& where, const T* data, hsize_t rows, hsize_t cols) {
+  H5Id type = owned(H5Dget_type(dset), H5Tclose, "read the type of dataset", where);
+  if (H5Tget_class(type.get()) != Traits<T>::kClass)
+    throw std::invalid_argument("append_rows: element type does not match dataset '" + where + "'");
+  H5Id space = owned(H5Dget_space(dset), H5Sclose, "read the shape of dataset", where);
+  std::vector<hsize_t> dims = space_dims(space.get(), where);
+  const bool shape_ok = (dims.size() == 1 && cols == 1) || (dims.size() == 2 && dims[1] == cols);
+  if (!shape_ok)
+    throw std::invalid_argument("append_rows: " + std::to_string(cols) + " columns do not fit dataset '" +
+                                where + "'");
+  if (rows == 0) return;
+  if (data == nullptr) throw std::invalid_argument("append_rows: null data for dataset '" + where + "'");
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = dims[0];
+  count[0] = rows;
+  dims[0] += rows;
+  check(H5Dset_extent(dset, dims.data()), "extend dataset", where);
+  space = owned(H5Dget_space(dset), H5Sclose, "read the shape of dataset", where);
+  check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+        "select rows of dataset", where);
+  H5Id mem_space = simple_space(count, nullptr, where);
+  check(H5Dwrite(dset, Traits<T>::mem(), mem_space.get(), space.get(), H5P_DEFAULT, data),
+        "append to dataset", where);
+}
+
+} // namespace
+
+// ---------------------------------------------------------------------------------------
+// H5Id
+
+H5Id::H5Id(H5Id&& other) noexcept : id_(other.id_), closer_(other.closer_) {
+  other.id_ = -1;
+}
+
+H5Id& H5Id::operator=(H5Id&& other) noexcept {
+  if (this != &other) {
+    reset();
+    id_ = other.id_;
+    closer_ = other.closer_;
+    other.id_ = -1;
+  }
+  return *this;
+}
+
+herr_t H5Id::close() noexcept {
+  herr_t status = 0;
+  if (id_ >= 0 && closer_ != nullptr) status = closer_(id_);
+  id_ = -1;
+  return status;
+}
+
+// ---------------------------------------------------------------------------------------
+// H5Object
+
+H5Object::H5Object(H5Id id, std::string file, std::string path)
+    : id_(std::move(id)), file_(std::move(file)), path_(std::move(path)), where_(file_ + ":" + path_) {}
+
+std::string H5Object::child_path(const std::string& name) const {
+  return path_ == "/" ? "/" + name : path_ + "/" + name;
+}
+
+std::string H5Object::child_where(const std::string& name) const {
+  return file_ + ":" + child_path(name);
+}
+
+void H5Object::write_string_attribute(const std::string& name, const std::string& value) {
+  write_string_attribute_impl(id(), where_, name, {value}, true);
+}
+
+void H5Object::write_strings_attribute(const std::string& name, const std::vector<std::string>& values) {
+  write_string_attribute_impl(id(), where_, name, values, false);
+}
+
+void H5Object::write_int_attribute(const std::string& name, std::int64_t value) {
+  write_numeric_attribute(id(), where_, name, &value, {});
+}
+
+void H5Object::write_ints_attribute(const std::string& name, const std::vector<std::int64_t>& values) {
+  write_numeric_attribute(id(), where_, name, values.data(), {values.size()});
+}
+
+void H5Object::write_double_attribute(const std::string& name, double value) {
+  write_numeric_attribute(id(), where_, name, &value, {});
+}
+
+void H5Object::write_doubles_attribute(const std::string& name, const std::vector<double>& values) {
+  write_numeric_attribute(id(), where_, name, values.data(), {values.size()});
+}
+
+bool H5Object::has_attribute(const std::string& name) const {
+  const htri_t exists = H5Aexists(id(), name.c_str());
+  if (exists < 0) fail("look up attribute", attribute_where(where_, name));
+  return exists > 0;
+}
+
+std::vector<std::string> H5Object::attribute_names() const {
+  std::vector<std::string> names;
+  check(H5Aiterate2(id(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_attribute_name, &names),
+        "list the attributes of", where_);
+  return names;
+}
+
+std::string H5Object::read_string_attribute(const std::string& name) const {
+  return single(read_strings_impl(id(), where_, name), where_, name);
+}
+
+std::vector<std::string> H5Object::read_strings_attribute(const std::string& name) const {
+  return read_strings_impl(id(), where_, name);
+}
+
+std::int64_t H5Object::read_int_attribute(const std::string& name) const {
+  return single(read_numeric_attribute<std::int64_t>(id(), where_, name), where_, name);
+}
+
+std::vector<std::int64_t> H5Object::read_ints_attribute(const std::string& name) const {
+  return read_numeric_attribute<std::int64_t>(id(), where_, name);
+}
+
+double H5Object::read_double_attribute(const std::string& name) const {
+  return single(read_numeric_attribute<double>(id(), where_, name), where_, name);
+}
+
+std::vector<double> H5Object::read_doubles_attribute(const std::string& name) const {
+  return read_numeric_attribute<double>(id(), where_, name);
+}
+
+// ---------------------------------------------------------------------------------------
+// H5Dataset
+
+std::vector<hsize_t> H5Dataset::shape() const {
+  H5Id space = owned(H5Dget_space(id()), H5Sclose, "read the shape of dataset", where_);
+  return space_dims(space.get(), where_);
+}
+
+hsize_t H5Dataset::rows() const {
+  const std::vector<hsize_t> dims = shape();
+  return dims.empty() ? 1 : dims[0];
+}
+
+H5Array<double> H5Dataset::read_doubles() const {
+  return read_dataset<double>(id(), where_);
+}
+
+H5Array<std::int64_t> H5Dataset::read_ints() const {
+  return read_dataset<std::int64_t>(id(), where_);
+}
+
+void H5Dataset::append_rows(const double* data, hsize_t rows, hsize_t cols) {
+  append_dataset_rows(id(), where_, data, rows, cols);
+}
+
+void H5Dataset::append_rows(const std::int64_t* data, hsize_t rows, hsize_t cols) {
+  append_dataset_rows(id(), where_, data, rows, cols);
+}
+
+// ---------------------------------------------------------------------------------------
+// H5Group
+
+H5Group H5Group::create_group(const std::string& name) {
+  const std::string where = child_where(name);
+  H5Id lcpl = link_plist(where);
+  H5Id gcpl = object_plist(H5P_GROUP_CREATE, where);
+  return H5Group(owned(H5Gcreate2(id(), name.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT), H5Gclose,
+                       "create group", where),
+                 file_, child_path(name));
+}
+
+H5Group H5Group::open_group(const std::string& name) const {
+  return H5Group(owned(H5Gopen2(id(), name.c_str(), H5P_DEFAULT), H5Gclose, "open group", child_where(name)),
+                 file_, child_path(name));
+}
+
+bool H5Group::contains(const std::string& name) const {
+  // H5Lexists needs every intermediate link to exist, so test the path prefix by prefix.
+  for (std::size_t pos = 0; pos != std::string::npos;) {
+    pos = name.find('/', pos + 1);
+    const std::string prefix = name.substr(0, pos);
+    if (prefix.empty() || H5Lexists(id(), prefix.c_str(), H5P_DEFAULT) <= 0) {
+      H5Eclear2(H5E_DEFAULT);
+      return false;
+    }
+  }
+  return true;
+}
+
+H5Dataset H5Group::write_dataset(const std::string& name, const double* data, hsize_t n,
+                                 const DatasetOptions& options) {
+  return H5Dataset(create_dataset(id(), name, child_where(name), data, {n}, options), file_,
+                   child_path(name));
+}
+
+H5Dataset H5Group::write_dataset(const std::string& name, const std::vector<double>& values,
+                                 const DatasetOptions& options) {
+  return write_dataset(name, values.data(), values.size(), options);
+}
+
+H5Dataset H5Group::write_dataset(const std::string& name, const std::int64_t* data, hsize_t n,
+                                 const DatasetOptions& options) {
+  return H5Dataset(create_dataset(id(), name, child_where(name), data, {n}, options), file_,
+                   child_path(name));
+}
+
+H5Dataset H5Group::write_dataset(const std::string& name, const double* data, hsize_t rows, hsize_t cols,
+                                 const DatasetOptions& options) {
+  return H5Dataset(create_dataset(id(), name, child_where(name), data, {rows, cols}, options), file_,
+                   child_path(name));
+}
+
+H5Dataset H5Group::write_dataset(const std::string& name, const std::int64_t* data, hsize_t rows,
+                                 hsize_t cols, const DatasetOptions& options) {
+  return H5Dataset(create_dataset(id(), name, child_where(name), data, {rows, cols}, options), file_,
+                   child_path(name));
+}
+
+H5Dataset H5Group::create_extendible_dataset(const std::string& name, hsize_t ncols, hsize_t chunk_rows,
+                                             H5Type type, int deflate_level) {
+  const std::string where = child_where(name);
+  if (chunk_rows == 0) throw std::invalid_argument("chunk_rows must be > 0 for dataset '" + where + "'");
+  const std::vector<hsize_t> dims = ncols == 0 ? std::vector<hsize_t>{0} : std::vector<hsize_t>{0, ncols};
+  std::vector<hsize_t> maxdims = dims, chunk = dims;
+  maxdims[0] = H5S_UNLIMITED;
+  chunk[0] = chunk_rows;
+  H5Id space = simple_space(dims, &maxdims, where);
+  H5Id dcpl = object_plist(H5P_DATASET_CREATE, where);
+  set_chunking(dcpl.get(), chunk, deflate_level, where);
+  H5Id lcpl = link_plist(where);
+  const hid_t file_type = type == H5Type::kDouble ? Traits<double>::file() : Traits<std::int64_t>::file();
+  return H5Dataset(
+      owned(H5Dcreate2(id(), name.c_str(), file_type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
+            H5Dclose, "create dataset", where),
+      file_, child_path(name));
+}
+
+H5Dataset H5Group::open_dataset(const std::string& name) const {
+  return H5Dataset(
+      owned(H5Dopen2(id(), name.c_str(), H5P_DEFAULT), H5Dclose, "open dataset", child_where(name)), file_,
+      child_path(name));
+}
+
+// ---------------------------------------------------------------------------------------
+// H5File
+
+H5File H5File::create(const std::string& path, Create mode) {
+  silence_hdf5_errors();
+  const unsigned flags = mode == Create::kTruncate ? H5F_ACC_TRUNC : H5F_ACC_EXCL;
+  return H5File(
+      owned(H5Fcreate(path.c_str(), flags, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "create file", path), path);
+}
+
+H5File H5File::open(const std::string& path, Access access) {
+  silence_hdf5_errors();
+  const unsigned flags = access == Access::kReadWrite ? H5F_ACC_RDWR : H5F_ACC_RDONLY;
+  return H5File(owned(H5Fopen(path.c_str(), flags, H5P_DEFAULT), H5Fclose, "open file", path), path);
+}
+
+H5Group H5File::root() const {
+  if (!id_.valid()) throw std::runtime_error("HDF5: file '" + path_ + "' is closed");
+  return H5Group(owned(H5Gopen2(id_.get(), "/", H5P_DEFAULT), H5Gclose, "open the root group of", path_),
+                 path_, "/");
+}
+
+void H5File::flush() {
+  if (!id_.valid()) throw std::runtime_error("HDF5: file '" + path_ + "' is closed");
+  check(H5Fflush(id_.get(), H5F_SCOPE_GLOBAL), "flush file", path_);
+}
+
+void H5File::close() {
+  if (!id_.valid()) return;
+  const ssize_t open_objects = H5Fget_obj_count(
+      id_.get(), H5F_OBJ_DATASET | H5F_OBJ_GROUP | H5F_OBJ_DATATYPE | H5F_OBJ_ATTR | H5F_OBJ_LOCAL);
+  if (open_objects < 0) fail("count the open objects of file", path_);
+  if (open_objects > 0)
+    throw std::runtime_error("HDF5: cannot close file '" + path_ + "': " + std::to_string(open_objects) +
+                             " object(s) opened from it are still open");
+  check(id_.close(), "close file", path_);
+}
+
+} // namespace bipedmc

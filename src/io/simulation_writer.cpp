@@ -1,0 +1,295 @@
+#include "io/simulation_writer.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <initializer_list>
+#include <stdexcept>
+#include <vector>
+
+#include "io/hdf5_file.hpp"
+
+#ifndef BIPEDMC_VERSION
+#define BIPEDMC_VERSION "unknown"
+#endif
+
+namespace bipedmc {
+
+namespace {
+
+/// Names of the columns (2-D datasets) or elements (small 1-D datasets).
+enum class Columns { kNone, kLinks, kActuators, kCoords, kPlanar, kQuintic };
+
+std::vector<std::string> column_names(Columns columns) {
+  switch (columns) {
+  case Columns::kLinks: return {kLinkNames.begin(), kLinkNames.end()};
+  case Columns::kActuators: return {kActuatorNames.begin(), kActuatorNames.end()};
+  case Columns::kCoords: return {kCoordNames.begin(), kCoordNames.end()};
+  case Columns::kPlanar: return {"x", "y"};
+  case Columns::kQuintic: return {"start", "end", "v_start", "v_end", "a_start", "a_end"};
+  case Columns::kNone: break;
+  }
+  return {};
+}
+
+/// Columns of a trajectory series, elements of a small vector (1 for kNone).
+Eigen::Index column_count(Columns columns) {
+  return columns == Columns::kNone ? 1 : static_cast<Eigen::Index>(column_names(columns).size());
+}
+
+void annotate(H5Dataset& dataset, const char* units, Columns columns, const char* description) {
+  dataset.write_string_attribute("units", units);
+  if (columns != Columns::kNone) dataset.write_strings_attribute("columns", column_names(columns));
+  if (description != nullptr) dataset.write_string_attribute("description", description);
+}
+
+// ---------------------------------------------------------------------------------------
+// Small vectors (parameters, gains, boundary data)
+
+struct VectorEntry {
+  const char* name;
+  const char* units;
+  Columns columns; ///< also gives the length
+  const double* data;
+  const char* description;
+};
+
+void write_vectors(H5Group& group, std::initializer_list<VectorEntry> entries) {
+  for (const VectorEntry& e : entries) {
+    H5Dataset dataset = group.write_dataset(e.name, e.data, static_cast<hsize_t>(column_count(e.columns)));
+    annotate(dataset, e.units, e.columns, e.description);
+  }
+}
+
+/// m, I, l, d of one parameter set (BipedParams or RelativeErrors).
+template <class Params>
+void write_link_params(H5Group& parent, const char* name, const Params& p, bool relative,
+                       const char* description) {
+  H5Group group = parent.create_group(name);
+  group.write_string_attribute("description", description);
+  write_vectors(group, {{"m", relative ? "1" : "kg", Columns::kLinks, p.m.data(), "link masses"},
+                        {"I", relative ? "1" : "kg m^2", Columns::kLinks, p.I.data(),
+                         "link inertias about the centre of mass"},
+                        {"l", relative ? "1" : "m", Columns::kLinks, p.l.data(), "link lengths"},
+                        {"d", relative ? "1" : "m", Columns::kLinks, p.d.data(),
+                         "centre-of-mass offset from the link's proximal joint (chain order)"}});
+}
+
+std::array<double, 6> boundary_values(const QuinticBoundary& q) {
+  return {q.start, q.end, q.v_start, q.v_end, q.a_start, q.a_end};
+}
+
+// ---------------------------------------------------------------------------------------
+// Trajectory
+
+struct SeriesView {
+  const double* data;
+  Eigen::Index rows, cols;
+};
+
+template <auto Member> SeriesView view_of(const SimulationResult& result) {
+  const auto& series = result.*Member;
+  return {series.data(), series.rows(), series.cols()};
+}
+
+struct TrajectoryField {
+  const char* name;
+  const char* units;
+  Columns columns; ///< kNone: a 1-D dataset of N values
+  SeriesView (*view)(const SimulationResult&);
+  const char* description;
+  const char* note;
+};
+
+constexpr TrajectoryField kTrajectoryFields[] = {
+    {"t", "s", Columns::kNone, view_of<&SimulationResult::t>, "output times", nullptr},
+    {"theta", "rad", Columns::kLinks, view_of<&SimulationResult::theta>,
+     "absolute link angles from the upward vertical, positive towards +x", nullptr},
+    {"theta_dot", "rad/s", Columns::kLinks, view_of<&SimulationResult::theta_dot>, "link angular velocities",
+     nullptr},
+    {"theta_ddot", "rad/s^2", Columns::kLinks, view_of<&SimulationResult::theta_ddot>,
+     "link angular accelerations", nullptr},
+    {"T", "N m", Columns::kLinks, view_of<&SimulationResult::T>, "generalized torques conjugate to theta",
+     nullptr},
+    {"tau", "N m", Columns::kActuators, view_of<&SimulationResult::tau>,
+     "actuator torques conjugate to the anatomical joint angles (rear ankle passive)", nullptr},
+    {"p", "m, m, rad", Columns::kCoords, view_of<&SimulationResult::p>,
+     "independent coordinates (x_h, y_h, theta_3)", nullptr},
+    {"p_dot", "m/s, m/s, rad/s", Columns::kCoords, view_of<&SimulationResult::p_dot>, "time derivative of p",
+     nullptr},
+    {"p_ref", "m, m, rad", Columns::kCoords, view_of<&SimulationResult::p_ref>, "reference p_d", nullptr},
+    {"p_dot_ref", "m/s, m/s, rad/s", Columns::kCoords, view_of<&SimulationResult::p_dot_ref>,
+     "time derivative of p_d", nullptr},
+    {"e", "m, m, rad", Columns::kCoords, view_of<&SimulationResult::e>, "tracking error e = p - p_d",
+     nullptr},
+    {"s", "m/s, m/s, rad/s", Columns::kCoords, view_of<&SimulationResult::s>, "sliding variable (14)",
+     nullptr},
+    {"lambda", "N", Columns::kPlanar, view_of<&SimulationResult::lambda>,
+     "constraint force on the front foot tip (equals grf_front)", nullptr},
+    {"grf_rear", "N", Columns::kPlanar, view_of<&SimulationResult::grf_rear>,
+     "ground force on the rear foot (x forward, y up)", nullptr},
+    {"grf_front", "N", Columns::kPlanar, view_of<&SimulationResult::grf_front>,
+     "ground force on the front foot (x forward, y up)", nullptr},
+    {"mu_required", "1", Columns::kNone, view_of<&SimulationResult::mu_required>,
+     "required friction coefficient: max over both feet of |F_x| / F_y",
+     "+inf (IEEE) where a normal force F_y <= 0, i.e. contact lost; stored as is"},
+};
+
+void validate_trajectory(const SimulationResult& result) {
+  const Eigen::Index n = result.t.size();
+  for (const TrajectoryField& f : kTrajectoryFields) {
+    const SeriesView v = f.view(result);
+    const Eigen::Index k = column_count(f.columns);
+    const bool shape_ok = (v.rows == n && v.cols == k) || (n == 0 && v.rows == 0);
+    if (!shape_ok)
+      throw std::invalid_argument("write_simulation: trajectory/" + std::string(f.name) + " is " +
+                                  std::to_string(v.rows) + " x " + std::to_string(v.cols) + ", expected " +
+                                  std::to_string(n) + " x " + std::to_string(k));
+  }
+}
+
+void write_trajectory(H5Group& parent, const SimulationResult& result) {
+  H5Group group = parent.create_group("trajectory");
+  const auto n = static_cast<hsize_t>(result.t.size());
+  for (const TrajectoryField& f : kTrajectoryFields) {
+    const SeriesView v = f.view(result);
+    H5Dataset dataset =
+        f.columns == Columns::kNone
+            ? group.write_dataset(f.name, v.data, n)
+            : group.write_dataset(f.name, v.data, n, static_cast<hsize_t>(column_count(f.columns)));
+    annotate(dataset, f.units, f.columns, f.description);
+    if (f.note != nullptr) dataset.write_string_attribute("note", f.note);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Groups of the study
+
+void write_root_attributes(H5Group& root, const StudyConfig& study, const SimulationResult& result) {
+  root.write_string_attribute("tool", "bipedmc");
+  root.write_string_attribute("version", BIPEDMC_VERSION);
+  root.write_string_attribute("study_name", study.name);
+  root.write_string_attribute("study_text", study.source_text);
+  root.write_string_attribute("study_path", study.source_path);
+  root.write_double_attribute("L", study.robot.L);
+  root.write_double_attribute("g", study.robot.g);
+  root.write_string_attribute("status", to_string(result.status));
+  root.write_int_attribute("status_code", static_cast<int>(result.status));
+  root.write_string_attribute("message", result.message);
+  root.write_string_attribute("mode", to_string(study.perturbation.mode));
+  root.write_int_attribute("steps", result.steps);
+  root.write_int_attribute("rhs_evaluations", result.rhs_evaluations);
+  root.write_double_attribute("wall_time", result.wall_time);
+}
+
+void write_params(H5Group& root, const StudyConfig& study, const SimulationResult& result) {
+  H5Group group = root.create_group("params");
+  write_link_params(group, "true", result.true_params, false, "plant parameters");
+  write_link_params(group, "estimate", result.estimate_params, false, "controller's model parameters");
+  write_link_params(group, "relative_error", study.perturbation.errors, true,
+                    "signed relative errors E of the study (phi -> (1 + E) phi)");
+}
+
+void write_controller(H5Group& root, const SimulationResult& result) {
+  const ControllerConfig& c = result.controller;
+  H5Group group = root.create_group("controller");
+  write_vectors(group,
+                {{"Lambda", "1/s", Columns::kCoords, c.Lambda.data(), "diagonal of Lambda (14)"},
+                 {"alpha", "s/m, s/m, s/rad", Columns::kCoords, c.alpha.data(),
+                  "tanh slopes (18), as used (resolved through (21) if alpha_from_epsilon)"},
+                 {"sigma", "m/s^2, m/s^2, rad/s^2", Columns::kCoords, c.sigma.data(), "robustness margins"},
+                 {"eta", "N m", Columns::kLinks, c.eta.data(), "torque-space uncertainty bounds"},
+                 {"epsilon", "m/s, m/s, rad/s", Columns::kCoords, c.epsilon.data(), "boundary-layer widths"},
+                 {"nu", "1", Columns::kCoords, result.nu.data(), "nu_i of (20) used for alpha"}});
+  group.write_double_attribute("k_min", c.k_min);
+  group.write_string_attribute("switching", to_string(c.switching));
+  group.write_int_attribute("alpha_from_epsilon", c.alpha_from_epsilon ? 1 : 0);
+  group.write_double_attribute("alpha_safety", c.alpha_safety);
+}
+
+void write_reference(H5Group& root, const ReferenceConfig& reference) {
+  H5Group group = root.create_group("reference");
+  group.write_double_attribute("duration", reference.duration);
+  const std::array<double, 6> x_h = boundary_values(reference.x_h), y_h = boundary_values(reference.y_h),
+                              theta_3 = boundary_values(reference.theta_3);
+  const char* const length_units = "m, m, m/s, m/s, m/s^2, m/s^2";
+  write_vectors(group, {{"x_h", length_units, Columns::kQuintic, x_h.data(), "quintic boundary data of x_h"},
+                        {"y_h", length_units, Columns::kQuintic, y_h.data(), "quintic boundary data of y_h"},
+                        {"theta_3", "rad, rad, rad/s, rad/s, rad/s^2, rad/s^2", Columns::kQuintic,
+                         theta_3.data(), "quintic boundary data of theta_3"}});
+}
+
+void write_integrator(H5Group& root, const IntegratorConfig& integrator) {
+  H5Group group = root.create_group("integrator");
+  group.write_string_attribute("stepper", integrator.stepper);
+  group.write_double_attribute("abs_tol", integrator.abs_tol);
+  group.write_double_attribute("rel_tol", integrator.rel_tol);
+  group.write_double_attribute("dt_output", integrator.dt_output);
+  group.write_double_attribute("dt_fixed", integrator.dt_fixed);
+  group.write_int_attribute("max_steps", integrator.max_steps);
+}
+
+void write_initial(H5Group& root, const InitialStateConfig& initial) {
+  H5Group group = root.create_group("initial");
+  write_vectors(group, {{"p_error", "m, m, rad", Columns::kCoords, initial.p_error.data(), "p(0) - p_d(0)"},
+                        {"p_dot_error", "m/s, m/s, rad/s", Columns::kCoords, initial.p_dot_error.data(),
+                         "p_dot(0) - p_dot_d(0)"}});
+}
+
+// ---------------------------------------------------------------------------------------
+// Files
+
+void fsync_path(const std::string& path, int flags, bool required) {
+  const int fd = ::open(path.c_str(), flags);
+  const bool ok = fd >= 0 && ::fsync(fd) == 0;
+  const int err = errno;
+  if (fd >= 0) ::close(fd);
+  if (!ok && required) throw std::runtime_error("cannot sync '" + path + "': " + std::strerror(err));
+}
+
+std::string directory_of(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+} // namespace
+
+void write_simulation(H5Group& root, const StudyConfig& study, const SimulationResult& result) {
+  validate_trajectory(result);
+  write_root_attributes(root, study, result);
+  write_params(root, study, result);
+  write_controller(root, result);
+  write_reference(root, study.reference);
+  write_integrator(root, study.integrator);
+  write_initial(root, study.initial);
+  write_trajectory(root, result);
+}
+
+void write_simulation(const std::string& path, const StudyConfig& study, const SimulationResult& result) {
+  validate_trajectory(result); // before any file is touched
+  const std::string tmp = path + ".tmp";
+  try {
+    {
+      H5File file = H5File::create(tmp, H5File::Create::kTruncate);
+      {
+        H5Group root = file.root();
+        write_simulation(root, study, result);
+      }
+      file.close();
+    }
+    fsync_path(tmp, O_RDONLY, true);
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
+      throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + std::strerror(errno));
+    fsync_path(directory_of(path), O_RDONLY | O_DIRECTORY, false); // durability of the rename, best effort
+  } catch (...) {
+    ::unlink(tmp.c_str()); // not remove(): never delete a directory that happens to carry the name
+    throw;
+  }
+}
+
+} // namespace bipedmc

@@ -1,0 +1,119 @@
+// The bipedmc executable end to end: exit statuses, messages, and what it leaves on disk.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "io/hdf5_file.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int status;
+  std::string output; // stdout and stderr
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string(BIPEDMC_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int rc = pclose(pipe);
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
+}
+
+class CliTest : public ::testing::Test {
+protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("bipedmc_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  static std::string study(const std::string& name) {
+    return std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml";
+  }
+  fs::path dir_;
+};
+
+TEST_F(CliTest, SimulateWritesTheFileAndSucceeds) {
+  const std::string out = (dir_ / "nominal.h5").string();
+  const CliRun r = run("simulate " + study("nominal") + " --out " + out);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("status          ok"), std::string::npos) << r.output;
+  bipedmc::H5File f = bipedmc::H5File::open(out, bipedmc::H5File::Access::kReadOnly);
+  EXPECT_EQ(f.root().open_dataset("trajectory/tau").shape()[1], 6u);
+}
+
+struct BadStudy {
+  const char* name;
+  const char* text;
+  const char* key;
+};
+
+class CliBadStudy : public CliTest, public ::testing::WithParamInterface<BadStudy> {};
+
+TEST_P(CliBadStudy, ExitsTwoNamesKeyAndFileAndTouchesNoOutput) {
+  const std::string path = write("bad.toml", GetParam().text);
+  const std::string out = (dir_ / "out.h5").string();
+  const std::string existing = (dir_ / "existing.h5").string();
+  std::ofstream(existing) << "precious";
+  for (const std::string& target : {out, existing}) {
+    const CliRun r = run("simulate " + path + " --out " + target);
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find(path), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(GetParam().key), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(out));
+  std::ifstream in(existing);
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(content, "precious");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Studies, CliBadStudy,
+    ::testing::Values(BadStudy{"unknown_key", "[controller]\nLamda = 3\n", "controller.Lamda"},
+                      BadStudy{"wrong_type", "[controller]\nLambda = \"fast\"\n", "controller.Lambda"},
+                      BadStudy{"negative_mass", "[robot]\nm = [2.23, 5.28, -14.79, 5.28, 2.23]\n", "robot.m"},
+                      BadStudy{"error_out_of_range", "[perturbation]\nm = 1.0\n", "perturbation.m"},
+                      BadStudy{"lambda_not_positive", "[controller]\nLambda = 0\n", "controller.Lambda"},
+                      BadStudy{"syntax", "[controller\nLambda = 3\n", "invalid TOML"}),
+    [](const ::testing::TestParamInfo<BadStudy>& info) { return std::string(info.param.name); });
+
+TEST_F(CliTest, MissingStudyFileExitsTwo) {
+  const CliRun r = run("simulate " + (dir_ / "nope.toml").string() + " --out " + (dir_ / "o.h5").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("nope.toml"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "o.h5"));
+}
+
+TEST_F(CliTest, BadFlagsExitTwo) {
+  EXPECT_EQ(run("simulate").status, 2);
+  EXPECT_EQ(run("simulate " + study("nominal") + " --no-such-flag").status, 2);
+  EXPECT_EQ(run("no-such-command").status, 2);
+  EXPECT_EQ(run("--help").status, 0);
+}
+
+TEST_F(CliTest, InfeasibleSlidingConditionIsRefusedWithReason) {
+  // sigma = 0 makes nu = 1 / k_min > 1: (21) has no alpha, the design refuses.
+  const std::string path = write("infeasible.toml", "[controller]\nsigma = 0\nalpha_from_epsilon = true\n");
+  const CliRun r = run("simulate " + path + " --out " + (dir_ / "o.h5").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("nu"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "o.h5"));
+}
+
+} // namespace
