@@ -196,6 +196,9 @@ def read_dataset(
     units = read_attr(dset, "units", read_attr(dset, "unit", DEFAULT_UNITS.get(key, "")))
     if isinstance(units, list):
         units = tuple(units)
+    elif isinstance(units, str) and "," in units:
+        # the writer lists per-column units comma-separated, e.g. "m, m, rad"
+        units = tuple(u.strip() for u in units.split(","))
     columns = read_attr(dset, "columns", DEFAULT_COLUMNS.get(key, ()))
     if isinstance(columns, str):
         columns = tuple(c.strip() for c in columns.split(","))
