@@ -42,7 +42,7 @@ TEST(ClosedLoop, PaperCaseStaysInBoundaryLayerAndMeetsTrackingBound) {
   for (int i = 0; i < kNumCoords; ++i) {
     // Once |s_i| <= eps_i for all t (s(0) = 0 here, so there is no reaching phase), e_i is s_i
     // filtered by 1/(D + Lambda)^2 * D, whose impulse response (1 - Lambda t) exp(-Lambda t)
-    // has L1 norm 2 / (e Lambda): |e_i| <= 2 eps_i / (e Lambda_i)   (docs/controller.md).
+    // has L1 norm 2 / (e Lambda): |e_i| <= 2 eps_i / (e Lambda_i)   (src/control/README.md).
     const double eps = st.controller.epsilon[i];
     const double bound = 2.0 * eps / (std::exp(1.0) * st.controller.Lambda[i]);
     EXPECT_LE(r.s.col(i).cwiseAbs().maxCoeff(), eps) << "coordinate " << i << " left the boundary layer";

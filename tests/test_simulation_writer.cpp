@@ -129,6 +129,10 @@ SimulationResult make_result(Eigen::Index n) {
   fill(r.lambda, 12, n, 2);
   fill(r.grf_rear, 13, n, 2);
   fill(r.grf_front, 14, n, 2);
+  fill(r.delta_D, 16, n, 5);
+  fill(r.C_delta_D, 17, n, 3);
+  fill(r.switching_gain, 18, n, 3);
+  fill(r.k_row_min, 19, n, 3);
   r.mu_required.resize(n);
   for (Eigen::Index i = 0; i < n; ++i)
     r.mu_required(i) = (i % 10 == 7) ? kInf : std::abs(value(15, i, 0));
@@ -169,6 +173,10 @@ std::vector<Expected> expected_trajectory(const SimulationResult& r) {
       {"grf_rear", r.grf_rear.data(), {n, 2}, xy, "N"},
       {"grf_front", r.grf_front.data(), {n, 2}, xy, "N"},
       {"mu_required", r.mu_required.data(), {n}, {}, "1"},
+      {"delta_D", r.delta_D.data(), {n, 5}, links, "N m"},
+      {"C_delta_D", r.C_delta_D.data(), {n, 3}, coords, "m/s^2, m/s^2, rad/s^2"},
+      {"switching_gain", r.switching_gain.data(), {n, 3}, coords, "m/s^2, m/s^2, rad/s^2"},
+      {"k_row_min", r.k_row_min.data(), {n, 3}, coords, "1"},
   };
 }
 

@@ -1,5 +1,5 @@
 // Sub-commands of the bipedmc executable.  Each registers its options on the CLI11 app
-// and returns the process exit status when run (see docs/cli.md for the codes).
+// and returns the process exit status when run (see README.md, "Exit statuses" for the codes).
 #pragma once
 
 #include <functional>

@@ -8,4 +8,16 @@ const char* to_string(UncertaintyMode mode) {
 
 const char* to_string(Switching s) { return s == Switching::kTanh ? "tanh" : "sign"; }
 
+const char* to_string(SamplingDesign d) {
+  switch (d) {
+  case SamplingDesign::kRandom: return "random";
+  case SamplingDesign::kLatinHypercube: return "lhs";
+  case SamplingDesign::kSobol: return "sobol";
+  case SamplingDesign::kCorners: return "corners";
+  }
+  return "unknown";
+}
+
+const char* to_string(BoundSide s) { return s == BoundSide::kSymmetric ? "symmetric" : "one_sided"; }
+
 } // namespace bipedmc

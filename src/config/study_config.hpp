@@ -32,7 +32,7 @@ enum class Switching {
 const char* to_string(Switching s);
 
 /// Gains of the sliding mode controller (14)-(18) and of its Lyapunov design (20)-(21).
-/// Consistent reading of the paper's indices (docs/controller.md):
+/// Consistent reading of the paper's indices (src/control/README.md):
 ///  eta (5) bounds the torque-space uncertainty |Delta_D,k| <= eta_k, sigma (3) is a margin
 ///  in the sliding-variable space, alpha (3) the tanh slope, epsilon (3) the boundary layer.
 struct ControllerConfig {
@@ -55,10 +55,10 @@ struct QuinticBoundary {
 };
 
 /// DSP reference p_d(t) = (x_h, y_h, theta_3): one quintic per coordinate (C^2 at
-/// both ends by construction, docs/reference.md for the design and its numbers).
+/// both ends by construction, src/reference/README.md for the design and its numbers).
 struct ReferenceConfig {
   double duration = 0.1; ///< DSP duration [s]
-  // Defaults: the design of docs/reference.md.
+  // Defaults: the design of src/reference/README.md.
   QuinticBoundary x_h{0.31, 0.41, 0.85, 1.00, 1.0, -1.0};  ///< [m], [m/s], [m/s^2]
   QuinticBoundary y_h{0.42, 0.435, 0.00, 0.25, 5.5, 2.5};  ///< [m], [m/s], [m/s^2]
   QuinticBoundary theta_3{0.05, 0.00, 0.00, -0.35, 5.0, 5.0}; ///< [rad], [rad/s], [rad/s^2]
@@ -80,6 +80,44 @@ struct IntegratorConfig {
   long max_steps = 2000000;       ///< steps before the integration counts as failed
 };
 
+/// Sampling design of a campaign over the unit hypercube (src/campaign/README.md).
+enum class SamplingDesign {
+  kRandom,      ///< independent uniform points, one counter-based stream per sample
+  kLatinHypercube, ///< one point per stratum and dimension
+  kSobol,       ///< Sobol' sequence (Boost.Random) with a random digital shift from the seed
+  kCorners,     ///< vertices of the box: all 2^k, or a balanced two-level orthogonal array
+};
+const char* to_string(SamplingDesign d);
+
+/// Whether a relative error is drawn from [-E, +E] or, as the paper's phi_hat = (1 + E) phi, [0, E].
+enum class BoundSide { kSymmetric, kOneSided };
+const char* to_string(BoundSide s);
+
+/// The uncertainty box a campaign samples: per link and group a relative bound E >= 0.
+struct UncertaintyConfig {
+  UncertaintyMode mode = UncertaintyMode::kModelError;
+  BoundSide side = BoundSide::kSymmetric;
+  RelativeErrors bound{Vec5::Constant(0.4), Vec5::Constant(0.4), Vec5::Constant(0.1), Vec5::Constant(0.1)};
+  /// Optional symmetric bounds of the initial state error (DSP starts right after an
+  /// impact); zero bounds are not sampled.  [m, m, rad] and [m/s, m/s, rad/s].
+  Vec3 p_error_bound = Vec3::Zero();
+  Vec3 p_dot_error_bound = Vec3::Zero();
+};
+
+/// How many samples, drawn how, and run on how many threads.
+struct CampaignConfig {
+  long samples = 1000;            ///< N; replaced by the (epsilon, delta) bound when target_epsilon > 0
+  double target_epsilon = 0.0;    ///< probabilistic worst case: P(metric > max) <= epsilon ...
+  double target_delta = 0.0;      ///< ... with confidence 1 - delta; N >= ln(1/delta) / ln(1/(1 - epsilon))
+  unsigned long long seed = 1;    ///< seed of every random stream of the campaign
+  SamplingDesign design = SamplingDesign::kRandom;
+  int threads = 0;                ///< 0: all cores
+  int block = 128;                ///< samples per block written to disk at once
+  double mu_limit = 0.4;          ///< friction coefficient the report counts exceedances of
+  int worst_case_starts = 3;      ///< k worst samples the worst-case search starts from
+  int worst_case_evaluations = 60;///< simulations per start of the worst-case search
+};
+
 /// A complete study: everything needed to reproduce a run.
 struct StudyConfig {
   std::string name = "unnamed";
@@ -90,6 +128,8 @@ struct StudyConfig {
   ReferenceConfig reference;
   InitialStateConfig initial;
   IntegratorConfig integrator;
+  UncertaintyConfig uncertainty;
+  CampaignConfig campaign;
   std::string source_path; ///< study file it was read from
   std::string source_text; ///< the study file's text, stored in every output
 };

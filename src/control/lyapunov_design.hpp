@@ -1,4 +1,4 @@
-// The sliding condition (20) and the choice of alpha through (21); derivation in docs/controller.md.
+// The sliding condition (20) and the choice of alpha through (21); derivation in src/control/README.md.
 #pragma once
 
 #include <stdexcept>

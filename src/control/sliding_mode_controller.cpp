@@ -35,7 +35,7 @@ void SlidingModeController::compute(const ControllerInput& in, ControllerWorkspa
   const Eigen::LLT<Mat3> CCt_llt(CCt);
   out.T_eq = m.C.transpose() * CCt_llt.solve(out.u - m.B * in.p_dot) + m.h;
 
-  // Switching term of (17)/(18), consistent reading (docs/controller.md):
+  // Switching term of (17)/(18), consistent reading (src/control/README.md):
   //   T = T_hat - C_hat^- [ sw(alpha_j s_j) ((|C_hat| eta)_j + sigma_j) ]_j
   out.C_eta = m.C.cwiseAbs() * config_.eta;
   for (int j = 0; j < kNumCoords; ++j) {

@@ -137,6 +137,14 @@ constexpr TrajectoryField kTrajectoryFields[] = {
     {"mu_required", "1", Columns::kNone, view_of<&SimulationResult::mu_required>,
      "required friction coefficient: max over both feet of |F_x| / F_y",
      "+inf (IEEE) where a normal force F_y <= 0, i.e. contact lost; stored as is"},
+    {"delta_D", "N m", Columns::kLinks, view_of<&SimulationResult::delta_D>,
+     "torque-space uncertainty of the equivalent control, T_hat - T* (src/control/README.md)", nullptr},
+    {"C_delta_D", "m/s^2, m/s^2, rad/s^2", Columns::kCoords, view_of<&SimulationResult::C_delta_D>,
+     "C Delta_D, the s-space disturbance the switching term must cancel", nullptr},
+    {"switching_gain", "m/s^2, m/s^2, rad/s^2", Columns::kCoords, view_of<&SimulationResult::switching_gain>,
+     "(|C_hat| eta)_i + sigma_i, the amplitude of the switching term", nullptr},
+    {"k_row_min", "1", Columns::kCoords, view_of<&SimulationResult::k_row_min>,
+     "Gershgorin lower bound K_ii - sum_{j != i} |K_ij| of K = C C_hat^-", nullptr},
 };
 
 void validate_trajectory(const SimulationResult& result) {

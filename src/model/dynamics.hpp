@@ -11,7 +11,7 @@ Mat5 mass_matrix(const BipedModel& model, const Vec5& theta);
 Mat5 coriolis_matrix(const BipedModel& model, const Vec5& theta, const Vec5& theta_dot);
 /// G_i = dV/dtheta_i = -g_i sin(theta_i) [N m].  (A3) prints +g_i sin(theta_i); with the
 /// convention (3) (y = l cos theta) the potential V = sum m g y gives the minus sign,
-/// which tests/test_dynamics.cpp confirms by energy conservation (docs/model.md).
+/// which tests/test_dynamics.cpp confirms by energy conservation (src/model/README.md).
 Vec5 gravity_vector(const BipedModel& model, const Vec5& theta);
 /// The paper's shorthand "H" after (2): H(theta, theta_dot) theta_dot + G(theta) [N m].
 Vec5 bias_forces(const BipedModel& model, const Vec5& theta, const Vec5& theta_dot);

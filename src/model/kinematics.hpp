@@ -1,6 +1,8 @@
 // Forward and inverse kinematics of the five-link biped in the DSP, eqs. (1), (3)-(9).
 #pragma once
 
+#include <cmath>
+
 #include "model/biped_model.hpp"
 
 namespace bipedmc {
@@ -33,7 +35,7 @@ Mat25 constraint_jacobian(const BipedParams& params, const Vec5& theta);
 /// dJ/dt (2x5), (7).
 Mat25 constraint_jacobian_dot(const BipedParams& params, const Vec5& theta, const Vec5& theta_dot);
 
-/// W = [R; J] of (8)-(9).  det W = l1 l2 sin(th1 - th2) * l4 l5 sin(th4 - th5) (docs/model.md).
+/// W = [R; J] of (8)-(9).  det W = l1 l2 sin(th1 - th2) * l4 l5 sin(th4 - th5) (src/model/README.md).
 Mat5 stacked_jacobian(const Mat35& R, const Mat25& J);
 
 /// Outcome of the closed-form inverse kinematics.
@@ -57,7 +59,7 @@ struct InverseKinematics {
 
 /// Closed-form inverse kinematics of p = (x_h, y_h, theta_3) with both feet on the
 /// ground (rear tip at the origin, front tip at (L, 0)) and both knees bent forward
-/// (the knee lies ahead of the line from hip to foot), see docs/model.md.
+/// (the knee lies ahead of the line from hip to foot), see src/model/README.md.
 InverseKinematics inverse_kinematics(const BipedParams& params, const Vec3& p);
 
 } // namespace bipedmc

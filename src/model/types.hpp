@@ -1,6 +1,6 @@
 // Fixed-size Eigen types and named indices used everywhere in bipedmc.
 //
-// Conventions (written once, used everywhere; see docs/conventions.md):
+// Conventions (written once, used everywhere; see src/model/README.md):
 //  * SI units: m, kg, s, N, N m, rad.
 //  * World frame: x forward (walking direction), y up, origin at the rear foot tip.
 //  * Absolute link angle theta_i is measured from the upward vertical towards +x,
@@ -32,7 +32,7 @@ enum Link : int {
 enum Coord : int { kHipX = 0, kHipY = 1, kTrunk = 2 };
 
 /// Actuated joints.  tau_j is conjugate to the anatomical joint angle q_j
-/// (distal link minus proximal link, torso is the root); see docs/conventions.md.
+/// (distal link minus proximal link, torso is the root); see src/model/README.md.
 enum Actuator : int {
   kRearAnkle = 0,  ///< passive in the DSP: always zero
   kRearKnee = 1,

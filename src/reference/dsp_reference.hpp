@@ -1,4 +1,4 @@
-// Reference trajectory of the DSP, p_d(t) = (x_h, y_h, theta_3); design in docs/reference.md.
+// Reference trajectory of the DSP, p_d(t) = (x_h, y_h, theta_3); design in src/reference/README.md.
 #pragma once
 
 #include "config/study_config.hpp"

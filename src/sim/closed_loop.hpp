@@ -58,6 +58,7 @@ public:
   void rhs(const State& x, State& dxdt, double t, LoopWorkspace& ws) const;
 
   const BipedModel& plant() const { return plant_; }
+  const SlidingModeController& controller() const { return controller_; }
   const DspReference& reference() const { return reference_; }
 
 private:

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include <boost/numeric/odeint.hpp>
+#include <Eigen/Cholesky>
 
 #include "control/lyapunov_design.hpp"
 #include "model/actuation.hpp"
@@ -52,12 +53,15 @@ void allocate(SimulationResult& r, int n) {
   for (Series* s : {&r.p, &r.p_dot, &r.p_ref, &r.p_dot_ref, &r.e, &r.s}) s->resize(n, kNumCoords);
   for (Series* s : {&r.lambda, &r.grf_rear, &r.grf_front}) s->resize(n, 2);
   r.mu_required.resize(n);
+  r.delta_D.resize(n, kNumLinks);
+  for (Series* s : {&r.C_delta_D, &r.switching_gain, &r.k_row_min}) s->resize(n, kNumCoords);
 }
 
 void truncate(SimulationResult& r, int n) {
   r.t.conservativeResize(n);
   for (Series* s : {&r.theta, &r.theta_dot, &r.theta_ddot, &r.T, &r.tau, &r.p, &r.p_dot, &r.p_ref, &r.p_dot_ref,
-                    &r.e, &r.s, &r.lambda, &r.grf_rear, &r.grf_front}) {
+                    &r.e, &r.s, &r.lambda, &r.grf_rear, &r.grf_front, &r.delta_D, &r.C_delta_D,
+                    &r.switching_gain, &r.k_row_min}) {
     s->conservativeResize(n, s->cols());
   }
   r.mu_required.conservativeResize(n);
@@ -88,6 +92,20 @@ void record(const ClosedLoop& loop, const State& x, double t, int k, LoopWorkspa
   r.grf_front.row(k) = lambda.transpose();
   r.grf_rear.row(k) = rear.transpose();
   r.mu_required[k] = std::max(friction_ratio(rear), friction_ratio(lambda));
+
+  // Lyapunov diagnostics: T* = C^-(u - B p_dot) + H with the true model, K = C C_hat^-.
+  const Mat35& C = ws.plant.C;
+  const Mat35& C_hat = ws.controller.model_hat.C;
+  const Vec5 T_star = pseudo_inverse_apply(C, s.control.u - ws.plant.B * s.p_dot) + ws.plant.h;
+  const Vec5 delta_D = s.control.T_eq - T_star;
+  const Mat3 CCt_hat = C_hat * C_hat.transpose();
+  const Mat3 K = C * C_hat.transpose() * CCt_hat.llt().solve(Mat3::Identity());
+  r.delta_D.row(k) = delta_D.transpose();
+  r.C_delta_D.row(k) = (C * delta_D).transpose();
+  r.switching_gain.row(k) = (s.control.C_eta + loop.controller().config().sigma).transpose();
+  for (int i = 0; i < kNumCoords; ++i) {
+    r.k_row_min(k, i) = K(i, i) - (K.row(i).cwiseAbs().sum() - std::abs(K(i, i)));
+  }
 }
 
 bool finite(const State& x) {

@@ -50,6 +50,13 @@ struct SimulationResult {
   Series grf_front;      ///< N x 2, ground force on the front foot [N]
   Eigen::VectorXd mu_required; ///< N, max over both feet of |F_x| / F_y (inf when F_y <= 0)
 
+  // Lyapunov diagnostics of (19)-(21) along the motion, with the true and the estimated
+  // model both known (src/control/README.md).
+  Series delta_D;        ///< N x 5, torque-space uncertainty Delta_D = T_hat - T* [N m]
+  Series C_delta_D;      ///< N x 3, C Delta_D, what the switching term must cancel [m/s^2, rad/s^2]
+  Series switching_gain; ///< N x 3, (|C_hat| eta)_i + sigma_i [m/s^2, rad/s^2]
+  Series k_row_min;      ///< N x 3, K_ii - sum_{j != i} |K_ij| of K = C C_hat^- (Gershgorin) [-]
+
   long steps = 0;          ///< accepted integrator steps
   long rhs_evaluations = 0;///< right-hand-side evaluations
   double wall_time = 0.0;  ///< [s]
