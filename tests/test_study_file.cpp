@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 namespace bipedmc {
 namespace {
@@ -88,6 +89,24 @@ void expect_config_eq(const StudyConfig& a, const StudyConfig& b) {
   EXPECT_DOUBLE_EQ(a.integrator.dt_output, b.integrator.dt_output);
   EXPECT_DOUBLE_EQ(a.integrator.dt_fixed, b.integrator.dt_fixed);
   EXPECT_EQ(a.integrator.max_steps, b.integrator.max_steps);
+  EXPECT_EQ(a.uncertainty.mode, b.uncertainty.mode);
+  EXPECT_EQ(a.uncertainty.side, b.uncertainty.side);
+  expect_vec_eq(a.uncertainty.bound.m, b.uncertainty.bound.m);
+  expect_vec_eq(a.uncertainty.bound.I, b.uncertainty.bound.I);
+  expect_vec_eq(a.uncertainty.bound.l, b.uncertainty.bound.l);
+  expect_vec_eq(a.uncertainty.bound.d, b.uncertainty.bound.d);
+  expect_vec_eq(a.uncertainty.p_error_bound, b.uncertainty.p_error_bound);
+  expect_vec_eq(a.uncertainty.p_dot_error_bound, b.uncertainty.p_dot_error_bound);
+  EXPECT_EQ(a.campaign.samples, b.campaign.samples);
+  EXPECT_DOUBLE_EQ(a.campaign.target_epsilon, b.campaign.target_epsilon);
+  EXPECT_DOUBLE_EQ(a.campaign.target_delta, b.campaign.target_delta);
+  EXPECT_EQ(a.campaign.seed, b.campaign.seed);
+  EXPECT_EQ(a.campaign.design, b.campaign.design);
+  EXPECT_EQ(a.campaign.threads, b.campaign.threads);
+  EXPECT_EQ(a.campaign.block, b.campaign.block);
+  EXPECT_DOUBLE_EQ(a.campaign.mu_limit, b.campaign.mu_limit);
+  EXPECT_EQ(a.campaign.worst_case_starts, b.campaign.worst_case_starts);
+  EXPECT_EQ(a.campaign.worst_case_evaluations, b.campaign.worst_case_evaluations);
 }
 
 /// Writes `text` to a fresh file in the test's temporary directory and returns its path.
@@ -106,9 +125,31 @@ TEST(StudyFile, EmptyFileGivesDefaults) {
   EXPECT_TRUE(cfg.source_text.empty());
 }
 
+TEST(StudyFile, UncertaintyAndCampaignDefaults) {
+  const StudyConfig cfg = parse("");
+  EXPECT_EQ(cfg.uncertainty.mode, UncertaintyMode::kModelError);
+  EXPECT_EQ(cfg.uncertainty.side, BoundSide::kSymmetric);
+  expect_vec_eq(cfg.uncertainty.bound.m, Vec5::Constant(0.4));
+  expect_vec_eq(cfg.uncertainty.bound.I, Vec5::Constant(0.4));
+  expect_vec_eq(cfg.uncertainty.bound.l, Vec5::Constant(0.1));
+  expect_vec_eq(cfg.uncertainty.bound.d, Vec5::Constant(0.1));
+  expect_vec_eq(cfg.uncertainty.p_error_bound, Vec3::Zero());
+  expect_vec_eq(cfg.uncertainty.p_dot_error_bound, Vec3::Zero());
+  EXPECT_EQ(cfg.campaign.samples, 1000);
+  EXPECT_DOUBLE_EQ(cfg.campaign.target_epsilon, 0.0);
+  EXPECT_DOUBLE_EQ(cfg.campaign.target_delta, 0.0);
+  EXPECT_EQ(cfg.campaign.seed, 1u);
+  EXPECT_EQ(cfg.campaign.design, SamplingDesign::kRandom);
+  EXPECT_EQ(cfg.campaign.threads, 0);
+  EXPECT_EQ(cfg.campaign.block, 128);
+  EXPECT_DOUBLE_EQ(cfg.campaign.mu_limit, 0.4);
+  EXPECT_EQ(cfg.campaign.worst_case_starts, 3);
+  EXPECT_EQ(cfg.campaign.worst_case_evaluations, 60);
+}
+
 TEST(StudyFile, EmptySectionsAndCommentsGiveDefaults) {
   const std::string text = "# only comments\n[study]\n[robot]\n[perturbation]\n[controller]\n[reference]\n"
-                           "x_h = {}\n[initial]\n[integrator]\n";
+                           "x_h = {}\n[initial]\n[integrator]\n[uncertainty]\n[campaign]\n";
   const StudyConfig cfg = parse(text);
   expect_config_eq(cfg, StudyConfig{});
   EXPECT_EQ(cfg.source_text, text);
@@ -163,6 +204,28 @@ rel_tol = 1e-7
 dt_output = 0.002
 dt_fixed = 1e-6
 max_steps = 12345
+
+[uncertainty]
+mode = "plant_variation"
+side = "one_sided"
+m = [0.4, 0.4, 0.2, 0.4, 0.4]
+I = 0.3
+l = 0
+d = [0.05, 0.1, 0.15, 0.2, 0.25]
+p_error = [0.001, 0.002, 0.01]
+p_dot_error = [0.01, 0, 0.1]
+
+[campaign]
+samples = 500
+target_epsilon = 0.01
+target_delta = 0.001
+seed = 42
+design = "sobol"
+threads = 4
+block = 64
+mu_limit = 0.6
+worst_case_starts = 5
+worst_case_evaluations = 0
 )";
 
 TEST(StudyFile, FullExampleReadsEveryKey) {
@@ -201,6 +264,24 @@ TEST(StudyFile, FullExampleReadsEveryKey) {
   expected.integrator.dt_output = 0.002;
   expected.integrator.dt_fixed = 1e-6;
   expected.integrator.max_steps = 12345;
+  expected.uncertainty.mode = UncertaintyMode::kPlantVariation;
+  expected.uncertainty.side = BoundSide::kOneSided;
+  expected.uncertainty.bound.m = vec5(0.4, 0.4, 0.2, 0.4, 0.4);
+  expected.uncertainty.bound.I = Vec5::Constant(0.3);
+  expected.uncertainty.bound.l = Vec5::Zero();
+  expected.uncertainty.bound.d = vec5(0.05, 0.1, 0.15, 0.2, 0.25);
+  expected.uncertainty.p_error_bound = vec3(0.001, 0.002, 0.01);
+  expected.uncertainty.p_dot_error_bound = vec3(0.01, 0, 0.1);
+  expected.campaign.samples = 500;
+  expected.campaign.target_epsilon = 0.01;
+  expected.campaign.target_delta = 0.001;
+  expected.campaign.seed = 42;
+  expected.campaign.design = SamplingDesign::kSobol;
+  expected.campaign.threads = 4;
+  expected.campaign.block = 64;
+  expected.campaign.mu_limit = 0.6;
+  expected.campaign.worst_case_starts = 5;
+  expected.campaign.worst_case_evaluations = 0;
 
   const StudyConfig cfg = parse(kFullStudy);
   expect_config_eq(cfg, expected);
@@ -263,6 +344,29 @@ TEST(StudyFile, DirectionTableMissingGroupsArePlusOne) {
   expect_vec_eq(cfg.perturbation.errors.d, Vec5::Constant(-0.05));
 }
 
+TEST(StudyFile, UncertaintyPartialOverrideKeepsOtherBounds) {
+  const StudyConfig cfg = parse("[uncertainty]\nm = [0.4, 0.4, 0.2, 0.4, 0.4]\np_error = 0.005\n");
+  expect_vec_eq(cfg.uncertainty.bound.m, vec5(0.4, 0.4, 0.2, 0.4, 0.4));
+  expect_vec_eq(cfg.uncertainty.bound.I, Vec5::Constant(0.4));
+  expect_vec_eq(cfg.uncertainty.bound.d, Vec5::Constant(0.1));
+  expect_vec_eq(cfg.uncertainty.p_error_bound, Vec3::Constant(0.005));
+  expect_vec_eq(cfg.uncertainty.p_dot_error_bound, Vec3::Zero());
+}
+
+TEST(StudyFile, CampaignDesignsAndLargeSeed) {
+  const std::pair<const char*, SamplingDesign> designs[] = {{"random", SamplingDesign::kRandom},
+                                                            {"lhs", SamplingDesign::kLatinHypercube},
+                                                            {"sobol", SamplingDesign::kSobol},
+                                                            {"corners", SamplingDesign::kCorners}};
+  for (const auto& [name, design] : designs) {
+    const StudyConfig cfg = parse(std::string("[campaign]\ndesign = \"") + name + "\"\n");
+    EXPECT_EQ(cfg.campaign.design, design) << name;
+    EXPECT_STREQ(to_string(cfg.campaign.design), name);
+  }
+  const StudyConfig cfg = parse("[campaign]\nseed = 9223372036854775807\n");
+  EXPECT_EQ(cfg.campaign.seed, 9223372036854775807ull);
+}
+
 TEST(StudyFile, QuinticSubsetKeepsStructDefaults) {
   const StudyConfig cfg = parse("[reference]\nx_h = { end = 0.41 }\n");
   QuinticBoundary expected = ReferenceConfig{}.x_h;
@@ -310,6 +414,8 @@ const BadInput kBadInputs[] = {
     {"UnknownTopLevelKey", "name = \"x\"\n", "name", "unknown key"},
     {"UnknownQuinticKey", "[reference]\nx_h = { begin = 0.3 }\n", "reference.x_h.begin", "unknown key"},
     {"UnknownReferenceTable", "[reference.z_h]\nstart = 0\n", "reference.z_h", "unknown section"},
+    {"UnknownCampaignKey", "[campaign]\nsample = 10\n", "campaign.sample", "unknown key"},
+    {"UnknownUncertaintyKey", "[uncertainty]\ng = 0.1\n", "uncertainty.g", "unknown key"},
     {"UnknownDirectionGroup", "[perturbation]\ndirection = { m = 1, g = 1 }\n", "perturbation.direction.g",
      "unknown key"},
     // wrong types
@@ -323,6 +429,9 @@ const BadInput kBadInputs[] = {
     {"NumberForString", "[study]\nname = 3\n", "study.name", "expected a string, got integer"},
     {"NumberForEnum", "[controller]\nswitching = 1\n", "controller.switching", "expected a string"},
     {"FloatForInteger", "[integrator]\nmax_steps = 1e6\n", "integrator.max_steps", "expected an integer"},
+    {"FractionalSamples", "[campaign]\nsamples = 1.5\n", "campaign.samples",
+     "expected an integer, got floating"},
+    {"FloatThreads", "[campaign]\nthreads = 4.0\n", "campaign.threads", "expected an integer"},
     {"SectionNotTable", "controller = 3\n", "controller", "expected a table, got integer"},
     {"QuinticNotTable", "[reference]\nx_h = [0.29, 0.39]\n", "reference.x_h", "expected a table, got array"},
     {"DateForNumber", "[robot]\ng = 1979-05-27\n", "robot.g", "expected a number"},
@@ -330,6 +439,7 @@ const BadInput kBadInputs[] = {
     // wrong array length
     {"ShortVec3", "[controller]\nLambda = [20, 20]\n", "controller.Lambda", "got an array of 2"},
     {"LongVec5", "[robot]\nm = [1, 2, 3, 4, 5, 6]\n", "robot.m", "array of 5 numbers, got an array of 6"},
+    {"UncertaintyBoundShort", "[uncertainty]\nl = [0.1, 0.1]\n", "uncertainty.l", "got an array of 2"},
     {"Vec3GivenFive", "[initial]\np_error = [0, 0, 0, 0, 0]\n", "initial.p_error", "got an array of 5"},
     // out of range
     {"NegativeMass", "[robot]\nm = -2.23\n", "robot.m", "must be > 0, got -2.23"},
@@ -361,12 +471,46 @@ const BadInput kBadInputs[] = {
     {"ZeroMaxSteps", "[integrator]\nmax_steps = 0\n", "integrator.max_steps", "must be > 0, got 0"},
     {"OutputStepBeyondDuration", "[reference]\nduration = 0.1\n[integrator]\ndt_output = 0.2\n",
      "integrator.dt_output", "must be <= reference.duration = 0.1, got 0.2"},
+    {"UncertaintyBoundOne", "[uncertainty]\nm = 1.0\n", "uncertainty.m", "must be in [0, 1), got 1"},
+    {"UncertaintyBoundNegative", "[uncertainty]\nI = -0.1\n", "uncertainty.I", "must be in [0, 1), got -0.1"},
+    {"UncertaintyBoundNegativeElement", "[uncertainty]\nd = [0.1, 0.1, -0.05, 0.1, 0.1]\n", "uncertainty.d",
+     "element 3 of 5: must be in [0, 1), got -0.05"},
+    {"NegativeInitialErrorBound", "[uncertainty]\np_error = [0, -0.01, 0]\n", "uncertainty.p_error",
+     "element 2 of 3: must be >= 0, got -0.01"},
+    {"NegativeInitialRateBound", "[uncertainty]\np_dot_error = -1\n", "uncertainty.p_dot_error",
+     "must be >= 0, got -1"},
+    {"ZeroSamples", "[campaign]\nsamples = 0\n", "campaign.samples", "must be > 0, got 0"},
+    {"EpsilonWithoutDelta", "[campaign]\ntarget_epsilon = 0.01\n", "campaign.target_delta",
+     "missing: must be given together with campaign.target_epsilon"},
+    {"DeltaWithoutEpsilon", "[campaign]\ntarget_delta = 0.01\n", "campaign.target_epsilon",
+     "missing: must be given together with campaign.target_delta"},
+    {"EpsilonOne", "[campaign]\ntarget_epsilon = 1\ntarget_delta = 0.01\n", "campaign.target_epsilon",
+     "must be in (0, 1), got 1"},
+    {"DeltaZero", "[campaign]\ntarget_epsilon = 0.01\ntarget_delta = 0\n", "campaign.target_delta",
+     "must be in (0, 1), got 0"},
+    {"NegativeSeed", "[campaign]\nseed = -1\n", "campaign.seed", "must be >= 0, got -1"},
+    {"NegativeThreads", "[campaign]\nthreads = -2\n", "campaign.threads", "must be >= 0, got -2"},
+    {"ThreadsBeyondInt", "[campaign]\nthreads = 3000000000\n", "campaign.threads",
+     "must be in [-2147483648, 2147483647], got 3000000000"},
+    {"ZeroBlock", "[campaign]\nblock = 0\n", "campaign.block", "must be > 0, got 0"},
+    {"ZeroMuLimit", "[campaign]\nmu_limit = 0\n", "campaign.mu_limit", "must be > 0, got 0"},
+    {"NegativeWorstCaseStarts", "[campaign]\nworst_case_starts = -1\n", "campaign.worst_case_starts",
+     "must be >= 0, got -1"},
+    {"NegativeWorstCaseEvaluations", "[campaign]\nworst_case_evaluations = -3\n",
+     "campaign.worst_case_evaluations", "must be >= 0, got -3"},
     // bad enum strings
     {"BadSwitching", "[controller]\nswitching = \"sat\"\n", "controller.switching",
      "must be one of \"tanh\", \"sign\", got \"sat\""},
     {"BadMode", "[perturbation]\nmode = \"model\"\n", "perturbation.mode",
      "\"model_error\", \"plant_variation\""},
     {"BadStepper", "[integrator]\nstepper = \"euler\"\n", "integrator.stepper", "\"dopri5\", \"rk4\""},
+    {"BadUncertaintyMode", "[uncertainty]\nmode = \"both\"\n", "uncertainty.mode",
+     "\"model_error\", \"plant_variation\""},
+    {"BadSide", "[uncertainty]\nside = \"two_sided\"\n", "uncertainty.side",
+     "must be one of \"symmetric\", \"one_sided\", got \"two_sided\""},
+    {"BadDesign", "[campaign]\ndesign = \"halton\"\n", "campaign.design",
+     "must be one of \"random\", \"lhs\", \"sobol\", \"corners\", got \"halton\""},
+    {"NumberForDesign", "[campaign]\ndesign = 1\n", "campaign.design", "expected a string, got integer"},
 };
 
 INSTANTIATE_TEST_SUITE_P(All, StudyFileBadInput, ::testing::ValuesIn(kBadInputs),
@@ -381,6 +525,15 @@ TEST(StudyFile, MessageFormatMatchesTheDocumentedExample) {
 TEST(StudyFile, UnknownKeyListsTheAllowedKeys) {
   const StudyError e = parse_error("[initial]\np_err = 0\n");
   EXPECT_NE(std::string(e.what()).find("allowed: p_error, p_dot_error"), std::string::npos) << e.what();
+}
+
+TEST(StudyFile, CampaignUnknownKeyListsTheAllowedKeys) {
+  const StudyError e = parse_error("[campaign]\nthread = 2\n");
+  EXPECT_NE(
+      std::string(e.what()).find("allowed: samples, target_epsilon, target_delta, seed, design, threads, "
+                                 "block, mu_limit, worst_case_starts, worst_case_evaluations"),
+      std::string::npos)
+      << e.what();
 }
 
 TEST(StudyFile, InvalidTomlGivesOneLineWithPosition) {

@@ -14,6 +14,13 @@
 //   [initial]      p_error, p_dot_error (vec3)
 //   [integrator]   stepper = "dopri5" | "rk4", abs_tol, rel_tol, dt_fixed (> 0),
 //                  dt_output in (0, reference.duration], max_steps (integer > 0)
+//   [uncertainty]  mode = "model_error" | "plant_variation", side = "symmetric" | "one_sided"
+//                  m, I, l, d: vec5 relative bounds E in [0, 1)
+//                  p_error, p_dot_error: vec3 symmetric initial-error bounds, >= 0
+//   [campaign]     samples (integer > 0), seed, threads (0: all cores), worst_case_starts,
+//                  worst_case_evaluations (integers >= 0), block (integer > 0),
+//                  design = "random" | "lhs" | "sobol" | "corners", mu_limit > 0,
+//                  target_epsilon, target_delta in (0, 1): both or neither
 //
 // A vecN is a number (broadcast to all N entries) or an array of exactly N numbers;
 // integers are accepted wherever a number is.  Numbers must be finite.
@@ -27,6 +34,7 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -38,6 +46,7 @@
 #include <map>
 #include <regex>
 #include <sstream>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -114,6 +123,7 @@ constexpr Interval kNonNegative{0.0, kInf, false, false};
 constexpr Interval kUnitFraction{0.0, 1.0, false, true}; ///< [0, 1), relative error magnitudes
 constexpr Interval kKMin{0.0, 2.0, true, false};         ///< (0, 2]
 constexpr Interval kAboveOne{1.0, kInf, true, false};
+constexpr Interval kOpenUnit{0.0, 1.0, true, true}; ///< (0, 1), probabilities
 
 std::string type_name(const Value& v) {
   std::ostringstream out;
@@ -156,6 +166,8 @@ public:
     return it == entries.end() ? nullptr : &it->second;
   }
 
+  bool has(const std::string& key) { return find(key) != nullptr; }
+
   bool has_table(const std::string& key) {
     const Value* v = find(key);
     return v != nullptr && v->is_table();
@@ -186,13 +198,23 @@ public:
     if (const Value* v = find(key)) out = number(key, *v, range, "");
   }
 
-  /// An integer (a float is refused).
-  void read(const std::string& key, long& out, const Interval& range) {
+  /// An integer (a float is refused) in `range` that `Int` can hold.
+  template <typename Int, typename = std::enable_if_t<std::is_integral_v<Int> && !std::is_same_v<Int, bool>>>
+  void read(const std::string& key, Int& out, const Interval& range) {
     const Value* v = find(key);
     if (v == nullptr) return;
-    const auto n = typed(key, *v, toml::value_t::integer, "an integer").as_integer();
+    const std::int64_t n = typed(key, *v, toml::value_t::integer, "an integer").as_integer();
     if (!range.contains(static_cast<double>(n))) fail(key, range.describe() + ", got " + std::to_string(n));
-    out = static_cast<long>(n);
+    using Limits = std::numeric_limits<Int>;
+    bool fits;
+    if constexpr (std::is_signed_v<Int>)
+      fits = n >= static_cast<std::int64_t>(Limits::min()) && n <= static_cast<std::int64_t>(Limits::max());
+    else
+      fits = n >= 0 && static_cast<std::uint64_t>(n) <= static_cast<std::uint64_t>(Limits::max());
+    if (!fits)
+      fail(key, "must be in [" + std::to_string(Limits::min()) + ", " + std::to_string(Limits::max()) +
+                    "], got " + std::to_string(n));
+    out = static_cast<Int>(n);
   }
 
   void read(const std::string& key, bool& out) {
@@ -375,6 +397,43 @@ void read_integrator(TableReader& t, IntegratorConfig& c) {
   t.read("max_steps", c.max_steps, kPositive);
 }
 
+void read_uncertainty(TableReader& t, UncertaintyConfig& u) {
+  t.read_choice(
+      "mode",
+      {{"model_error", UncertaintyMode::kModelError}, {"plant_variation", UncertaintyMode::kPlantVariation}},
+      u.mode);
+  t.read_choice("side", {{"symmetric", BoundSide::kSymmetric}, {"one_sided", BoundSide::kOneSided}}, u.side);
+  for (const auto& group : kParamGroups)
+    t.read(group.key, u.bound.*group.error, kUnitFraction);
+  t.read("p_error", u.p_error_bound, kNonNegative);
+  t.read("p_dot_error", u.p_dot_error_bound, kNonNegative);
+}
+
+void read_campaign(TableReader& t, CampaignConfig& c) {
+  t.read("samples", c.samples, kPositive);
+  const bool has_epsilon = t.has("target_epsilon");
+  const bool has_delta = t.has("target_delta");
+  t.read("target_epsilon", c.target_epsilon, kOpenUnit);
+  t.read("target_delta", c.target_delta, kOpenUnit);
+  if (has_epsilon != has_delta) {
+    const char* missing = has_epsilon ? "target_delta" : "target_epsilon";
+    const char* given = has_epsilon ? "target_epsilon" : "target_delta";
+    t.fail(missing, "missing: must be given together with " + t.path_of(given));
+  }
+  t.read("seed", c.seed, kNonNegative);
+  t.read_choice("design",
+                {{"random", SamplingDesign::kRandom},
+                 {"lhs", SamplingDesign::kLatinHypercube},
+                 {"sobol", SamplingDesign::kSobol},
+                 {"corners", SamplingDesign::kCorners}},
+                c.design);
+  t.read("threads", c.threads, kNonNegative);
+  t.read("block", c.block, kPositive);
+  t.read("mu_limit", c.mu_limit, kPositive);
+  t.read("worst_case_starts", c.worst_case_starts, kNonNegative);
+  t.read("worst_case_evaluations", c.worst_case_evaluations, kNonNegative);
+}
+
 /// Checks between sections, once all of them are read.
 void check_consistency(const TableReader& root, const StudyConfig& cfg) {
   if (cfg.integrator.dt_output > cfg.reference.duration)
@@ -393,6 +452,8 @@ StudyConfig read_study(const Value& document, const std::string& file) {
   root.section("reference", read_reference, cfg.reference);
   root.section("initial", read_initial, cfg.initial);
   root.section("integrator", read_integrator, cfg.integrator);
+  root.section("uncertainty", read_uncertainty, cfg.uncertainty);
+  root.section("campaign", read_campaign, cfg.campaign);
   root.finish();
   check_consistency(root, cfg);
   return cfg;
