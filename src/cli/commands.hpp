@@ -18,5 +18,7 @@ enum ExitCode : int {
 
 /// Adds `simulate` to the app; the returned function runs it after parsing.
 std::function<int()> add_simulate_command(CLI::App& app);
+/// Adds `campaign`.
+std::function<int()> add_campaign_command(CLI::App& app);
 
 } // namespace bipedmc::cli

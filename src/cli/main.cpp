@@ -1,5 +1,7 @@
 // bipedmc: robustness of the sliding mode control of a five-link biped in double support.
 #include <iostream>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "cli/commands.hpp"
@@ -9,7 +11,10 @@ int main(int argc, char** argv) {
                "double support phase under sliding mode control"};
   app.set_version_flag("--version", std::string("bipedmc ") + BIPEDMC_VERSION);
   app.require_subcommand(1);
-  const auto simulate = bipedmc::cli::add_simulate_command(app);
+  const std::vector<std::pair<std::string, std::function<int()>>> commands = {
+      {"simulate", bipedmc::cli::add_simulate_command(app)},
+      {"campaign", bipedmc::cli::add_campaign_command(app)},
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -17,7 +22,9 @@ int main(int argc, char** argv) {
     return code == 0 ? bipedmc::cli::kExitOk : bipedmc::cli::kExitBadInput;
   }
   for (CLI::App* sub : app.get_subcommands()) {
-    if (sub->get_name() == "simulate") return simulate();
+    for (const auto& [name, command] : commands) {
+      if (sub->get_name() == name) return command();
+    }
   }
   return bipedmc::cli::kExitBadInput;
 }

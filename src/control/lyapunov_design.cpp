@@ -26,7 +26,7 @@ Vec3 max_nu_along_reference(const BipedModel& estimate, const ControllerConfig& 
     if (ik.status != KinematicStatus::kOk) {
       std::ostringstream msg;
       msg << "reference at t = " << t << " s is not reachable by the estimated model: " << to_string(ik.status);
-      throw DesignError(msg.str());
+      throw DesignError(DesignError::Kind::kUnreachable, msg.str());
     }
     const Vec5 theta_dot =
         joint_velocity(task_jacobian(estimate.params, ik.theta), constraint_jacobian(estimate.params, ik.theta), r.p_dot);
@@ -43,7 +43,7 @@ Vec3 alpha_from_nu(const Vec3& nu, const Vec3& epsilon, double safety) {
       std::ostringstream msg;
       msg << "sliding condition (20) cannot hold for coordinate " << i << ": nu = " << nu[i]
           << " >= 1; increase sigma or k_min";
-      throw DesignError(msg.str());
+      throw DesignError(DesignError::Kind::kInfeasible, msg.str());
     }
     alpha[i] = safety * std::log((1.0 + nu[i]) / (1.0 - nu[i])) / (2.0 * epsilon[i]);
   }

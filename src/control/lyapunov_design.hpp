@@ -24,7 +24,15 @@ Vec3 alpha_from_nu(const Vec3& nu, const Vec3& epsilon, double safety);
 
 class DesignError : public std::runtime_error {
 public:
-  using std::runtime_error::runtime_error;
+  enum class Kind {
+    kUnreachable, ///< the estimated model cannot reach the reference
+    kInfeasible,  ///< some nu_i >= 1: no alpha satisfies (20)
+  };
+  DesignError(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
+  Kind kind() const { return kind_; }
+
+private:
+  Kind kind_;
 };
 
 } // namespace bipedmc

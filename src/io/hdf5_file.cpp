@@ -307,6 +307,69 @@ void append_dataset_rows(hid_t dset, const std::string& where, const T* data, hs
         "append to dataset", where);
 }
 
+/// Selects rows [first, first + rows) of a 1-D or 2-D dataset with `cols` columns.
+struct RowSelection {
+  H5Id file_space;
+  H5Id mem_space;
+};
+
+RowSelection select_rows(hid_t dset, const std::string& where, hsize_t first, hsize_t rows, hsize_t cols) {
+  H5Id space = owned(H5Dget_space(dset), H5Sclose, "read the shape of dataset", where);
+  const std::vector<hsize_t> dims = space_dims(space.get(), where);
+  const bool shape_ok = (dims.size() == 1 && cols == 1) || (dims.size() == 2 && dims[1] == cols);
+  if (!shape_ok)
+    throw std::invalid_argument(std::to_string(cols) + " columns do not fit dataset '" + where + "'");
+  if (first + rows > dims[0])
+    throw std::out_of_range("rows " + std::to_string(first) + ".." + std::to_string(first + rows) +
+                            " are outside dataset '" + where + "' of " + std::to_string(dims[0]) + " rows");
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = first;
+  count[0] = rows;
+  check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+        "select rows of dataset", where);
+  return {std::move(space), simple_space(count, nullptr, where)};
+}
+
+template <class T>
+void write_dataset_rows(hid_t dset, const std::string& where, hsize_t first, const T* data, hsize_t rows,
+                        hsize_t cols) {
+  if (rows == 0) return;
+  const RowSelection sel = select_rows(dset, where, first, rows, cols);
+  check(H5Dwrite(dset, Traits<T>::mem(), sel.mem_space.get(), sel.file_space.get(), H5P_DEFAULT, data),
+        "write rows of dataset", where);
+}
+
+template <class T>
+void read_dataset_rows(hid_t dset, const std::string& where, hsize_t first, T* data, hsize_t rows, hsize_t cols) {
+  if (rows == 0) return;
+  const RowSelection sel = select_rows(dset, where, first, rows, cols);
+  check(H5Dread(dset, Traits<T>::mem(), sel.mem_space.get(), sel.file_space.get(), H5P_DEFAULT, data),
+        "read rows of dataset", where);
+}
+
+/// Contiguous, early-allocated dataset filled with `fill` at creation.
+H5Id create_fixed(hid_t loc, const std::string& name, const std::string& where, hid_t file_type, hid_t mem_type,
+                  hsize_t rows, hsize_t cols, const void* fill) {
+  const std::vector<hsize_t> dims = cols == 0 ? std::vector<hsize_t>{rows} : std::vector<hsize_t>{rows, cols};
+  H5Id space = simple_space(dims, nullptr, where);
+  H5Id dcpl = object_plist(H5P_DATASET_CREATE, where);
+  check(H5Pset_layout(dcpl.get(), H5D_CONTIGUOUS), "set the layout of", where);
+  check(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_EARLY), "set the allocation of", where);
+  check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_ALLOC), "set the fill time of", where);
+  check(H5Pset_fill_value(dcpl.get(), mem_type, fill), "set the fill value of", where);
+  H5Id lcpl = link_plist(where);
+  return owned(H5Dcreate2(loc, name.c_str(), file_type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
+               H5Dclose, "create dataset", where);
+}
+
+H5Id fixed_string_type(std::size_t width, const std::string& where) {
+  H5Id type = owned(H5Tcopy(H5T_C_S1), H5Tclose, "make a string type for", where);
+  check(H5Tset_size(type.get(), width), "make a string type for", where);
+  check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "make a string type for", where);
+  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "make a string type for", where);
+  return type;
+}
+
 } // namespace
 
 // ---------------------------------------------------------------------------------------
@@ -437,6 +500,49 @@ void H5Dataset::append_rows(const std::int64_t* data, hsize_t rows, hsize_t cols
   append_dataset_rows(id(), where_, data, rows, cols);
 }
 
+void H5Dataset::write_rows(hsize_t first, const double* data, hsize_t rows, hsize_t cols) {
+  write_dataset_rows(id(), where_, first, data, rows, cols);
+}
+
+void H5Dataset::write_rows(hsize_t first, const std::int64_t* data, hsize_t rows, hsize_t cols) {
+  write_dataset_rows(id(), where_, first, data, rows, cols);
+}
+
+void H5Dataset::read_rows(hsize_t first, double* data, hsize_t rows, hsize_t cols) const {
+  read_dataset_rows(id(), where_, first, data, rows, cols);
+}
+
+void H5Dataset::read_rows(hsize_t first, std::int64_t* data, hsize_t rows, hsize_t cols) const {
+  read_dataset_rows(id(), where_, first, data, rows, cols);
+}
+
+void H5Dataset::write_string_rows(hsize_t first, const std::vector<std::string>& rows) {
+  if (rows.empty()) return;
+  H5Id type = owned(H5Dget_type(id()), H5Tclose, "read the type of dataset", where_);
+  const std::size_t width = H5Tget_size(type.get());
+  std::vector<char> buf(width * rows.size(), '\0');
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i].copy(buf.data() + i * width, std::min(width, rows[i].size()));
+  const RowSelection sel = select_rows(id(), where_, first, rows.size(), 1);
+  check(H5Dwrite(id(), type.get(), sel.mem_space.get(), sel.file_space.get(), H5P_DEFAULT, buf.data()),
+        "write rows of dataset", where_);
+}
+
+std::vector<std::string> H5Dataset::read_string_rows(hsize_t first, hsize_t rows) const {
+  H5Id type = owned(H5Dget_type(id()), H5Tclose, "read the type of dataset", where_);
+  const std::size_t width = H5Tget_size(type.get());
+  std::vector<char> buf(width * rows, '\0');
+  std::vector<std::string> out;
+  if (rows == 0) return out;
+  const RowSelection sel = select_rows(id(), where_, first, rows, 1);
+  check(H5Dread(id(), type.get(), sel.mem_space.get(), sel.file_space.get(), H5P_DEFAULT, buf.data()),
+        "read rows of dataset", where_);
+  for (hsize_t i = 0; i < rows; ++i) {
+    const char* p = buf.data() + i * width;
+    out.emplace_back(p, std::find(p, p + width, '\0'));
+  }
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------
 // H5Group
 
@@ -513,6 +619,27 @@ H5Dataset H5Group::create_extendible_dataset(const std::string& name, hsize_t nc
       owned(H5Dcreate2(id(), name.c_str(), file_type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
             H5Dclose, "create dataset", where),
       file_, child_path(name));
+}
+
+H5Dataset H5Group::create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, double fill) {
+  const std::string where = child_where(name);
+  return H5Dataset(create_fixed(id(), name, where, Traits<double>::file(), Traits<double>::mem(), rows, cols, &fill),
+                   file_, child_path(name));
+}
+
+H5Dataset H5Group::create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, std::int64_t fill) {
+  const std::string where = child_where(name);
+  return H5Dataset(
+      create_fixed(id(), name, where, Traits<std::int64_t>::file(), Traits<std::int64_t>::mem(), rows, cols, &fill),
+      file_, child_path(name));
+}
+
+H5Dataset H5Group::create_fixed_strings(const std::string& name, hsize_t rows, std::size_t width) {
+  const std::string where = child_where(name);
+  H5Id type = fixed_string_type(width, where);
+  const std::vector<char> fill(width, '\0');
+  return H5Dataset(create_fixed(id(), name, where, type.get(), type.get(), rows, 0, fill.data()), file_,
+                   child_path(name));
 }
 
 H5Dataset H5Group::open_dataset(const std::string& name) const {

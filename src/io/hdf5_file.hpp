@@ -123,6 +123,16 @@ public:
   /// H5Group::create_extendible_dataset; `cols` must match its column count (1 for 1-D).
   void append_rows(const double* data, hsize_t rows, hsize_t cols);
   void append_rows(const std::int64_t* data, hsize_t rows, hsize_t cols);
+  /// Overwrites rows [first, first + rows) of a 1-D or 2-D dataset of cols columns.
+  void write_rows(hsize_t first, const double* data, hsize_t rows, hsize_t cols);
+  void write_rows(hsize_t first, const std::int64_t* data, hsize_t rows, hsize_t cols);
+  /// Reads rows [first, first + rows) into a row-major buffer of rows * cols values.
+  void read_rows(hsize_t first, double* data, hsize_t rows, hsize_t cols) const;
+  void read_rows(hsize_t first, std::int64_t* data, hsize_t rows, hsize_t cols) const;
+  /// Rows of a fixed-length string dataset (see H5Group::create_fixed_strings): each string is
+  /// cut to the dataset's width.
+  void write_string_rows(hsize_t first, const std::vector<std::string>& rows);
+  std::vector<std::string> read_string_rows(hsize_t first, hsize_t rows) const;
 
 private:
   friend class H5Group;
@@ -156,6 +166,14 @@ public:
   H5Dataset create_extendible_dataset(const std::string& name, hsize_t ncols, hsize_t chunk_rows,
                                       H5Type type = H5Type::kDouble, int deflate_level = 4);
 
+  /// A dataset of fixed shape rows x cols (cols == 0: 1-D) whose storage is allocated and
+  /// filled with `fill` when it is created (contiguous layout).  Writing rows later changes
+  /// raw data only, never the file's metadata: a process killed during such a write leaves
+  /// the file readable (the campaign store relies on this).
+  H5Dataset create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, double fill);
+  H5Dataset create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, std::int64_t fill);
+  /// The same for `rows` fixed-length strings of `width` bytes (null padded, UTF-8), filled with "".
+  H5Dataset create_fixed_strings(const std::string& name, hsize_t rows, std::size_t width);
   H5Dataset open_dataset(const std::string& name) const;
   H5Array<double> read_doubles(const std::string& name) const { return open_dataset(name).read_doubles(); }
   H5Array<std::int64_t> read_ints(const std::string& name) const { return open_dataset(name).read_ints(); }

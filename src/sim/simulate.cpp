@@ -23,6 +23,7 @@ const char* to_string(SimStatus status) {
   case SimStatus::kSingular: return "singular";
   case SimStatus::kIntegrationFailed: return "integration_failed";
   case SimStatus::kContactLost: return "contact_lost";
+  case SimStatus::kDesignInfeasible: return "design_infeasible";
   }
   return "unknown";
 }

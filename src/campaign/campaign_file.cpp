@@ -1,0 +1,267 @@
+#include "campaign/campaign_file.hpp"
+
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#ifndef BIPEDMC_VERSION
+#define BIPEDMC_VERSION "unknown"
+#endif
+
+namespace bipedmc {
+
+namespace {
+
+constexpr char kPerturbation[] = "samples/perturbation";
+constexpr char kInitialError[] = "samples/initial_error";
+constexpr char kStatus[] = "samples/status";
+constexpr char kMessage[] = "samples/message";
+
+std::vector<std::string> column_names(const MetricInfo& m) {
+  const std::string set = m.column_set;
+  if (set == "coords") return {kCoordNames.begin(), kCoordNames.end()};
+  if (set == "actuators") return {kActuatorNames.begin(), kActuatorNames.end()};
+  if (set == "links") return {kLinkNames.begin(), kLinkNames.end()};
+  if (set == "feet") return {"rear", "front"};
+  return {};
+}
+
+std::vector<std::string> status_names() {
+  std::vector<std::string> names;
+  for (int c = 0; c < kNumSimStatus; ++c) names.emplace_back(to_string(static_cast<SimStatus>(c)));
+  return names;
+}
+
+void write_vec(H5Group& g, const char* name, const double* data, hsize_t n) { g.write_dataset(name, data, n); }
+
+void write_study_groups(H5Group& root, const StudyConfig& study) {
+  H5Group unc = root.create_group("uncertainty");
+  unc.write_string_attribute("mode", to_string(study.uncertainty.mode));
+  unc.write_string_attribute("side", to_string(study.uncertainty.side));
+  const RelativeErrors& b = study.uncertainty.bound;
+  write_vec(unc, "m", b.m.data(), 5);
+  write_vec(unc, "I", b.I.data(), 5);
+  write_vec(unc, "l", b.l.data(), 5);
+  write_vec(unc, "d", b.d.data(), 5);
+  write_vec(unc, "p_error", study.uncertainty.p_error_bound.data(), 3);
+  write_vec(unc, "p_dot_error", study.uncertainty.p_dot_error_bound.data(), 3);
+
+  H5Group ctl = root.create_group("controller");
+  const ControllerConfig& c = study.controller;
+  write_vec(ctl, "Lambda", c.Lambda.data(), 3);
+  write_vec(ctl, "alpha", c.alpha.data(), 3);
+  write_vec(ctl, "sigma", c.sigma.data(), 3);
+  write_vec(ctl, "eta", c.eta.data(), 5);
+  write_vec(ctl, "epsilon", c.epsilon.data(), 3);
+  ctl.write_double_attribute("k_min", c.k_min);
+  ctl.write_string_attribute("switching", to_string(c.switching));
+  ctl.write_int_attribute("alpha_from_epsilon", c.alpha_from_epsilon ? 1 : 0);
+  ctl.write_double_attribute("alpha_safety", c.alpha_safety);
+
+  H5Group nominal = root.create_group("params/nominal");
+  write_vec(nominal, "m", study.robot.m.data(), 5);
+  write_vec(nominal, "I", study.robot.I.data(), 5);
+  write_vec(nominal, "l", study.robot.l.data(), 5);
+  write_vec(nominal, "d", study.robot.d.data(), 5);
+
+  H5Group camp = root.create_group("campaign");
+  const CampaignConfig& k = study.campaign;
+  camp.write_int_attribute("block", k.block);
+  camp.write_double_attribute("mu_limit", k.mu_limit);
+  camp.write_double_attribute("target_epsilon", k.target_epsilon);
+  camp.write_double_attribute("target_delta", k.target_delta);
+  camp.write_int_attribute("worst_case_starts", k.worst_case_starts);
+  camp.write_int_attribute("worst_case_evaluations", k.worst_case_evaluations);
+  H5Group integ = root.create_group("integrator");
+  integ.write_string_attribute("stepper", study.integrator.stepper);
+  integ.write_double_attribute("abs_tol", study.integrator.abs_tol);
+  integ.write_double_attribute("rel_tol", study.integrator.rel_tol);
+  integ.write_double_attribute("dt_output", study.integrator.dt_output);
+}
+
+void check_identity(const CampaignIdentity& have, const CampaignIdentity& want, const std::string& path) {
+  std::ostringstream why;
+  if (have.study_hash != want.study_hash) why << "the study file differs (hash " << have.study_hash << " in the file, "
+                                               << want.study_hash << " now)";
+  else if (have.seed != want.seed) why << "the seed differs (" << have.seed << " in the file, " << want.seed << " now)";
+  else if (have.design != want.design) why << "the design differs (" << have.design << " in the file, " << want.design << " now)";
+  else if (have.samples != want.samples)
+    why << "the number of samples differs (" << have.samples << " in the file, " << want.samples << " now)";
+  else return;
+  throw CampaignMismatch(path + " belongs to another campaign: " + why.str());
+}
+
+} // namespace
+
+std::string study_hash(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  std::ostringstream out;
+  out << std::hex << std::setw(16) << std::setfill('0') << h;
+  return out.str();
+}
+
+CampaignFile CampaignFile::create(const std::string& path, const StudyConfig& study, const Sampler& sampler,
+                                  const CampaignIdentity& id, const std::string& shard, bool overwrite) {
+  if (!overwrite && std::filesystem::exists(path)) {
+    throw std::runtime_error(path + " exists: use --resume to complete it or --force to replace it");
+  }
+  H5File file = H5File::create(path, overwrite ? H5File::Create::kTruncate : H5File::Create::kFailIfExists);
+  const long n = id.samples;
+  {
+    H5Group root = file.root();
+    root.write_string_attribute("tool", "bipedmc");
+    root.write_string_attribute("version", BIPEDMC_VERSION);
+    root.write_string_attribute("kind", "campaign");
+    root.write_string_attribute("study_name", study.name);
+    root.write_string_attribute("study_text", study.source_text);
+    root.write_string_attribute("study_path", study.source_path);
+    root.write_string_attribute("study_hash", id.study_hash);
+    root.write_string_attribute("seed", std::to_string(id.seed)); // 64-bit unsigned, exact as text
+    root.write_string_attribute("design", id.design);
+    root.write_int_attribute("samples", n);
+    root.write_string_attribute("mode", to_string(study.uncertainty.mode));
+    root.write_string_attribute("shard", shard);
+    root.write_int_attribute("complete", 0);
+    root.write_double_attribute("L", study.robot.L);
+    root.write_double_attribute("g", study.robot.g);
+    write_study_groups(root, study);
+
+    const auto N = static_cast<hsize_t>(n);
+    H5Dataset pert = root.create_fixed_dataset(kPerturbation, N, kNumSampledParams, 0.0);
+    pert.write_strings_attribute("columns", {kSampledNames.begin(), kSampledNames.begin() + kNumSampledParams});
+    pert.write_string_attribute("units", "1");
+    pert.write_string_attribute("description", "relative parameter errors E of every sample: phi -> (1 + E) phi");
+    H5Dataset init = root.create_fixed_dataset(kInitialError, N, kNumSampled - kNumSampledParams, 0.0);
+    init.write_strings_attribute("columns", {kSampledNames.begin() + kNumSampledParams, kSampledNames.end()});
+    init.write_string_attribute("units", "m, m, rad, m/s, m/s, rad/s");
+    init.write_string_attribute("description", "initial state error p(0) - p_d(0), p_dot(0) - p_dot_d(0)");
+    H5Dataset status = root.create_fixed_dataset(kStatus, N, 0, kStatusPending);
+    status.write_strings_attribute("codes", status_names());
+    status.write_string_attribute("description", "-1 pending, otherwise index into the attribute codes");
+    H5Dataset msg = root.create_fixed_strings(kMessage, N, kMessageWidth);
+    msg.write_string_attribute("description", "reason of a failed sample (empty when ok)");
+    for (const MetricInfo& m : kMetrics) {
+      H5Dataset d = root.create_fixed_dataset(std::string("metrics/") + m.name, N,
+                                              m.cols == 1 ? 0 : static_cast<hsize_t>(m.cols),
+                                              std::numeric_limits<double>::quiet_NaN());
+      d.write_string_attribute("units", m.units);
+      d.write_string_attribute("description", m.description);
+      if (m.cols > 1) d.write_strings_attribute("columns", column_names(m));
+    }
+
+    // Every sample's perturbation, block by block (memory flat in N).
+    const long block = 4096;
+    std::vector<double> p, e;
+    for (long first = 0; first < n; first += block) {
+      const long rows = std::min(block, n - first);
+      p.assign(static_cast<size_t>(rows) * kNumSampledParams, 0.0);
+      e.assign(static_cast<size_t>(rows) * (kNumSampled - kNumSampledParams), 0.0);
+      for (long r = 0; r < rows; ++r) {
+        const auto v = sampler.sample(first + r);
+        std::copy(v.begin(), v.begin() + kNumSampledParams, p.begin() + r * kNumSampledParams);
+        std::copy(v.begin() + kNumSampledParams, v.end(), e.begin() + r * (kNumSampled - kNumSampledParams));
+      }
+      pert.write_rows(static_cast<hsize_t>(first), p.data(), static_cast<hsize_t>(rows), kNumSampledParams);
+      init.write_rows(static_cast<hsize_t>(first), e.data(), static_cast<hsize_t>(rows),
+                      kNumSampled - kNumSampledParams);
+    }
+  }
+  file.flush();
+  return CampaignFile(std::move(file), path, n);
+}
+
+CampaignFile CampaignFile::open_for_resume(const std::string& path, const CampaignIdentity& id) {
+  if (!std::filesystem::exists(path)) throw std::runtime_error(path + " does not exist: nothing to resume");
+  CampaignFile f(H5File::open(path, H5File::Access::kReadWrite), path, 0);
+  f.n_ = static_cast<long>(f.file_.root().read_int_attribute("samples"));
+  check_identity(f.identity(), id, path);
+  return f;
+}
+
+CampaignFile CampaignFile::open_read(const std::string& path) {
+  CampaignFile f(H5File::open(path, H5File::Access::kReadOnly), path, 0);
+  H5Group root = f.file_.root();
+  if (!root.has_attribute("kind") || root.read_string_attribute("kind") != "campaign") {
+    throw CampaignMismatch(path + " is not a bipedmc campaign file");
+  }
+  f.n_ = static_cast<long>(root.read_int_attribute("samples"));
+  return f;
+}
+
+CampaignIdentity CampaignFile::identity() const {
+  H5Group root = file_.root();
+  CampaignIdentity id;
+  id.study_hash = root.read_string_attribute("study_hash");
+  id.seed = std::stoull(root.read_string_attribute("seed"));
+  id.design = root.read_string_attribute("design");
+  id.samples = static_cast<long>(root.read_int_attribute("samples"));
+  return id;
+}
+
+std::vector<std::int64_t> CampaignFile::read_status(long first, long count) const {
+  std::vector<std::int64_t> out(static_cast<size_t>(count));
+  file_.root().open_dataset(kStatus).read_rows(static_cast<hsize_t>(first), out.data(), static_cast<hsize_t>(count), 1);
+  return out;
+}
+
+std::vector<double> CampaignFile::read_metric(const MetricInfo& m, long first, long count) const {
+  std::vector<double> out(static_cast<size_t>(count) * static_cast<size_t>(m.cols));
+  file_.root()
+      .open_dataset(std::string("metrics/") + m.name)
+      .read_rows(static_cast<hsize_t>(first), out.data(), static_cast<hsize_t>(count), static_cast<hsize_t>(m.cols));
+  return out;
+}
+
+std::vector<double> CampaignFile::read_perturbations(long first, long count) const {
+  std::vector<double> p(static_cast<size_t>(count) * kNumSampledParams);
+  std::vector<double> e(static_cast<size_t>(count) * (kNumSampled - kNumSampledParams));
+  H5Group root = file_.root();
+  root.open_dataset(kPerturbation).read_rows(static_cast<hsize_t>(first), p.data(), static_cast<hsize_t>(count),
+                                             kNumSampledParams);
+  root.open_dataset(kInitialError)
+      .read_rows(static_cast<hsize_t>(first), e.data(), static_cast<hsize_t>(count), kNumSampled - kNumSampledParams);
+  std::vector<double> out(static_cast<size_t>(count) * kNumSampled);
+  for (long r = 0; r < count; ++r) {
+    std::copy(p.begin() + r * kNumSampledParams, p.begin() + (r + 1) * kNumSampledParams, out.begin() + r * kNumSampled);
+    std::copy(e.begin() + r * (kNumSampled - kNumSampledParams), e.begin() + (r + 1) * (kNumSampled - kNumSampledParams),
+              out.begin() + r * kNumSampled + kNumSampledParams);
+  }
+  return out;
+}
+
+std::vector<std::string> CampaignFile::read_messages(long first, long count) const {
+  return file_.root().open_dataset(kMessage).read_string_rows(static_cast<hsize_t>(first), static_cast<hsize_t>(count));
+}
+
+void CampaignFile::write_samples(long first, const std::vector<SampleMetrics>& rows,
+                                 const std::vector<std::string>& messages) {
+  if (rows.empty()) return;
+  H5Group root = file_.root();
+  const auto f = static_cast<hsize_t>(first);
+  const auto n = static_cast<hsize_t>(rows.size());
+  std::vector<double> buf;
+  for (const MetricInfo& m : kMetrics) {
+    buf.resize(rows.size() * static_cast<size_t>(m.cols));
+    for (size_t r = 0; r < rows.size(); ++r) {
+      for (int c = 0; c < m.cols; ++c) buf[r * static_cast<size_t>(m.cols) + static_cast<size_t>(c)] = rows[r].values[static_cast<size_t>(m.offset + c)];
+    }
+    root.open_dataset(std::string("metrics/") + m.name).write_rows(f, buf.data(), n, static_cast<hsize_t>(m.cols));
+  }
+  root.open_dataset(kMessage).write_string_rows(f, messages);
+  file_.flush(); // metrics and messages are on disk before any status says "done"
+  std::vector<std::int64_t> status(rows.size());
+  for (size_t r = 0; r < rows.size(); ++r) status[r] = static_cast<std::int64_t>(rows[r].status);
+  root.open_dataset(kStatus).write_rows(f, status.data(), n, 1);
+  file_.flush();
+}
+
+void CampaignFile::set_complete(bool complete) {
+  file_.root().write_int_attribute("complete", complete ? 1 : 0);
+  file_.flush();
+}
+
+} // namespace bipedmc

@@ -1,0 +1,80 @@
+// HDF5 store of a campaign (layout in src/campaign/README.md, "Campaign file").
+//
+// Every dataset has its final shape from the start (N rows, contiguous, allocated and
+// filled when the file is created), so writing finished samples changes raw data only,
+// never metadata: a process killed at any moment leaves a readable file.  Rows are
+// committed in two flushed steps, metrics first and status last, so a sample whose status
+// is not "pending" always has its metrics on disk.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "campaign/sample_metrics.hpp"
+#include "campaign/sampling.hpp"
+#include "config/study_config.hpp"
+#include "io/hdf5_file.hpp"
+
+namespace bipedmc {
+
+/// Status code of a sample not computed yet.
+inline constexpr std::int64_t kStatusPending = -1;
+/// Width of the per-sample failure message [bytes].
+inline constexpr std::size_t kMessageWidth = 160;
+
+/// Identity of a campaign: what must match for a resume or a merge.
+struct CampaignIdentity {
+  std::string study_hash; ///< FNV-1a 64 of the study text, hex
+  std::uint64_t seed = 0;
+  std::string design;
+  long samples = 0;
+};
+
+/// FNV-1a 64-bit hash of a text, as 16 hex digits.
+std::string study_hash(const std::string& text);
+
+/// Thrown when a file does not belong to the campaign at hand (resume, merge).
+class CampaignMismatch : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+class CampaignFile {
+public:
+  /// Creates `path` with the study, the identity and every sample's perturbation.  Refuses
+  /// (std::runtime_error) when the file exists and `overwrite` is false.
+  static CampaignFile create(const std::string& path, const StudyConfig& study, const Sampler& sampler,
+                             const CampaignIdentity& id, const std::string& shard, bool overwrite);
+  /// Opens an existing campaign for writing; CampaignMismatch when its identity differs.
+  static CampaignFile open_for_resume(const std::string& path, const CampaignIdentity& id);
+  /// Opens read-only.
+  static CampaignFile open_read(const std::string& path);
+
+  CampaignIdentity identity() const;
+  long samples() const { return n_; }
+  const std::string& path() const { return path_; }
+  H5File& file() { return file_; }
+
+  std::vector<std::int64_t> read_status(long first, long count) const;
+  std::vector<std::int64_t> read_all_status() const { return read_status(0, n_); }
+  /// Rows [first, first + count) of /metrics/<name> as a row-major buffer.
+  std::vector<double> read_metric(const MetricInfo& m, long first, long count) const;
+  std::vector<double> read_perturbations(long first, long count) const; ///< count x 26
+  std::vector<std::string> read_messages(long first, long count) const;
+
+  /// Commits finished samples first..first+rows.size()-1 (consecutive): metrics, flush,
+  /// status and messages, flush.
+  void write_samples(long first, const std::vector<SampleMetrics>& rows, const std::vector<std::string>& messages);
+  /// Marks the file complete (every sample done) or not; flushes.
+  void set_complete(bool complete);
+
+private:
+  CampaignFile(H5File file, std::string path, long n) : file_(std::move(file)), path_(std::move(path)), n_(n) {}
+  H5File file_;
+  std::string path_;
+  long n_;
+};
+
+} // namespace bipedmc

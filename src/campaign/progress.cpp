@@ -1,0 +1,49 @@
+#include "campaign/progress.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <string>
+
+namespace bipedmc {
+
+Progress::Progress(long total, bool enabled, std::FILE* out)
+    : total_(total), enabled_(enabled), tty_(isatty(fileno(out)) != 0), out_(out),
+      start_(std::chrono::steady_clock::now()), last_(start_) {}
+
+void Progress::update(long done, long failed) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  // A terminal gets a bar redrawn at most 5 times a second; a log a line every 10 s.
+  const double interval = tty_ ? 0.2 : 10.0;
+  if (std::chrono::duration<double>(now - last_).count() < interval) return;
+  last_ = now;
+  print(done, failed, false);
+}
+
+void Progress::finish(long done, long failed) {
+  if (!enabled_) return;
+  print(done, failed, true);
+}
+
+void Progress::print(long done, long failed, bool final) {
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double rate = elapsed > 0.0 ? static_cast<double>(done) / elapsed : 0.0;
+  const double eta = rate > 0.0 ? static_cast<double>(total_ - done) / rate : 0.0;
+  const double frac = total_ > 0 ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
+  char line[256];
+  std::snprintf(line, sizeof line, "%ld/%ld samples (%.1f%%), %.1f samples/s, %ld failed, elapsed %.0f s, ETA %.0f s",
+                done, total_, 100.0 * frac, rate, failed, elapsed, eta);
+  if (tty_) {
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(std::floor(frac * kWidth));
+    std::string bar(static_cast<size_t>(filled), '#');
+    bar.append(static_cast<size_t>(kWidth - filled), '.');
+    std::fprintf(out_, "\r[%s] %s\033[K%s", bar.c_str(), line, final ? "\n" : "");
+  } else {
+    std::fprintf(out_, "progress: %s\n", line);
+  }
+  std::fflush(out_);
+}
+
+} // namespace bipedmc

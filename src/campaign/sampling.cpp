@@ -1,0 +1,270 @@
+#include "campaign/sampling.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <boost/random/sobol.hpp>
+
+namespace bipedmc {
+
+const std::array<const char*, kNumSampled> kSampledNames = {
+    "m1", "m2", "m3",    "m4",    "m5",        "I1",        "I2",        "I3",           "I4",
+    "I5", "l1", "l2",    "l3",    "l4",        "l5",        "d1",        "d2",           "d3",
+    "d4", "d5", "e_x_h", "e_y_h", "e_theta_3", "e_x_h_dot", "e_y_h_dot", "e_theta_3_dot"};
+
+struct Sampler::SobolTable {
+  explicit SobolTable(std::size_t dimension) : engine(dimension) {}
+  boost::random::sobol engine; ///< never advanced: copied and seeked per point
+};
+
+namespace {
+
+// Storage layout: six blocks (m, I, l, d, p_error, p_dot_error) at these offsets.
+constexpr int kOffsetM = 0, kOffsetI = 5, kOffsetL = 10, kOffsetD = 15;
+constexpr int kOffsetP = 20, kOffsetPDot = 23;
+
+// Domain tags: every use of the seed hashes with its own tag, so the streams are unrelated.
+constexpr std::uint64_t kDomainRandom = 1, kDomainJitter = 2, kDomainPermutation = 3, kDomainShift = 4;
+constexpr int kFeistelRounds = 8;
+
+template <class Vec> void put(std::array<double, kNumSampled>& v, int offset, const Vec& x) {
+  for (int k = 0; k < x.size(); ++k)
+    v[static_cast<std::size_t>(offset + k)] = x[k];
+}
+
+template <class Vec> void get(const std::array<double, kNumSampled>& v, int offset, Vec& x) {
+  for (int k = 0; k < x.size(); ++k)
+    x[k] = v[static_cast<std::size_t>(offset + k)];
+}
+
+/// SplitMix64 (Steele, Lea, Flood 2014): one step of the Weyl sequence and its finalizer.
+/// A bijection of the 64-bit integers with good avalanche.
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+/// 64 random bits as a pure function of (seed, domain, a, b).
+std::uint64_t hash_bits(std::uint64_t seed, std::uint64_t domain, std::uint64_t a, std::uint64_t b) {
+  return splitmix64(splitmix64(splitmix64(seed ^ splitmix64(domain)) ^ a) ^ b);
+}
+
+/// The top 53 bits as a double in [0, 1): exact, platform independent.
+double to_unit(std::uint64_t x) {
+  return static_cast<double>(x >> 11) * 0x1.0p-53;
+}
+
+std::uint64_t low_mask(int bits) {
+  return bits >= 64 ? ~0ULL : (1ULL << bits) - 1ULL;
+}
+
+int popcount(std::uint64_t x) {
+  int count = 0;
+  for (; x != 0; x &= x - 1)
+    ++count;
+  return count;
+}
+
+/// Smallest b with 2^b >= n (n >= 1).
+int ceil_log2(std::uint64_t n) {
+  int b = 0;
+  while ((1ULL << b) < n)
+    ++b;
+  return b;
+}
+
+/// Keyed bijection of [0, 2^bits): an unbalanced Feistel network whose halves swap widths
+/// every round (each round is invertible whatever the widths).
+std::uint64_t feistel(std::uint64_t x, int bits, const std::uint64_t* keys) {
+  int low = bits / 2;
+  for (int r = 0; r < kFeistelRounds; ++r) {
+    const int high = bits - low;
+    const std::uint64_t right = x & low_mask(low);
+    const std::uint64_t left = x >> low;
+    const std::uint64_t mixed = (left ^ splitmix64(keys[r] ^ right)) & low_mask(high);
+    x = (right << high) | mixed;
+    low = high;
+  }
+  return x;
+}
+
+/// Keyed permutation of [0, n) by cycle-walking the Feistel bijection of [0, 2^bits), 2^bits >= n:
+/// the walk from i < n stays on i's cycle, which returns to i, so it meets [0, n) again.
+std::uint64_t permute(std::uint64_t i, std::uint64_t n, int bits, const std::uint64_t* keys) {
+  std::uint64_t x = i;
+  do {
+    x = feistel(x, bits, keys);
+  } while (x >= n);
+  return x;
+}
+
+/// (p + u) / n, nudged by ulps so that floor(value * n) == p holds in double arithmetic too.
+double in_stratum(std::uint64_t p, double u, long n) {
+  const double nd = static_cast<double>(n), pd = static_cast<double>(p);
+  double v = (pd + u) / nd;
+  while (std::floor(v * nd) > pd)
+    v = std::nextafter(v, 0.0);
+  while (std::floor(v * nd) < pd)
+    v = std::nextafter(v, 1.0);
+  return v;
+}
+
+/// k distinct nonzero masks in [1, 2^m): the m unit vectors first (columns = bits of the row),
+/// then masks of odd popcount >= 3 in increasing order (no column is then the product of two
+/// others while these last), then masks of even popcount >= 2 in increasing order.
+std::vector<std::uint64_t> orthogonal_array_masks(int k, int m) {
+  std::vector<std::uint64_t> masks;
+  const auto size = static_cast<std::size_t>(k);
+  for (int j = 0; j < m && masks.size() < size; ++j)
+    masks.push_back(1ULL << j);
+  const auto add_masks = [&](int parity) {
+    for (std::uint64_t x = 1; x < (1ULL << m) && masks.size() < size; ++x) {
+      const int c = popcount(x);
+      if (c >= 2 && c % 2 == parity) masks.push_back(x);
+    }
+  };
+  add_masks(1);
+  add_masks(0);
+  return masks;
+}
+
+} // namespace
+
+std::array<double, kNumSampled> sampled_bounds(const UncertaintyConfig& u) {
+  std::array<double, kNumSampled> v{};
+  put(v, kOffsetM, u.bound.m);
+  put(v, kOffsetI, u.bound.I);
+  put(v, kOffsetL, u.bound.l);
+  put(v, kOffsetD, u.bound.d);
+  put(v, kOffsetP, u.p_error_bound);
+  put(v, kOffsetPDot, u.p_dot_error_bound);
+  return v;
+}
+
+RelativeErrors relative_errors_of(const std::array<double, kNumSampled>& v) {
+  RelativeErrors e;
+  get(v, kOffsetM, e.m);
+  get(v, kOffsetI, e.I);
+  get(v, kOffsetL, e.l);
+  get(v, kOffsetD, e.d);
+  return e;
+}
+
+InitialStateConfig initial_error_of(const std::array<double, kNumSampled>& v) {
+  InitialStateConfig e;
+  get(v, kOffsetP, e.p_error);
+  get(v, kOffsetPDot, e.p_dot_error);
+  return e;
+}
+
+Sampler::Sampler(SamplingDesign design, const UncertaintyConfig& u, long n, std::uint64_t seed)
+    : design_(design), side_(u.side), n_(n), seed_(seed), bounds_(sampled_bounds(u)) {
+  if (n < 1) throw std::invalid_argument("sampling: N must be >= 1, got " + std::to_string(n));
+  for (int c = 0; c < kNumSampled; ++c) {
+    const double b = bounds_[static_cast<std::size_t>(c)];
+    if (!(std::isfinite(b) && b >= 0.0))
+      throw std::invalid_argument(std::string("sampling: bound of ") +
+                                  kSampledNames[static_cast<std::size_t>(c)] + " must be finite and >= 0");
+    if (b > 0.0) active_.push_back(c);
+  }
+  const int k = active_dimensions();
+  const auto un = static_cast<std::uint64_t>(n);
+  switch (design) {
+  case SamplingDesign::kRandom: break;
+  case SamplingDesign::kLatinHypercube:
+    if (un > (1ULL << 40)) throw std::invalid_argument("sampling: Latin hypercube needs N <= 2^40");
+    perm_bits_ = ceil_log2(un);
+    for (int c : active_)
+      for (int r = 0; r < kFeistelRounds; ++r)
+        perm_keys_.push_back(hash_bits(seed, kDomainPermutation, static_cast<std::uint64_t>(c),
+                                       static_cast<std::uint64_t>(r)));
+    break;
+  case SamplingDesign::kSobol:
+    if (k > 0) sobol_ = std::make_shared<const SobolTable>(static_cast<std::size_t>(k));
+    for (int c : active_)
+      shift_.push_back(seed == 0 ? 0 : hash_bits(seed, kDomainShift, static_cast<std::uint64_t>(c), 0));
+    break;
+  case SamplingDesign::kCorners:
+    if (k <= 30 && un >= (1ULL << k)) {
+      oa_bits_ = k; // full factorial
+    } else {
+      oa_bits_ = ceil_log2(std::max<std::uint64_t>(un, static_cast<std::uint64_t>(k) + 1));
+    }
+    masks_ = orthogonal_array_masks(k, oa_bits_);
+    break;
+  default: throw std::invalid_argument("sampling: unknown design");
+  }
+}
+
+void Sampler::random_point(std::uint64_t i, double* out) const {
+  for (std::size_t j = 0; j < active_.size(); ++j)
+    out[j] = to_unit(hash_bits(seed_, kDomainRandom, i, static_cast<std::uint64_t>(active_[j])));
+}
+
+void Sampler::latin_hypercube_point(std::uint64_t i, double* out) const {
+  const auto n = static_cast<std::uint64_t>(n_);
+  for (std::size_t j = 0; j < active_.size(); ++j) {
+    const std::uint64_t stratum = permute(i, n, perm_bits_, &perm_keys_[j * kFeistelRounds]);
+    const double u = to_unit(hash_bits(seed_, kDomainJitter, i, static_cast<std::uint64_t>(active_[j])));
+    out[j] = in_stratum(stratum, u, n_);
+  }
+}
+
+void Sampler::sobol_point(std::uint64_t i, double* out) const {
+  if (!sobol_) return; // no active dimension
+  boost::random::sobol engine = sobol_->engine;
+  engine.seed(i); // Boost 1.74: the next dimension() outputs are the library's i-th vector
+  for (std::size_t j = 0; j < active_.size(); ++j)
+    out[j] = to_unit(engine() ^ shift_[j]);
+}
+
+void Sampler::corner_point(std::uint64_t i, double* out) const {
+  const std::uint64_t row = i & low_mask(oa_bits_);
+  for (std::size_t j = 0; j < masks_.size(); ++j)
+    out[j] = (popcount(row & masks_[j]) & 1) ? 1.0 : 0.0;
+}
+
+void Sampler::unit_point(long i, double* out) const {
+  if (i < 0) throw std::out_of_range("sampling: negative sample index " + std::to_string(i));
+  const auto ui = static_cast<std::uint64_t>(i);
+  switch (design_) {
+  case SamplingDesign::kRandom: random_point(ui, out); break;
+  case SamplingDesign::kLatinHypercube:
+    if (i >= n_)
+      throw std::out_of_range("sampling: Latin hypercube index " + std::to_string(i) +
+                              " >= N = " + std::to_string(n_));
+    latin_hypercube_point(ui, out);
+    break;
+  case SamplingDesign::kSobol: sobol_point(ui, out); break;
+  case SamplingDesign::kCorners: corner_point(ui, out); break;
+  }
+}
+
+std::array<double, kNumSampled> Sampler::sample(long i) const {
+  std::array<double, kNumSampled> u{};
+  unit_point(i, u.data());
+  std::array<double, kNumSampled> v{};
+  for (std::size_t j = 0; j < active_.size(); ++j) {
+    const auto c = static_cast<std::size_t>(active_[j]);
+    const bool one_sided = side_ == BoundSide::kOneSided && active_[j] < kNumSampledParams;
+    v[c] = one_sided ? bounds_[c] * u[j] : bounds_[c] * (2.0 * u[j] - 1.0);
+  }
+  return v;
+}
+
+long required_samples(double epsilon, double delta) {
+  if (!(epsilon > 0.0 && epsilon < 1.0) || !(delta > 0.0 && delta < 1.0))
+    throw std::invalid_argument("required_samples: epsilon and delta must lie in (0, 1)");
+  const double ratio = std::log(delta) / std::log1p(-epsilon); // ln(1/delta) / ln(1/(1 - epsilon)) > 0
+  const double n = std::ceil(ratio * (1.0 - 1e-12));
+  if (!(n < static_cast<double>(std::numeric_limits<long>::max())))
+    throw std::overflow_error("required_samples: N does not fit a long");
+  return std::max(1L, static_cast<long>(n));
+}
+
+} // namespace bipedmc

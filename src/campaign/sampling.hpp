@@ -1,0 +1,101 @@
+// Sampling of a campaign's uncertainty box (src/campaign/README.md, "Sampling").
+//
+// A sample's perturbation is a pure function of (design, active coordinates and their
+// bounds, N, seed, sample index i): bit-identical for any thread count, shard split or
+// resume, and across runs and platforms.  No generator state is shared or advanced:
+// every value is computed from 64 hashed bits converted as (x >> 11) * 2^-53.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "config/study_config.hpp"
+#include "model/biped_params.hpp"
+
+namespace bipedmc {
+
+/// Number of sampled coordinates: 20 relative parameter errors and 6 initial state errors.
+inline constexpr int kNumSampled = 26;
+/// The first kNumSampledParams coordinates are relative parameter errors, the rest initial errors.
+inline constexpr int kNumSampledParams = 20;
+
+/// Names of the 26 sampled coordinates in storage order: m1..m5, I1..I5, l1..l5, d1..d5
+/// (relative errors of link 1..5 in chain order), then e_x_h, e_y_h, e_theta_3, e_x_h_dot,
+/// e_y_h_dot, e_theta_3_dot (initial state error p(0) - p_d(0), p_dot(0) - p_dot_d(0)).
+extern const std::array<const char*, kNumSampled> kSampledNames;
+
+/// Bound of each of the 26 coordinates from an UncertaintyConfig: the relative bound E for
+/// the 20 parameters, the absolute bound for the 6 initial errors.  A coordinate is ACTIVE
+/// when its bound is > 0.
+std::array<double, kNumSampled> sampled_bounds(const UncertaintyConfig& u);
+
+/// Immutable, thread-safe sampler over the active coordinates (in storage order).
+/// Throws std::invalid_argument for N < 1, a negative or non-finite bound, or a Latin
+/// hypercube with N > 2^40.
+class Sampler {
+public:
+  Sampler(SamplingDesign design, const UncertaintyConfig& u, long n, std::uint64_t seed);
+
+  SamplingDesign design() const { return design_; }
+  long samples() const { return n_; }
+  std::uint64_t seed() const { return seed_; }
+  /// k: number of coordinates with a bound > 0.
+  int active_dimensions() const { return static_cast<int>(active_.size()); }
+  /// Storage indices (into kSampledNames) of the active coordinates, increasing.
+  const std::vector<int>& active_coordinates() const { return active_; }
+  /// The 26 bounds the sampler maps into (sampled_bounds of its config).
+  const std::array<double, kNumSampled>& bounds() const { return bounds_; }
+
+  /// Unit point of sample i in [0,1)^k, k = active_dimensions(), written to out[0..k).
+  /// Corners give exactly 0 or 1.  Pure function of (design, active set, N, seed, i).
+  /// Requires i >= 0, and i < N for the Latin hypercube (std::out_of_range otherwise);
+  /// the other designs are defined for every i >= 0 (corners wrap, see README).
+  void unit_point(long i, double* out) const;
+
+  /// The 26 sampled values of sample i, inactive coordinates exactly 0: E (2u - 1) in
+  /// [-E, E] (symmetric) or E u in [0, E] (one-sided, the 20 parameters only; initial
+  /// errors are always symmetric).  Corners map to the box's vertices.
+  std::array<double, kNumSampled> sample(long i) const;
+
+private:
+  struct SobolTable; // the Boost.Random engine, kept out of this header
+
+  void random_point(std::uint64_t i, double* out) const;
+  void latin_hypercube_point(std::uint64_t i, double* out) const;
+  void sobol_point(std::uint64_t i, double* out) const;
+  void corner_point(std::uint64_t i, double* out) const;
+
+  SamplingDesign design_;
+  BoundSide side_;
+  long n_;
+  std::uint64_t seed_;
+  std::array<double, kNumSampled> bounds_{};
+  std::vector<int> active_;
+
+  // Latin hypercube: width of the Feistel domain 2^bits >= N and round keys per dimension.
+  int perm_bits_ = 0;
+  std::vector<std::uint64_t> perm_keys_;
+
+  // Sobol: prototype engine (copied and seeked per point) and digital shift per dimension.
+  std::shared_ptr<const SobolTable> sobol_;
+  std::vector<std::uint64_t> shift_;
+
+  // Corners: two-level array on 2^oa_bits_ rows, column j = parity(row & masks_[j]); the
+  // full factorial is the special case oa_bits_ = k with unit masks.
+  int oa_bits_ = 0;
+  std::vector<std::uint64_t> masks_;
+};
+
+/// Splits the 26 values into the model's types.
+RelativeErrors relative_errors_of(const std::array<double, kNumSampled>& v);
+InitialStateConfig initial_error_of(const std::array<double, kNumSampled>& v);
+
+/// Classical sample bound for a probabilistic worst case (Tempo, Calafiore, Dabbene): the
+/// smallest N with N >= ln(1/delta) / ln(1/(1 - epsilon)).  A ratio within a relative 1e-12
+/// of an integer counts as that integer (e.g. (0.5, 0.25) -> 2, not 3).  Throws
+/// std::invalid_argument unless both lie in (0, 1), std::overflow_error when N exceeds long.
+long required_samples(double epsilon, double delta);
+
+} // namespace bipedmc
