@@ -132,7 +132,8 @@ SimulationResult make_result(Eigen::Index n) {
   fill(r.delta_D, 16, n, 5);
   fill(r.C_delta_D, 17, n, 3);
   fill(r.switching_gain, 18, n, 3);
-  fill(r.k_row_min, 19, n, 3);
+  fill(r.K_diag, 19, n, 3);
+  fill(r.K_coupling, 20, n, 3);
   r.mu_required.resize(n);
   for (Eigen::Index i = 0; i < n; ++i)
     r.mu_required(i) = (i % 10 == 7) ? kInf : std::abs(value(15, i, 0));
@@ -176,7 +177,8 @@ std::vector<Expected> expected_trajectory(const SimulationResult& r) {
       {"delta_D", r.delta_D.data(), {n, 5}, links, "N m"},
       {"C_delta_D", r.C_delta_D.data(), {n, 3}, coords, "m/s^2, m/s^2, rad/s^2"},
       {"switching_gain", r.switching_gain.data(), {n, 3}, coords, "m/s^2, m/s^2, rad/s^2"},
-      {"k_row_min", r.k_row_min.data(), {n, 3}, coords, "1"},
+      {"K_diag", r.K_diag.data(), {n, 3}, coords, "1"},
+      {"K_coupling", r.K_coupling.data(), {n, 3}, coords, "m/s^2, m/s^2, rad/s^2"},
   };
 }
 

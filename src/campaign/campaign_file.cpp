@@ -259,6 +259,22 @@ void CampaignFile::write_samples(long first, const std::vector<SampleMetrics>& r
   file_.flush();
 }
 
+void CampaignFile::write_sample_runs(long first, const std::vector<char>& done, const std::vector<SampleMetrics>& rows,
+                                     const std::vector<std::string>& messages) {
+  const long n = static_cast<long>(done.size());
+  for (long k = 0; k < n;) {
+    if (!done[static_cast<size_t>(k)]) {
+      ++k;
+      continue;
+    }
+    long j = k;
+    while (j < n && done[static_cast<size_t>(j)]) ++j;
+    write_samples(first + k, std::vector<SampleMetrics>(rows.begin() + k, rows.begin() + j),
+                  std::vector<std::string>(messages.begin() + k, messages.begin() + j));
+    k = j;
+  }
+}
+
 void CampaignFile::set_complete(bool complete) {
   file_.root().write_int_attribute("complete", complete ? 1 : 0);
   file_.flush();

@@ -56,6 +56,7 @@ public:
   long samples() const { return n_; }
   const std::string& path() const { return path_; }
   H5File& file() { return file_; }
+  const H5File& file() const { return file_; }
 
   std::vector<std::int64_t> read_status(long first, long count) const;
   std::vector<std::int64_t> read_all_status() const { return read_status(0, n_); }
@@ -67,6 +68,10 @@ public:
   /// Commits finished samples first..first+rows.size()-1 (consecutive): metrics, flush,
   /// status and messages, flush.
   void write_samples(long first, const std::vector<SampleMetrics>& rows, const std::vector<std::string>& messages);
+  /// Commits the entries k of rows/messages with done[k] (sample first + k), one
+  /// write_samples call per run of consecutive done entries.
+  void write_sample_runs(long first, const std::vector<char>& done, const std::vector<SampleMetrics>& rows,
+                         const std::vector<std::string>& messages);
   /// Marks the file complete (every sample done) or not; flushes.
   void set_complete(bool complete);
 

@@ -103,16 +103,11 @@ CampaignSummary run_campaign(const StudyConfig& study, const CampaignOptions& op
       rows[static_cast<size_t>(i - first)] =
           evaluate_sample(study, sampler.sample(i), messages[static_cast<size_t>(i - first)]);
     }
-    // Write each run of consecutive pending samples with one call.
-    for (long k = 0; k < np;) {
-      long j = k;
-      while (j + 1 < np && pending[static_cast<size_t>(j + 1)] == pending[static_cast<size_t>(j)] + 1) ++j;
-      const long r0 = pending[static_cast<size_t>(k)] - first, r1 = pending[static_cast<size_t>(j)] - first + 1;
-      file.write_samples(pending[static_cast<size_t>(k)],
-                         std::vector<SampleMetrics>(rows.begin() + r0, rows.begin() + r1),
-                         std::vector<std::string>(messages.begin() + r0, messages.begin() + r1));
-      k = j + 1;
-    }
+    std::vector<char> computed(static_cast<size_t>(last - first), 0);
+    for (long i : pending) computed[static_cast<size_t>(i - first)] = 1;
+    rows.resize(computed.size());
+    messages.resize(computed.size());
+    file.write_sample_runs(first, computed, rows, messages);
     for (long i : pending) {
       status[static_cast<size_t>(i)] = static_cast<std::int64_t>(rows[static_cast<size_t>(i - first)].status);
       failed_now += rows[static_cast<size_t>(i - first)].status != SimStatus::kOk;

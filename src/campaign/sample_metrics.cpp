@@ -18,11 +18,10 @@ constexpr std::array<MetricInfo, kNumMetrics> make_table() {
       {"min_normal_force", 2, 0, "N", "feet", "min over the DSP of the normal force at the rear and front foot"},
       {"peak_tau", 6, 0, "N m", "actuators", "max over the DSP of |tau_j|"},
       {"torque_tv", 6, 0, "N m", "actuators", "total variation of tau_j on the output grid (chattering)"},
-      {"k_min_realized", 3, 0, "1", "coords",
-       "min over the DSP of K_ii - sum_{j != i} |K_ij|, K = C C_hat^- (realized K_min of (20))"},
+      {"k_min_realized", 3, 0, "1", "coords", "min over the DSP of K_ii, K = C C_hat^- (realized K_min of (20))"},
       {"delta_D_ratio", 5, 0, "1", "links", "max over the DSP of |Delta_D,k| / eta_k (> 1: eta too small)"},
       {"nu_realized", 3, 0, "1", "coords",
-       "max over the DSP of |(C Delta_D)_i| / (K_row_min_i ((|C_hat| eta)_i + sigma_i)), realized nu of (20)"},
+       "max over the DSP of (|(C Delta_D)_i| + coupling_i) / (K_ii ((|C_hat| eta)_i + sigma_i)), realized nu of (20)"},
       {"alpha_required", 3, 0, "s/m, s/m, s/rad", "coords",
        "atanh(nu_realized_i) / epsilon_i, the alpha (21) needs (+inf when nu_realized_i >= 1)"},
       {"alpha_margin", 3, 0, "1", "coords", "alpha_i / alpha_required_i (>= 1: the design holds)"},
@@ -67,14 +66,15 @@ void compute_metrics(const SimulationResult& r, SampleMetrics& out) {
     out.at(kMaxAbsE, i) = r.e.col(i).cwiseAbs().maxCoeff();
     out.at(kRmsE, i) = std::sqrt(r.e.col(i).squaredNorm() / static_cast<double>(n));
     out.at(kMaxAbsEDot, i) = (r.p_dot.col(i) - r.p_dot_ref.col(i)).cwiseAbs().maxCoeff();
-    out.at(kKMinRealized, i) = r.k_row_min.col(i).minCoeff();
+    out.at(kKMinRealized, i) = r.K_diag.col(i).minCoeff();
 
-    // Realized nu of (20): what tanh(alpha |s|) had to exceed along this trajectory.
+    // Realized nu of (20): what tanh(alpha_i |s_i|) had to exceed along this trajectory for
+    // s_i s_i_dot < 0 whatever the other rows' switching terms do (src/control/README.md).
     double nu = 0.0;
     for (Eigen::Index k = 0; k < n; ++k) {
-      const double K = r.k_row_min(k, i);
-      const double v = K > 0.0 ? std::abs(r.C_delta_D(k, i)) / (K * r.switching_gain(k, i)) : kInf;
-      nu = std::max(nu, v);
+      const double K = r.K_diag(k, i);
+      const double push = std::abs(r.C_delta_D(k, i)) + r.K_coupling(k, i);
+      nu = std::max(nu, K > 0.0 ? push / (K * r.switching_gain(k, i)) : kInf);
     }
     out.at(kNuRealized, i) = nu;
     const double eps = c.epsilon[i];

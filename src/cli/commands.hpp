@@ -20,5 +20,9 @@ enum ExitCode : int {
 std::function<int()> add_simulate_command(CLI::App& app);
 /// Adds `campaign`.
 std::function<int()> add_campaign_command(CLI::App& app);
+/// Adds `merge`.
+std::function<int()> add_merge_command(CLI::App& app);
+/// Adds `report`.
+std::function<int()> add_report_command(CLI::App& app);
 
 } // namespace bipedmc::cli

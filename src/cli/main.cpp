@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   const std::vector<std::pair<std::string, std::function<int()>>> commands = {
       {"simulate", bipedmc::cli::add_simulate_command(app)},
       {"campaign", bipedmc::cli::add_campaign_command(app)},
+      {"merge", bipedmc::cli::add_merge_command(app)},
+      {"report", bipedmc::cli::add_report_command(app)},
   };
   try {
     app.parse(argc, argv);

@@ -6,6 +6,9 @@
 #include <memory>
 
 #include "cli/commands.hpp"
+#include "campaign/campaign_runner.hpp"
+#include "campaign/sample_evaluation.hpp"
+#include "campaign/sampling.hpp"
 #include "control/lyapunov_design.hpp"
 #include "io/simulation_writer.hpp"
 #include "io/study_file.hpp"
@@ -18,6 +21,10 @@ namespace {
 struct SimulateOptions {
   std::string study;
   std::string out;
+  long sample = -1;            ///< replay this campaign sample instead of [perturbation]
+  long samples = 0;            ///< N of the campaign (LHS and corners depend on it)
+  bool seed_given = false;
+  unsigned long long seed = 0;
 };
 
 void print_summary(const SimulationResult& r, const std::string& out) {
@@ -52,7 +59,23 @@ int run_simulate(const SimulateOptions& opt) {
       opt.out.empty() ? std::filesystem::path(opt.study).stem().string() + "_simulate.h5" : opt.out;
   SimulationResult result;
   try {
-    result = simulate(study);
+    if (opt.sample >= 0) {
+      // Replay of campaign sample i: its 26 values are a pure function of (study, seed, N, i).
+      CampaignOptions campaign;
+      campaign.samples = opt.samples;
+      const long n = campaign_samples(study, campaign);
+      if (opt.sample >= n) {
+        std::cerr << "bipedmc: --sample " << opt.sample << " is outside the campaign's " << n << " samples\n";
+        return kExitBadInput;
+      }
+      const Sampler sampler(study.campaign.design, study.uncertainty, n,
+                            opt.seed_given ? opt.seed : study.campaign.seed);
+      const auto v = sampler.sample(opt.sample);
+      result = simulate_sample(study, v);
+      study = study_for_sample(study, v);
+    } else {
+      result = simulate(study);
+    }
   } catch (const DesignError& e) {
     std::cerr << "bipedmc: " << opt.study << ": controller design: " << e.what() << "\n";
     return kExitBadInput;
@@ -74,6 +97,13 @@ std::function<int()> add_simulate_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("simulate", "Simulate one closed-loop DSP with the study's perturbation");
   sub->add_option("study", opt->study, "Study file (TOML)")->required();
   sub->add_option("--out,-o", opt->out, "Output HDF5 file (default: <study stem>_simulate.h5)");
+  sub->add_option("--sample", opt->sample, "Replay sample i of the study's campaign (its full time series)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--samples,-n", opt->samples, "N of that campaign when it was run with --samples")
+      ->check(CLI::PositiveNumber);
+  sub->add_option_function<unsigned long long>(
+      "--seed", [opt](unsigned long long s) { opt->seed = s, opt->seed_given = true; },
+      "Seed of that campaign when it was run with --seed");
   return [opt] { return run_simulate(*opt); };
 }
 

@@ -115,7 +115,7 @@ struct CampaignConfig {
   int block = 128;                ///< samples per block written to disk at once
   double mu_limit = 0.4;          ///< friction coefficient the report counts exceedances of
   int worst_case_starts = 3;      ///< k worst samples the worst-case search starts from
-  int worst_case_evaluations = 60;///< simulations per start of the worst-case search
+  int worst_case_evaluations = 200;///< simulations per start of the worst-case search
 };
 
 /// A complete study: everything needed to reproduce a run.

@@ -143,8 +143,10 @@ constexpr TrajectoryField kTrajectoryFields[] = {
      "C Delta_D, the s-space disturbance the switching term must cancel", nullptr},
     {"switching_gain", "m/s^2, m/s^2, rad/s^2", Columns::kCoords, view_of<&SimulationResult::switching_gain>,
      "(|C_hat| eta)_i + sigma_i, the amplitude of the switching term", nullptr},
-    {"k_row_min", "1", Columns::kCoords, view_of<&SimulationResult::k_row_min>,
-     "Gershgorin lower bound K_ii - sum_{j != i} |K_ij| of K = C C_hat^-", nullptr},
+    {"K_diag", "1", Columns::kCoords, view_of<&SimulationResult::K_diag>,
+     "diagonal K_ii of K = C C_hat^- (the paper's K_min bounds it from below)", nullptr},
+    {"K_coupling", "m/s^2, m/s^2, rad/s^2", Columns::kCoords, view_of<&SimulationResult::K_coupling>,
+     "sum_{j != i} |K_ij| ((|C_hat| eta)_j + sigma_j): other rows' switching leaking into row i", nullptr},
 };
 
 void validate_trajectory(const SimulationResult& result) {

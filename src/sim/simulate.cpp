@@ -55,14 +55,14 @@ void allocate(SimulationResult& r, int n) {
   for (Series* s : {&r.lambda, &r.grf_rear, &r.grf_front}) s->resize(n, 2);
   r.mu_required.resize(n);
   r.delta_D.resize(n, kNumLinks);
-  for (Series* s : {&r.C_delta_D, &r.switching_gain, &r.k_row_min}) s->resize(n, kNumCoords);
+  for (Series* s : {&r.C_delta_D, &r.switching_gain, &r.K_diag, &r.K_coupling}) s->resize(n, kNumCoords);
 }
 
 void truncate(SimulationResult& r, int n) {
   r.t.conservativeResize(n);
   for (Series* s : {&r.theta, &r.theta_dot, &r.theta_ddot, &r.T, &r.tau, &r.p, &r.p_dot, &r.p_ref, &r.p_dot_ref,
                     &r.e, &r.s, &r.lambda, &r.grf_rear, &r.grf_front, &r.delta_D, &r.C_delta_D,
-                    &r.switching_gain, &r.k_row_min}) {
+                    &r.switching_gain, &r.K_diag, &r.K_coupling}) {
     s->conservativeResize(n, s->cols());
   }
   r.mu_required.conservativeResize(n);
@@ -103,9 +103,11 @@ void record(const ClosedLoop& loop, const State& x, double t, int k, LoopWorkspa
   const Mat3 K = C * C_hat.transpose() * CCt_hat.llt().solve(Mat3::Identity());
   r.delta_D.row(k) = delta_D.transpose();
   r.C_delta_D.row(k) = (C * delta_D).transpose();
-  r.switching_gain.row(k) = (s.control.C_eta + loop.controller().config().sigma).transpose();
+  const Vec3 gain = s.control.C_eta + loop.controller().config().sigma;
+  r.switching_gain.row(k) = gain.transpose();
   for (int i = 0; i < kNumCoords; ++i) {
-    r.k_row_min(k, i) = K(i, i) - (K.row(i).cwiseAbs().sum() - std::abs(K(i, i)));
+    r.K_diag(k, i) = K(i, i);
+    r.K_coupling(k, i) = K.row(i).cwiseAbs().dot(gain.transpose()) - std::abs(K(i, i)) * gain[i];
   }
 }
 

@@ -57,7 +57,9 @@ struct SimulationResult {
   Series delta_D;        ///< N x 5, torque-space uncertainty Delta_D = T_hat - T* [N m]
   Series C_delta_D;      ///< N x 3, C Delta_D, what the switching term must cancel [m/s^2, rad/s^2]
   Series switching_gain; ///< N x 3, (|C_hat| eta)_i + sigma_i [m/s^2, rad/s^2]
-  Series k_row_min;      ///< N x 3, K_ii - sum_{j != i} |K_ij| of K = C C_hat^- (Gershgorin) [-]
+  Series K_diag;         ///< N x 3, diagonal K_ii of K = C C_hat^- (the paper's K_min bounds it) [-]
+  Series K_coupling;     ///< N x 3, sum_{j != i} |K_ij| ((|C_hat| eta)_j + sigma_j): the other rows'
+                         ///< switching terms leaking into row i [m/s^2, rad/s^2]
 
   long steps = 0;          ///< accepted integrator steps
   long rhs_evaluations = 0;///< right-hand-side evaluations

@@ -1,0 +1,45 @@
+// bipedmc merge OUT SHARD.h5... [--force]: one campaign file from the files of its shards.
+#include <iostream>
+#include <memory>
+
+#include "campaign/campaign_file.hpp"
+#include "campaign/campaign_merge.hpp"
+#include "cli/commands.hpp"
+
+namespace bipedmc::cli {
+
+namespace {
+
+struct MergeArgs {
+  std::string out;
+  std::vector<std::string> inputs;
+  bool force = false;
+};
+
+int run(const MergeArgs& args) {
+  try {
+    const MergeSummary s = merge_campaigns(args.out, args.inputs, args.force);
+    std::cout << "merged          " << args.inputs.size() << " files into " << args.out << ": " << s.done << " of "
+              << s.samples << " samples done\n";
+    return s.done == s.samples ? kExitOk : kExitRunFailed;
+  } catch (const CampaignMismatch& e) {
+    std::cerr << "bipedmc: cannot merge: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "bipedmc: cannot merge: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+}
+
+} // namespace
+
+std::function<int()> add_merge_command(CLI::App& app) {
+  auto args = std::make_shared<MergeArgs>();
+  CLI::App* sub = app.add_subcommand("merge", "Merge the files of a sharded campaign (--shard k/K) into one");
+  sub->add_option("out", args->out, "Merged campaign file")->required();
+  sub->add_option("inputs", args->inputs, "Shard files")->required();
+  sub->add_flag("--force", args->force, "Replace an existing output file");
+  return [args] { return run(*args); };
+}
+
+} // namespace bipedmc::cli

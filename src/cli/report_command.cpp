@@ -1,0 +1,63 @@
+// bipedmc report FILE [--no-search] [--threads K]: robustness report of a campaign, printed
+// and written as FILE-stem.report.json and .report.md beside the file.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "campaign/campaign_file.hpp"
+#include "campaign/report.hpp"
+#include "cli/commands.hpp"
+#include "io/study_file.hpp"
+
+namespace bipedmc::cli {
+
+namespace {
+
+struct ReportArgs {
+  std::string file;
+  bool no_search = false;
+  int threads = 0;
+};
+
+int run(const ReportArgs& args) {
+  nlohmann::ordered_json report;
+  try {
+    ReportOptions options;
+    options.search = !args.no_search;
+    options.threads = args.threads;
+    report = make_report(args.file, options);
+  } catch (const StudyError& e) {
+    std::cerr << "bipedmc: " << args.file << ": the stored study does not parse: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "bipedmc: cannot report on " << args.file << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const std::filesystem::path path(args.file);
+  const std::filesystem::path base = path.parent_path() / path.stem();
+  const std::string json_path = base.string() + ".report.json", md_path = base.string() + ".report.md";
+  const std::string md = report_markdown(report);
+  std::ofstream(json_path) << report.dump(2) << "\n";
+  std::ofstream(md_path) << md;
+  if (!std::ofstream(json_path, std::ios::app) || !std::ofstream(md_path, std::ios::app)) {
+    std::cerr << "bipedmc: cannot write " << json_path << " or " << md_path << "\n";
+    return kExitIoError;
+  }
+  std::cout << md << "\nwrote " << json_path << " and " << md_path << "\n";
+  return report["done"] == report["samples"] ? kExitOk : kExitRunFailed;
+}
+
+} // namespace
+
+std::function<int()> add_report_command(CLI::App& app) {
+  auto args = std::make_shared<ReportArgs>();
+  CLI::App* sub = app.add_subcommand("report", "Robustness report of a campaign file (Markdown and JSON beside it)");
+  sub->add_option("file", args->file, "Campaign file")->required();
+  sub->add_flag("--no-search", args->no_search, "Skip the worst-case search (no new simulations)");
+  sub->add_option("--threads,-j", args->threads, "Threads of the worst-case search (0 = all cores)")
+      ->check(CLI::NonNegativeNumber);
+  return [args] { return run(*args); };
+}
+
+} // namespace bipedmc::cli
