@@ -144,7 +144,7 @@ TEST(StudyFile, UncertaintyAndCampaignDefaults) {
   EXPECT_EQ(cfg.campaign.block, 128);
   EXPECT_DOUBLE_EQ(cfg.campaign.mu_limit, 0.4);
   EXPECT_EQ(cfg.campaign.worst_case_starts, 3);
-  EXPECT_EQ(cfg.campaign.worst_case_evaluations, 60);
+  EXPECT_EQ(cfg.campaign.worst_case_evaluations, 200);
 }
 
 TEST(StudyFile, EmptySectionsAndCommentsGiveDefaults) {
