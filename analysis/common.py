@@ -341,3 +341,83 @@ def fmt(value: Optional[float], digits: int = 4) -> str:
     if not math.isfinite(value):
         return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
     return "%.*g" % (digits, value)
+
+
+# --------------------------------------------------------------------------
+# Rank statistics and empirical distributions (campaign plots)
+# --------------------------------------------------------------------------
+
+def midranks(values: np.ndarray) -> np.ndarray:
+    """1-based ranks with ties averaged (a run of t equal values at sorted positions
+    a+1 ... a+t all get a + (t + 1)/2), as src/campaign/statistics `ranks`.
+    +inf sorts last; the input must not contain NaN."""
+    x = np.asarray(values, dtype=float).reshape(-1)
+    order = np.argsort(x, kind="mergesort")
+    xs = x[order]
+    ranks = np.empty(x.size, dtype=float)
+    start = 0
+    while start < x.size:
+        stop = start + 1
+        while stop < x.size and xs[stop] == xs[start]:
+            stop += 1
+        ranks[order[start:stop]] = 0.5 * (start + 1 + stop)  # mean of start+1 ... stop
+        start = stop
+    return ranks
+
+
+def pearson(x: np.ndarray, y: np.ndarray) -> float:
+    """Pearson correlation of two finite vectors; NaN if either is constant."""
+    x = np.asarray(x, dtype=float) - np.mean(x)
+    y = np.asarray(y, dtype=float) - np.mean(y)
+    sxx, syy = float(np.dot(x, x)), float(np.dot(y, y))
+    if sxx <= 0.0 or syy <= 0.0:
+        return float("nan")
+    return float(np.dot(x, y) / math.sqrt(sxx * syy))
+
+
+def spearman(x: np.ndarray, y: np.ndarray) -> float:
+    """Spearman rank correlation: Pearson correlation of the mid-ranks (NaN if a side
+    is constant or fewer than 3 pairs).  Pairs with a NaN on either side are dropped;
+    +inf is a valid (largest) value."""
+    x = np.asarray(x, dtype=float).reshape(-1)
+    y = np.asarray(y, dtype=float).reshape(-1)
+    keep = ~(np.isnan(x) | np.isnan(y))
+    if np.count_nonzero(keep) < 3:
+        return float("nan")
+    return pearson(midranks(x[keep]), midranks(y[keep]))
+
+
+def prcc(X: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Partial rank correlation of each column of X (n x k) with y (n): with R the
+    correlation matrix of the mid-ranks of (X, y) and P = R^-1,
+    PRCC_j = -P_jy / sqrt(P_jj P_yy).  All NaN when n <= k + 2, a column is constant
+    or R is singular.  Rows with a NaN are dropped."""
+    X = np.asarray(X, dtype=float)
+    y = np.asarray(y, dtype=float).reshape(-1)
+    k = X.shape[1]
+    out = np.full(k, np.nan)
+    keep = ~(np.isnan(y) | np.isnan(X).any(axis=1))
+    X, y = X[keep], y[keep]
+    n = y.size
+    if n <= k + 2:
+        return out
+    R = np.column_stack([midranks(X[:, j]) for j in range(k)] + [midranks(y)])
+    R = R - R.mean(axis=0)
+    scale = np.sqrt((R * R).sum(axis=0))
+    if np.any(scale <= 0.0):
+        return out
+    C = (R.T @ R) / np.outer(scale, scale)
+    if np.linalg.cond(C) > 1e12:
+        return out
+    P = np.linalg.inv(C)
+    out[:] = -P[:k, k] / np.sqrt(P.diagonal()[:k] * P[k, k])
+    return out
+
+
+def ecdf(values: np.ndarray) -> tuple:
+    """(sorted values, F) of the empirical CDF with F_i = i / n, NaN dropped;
+    +inf is kept in n, so the curve over the finite values ends below 1."""
+    x = np.sort(np.asarray(values, dtype=float).reshape(-1))
+    x = x[~np.isnan(x)]
+    n = x.size
+    return x, (np.arange(1, n + 1) / n if n else np.zeros(0))

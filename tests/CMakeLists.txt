@@ -13,3 +13,8 @@ foreach(test_source ${BIPEDMC_TEST_SOURCES})
   add_dependencies(${test_name} bipedmc)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The Python analysis scripts on real output (Debian's /usr/bin/python3 with h5py, matplotlib).
+add_test(NAME analysis_smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/analysis_smoke.sh $<TARGET_FILE:bipedmc> ${PROJECT_SOURCE_DIR})
+set_tests_properties(analysis_smoke PROPERTIES TIMEOUT 300)

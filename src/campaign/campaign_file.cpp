@@ -107,7 +107,7 @@ std::string study_hash(const std::string& text) {
 CampaignFile CampaignFile::create(const std::string& path, const StudyConfig& study, const Sampler& sampler,
                                   const CampaignIdentity& id, const std::string& shard, bool overwrite) {
   if (!overwrite && std::filesystem::exists(path)) {
-    throw std::runtime_error(path + " exists: use --resume to complete it or --force to replace it");
+    throw CampaignRefused(path + " exists: use --resume to complete it or --force to replace it");
   }
   H5File file = H5File::create(path, overwrite ? H5File::Create::kTruncate : H5File::Create::kFailIfExists);
   const long n = id.samples;
@@ -175,7 +175,7 @@ CampaignFile CampaignFile::create(const std::string& path, const StudyConfig& st
 }
 
 CampaignFile CampaignFile::open_for_resume(const std::string& path, const CampaignIdentity& id) {
-  if (!std::filesystem::exists(path)) throw std::runtime_error(path + " does not exist: nothing to resume");
+  if (!std::filesystem::exists(path)) throw CampaignRefused(path + " does not exist: nothing to resume");
   CampaignFile f(H5File::open(path, H5File::Access::kReadWrite), path, 0);
   f.n_ = static_cast<long>(f.file_.root().read_int_attribute("samples"));
   check_identity(f.identity(), id, path);

@@ -35,16 +35,23 @@ struct CampaignIdentity {
 /// FNV-1a 64-bit hash of a text, as 16 hex digits.
 std::string study_hash(const std::string& text);
 
-/// Thrown when a file does not belong to the campaign at hand (resume, merge).
-class CampaignMismatch : public std::runtime_error {
+/// A file operation the campaign store refuses: replacing a file without --force, resuming a
+/// file that does not exist.  Nothing was touched.
+class CampaignRefused : public std::runtime_error {
 public:
   using std::runtime_error::runtime_error;
+};
+
+/// Thrown when a file does not belong to the campaign at hand (resume, merge).
+class CampaignMismatch : public CampaignRefused {
+public:
+  using CampaignRefused::CampaignRefused;
 };
 
 class CampaignFile {
 public:
   /// Creates `path` with the study, the identity and every sample's perturbation.  Refuses
-  /// (std::runtime_error) when the file exists and `overwrite` is false.
+  /// (CampaignRefused) when the file exists and `overwrite` is false.
   static CampaignFile create(const std::string& path, const StudyConfig& study, const Sampler& sampler,
                              const CampaignIdentity& id, const std::string& shard, bool overwrite);
   /// Opens an existing campaign for writing; CampaignMismatch when its identity differs.

@@ -63,15 +63,15 @@ int run(const CampaignArgs& args) {
   CampaignSummary summary;
   try {
     summary = run_campaign(study, opt);
-  } catch (const CampaignMismatch& e) {
-    std::cerr << "bipedmc: cannot resume: " << e.what() << "\n";
+  } catch (const CampaignRefused& e) {
+    std::cerr << "bipedmc: refused: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
     std::cerr << "bipedmc: " << args.study << ": " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "bipedmc: " << e.what() << "\n";
-    return std::filesystem::exists(opt.out) && !opt.force && !opt.resume ? kExitBadInput : kExitIoError;
+    return kExitIoError;
   }
   print_summary(summary, opt.out);
   if (summary.interrupted) {
