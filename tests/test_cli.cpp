@@ -24,7 +24,8 @@ CliRun run(const std::string& args) {
   FILE* pipe = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  while (size_t n = fread(buf, 1, sizeof buf, pipe))
+    out.append(buf, n);
   const int rc = pclose(pipe);
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
 }

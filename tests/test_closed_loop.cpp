@@ -80,12 +80,14 @@ TEST(ClosedLoop, ReducedAndDaeFormulationsAgree) {
   std::vector<double> times(reduced.t.data(), reduced.t.data() + reduced.t.size());
   int k = 0;
   double max_theta_diff = 0.0, max_drift = 0.0;
-  odeint::integrate_times(stepper, system, x, times.begin(), times.end(), 1e-4, [&](const DaeState& xs, double) {
-    const Vec5 theta = Eigen::Map<const Vec5>(xs.data() + kDaeTheta);
-    max_theta_diff = std::max(max_theta_diff, (theta - reduced.theta.row(k).transpose()).cwiseAbs().maxCoeff());
-    max_drift = std::max(max_drift, constraint_residual(setup.plant.params, theta).norm());
-    ++k;
-  });
+  odeint::integrate_times(
+      stepper, system, x, times.begin(), times.end(), 1e-4, [&](const DaeState& xs, double) {
+        const Vec5 theta = Eigen::Map<const Vec5>(xs.data() + kDaeTheta);
+        max_theta_diff =
+            std::max(max_theta_diff, (theta - reduced.theta.row(k).transpose()).cwiseAbs().maxCoeff());
+        max_drift = std::max(max_drift, constraint_residual(setup.plant.params, theta).norm());
+        ++k;
+      });
   ASSERT_EQ(k, reduced.t.size());
   // Both are integrated to ~1e-10: the difference is integration error, not modelling.
   EXPECT_LT(max_theta_diff, 1e-7);
@@ -146,7 +148,8 @@ TEST(ClosedLoop, TanhRemovesTheChatteringOfSign) {
   const double tv_tanh = torque_total_variation(a), tv_sign = torque_total_variation(b);
   RecordProperty("tv_tanh", std::to_string(tv_tanh));
   RecordProperty("tv_sign", std::to_string(tv_sign));
-  std::cout << "torque total variation over the DSP: tanh " << tv_tanh << " N m, sign " << tv_sign << " N m\n";
+  std::cout << "torque total variation over the DSP: tanh " << tv_tanh << " N m, sign " << tv_sign
+            << " N m\n";
   EXPECT_GT(tv_sign, 10.0 * tv_tanh);
 }
 

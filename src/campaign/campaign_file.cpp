@@ -28,11 +28,14 @@ std::vector<std::string> column_names(const MetricInfo& m) {
 
 std::vector<std::string> status_names() {
   std::vector<std::string> names;
-  for (int c = 0; c < kNumSimStatus; ++c) names.emplace_back(to_string(static_cast<SimStatus>(c)));
+  for (int c = 0; c < kNumSimStatus; ++c)
+    names.emplace_back(to_string(static_cast<SimStatus>(c)));
   return names;
 }
 
-void write_vec(H5Group& g, const char* name, const double* data, hsize_t n) { g.write_dataset(name, data, n); }
+void write_vec(H5Group& g, const char* name, const double* data, hsize_t n) {
+  g.write_dataset(name, data, n);
+}
 
 void write_study_groups(H5Group& root, const StudyConfig& study) {
   H5Group unc = root.create_group("uncertainty");
@@ -81,13 +84,17 @@ void write_study_groups(H5Group& root, const StudyConfig& study) {
 
 void check_identity(const CampaignIdentity& have, const CampaignIdentity& want, const std::string& path) {
   std::ostringstream why;
-  if (have.study_hash != want.study_hash) why << "the study file differs (hash " << have.study_hash << " in the file, "
-                                               << want.study_hash << " now)";
-  else if (have.seed != want.seed) why << "the seed differs (" << have.seed << " in the file, " << want.seed << " now)";
-  else if (have.design != want.design) why << "the design differs (" << have.design << " in the file, " << want.design << " now)";
+  if (have.study_hash != want.study_hash)
+    why << "the study file differs (hash " << have.study_hash << " in the file, " << want.study_hash
+        << " now)";
+  else if (have.seed != want.seed)
+    why << "the seed differs (" << have.seed << " in the file, " << want.seed << " now)";
+  else if (have.design != want.design)
+    why << "the design differs (" << have.design << " in the file, " << want.design << " now)";
   else if (have.samples != want.samples)
     why << "the number of samples differs (" << have.samples << " in the file, " << want.samples << " now)";
-  else return;
+  else
+    return;
   throw CampaignMismatch(path + " belongs to another campaign: " + why.str());
 }
 
@@ -109,7 +116,10 @@ CampaignFile CampaignFile::create(const std::string& path, const StudyConfig& st
   if (!overwrite && std::filesystem::exists(path)) {
     throw CampaignRefused(path + " exists: use --resume to complete it or --force to replace it");
   }
-  H5File file = H5File::create(path, overwrite ? H5File::Create::kTruncate : H5File::Create::kFailIfExists);
+  // Built under a temporary name and renamed once complete, so that a crash while it is
+  // being created never leaves a half-made campaign file under `path`.
+  const std::string tmp = path + ".tmp";
+  H5File file = H5File::create(tmp, H5File::Create::kTruncate);
   const long n = id.samples;
   {
     H5Group root = file.root();
@@ -132,9 +142,11 @@ CampaignFile CampaignFile::create(const std::string& path, const StudyConfig& st
 
     const auto N = static_cast<hsize_t>(n);
     H5Dataset pert = root.create_fixed_dataset(kPerturbation, N, kNumSampledParams, 0.0);
-    pert.write_strings_attribute("columns", {kSampledNames.begin(), kSampledNames.begin() + kNumSampledParams});
+    pert.write_strings_attribute("columns",
+                                 {kSampledNames.begin(), kSampledNames.begin() + kNumSampledParams});
     pert.write_string_attribute("units", "1");
-    pert.write_string_attribute("description", "relative parameter errors E of every sample: phi -> (1 + E) phi");
+    pert.write_string_attribute("description",
+                                "relative parameter errors E of every sample: phi -> (1 + E) phi");
     H5Dataset init = root.create_fixed_dataset(kInitialError, N, kNumSampled - kNumSampledParams, 0.0);
     init.write_strings_attribute("columns", {kSampledNames.begin() + kNumSampledParams, kSampledNames.end()});
     init.write_string_attribute("units", "m, m, rad, m/s, m/s, rad/s");
@@ -171,6 +183,9 @@ CampaignFile CampaignFile::create(const std::string& path, const StudyConfig& st
     }
   }
   file.flush();
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
   return CampaignFile(std::move(file), path, n);
 }
 
@@ -204,7 +219,8 @@ CampaignIdentity CampaignFile::identity() const {
 
 std::vector<std::int64_t> CampaignFile::read_status(long first, long count) const {
   std::vector<std::int64_t> out(static_cast<size_t>(count));
-  file_.root().open_dataset(kStatus).read_rows(static_cast<hsize_t>(first), out.data(), static_cast<hsize_t>(count), 1);
+  file_.root().open_dataset(kStatus).read_rows(static_cast<hsize_t>(first), out.data(),
+                                               static_cast<hsize_t>(count), 1);
   return out;
 }
 
@@ -212,7 +228,8 @@ std::vector<double> CampaignFile::read_metric(const MetricInfo& m, long first, l
   std::vector<double> out(static_cast<size_t>(count) * static_cast<size_t>(m.cols));
   file_.root()
       .open_dataset(std::string("metrics/") + m.name)
-      .read_rows(static_cast<hsize_t>(first), out.data(), static_cast<hsize_t>(count), static_cast<hsize_t>(m.cols));
+      .read_rows(static_cast<hsize_t>(first), out.data(), static_cast<hsize_t>(count),
+                 static_cast<hsize_t>(m.cols));
   return out;
 }
 
@@ -220,21 +237,25 @@ std::vector<double> CampaignFile::read_perturbations(long first, long count) con
   std::vector<double> p(static_cast<size_t>(count) * kNumSampledParams);
   std::vector<double> e(static_cast<size_t>(count) * (kNumSampled - kNumSampledParams));
   H5Group root = file_.root();
-  root.open_dataset(kPerturbation).read_rows(static_cast<hsize_t>(first), p.data(), static_cast<hsize_t>(count),
-                                             kNumSampledParams);
+  root.open_dataset(kPerturbation)
+      .read_rows(static_cast<hsize_t>(first), p.data(), static_cast<hsize_t>(count), kNumSampledParams);
   root.open_dataset(kInitialError)
-      .read_rows(static_cast<hsize_t>(first), e.data(), static_cast<hsize_t>(count), kNumSampled - kNumSampledParams);
+      .read_rows(static_cast<hsize_t>(first), e.data(), static_cast<hsize_t>(count),
+                 kNumSampled - kNumSampledParams);
   std::vector<double> out(static_cast<size_t>(count) * kNumSampled);
   for (long r = 0; r < count; ++r) {
-    std::copy(p.begin() + r * kNumSampledParams, p.begin() + (r + 1) * kNumSampledParams, out.begin() + r * kNumSampled);
-    std::copy(e.begin() + r * (kNumSampled - kNumSampledParams), e.begin() + (r + 1) * (kNumSampled - kNumSampledParams),
+    std::copy(p.begin() + r * kNumSampledParams, p.begin() + (r + 1) * kNumSampledParams,
+              out.begin() + r * kNumSampled);
+    std::copy(e.begin() + r * (kNumSampled - kNumSampledParams),
+              e.begin() + (r + 1) * (kNumSampled - kNumSampledParams),
               out.begin() + r * kNumSampled + kNumSampledParams);
   }
   return out;
 }
 
 std::vector<std::string> CampaignFile::read_messages(long first, long count) const {
-  return file_.root().open_dataset(kMessage).read_string_rows(static_cast<hsize_t>(first), static_cast<hsize_t>(count));
+  return file_.root().open_dataset(kMessage).read_string_rows(static_cast<hsize_t>(first),
+                                                              static_cast<hsize_t>(count));
 }
 
 void CampaignFile::write_samples(long first, const std::vector<SampleMetrics>& rows,
@@ -247,19 +268,24 @@ void CampaignFile::write_samples(long first, const std::vector<SampleMetrics>& r
   for (const MetricInfo& m : kMetrics) {
     buf.resize(rows.size() * static_cast<size_t>(m.cols));
     for (size_t r = 0; r < rows.size(); ++r) {
-      for (int c = 0; c < m.cols; ++c) buf[r * static_cast<size_t>(m.cols) + static_cast<size_t>(c)] = rows[r].values[static_cast<size_t>(m.offset + c)];
+      for (int c = 0; c < m.cols; ++c)
+        buf[r * static_cast<size_t>(m.cols) + static_cast<size_t>(c)] =
+            rows[r].values[static_cast<size_t>(m.offset + c)];
     }
-    root.open_dataset(std::string("metrics/") + m.name).write_rows(f, buf.data(), n, static_cast<hsize_t>(m.cols));
+    root.open_dataset(std::string("metrics/") + m.name)
+        .write_rows(f, buf.data(), n, static_cast<hsize_t>(m.cols));
   }
   root.open_dataset(kMessage).write_string_rows(f, messages);
   file_.flush(); // metrics and messages are on disk before any status says "done"
   std::vector<std::int64_t> status(rows.size());
-  for (size_t r = 0; r < rows.size(); ++r) status[r] = static_cast<std::int64_t>(rows[r].status);
+  for (size_t r = 0; r < rows.size(); ++r)
+    status[r] = static_cast<std::int64_t>(rows[r].status);
   root.open_dataset(kStatus).write_rows(f, status.data(), n, 1);
   file_.flush();
 }
 
-void CampaignFile::write_sample_runs(long first, const std::vector<char>& done, const std::vector<SampleMetrics>& rows,
+void CampaignFile::write_sample_runs(long first, const std::vector<char>& done,
+                                     const std::vector<SampleMetrics>& rows,
                                      const std::vector<std::string>& messages) {
   const long n = static_cast<long>(done.size());
   for (long k = 0; k < n;) {
@@ -268,7 +294,8 @@ void CampaignFile::write_sample_runs(long first, const std::vector<char>& done, 
       continue;
     }
     long j = k;
-    while (j < n && done[static_cast<size_t>(j)]) ++j;
+    while (j < n && done[static_cast<size_t>(j)])
+      ++j;
     write_samples(first + k, std::vector<SampleMetrics>(rows.begin() + k, rows.begin() + j),
                   std::vector<std::string>(messages.begin() + k, messages.begin() + j));
     k = j;

@@ -74,7 +74,8 @@ public:
 
   /// Commits finished samples first..first+rows.size()-1 (consecutive): metrics, flush,
   /// status and messages, flush.
-  void write_samples(long first, const std::vector<SampleMetrics>& rows, const std::vector<std::string>& messages);
+  void write_samples(long first, const std::vector<SampleMetrics>& rows,
+                     const std::vector<std::string>& messages);
   /// Commits the entries k of rows/messages with done[k] (sample first + k), one
   /// write_samples call per run of consecutive done entries.
   void write_sample_runs(long first, const std::vector<char>& done, const std::vector<SampleMetrics>& rows,
@@ -83,7 +84,8 @@ public:
   void set_complete(bool complete);
 
 private:
-  CampaignFile(H5File file, std::string path, long n) : file_(std::move(file)), path_(std::move(path)), n_(n) {}
+  CampaignFile(H5File file, std::string path, long n)
+      : file_(std::move(file)), path_(std::move(path)), n_(n) {}
   H5File file_;
   std::string path_;
   long n_;

@@ -41,7 +41,8 @@ bool same_row(const SampleMetrics& a, const SampleMetrics& b) {
   // Bitwise, except the wall time, which is a measurement.
   for (int k = 0; k < kNumMetricValues; ++k) {
     if (k == kMetrics[kWallTime].offset) continue;
-    if (std::memcmp(&a.values[static_cast<size_t>(k)], &b.values[static_cast<size_t>(k)], sizeof(double)) != 0)
+    if (std::memcmp(&a.values[static_cast<size_t>(k)], &b.values[static_cast<size_t>(k)], sizeof(double)) !=
+        0)
       return false;
   }
   return a.status == b.status;
@@ -52,7 +53,8 @@ bool same_row(const SampleMetrics& a, const SampleMetrics& b) {
 MergeSummary merge_campaigns(const std::string& out, const std::vector<std::string>& inputs, bool force) {
   if (inputs.empty()) throw std::invalid_argument("merge needs at least one input file");
   std::vector<CampaignFile> files;
-  for (const std::string& in : inputs) files.push_back(CampaignFile::open_read(in));
+  for (const std::string& in : inputs)
+    files.push_back(CampaignFile::open_read(in));
   const CampaignIdentity id = files.front().identity();
   for (size_t k = 1; k < files.size(); ++k) {
     const CampaignIdentity other = files[k].identity();
@@ -62,7 +64,8 @@ MergeSummary merge_campaigns(const std::string& out, const std::vector<std::stri
     }
   }
   H5Group root = files.front().file().root();
-  const StudyConfig study = parse_study(root.read_string_attribute("study_text"), root.read_string_attribute("study_path"));
+  const StudyConfig study =
+      parse_study(root.read_string_attribute("study_text"), root.read_string_attribute("study_path"));
   StudyConfig with_path = study;
   with_path.source_path = root.read_string_attribute("study_path");
   const Sampler sampler(study.campaign.design, study.uncertainty, id.samples, id.seed);
@@ -74,7 +77,8 @@ MergeSummary merge_campaigns(const std::string& out, const std::vector<std::stri
   for (long first = 0; first < id.samples; first += block) {
     const long count = std::min(block, id.samples - first);
     std::vector<Rows> parts;
-    for (const CampaignFile& f : files) parts.push_back(read_rows(f, first, count));
+    for (const CampaignFile& f : files)
+      parts.push_back(read_rows(f, first, count));
     Rows out;
     out.metrics.resize(static_cast<size_t>(count));
     out.messages.resize(static_cast<size_t>(count));

@@ -6,8 +6,8 @@
 #include <csignal>
 
 #include "campaign/campaign_file.hpp"
-#include "campaign/sample_evaluation.hpp"
 #include "campaign/progress.hpp"
+#include "campaign/sample_evaluation.hpp"
 #include "campaign/sampling.hpp"
 
 namespace bipedmc {
@@ -16,7 +16,9 @@ std::atomic<int> g_stop_signal{0};
 
 namespace {
 
-extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
+extern "C" void on_stop_signal(int sig) {
+  g_stop_signal.store(sig);
+}
 
 /// Installs the SIGINT/SIGTERM handlers for the lifetime of a run.
 struct SignalGuard {
@@ -45,7 +47,9 @@ void count_status(const std::vector<std::int64_t>& status, CampaignSummary& summ
 
 } // namespace
 
-long CampaignSummary::failed() const { return done - counts[static_cast<size_t>(SimStatus::kOk)]; }
+long CampaignSummary::failed() const {
+  return done - counts[static_cast<size_t>(SimStatus::kOk)];
+}
 
 long campaign_samples(const StudyConfig& study, const CampaignOptions& options) {
   if (options.samples > 0) return options.samples;
@@ -61,11 +65,14 @@ CampaignSummary run_campaign(const StudyConfig& study, const CampaignOptions& op
   const std::uint64_t seed = options.seed_given ? options.seed : study.campaign.seed;
   const Sampler sampler(study.campaign.design, study.uncertainty, n, seed);
   const CampaignIdentity id{study_hash(study.source_text), seed, to_string(study.campaign.design), n};
-  const std::string shard =
-      options.shard_count > 1 ? std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count) : "";
+  const std::string shard = options.shard_count > 1 ? std::to_string(options.shard_index) + "/" +
+                                                          std::to_string(options.shard_count)
+                                                    : "";
 
-  CampaignFile file = options.resume ? CampaignFile::open_for_resume(options.out, id)
-                                     : CampaignFile::create(options.out, study, sampler, id, shard, options.force);
+  SignalGuard signals; // before the file exists: a signal during its creation stops the run cleanly
+  CampaignFile file = options.resume
+                          ? CampaignFile::open_for_resume(options.out, id)
+                          : CampaignFile::create(options.out, study, sampler, id, shard, options.force);
   const int threads = options.threads > 0          ? options.threads
                       : study.campaign.threads > 0 ? study.campaign.threads
                                                    : omp_get_max_threads();
@@ -76,13 +83,13 @@ CampaignSummary run_campaign(const StudyConfig& study, const CampaignOptions& op
   std::vector<std::int64_t> status = file.read_all_status();
   long todo = 0;
   for (long b = options.shard_index; b < blocks; b += options.shard_count) {
-    for (long i = b * block; i < std::min(n, (b + 1) * block); ++i) todo += status[static_cast<size_t>(i)] == kStatusPending;
+    for (long i = b * block; i < std::min(n, (b + 1) * block); ++i)
+      todo += status[static_cast<size_t>(i)] == kStatusPending;
   }
 
   CampaignSummary summary;
   summary.samples = n;
   Progress progress(todo, options.progress);
-  SignalGuard signals;
   std::vector<SampleMetrics> rows(static_cast<size_t>(block));
   std::vector<std::string> messages(static_cast<size_t>(block));
   std::vector<long> pending;
@@ -104,7 +111,8 @@ CampaignSummary run_campaign(const StudyConfig& study, const CampaignOptions& op
           evaluate_sample(study, sampler.sample(i), messages[static_cast<size_t>(i - first)]);
     }
     std::vector<char> computed(static_cast<size_t>(last - first), 0);
-    for (long i : pending) computed[static_cast<size_t>(i - first)] = 1;
+    for (long i : pending)
+      computed[static_cast<size_t>(i - first)] = 1;
     rows.resize(computed.size());
     messages.resize(computed.size());
     file.write_sample_runs(first, computed, rows, messages);

@@ -41,7 +41,8 @@ struct CampaignData {
   }
   bool complete(long i) const {
     const std::int64_t s = status[static_cast<size_t>(i)];
-    return s == static_cast<std::int64_t>(SimStatus::kOk) || s == static_cast<std::int64_t>(SimStatus::kContactLost);
+    return s == static_cast<std::int64_t>(SimStatus::kOk) ||
+           s == static_cast<std::int64_t>(SimStatus::kContactLost);
   }
   std::array<double, kNumSampled> sample(long i) const {
     std::array<double, kNumSampled> v{};
@@ -58,7 +59,8 @@ CampaignData load(const std::string& path) {
   d.status = f.read_all_status();
   d.pert = f.read_perturbations(0, d.n);
   d.messages = f.read_messages(0, d.n);
-  for (int m = 0; m < kNumMetrics; ++m) d.metric[static_cast<size_t>(m)] = f.read_metric(kMetrics[m], 0, d.n);
+  for (int m = 0; m < kNumMetrics; ++m)
+    d.metric[static_cast<size_t>(m)] = f.read_metric(kMetrics[m], 0, d.n);
   const H5Group root = f.file().root();
   d.study = parse_study(root.read_string_attribute("study_text"), root.read_string_attribute("study_path"));
   return d;
@@ -74,26 +76,31 @@ struct Headline {
 
 double max_over(const CampaignData& d, Metric m, long i) {
   double v = -std::numeric_limits<double>::infinity();
-  for (int c = 0; c < kMetrics[m].cols; ++c) v = std::max(v, d.at(m, i, c));
+  for (int c = 0; c < kMetrics[m].cols; ++c)
+    v = std::max(v, d.at(m, i, c));
   return v;
 }
 double min_over(const CampaignData& d, Metric m, long i) {
   double v = std::numeric_limits<double>::infinity();
-  for (int c = 0; c < kMetrics[m].cols; ++c) v = std::min(v, d.at(m, i, c));
+  for (int c = 0; c < kMetrics[m].cols; ++c)
+    v = std::min(v, d.at(m, i, c));
   return v;
 }
 double sum_over(const CampaignData& d, Metric m, long i) {
   double v = 0.0;
-  for (int c = 0; c < kMetrics[m].cols; ++c) v += d.at(m, i, c);
+  for (int c = 0; c < kMetrics[m].cols; ++c)
+    v += d.at(m, i, c);
   return v;
 }
 
 const Headline kHeadlines[] = {
     {"max_abs_e_x_h", "m", true, [](const CampaignData& d, long i) { return d.at(kMaxAbsE, i, kHipX); }},
     {"max_abs_e_y_h", "m", true, [](const CampaignData& d, long i) { return d.at(kMaxAbsE, i, kHipY); }},
-    {"max_abs_e_theta_3", "rad", true, [](const CampaignData& d, long i) { return d.at(kMaxAbsE, i, kTrunk); }},
+    {"max_abs_e_theta_3", "rad", true,
+     [](const CampaignData& d, long i) { return d.at(kMaxAbsE, i, kTrunk); }},
     {"mu_required", "1", true, [](const CampaignData& d, long i) { return d.at(kMuRequired, i); }},
-    {"min_normal_force", "N", false, [](const CampaignData& d, long i) { return min_over(d, kMinNormalForce, i); }},
+    {"min_normal_force", "N", false,
+     [](const CampaignData& d, long i) { return min_over(d, kMinNormalForce, i); }},
     {"peak_tau", "N m", true, [](const CampaignData& d, long i) { return max_over(d, kPeakTau, i); }},
     {"torque_tv", "N m", true, [](const CampaignData& d, long i) { return sum_over(d, kTorqueTv, i); }},
     {"nu_realized", "1", true, [](const CampaignData& d, long i) { return max_over(d, kNuRealized, i); }},
@@ -104,12 +111,14 @@ json sample_json(const CampaignData& d, long i) {
   json params = json::object();
   const auto v = d.sample(i);
   for (int c = 0; c < kNumSampled; ++c) {
-    if (v[static_cast<size_t>(c)] != 0.0) params[kSampledNames[static_cast<size_t>(c)]] = v[static_cast<size_t>(c)];
+    if (v[static_cast<size_t>(c)] != 0.0)
+      params[kSampledNames[static_cast<size_t>(c)]] = v[static_cast<size_t>(c)];
   }
   return {{"index", i}, {"values", params}};
 }
 
-json headline_json(const CampaignData& d, const Headline& h, const std::vector<long>& complete, double level) {
+json headline_json(const CampaignData& d, const Headline& h, const std::vector<long>& complete,
+                   double level) {
   std::vector<double> values;
   long worst = -1;
   double worst_v = kNaN;
@@ -128,7 +137,10 @@ json headline_json(const CampaignData& d, const Headline& h, const std::vector<l
   for (double p : {0.5, 0.9, 0.99}) {
     const double pq = h.larger_is_worse ? p : 1.0 - p;
     const stats::QuantileEstimate e = stats::quantile_with_ci(sorted, pq, level);
-    q.push_back({{"p", pq}, {"value", num(e.value)}, {"ci", {num(e.lo), num(e.hi)}}, {"coverage", e.coverage},
+    q.push_back({{"p", pq},
+                 {"value", num(e.value)},
+                 {"ci", {num(e.lo), num(e.hi)}},
+                 {"coverage", e.coverage},
                  {"bounded", e.bounded}});
   }
   j["quantiles"] = q;
@@ -149,7 +161,8 @@ json sensitivity_json(const CampaignData& d, const Headline& h, const std::vecto
   std::vector<double> yv(rows.size());
   for (size_t r = 0; r < rows.size(); ++r) {
     for (Eigen::Index c = 0; c < k; ++c)
-      X(static_cast<Eigen::Index>(r), c) = d.pert[static_cast<size_t>(rows[r] * kNumSampled + coords[static_cast<size_t>(c)])];
+      X(static_cast<Eigen::Index>(r), c) =
+          d.pert[static_cast<size_t>(rows[r] * kNumSampled + coords[static_cast<size_t>(c)])];
     yv[r] = h.value(d, rows[r]);
     y[static_cast<Eigen::Index>(r)] = yv[r];
   }
@@ -159,15 +172,19 @@ json sensitivity_json(const CampaignData& d, const Headline& h, const std::vecto
   for (Eigen::Index c = 0; c < k; ++c) {
     const std::string name = kSampledNames[static_cast<size_t>(coords[static_cast<size_t>(c)])];
     std::vector<double> xc(rows.size());
-    for (size_t r = 0; r < rows.size(); ++r) xc[r] = X(static_cast<Eigen::Index>(r), c);
+    for (size_t r = 0; r < rows.size(); ++r)
+      xc[r] = X(static_cast<Eigen::Index>(r), c);
     const double rho = stats::spearman(xc, yv);
     sp[name] = num(rho);
     pr[name] = num(prcc[c]);
-    order.emplace_back(std::isnan(prcc[c]) ? (std::isnan(rho) ? 0.0 : std::abs(rho)) : std::abs(prcc[c]), name);
+    order.emplace_back(std::isnan(prcc[c]) ? (std::isnan(rho) ? 0.0 : std::abs(rho)) : std::abs(prcc[c]),
+                       name);
   }
-  std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::stable_sort(order.begin(), order.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
   json ranking = json::array();
-  for (const auto& [score, name] : order) ranking.push_back(name);
+  for (const auto& [score, name] : order)
+    ranking.push_back(name);
   j["spearman"] = sp;
   j["prcc"] = pr;
   j["ranking"] = ranking;
@@ -199,9 +216,11 @@ json search_json(const CampaignData& d, const std::vector<long>& complete, const
     SearchObjective f;
   };
   const Objective objectives[] = {
-      {"tracking_ratio", "max_i max|e_i| / (2 eps_i / (e Lambda_i)), the tracking error relative to its bound",
+      {"tracking_ratio",
+       "max_i max|e_i| / (2 eps_i / (e Lambda_i)), the tracking error relative to its bound",
        [&study](const SampleMetrics& m) { return tracking_ratio(study, m); }},
-      {"mu_required", "required friction coefficient", [](const SampleMetrics& m) { return m.at(kMuRequired); }},
+      {"mu_required", "required friction coefficient",
+       [](const SampleMetrics& m) { return m.at(kMuRequired); }},
   };
   json out = json::object();
   for (const Objective& obj : objectives) {
@@ -210,28 +229,37 @@ json search_json(const CampaignData& d, const std::vector<long>& complete, const
     for (long i : complete) {
       SampleMetrics m;
       for (int mm = 0; mm < kNumMetrics; ++mm)
-        for (int c = 0; c < kMetrics[mm].cols; ++c) m.at(static_cast<Metric>(mm), c) = d.at(static_cast<Metric>(mm), i, c);
+        for (int c = 0; c < kMetrics[mm].cols; ++c)
+          m.at(static_cast<Metric>(mm), c) = d.at(static_cast<Metric>(mm), i, c);
       const double v = obj.f(m);
       if (std::isfinite(v)) ranked.emplace_back(v, i);
     }
-    std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
     json runs = json::array();
     double sampled_max = ranked.empty() ? kNaN : ranked.front().first, found_max = sampled_max;
     const int starts = std::min<int>(study.campaign.worst_case_starts, static_cast<int>(ranked.size()));
     for (int s = 0; s < starts; ++s) {
       const long i = ranked[static_cast<size_t>(s)].second;
-      const SearchResult r = worst_case_search(study, sampler, i, d.sample(i), ranked[static_cast<size_t>(s)].first,
-                                               obj.f, study.campaign.worst_case_evaluations, threads);
+      const SearchResult r =
+          worst_case_search(study, sampler, i, d.sample(i), ranked[static_cast<size_t>(s)].first, obj.f,
+                            study.campaign.worst_case_evaluations, threads);
       json best = json::object();
       for (int c = 0; c < kNumSampled; ++c) {
-        if (r.best[static_cast<size_t>(c)] != 0.0) best[kSampledNames[static_cast<size_t>(c)]] = r.best[static_cast<size_t>(c)];
+        if (r.best[static_cast<size_t>(c)] != 0.0)
+          best[kSampledNames[static_cast<size_t>(c)]] = r.best[static_cast<size_t>(c)];
       }
-      runs.push_back({{"start_sample", i}, {"start_value", num(r.start_value)}, {"best_value", num(r.best_value)},
-                      {"evaluations", r.evaluations}, {"best_values", best}});
+      runs.push_back({{"start_sample", i},
+                      {"start_value", num(r.start_value)},
+                      {"best_value", num(r.best_value)},
+                      {"evaluations", r.evaluations},
+                      {"best_values", best}});
       found_max = std::max(found_max, r.best_value);
     }
-    out[obj.name] = {{"description", obj.description}, {"sampled_max", num(sampled_max)},
-                     {"searched_max", num(found_max)}, {"runs", runs}};
+    out[obj.name] = {{"description", obj.description},
+                     {"sampled_max", num(sampled_max)},
+                     {"searched_max", num(found_max)},
+                     {"runs", runs}};
   }
   return out;
 }
@@ -262,31 +290,39 @@ json make_report(const std::string& campaign_file, const ReportOptions& options)
   report["done"] = done;
   report["complete_trajectories"] = complete.size();
   json status = json::object();
-  for (int c = 0; c < kNumSimStatus; ++c) status[to_string(static_cast<SimStatus>(c))] = counts[static_cast<size_t>(c)];
+  for (int c = 0; c < kNumSimStatus; ++c)
+    status[to_string(static_cast<SimStatus>(c))] = counts[static_cast<size_t>(c)];
   report["status"] = status;
   json failures = json::array();
   for (long i = 0; i < d.n && failures.size() < 20; ++i) {
     const std::int64_t s = d.status[static_cast<size_t>(i)];
-    if (s > 0) failures.push_back({{"index", i}, {"status", to_string(static_cast<SimStatus>(s))}, {"message", d.messages[static_cast<size_t>(i)]}});
+    if (s > 0)
+      failures.push_back({{"index", i},
+                          {"status", to_string(static_cast<SimStatus>(s))},
+                          {"message", d.messages[static_cast<size_t>(i)]}});
   }
   report["first_failures"] = failures;
 
   const long ok = counts[static_cast<size_t>(SimStatus::kOk)];
-  report["failure_rate"] = proportion_json(stats::clopper_pearson(done - ok, std::max(done, 1L), options.level));
+  report["failure_rate"] =
+      proportion_json(stats::clopper_pearson(done - ok, std::max(done, 1L), options.level));
   long mu_exceed = 0;
-  for (long i : complete) mu_exceed += d.at(kMuRequired, i) > d.study.campaign.mu_limit;
+  for (long i : complete)
+    mu_exceed += d.at(kMuRequired, i) > d.study.campaign.mu_limit;
   report["mu_limit"] = d.study.campaign.mu_limit;
-  report["mu_exceedance_rate"] =
-      proportion_json(stats::clopper_pearson(mu_exceed, std::max<long>(static_cast<long>(complete.size()), 1), options.level));
+  report["mu_exceedance_rate"] = proportion_json(stats::clopper_pearson(
+      mu_exceed, std::max<long>(static_cast<long>(complete.size()), 1), options.level));
   const long nc = static_cast<long>(complete.size());
   report["probabilistic_worst_case"] = {
       {"n", nc},
       {"delta", options.delta},
       {"epsilon", nc > 0 ? num(stats::worst_case_epsilon(nc, options.delta)) : json("nan")},
-      {"statement", "with confidence 1 - delta, a new parameter set drawn from the box exceeds the sampled worst "
-                    "case of a metric with probability at most epsilon = 1 - delta^(1/n)"},
-      {"valid_for_design", d.id.design == "random" ? "yes (independent samples)"
-                                                     : "approximate: the bound assumes independent random samples"}};
+      {"statement",
+       "with confidence 1 - delta, a new parameter set drawn from the box exceeds the sampled worst "
+       "case of a metric with probability at most epsilon = 1 - delta^(1/n)"},
+      {"valid_for_design", d.id.design == "random"
+                               ? "yes (independent samples)"
+                               : "approximate: the bound assumes independent random samples"}};
 
   json metrics = json::object();
   json sensitivity = json::object();
@@ -310,10 +346,12 @@ json make_report(const std::string& campaign_file, const ReportOptions& options)
     const bool margin_held = min_over(d, kAlphaMargin, i) >= 1.0;
     nu_ok += nu_below;
     margin_ok += margin_held;
-    if (margin_held && max_over(d, kSOutsideFraction, i) > 0.0 && left_layer.size() < 50) left_layer.push_back(i);
+    if (margin_held && max_over(d, kSOutsideFraction, i) > 0.0 && left_layer.size() < 50)
+      left_layer.push_back(i);
   }
   double kmin = std::numeric_limits<double>::infinity();
-  for (long i : complete) kmin = std::min(kmin, min_over(d, kKMinRealized, i));
+  for (long i : complete)
+    kmin = std::min(kmin, min_over(d, kKMinRealized, i));
   report["lyapunov"] = {{"n", nc},
                         {"nu_below_one", nu_ok},
                         {"alpha_margin_at_least_one", margin_ok},
@@ -328,9 +366,12 @@ namespace {
 
 std::string fmt(const json& v, int precision = 4) {
   std::ostringstream s;
-  if (v.is_number()) s << std::setprecision(precision) << v.get<double>();
-  else if (v.is_string()) s << v.get<std::string>();
-  else s << v.dump();
+  if (v.is_number())
+    s << std::setprecision(precision) << v.get<double>();
+  else if (v.is_string())
+    s << v.get<std::string>();
+  else
+    s << v.dump();
   return s.str();
 }
 
@@ -339,50 +380,61 @@ std::string fmt(const json& v, int precision = 4) {
 std::string report_markdown(const json& r) {
   std::ostringstream md;
   md << "# Robustness report: " << r["study_name"].get<std::string>() << "\n\n";
-  md << "Campaign `" << r["file"].get<std::string>() << "`: " << r["samples"] << " samples (" << r["design"].get<std::string>()
-     << " design, seed " << r["seed"].get<std::string>() << ", " << r["mode"].get<std::string>() << ", "
-     << r["side"].get<std::string>() << " box), " << r["done"] << " done, " << r["complete_trajectories"]
-     << " complete trajectories.\n\n";
+  md << "Campaign `" << r["file"].get<std::string>() << "`: " << r["samples"] << " samples ("
+     << r["design"].get<std::string>() << " design, seed " << r["seed"].get<std::string>() << ", "
+     << r["mode"].get<std::string>() << ", " << r["side"].get<std::string>() << " box), " << r["done"]
+     << " done, " << r["complete_trajectories"] << " complete trajectories.\n\n";
   md << "| status | samples |\n|---|---|\n";
-  for (const auto& [name, count] : r["status"].items()) md << "| " << name << " | " << count << " |\n";
+  for (const auto& [name, count] : r["status"].items())
+    md << "| " << name << " | " << count << " |\n";
   const json& fr = r["failure_rate"];
   const json& mr = r["mu_exceedance_rate"];
-  md << "\nFailure rate " << fmt(fr["estimate"]) << " (" << fr["k"] << "/" << fr["n"] << ", " << 100 * fr["level"].get<double>()
-     << " % Clopper-Pearson interval [" << fmt(fr["ci"][0]) << ", " << fmt(fr["ci"][1]) << "]).  ";
-  md << "Fraction needing mu > " << fmt(r["mu_limit"]) << ": " << fmt(mr["estimate"]) << " (" << mr["k"] << "/" << mr["n"]
-     << ", interval [" << fmt(mr["ci"][0]) << ", " << fmt(mr["ci"][1]) << "]).\n\n";
+  md << "\nFailure rate " << fmt(fr["estimate"]) << " (" << fr["k"] << "/" << fr["n"] << ", "
+     << 100 * fr["level"].get<double>() << " % Clopper-Pearson interval [" << fmt(fr["ci"][0]) << ", "
+     << fmt(fr["ci"][1]) << "]).  ";
+  md << "Fraction needing mu > " << fmt(r["mu_limit"]) << ": " << fmt(mr["estimate"]) << " (" << mr["k"]
+     << "/" << mr["n"] << ", interval [" << fmt(mr["ci"][0]) << ", " << fmt(mr["ci"][1]) << "]).\n\n";
   const json& pw = r["probabilistic_worst_case"];
-  md << "Probabilistic worst case: with confidence " << 1.0 - pw["delta"].get<double>() << ", a new parameter set exceeds a "
+  md << "Probabilistic worst case: with confidence " << 1.0 - pw["delta"].get<double>()
+     << ", a new parameter set exceeds a "
      << "sampled worst case with probability at most " << fmt(pw["epsilon"]) << " (n = " << pw["n"] << "; "
      << pw["valid_for_design"].get<std::string>() << ").\n\n";
 
-  md << "## Headline metrics\n\n| metric | unit | worst | sample | q50 [CI] | q90 [CI] | q99 [CI] |\n|---|---|---|---|---|---|---|\n";
+  md << "## Headline metrics\n\n| metric | unit | worst | sample | q50 [CI] | q90 [CI] | q99 [CI] "
+        "|\n|---|---|---|---|---|---|---|\n";
   for (const auto& [name, m] : r["metrics"].items()) {
     if (!m.contains("worst")) continue;
-    md << "| " << name << (m["larger_is_worse"].get<bool>() ? "" : " (low is bad)") << " | " << m["units"].get<std::string>()
-       << " | " << fmt(m["worst"]) << " | " << m["worst_sample"]["index"];
+    md << "| " << name << (m["larger_is_worse"].get<bool>() ? "" : " (low is bad)") << " | "
+       << m["units"].get<std::string>() << " | " << fmt(m["worst"]) << " | " << m["worst_sample"]["index"];
     for (const json& q : m["quantiles"])
       md << " | " << fmt(q["value"]) << " [" << fmt(q["ci"][0], 3) << ", " << fmt(q["ci"][1], 3) << "]"
          << (q["bounded"].get<bool>() ? "" : "*");
     md << " |\n";
   }
-  md << "\nQuantiles of the bad tail (for \"low is bad\" metrics the 50/10/1 % quantiles); intervals are distribution-free"
+  md << "\nQuantiles of the bad tail (for \"low is bad\" metrics the 50/10/1 % quantiles); intervals are "
+        "distribution-free"
         " order-statistic intervals at 95 %; * marks an interval that N cannot make reach that level.\n\n";
 
   md << "## Lyapunov conditions (20)-(21) along the trajectories\n\n";
   const json& ly = r["lyapunov"];
   md << "- samples with realized nu_i < 1 for all i: " << ly["nu_below_one"] << " of " << ly["n"] << "\n";
-  md << "- samples with alpha margin >= 1 for all i: " << ly["alpha_margin_at_least_one"] << " of " << ly["n"] << "\n";
+  md << "- samples with alpha margin >= 1 for all i: " << ly["alpha_margin_at_least_one"] << " of " << ly["n"]
+     << "\n";
   md << "- worst realized nu: " << fmt(r["metrics"]["nu_realized"]["worst"]) << " (sample "
-     << r["metrics"]["nu_realized"]["worst_sample"]["index"] << "); worst alpha margin: "
-     << fmt(r["metrics"]["alpha_margin"]["worst"]) << " (sample " << r["metrics"]["alpha_margin"]["worst_sample"]["index"]
-     << ")\n";
+     << r["metrics"]["nu_realized"]["worst_sample"]["index"]
+     << "); worst alpha margin: " << fmt(r["metrics"]["alpha_margin"]["worst"]) << " (sample "
+     << r["metrics"]["alpha_margin"]["worst_sample"]["index"] << ")\n";
   md << "- realized K_min (min diagonal of C C_hat^-): " << fmt(ly["k_min_realized"]) << " (design assumes "
      << fmt(ly["k_min_design"]) << ")\n";
-  md << "- samples where the margin held but |s| left the boundary layer: " << ly["margin_held_but_left_boundary_layer"].size()
-     << (ly["margin_held_but_left_boundary_layer"].empty() ? "" : " " + ly["margin_held_but_left_boundary_layer"].dump()) << "\n\n";
+  md << "- samples where the margin held but |s| left the boundary layer: "
+     << ly["margin_held_but_left_boundary_layer"].size()
+     << (ly["margin_held_but_left_boundary_layer"].empty()
+             ? ""
+             : " " + ly["margin_held_but_left_boundary_layer"].dump())
+     << "\n\n";
 
-  md << "## Sensitivity (partial rank correlation, top 5 per metric)\n\n| metric | most influential parameters (PRCC) |\n|---|---|\n";
+  md << "## Sensitivity (partial rank correlation, top 5 per metric)\n\n| metric | most influential "
+        "parameters (PRCC) |\n|---|---|\n";
   for (const auto& [name, s] : r["sensitivity"].items()) {
     if (!s.contains("ranking")) continue;
     md << "| " << name << " |";
@@ -394,18 +446,22 @@ std::string report_markdown(const json& r) {
     md << " |\n";
   }
   if (r.contains("worst_case_search")) {
-    md << "\n## Worst-case search\n\n| objective | sampled max | after local search | evaluations |\n|---|---|---|---|\n";
+    md << "\n## Worst-case search\n\n| objective | sampled max | after local search | evaluations "
+          "|\n|---|---|---|---|\n";
     for (const auto& [name, s] : r["worst_case_search"].items()) {
       int evals = 0;
-      for (const json& run : s["runs"]) evals += run["evaluations"].get<int>();
-      md << "| " << name << " | " << fmt(s["sampled_max"]) << " | " << fmt(s["searched_max"]) << " | " << evals << " |\n";
+      for (const json& run : s["runs"])
+        evals += run["evaluations"].get<int>();
+      md << "| " << name << " | " << fmt(s["sampled_max"]) << " | " << fmt(s["searched_max"]) << " | "
+         << evals << " |\n";
     }
     md << "\nA compass search over the parameter box from the worst samples (src/campaign/README.md).\n";
   }
   if (!r["first_failures"].empty()) {
     md << "\n## First failed samples\n\n| sample | status | reason |\n|---|---|---|\n";
     for (const json& f : r["first_failures"])
-      md << "| " << f["index"] << " | " << f["status"].get<std::string>() << " | " << f["message"].get<std::string>() << " |\n";
+      md << "| " << f["index"] << " | " << f["status"].get<std::string>() << " | "
+         << f["message"].get<std::string>() << " |\n";
   }
   return md.str();
 }

@@ -20,7 +20,8 @@ SimulationResult simulate_sample(const StudyConfig& study, const std::array<doub
     return simulate(s, setup, s.initial);
   } catch (const DesignError& e) {
     SimulationResult r;
-    r.status = e.kind() == DesignError::Kind::kUnreachable ? SimStatus::kUnreachable : SimStatus::kDesignInfeasible;
+    r.status =
+        e.kind() == DesignError::Kind::kUnreachable ? SimStatus::kUnreachable : SimStatus::kDesignInfeasible;
     r.message = std::string("controller design: ") + e.what();
     return r;
   }

@@ -15,20 +15,25 @@ constexpr std::array<MetricInfo, kNumMetrics> make_table() {
       {"rms_e", 3, 0, "m, m, rad", "coords", "root mean square of e_i over the output grid"},
       {"max_abs_e_dot", 3, 0, "m/s, m/s, rad/s", "coords", "max over the DSP of |de_i/dt|"},
       {"mu_required", 1, 0, "1", "", "max over the DSP and both feet of |F_x| / F_y (+inf: contact lost)"},
-      {"min_normal_force", 2, 0, "N", "feet", "min over the DSP of the normal force at the rear and front foot"},
+      {"min_normal_force", 2, 0, "N", "feet",
+       "min over the DSP of the normal force at the rear and front foot"},
       {"peak_tau", 6, 0, "N m", "actuators", "max over the DSP of |tau_j|"},
       {"torque_tv", 6, 0, "N m", "actuators", "total variation of tau_j on the output grid (chattering)"},
-      {"k_min_realized", 3, 0, "1", "coords", "min over the DSP of K_ii, K = C C_hat^- (realized K_min of (20))"},
+      {"k_min_realized", 3, 0, "1", "coords",
+       "min over the DSP of K_ii, K = C C_hat^- (realized K_min of (20))"},
       {"delta_D_ratio", 5, 0, "1", "links", "max over the DSP of |Delta_D,k| / eta_k (> 1: eta too small)"},
       {"nu_realized", 3, 0, "1", "coords",
-       "max over the DSP of (|(C Delta_D)_i| + coupling_i) / (K_ii ((|C_hat| eta)_i + sigma_i)), realized nu of (20)"},
+       "max over the DSP of (|(C Delta_D)_i| + coupling_i) / (K_ii ((|C_hat| eta)_i + sigma_i)), realized nu "
+       "of (20)"},
       {"alpha_required", 3, 0, "s/m, s/m, s/rad", "coords",
        "atanh(nu_realized_i) / epsilon_i, the alpha (21) needs (+inf when nu_realized_i >= 1)"},
       {"alpha_margin", 3, 0, "1", "coords", "alpha_i / alpha_required_i (>= 1: the design holds)"},
       {"s_outside_fraction", 3, 0, "1", "coords",
        "fraction of output times after the first entry into |s_i| <= epsilon_i with |s_i| > epsilon_i"},
-      {"alpha", 3, 0, "s/m, s/m, s/rad", "coords", "tanh slopes the controller used (from (21) if the study asks)"},
-      {"nu_design", 3, 0, "1", "coords", "nu_i of (20) of the design, max along the reference (estimated model)"},
+      {"alpha", 3, 0, "s/m, s/m, s/rad", "coords",
+       "tanh slopes the controller used (from (21) if the study asks)"},
+      {"nu_design", 3, 0, "1", "coords",
+       "nu_i of (20) of the design, max along the reference (estimated model)"},
       {"failure_time", 1, 0, "s", "", "last output time reached by a failed sample (NaN when ok)"},
       {"steps", 1, 0, "1", "", "accepted integrator steps"},
       {"rhs_evaluations", 1, 0, "1", "", "right-hand-side evaluations"},
@@ -84,17 +89,21 @@ void compute_metrics(const SimulationResult& r, SampleMetrics& out) {
 
     // Boundary layer: after the first entry, how often was |s_i| > eps_i?
     Eigen::Index entry = 0;
-    while (entry < n && std::abs(r.s(entry, i)) > eps) ++entry;
+    while (entry < n && std::abs(r.s(entry, i)) > eps)
+      ++entry;
     long outside = 0;
-    for (Eigen::Index k = entry; k < n; ++k) outside += std::abs(r.s(k, i)) > eps ? 1 : 0;
-    out.at(kSOutsideFraction, i) = entry < n ? static_cast<double>(outside) / static_cast<double>(n - entry) : 1.0;
+    for (Eigen::Index k = entry; k < n; ++k)
+      outside += std::abs(r.s(k, i)) > eps ? 1 : 0;
+    out.at(kSOutsideFraction, i) =
+        entry < n ? static_cast<double>(outside) / static_cast<double>(n - entry) : 1.0;
   }
   out.at(kMuRequired) = r.mu_required.maxCoeff();
   out.at(kMinNormalForce, 0) = r.grf_rear.col(1).minCoeff();
   out.at(kMinNormalForce, 1) = r.grf_front.col(1).minCoeff();
   for (int j = 0; j < kNumActuators; ++j) {
     out.at(kPeakTau, j) = r.tau.col(j).cwiseAbs().maxCoeff();
-    out.at(kTorqueTv, j) = n > 1 ? (r.tau.col(j).tail(n - 1) - r.tau.col(j).head(n - 1)).cwiseAbs().sum() : 0.0;
+    out.at(kTorqueTv, j) =
+        n > 1 ? (r.tau.col(j).tail(n - 1) - r.tau.col(j).head(n - 1)).cwiseAbs().sum() : 0.0;
   }
   for (int k = 0; k < kNumLinks; ++k) {
     const double eta = c.eta[k];

@@ -12,7 +12,7 @@ namespace bipedmc {
 struct MetricInfo {
   const char* name;
   int cols;
-  int offset;        ///< first value in SampleMetrics::values
+  int offset; ///< first value in SampleMetrics::values
   const char* units;
   const char* column_set; ///< "coords", "actuators", "links", "feet" or "" (one column)
   const char* description;
@@ -42,7 +42,8 @@ enum Metric : int {
   kNumMetrics
 };
 
-inline constexpr int kNumMetricValues = 3 + 3 + 3 + 1 + 2 + 6 + 6 + 3 + 5 + 3 + 3 + 3 + 3 + 3 + 3 + 1 + 1 + 1 + 1;
+inline constexpr int kNumMetricValues =
+    3 + 3 + 3 + 1 + 2 + 6 + 6 + 3 + 5 + 3 + 3 + 3 + 3 + 3 + 3 + 1 + 1 + 1 + 1;
 extern const std::array<MetricInfo, kNumMetrics> kMetrics;
 
 /// All metrics of one sample.  Values that do not exist for a failed sample are NaN, and the

@@ -40,25 +40,29 @@ SearchResult worst_case_search(const StudyConfig& study, const Sampler& sampler,
         const double moved = cand[c] + (sgn == 0 ? 1.0 : -1.0) * step[static_cast<size_t>(j)];
         cand[c] = std::clamp(moved, lo[static_cast<size_t>(j)], hi[static_cast<size_t>(j)]);
       }
-      any_step = any_step || step[static_cast<size_t>(j)] > (hi[static_cast<size_t>(j)] - lo[static_cast<size_t>(j)]) / 64.0;
+      any_step = any_step || step[static_cast<size_t>(j)] >
+                                 (hi[static_cast<size_t>(j)] - lo[static_cast<size_t>(j)]) / 64.0;
     }
     if (!any_step) break;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int q = 0; q < 2 * k; ++q) {
       std::string message;
-      values[static_cast<size_t>(q)] = objective(evaluate_sample(study, candidates[static_cast<size_t>(q)], message));
+      values[static_cast<size_t>(q)] =
+          objective(evaluate_sample(study, candidates[static_cast<size_t>(q)], message));
     }
     r.evaluations += 2 * k;
     int best_q = -1;
     for (int q = 0; q < 2 * k; ++q) {
       const double v = values[static_cast<size_t>(q)];
-      if (!std::isnan(v) && v > r.best_value && (best_q < 0 || v > values[static_cast<size_t>(best_q)])) best_q = q;
+      if (!std::isnan(v) && v > r.best_value && (best_q < 0 || v > values[static_cast<size_t>(best_q)]))
+        best_q = q;
     }
     if (best_q >= 0) {
       r.best = candidates[static_cast<size_t>(best_q)];
       r.best_value = values[static_cast<size_t>(best_q)];
     } else {
-      for (double& s : step) s *= 0.5;
+      for (double& s : step)
+        s *= 0.5;
     }
   }
   return r;

@@ -1,8 +1,9 @@
-// bipedmc campaign STUDY [--samples N] [--threads K] [--seed S] [--out FILE] [--resume] [--force] [--shard k/K]
+// bipedmc campaign STUDY [--samples N] [--threads K] [--seed S] [--out FILE] [--resume] [--force] [--shard
+// k/K]
+#include <charconv>
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <regex>
 
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
@@ -20,23 +21,28 @@ struct CampaignArgs {
   bool quiet = false;
 };
 
-/// "k/K" with 0 <= k < K.
+/// "k/K" with 0 <= k < K (both fit an int).
 bool parse_shard(const std::string& text, int& index, int& count) {
-  static const std::regex form(R"(^(\d+)/(\d+)$)");
-  std::smatch m;
-  if (!std::regex_match(text, m, form)) return false;
-  index = std::stoi(m[1]);
-  count = std::stoi(m[2]);
-  return count >= 1 && index >= 0 && index < count;
+  const auto slash = text.find('/');
+  if (slash == std::string::npos) return false;
+  const auto parse = [](const char* first, const char* last, int& out) {
+    const auto [end, ec] = std::from_chars(first, last, out);
+    return ec == std::errc() && end == last && first != last;
+  };
+  const char* s = text.data();
+  return parse(s, s + slash, index) && parse(s + slash + 1, s + text.size(), count) && count >= 1 &&
+         index >= 0 && index < count;
 }
 
 void print_summary(const CampaignSummary& s, const std::string& out) {
   std::cout << "campaign        " << out << "\n";
-  std::cout << "samples         " << s.done << " of " << s.samples << " done (" << s.computed << " computed by this run in "
-            << s.wall_time << " s";
-  if (s.computed > 0 && s.wall_time > 0.0) std::cout << ", " << static_cast<double>(s.computed) / s.wall_time << " samples/s";
+  std::cout << "samples         " << s.done << " of " << s.samples << " done (" << s.computed
+            << " computed by this run in " << s.wall_time << " s";
+  if (s.computed > 0 && s.wall_time > 0.0)
+    std::cout << ", " << static_cast<double>(s.computed) / s.wall_time << " samples/s";
   std::cout << ")\nstatus         ";
-  for (int c = 0; c < kNumSimStatus; ++c) std::cout << " " << to_string(static_cast<SimStatus>(c)) << " " << s.counts[static_cast<size_t>(c)];
+  for (int c = 0; c < kNumSimStatus; ++c)
+    std::cout << " " << to_string(static_cast<SimStatus>(c)) << " " << s.counts[static_cast<size_t>(c)];
   std::cout << "\n";
   if (s.done == s.samples) std::cout << "next            bipedmc report " << out << "\n";
 }
@@ -81,7 +87,8 @@ int run(const CampaignArgs& args) {
   }
   if (summary.failed() > 0) {
     std::cerr << "bipedmc: " << summary.failed() << " of " << summary.done
-              << " samples failed or lost contact (recorded with their reason in /samples/status and /samples/message)\n";
+              << " samples failed or lost contact (recorded with their reason in /samples/status and "
+                 "/samples/message)\n";
     return kExitRunFailed;
   }
   return kExitOk;
@@ -91,19 +98,23 @@ int run(const CampaignArgs& args) {
 
 std::function<int()> add_campaign_command(CLI::App& app) {
   auto args = std::make_shared<CampaignArgs>();
-  CLI::App* sub = app.add_subcommand("campaign", "Monte Carlo robustness campaign over the study's uncertainty box");
+  CLI::App* sub =
+      app.add_subcommand("campaign", "Monte Carlo robustness campaign over the study's uncertainty box");
   sub->add_option("study", args->study, "Study file (TOML)")->required();
   sub->add_option("--samples,-n", args->options.samples, "Number of samples (default: the study's)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--threads,-j", args->options.threads, "OpenMP threads (default: the study's, 0 = all cores)")
+  sub->add_option("--threads,-j", args->options.threads,
+                  "OpenMP threads (default: the study's, 0 = all cores)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option_function<unsigned long long>(
       "--seed", [args](unsigned long long s) { args->options.seed = s, args->options.seed_given = true; },
       "Seed of the sampling (default: the study's)");
   sub->add_option("--out,-o", args->options.out, "Campaign file (default: <study stem>_campaign.h5)");
-  sub->add_flag("--resume", args->options.resume, "Complete an interrupted campaign file of the same study and seed");
+  sub->add_flag("--resume", args->options.resume,
+                "Complete an interrupted campaign file of the same study and seed");
   sub->add_flag("--force", args->options.force, "Replace an existing campaign file");
-  sub->add_option("--shard", args->shard, "Compute only shard k of K (blocks b with b % K == k); merge with `bipedmc merge`");
+  sub->add_option("--shard", args->shard,
+                  "Compute only shard k of K (blocks b with b % K == k); merge with `bipedmc merge`");
   sub->add_flag("--quiet,-q", args->quiet, "No progress output");
   return [args] { return run(*args); };
 }

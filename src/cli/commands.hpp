@@ -10,10 +10,10 @@ namespace bipedmc::cli {
 
 /// Exit statuses shared by every sub-command.
 enum ExitCode : int {
-  kExitOk = 0,         ///< success
-  kExitRunFailed = 1,  ///< the run completed but a simulation failed or lost contact (recorded in the output)
-  kExitBadInput = 2,   ///< bad command line or study file; no output touched
-  kExitIoError = 3,    ///< the output could not be written
+  kExitOk = 0,        ///< success
+  kExitRunFailed = 1, ///< the run completed but a simulation failed or lost contact (recorded in the output)
+  kExitBadInput = 2,  ///< bad command line or study file; no output touched
+  kExitIoError = 3,   ///< the output could not be written
 };
 
 /// Adds `simulate` to the app; the returned function runs it after parsing.

@@ -19,8 +19,8 @@ struct MergeArgs {
 int run(const MergeArgs& args) {
   try {
     const MergeSummary s = merge_campaigns(args.out, args.inputs, args.force);
-    std::cout << "merged          " << args.inputs.size() << " files into " << args.out << ": " << s.done << " of "
-              << s.samples << " samples done\n";
+    std::cout << "merged          " << args.inputs.size() << " files into " << args.out << ": " << s.done
+              << " of " << s.samples << " samples done\n";
     return s.done == s.samples ? kExitOk : kExitRunFailed;
   } catch (const CampaignMismatch& e) {
     std::cerr << "bipedmc: cannot merge: " << e.what() << "\n";

@@ -52,7 +52,8 @@ int run(const ReportArgs& args) {
 
 std::function<int()> add_report_command(CLI::App& app) {
   auto args = std::make_shared<ReportArgs>();
-  CLI::App* sub = app.add_subcommand("report", "Robustness report of a campaign file (Markdown and JSON beside it)");
+  CLI::App* sub =
+      app.add_subcommand("report", "Robustness report of a campaign file (Markdown and JSON beside it)");
   sub->add_option("file", args->file, "Campaign file")->required();
   sub->add_flag("--no-search", args->no_search, "Skip the worst-case search (no new simulations)");
   sub->add_option("--threads,-j", args->threads, "Threads of the worst-case search (0 = all cores)")

@@ -5,10 +5,10 @@
 #include <iostream>
 #include <memory>
 
-#include "cli/commands.hpp"
 #include "campaign/campaign_runner.hpp"
 #include "campaign/sample_evaluation.hpp"
 #include "campaign/sampling.hpp"
+#include "cli/commands.hpp"
 #include "control/lyapunov_design.hpp"
 #include "io/simulation_writer.hpp"
 #include "io/study_file.hpp"
@@ -21,29 +21,31 @@ namespace {
 struct SimulateOptions {
   std::string study;
   std::string out;
-  long sample = -1;            ///< replay this campaign sample instead of [perturbation]
-  long samples = 0;            ///< N of the campaign (LHS and corners depend on it)
+  long sample = -1; ///< replay this campaign sample instead of [perturbation]
+  long samples = 0; ///< N of the campaign (LHS and corners depend on it)
   bool seed_given = false;
   unsigned long long seed = 0;
 };
 
 void print_summary(const SimulationResult& r, const std::string& out) {
   std::cout << std::setprecision(4);
-  std::cout << "status          " << to_string(r.status) << (r.message.empty() ? "" : ": " + r.message) << "\n";
+  std::cout << "status          " << to_string(r.status) << (r.message.empty() ? "" : ": " + r.message)
+            << "\n";
   std::cout << "samples         " << r.t.size() << " (t = 0 .. " << (r.t.size() ? r.t[r.t.size() - 1] : 0.0)
-            << " s), " << r.steps << " steps, " << r.rhs_evaluations << " rhs evaluations, " << r.wall_time * 1e3
-            << " ms\n";
+            << " s), " << r.steps << " steps, " << r.rhs_evaluations << " rhs evaluations, "
+            << r.wall_time * 1e3 << " ms\n";
   if (r.t.size() > 0) {
     const Eigen::RowVectorXd emax = r.e.cwiseAbs().colwise().maxCoeff();
     const Eigen::RowVectorXd taumax = r.tau.cwiseAbs().colwise().maxCoeff();
-    std::cout << "max |e|         x_h " << emax[kHipX] << " m, y_h " << emax[kHipY] << " m, theta_3 " << emax[kTrunk]
-              << " rad\n";
+    std::cout << "max |e|         x_h " << emax[kHipX] << " m, y_h " << emax[kHipY] << " m, theta_3 "
+              << emax[kTrunk] << " rad\n";
     std::cout << "peak |tau| [Nm] " << taumax << "  (rear ankle .. front ankle)\n";
     std::cout << "mu required     " << r.mu_required.maxCoeff() << "\n";
-    std::cout << "min normal [N]  rear " << r.grf_rear.col(1).minCoeff() << ", front " << r.grf_front.col(1).minCoeff()
-              << "\n";
+    std::cout << "min normal [N]  rear " << r.grf_rear.col(1).minCoeff() << ", front "
+              << r.grf_front.col(1).minCoeff() << "\n";
   }
-  std::cout << "alpha           " << r.controller.alpha.transpose() << " (nu of (20): " << r.nu.transpose() << ")\n";
+  std::cout << "alpha           " << r.controller.alpha.transpose() << " (nu of (20): " << r.nu.transpose()
+            << ")\n";
   std::cout << "wrote           " << out << "\n";
 }
 
@@ -94,7 +96,8 @@ int run_simulate(const SimulateOptions& opt) {
 
 std::function<int()> add_simulate_command(CLI::App& app) {
   auto opt = std::make_shared<SimulateOptions>();
-  CLI::App* sub = app.add_subcommand("simulate", "Simulate one closed-loop DSP with the study's perturbation");
+  CLI::App* sub =
+      app.add_subcommand("simulate", "Simulate one closed-loop DSP with the study's perturbation");
   sub->add_option("study", opt->study, "Study file (TOML)")->required();
   sub->add_option("--out,-o", opt->out, "Output HDF5 file (default: <study stem>_simulate.h5)");
   sub->add_option("--sample", opt->sample, "Replay sample i of the study's campaign (its full time series)")

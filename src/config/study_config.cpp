@@ -6,7 +6,9 @@ const char* to_string(UncertaintyMode mode) {
   return mode == UncertaintyMode::kModelError ? "model_error" : "plant_variation";
 }
 
-const char* to_string(Switching s) { return s == Switching::kTanh ? "tanh" : "sign"; }
+const char* to_string(Switching s) {
+  return s == Switching::kTanh ? "tanh" : "sign";
+}
 
 const char* to_string(SamplingDesign d) {
   switch (d) {
@@ -18,6 +20,8 @@ const char* to_string(SamplingDesign d) {
   return "unknown";
 }
 
-const char* to_string(BoundSide s) { return s == BoundSide::kSymmetric ? "symmetric" : "one_sided"; }
+const char* to_string(BoundSide s) {
+  return s == BoundSide::kSymmetric ? "symmetric" : "one_sided";
+}
 
 } // namespace bipedmc

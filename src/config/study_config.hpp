@@ -36,15 +36,15 @@ const char* to_string(Switching s);
 ///  eta (5) bounds the torque-space uncertainty |Delta_D,k| <= eta_k, sigma (3) is a margin
 ///  in the sliding-variable space, alpha (3) the tanh slope, epsilon (3) the boundary layer.
 struct ControllerConfig {
-  Vec3 Lambda = Vec3::Constant(30.0);     ///< diagonal of Lambda [1/s]; K_d = 2 Lambda, K_p = Lambda^2
-  Vec3 alpha = Vec3::Constant(100.0);     ///< tanh slopes [s/m] (x_h, y_h), [s/rad] (theta_3)
-  Vec3 sigma = Vec3(5.0, 5.0, 20.0);      ///< robustness margin [m/s^2] (x_h, y_h), [rad/s^2] (theta_3)
+  Vec3 Lambda = Vec3::Constant(30.0); ///< diagonal of Lambda [1/s]; K_d = 2 Lambda, K_p = Lambda^2
+  Vec3 alpha = Vec3::Constant(100.0); ///< tanh slopes [s/m] (x_h, y_h), [s/rad] (theta_3)
+  Vec3 sigma = Vec3(5.0, 5.0, 20.0);  ///< robustness margin [m/s^2] (x_h, y_h), [rad/s^2] (theta_3)
   Vec5 eta = (Vec5() << 60.0, 20.0, 30.0, 10.0, 10.0).finished(); ///< torque-space bound [N m]
-  Vec3 epsilon = Vec3(0.02, 0.02, 0.05);  ///< boundary-layer widths [m/s], [rad/s]
-  double k_min = 0.9;                     ///< lower bound K_min of C Chat^- used in (20) [-]
+  Vec3 epsilon = Vec3(0.02, 0.02, 0.05);                          ///< boundary-layer widths [m/s], [rad/s]
+  double k_min = 0.9; ///< lower bound K_min of C Chat^- used in (20) [-]
   Switching switching = Switching::kTanh;
-  bool alpha_from_epsilon = false;     ///< choose alpha through (21) from epsilon
-  double alpha_safety = 1.1;           ///< alpha = alpha_safety * (21)'s bound, > 1
+  bool alpha_from_epsilon = false; ///< choose alpha through (21) from epsilon
+  double alpha_safety = 1.1;       ///< alpha = alpha_safety * (21)'s bound, > 1
 };
 
 /// Boundary data of one coordinate's quintic over the DSP [unit, unit/s, unit/s^2].
@@ -59,8 +59,8 @@ struct QuinticBoundary {
 struct ReferenceConfig {
   double duration = 0.1; ///< DSP duration [s]
   // Defaults: the design of src/reference/README.md.
-  QuinticBoundary x_h{0.31, 0.41, 0.85, 1.00, 1.0, -1.0};  ///< [m], [m/s], [m/s^2]
-  QuinticBoundary y_h{0.42, 0.435, 0.00, 0.25, 5.5, 2.5};  ///< [m], [m/s], [m/s^2]
+  QuinticBoundary x_h{0.31, 0.41, 0.85, 1.00, 1.0, -1.0};     ///< [m], [m/s], [m/s^2]
+  QuinticBoundary y_h{0.42, 0.435, 0.00, 0.25, 5.5, 2.5};     ///< [m], [m/s], [m/s^2]
   QuinticBoundary theta_3{0.05, 0.00, 0.00, -0.35, 5.0, 5.0}; ///< [rad], [rad/s], [rad/s^2]
 };
 
@@ -72,20 +72,22 @@ struct InitialStateConfig {
 
 /// Odeint stepper and tolerances.
 struct IntegratorConfig {
-  std::string stepper = "dopri5"; ///< "dopri5" (dense output, error controlled) or "rk4" (fixed step)
-  double abs_tol = 1e-10;         ///< absolute tolerance of the error-controlled stepper
-  double rel_tol = 1e-10;         ///< relative tolerance
-  double dt_output = 1e-3;        ///< uniform output grid [s]
-  double dt_fixed = 1e-5;         ///< step of the fixed-step stepper [s]
-  long max_steps = 2000000;       ///< steps before the integration counts as failed
+  /// "dopri5" (Dormand-Prince 5(4), dense output), "cash_karp" (5(4)), "fehlberg78" (7(8)),
+  /// "rosenbrock4" (stiff, dense output, finite-difference Jacobian), "rk4" (fixed step dt_fixed)
+  std::string stepper = "dopri5";
+  double abs_tol = 1e-10;   ///< absolute tolerance of the error-controlled stepper
+  double rel_tol = 1e-10;   ///< relative tolerance
+  double dt_output = 1e-3;  ///< uniform output grid [s]
+  double dt_fixed = 1e-5;   ///< step of the fixed-step stepper [s]
+  long max_steps = 2000000; ///< steps before the integration counts as failed
 };
 
 /// Sampling design of a campaign over the unit hypercube (src/campaign/README.md).
 enum class SamplingDesign {
-  kRandom,      ///< independent uniform points, one counter-based stream per sample
+  kRandom,         ///< independent uniform points, one counter-based stream per sample
   kLatinHypercube, ///< one point per stratum and dimension
-  kSobol,       ///< Sobol' sequence (Boost.Random) with a random digital shift from the seed
-  kCorners,     ///< vertices of the box: all 2^k, or a balanced two-level orthogonal array
+  kSobol,          ///< Sobol' sequence (Boost.Random) with a random digital shift from the seed
+  kCorners,        ///< vertices of the box: all 2^k, or a balanced two-level orthogonal array
 };
 const char* to_string(SamplingDesign d);
 
@@ -106,16 +108,16 @@ struct UncertaintyConfig {
 
 /// How many samples, drawn how, and run on how many threads.
 struct CampaignConfig {
-  long samples = 1000;            ///< N; replaced by the (epsilon, delta) bound when target_epsilon > 0
-  double target_epsilon = 0.0;    ///< probabilistic worst case: P(metric > max) <= epsilon ...
-  double target_delta = 0.0;      ///< ... with confidence 1 - delta; N >= ln(1/delta) / ln(1/(1 - epsilon))
-  unsigned long long seed = 1;    ///< seed of every random stream of the campaign
+  long samples = 1000;         ///< N; replaced by the (epsilon, delta) bound when target_epsilon > 0
+  double target_epsilon = 0.0; ///< probabilistic worst case: P(metric > max) <= epsilon ...
+  double target_delta = 0.0;   ///< ... with confidence 1 - delta; N >= ln(1/delta) / ln(1/(1 - epsilon))
+  unsigned long long seed = 1; ///< seed of every random stream of the campaign
   SamplingDesign design = SamplingDesign::kRandom;
-  int threads = 0;                ///< 0: all cores
-  int block = 128;                ///< samples per block written to disk at once
-  double mu_limit = 0.4;          ///< friction coefficient the report counts exceedances of
-  int worst_case_starts = 3;      ///< k worst samples the worst-case search starts from
-  int worst_case_evaluations = 200;///< simulations per start of the worst-case search
+  int threads = 0;                  ///< 0: all cores
+  int block = 128;                  ///< samples per block written to disk at once
+  double mu_limit = 0.4;            ///< friction coefficient the report counts exceedances of
+  int worst_case_starts = 3;        ///< k worst samples the worst-case search starts from
+  int worst_case_evaluations = 200; ///< simulations per start of the worst-case search
 };
 
 /// A complete study: everything needed to reproduce a run.

@@ -11,7 +11,8 @@ namespace bipedmc {
 Vec3 sliding_condition_nu(const Mat35& C_hat, const ControllerConfig& config) {
   const Vec3 C_eta = C_hat.cwiseAbs() * config.eta;
   Vec3 nu;
-  for (int i = 0; i < kNumCoords; ++i) nu[i] = C_eta[i] / (config.k_min * (C_eta[i] + config.sigma[i]));
+  for (int i = 0; i < kNumCoords; ++i)
+    nu[i] = C_eta[i] / (config.k_min * (C_eta[i] + config.sigma[i]));
   return nu;
 }
 
@@ -25,11 +26,12 @@ Vec3 max_nu_along_reference(const BipedModel& estimate, const ControllerConfig& 
     const InverseKinematics ik = inverse_kinematics(estimate.params, r.p);
     if (ik.status != KinematicStatus::kOk) {
       std::ostringstream msg;
-      msg << "reference at t = " << t << " s is not reachable by the estimated model: " << to_string(ik.status);
+      msg << "reference at t = " << t
+          << " s is not reachable by the estimated model: " << to_string(ik.status);
       throw DesignError(DesignError::Kind::kUnreachable, msg.str());
     }
-    const Vec5 theta_dot =
-        joint_velocity(task_jacobian(estimate.params, ik.theta), constraint_jacobian(estimate.params, ik.theta), r.p_dot);
+    const Vec5 theta_dot = joint_velocity(task_jacobian(estimate.params, ik.theta),
+                                          constraint_jacobian(estimate.params, ik.theta), r.p_dot);
     evaluate_reduced_dynamics(estimate, ik.theta, theta_dot, rd);
     nu_max = nu_max.cwiseMax(sliding_condition_nu(rd.C, config));
   }

@@ -39,8 +39,9 @@ void SlidingModeController::compute(const ControllerInput& in, ControllerWorkspa
   //   T = T_hat - C_hat^- [ sw(alpha_j s_j) ((|C_hat| eta)_j + sigma_j) ]_j
   out.C_eta = m.C.cwiseAbs() * config_.eta;
   for (int j = 0; j < kNumCoords; ++j) {
-    const double sw = config_.switching == Switching::kTanh ? std::tanh(config_.alpha[j] * out.s[j])
-                                                            : (out.s[j] > 0.0 ? 1.0 : (out.s[j] < 0.0 ? -1.0 : 0.0));
+    const double sw = config_.switching == Switching::kTanh
+                          ? std::tanh(config_.alpha[j] * out.s[j])
+                          : (out.s[j] > 0.0 ? 1.0 : (out.s[j] < 0.0 ? -1.0 : 0.0));
     out.k[j] = sw * (out.C_eta[j] + config_.sigma[j]);
   }
   out.T = out.T_eq - m.C.transpose() * CCt_llt.solve(out.k);

@@ -20,14 +20,14 @@ struct ControllerInput {
 
 /// Everything the control law computes; T is applied to the plant.
 struct ControllerOutput {
-  Vec5 T;         ///< generalized torques (17)/(18) [N m]
-  Vec5 T_eq;      ///< equivalent control T_hat of (16) [N m]
-  Vec3 e;         ///< p - p_d
-  Vec3 e_dot;     ///< p_dot - p_dot_d
-  Vec3 s;         ///< sliding variable (14)
-  Vec3 u;         ///< PD reference acceleration (15)
-  Vec3 k;         ///< switching term, sw(alpha s) (|C_hat| eta + sigma) [m/s^2, rad/s^2]
-  Vec3 C_eta;     ///< |C_hat| eta, the s-space image of the torque-space bound [m/s^2, rad/s^2]
+  Vec5 T;     ///< generalized torques (17)/(18) [N m]
+  Vec5 T_eq;  ///< equivalent control T_hat of (16) [N m]
+  Vec3 e;     ///< p - p_d
+  Vec3 e_dot; ///< p_dot - p_dot_d
+  Vec3 s;     ///< sliding variable (14)
+  Vec3 u;     ///< PD reference acceleration (15)
+  Vec3 k;     ///< switching term, sw(alpha s) (|C_hat| eta + sigma) [m/s^2, rad/s^2]
+  Vec3 C_eta; ///< |C_hat| eta, the s-space image of the torque-space bound [m/s^2, rad/s^2]
 };
 
 /// Per-thread scratch space of the controller (the estimated model's reduced dynamics).

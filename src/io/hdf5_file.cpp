@@ -340,7 +340,8 @@ void write_dataset_rows(hid_t dset, const std::string& where, hsize_t first, con
 }
 
 template <class T>
-void read_dataset_rows(hid_t dset, const std::string& where, hsize_t first, T* data, hsize_t rows, hsize_t cols) {
+void read_dataset_rows(hid_t dset, const std::string& where, hsize_t first, T* data, hsize_t rows,
+                       hsize_t cols) {
   if (rows == 0) return;
   const RowSelection sel = select_rows(dset, where, first, rows, cols);
   check(H5Dread(dset, Traits<T>::mem(), sel.mem_space.get(), sel.file_space.get(), H5P_DEFAULT, data),
@@ -348,8 +349,8 @@ void read_dataset_rows(hid_t dset, const std::string& where, hsize_t first, T* d
 }
 
 /// Contiguous, early-allocated dataset filled with `fill` at creation.
-H5Id create_fixed(hid_t loc, const std::string& name, const std::string& where, hid_t file_type, hid_t mem_type,
-                  hsize_t rows, hsize_t cols, const void* fill) {
+H5Id create_fixed(hid_t loc, const std::string& name, const std::string& where, hid_t file_type,
+                  hid_t mem_type, hsize_t rows, hsize_t cols, const void* fill) {
   const std::vector<hsize_t> dims = cols == 0 ? std::vector<hsize_t>{rows} : std::vector<hsize_t>{rows, cols};
   H5Id space = simple_space(dims, nullptr, where);
   H5Id dcpl = object_plist(H5P_DATASET_CREATE, where);
@@ -521,7 +522,8 @@ void H5Dataset::write_string_rows(hsize_t first, const std::vector<std::string>&
   H5Id type = owned(H5Dget_type(id()), H5Tclose, "read the type of dataset", where_);
   const std::size_t width = H5Tget_size(type.get());
   std::vector<char> buf(width * rows.size(), '\0');
-  for (std::size_t i = 0; i < rows.size(); ++i) rows[i].copy(buf.data() + i * width, std::min(width, rows[i].size()));
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    rows[i].copy(buf.data() + i * width, std::min(width, rows[i].size()));
   const RowSelection sel = select_rows(id(), where_, first, rows.size(), 1);
   check(H5Dwrite(id(), type.get(), sel.mem_space.get(), sel.file_space.get(), H5P_DEFAULT, buf.data()),
         "write rows of dataset", where_);
@@ -623,15 +625,17 @@ H5Dataset H5Group::create_extendible_dataset(const std::string& name, hsize_t nc
 
 H5Dataset H5Group::create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, double fill) {
   const std::string where = child_where(name);
-  return H5Dataset(create_fixed(id(), name, where, Traits<double>::file(), Traits<double>::mem(), rows, cols, &fill),
-                   file_, child_path(name));
+  return H5Dataset(
+      create_fixed(id(), name, where, Traits<double>::file(), Traits<double>::mem(), rows, cols, &fill),
+      file_, child_path(name));
 }
 
-H5Dataset H5Group::create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, std::int64_t fill) {
+H5Dataset H5Group::create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols,
+                                        std::int64_t fill) {
   const std::string where = child_where(name);
-  return H5Dataset(
-      create_fixed(id(), name, where, Traits<std::int64_t>::file(), Traits<std::int64_t>::mem(), rows, cols, &fill),
-      file_, child_path(name));
+  return H5Dataset(create_fixed(id(), name, where, Traits<std::int64_t>::file(), Traits<std::int64_t>::mem(),
+                                rows, cols, &fill),
+                   file_, child_path(name));
 }
 
 H5Dataset H5Group::create_fixed_strings(const std::string& name, hsize_t rows, std::size_t width) {

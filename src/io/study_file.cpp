@@ -12,7 +12,8 @@
 //   [reference]    duration > 0; x_h, y_h, theta_3: tables with any of
 //                  start, end, v_start, v_end, a_start, a_end
 //   [initial]      p_error, p_dot_error (vec3)
-//   [integrator]   stepper = "dopri5" | "rk4", abs_tol, rel_tol, dt_fixed (> 0),
+//   [integrator]   stepper = "dopri5" | "cash_karp" | "fehlberg78" | "rosenbrock4" | "rk4", abs_tol, rel_tol,
+//   dt_fixed (> 0),
 //                  dt_output in (0, reference.duration], max_steps (integer > 0)
 //   [uncertainty]  mode = "model_error" | "plant_variation", side = "symmetric" | "one_sided"
 //                  m, I, l, d: vec5 relative bounds E in [0, 1)
@@ -389,7 +390,13 @@ void read_initial(TableReader& t, InitialStateConfig& s) {
 }
 
 void read_integrator(TableReader& t, IntegratorConfig& c) {
-  t.read_choice<std::string>("stepper", {{"dopri5", "dopri5"}, {"rk4", "rk4"}}, c.stepper);
+  t.read_choice<std::string>("stepper",
+                             {{"dopri5", "dopri5"},
+                              {"cash_karp", "cash_karp"},
+                              {"fehlberg78", "fehlberg78"},
+                              {"rosenbrock4", "rosenbrock4"},
+                              {"rk4", "rk4"}},
+                             c.stepper);
   t.read("abs_tol", c.abs_tol, kPositive);
   t.read("rel_tol", c.rel_tol, kPositive);
   t.read("dt_output", c.dt_output, kPositive);

@@ -12,7 +12,8 @@ BipedModel make_model(const BipedParams& params) {
   // Mass beyond link i along the chain: sum_{k > i} m_k.  Links after the torso hang
   // on the hip, not on the torso tip, which is why a_3 = 0 removes l_3 from them.
   Vec5 beyond = Vec5::Zero();
-  for (int i = kNumLinks - 2; i >= 0; --i) beyond[i] = beyond[i + 1] + m[i + 1];
+  for (int i = kNumLinks - 2; i >= 0; --i)
+    beyond[i] = beyond[i + 1] + m[i + 1];
   for (int i = 0; i < kNumLinks; ++i) {
     const double ai = kChain[i];
     model.P(i, i) = I[i] + m[i] * d[i] * d[i] + ai * beyond[i] * l[i] * l[i];

@@ -13,7 +13,7 @@ inline constexpr double kChain[kNumLinks] = {1.0, 1.0, 0.0, 1.0, 1.0};
 /// parameter set and shared read-only by every evaluation (thread safe).
 struct BipedModel {
   BipedParams params;
-  Mat5 P = Mat5::Zero(); ///< p_ij of (A1)-(A2), symmetric [kg m^2]
+  Mat5 P = Mat5::Zero();  ///< p_ij of (A1)-(A2), symmetric [kg m^2]
   Vec5 gc = Vec5::Zero(); ///< g_i of (A3) [N m]: G_i = -g_i sin(theta_i), see src/model/README.md
 };
 

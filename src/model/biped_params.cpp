@@ -7,8 +7,8 @@ namespace bipedmc {
 
 BipedParams table1_params() {
   // Table 1 of the paper: torso, thigh, leg (shank); d from the lower joint.
-  constexpr double m_torso = 14.79, m_thigh = 5.28, m_shank = 2.23; // kg
-  constexpr double I_link = 3.30e-2;                                // kg m^2, all links
+  constexpr double m_torso = 14.79, m_thigh = 5.28, m_shank = 2.23;   // kg
+  constexpr double I_link = 3.30e-2;                                  // kg m^2, all links
   constexpr double l_torso = 0.486, l_thigh = 0.302, l_shank = 0.332; // m
   constexpr double d_torso = 0.282, d_thigh = 0.236, d_shank = 0.189; // m
   BipedParams p;

@@ -45,8 +45,8 @@ BipedParams perturbed(const BipedParams& nominal, const RelativeErrors& E);
 std::string validate(const BipedParams& params);
 
 /// Names of the link indices, for messages and HDF5 attributes.
-inline constexpr std::array<const char*, kNumLinks> kLinkNames = {
-    "rear_shank", "rear_thigh", "torso", "front_thigh", "front_shank"};
+inline constexpr std::array<const char*, kNumLinks> kLinkNames = {"rear_shank", "rear_thigh", "torso",
+                                                                  "front_thigh", "front_shank"};
 inline constexpr std::array<const char*, kNumActuators> kActuatorNames = {
     "rear_ankle", "rear_knee", "rear_hip", "front_hip", "front_knee", "front_ankle"};
 inline constexpr std::array<const char*, kNumCoords> kCoordNames = {"x_h", "y_h", "theta_3"};

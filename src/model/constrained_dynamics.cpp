@@ -27,8 +27,8 @@ void evaluate_reduced_dynamics(const BipedModel& model, const Vec5& theta, const
   // S_b = W D^-1 and S_c = W D^-1 J^T through one Cholesky factorisation of D.
   out.D_llt.compute(out.D);
   const Mat5 Dinv_Wt = out.D_llt.solve(W.transpose()); // D^-1 W^T, columns: R^T | J^T
-  out.Sb1 = Dinv_Wt.leftCols<3>().transpose();          // R D^-1 (D symmetric)
-  out.Sb2 = Dinv_Wt.rightCols<2>().transpose();         // J D^-1
+  out.Sb1 = Dinv_Wt.leftCols<3>().transpose();         // R D^-1 (D symmetric)
+  out.Sb2 = Dinv_Wt.rightCols<2>().transpose();        // J D^-1
   out.Sc1 = out.R * Dinv_Wt.rightCols<2>();
   out.Sc2 = out.J * Dinv_Wt.rightCols<2>();
   out.Sc2_llt.compute(out.Sc2);

@@ -12,22 +12,22 @@ namespace bipedmc {
 /// Fixed-size members only: evaluating it allocates nothing.  Used both by the plant
 /// (true model) and by the controller (estimated model, the paper's "hat" quantities).
 struct ReducedDynamics {
-  Mat5 D;        ///< inertia matrix (A1) [kg m^2]
-  Vec5 h;        ///< H(theta, theta_dot) theta_dot + G(theta), the paper's "H" [N m]
-  Mat35 R;       ///< dp/dtheta
-  Mat25 J;       ///< dPhi/dtheta
-  Mat35 Rdot;    ///< dR/dt
-  Mat25 Jdot;    ///< dJ/dt
-  Mat3 Sa11;     ///< top-left block of S_a = [Rdot; Jdot] [R; J]^-1, (11) [1/s]
+  Mat5 D;                           ///< inertia matrix (A1) [kg m^2]
+  Vec5 h;                           ///< H(theta, theta_dot) theta_dot + G(theta), the paper's "H" [N m]
+  Mat35 R;                          ///< dp/dtheta
+  Mat25 J;                          ///< dPhi/dtheta
+  Mat35 Rdot;                       ///< dR/dt
+  Mat25 Jdot;                       ///< dJ/dt
+  Mat3 Sa11;                        ///< top-left block of S_a = [Rdot; Jdot] [R; J]^-1, (11) [1/s]
   Eigen::Matrix<double, 2, 3> Sa21; ///< bottom-left block of S_a [1/s]
-  Mat35 Sb1;     ///< R D^-1 [1/(kg m)], [1/(kg m^2)] for the trunk row
-  Mat25 Sb2;     ///< J D^-1
-  Eigen::Matrix<double, 3, 2> Sc1; ///< R D^-1 J^T
-  Mat2 Sc2;      ///< J D^-1 J^T, symmetric positive definite [1/kg]
-  Mat3 B;        ///< B = S_a11 - S_c1 S_c2^-1 S_a21, (13) [1/s]
-  Mat35 C;       ///< C = S_b1 - S_c1 S_c2^-1 S_b2, (13)
-  Eigen::LLT<Mat5> D_llt;   ///< Cholesky factor of D (D is SPD: never inverted)
-  Eigen::LLT<Mat2> Sc2_llt; ///< Cholesky factor of S_c2
+  Mat35 Sb1;                        ///< R D^-1 [1/(kg m)], [1/(kg m^2)] for the trunk row
+  Mat25 Sb2;                        ///< J D^-1
+  Eigen::Matrix<double, 3, 2> Sc1;  ///< R D^-1 J^T
+  Mat2 Sc2;                         ///< J D^-1 J^T, symmetric positive definite [1/kg]
+  Mat3 B;                           ///< B = S_a11 - S_c1 S_c2^-1 S_a21, (13) [1/s]
+  Mat35 C;                          ///< C = S_b1 - S_c1 S_c2^-1 S_b2, (13)
+  Eigen::LLT<Mat5> D_llt;           ///< Cholesky factor of D (D is SPD: never inverted)
+  Eigen::LLT<Mat2> Sc2_llt;         ///< Cholesky factor of S_c2
 };
 
 /// Fills `out` at (theta, theta_dot) for `model`.  (10)-(13).

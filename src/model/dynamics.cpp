@@ -30,7 +30,8 @@ Mat5 coriolis_matrix(const BipedModel& model, const Vec5& theta, const Vec5& the
 
 Vec5 gravity_vector(const BipedModel& model, const Vec5& theta) {
   Vec5 G;
-  for (int i = 0; i < kNumLinks; ++i) G[i] = -model.gc[i] * std::sin(theta[i]);
+  for (int i = 0; i < kNumLinks; ++i)
+    G[i] = -model.gc[i] * std::sin(theta[i]);
   return G;
 }
 

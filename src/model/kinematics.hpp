@@ -8,7 +8,9 @@
 namespace bipedmc {
 
 /// Unit vector of a link at absolute angle theta: u = (sin theta, cos theta).
-inline Vec2 link_direction(double theta) { return Vec2(std::sin(theta), std::cos(theta)); }
+inline Vec2 link_direction(double theta) {
+  return Vec2(std::sin(theta), std::cos(theta));
+}
 
 /// Hip position (x_h, y_h) = l_1 u_1 + l_2 u_2, the first two rows of (3) [m].
 Vec2 hip_position(const BipedParams& params, const Vec5& theta);

@@ -12,11 +12,11 @@
 
 namespace bipedmc {
 
-inline constexpr int kNumLinks = 5;      ///< links of the biped
-inline constexpr int kNumCoords = 3;     ///< independent DSP coordinates p
-inline constexpr int kNumConstraints = 2;///< holonomic constraints (1)
-inline constexpr int kNumActuators = 6;  ///< joint actuators incl. passive rear ankle
-inline constexpr int kNumParams = 20;    ///< m, I, l, d for each of the 5 links
+inline constexpr int kNumLinks = 5;       ///< links of the biped
+inline constexpr int kNumCoords = 3;      ///< independent DSP coordinates p
+inline constexpr int kNumConstraints = 2; ///< holonomic constraints (1)
+inline constexpr int kNumActuators = 6;   ///< joint actuators incl. passive rear ankle
+inline constexpr int kNumParams = 20;     ///< m, I, l, d for each of the 5 links
 
 /// Links in chain order from the rear (supporting) foot tip.  Link i's
 /// proximal joint is "joint i" of the paper (rear ankle, rear knee, hip, hip, front knee).
@@ -34,7 +34,7 @@ enum Coord : int { kHipX = 0, kHipY = 1, kTrunk = 2 };
 /// Actuated joints.  tau_j is conjugate to the anatomical joint angle q_j
 /// (distal link minus proximal link, torso is the root); see src/model/README.md.
 enum Actuator : int {
-  kRearAnkle = 0,  ///< passive in the DSP: always zero
+  kRearAnkle = 0, ///< passive in the DSP: always zero
   kRearKnee = 1,
   kRearHip = 2,
   kFrontHip = 3,

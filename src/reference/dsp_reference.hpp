@@ -8,9 +8,9 @@ namespace bipedmc {
 
 /// p_d, p_dot_d, p_ddot_d at one time.
 struct ReferencePoint {
-  Vec3 p;     ///< [m, m, rad]
-  Vec3 p_dot; ///< [m/s, m/s, rad/s]
-  Vec3 p_ddot;///< [m/s^2, m/s^2, rad/s^2]
+  Vec3 p;      ///< [m, m, rad]
+  Vec3 p_dot;  ///< [m/s, m/s, rad/s]
+  Vec3 p_ddot; ///< [m/s^2, m/s^2, rad/s^2]
 };
 
 /// One quintic per coordinate over [0, duration]: C^2 (in fact C^infinity) inside the

@@ -5,7 +5,9 @@
 namespace bipedmc {
 
 namespace {
-Eigen::Map<const Vec3> block(const State& x, int offset) { return Eigen::Map<const Vec3>(x.data() + offset); }
+Eigen::Map<const Vec3> block(const State& x, int offset) {
+  return Eigen::Map<const Vec3>(x.data() + offset);
+}
 } // namespace
 
 void ClosedLoop::evaluate(const State& x, double t, LoopWorkspace& ws) const {

@@ -21,13 +21,14 @@ void DaeClosedLoop::rhs(const DaeState& x, DaeState& dxdt, double t, ControllerW
     dxdt[kDaeTheta + i] = theta_dot[i];
     dxdt[kDaeThetaDot + i] = kkt.theta_ddot[i];
   }
-  for (int i = 0; i < kNumCoords; ++i) dxdt[kDaeEint + i] = out.e[i];
+  for (int i = 0; i < kNumCoords; ++i)
+    dxdt[kDaeEint + i] = out.e[i];
 }
 
 DaeState DaeClosedLoop::consistent_state(const BipedModel& plant, const Vec3& p, const Vec3& p_dot) {
   const InverseKinematics ik = inverse_kinematics(plant.params, p);
-  const Vec5 theta_dot =
-      joint_velocity(task_jacobian(plant.params, ik.theta), constraint_jacobian(plant.params, ik.theta), p_dot);
+  const Vec5 theta_dot = joint_velocity(task_jacobian(plant.params, ik.theta),
+                                        constraint_jacobian(plant.params, ik.theta), p_dot);
   DaeState x{};
   for (int i = 0; i < kNumLinks; ++i) {
     x[kDaeTheta + i] = ik.theta[i];

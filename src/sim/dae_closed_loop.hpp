@@ -18,7 +18,8 @@ enum DaeStateBlock : int { kDaeTheta = 0, kDaeThetaDot = 5, kDaeEint = 10 };
 
 class DaeClosedLoop {
 public:
-  DaeClosedLoop(const BipedModel& plant, const SlidingModeController& controller, const DspReference& reference)
+  DaeClosedLoop(const BipedModel& plant, const SlidingModeController& controller,
+                const DspReference& reference)
       : plant_(plant), controller_(controller), reference_(reference) {}
 
   /// theta_ddot from the KKT solution of (2) with T from the controller, which measures

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <sstream>
 
-#include <boost/numeric/odeint.hpp>
 #include <Eigen/Cholesky>
+#include <boost/numeric/odeint.hpp>
 
 #include "control/lyapunov_design.hpp"
 #include "model/actuation.hpp"
@@ -49,19 +49,23 @@ int output_count(const StudyConfig& study) {
 
 void allocate(SimulationResult& r, int n) {
   r.t.resize(n);
-  for (Series* s : {&r.theta, &r.theta_dot, &r.theta_ddot, &r.T}) s->resize(n, kNumLinks);
+  for (Series* s : {&r.theta, &r.theta_dot, &r.theta_ddot, &r.T})
+    s->resize(n, kNumLinks);
   r.tau.resize(n, kNumActuators);
-  for (Series* s : {&r.p, &r.p_dot, &r.p_ref, &r.p_dot_ref, &r.e, &r.s}) s->resize(n, kNumCoords);
-  for (Series* s : {&r.lambda, &r.grf_rear, &r.grf_front}) s->resize(n, 2);
+  for (Series* s : {&r.p, &r.p_dot, &r.p_ref, &r.p_dot_ref, &r.e, &r.s})
+    s->resize(n, kNumCoords);
+  for (Series* s : {&r.lambda, &r.grf_rear, &r.grf_front})
+    s->resize(n, 2);
   r.mu_required.resize(n);
   r.delta_D.resize(n, kNumLinks);
-  for (Series* s : {&r.C_delta_D, &r.switching_gain, &r.K_diag, &r.K_coupling}) s->resize(n, kNumCoords);
+  for (Series* s : {&r.C_delta_D, &r.switching_gain, &r.K_diag, &r.K_coupling})
+    s->resize(n, kNumCoords);
 }
 
 void truncate(SimulationResult& r, int n) {
   r.t.conservativeResize(n);
-  for (Series* s : {&r.theta, &r.theta_dot, &r.theta_ddot, &r.T, &r.tau, &r.p, &r.p_dot, &r.p_ref, &r.p_dot_ref,
-                    &r.e, &r.s, &r.lambda, &r.grf_rear, &r.grf_front, &r.delta_D, &r.C_delta_D,
+  for (Series* s : {&r.theta, &r.theta_dot, &r.theta_ddot, &r.T, &r.tau, &r.p, &r.p_dot, &r.p_ref,
+                    &r.p_dot_ref, &r.e, &r.s, &r.lambda, &r.grf_rear, &r.grf_front, &r.delta_D, &r.C_delta_D,
                     &r.switching_gain, &r.K_diag, &r.K_coupling}) {
     s->conservativeResize(n, s->cols());
   }
@@ -118,83 +122,194 @@ bool finite(const State& x) {
   return true;
 }
 
-/// Integrates from x at t = 0 and records every output time; `k` counts the rows recorded
-/// so far, also when a SimulationFailure (a numerical failure) unwinds out of here.
-void integrate(const StudyConfig& study, const ClosedLoop& loop, State x, LoopWorkspace& ws, SimulationResult& r,
-               int& k) {
-  const IntegratorConfig& cfg = study.integrator;
-  const int n = output_count(study);
+/// What every integration loop shares: the counted right-hand side, the checks of a step,
+/// and the recording of output row k (k counts the rows recorded so far, also when a
+/// SimulationFailure unwinds out of the loop).
+struct Integration {
+  const IntegratorConfig& cfg;
+  const ClosedLoop& loop;
+  LoopWorkspace& ws;
+  SimulationResult& r;
+  int& k;
+  int n; ///< output rows
   long rhs_count = 0;
-  auto system = [&](const State& xs, State& dxdt, double t) {
+
+  void rhs(const State& x, State& dxdt, double t) {
     ++rhs_count;
-    loop.rhs(xs, dxdt, t, ws);
-  };
-  auto check = [&](const State& xs, double t) {
-    if (!finite(xs)) {
-      std::ostringstream msg;
-      msg << "non-finite state at t = " << t << " s";
-      throw SimulationFailure(SimStatus::kIntegrationFailed, msg.str());
-    }
-    if (r.steps > cfg.max_steps) {
-      std::ostringstream msg;
-      msg << "step budget of " << cfg.max_steps << " steps exhausted at t = " << t << " s";
-      throw SimulationFailure(SimStatus::kIntegrationFailed, msg.str());
-    }
-  };
-  k = 0;
-  struct CountGuard { // keep the counters even when a failure unwinds the stack
-    long& src;
-    long& dst;
-    ~CountGuard() { dst = src; }
-  } guard{rhs_count, r.rhs_evaluations};
-
-  if (cfg.stepper == "rk4") {
-    const long substeps = std::max(1L, std::lround(cfg.dt_output / cfg.dt_fixed));
-    const double h = cfg.dt_output / static_cast<double>(substeps);
-    odeint::runge_kutta4<State> rk4;
-    record(loop, x, 0.0, k, ws, r);
-    ++k;
-    for (; k < n; ++k) {
-      const double t0 = (k - 1) * cfg.dt_output;
-      for (long j = 0; j < substeps; ++j) {
-        rk4.do_step(system, x, t0 + j * h, h);
-        ++r.steps;
-        check(x, t0 + (j + 1) * h);
-      }
-      record(loop, x, k * cfg.dt_output, k, ws, r);
-    }
-    return;
+    loop.rhs(x, dxdt, t, ws);
   }
-
-  // Error-controlled Dormand-Prince 5(4) with dense output: the output grid is read off
-  // the interpolant, the step size is left to the error control.
-  auto stepper = odeint::make_dense_output(cfg.abs_tol, cfg.rel_tol, odeint::runge_kutta_dopri5<State>());
-  stepper.initialize(x, 0.0, std::min(1e-4, cfg.dt_output));
-  record(loop, x, 0.0, k, ws, r);
-  ++k;
-  State xk;
-  while (k < n) {
-    const double tk = k * cfg.dt_output;
-    while (stepper.current_time() < tk) {
-      stepper.do_step(system);
-      ++r.steps;
-      check(stepper.current_state(), stepper.current_time());
-      if (!(stepper.current_time_step() > 1e-14)) {
-        std::ostringstream msg;
-        msg << "step size underflow (" << stepper.current_time_step() << " s) at t = " << stepper.current_time()
-            << " s";
-        throw SimulationFailure(SimStatus::kIntegrationFailed, msg.str());
-      }
-    }
-    stepper.calc_state(tk, xk);
-    record(loop, xk, tk, k, ws, r);
+  void accept_step(const State& x, double t, double dt) {
+    ++r.steps;
+    if (!finite(x)) fail("non-finite state", t);
+    if (r.steps > cfg.max_steps)
+      fail("step budget of " + std::to_string(cfg.max_steps) + " steps exhausted", t);
+    if (!(dt > 1e-14)) fail("step size underflow (" + std::to_string(dt) + " s)", t);
+  }
+  void record_row(const State& x) {
+    record(loop, x, time(k), k, ws, r);
     ++k;
+  }
+  double time(int row) const { return row * cfg.dt_output; }
+  [[noreturn]] static void fail(const std::string& what, double t) {
+    std::ostringstream msg;
+    msg << what << " at t = " << t << " s";
+    throw SimulationFailure(SimStatus::kIntegrationFailed, msg.str());
+  }
+};
+
+/// Fixed step: dt_fixed rounded so that an integer number of steps spans dt_output.
+void integrate_fixed(Integration& in, State x) {
+  const long substeps = std::max(1L, std::lround(in.cfg.dt_output / in.cfg.dt_fixed));
+  const double h = in.cfg.dt_output / static_cast<double>(substeps);
+  odeint::runge_kutta4<State> rk4;
+  auto system = [&in](const State& xs, State& dxdt, double t) { in.rhs(xs, dxdt, t); };
+  in.record_row(x);
+  while (in.k < in.n) {
+    const double t0 = in.time(in.k - 1);
+    for (long j = 0; j < substeps; ++j) {
+      rk4.do_step(system, x, t0 + j * h, h);
+      in.accept_step(x, t0 + (j + 1) * h, h);
+    }
+    in.record_row(x);
   }
 }
 
+/// Error-controlled stepper with dense output (Dormand-Prince 5(4), Rosenbrock 4): the
+/// output grid is read off the interpolant, the step size is left to the error control.
+template <class Dense, class System, class ToState, class FromState>
+void integrate_dense(Integration& in, Dense stepper, System system, const State& x0, ToState to_state,
+                     FromState from_state) {
+  stepper.initialize(from_state(x0), 0.0, std::min(1e-4, in.cfg.dt_output));
+  in.record_row(x0);
+  auto xk = from_state(x0);
+  while (in.k < in.n) {
+    const double tk = in.time(in.k);
+    while (stepper.current_time() < tk) {
+      stepper.do_step(system);
+      in.accept_step(to_state(stepper.current_state()), stepper.current_time(), stepper.current_time_step());
+    }
+    stepper.calc_state(tk, xk);
+    in.record_row(to_state(xk));
+  }
+}
+
+// GCC 12 reports -Wmaybe-uninitialized inside Boost.Odeint when a stepper holding
+// std::array temporaries is copied into its controlled wrapper (a false positive: the
+// temporaries are written before they are read).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+/// Error-controlled stepper without dense output (Cash-Karp 5(4), Fehlberg 7(8)): the step
+/// is shortened to land on every output time.
+template <class Controlled> void integrate_controlled(Integration& in, Controlled stepper, State x) {
+  auto system = [&in](const State& xs, State& dxdt, double t) { in.rhs(xs, dxdt, t); };
+  double t = 0.0, dt = std::min(1e-4, in.cfg.dt_output);
+  in.record_row(x);
+  while (in.k < in.n) {
+    const double tk = in.time(in.k);
+    while (t < tk) {
+      const bool last = dt >= tk - t;
+      double h = last ? tk - t : dt;
+      const double h_tried = h;
+      if (stepper.try_step(system, x, t, h) == odeint::success) {
+        if (last) t = tk; // exactly on the grid
+        in.accept_step(x, t, h_tried);
+        if (!last) dt = h;
+      } else {
+        dt = h;
+        if (!(dt > 1e-14)) Integration::fail("step size underflow", t);
+      }
+    }
+    in.record_row(x);
+  }
+}
+
+/// Rosenbrock 4 needs ublas state types and the Jacobian; the Jacobian (and df/dt) come
+/// from central finite differences of the right-hand side.
+void integrate_rosenbrock(Integration& in, const State& x0) {
+  using Vector = boost::numeric::ublas::vector<double>;
+  using Matrix = boost::numeric::ublas::matrix<double>;
+  auto to_state = [](const Vector& v) {
+    State x;
+    for (int i = 0; i < kStateSize; ++i)
+      x[static_cast<size_t>(i)] = v[static_cast<size_t>(i)];
+    return x;
+  };
+  auto from_state = [](const State& x) {
+    Vector v(kStateSize);
+    for (int i = 0; i < kStateSize; ++i)
+      v[static_cast<size_t>(i)] = x[static_cast<size_t>(i)];
+    return v;
+  };
+  auto rhs = [&](const Vector& v, Vector& dxdt, double t) {
+    State d;
+    in.rhs(to_state(v), d, t);
+    dxdt = from_state(d);
+  };
+  auto jacobian = [&](const Vector& v, Matrix& J, double t, Vector& dfdt) {
+    const State x = to_state(v);
+    State fp, fm;
+    for (int j = 0; j < kStateSize; ++j) {
+      State xp = x, xm = x;
+      const double h = 1e-7 * std::max(1.0, std::abs(x[static_cast<size_t>(j)]));
+      xp[static_cast<size_t>(j)] += h;
+      xm[static_cast<size_t>(j)] -= h;
+      in.rhs(xp, fp, t);
+      in.rhs(xm, fm, t);
+      for (int i = 0; i < kStateSize; ++i)
+        J(static_cast<size_t>(i), static_cast<size_t>(j)) =
+            (fp[static_cast<size_t>(i)] - fm[static_cast<size_t>(i)]) / (2.0 * h);
+    }
+    const double ht = 1e-7;
+    in.rhs(x, fp, t + ht);
+    in.rhs(x, fm, t - ht);
+    for (int i = 0; i < kStateSize; ++i)
+      dfdt[static_cast<size_t>(i)] = (fp[static_cast<size_t>(i)] - fm[static_cast<size_t>(i)]) / (2.0 * ht);
+  };
+  integrate_dense(in,
+                  odeint::make_dense_output(in.cfg.abs_tol, in.cfg.rel_tol, odeint::rosenbrock4<double>()),
+                  std::make_pair(rhs, jacobian), x0, to_state, from_state);
+}
+
+/// Integrates from x at t = 0 with the study's stepper and records every output time.
+/// Throws SimulationFailure on a numerical failure; `k` counts the rows recorded.
+void integrate(const StudyConfig& study, const ClosedLoop& loop, State x, LoopWorkspace& ws,
+               SimulationResult& r, int& k) {
+  k = 0;
+  Integration in{study.integrator, loop, ws, r, k, output_count(study)};
+  struct CountGuard { // keep the counter even when a failure unwinds the stack
+    const Integration& in;
+    ~CountGuard() { in.r.rhs_evaluations = in.rhs_count; }
+  } guard{in};
+  const IntegratorConfig& cfg = study.integrator;
+  const std::string& s = cfg.stepper;
+  if (s == "rk4") {
+    integrate_fixed(in, x);
+  } else if (s == "dopri5") {
+    auto system = [&in](const State& xs, State& dxdt, double t) { in.rhs(xs, dxdt, t); };
+    const auto same = [](const State& v) { return v; };
+    integrate_dense(in,
+                    odeint::make_dense_output(cfg.abs_tol, cfg.rel_tol, odeint::runge_kutta_dopri5<State>()),
+                    system, x, same, same);
+  } else if (s == "cash_karp") {
+    integrate_controlled(
+        in, odeint::make_controlled(cfg.abs_tol, cfg.rel_tol, odeint::runge_kutta_cash_karp54<State>()), x);
+  } else if (s == "fehlberg78") {
+    integrate_controlled(
+        in, odeint::make_controlled(cfg.abs_tol, cfg.rel_tol, odeint::runge_kutta_fehlberg78<State>()), x);
+  } else if (s == "rosenbrock4") {
+    integrate_rosenbrock(in, x);
+  } else {
+    throw std::invalid_argument("unknown stepper '" + s + "'");
+  }
+}
+
+#pragma GCC diagnostic pop
+
 } // namespace
 
-SimulationResult simulate(const StudyConfig& study, const SimulationSetup& setup, const InitialStateConfig& initial) {
+SimulationResult simulate(const StudyConfig& study, const SimulationSetup& setup,
+                          const InitialStateConfig& initial) {
   const auto start = std::chrono::steady_clock::now();
   SimulationResult r;
   r.true_params = setup.plant.params;
@@ -229,8 +344,9 @@ SimulationResult simulate(const StudyConfig& study, const SimulationSetup& setup
       const double fy_min = std::min(r.grf_rear(k, 1), r.grf_front(k, 1));
       if (!(fy_min > 0.0)) {
         std::ostringstream msg;
-        msg << "normal force " << fy_min << " N <= 0 at the " << (r.grf_rear(k, 1) <= r.grf_front(k, 1) ? "rear" : "front")
-            << " foot at t = " << r.t[k] << " s";
+        msg << "normal force " << fy_min << " N <= 0 at the "
+            << (r.grf_rear(k, 1) <= r.grf_front(k, 1) ? "rear" : "front") << " foot at t = " << r.t[k]
+            << " s";
         r.status = SimStatus::kContactLost;
         r.message = msg.str();
         break;

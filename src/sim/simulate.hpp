@@ -27,6 +27,7 @@ SimulationResult simulate(const StudyConfig& study);
 
 /// Simulates a given setup from a given initial error; never throws on a numerical
 /// failure: the result's status and message say what happened.
-SimulationResult simulate(const StudyConfig& study, const SimulationSetup& setup, const InitialStateConfig& initial);
+SimulationResult simulate(const StudyConfig& study, const SimulationSetup& setup,
+                          const InitialStateConfig& initial);
 
 } // namespace bipedmc

@@ -35,21 +35,21 @@ struct SimulationResult {
   Vec3 nu = Vec3::Zero();      ///< nu_i of (20) used for alpha (max over the reference), see docs
 
   // Uniform output grid, N rows (N = number of output times actually reached).
-  Eigen::VectorXd t;     ///< [s]
-  Series theta;          ///< N x 5 [rad]
-  Series theta_dot;      ///< N x 5 [rad/s]
-  Series theta_ddot;     ///< N x 5 [rad/s^2]
-  Series T;              ///< N x 5 generalized torques conjugate to theta [N m]
-  Series tau;            ///< N x 6 actuator torques (rear ankle ... front ankle) [N m]
-  Series p;              ///< N x 3 (x_h [m], y_h [m], theta_3 [rad])
-  Series p_dot;          ///< N x 3
-  Series p_ref;          ///< N x 3
-  Series p_dot_ref;      ///< N x 3
-  Series e;              ///< N x 3, e = p - p_d
-  Series s;              ///< N x 3, sliding variable (14)
-  Series lambda;         ///< N x 2, ground force on the front foot tip (== grf_front) [N]
-  Series grf_rear;       ///< N x 2, ground force on the rear foot (x forward, y up) [N]
-  Series grf_front;      ///< N x 2, ground force on the front foot [N]
+  Eigen::VectorXd t;           ///< [s]
+  Series theta;                ///< N x 5 [rad]
+  Series theta_dot;            ///< N x 5 [rad/s]
+  Series theta_ddot;           ///< N x 5 [rad/s^2]
+  Series T;                    ///< N x 5 generalized torques conjugate to theta [N m]
+  Series tau;                  ///< N x 6 actuator torques (rear ankle ... front ankle) [N m]
+  Series p;                    ///< N x 3 (x_h [m], y_h [m], theta_3 [rad])
+  Series p_dot;                ///< N x 3
+  Series p_ref;                ///< N x 3
+  Series p_dot_ref;            ///< N x 3
+  Series e;                    ///< N x 3, e = p - p_d
+  Series s;                    ///< N x 3, sliding variable (14)
+  Series lambda;               ///< N x 2, ground force on the front foot tip (== grf_front) [N]
+  Series grf_rear;             ///< N x 2, ground force on the rear foot (x forward, y up) [N]
+  Series grf_front;            ///< N x 2, ground force on the front foot [N]
   Eigen::VectorXd mu_required; ///< N, max over both feet of |F_x| / F_y (inf when F_y <= 0)
 
   // Lyapunov diagnostics of (19)-(21) along the motion, with the true and the estimated
@@ -61,9 +61,9 @@ struct SimulationResult {
   Series K_coupling;     ///< N x 3, sum_{j != i} |K_ij| ((|C_hat| eta)_j + sigma_j): the other rows'
                          ///< switching terms leaking into row i [m/s^2, rad/s^2]
 
-  long steps = 0;          ///< accepted integrator steps
-  long rhs_evaluations = 0;///< right-hand-side evaluations
-  double wall_time = 0.0;  ///< [s]
+  long steps = 0;           ///< accepted integrator steps
+  long rhs_evaluations = 0; ///< right-hand-side evaluations
+  double wall_time = 0.0;   ///< [s]
 };
 
 } // namespace bipedmc

@@ -1,0 +1,1115 @@
+// `bipedmc campaign` and `bipedmc merge` end to end: every dataset of a campaign file (but
+// /metrics/wall_time) is bit-identical whatever the thread count, shard split, SIGKILL /
+// SIGTERM / SIGINT and --resume; refusals leave files byte for byte untouched; failed samples
+// are recorded with their reason; `simulate --sample i` replays sample i exactly; progress
+// goes to stderr as plain lines unless --quiet.
+//
+// The binary runs as a child process (posix_spawn, stdout and stderr to files) so that it can
+// be signalled.  Studies are studies/paper.toml with `[campaign] block = 8` (and a few keys
+// changed), N small: one paper sample costs ~25-40 ms of one core.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest-spi.h>
+#include <gtest/gtest.h>
+
+#include "campaign/campaign_file.hpp"
+#include "campaign/sample_metrics.hpp"
+#include "campaign/sampling.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/study_file.hpp"
+
+extern char** environ;
+
+namespace bipedmc {
+namespace {
+
+namespace fs = std::filesystem;
+using Args = std::vector<std::string>;
+
+// ---------------------------------------------------------------------------------------
+// Files and study texts
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+/// `text` with `key = value` in table [section]: the key's line replaced, or the line added at
+/// the end of the table (a new table at the end of the text when there is none).  TOML forbids
+/// repeating a table or a key, so variants of a study are made this way.
+std::string with_key(const std::string& text, const std::string& section, const std::string& key,
+                     const std::string& value) {
+  std::vector<std::string> lines;
+  {
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);)
+      lines.push_back(line);
+  }
+  const std::string header = "[" + section + "]";
+  const std::regex key_line("^\\s*" + key + "\\s*=.*$");
+  const std::string entry = key + " = " + value;
+  size_t begin = lines.size();
+  for (size_t k = 0; k < lines.size(); ++k) {
+    if (lines[k].rfind(header, 0) == 0) begin = k;
+  }
+  if (begin == lines.size()) {
+    lines.push_back("");
+    lines.push_back(header);
+    lines.push_back(entry);
+  } else {
+    size_t end = begin + 1;
+    while (end < lines.size() && lines[end].rfind("[", 0) != 0)
+      ++end;
+    bool replaced = false;
+    for (size_t k = begin + 1; k < end && !replaced; ++k) {
+      if (std::regex_match(lines[k], key_line)) lines[k] = entry, replaced = true;
+    }
+    if (!replaced) {
+      size_t last = end;
+      while (last > begin + 1 && lines[last - 1].find_first_not_of(" \t") == std::string::npos)
+        --last;
+      lines.insert(lines.begin() + static_cast<std::ptrdiff_t>(last), entry);
+    }
+  }
+  std::string out;
+  for (const std::string& line : lines)
+    out += line + "\n";
+  return out;
+}
+
+/// studies/paper.toml (the LHS campaign over the paper's one-sided box) with 8 samples a block.
+std::string paper_text() {
+  static const std::string text =
+      with_key(slurp(fs::path(BIPEDMC_SOURCE_DIR) / "studies" / "paper.toml"), "campaign", "block", "8");
+  return text;
+}
+
+/// The paper's study with its controller, but the plant varied in a large symmetric box: some
+/// legs cannot reach (unreachable at t = 0), some straighten a knee (singular during the DSP).
+std::string failing_text() {
+  std::string t = paper_text();
+  t = with_key(t, "uncertainty", "mode", "\"plant_variation\"");
+  t = with_key(t, "uncertainty", "side", "\"symmetric\"");
+  t = with_key(t, "uncertainty", "l", "0.3");
+  t = with_key(t, "campaign", "design", "\"random\"");
+  return t;
+}
+
+/// Directory shared by every test of this process (the studies live there so that every run
+/// stores the same study_path); removed at the end.
+const fs::path& shared_dir() {
+  static const fs::path dir = [] {
+    const fs::path d = fs::temp_directory_path() / ("bipedmc_campaign_" + std::to_string(::getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+class SharedDirCleanup : public ::testing::Environment {
+public:
+  void TearDown() override { fs::remove_all(shared_dir()); }
+};
+const ::testing::Environment* const g_cleanup = ::testing::AddGlobalTestEnvironment(new SharedDirCleanup);
+
+/// Writes shared_dir()/<name>.toml; returns its path.
+std::string study_file(const std::string& name, const std::string& text) {
+  const fs::path p = shared_dir() / (name + ".toml");
+  if (!fs::exists(p) || slurp(p) != text) write_text(p, text);
+  return p.string();
+}
+
+// ---------------------------------------------------------------------------------------
+// Running the binary
+
+struct Outcome {
+  int exit_code = -1;  ///< exit status, -1 when killed by a signal
+  int term_signal = 0; ///< the signal that killed it, 0 when it exited
+  std::string out, err;
+  std::string all() const { return "stdout:\n" + out + "stderr:\n" + err; }
+};
+
+struct Child {
+  pid_t pid = -1;
+  fs::path out, err;
+};
+
+/// Starts BIPEDMC_BINARY with `args`: stdin /dev/null, stdout and stderr to files, SIGINT and
+/// SIGTERM at their default action and unblocked (whatever the test runner's are).
+Child start(const Args& args, const fs::path& log_stem) {
+  Child c{-1, log_stem.string() + ".out", log_stem.string() + ".err"};
+  std::vector<std::string> strings{BIPEDMC_BINARY};
+  strings.insert(strings.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& s : strings)
+    argv.push_back(s.data());
+  argv.push_back(nullptr);
+
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, c.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, c.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t defaults, mask;
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGINT);
+  sigaddset(&defaults, SIGTERM);
+  sigemptyset(&mask);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setsigmask(&attr, &mask);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  const int rc = posix_spawn(&c.pid, argv[0], &actions, &attr, argv.data(), environ);
+  posix_spawnattr_destroy(&attr);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    ADD_FAILURE() << "cannot start " << BIPEDMC_BINARY << ": " << std::strerror(rc);
+    c.pid = -1;
+  }
+  return c;
+}
+
+Outcome finish(const Child& c) {
+  Outcome o;
+  if (c.pid <= 0) return o;
+  int status = 0;
+  while (::waitpid(c.pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      ADD_FAILURE() << "waitpid: " << std::strerror(errno);
+      return o;
+    }
+  }
+  if (WIFEXITED(status)) o.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) o.term_signal = WTERMSIG(status);
+  o.out = slurp(c.out);
+  o.err = slurp(c.err);
+  return o;
+}
+
+std::string quoted(const Args& args) {
+  std::string s = "bipedmc";
+  for (const std::string& a : args)
+    s += " " + a;
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------
+// Reading campaign files
+
+/// One dataset's shape, element class and size, and raw bytes (no conversion).
+struct RawDataset {
+  std::vector<hsize_t> dims;
+  H5T_class_t type_class = H5T_NO_CLASS;
+  size_t element_size = 0;
+  std::vector<unsigned char> bytes;
+  size_t rows() const { return dims.empty() ? 1 : static_cast<size_t>(dims[0]); }
+  size_t row_bytes() const { return rows() == 0 ? 0 : bytes.size() / rows(); }
+};
+
+herr_t collect_dataset(hid_t group, const char* name, const H5L_info_t* info, void* data) {
+  if (info->type != H5L_TYPE_HARD) return 0;
+  const hid_t obj = H5Oopen(group, name, H5P_DEFAULT);
+  if (obj < 0) return -1;
+  if (H5Iget_type(obj) == H5I_DATASET) static_cast<std::vector<std::string>*>(data)->push_back(name);
+  H5Oclose(obj);
+  return 0;
+}
+
+/// Every dataset of a file by path ("samples/status", "metrics/max_abs_e", "uncertainty/m" ...).
+std::map<std::string, RawDataset> read_datasets(const fs::path& path) {
+  std::map<std::string, RawDataset> out;
+  const H5File file = H5File::open(path.string(), H5File::Access::kReadOnly);
+  const H5Group root = file.root();
+  std::vector<std::string> names;
+  if (H5Lvisit(root.id(), H5_INDEX_NAME, H5_ITER_INC, collect_dataset, &names) < 0) {
+    ADD_FAILURE() << "cannot list the datasets of " << path;
+    return out;
+  }
+  for (const std::string& name : names) {
+    RawDataset& d = out[name];
+    const H5Id set(H5Dopen2(root.id(), name.c_str(), H5P_DEFAULT), H5Dclose);
+    const H5Id type(H5Dget_type(set.get()), H5Tclose);
+    const H5Id space(H5Dget_space(set.get()), H5Sclose);
+    d.dims.resize(static_cast<size_t>(std::max(0, H5Sget_simple_extent_ndims(space.get()))));
+    H5Sget_simple_extent_dims(space.get(), d.dims.data(), nullptr);
+    d.type_class = H5Tget_class(type.get());
+    d.element_size = H5Tget_size(type.get());
+    if (H5Tis_variable_str(type.get()) > 0) {
+      ADD_FAILURE() << name << " in " << path << " is a variable-length string dataset";
+      continue;
+    }
+    const auto points = static_cast<size_t>(H5Sget_simple_extent_npoints(space.get()));
+    d.bytes.resize(points * d.element_size);
+    if (points > 0 && H5Dread(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, d.bytes.data()) < 0) {
+      ADD_FAILURE() << "cannot read " << name << " in " << path;
+    }
+  }
+  return out;
+}
+
+double double_at(const RawDataset& d, size_t k) {
+  double v;
+  std::memcpy(&v, d.bytes.data() + k * sizeof v, sizeof v);
+  return v;
+}
+
+std::string element_text(const RawDataset& d, size_t k) {
+  std::ostringstream s;
+  s.precision(17);
+  if (d.type_class == H5T_FLOAT && d.element_size == 8) {
+    s << double_at(d, k);
+  } else if (d.type_class == H5T_INTEGER && d.element_size == 8) {
+    std::int64_t v;
+    std::memcpy(&v, d.bytes.data() + k * sizeof v, sizeof v);
+    s << v;
+  } else {
+    s << '"'
+      << std::string(reinterpret_cast<const char*>(d.bytes.data() + k * d.element_size), d.element_size)
+             .c_str()
+      << '"';
+  }
+  return s.str();
+}
+
+/// Index of the first element where the two differ bitwise in [first, last) elements, or last.
+size_t first_difference(const RawDataset& a, const RawDataset& b, size_t first, size_t last) {
+  const size_t w = a.element_size;
+  for (size_t k = first; k < last; ++k) {
+    if (std::memcmp(a.bytes.data() + k * w, b.bytes.data() + k * w, w) != 0) return k;
+  }
+  return last;
+}
+
+constexpr char kWallTimeDataset[] = "metrics/wall_time";
+
+std::vector<std::int64_t> status_of(const fs::path& p) {
+  return CampaignFile::open_read(p.string()).read_all_status();
+}
+
+long done_of(const std::vector<std::int64_t>& status) {
+  return static_cast<long>(
+      std::count_if(status.begin(), status.end(), [](std::int64_t s) { return s != -1; }));
+}
+
+/// The two files have the same datasets, bit for bit, /metrics/wall_time excepted (where only
+/// the shape and finiteness of the done samples must agree), and the same campaign identity.
+void expect_same_campaign(const fs::path& expected, const fs::path& actual) {
+  SCOPED_TRACE("expected " + expected.string() + ", actual " + actual.string());
+  const auto a = read_datasets(expected), b = read_datasets(actual);
+  std::vector<std::string> names_a, names_b;
+  for (const auto& kv : a)
+    names_a.push_back(kv.first);
+  for (const auto& kv : b)
+    names_b.push_back(kv.first);
+  ASSERT_GE(names_a.size(), 4u + kNumMetrics) << "too few datasets in " << expected;
+  ASSERT_TRUE(a.count("samples/status") && a.count("samples/message") && a.count("metrics/max_abs_e"));
+  ASSERT_EQ(names_a, names_b) << "the files do not have the same datasets";
+  for (const auto& [name, da] : a) {
+    const RawDataset& db = b.at(name);
+    ASSERT_EQ(da.dims, db.dims) << name;
+    ASSERT_EQ(da.type_class, db.type_class) << name;
+    ASSERT_EQ(da.element_size, db.element_size) << name;
+    ASSERT_EQ(da.bytes.size(), db.bytes.size()) << name;
+    if (name == kWallTimeDataset) {
+      for (size_t k = 0; k < da.bytes.size() / 8; ++k) {
+        EXPECT_EQ(std::isfinite(double_at(da, k)), std::isfinite(double_at(db, k))) << name << " row " << k;
+      }
+      continue;
+    }
+    const size_t n = da.bytes.size() / std::max<size_t>(1, da.element_size);
+    const size_t k = first_difference(da, db, 0, n);
+    const size_t cols = da.dims.size() < 2 ? 1 : static_cast<size_t>(da.dims[1]);
+    EXPECT_EQ(k, n) << "/" << name << " differs first at row " << k / cols << ", column " << k % cols << ": "
+                    << element_text(da, k) << " expected, " << element_text(db, k) << " found";
+  }
+  const H5File fa = H5File::open(expected.string()), fb = H5File::open(actual.string());
+  const H5Group ra = fa.root(), rb = fb.root();
+  for (const char* attr : {"tool", "kind", "study_name", "study_text", "study_path", "study_hash", "seed",
+                           "design", "mode", "shard"}) {
+    EXPECT_EQ(ra.read_string_attribute(attr), rb.read_string_attribute(attr)) << "root attribute " << attr;
+  }
+  for (const char* attr : {"samples", "complete"}) {
+    EXPECT_EQ(ra.read_int_attribute(attr), rb.read_int_attribute(attr)) << "root attribute " << attr;
+  }
+}
+
+/// `partial` belongs to the campaign of the complete file `reference`: every sample's
+/// perturbation is there, every done sample's row equals the reference bit for bit (status,
+/// message, metrics: the metrics of a done sample are on disk), and pending samples are still
+/// untouched (NaN metrics, empty message).
+void expect_rows_of(const fs::path& reference, const fs::path& partial) {
+  SCOPED_TRACE("reference " + reference.string() + ", partial " + partial.string());
+  const auto ref = read_datasets(reference), part = read_datasets(partial);
+  ASSERT_TRUE(part.count("samples/status"));
+  const RawDataset& st = part.at("samples/status");
+  const size_t n = st.rows();
+  std::vector<std::int64_t> status(n);
+  std::memcpy(status.data(), st.bytes.data(), n * sizeof(std::int64_t));
+  for (const auto& [name, dp] : part) {
+    if (name.rfind("samples/", 0) != 0 && name.rfind("metrics/", 0) != 0) continue;
+    ASSERT_TRUE(ref.count(name)) << name;
+    const RawDataset& dr = ref.at(name);
+    ASSERT_EQ(dr.dims, dp.dims) << name;
+    ASSERT_EQ(dr.bytes.size(), dp.bytes.size()) << name;
+    const size_t per_row = dp.row_bytes() / dp.element_size;
+    const bool sampled = name == "samples/perturbation" || name == "samples/initial_error";
+    int reported = 0;
+    for (size_t i = 0; i < n && reported < 5; ++i) {
+      const size_t first = i * per_row, last = first + per_row;
+      if (sampled || (status[i] != -1 && name != kWallTimeDataset)) {
+        const size_t k = first_difference(dr, dp, first, last);
+        if (k != last) {
+          ++reported;
+          ADD_FAILURE() << "/" << name << " row " << i << " (status " << status[i]
+                        << ") differs from the reference: " << element_text(dr, k) << " expected, "
+                        << element_text(dp, k) << " found";
+        }
+      } else if (status[i] != -1) { // wall time of a done sample
+        if (!std::isfinite(double_at(dp, i)))
+          ++reported, ADD_FAILURE() << "/" << name << " row " << i << " not finite";
+      } else if (name.rfind("metrics/", 0) == 0) {
+        for (size_t k = first; k < last; ++k) {
+          if (!std::isnan(double_at(dp, k))) {
+            ++reported;
+            ADD_FAILURE() << "/" << name << " row " << i << " is pending but has a value "
+                          << element_text(dp, k);
+            break;
+          }
+        }
+      } else if (name == "samples/message") {
+        const auto* row = dp.bytes.data() + i * dp.row_bytes();
+        if (std::any_of(row, row + dp.row_bytes(), [](unsigned char c) { return c != 0; }))
+          ++reported, ADD_FAILURE() << "pending sample " << i << " has a message";
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Fixture
+
+class CampaignTest : public ::testing::Test {
+protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->test_suite_name()) + "." + info->name();
+    std::replace(name.begin(), name.end(), '/', '_');
+    dir_ = shared_dir() / name;
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  Child start(const Args& args) { return bipedmc::start(args, dir_ / ("run" + std::to_string(++runs_))); }
+  Outcome run(const Args& args) { return finish(start(args)); }
+
+  /// A complete campaign `campaign STUDY --samples n --threads 2 EXTRA`, computed once per process.
+  static fs::path reference(const std::string& study, long n, const Args& extra = {}) {
+    static std::map<std::string, fs::path> cache;
+    Args args{"campaign", study, "--samples", std::to_string(n), "--threads", "2", "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const std::string key = quoted(args);
+    if (const auto it = cache.find(key); it != cache.end()) return it->second;
+    const fs::path out = shared_dir() / ("reference_" + std::to_string(cache.size()) + ".h5");
+    args.insert(args.end(), {"--out", out.string()});
+    const Outcome o = finish(bipedmc::start(args, out.string()));
+    if (o.exit_code != 0 && o.exit_code != 1) {
+      ADD_FAILURE() << quoted(args) << " exited " << o.exit_code << "\n" << o.all();
+      return out;
+    }
+    cache[key] = out;
+    return out;
+  }
+
+  fs::path dir_;
+  int runs_ = 0;
+};
+
+std::string paper_study() {
+  return study_file("paper_b8", paper_text());
+}
+
+TEST(CampaignStudyVariants, ChangeOnlyTheirKeys) {
+  const StudyConfig paper =
+      parse_study(slurp(fs::path(BIPEDMC_SOURCE_DIR) / "studies" / "paper.toml"), "paper");
+  const StudyConfig b8 = parse_study(paper_text(), "paper_b8");
+  EXPECT_EQ(b8.campaign.block, 8);
+  EXPECT_EQ(b8.campaign.design, SamplingDesign::kLatinHypercube);
+  EXPECT_EQ(b8.campaign.seed, paper.campaign.seed);
+  EXPECT_EQ(b8.uncertainty.side, BoundSide::kOneSided);
+  const StudyConfig f = parse_study(failing_text(), "failing");
+  EXPECT_EQ(f.campaign.block, 8);
+  EXPECT_EQ(f.campaign.design, SamplingDesign::kRandom);
+  EXPECT_EQ(f.uncertainty.mode, UncertaintyMode::kPlantVariation);
+  EXPECT_EQ(f.uncertainty.side, BoundSide::kSymmetric);
+  EXPECT_EQ(f.uncertainty.bound.l, Vec5::Constant(0.3));
+  EXPECT_EQ(f.uncertainty.bound.m, paper.uncertainty.bound.m);
+  EXPECT_EQ(f.perturbation.errors.l, paper.perturbation.errors.l) << "[perturbation] l must stay";
+  const StudyConfig added = parse_study(with_key(paper_text(), "initial", "p_error", "0.001"), "added");
+  EXPECT_EQ(added.initial.p_error, Vec3::Constant(0.001));
+}
+
+/// The failure messages `check` reports (intercepted: they do not fail the test).
+template <class Check> std::vector<std::string> failures_of(Check check) {
+  ::testing::TestPartResultArray results;
+  {
+    const ::testing::ScopedFakeTestPartResultReporter reporter(
+        ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &results);
+    check();
+  }
+  std::vector<std::string> messages;
+  for (int k = 0; k < results.size(); ++k)
+    messages.emplace_back(results.GetTestPartResult(k).message());
+  return messages;
+}
+
+bool mentions(const std::vector<std::string>& messages, const std::string& what) {
+  return std::any_of(messages.begin(), messages.end(),
+                     [&](const std::string& m) { return m.find(what) != std::string::npos; });
+}
+
+TEST_F(CampaignTest, TheComparisonsSeeAnotherSeed) {
+  // The checks the other tests rely on do fail for two different campaigns.
+  const std::string study = paper_study();
+  const std::string a = path("a.h5"), b = path("b.h5");
+  ASSERT_EQ(run({"campaign", study, "--samples", "8", "--threads", "2", "--quiet", "--out", a}).exit_code, 0);
+  ASSERT_EQ(run({"campaign", study, "--samples", "8", "--threads", "2", "--quiet", "--seed", "3", "--out", b})
+                .exit_code,
+            0);
+  EXPECT_TRUE(failures_of([&] { expect_same_campaign(a, a); }).empty());
+  const auto same = failures_of([&] { expect_same_campaign(a, b); });
+  EXPECT_TRUE(mentions(same, "/samples/perturbation differs first at row 0"))
+      << ::testing::PrintToString(same);
+  EXPECT_TRUE(mentions(same, "/metrics/max_abs_e differs")) << ::testing::PrintToString(same);
+  EXPECT_TRUE(mentions(same, "root attribute seed")) << ::testing::PrintToString(same);
+  EXPECT_FALSE(mentions(same, "wall_time")) << ::testing::PrintToString(same);
+  const auto rows = failures_of([&] { expect_rows_of(a, b); });
+  EXPECT_TRUE(mentions(rows, "/samples/perturbation row 0")) << ::testing::PrintToString(rows);
+  EXPECT_TRUE(mentions(rows, "/metrics/max_abs_e row 0")) << ::testing::PrintToString(rows);
+}
+
+// ---------------------------------------------------------------------------------------
+// 1 + 2. Threads and shards, for every sampling design
+
+class CampaignDesign : public CampaignTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(CampaignDesign, ThreadsAndShardsGiveTheSameFile) {
+  // N = 44: blocks of 8, the last one partial (4 samples); shard 0 gets blocks 0, 2, 4.
+  const std::string design = GetParam();
+  const std::string study =
+      study_file("paper_b8_" + design, with_key(paper_text(), "campaign", "design", "\"" + design + "\""));
+  const long n = 44, block = 8;
+  const Args base{"campaign", study, "--samples", std::to_string(n), "--quiet"};
+  auto with = [&](Args extra) {
+    Args a = base;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+
+  const std::string one = path("threads1.h5"), two = path("threads2.h5");
+  const Outcome r1 = run(with({"--threads", "1", "--out", one}));
+  ASSERT_EQ(r1.exit_code, 0) << r1.all();
+  const Outcome r2 = run(with({"--threads", "2", "--out", two}));
+  ASSERT_EQ(r2.exit_code, 0) << r2.all();
+  expect_same_campaign(one, two);
+  {
+    const H5File f = H5File::open(one);
+    EXPECT_EQ(f.root().read_int_attribute("complete"), 1);
+    EXPECT_EQ(f.root().read_string_attribute("design"), design);
+    EXPECT_EQ(f.root().read_int_attribute("samples"), n);
+  }
+
+  // The two shards run side by side, one thread each.
+  const std::string s0 = path("shard0.h5"), s1 = path("shard1.h5");
+  const Child c0 = start(with({"--threads", "1", "--shard", "0/2", "--out", s0}));
+  const Child c1 = start(with({"--threads", "1", "--shard", "1/2", "--out", s1}));
+  const Outcome o0 = finish(c0), o1 = finish(c1);
+  ASSERT_EQ(o0.exit_code, 0) << o0.all();
+  ASSERT_EQ(o1.exit_code, 0) << o1.all();
+  for (int k = 0; k < 2; ++k) {
+    const std::string& s = k == 0 ? s0 : s1;
+    SCOPED_TRACE(s);
+    const std::vector<std::int64_t> status = status_of(s);
+    ASSERT_EQ(static_cast<long>(status.size()), n);
+    for (long i = 0; i < n; ++i) {
+      EXPECT_EQ(status[static_cast<size_t>(i)] != -1, (i / block) % 2 == k)
+          << "sample " << i << " of shard " << k;
+    }
+    const H5File f = H5File::open(s);
+    EXPECT_EQ(f.root().read_string_attribute("shard"), std::to_string(k) + "/2");
+    EXPECT_EQ(f.root().read_int_attribute("complete"), 0);
+  }
+  expect_rows_of(one, s0);
+  expect_rows_of(one, s1);
+
+  const std::string merged = path("merged.h5");
+  const Outcome m = run({"merge", merged, s0, s1});
+  ASSERT_EQ(m.exit_code, 0) << m.all();
+  EXPECT_NE(m.out.find("44 of 44"), std::string::npos) << m.all();
+  expect_same_campaign(one, merged);
+
+  // One shard alone merges into a partial campaign (exit 1), rows of that shard only.
+  const std::string half = path("half.h5");
+  const Outcome h = run({"merge", half, s1});
+  EXPECT_EQ(h.exit_code, 1) << h.all();
+  EXPECT_NE(h.out.find("20 of 44"), std::string::npos) << h.all();
+  expect_rows_of(one, half);
+}
+
+INSTANTIATE_TEST_SUITE_P(Designs, CampaignDesign, ::testing::Values("random", "lhs", "sobol", "corners"),
+                         [](const ::testing::TestParamInfo<const char*>& info) {
+                           return std::string(info.param);
+                         });
+
+TEST_F(CampaignTest, MergeRefusesShardsOfAnotherSeedOrAnExistingOutput) {
+  const std::string study = paper_study();
+  const std::string a = path("seed_default.h5"), b = path("seed_99.h5");
+  const Outcome ra =
+      run({"campaign", study, "--samples", "16", "--threads", "2", "--quiet", "--shard", "0/2", "--out", a});
+  ASSERT_EQ(ra.exit_code, 0) << ra.all();
+  const Outcome rb = run({"campaign", study, "--samples", "16", "--threads", "2", "--quiet", "--shard", "1/2",
+                          "--seed", "99", "--out", b});
+  ASSERT_EQ(rb.exit_code, 0) << rb.all();
+
+  const std::string out = path("merged.h5");
+  const Outcome m = run({"merge", out, a, b});
+  EXPECT_EQ(m.exit_code, 2) << m.all();
+  EXPECT_NE(m.err.find("cannot merge"), std::string::npos) << m.all();
+  EXPECT_NE(m.err.find("not shards of the same campaign"), std::string::npos) << m.all();
+  EXPECT_FALSE(fs::exists(out));
+
+  // An existing output is kept unless --force.
+  write_text(out, "precious");
+  const Outcome again = run({"merge", out, a});
+  EXPECT_EQ(again.exit_code, 2) << again.all();
+  EXPECT_NE(again.err.find("exists"), std::string::npos) << again.all();
+  EXPECT_EQ(slurp(out), "precious");
+  const Outcome forced = run({"merge", out, a, "--force"});
+  EXPECT_EQ(forced.exit_code, 1) << forced.all(); // half of the samples
+  EXPECT_EQ(done_of(status_of(out)), 8);
+}
+
+// ---------------------------------------------------------------------------------------
+// 3. Interruptions
+
+TEST_F(CampaignTest, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedFile) {
+  const std::string study = paper_study();
+  const long n = 96;
+  const fs::path ref = reference(study, n);
+  ASSERT_EQ(done_of(status_of(ref)), n);
+
+  std::mt19937 gen(20261213u);
+  std::uniform_real_distribution<double> delay_s(0.2, 1.5);
+  for (int iteration = 0; iteration < 3; ++iteration) {
+    const double delay = delay_s(gen);
+    SCOPED_TRACE("iteration " + std::to_string(iteration) + ", SIGKILL after " + std::to_string(delay) +
+                 " s");
+    const std::string out = path("killed" + std::to_string(iteration) + ".h5");
+    // One thread (~3 s in all) so that most delays land mid-run; the resume runs on two.
+    const Args args{"campaign", study, "--samples", std::to_string(n), "--quiet", "--out", out};
+    Args killed = args;
+    killed.insert(killed.end(), {"--threads", "1"});
+    const Child c = start(killed);
+    ASSERT_GT(c.pid, 0);
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    ::kill(c.pid, SIGKILL);
+    const Outcome k = finish(c);
+    const bool ran_out = k.term_signal == 0; // finished before the signal: must hold all the same
+    if (ran_out) {
+      EXPECT_EQ(k.exit_code, 0) << k.all();
+    } else {
+      EXPECT_EQ(k.term_signal, SIGKILL) << k.all();
+    }
+    ASSERT_TRUE(fs::exists(out));
+
+    long done = 0;
+    {
+      ASSERT_NO_THROW(H5File::open(out, H5File::Access::kReadOnly))
+          << "the killed run left an unreadable file";
+      const CampaignFile f = CampaignFile::open_read(out);
+      const std::vector<std::int64_t> status = f.read_all_status();
+      done = done_of(status);
+      const std::vector<double> steps = f.read_metric(kMetrics[kSteps], 0, n);
+      const std::vector<double> e = f.read_metric(kMetrics[kMaxAbsE], 0, n);
+      for (long i = 0; i < n; ++i) {
+        if (status[static_cast<size_t>(i)] == -1) continue;
+        EXPECT_TRUE(std::isfinite(steps[static_cast<size_t>(i)])) << "done sample " << i << " has no steps";
+        if (status[static_cast<size_t>(i)] == static_cast<std::int64_t>(SimStatus::kOk)) {
+          for (int c = 0; c < 3; ++c)
+            EXPECT_TRUE(std::isfinite(e[static_cast<size_t>(3 * i + c)])) << "sample " << i;
+        }
+      }
+      if (ran_out) {
+        EXPECT_EQ(done, n);
+      }
+    }
+    expect_rows_of(ref, out);
+    RecordProperty("killed_after_" + std::to_string(iteration),
+                   std::to_string(delay) + " s with " + std::to_string(done) + " samples done");
+
+    Args resume = args;
+    resume.insert(resume.end(), {"--threads", "2", "--resume"});
+    const Outcome r = run(resume);
+    ASSERT_EQ(r.exit_code, 0) << r.all();
+    EXPECT_NE(r.out.find("96 of 96 done (" + std::to_string(n - done) + " computed by this run"),
+              std::string::npos)
+        << "the resume must compute exactly the " << n - done << " pending samples\n"
+        << r.all();
+    expect_same_campaign(ref, out);
+  }
+}
+
+class CampaignSignal : public CampaignTest, public ::testing::WithParamInterface<int> {};
+
+TEST_P(CampaignSignal, StopsWithTheFinishedSamplesKeptAndResumes) {
+  const int sig = GetParam();
+  const std::string study = paper_study();
+  const long n = 96;
+  const fs::path ref = reference(study, n);
+  const std::string out = path("stopped.h5");
+  const Args args{"campaign", study, "--samples", std::to_string(n), "--quiet", "--out", out};
+  Args stopped = args;
+  stopped.insert(stopped.end(), {"--threads", "1"});
+  const Child c = start(stopped);
+  ASSERT_GT(c.pid, 0);
+  // Once the file exists the handlers are (about to be) installed; 0.6 s later (about a fifth of
+  // the run), stop it.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!fs::exists(out) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  ::kill(c.pid, sig);
+  const Outcome o = finish(c);
+  EXPECT_EQ(o.term_signal, 0) << "the signal must be handled, not kill the process\n" << o.all();
+  EXPECT_EQ(o.exit_code, 128 + sig) << o.all();
+  EXPECT_NE(o.err.find("interrupted by signal " + std::to_string(sig)), std::string::npos) << o.all();
+  EXPECT_NE(o.err.find("--resume"), std::string::npos) << o.all();
+
+  const std::vector<std::int64_t> status = status_of(out);
+  const long done = done_of(status);
+  EXPECT_LT(done, n) << "the run finished before the signal: nothing was tested";
+  EXPECT_NE(o.err.find("after " + std::to_string(done) + " of 96 samples"), std::string::npos) << o.all();
+  EXPECT_NE(o.out.find(std::to_string(done) + " of 96 done"), std::string::npos) << o.all();
+  {
+    const H5File f = H5File::open(out);
+    EXPECT_EQ(f.root().read_int_attribute("complete"), 0);
+  }
+  expect_rows_of(ref, out);
+
+  Args resume = args;
+  resume.insert(resume.end(), {"--threads", "2", "--resume"});
+  const Outcome r = run(resume);
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_NE(r.out.find("96 of 96 done (" + std::to_string(n - done) + " computed by this run"),
+            std::string::npos)
+      << r.all();
+  expect_same_campaign(ref, out);
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, CampaignSignal, ::testing::Values(SIGTERM, SIGINT),
+                         [](const ::testing::TestParamInfo<int>& info) {
+                           return std::string(info.param == SIGTERM ? "SIGTERM" : "SIGINT");
+                         });
+
+// ---------------------------------------------------------------------------------------
+// 4. Refusals
+
+TEST_F(CampaignTest, RefusalsLeaveAnExistingCampaignByteForByte) {
+  const std::string study = path("study.toml");
+  write_text(study, paper_text());
+  const std::string out = path("c.h5");
+  const Args base{"campaign", study, "--threads", "2", "--quiet", "--out", out};
+  auto with = [&](Args extra) {
+    Args a = base;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const Outcome first = run(with({"--samples", "8"}));
+  ASSERT_EQ(first.exit_code, 0) << first.all();
+  const std::string bytes = slurp(out);
+
+  struct Refusal {
+    Args extra;
+    const char* says;
+  };
+  const std::vector<Refusal> refusals = {
+      {{"--samples", "8"}, "--resume to complete it or --force to replace it"},
+      {{"--samples", "8", "--resume", "--seed", "5"}, "the seed differs"},
+      {{"--samples", "16", "--resume"}, "the number of samples differs"},
+      {{"--samples", "8", "--resume", "--force"}, "exclude each other"},
+      {{"--samples", "8", "--resume", "--shard", "2/2"}, "--shard"},
+      {{"--samples", "0", "--force"}, "--samples"},
+      {{"--samples", "8", "--force", "--no-such-flag"}, "--no-such-flag"},
+  };
+  for (const Refusal& r : refusals) {
+    const Args args = with(r.extra);
+    SCOPED_TRACE(quoted(args));
+    const Outcome o = run(args);
+    EXPECT_EQ(o.exit_code, 2) << o.all();
+    EXPECT_NE(o.all().find(r.says), std::string::npos) << o.all();
+    EXPECT_TRUE(slurp(out) == bytes) << "the campaign file was modified";
+  }
+
+  // Another study text (a comment more) is another campaign.
+  write_text(study, paper_text() + "# changed\n");
+  const Outcome o = run(with({"--samples", "8", "--resume"}));
+  EXPECT_EQ(o.exit_code, 2) << o.all();
+  EXPECT_NE(o.err.find("the study file differs"), std::string::npos) << o.all();
+  EXPECT_TRUE(slurp(out) == bytes) << "the campaign file was modified";
+
+  // The same study again: resuming a complete campaign computes nothing and succeeds.
+  write_text(study, paper_text());
+  const Outcome same = run(with({"--samples", "8", "--resume"}));
+  EXPECT_EQ(same.exit_code, 0) << same.all();
+  EXPECT_NE(same.out.find("8 of 8 done (0 computed"), std::string::npos) << same.all();
+}
+
+struct BadArgs {
+  const char* name;
+  std::vector<std::string> args;
+  const char* says;
+};
+
+void PrintTo(const BadArgs& b, std::ostream* os) {
+  *os << b.name;
+}
+
+class CampaignBadArgs : public CampaignTest, public ::testing::WithParamInterface<BadArgs> {};
+
+TEST_P(CampaignBadArgs, ExitTwoAndTouchNoFile) {
+  const std::string fresh = path("fresh.h5"), existing = path("existing.h5");
+  write_text(existing, "precious");
+  for (const std::string& out : {fresh, existing}) {
+    Args args{"campaign", paper_study(), "--quiet", "--out", out};
+    args.insert(args.end(), GetParam().args.begin(), GetParam().args.end());
+    SCOPED_TRACE(quoted(args));
+    const Outcome o = run(args);
+    EXPECT_EQ(o.term_signal, 0) << o.all();
+    EXPECT_EQ(o.exit_code, 2) << o.all();
+    EXPECT_NE(o.err.find(GetParam().says), std::string::npos) << o.all();
+  }
+  EXPECT_FALSE(fs::exists(fresh));
+  EXPECT_EQ(slurp(existing), "precious");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Flags, CampaignBadArgs,
+    ::testing::Values(BadArgs{"shard_index_not_below_count", {"--shard", "2/2"}, "--shard must be k/K"},
+                      BadArgs{"shard_not_numbers", {"--shard", "a/b"}, "--shard must be k/K"},
+                      BadArgs{"shard_without_count", {"--shard", "1"}, "--shard must be k/K"},
+                      BadArgs{"shard_count_zero", {"--shard", "0/0"}, "--shard must be k/K"},
+                      BadArgs{"shard_count_beyond_int", {"--shard", "0/4294967296"}, "--shard"},
+                      BadArgs{"shard_index_beyond_int", {"--shard", "99999999999/2"}, "--shard"},
+                      BadArgs{"zero_samples", {"--samples", "0"}, "--samples"},
+                      BadArgs{"negative_samples", {"--samples", "-3"}, "--samples"},
+                      BadArgs{"negative_threads", {"--threads", "-1"}, "--threads"},
+                      BadArgs{"unknown_flag", {"--no-such-flag"}, "--no-such-flag"},
+                      BadArgs{"resume_and_force", {"--resume", "--force"}, "exclude each other"}),
+    [](const ::testing::TestParamInfo<BadArgs>& info) { return std::string(info.param.name); });
+
+struct BadStudy {
+  const char* name;
+  const char* section;
+  const char* key;
+  const char* value;
+  const char* names; ///< what the message must name
+};
+
+void PrintTo(const BadStudy& b, std::ostream* os) {
+  *os << b.name;
+}
+
+class CampaignBadStudy : public CampaignTest, public ::testing::WithParamInterface<BadStudy> {};
+
+TEST_P(CampaignBadStudy, ExitsTwoNamingKeyAndFileAndCreatesNoFile) {
+  const BadStudy& p = GetParam();
+  const std::string study = path("bad.toml");
+  write_text(study, with_key(paper_text(), p.section, p.key, p.value));
+  const std::string fresh = path("fresh.h5"), existing = path("existing.h5");
+  write_text(existing, "precious");
+  for (const std::string& out : {fresh, existing}) {
+    for (const char* mode : {"--force", "--resume"}) {
+      const Args args{"campaign", study, "--samples", "8", "--quiet", mode, "--out", out};
+      SCOPED_TRACE(quoted(args));
+      const Outcome o = run(args);
+      EXPECT_EQ(o.exit_code, 2) << o.all();
+      EXPECT_NE(o.err.find(study), std::string::npos) << o.all();
+      EXPECT_NE(o.err.find(p.names), std::string::npos) << o.all();
+    }
+  }
+  EXPECT_FALSE(fs::exists(fresh));
+  EXPECT_EQ(slurp(existing), "precious");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Studies, CampaignBadStudy,
+    ::testing::Values(BadStudy{"unknown_campaign_key", "campaign", "blocks", "8", "campaign.blocks"},
+                      BadStudy{"unknown_design", "campaign", "design", "\"halton\"", "campaign.design"},
+                      BadStudy{"zero_block", "campaign", "block", "0", "campaign.block"},
+                      BadStudy{"epsilon_without_delta", "campaign", "target_epsilon", "0.01",
+                               "campaign.target_delta"},
+                      BadStudy{"bound_not_below_one", "uncertainty", "l", "1.0", "uncertainty.l"},
+                      BadStudy{"unknown_side", "uncertainty", "side", "\"both\"", "uncertainty.side"}),
+    [](const ::testing::TestParamInfo<BadStudy>& info) { return std::string(info.param.name); });
+
+TEST_F(CampaignTest, UnwritableOutputExitsThree) {
+  const std::string out = path("no/such/dir/c.h5");
+  const Outcome o = run({"campaign", paper_study(), "--samples", "8", "--quiet", "--out", out});
+  EXPECT_EQ(o.exit_code, 3) << o.all();
+  EXPECT_NE(o.err.find(out), std::string::npos) << o.all();
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// ---------------------------------------------------------------------------------------
+// 5. Failing samples
+
+bool all_nan(const std::vector<double>& v, size_t row, int cols) {
+  for (int c = 0; c < cols; ++c) {
+    if (!std::isnan(v[row * static_cast<size_t>(cols) + static_cast<size_t>(c)])) return false;
+  }
+  return true;
+}
+bool all_finite(const std::vector<double>& v, size_t row, int cols) {
+  for (int c = 0; c < cols; ++c) {
+    if (!std::isfinite(v[row * static_cast<size_t>(cols) + static_cast<size_t>(c)])) return false;
+  }
+  return true;
+}
+
+TEST_F(CampaignTest, FailingSamplesAreRecordedWithTheirReason) {
+  const std::string study = study_file("failing", failing_text());
+  const long n = 24;
+  const std::string out = path("failing.h5");
+  const Outcome o =
+      run({"campaign", study, "--samples", std::to_string(n), "--threads", "2", "--quiet", "--out", out});
+  EXPECT_EQ(o.exit_code, 1) << o.all();
+
+  std::array<long, kNumSimStatus> counts{};
+  std::vector<std::int64_t> status;
+  std::vector<std::string> messages;
+  std::map<Metric, std::vector<double>> m;
+  std::vector<double> pert;
+  {
+    const CampaignFile f = CampaignFile::open_read(out);
+    status = f.read_all_status();
+    messages = f.read_messages(0, n);
+    for (Metric k : {kMaxAbsE, kRmsE, kMaxAbsEDot, kMuRequired, kMinNormalForce, kPeakTau, kTorqueTv,
+                     kFailureTime, kSteps, kRhsEvaluations, kAlpha, kWallTime}) {
+      m[k] = f.read_metric(kMetrics[k], 0, n);
+    }
+    pert = f.read_perturbations(0, n);
+    EXPECT_EQ(f.identity().samples, n);
+    const H5File h = H5File::open(out);
+    EXPECT_EQ(h.root().read_int_attribute("complete"), 1);
+  }
+  const double duration = 0.1;
+  for (long i = 0; i < n; ++i) {
+    const auto r = static_cast<size_t>(i);
+    SCOPED_TRACE("sample " + std::to_string(i) + ", status " + std::to_string(status[r]) + ", message '" +
+                 messages[r] + "'");
+    ASSERT_GE(status[r], 0) << "every sample must be done";
+    ASSERT_LT(status[r], kNumSimStatus);
+    ++counts[static_cast<size_t>(status[r])];
+    const auto s = static_cast<SimStatus>(status[r]);
+    // The box: symmetric, |E_l| <= 0.3.
+    for (int c = 10; c < 15; ++c)
+      EXPECT_LE(std::abs(pert[r * kNumSampled + static_cast<size_t>(c)]), 0.3);
+    EXPECT_TRUE(all_finite(m[kSteps], r, 1));
+    EXPECT_TRUE(all_finite(m[kRhsEvaluations], r, 1));
+    EXPECT_GE(m[kSteps][r], 0.0);
+    EXPECT_TRUE(all_finite(m[kAlpha], r, 3));
+    EXPECT_TRUE(all_finite(m[kWallTime], r, 1));
+    if (s == SimStatus::kOk) {
+      EXPECT_TRUE(messages[r].empty());
+      EXPECT_GT(m[kSteps][r], 0.0);
+      EXPECT_TRUE(all_finite(m[kMaxAbsE], r, 3)) << "an ok sample has a NaN max_abs_e";
+      EXPECT_TRUE(all_finite(m[kRmsE], r, 3));
+      EXPECT_TRUE(all_finite(m[kMaxAbsEDot], r, 3));
+      EXPECT_TRUE(all_finite(m[kMuRequired], r, 1));
+      EXPECT_TRUE(all_finite(m[kMinNormalForce], r, 2));
+      EXPECT_TRUE(all_finite(m[kPeakTau], r, 6));
+      EXPECT_TRUE(all_finite(m[kTorqueTv], r, 6));
+      EXPECT_TRUE(all_nan(m[kFailureTime], r, 1));
+    } else if (s == SimStatus::kContactLost) { // a complete DSP: tracking metrics exist
+      EXPECT_FALSE(messages[r].empty());
+      EXPECT_TRUE(all_finite(m[kMaxAbsE], r, 3));
+      EXPECT_TRUE(all_finite(m[kPeakTau], r, 6));
+    } else {
+      EXPECT_FALSE(messages[r].empty()) << "a failed sample needs its reason";
+      EXPECT_TRUE(all_nan(m[kMaxAbsE], r, 3));
+      EXPECT_TRUE(all_nan(m[kRmsE], r, 3));
+      EXPECT_TRUE(all_nan(m[kMaxAbsEDot], r, 3));
+      EXPECT_TRUE(all_nan(m[kMuRequired], r, 1));
+      EXPECT_TRUE(all_nan(m[kPeakTau], r, 6));
+      ASSERT_TRUE(all_finite(m[kFailureTime], r, 1));
+      EXPECT_GE(m[kFailureTime][r], 0.0);
+      EXPECT_LE(m[kFailureTime][r], duration);
+    }
+  }
+  const long ok = counts[static_cast<size_t>(SimStatus::kOk)];
+  const long failed = n - ok;
+  const long hard = failed - counts[static_cast<size_t>(SimStatus::kContactLost)];
+  ASSERT_GT(ok, 0) << "the study must keep some samples ok";
+  ASSERT_GT(hard, 0) << "the study must make some samples fail";
+  EXPECT_GT(counts[static_cast<size_t>(SimStatus::kUnreachable)] +
+                counts[static_cast<size_t>(SimStatus::kSingular)],
+            0);
+
+  // The counts on stdout and stderr are the file's.
+  std::string line = "status         ";
+  for (int c = 0; c < kNumSimStatus; ++c) {
+    line += std::string(" ") + to_string(static_cast<SimStatus>(c)) + " " +
+            std::to_string(counts[static_cast<size_t>(c)]);
+  }
+  EXPECT_NE(o.out.find(line), std::string::npos) << "expected '" << line << "'\n" << o.all();
+  EXPECT_NE(o.out.find("24 of 24 done"), std::string::npos) << o.all();
+  EXPECT_NE(o.err.find(std::to_string(failed) + " of 24 samples failed"), std::string::npos) << o.all();
+
+  // Failures are as reproducible as successes (messages included).
+  const std::string one = path("failing_threads1.h5");
+  const Outcome o1 =
+      run({"campaign", study, "--samples", std::to_string(n), "--threads", "1", "--quiet", "--out", one});
+  EXPECT_EQ(o1.exit_code, 1) << o1.all();
+  expect_same_campaign(out, one);
+
+  // A failed sample replays to the same status and message.
+  for (long i = 0; i < n; ++i) {
+    const auto r = static_cast<size_t>(i);
+    if (status[r] == 0 || status[r] == static_cast<std::int64_t>(SimStatus::kContactLost)) continue;
+    const std::string sim = path("failed_sample.h5");
+    const Outcome s =
+        run({"simulate", study, "--sample", std::to_string(i), "--samples", std::to_string(n), "--out", sim});
+    EXPECT_EQ(s.exit_code, 1) << s.all();
+    const H5File f = H5File::open(sim);
+    EXPECT_EQ(f.root().read_string_attribute("status"), to_string(static_cast<SimStatus>(status[r])));
+    EXPECT_EQ(f.root().read_string_attribute("message"), messages[r]);
+    break;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// 6. Replay
+
+std::uint64_t bits(double x) {
+  std::uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+
+TEST_F(CampaignTest, SimulateSampleReplaysTheCampaignSampleBitForBit) {
+  // LHS depends on N and the seed: both are passed to the replay.  Initial errors are sampled too.
+  std::string text = paper_text();
+  text = with_key(text, "uncertainty", "p_error", "[0.002, 0.002, 0.005]");
+  text = with_key(text, "uncertainty", "p_dot_error", "[0.01, 0.01, 0.02]");
+  const std::string study = study_file("replay", text);
+  const long n = 16;
+  const fs::path campaign = reference(study, n, {"--seed", "7"});
+
+  std::vector<std::int64_t> status;
+  std::vector<double> emax, pert, steps;
+  {
+    const CampaignFile f = CampaignFile::open_read(campaign.string());
+    status = f.read_all_status();
+    emax = f.read_metric(kMetrics[kMaxAbsE], 0, n);
+    steps = f.read_metric(kMetrics[kSteps], 0, n);
+    pert = f.read_perturbations(0, n);
+  }
+  std::vector<long> ok;
+  for (long i = 0; i < n; ++i) {
+    if (status[static_cast<size_t>(i)] == 0) ok.push_back(i);
+  }
+  ASSERT_GE(ok.size(), 2u);
+  for (long i : {ok.front(), ok.back()}) {
+    SCOPED_TRACE("sample " + std::to_string(i));
+    const auto r = static_cast<size_t>(i);
+    const std::string sim = path("sample" + std::to_string(i) + ".h5");
+    const Outcome o = run({"simulate", study, "--sample", std::to_string(i), "--samples", std::to_string(n),
+                           "--seed", "7", "--out", sim});
+    ASSERT_EQ(o.exit_code, 0) << o.all();
+    const H5File f = H5File::open(sim);
+    const H5Group root = f.root();
+    const H5Array<double> e = root.read_doubles("trajectory/e");
+    ASSERT_EQ(e.cols(), 3u);
+    ASSERT_GT(e.rows(), 0u);
+    for (size_t c = 0; c < 3; ++c) {
+      double mx = 0.0;
+      for (size_t k = 0; k < e.rows(); ++k)
+        mx = std::max(mx, std::abs(e(k, c)));
+      EXPECT_EQ(bits(mx), bits(emax[3 * r + c]))
+          << "max |e| of column " << c << ": simulate " << mx << ", campaign " << emax[3 * r + c];
+    }
+    const char* groups[] = {"m", "I", "l", "d"};
+    for (int g = 0; g < 4; ++g) {
+      const H5Array<double> rel = root.read_doubles(std::string("params/relative_error/") + groups[g]);
+      ASSERT_EQ(rel.values.size(), 5u);
+      for (size_t j = 0; j < 5; ++j) {
+        EXPECT_EQ(bits(rel.values[j]), bits(pert[r * kNumSampled + 5 * static_cast<size_t>(g) + j]))
+            << groups[g] << (j + 1);
+      }
+    }
+    const H5Array<double> p0 = root.read_doubles("initial/p_error"),
+                          v0 = root.read_doubles("initial/p_dot_error");
+    for (size_t j = 0; j < 3; ++j) {
+      EXPECT_EQ(bits(p0.values[j]), bits(pert[r * kNumSampled + kNumSampledParams + j])) << "p_error " << j;
+      EXPECT_EQ(bits(v0.values[j]), bits(pert[r * kNumSampled + kNumSampledParams + 3 + j]))
+          << "p_dot_error " << j;
+    }
+    EXPECT_NE(p0.values[0], 0.0) << "the initial error is sampled";
+    EXPECT_EQ(static_cast<double>(root.read_int_attribute("steps")), steps[r]);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// 7. Progress
+
+TEST_F(CampaignTest, ProgressGoesToStderrAsPlainLinesUnlessQuiet) {
+  const std::string study = paper_study();
+  const Outcome quiet =
+      run({"campaign", study, "--samples", "8", "--threads", "2", "--quiet", "--out", path("q.h5")});
+  EXPECT_EQ(quiet.exit_code, 0) << quiet.all();
+  EXPECT_EQ(quiet.err, "");
+  EXPECT_NE(quiet.out.find("8 of 8 done"), std::string::npos) << quiet.all();
+
+  const Outcome loud = run({"campaign", study, "--samples", "8", "--threads", "2", "--out", path("l.h5")});
+  EXPECT_EQ(loud.exit_code, 0) << loud.all();
+  EXPECT_NE(loud.err.find("progress: 8/8 samples (100.0%)"), std::string::npos) << loud.all();
+  EXPECT_EQ(loud.err.find('\r'), std::string::npos) << "no terminal redraws in a log";
+  EXPECT_EQ(loud.err.find('\033'), std::string::npos) << "no escape sequences in a log";
+  std::istringstream lines(loud.err);
+  for (std::string line; std::getline(lines, line);)
+    EXPECT_EQ(line.rfind("progress: ", 0), 0u) << line;
+  EXPECT_EQ(loud.out.find("progress"), std::string::npos) << "progress belongs on stderr";
+}
+
+} // namespace
+} // namespace bipedmc
