@@ -104,11 +104,17 @@ CampaignSummary run_campaign(const StudyConfig& study, const CampaignOptions& op
     }
     if (pending.empty()) continue;
     const long np = static_cast<long>(pending.size());
+    std::atomic<long> finished{0}, failed_in_block{0};
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (long k = 0; k < np; ++k) {
       const long i = pending[static_cast<size_t>(k)];
-      rows[static_cast<size_t>(i - first)] =
-          evaluate_sample(study, sampler.sample(i), messages[static_cast<size_t>(i - first)]);
+      SampleMetrics& row = rows[static_cast<size_t>(i - first)];
+      row = evaluate_sample(study, sampler.sample(i), messages[static_cast<size_t>(i - first)]);
+      failed_in_block += row.status != SimStatus::kOk;
+      ++finished;
+      // Only the first thread touches the progress output (it is not thread safe).
+      if (omp_get_thread_num() == 0)
+        progress.update(summary.computed + finished, failed_now + failed_in_block);
     }
     std::vector<char> computed(static_cast<size_t>(last - first), 0);
     for (long i : pending)
