@@ -3,9 +3,13 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "config/study_config.hpp"
+#include "campaign/sampling.hpp"
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {
@@ -38,6 +42,46 @@ struct CampaignSummary {
 /// N of a campaign: the options' value, else the (epsilon, delta) bound, else the study's.
 long campaign_samples(const StudyConfig& study, const CampaignOptions& options);
 
+class CampaignFile;
+struct BlockResult;
+
+/// One run of a campaign on its file: the identity, the sampler, what is pending.  Used by
+/// the single-process driver and by rank 0 of the MPI driver (mpi_campaign.hpp).
+class CampaignRun {
+public:
+  /// Creates or opens (resume) the file; throws CampaignRefused / CampaignMismatch.
+  CampaignRun(const StudyConfig& study, const CampaignOptions& options);
+  ~CampaignRun();
+  CampaignRun(const CampaignRun&) = delete;
+  CampaignRun& operator=(const CampaignRun&) = delete;
+
+  const Sampler& sampler() const { return *sampler_; }
+  long samples() const { return n_; }
+  long block_size() const { return block_; }
+  int threads() const { return threads_; }
+  /// Blocks of this shard that have pending samples, in order.
+  const std::vector<long>& blocks() const { return blocks_; }
+  /// Pending mask of block b (1 = to compute).
+  std::vector<char> pending(long b) const;
+  long todo() const { return todo_; } ///< pending samples of this shard at the start
+  /// Writes a computed block to the file and counts it.
+  void commit(const BlockResult& r);
+  /// Marks the file complete or not and returns the summary.
+  CampaignSummary finish(int signal);
+
+private:
+  const StudyConfig& study_;
+  long n_ = 0, block_ = 0;
+  int threads_ = 1;
+  std::unique_ptr<Sampler> sampler_;
+  std::unique_ptr<CampaignFile> file_;
+  std::vector<std::int64_t> status_;
+  std::vector<long> blocks_;
+  long todo_ = 0;
+  CampaignSummary summary_;
+  std::chrono::steady_clock::time_point start_;
+};
+
 /// Runs (or resumes) a campaign and writes it to options.out.  Throws std::runtime_error
 /// (or CampaignMismatch) for a file it must not touch.  SIGINT and SIGTERM stop it after the
 /// block in flight, with every finished sample kept.
@@ -45,5 +89,18 @@ CampaignSummary run_campaign(const StudyConfig& study, const CampaignOptions& op
 
 /// Request to stop (set by the signal handler; also usable by tests).
 extern std::atomic<int> g_stop_signal;
+
+/// Routes SIGINT and SIGTERM to g_stop_signal (reset to 0) for its lifetime.
+class StopSignalGuard {
+public:
+  StopSignalGuard();
+  ~StopSignalGuard();
+  StopSignalGuard(const StopSignalGuard&) = delete;
+  StopSignalGuard& operator=(const StopSignalGuard&) = delete;
+
+private:
+  void (*old_int_)(int);
+  void (*old_term_)(int);
+};
 
 } // namespace bipedmc

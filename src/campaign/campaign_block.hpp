@@ -1,0 +1,34 @@
+// One block of a campaign: its pending samples computed in parallel (OpenMP).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "campaign/sample_metrics.hpp"
+#include "campaign/sampling.hpp"
+#include "config/study_config.hpp"
+
+namespace bipedmc {
+
+/// Samples first..first+size-1; entries with computed[k] == 0 were not computed.
+struct BlockResult {
+  long first = 0;
+  std::vector<char> computed;
+  std::vector<SampleMetrics> rows;
+  std::vector<std::string> messages;
+  long count() const;  ///< computed samples
+  long failed() const; ///< computed samples whose status is not ok
+};
+
+/// Called by the calling thread (OpenMP thread 0) after each of its samples, with the
+/// block's finished and failed counts so far.  It may do I/O or MPI: no other thread calls it.
+using SampleTick = std::function<void(long finished, long failed)>;
+
+/// Computes the samples k of [first, first + pending.size()) with pending[k] != 0 on
+/// `threads` threads (dynamic schedule: samples differ in cost).  Each sample is a pure
+/// function of (study, sampler, index), so the result does not depend on `threads`.
+BlockResult compute_block(const StudyConfig& study, const Sampler& sampler, long first,
+                          const std::vector<char>& pending, int threads, const SampleTick& tick = {});
+
+} // namespace bipedmc
