@@ -32,6 +32,17 @@ void count_status(const std::vector<std::int64_t>& status, CampaignSummary& summ
 
 } // namespace
 
+StopSignalGuard::StopSignalGuard() {
+  g_stop_signal.store(0);
+  old_int_ = std::signal(SIGINT, on_stop_signal);
+  old_term_ = std::signal(SIGTERM, on_stop_signal);
+}
+
+StopSignalGuard::~StopSignalGuard() {
+  std::signal(SIGINT, old_int_);
+  std::signal(SIGTERM, old_term_);
+}
+
 long CampaignSummary::failed() const {
   return done - counts[static_cast<size_t>(SimStatus::kOk)];
 }
