@@ -10,6 +10,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(BIPEDMC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(BIPEDMC_WITH_MPI "Build the MPI campaign driver when MPI is found" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)              # header-only: Odeint
@@ -34,6 +35,18 @@ target_compile_definitions(bipedmc_core PUBLIC BIPEDMC_VERSION="${PROJECT_VERSIO
 target_link_libraries(bipedmc_core PUBLIC Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX HDF5::HDF5
                                           toml11::toml11 nlohmann_json::nlohmann_json)
 target_compile_options(bipedmc_core PUBLIC -Wall -Wextra -Wpedantic)
+
+# Optional: campaigns across MPI ranks (src/campaign/mpi_campaign.hpp).
+if(BIPEDMC_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(BIPEDMC_WITH_MPI AND MPI_CXX_FOUND)
+  target_link_libraries(bipedmc_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(bipedmc_core PUBLIC BIPEDMC_WITH_MPI=1)
+  message(STATUS "bipedmc: MPI campaigns enabled (${MPIEXEC_EXECUTABLE})")
+else()
+  message(STATUS "bipedmc: MPI campaigns disabled")
+endif()
 
 # The command-line tool.
 file(GLOB BIPEDMC_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)

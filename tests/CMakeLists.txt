@@ -1,6 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# MPI tests launch the binary with the MPI launcher CMake found (empty: they skip).
+if(BIPEDMC_WITH_MPI AND MPI_CXX_FOUND)
+  add_compile_definitions(BIPEDMC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
+
 # One executable per tests/test_*.cpp, every TEST registered with ctest.
 file(GLOB BIPEDMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(test_source ${BIPEDMC_TEST_SOURCES})
@@ -18,3 +23,5 @@ endforeach()
 add_test(NAME analysis_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/analysis_smoke.sh $<TARGET_FILE:bipedmc> ${PROJECT_SOURCE_DIR})
 set_tests_properties(analysis_smoke PROPERTIES TIMEOUT 300)
+add_subdirectory(tools)
+add_subdirectory(bench)

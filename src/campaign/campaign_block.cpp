@@ -10,13 +10,15 @@ namespace bipedmc {
 
 long BlockResult::count() const {
   long c = 0;
-  for (char k : computed) c += k != 0;
+  for (char k : computed)
+    c += k != 0;
   return c;
 }
 
 long BlockResult::failed() const {
   long f = 0;
-  for (size_t k = 0; k < computed.size(); ++k) f += computed[k] != 0 && rows[k].status != SimStatus::kOk;
+  for (size_t k = 0; k < computed.size(); ++k)
+    f += computed[k] != 0 && rows[k].status != SimStatus::kOk;
   return f;
 }
 

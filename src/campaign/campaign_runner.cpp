@@ -64,9 +64,9 @@ CampaignRun::CampaignRun(const StudyConfig& study, const CampaignOptions& option
   const std::string shard = options.shard_count > 1 ? std::to_string(options.shard_index) + "/" +
                                                           std::to_string(options.shard_count)
                                                     : "";
-  file_ = std::make_unique<CampaignFile>(options.resume ? CampaignFile::open_for_resume(options.out, id)
-                                                        : CampaignFile::create(options.out, study, *sampler_, id,
-                                                                               shard, options.force));
+  file_ = std::make_unique<CampaignFile>(
+      options.resume ? CampaignFile::open_for_resume(options.out, id)
+                     : CampaignFile::create(options.out, study, *sampler_, id, shard, options.force));
   threads_ = options.threads > 0          ? options.threads
              : study.campaign.threads > 0 ? study.campaign.threads
                                           : omp_get_max_threads();
@@ -88,14 +88,16 @@ CampaignRun::~CampaignRun() = default;
 std::vector<char> CampaignRun::pending(long b) const {
   const long first = b * block_, last = std::min(n_, (b + 1) * block_);
   std::vector<char> mask(static_cast<size_t>(last - first));
-  for (long i = first; i < last; ++i) mask[static_cast<size_t>(i - first)] = status_[static_cast<size_t>(i)] == kStatusPending;
+  for (long i = first; i < last; ++i)
+    mask[static_cast<size_t>(i - first)] = status_[static_cast<size_t>(i)] == kStatusPending;
   return mask;
 }
 
 void CampaignRun::commit(const BlockResult& r) {
   file_->write_sample_runs(r.first, r.computed, r.rows, r.messages);
   for (size_t k = 0; k < r.computed.size(); ++k) {
-    if (r.computed[k]) status_[static_cast<size_t>(r.first) + k] = static_cast<std::int64_t>(r.rows[k].status);
+    if (r.computed[k])
+      status_[static_cast<size_t>(r.first) + k] = static_cast<std::int64_t>(r.rows[k].status);
   }
   summary_.computed += r.count();
 }
@@ -116,8 +118,8 @@ CampaignSummary run_campaign(const StudyConfig& study, const CampaignOptions& op
   long computed = 0, failed = 0;
   for (long b : run.blocks()) {
     if (g_stop_signal.load() != 0) break;
-    const BlockResult r = compute_block(study, run.sampler(), b * run.block_size(), run.pending(b), run.threads(),
-                                        [&](long finished, long failed_in_block) {
+    const BlockResult r = compute_block(study, run.sampler(), b * run.block_size(), run.pending(b),
+                                        run.threads(), [&](long finished, long failed_in_block) {
                                           progress.update(computed + finished, failed + failed_in_block);
                                         });
     run.commit(r);

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "config/study_config.hpp"
 #include "campaign/sampling.hpp"
+#include "config/study_config.hpp"
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {

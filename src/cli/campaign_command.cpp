@@ -7,6 +7,7 @@
 
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
+#include "campaign/mpi_campaign.hpp"
 #include "cli/commands.hpp"
 #include "io/study_file.hpp"
 
@@ -47,6 +48,8 @@ void print_summary(const CampaignSummary& s, const std::string& out) {
   if (s.done == s.samples) std::cout << "next            bipedmc report " << out << "\n";
 }
 
+int report(const CampaignSummary& summary, const std::string& out);
+
 int run(const CampaignArgs& args) {
   StudyConfig study;
   try {
@@ -66,9 +69,12 @@ int run(const CampaignArgs& args) {
   }
   if (opt.out.empty()) opt.out = std::filesystem::path(args.study).stem().string() + "_campaign.h5";
   opt.progress = !args.quiet;
+  const bool mpi = MpiSession::size() > 1;
   CampaignSummary summary;
   try {
-    summary = run_campaign(study, opt);
+    summary = mpi ? run_campaign_mpi(study, opt) : run_campaign(study, opt);
+  } catch (const MpiWorkerAbort& e) {
+    return e.code(); // rank 0 printed why
   } catch (const CampaignRefused& e) {
     std::cerr << "bipedmc: refused: " << e.what() << "\n";
     return kExitBadInput;
@@ -79,7 +85,13 @@ int run(const CampaignArgs& args) {
     std::cerr << "bipedmc: " << e.what() << "\n";
     return kExitIoError;
   }
-  print_summary(summary, opt.out);
+  if (MpiSession::rank() != 0) return mpi_agree_exit_code(kExitOk);
+  return mpi_agree_exit_code(report(summary, opt.out));
+}
+
+/// Prints the summary and returns the exit status of a finished run.
+int report(const CampaignSummary& summary, const std::string& out) {
+  print_summary(summary, out);
   if (summary.interrupted) {
     std::cerr << "bipedmc: interrupted by signal " << summary.signal << " after " << summary.done << " of "
               << summary.samples << " samples; every finished sample is kept, complete it with --resume\n";

@@ -4,9 +4,12 @@
 #include <utility>
 #include <vector>
 
+#include "campaign/mpi_campaign.hpp"
 #include "cli/commands.hpp"
 
 int main(int argc, char** argv) {
+  // MPI only when started by an MPI launcher (mpirun, srun); finalised when main returns.
+  const bipedmc::MpiSession mpi(argc, argv);
   CLI::App app{"bipedmc: closed-loop simulation and robustness campaigns of a five-link biped in the "
                "double support phase under sliding mode control"};
   app.set_version_flag("--version", std::string("bipedmc ") + BIPEDMC_VERSION);

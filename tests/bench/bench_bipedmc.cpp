@@ -1,0 +1,365 @@
+// Google Benchmark suite of bipedmc (results/performance.md, "Benchmarks"):
+//  * the model at one DSP state: D and H + G, the reduced dynamics (B, C), lambda;
+//  * one closed-loop right-hand side (plant + controller) and the controller alone;
+//  * one closed-loop sample with its metrics (nominal and paper case, a campaign sample);
+//  * campaign throughput (paper study, 64 samples, HDF5 included) with 1 and 2 threads;
+//  * the HDF5 cost per sample of CampaignFile::write_samples.
+//
+// Every benchmark reports "allocs": heap allocations (malloc, calloc, realloc, which
+// includes operator new, Eigen's dynamic matrices and HDF5) per iteration, counted by
+// the interposed allocator below.
+//
+// The studies are the real files studies/nominal.toml and studies/paper.toml.  A setup
+// that fails (unreadable study, unreachable state) throws, so the benchmark crashes.
+
+#include <benchmark/benchmark.h>
+
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "campaign/campaign_file.hpp"
+#include "campaign/campaign_runner.hpp"
+#include "campaign/sample_evaluation.hpp"
+#include "campaign/sample_metrics.hpp"
+#include "campaign/sampling.hpp"
+#include "control/sliding_mode_controller.hpp"
+#include "io/study_file.hpp"
+#include "model/constrained_dynamics.hpp"
+#include "model/dynamics.hpp"
+#include "model/kinematics.hpp"
+#include "sim/closed_loop.hpp"
+#include "sim/simulate.hpp"
+
+// ---------------------------------------------------------------------------------------
+// Heap allocation counter.  glibc lets a program replace malloc, free, calloc and realloc;
+// these forward to glibc's own allocator (__libc_*), so memory from memalign and friends,
+// which glibc still serves, is released correctly by free.  One relaxed atomic increment
+// per allocation.
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t n, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void __libc_free(void* p);
+}
+
+namespace {
+std::atomic<long> g_allocations{0};
+} // namespace
+
+extern "C" {
+void* malloc(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, size);
+}
+void free(void* p) {
+  __libc_free(p);
+}
+}
+
+namespace {
+
+using namespace bipedmc;
+
+/// Reports the allocations made between construction and report() per iteration.
+class AllocationCounter {
+public:
+  AllocationCounter() : start_(g_allocations.load()) {}
+  void report(benchmark::State& state) const {
+    state.counters["allocs"] = benchmark::Counter(static_cast<double>(g_allocations.load() - start_),
+                                                  benchmark::Counter::kAvgIterations);
+  }
+
+private:
+  long start_;
+};
+
+StudyConfig study(const char* name) {
+  return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml");
+}
+
+/// A unique file name in the temporary directory, removed (with its ".tmp") on destruction.
+class TempFile {
+public:
+  explicit TempFile(const std::string& tag)
+      : path_((std::filesystem::temp_directory_path() /
+               ("bipedmc_bench_" + std::to_string(::getpid()) + "_" + tag + ".h5"))
+                  .string()) {
+    remove();
+  }
+  ~TempFile() { remove(); }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  const std::string& path() const { return path_; }
+
+private:
+  void remove() const {
+    std::error_code ec;
+    std::filesystem::remove(path_, ec);
+    std::filesystem::remove(path_ + ".tmp", ec);
+  }
+  std::string path_;
+};
+
+/// The paper's closed loop (Table 1 plant, controller model +40 % m, I, +10 % l, d) at the
+/// DSP state on the reference at t = 0.05 s, with zero tracking error.
+struct DspState {
+  static constexpr double kTime = 0.05;
+  SimulationSetup setup;
+  SlidingModeController controller;
+  ClosedLoop loop;
+  ReferencePoint ref;
+  Vec5 theta, theta_dot;
+  State x{};
+
+  DspState()
+      : setup(make_paper_setup()), controller(setup.estimate, setup.controller),
+        loop(setup.plant, controller, setup.reference), ref(setup.reference.at(kTime)) {
+    const InverseKinematics ik = inverse_kinematics(setup.plant.params, ref.p);
+    if (ik.status != KinematicStatus::kOk) {
+      throw std::runtime_error(std::string("reference at t = 0.05 s: ") + to_string(ik.status));
+    }
+    theta = ik.theta;
+    theta_dot = joint_velocity(task_jacobian(setup.plant.params, theta),
+                               constraint_jacobian(setup.plant.params, theta), ref.p_dot);
+    for (int i = 0; i < kNumCoords; ++i) {
+      x[kStateP + i] = ref.p[i];
+      x[kStatePdot + i] = ref.p_dot[i];
+      x[kStateEint + i] = 0.0;
+    }
+  }
+  ControllerInput controller_input() const { return {theta, theta_dot, ref.p, ref.p_dot, Vec3::Zero(), ref}; }
+
+  static SimulationSetup make_paper_setup() {
+    const StudyConfig s = study("paper");
+    return make_setup(s, s.perturbation.mode, s.perturbation.errors);
+  }
+};
+
+const DspState& dsp_state() {
+  static const DspState state;
+  return state;
+}
+
+// ---------------------------------------------------------------------------------------
+// Model at one DSP state (the plant, Table 1).
+
+void BM_MassMatrixAndBias(benchmark::State& state) {
+  const DspState& s = dsp_state();
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    Mat5 D = mass_matrix(s.setup.plant, s.theta);
+    Vec5 h = bias_forces(s.setup.plant, s.theta, s.theta_dot);
+    benchmark::DoNotOptimize(D);
+    benchmark::DoNotOptimize(h);
+  }
+  allocs.report(state);
+}
+BENCHMARK(BM_MassMatrixAndBias);
+
+void BM_ReducedDynamics(benchmark::State& state) {
+  const DspState& s = dsp_state();
+  ReducedDynamics rd;
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    evaluate_reduced_dynamics(s.setup.plant, s.theta, s.theta_dot, rd);
+    benchmark::DoNotOptimize(rd);
+    benchmark::ClobberMemory();
+  }
+  allocs.report(state);
+}
+BENCHMARK(BM_ReducedDynamics);
+
+void BM_ConstraintForce(benchmark::State& state) {
+  const DspState& s = dsp_state();
+  ReducedDynamics rd;
+  evaluate_reduced_dynamics(s.setup.plant, s.theta, s.theta_dot, rd);
+  ControllerWorkspace cws;
+  ControllerOutput out;
+  s.controller.compute(s.controller_input(), cws, out);
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    Vec2 lambda = constraint_force(rd, s.ref.p_dot, out.T);
+    benchmark::DoNotOptimize(lambda);
+  }
+  allocs.report(state);
+}
+BENCHMARK(BM_ConstraintForce);
+
+// ---------------------------------------------------------------------------------------
+// Closed loop at the same state (paper case: the controller's model is perturbed).
+
+void BM_ClosedLoopRhs(benchmark::State& state) {
+  const DspState& s = dsp_state();
+  LoopWorkspace ws;
+  State dxdt{};
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    s.loop.rhs(s.x, dxdt, DspState::kTime, ws);
+    benchmark::DoNotOptimize(dxdt);
+    benchmark::ClobberMemory();
+  }
+  allocs.report(state);
+}
+BENCHMARK(BM_ClosedLoopRhs);
+
+void BM_ControllerCompute(benchmark::State& state) {
+  const DspState& s = dsp_state();
+  const ControllerInput in = s.controller_input();
+  ControllerWorkspace ws;
+  ControllerOutput out;
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    s.controller.compute(in, ws, out);
+    benchmark::DoNotOptimize(out);
+    benchmark::ClobberMemory();
+  }
+  allocs.report(state);
+}
+BENCHMARK(BM_ControllerCompute);
+
+// ---------------------------------------------------------------------------------------
+// One closed-loop sample, metrics included.
+
+void report_sample(benchmark::State& state, const SimulationResult& r) {
+  state.counters["rhs_evals"] = static_cast<double>(r.rhs_evaluations);
+  state.counters["steps"] = static_cast<double>(r.steps);
+  state.SetLabel(to_string(r.status));
+}
+
+/// The study's own perturbation (nominal: none; paper: +40 % m, I, +10 % l, d):
+/// make_setup (including nu of (20) along the reference), simulate, compute_metrics.
+void BM_Sample(benchmark::State& state, const char* name) {
+  const StudyConfig s = study(name);
+  SimulationResult r;
+  SampleMetrics m;
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    r = simulate(s);
+    compute_metrics(r, m);
+    benchmark::DoNotOptimize(m);
+  }
+  allocs.report(state);
+  report_sample(state, r);
+}
+BENCHMARK_CAPTURE(BM_Sample, nominal, "nominal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Sample, paper, "paper")->Unit(benchmark::kMillisecond);
+
+/// make_setup alone (the models and the design of alpha from (21)), paper case.
+void BM_MakeSetup(benchmark::State& state) {
+  const StudyConfig s = study("paper");
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    SimulationSetup setup = make_setup(s, s.perturbation.mode, s.perturbation.errors);
+    benchmark::DoNotOptimize(setup);
+  }
+  allocs.report(state);
+}
+BENCHMARK(BM_MakeSetup)->Unit(benchmark::kMillisecond);
+
+/// Sample 0 of the paper campaign (1000 samples, Latin hypercube): what a campaign worker does.
+void BM_EvaluateSample(benchmark::State& state) {
+  const StudyConfig s = study("paper");
+  const Sampler sampler(s.campaign.design, s.uncertainty, s.campaign.samples, s.campaign.seed);
+  const auto v = sampler.sample(0);
+  std::string message;
+  SampleMetrics m;
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    m = evaluate_sample(s, v, message);
+    benchmark::DoNotOptimize(m);
+  }
+  allocs.report(state);
+  state.counters["rhs_evals"] = m.at(kRhsEvaluations);
+  state.counters["steps"] = m.at(kSteps);
+  state.SetLabel(to_string(m.status));
+}
+BENCHMARK(BM_EvaluateSample)->Unit(benchmark::kMillisecond);
+
+// ---------------------------------------------------------------------------------------
+// Campaign throughput: the paper study, 64 samples, into a fresh HDF5 file each time.
+
+void BM_Campaign(benchmark::State& state) {
+  constexpr long kSamples = 64;
+  const StudyConfig s = study("paper");
+  const TempFile file("campaign_" + std::to_string(state.range(0)));
+  CampaignOptions options;
+  options.out = file.path();
+  options.samples = kSamples;
+  options.threads = static_cast<int>(state.range(0));
+  options.force = true;
+  options.progress = false;
+  CampaignSummary summary;
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    summary = run_campaign(s, options);
+    if (summary.done != kSamples) throw std::runtime_error("campaign incomplete");
+  }
+  allocs.report(state);
+  state.counters["samples"] =
+      benchmark::Counter(static_cast<double>(kSamples), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["failed"] = static_cast<double>(summary.failed());
+}
+BENCHMARK(BM_Campaign)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// ---------------------------------------------------------------------------------------
+// HDF5: write_samples of 128 synthetic rows (metrics, flush, status and messages, flush).
+
+void BM_WriteSamples(benchmark::State& state) {
+  constexpr long kBlock = 128, kBlocks = 64;
+  StudyConfig s = study("paper");
+  const Sampler sampler(s.campaign.design, s.uncertainty, kBlock * kBlocks, s.campaign.seed);
+  const CampaignIdentity id{study_hash(s.source_text), s.campaign.seed, to_string(s.campaign.design),
+                            kBlock * kBlocks};
+  const TempFile path("write_samples");
+  std::optional<CampaignFile> file;
+  file.emplace(CampaignFile::create(path.path(), s, sampler, id, "", true));
+
+  std::vector<SampleMetrics> rows(kBlock);
+  std::vector<std::string> messages(kBlock);
+  for (long r = 0; r < kBlock; ++r) {
+    rows[static_cast<size_t>(r)].status = r % 16 == 0 ? SimStatus::kContactLost : SimStatus::kOk;
+    for (int k = 0; k < kNumMetricValues; ++k)
+      rows[static_cast<size_t>(r)].values[static_cast<size_t>(k)] = 1e-3 * static_cast<double>(r * 97 + k);
+    if (r % 16 == 0)
+      messages[static_cast<size_t>(r)] = "normal force -1.5 N <= 0 at the rear foot at t = 0.05 s";
+  }
+  long block = 0;
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    file->write_samples((block % kBlocks) * kBlock, rows, messages);
+    ++block;
+  }
+  allocs.report(state);
+  file.reset();
+  state.SetItemsProcessed(state.iterations() * kBlock);
+  state.counters["per_sample"] =
+      benchmark::Counter(static_cast<double>(kBlock),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_WriteSamples)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+} // namespace
+
+BENCHMARK_MAIN();

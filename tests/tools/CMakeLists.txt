@@ -1,0 +1,4 @@
+# Measurement tools (not tests): built on request, never registered with ctest.
+add_executable(bipedmc_work_precision work_precision.cpp)
+target_link_libraries(bipedmc_work_precision PRIVATE bipedmc_core)
+target_compile_definitions(bipedmc_work_precision PRIVATE BIPEDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
