@@ -67,7 +67,9 @@ TEST(ClosedLoop, ConstraintHoldsAlongTheWholePhase) {
 
 TEST(ClosedLoop, ReducedAndDaeFormulationsAgree) {
   namespace odeint = boost::numeric::odeint;
-  const StudyConfig st = study("paper");
+  // Both formulations integrated tightly: the test compares formulations, not tolerances.
+  StudyConfig st = study("paper");
+  st.integrator.abs_tol = st.integrator.rel_tol = 1e-11;
   const SimulationResult reduced = simulate(st);
   const SimulationSetup setup = make_setup(st, st.perturbation.mode, st.perturbation.errors);
   const SlidingModeController controller(setup.estimate, setup.controller);
@@ -89,7 +91,7 @@ TEST(ClosedLoop, ReducedAndDaeFormulationsAgree) {
         ++k;
       });
   ASSERT_EQ(k, reduced.t.size());
-  // Both are integrated to ~1e-10: the difference is integration error, not modelling.
+  // Both are integrated to ~1e-11: the difference is integration error, not modelling.
   EXPECT_LT(max_theta_diff, 1e-7);
   // The DAE formulation only keeps the constraint up to its drift; the reduced one exactly.
   EXPECT_LT(max_drift, 1e-9);

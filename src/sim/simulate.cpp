@@ -224,6 +224,15 @@ template <class Controlled> void integrate_controlled(Integration& in, Controlle
   }
 }
 
+/// Boost 1.74's Rosenbrock 4 coefficients with the sign of d4 corrected: the method's d
+/// coefficients (the gamma_i sums multiplying df/dt) are 0.25, -0.1043, 0.1035, -0.0362 in
+/// Hairer & Wanner's ROS4 set, but odeint prints +0.0362.  The error only shows for a
+/// time-dependent right-hand side -- ours is, through the reference -- where it degrades the
+/// method to first order (results/work_precision.md).  The member hides the base's d4.
+struct CorrectedRosenbrockCoefficients : odeint::default_rosenbrock_coefficients<double> {
+  const double d4 = -0.3620000000000023e-01;
+};
+
 /// Rosenbrock 4 needs ublas state types and the Jacobian; the Jacobian (and df/dt) come
 /// from central finite differences of the right-hand side.
 void integrate_rosenbrock(Integration& in, const State& x0) {
@@ -267,7 +276,7 @@ void integrate_rosenbrock(Integration& in, const State& x0) {
       dfdt[static_cast<size_t>(i)] = (fp[static_cast<size_t>(i)] - fm[static_cast<size_t>(i)]) / (2.0 * ht);
   };
   integrate_dense(in,
-                  odeint::make_dense_output(in.cfg.abs_tol, in.cfg.rel_tol, odeint::rosenbrock4<double>()),
+                  odeint::make_dense_output(in.cfg.abs_tol, in.cfg.rel_tol, odeint::rosenbrock4<double, CorrectedRosenbrockCoefficients>()),
                   std::make_pair(rhs, jacobian), x0, to_state, from_state);
 }
 
