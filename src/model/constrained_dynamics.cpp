@@ -5,22 +5,52 @@
 
 namespace bipedmc {
 
+namespace {
+
+/// Solves [R; J] x = b for the DSP's structure (src/model/README.md): R's rows are
+/// (A | 0 | 0) for the hip and e_3 for the trunk, J = (A' | 0 | F) with the rear leg's 2x2
+/// block A' and the front leg's F, so x_12 = A^-1 b_12, x_3 = b_3, x_45 = F^-1 (b_45 - A' x_12).
+/// Two 2x2 solves by Cramer's rule instead of a pivoted 5x5 LU; both blocks are regular away
+/// from a straight knee, which inverse_kinematics rejects.
+template <int Cols>
+Eigen::Matrix<double, 5, Cols> solve_stacked(const Mat35& R, const Mat25& J,
+                                             const Eigen::Matrix<double, 5, Cols>& b) {
+  const auto solve2 = [](double a, double c, double d, double e, const auto& rhs) {
+    // [a c; d e] y = rhs
+    const double det = a * e - c * d;
+    Eigen::Matrix<double, 2, Cols> y;
+    y.row(0) = (e * rhs.row(0) - c * rhs.row(1)) / det;
+    y.row(1) = (a * rhs.row(1) - d * rhs.row(0)) / det;
+    return y;
+  };
+  Eigen::Matrix<double, 5, Cols> x;
+  x.template topRows<2>() = solve2(R(0, 0), R(0, 1), R(1, 0), R(1, 1), b.template topRows<2>());
+  x.row(2) = b.row(2);
+  const Eigen::Matrix<double, 2, Cols> rest =
+      b.template bottomRows<2>() - J.leftCols<2>() * x.template topRows<2>();
+  x.template bottomRows<2>() = solve2(J(0, 3), J(0, 4), J(1, 3), J(1, 4), rest);
+  return x;
+}
+
+} // namespace
+
 void evaluate_reduced_dynamics(const BipedModel& model, const Vec5& theta, const Vec5& theta_dot,
                                ReducedDynamics& out) {
   const BipedParams& prm = model.params;
-  out.D = mass_matrix(model, theta);
-  out.h = bias_forces(model, theta, theta_dot);
-  out.R = task_jacobian(prm, theta);
-  out.J = constraint_jacobian(prm, theta);
-  out.Rdot = task_jacobian_dot(prm, theta, theta_dot);
-  out.Jdot = constraint_jacobian_dot(prm, theta, theta_dot);
+  const LinkTrig trig = link_trig(theta); // the only trigonometry of the evaluation
+  out.D = mass_matrix(model, trig);
+  out.h = bias_forces(model, trig, theta_dot);
+  out.R = task_jacobian(prm, trig);
+  out.J = constraint_jacobian(prm, trig);
+  out.Rdot = task_jacobian_dot(prm, trig, theta_dot);
+  out.Jdot = constraint_jacobian_dot(prm, trig, theta_dot);
 
   // S_a = Wdot W^-1 with W = [R; J]; only its first three columns multiply [p_dot; 0].
-  // X = W^-1 [I_3; 0] by an LU solve of the 5x5 system (W is not symmetric).
+  // X = W^-1 [I_3; 0], by the block structure of W (not symmetric, but block triangular).
   const Mat5 W = stacked_jacobian(out.R, out.J);
   Eigen::Matrix<double, 5, 3> E3 = Eigen::Matrix<double, 5, 3>::Zero();
   E3.topRows<3>().setIdentity();
-  const Eigen::Matrix<double, 5, 3> X = W.partialPivLu().solve(E3);
+  const Eigen::Matrix<double, 5, 3> X = solve_stacked<3>(out.R, out.J, E3);
   out.Sa11 = out.Rdot * X;
   out.Sa21 = out.Jdot * X;
 
@@ -50,14 +80,14 @@ Vec5 joint_acceleration(const ReducedDynamics& rd, const Vec5& theta_dot, const 
   Vec5 rhs;
   rhs.head<3>() = p_ddot - rd.Rdot * theta_dot;
   rhs.tail<2>() = -rd.Jdot * theta_dot;
-  return stacked_jacobian(rd.R, rd.J).partialPivLu().solve(rhs);
+  return solve_stacked<1>(rd.R, rd.J, rhs);
 }
 
 Vec5 joint_velocity(const Mat35& R, const Mat25& J, const Vec3& p_dot) {
   Vec5 rhs;
   rhs.head<3>() = p_dot;
   rhs.tail<2>().setZero();
-  return stacked_jacobian(R, J).partialPivLu().solve(rhs);
+  return solve_stacked<1>(R, J, rhs);
 }
 
 KktSolution solve_kkt(const BipedModel& model, const Vec5& theta, const Vec5& theta_dot, const Vec5& T) {

@@ -52,41 +52,66 @@ Vec2 constraint_residual(const BipedParams& params, const Vec5& theta) {
   return front_foot_position(params, theta) - Vec2(params.L, 0.0);
 }
 
-Mat35 task_jacobian(const BipedParams& params, const Vec5& theta) {
+LinkTrig link_trig(const Vec5& theta) {
+  LinkTrig t;
+  for (int i = 0; i < kNumLinks; ++i) {
+    t.s[i] = std::sin(theta[i]);
+    t.c[i] = std::cos(theta[i]);
+  }
+  return t;
+}
+
+Mat35 task_jacobian(const BipedParams& params, const LinkTrig& trig) {
   Mat35 R = Mat35::Zero();
   for (int i : {kRearShank, kRearThigh}) {
-    R(kHipX, i) = params.l[i] * std::cos(theta[i]);
-    R(kHipY, i) = -params.l[i] * std::sin(theta[i]);
+    R(kHipX, i) = params.l[i] * trig.c[i];
+    R(kHipY, i) = -params.l[i] * trig.s[i];
   }
   R(kTrunk, kTorso) = 1.0;
   return R;
 }
 
-Mat35 task_jacobian_dot(const BipedParams& params, const Vec5& theta, const Vec5& theta_dot) {
+Mat35 task_jacobian_dot(const BipedParams& params, const LinkTrig& trig, const Vec5& theta_dot) {
   Mat35 Rd = Mat35::Zero();
   for (int i : {kRearShank, kRearThigh}) {
-    Rd(kHipX, i) = -params.l[i] * std::sin(theta[i]) * theta_dot[i];
-    Rd(kHipY, i) = -params.l[i] * std::cos(theta[i]) * theta_dot[i];
+    Rd(kHipX, i) = -params.l[i] * trig.s[i] * theta_dot[i];
+    Rd(kHipY, i) = -params.l[i] * trig.c[i] * theta_dot[i];
   }
   return Rd;
 }
 
-Mat25 constraint_jacobian(const BipedParams& params, const Vec5& theta) {
+Mat25 constraint_jacobian(const BipedParams& params, const LinkTrig& trig) {
   Mat25 J;
   for (int i = 0; i < kNumLinks; ++i) {
-    J(0, i) = kChain[i] * params.l[i] * std::cos(theta[i]);
-    J(1, i) = -kChain[i] * params.l[i] * std::sin(theta[i]);
+    J(0, i) = kChain[i] * params.l[i] * trig.c[i];
+    J(1, i) = -kChain[i] * params.l[i] * trig.s[i];
   }
   return J;
 }
 
-Mat25 constraint_jacobian_dot(const BipedParams& params, const Vec5& theta, const Vec5& theta_dot) {
+Mat25 constraint_jacobian_dot(const BipedParams& params, const LinkTrig& trig, const Vec5& theta_dot) {
   Mat25 Jd;
   for (int i = 0; i < kNumLinks; ++i) {
-    Jd(0, i) = -kChain[i] * params.l[i] * std::sin(theta[i]) * theta_dot[i];
-    Jd(1, i) = -kChain[i] * params.l[i] * std::cos(theta[i]) * theta_dot[i];
+    Jd(0, i) = -kChain[i] * params.l[i] * trig.s[i] * theta_dot[i];
+    Jd(1, i) = -kChain[i] * params.l[i] * trig.c[i] * theta_dot[i];
   }
   return Jd;
+}
+
+Mat35 task_jacobian(const BipedParams& params, const Vec5& theta) {
+  return task_jacobian(params, link_trig(theta));
+}
+
+Mat35 task_jacobian_dot(const BipedParams& params, const Vec5& theta, const Vec5& theta_dot) {
+  return task_jacobian_dot(params, link_trig(theta), theta_dot);
+}
+
+Mat25 constraint_jacobian(const BipedParams& params, const Vec5& theta) {
+  return constraint_jacobian(params, link_trig(theta));
+}
+
+Mat25 constraint_jacobian_dot(const BipedParams& params, const Vec5& theta, const Vec5& theta_dot) {
+  return constraint_jacobian_dot(params, link_trig(theta), theta_dot);
 }
 
 Mat5 stacked_jacobian(const Mat35& R, const Mat25& J) {

@@ -12,6 +12,14 @@ inline Vec2 link_direction(double theta) {
   return Vec2(std::sin(theta), std::cos(theta));
 }
 
+/// sin and cos of every link angle, computed once per configuration and shared by every
+/// function below that needs them (the trigonometry dominates an evaluation otherwise).
+struct LinkTrig {
+  Vec5 s; ///< sin(theta_i)
+  Vec5 c; ///< cos(theta_i)
+};
+LinkTrig link_trig(const Vec5& theta);
+
 /// Hip position (x_h, y_h) = l_1 u_1 + l_2 u_2, the first two rows of (3) [m].
 Vec2 hip_position(const BipedParams& params, const Vec5& theta);
 /// Front foot tip (x_e, y_e) reached through the open chain [m].
@@ -30,12 +38,16 @@ Vec2 constraint_residual(const BipedParams& params, const Vec5& theta);
 
 /// R = dp/dtheta (3x5), (4).
 Mat35 task_jacobian(const BipedParams& params, const Vec5& theta);
+Mat35 task_jacobian(const BipedParams& params, const LinkTrig& trig);
 /// dR/dt (3x5) at (theta, theta_dot), (5).
 Mat35 task_jacobian_dot(const BipedParams& params, const Vec5& theta, const Vec5& theta_dot);
+Mat35 task_jacobian_dot(const BipedParams& params, const LinkTrig& trig, const Vec5& theta_dot);
 /// J = dPhi/dtheta (2x5), (6).
 Mat25 constraint_jacobian(const BipedParams& params, const Vec5& theta);
+Mat25 constraint_jacobian(const BipedParams& params, const LinkTrig& trig);
 /// dJ/dt (2x5), (7).
 Mat25 constraint_jacobian_dot(const BipedParams& params, const Vec5& theta, const Vec5& theta_dot);
+Mat25 constraint_jacobian_dot(const BipedParams& params, const LinkTrig& trig, const Vec5& theta_dot);
 
 /// W = [R; J] of (8)-(9).  det W = l1 l2 sin(th1 - th2) * l4 l5 sin(th4 - th5) (src/model/README.md).
 Mat5 stacked_jacobian(const Mat35& R, const Mat25& J);

@@ -22,8 +22,9 @@ void ClosedLoop::evaluate(const State& x, double t, LoopWorkspace& ws) const {
         ik.status == KinematicStatus::kSingular ? SimStatus::kSingular : SimStatus::kUnreachable, msg.str());
   }
   s.theta = ik.theta;
-  const Mat35 R = task_jacobian(plant_.params, s.theta);
-  const Mat25 J = constraint_jacobian(plant_.params, s.theta);
+  const LinkTrig trig = link_trig(s.theta);
+  const Mat35 R = task_jacobian(plant_.params, trig);
+  const Mat25 J = constraint_jacobian(plant_.params, trig);
   s.theta_dot = joint_velocity(R, J, s.p_dot);
 
   s.ref = reference_.at(t);

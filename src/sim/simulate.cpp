@@ -276,7 +276,8 @@ void integrate_rosenbrock(Integration& in, const State& x0) {
       dfdt[static_cast<size_t>(i)] = (fp[static_cast<size_t>(i)] - fm[static_cast<size_t>(i)]) / (2.0 * ht);
   };
   integrate_dense(in,
-                  odeint::make_dense_output(in.cfg.abs_tol, in.cfg.rel_tol, odeint::rosenbrock4<double, CorrectedRosenbrockCoefficients>()),
+                  odeint::make_dense_output(in.cfg.abs_tol, in.cfg.rel_tol,
+                                            odeint::rosenbrock4<double, CorrectedRosenbrockCoefficients>()),
                   std::make_pair(rhs, jacobian), x0, to_state, from_state);
 }
 
