@@ -421,3 +421,12 @@ def ecdf(values: np.ndarray) -> tuple:
     x = x[~np.isnan(x)]
     n = x.size
     return x, (np.arange(1, n + 1) / n if n else np.zeros(0))
+
+
+def milli(ds: "Dataset", column: int):
+    """Column `column` of `ds` in milli-units when it is stored in m or rad: (values, unit label)."""
+    unit = ds.unit(column)
+    values = ds.data[:, column]
+    if unit in ("m", "rad"):
+        return values * 1e3, "m" + unit
+    return values, unit  # already mm / mrad, or unknown: plot as stored

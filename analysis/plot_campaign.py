@@ -60,15 +60,6 @@ LIMIT_COLOR = "tab:green"
 # Loading
 # --------------------------------------------------------------------------
 
-def _scaled(ds: common.Dataset, column: int):
-    """Column of `ds` in milli-units when stored in m / rad: (values, unit label)."""
-    unit = ds.unit(column)
-    values = ds.data[:, column]
-    if unit in ("m", "rad"):
-        return values * 1e3, "m" + unit
-    return values, unit
-
-
 def _pretty_unit(unit: str) -> str:
     return {"N m": "N·m", "1": "–", "": "–"}.get(unit, unit)
 
@@ -151,7 +142,7 @@ def headline_metrics(d: dict) -> list:
     e = d["max_abs_e"]
     sym = {"x_h": "x_h", "y_h": "y_h", "theta_3": r"\theta_3"}
     for i, name in enumerate(e.columns if len(e.columns) == 3 else common.COORD_NAMES):
-        values, unit = _scaled(e, i)
+        values, unit = common.milli(e, i)
         out.append(dict(key="max_abs_e_%s" % name, dataset="/metrics/max_abs_e[%s]" % name,
                         label=r"max $|e_{%s}|$" % sym.get(name, name), unit=unit, values=values, worst="max"))
     out.append(dict(key="mu_required", dataset="/metrics/mu_required", label=r"$\mu_{required}$",
@@ -678,7 +669,7 @@ def fig_worst(d: dict, w: dict, dist_summaries: list, match: dict, out: str, dpi
                              gridspec_kw=dict(height_ratios=(1, 1, 1, 1.2)))
     by_key = {s["key"]: s for s in dist_summaries}
     for i, ax in enumerate(axes[:3]):
-        values, unit = _scaled(e, i)
+        values, unit = common.milli(e, i)
         ax.plot(t_ms, values, color="k", lw=1.5)
         ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
         ax.set_ylabel("%s [%s]" % (labels[i], unit))

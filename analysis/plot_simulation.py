@@ -46,15 +46,6 @@ TORSO_COLOR = "tab:green"
 # Loading
 # --------------------------------------------------------------------------
 
-def _milli(ds: common.Dataset, column: int):
-    """Column of `ds` scaled to milli-units for plotting: (values, unit label)."""
-    unit = ds.unit(column)
-    values = ds.data[:, column]
-    if unit in ("m", "rad"):
-        return values * 1e3, "m" + unit
-    return values, unit  # already mm / mrad, or unknown: plot as stored
-
-
 def load(path: str) -> dict:
     """Everything the figures need, as numpy arrays in SI units."""
     with common.open_h5(path) as f:
@@ -143,7 +134,7 @@ def fig2_tracking(d: dict, out: str, dpi: int) -> str:
     labels = (r"$e_{x_h}$", r"$e_{y_h}$", r"$e_{\theta_3}$")
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7.0, 7.5), layout="constrained")
     for i, ax in enumerate(axes):
-        values, unit = _milli(e, i)
+        values, unit = common.milli(e, i)
         ax.plot(t_ms, values, color="k", lw=1.5)
         ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
         ax.set_ylabel("%s [%s]" % (labels[i], unit))
@@ -326,7 +317,7 @@ def summarize(d: dict, closure: float | None) -> dict:
 
     e_summary = {}
     for i, name in enumerate(common.COORD_NAMES):
-        values, unit = _milli(d["e"], i)
+        values, unit = common.milli(d["e"], i)
         k = common.argmax_abs(values)
         e_summary[name] = {"value": None if k is None else float(abs(values[k])), "unit": unit, "t_ms": at(k)}
 

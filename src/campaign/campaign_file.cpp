@@ -4,6 +4,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "io/simulation_writer.hpp"
+
 #ifndef BIPEDMC_VERSION
 #define BIPEDMC_VERSION "unknown"
 #endif
@@ -49,23 +51,10 @@ void write_study_groups(H5Group& root, const StudyConfig& study) {
   write_vec(unc, "p_error", study.uncertainty.p_error_bound.data(), 3);
   write_vec(unc, "p_dot_error", study.uncertainty.p_dot_error_bound.data(), 3);
 
-  H5Group ctl = root.create_group("controller");
-  const ControllerConfig& c = study.controller;
-  write_vec(ctl, "Lambda", c.Lambda.data(), 3);
-  write_vec(ctl, "alpha", c.alpha.data(), 3);
-  write_vec(ctl, "sigma", c.sigma.data(), 3);
-  write_vec(ctl, "eta", c.eta.data(), 5);
-  write_vec(ctl, "epsilon", c.epsilon.data(), 3);
-  ctl.write_double_attribute("k_min", c.k_min);
-  ctl.write_string_attribute("switching", to_string(c.switching));
-  ctl.write_int_attribute("alpha_from_epsilon", c.alpha_from_epsilon ? 1 : 0);
-  ctl.write_double_attribute("alpha_safety", c.alpha_safety);
-
-  H5Group nominal = root.create_group("params/nominal");
-  write_vec(nominal, "m", study.robot.m.data(), 5);
-  write_vec(nominal, "I", study.robot.I.data(), 5);
-  write_vec(nominal, "l", study.robot.l.data(), 5);
-  write_vec(nominal, "d", study.robot.d.data(), 5);
+  // alpha as the study gives it; per sample, the alpha actually used is /metrics/alpha.
+  write_configuration(root, study, study.controller, nullptr);
+  H5Group params = root.create_group("params");
+  write_parameter_group(params, "nominal", study.robot, "nominal robot of the study");
 
   H5Group camp = root.create_group("campaign");
   const CampaignConfig& k = study.campaign;
@@ -75,11 +64,6 @@ void write_study_groups(H5Group& root, const StudyConfig& study) {
   camp.write_double_attribute("target_delta", k.target_delta);
   camp.write_int_attribute("worst_case_starts", k.worst_case_starts);
   camp.write_int_attribute("worst_case_evaluations", k.worst_case_evaluations);
-  H5Group integ = root.create_group("integrator");
-  integ.write_string_attribute("stepper", study.integrator.stepper);
-  integ.write_double_attribute("abs_tol", study.integrator.abs_tol);
-  integ.write_double_attribute("rel_tol", study.integrator.rel_tol);
-  integ.write_double_attribute("dt_output", study.integrator.dt_output);
 }
 
 void check_identity(const CampaignIdentity& have, const CampaignIdentity& want, const std::string& path) {

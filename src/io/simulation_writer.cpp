@@ -204,17 +204,18 @@ void write_params(H5Group& root, const StudyConfig& study, const SimulationResul
                     "signed relative errors E of the study (phi -> (1 + E) phi)");
 }
 
-void write_controller(H5Group& root, const SimulationResult& result) {
-  const ControllerConfig& c = result.controller;
+void write_controller(H5Group& root, const ControllerConfig& c, const Vec3* nu) {
   H5Group group = root.create_group("controller");
-  write_vectors(group,
-                {{"Lambda", "1/s", Columns::kCoords, c.Lambda.data(), "diagonal of Lambda (14)"},
-                 {"alpha", "s/m, s/m, s/rad", Columns::kCoords, c.alpha.data(),
-                  "tanh slopes (18), as used (resolved through (21) if alpha_from_epsilon)"},
-                 {"sigma", "m/s^2, m/s^2, rad/s^2", Columns::kCoords, c.sigma.data(), "robustness margins"},
-                 {"eta", "N m", Columns::kLinks, c.eta.data(), "torque-space uncertainty bounds"},
-                 {"epsilon", "m/s, m/s, rad/s", Columns::kCoords, c.epsilon.data(), "boundary-layer widths"},
-                 {"nu", "1", Columns::kCoords, result.nu.data(), "nu_i of (20) used for alpha"}});
+  write_vectors(
+      group, {{"Lambda", "1/s", Columns::kCoords, c.Lambda.data(), "diagonal of Lambda (14)"},
+              {"alpha", "s/m, s/m, s/rad", Columns::kCoords, c.alpha.data(),
+               "tanh slopes (18), as used (resolved through (21) if alpha_from_epsilon)"},
+              {"sigma", "m/s^2, m/s^2, rad/s^2", Columns::kCoords, c.sigma.data(), "robustness margins"},
+              {"eta", "N m", Columns::kLinks, c.eta.data(), "torque-space uncertainty bounds"},
+              {"epsilon", "m/s, m/s, rad/s", Columns::kCoords, c.epsilon.data(), "boundary-layer widths"}});
+  if (nu != nullptr) {
+    write_vectors(group, {{"nu", "1", Columns::kCoords, nu->data(), "nu_i of (20) used for alpha"}});
+  }
   group.write_double_attribute("k_min", c.k_min);
   group.write_string_attribute("switching", to_string(c.switching));
   group.write_int_attribute("alpha_from_epsilon", c.alpha_from_epsilon ? 1 : 0);
@@ -273,11 +274,21 @@ void write_simulation(H5Group& root, const StudyConfig& study, const SimulationR
   validate_trajectory(result);
   write_root_attributes(root, study, result);
   write_params(root, study, result);
-  write_controller(root, result);
+  write_configuration(root, study, result.controller, &result.nu);
+  write_trajectory(root, result);
+}
+
+void write_configuration(H5Group& root, const StudyConfig& study, const ControllerConfig& controller,
+                         const Vec3* nu) {
+  write_controller(root, controller, nu);
   write_reference(root, study.reference);
   write_integrator(root, study.integrator);
   write_initial(root, study.initial);
-  write_trajectory(root, result);
+}
+
+void write_parameter_group(H5Group& parent, const char* name, const BipedParams& params,
+                           const char* description) {
+  write_link_params(parent, name, params, false, description);
 }
 
 void write_simulation(const std::string& path, const StudyConfig& study, const SimulationResult& result) {

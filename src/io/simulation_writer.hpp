@@ -42,4 +42,12 @@ void write_simulation(const std::string& path, const StudyConfig& study, const S
 /// Writes the layout above into `root` (a file's root group or any other group).
 void write_simulation(H5Group& root, const StudyConfig& study, const SimulationResult& result);
 
+/// The configuration groups every bipedmc file carries: /controller (with `controller`'s gains
+/// and, when given, the nu of (20) used for alpha), /reference, /integrator and /initial.
+void write_configuration(H5Group& root, const StudyConfig& study, const ControllerConfig& controller,
+                         const Vec3* nu);
+/// /<parent>/<name>/{m, I, l, d} of a parameter set, with units.
+void write_parameter_group(H5Group& parent, const char* name, const BipedParams& params,
+                           const char* description);
+
 } // namespace bipedmc
