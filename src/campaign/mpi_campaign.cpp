@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
@@ -250,7 +251,15 @@ CampaignSummary run_campaign_mpi(const StudyConfig& study, const CampaignOptions
       throw;
     }
     MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
-    return Coordinator(study, *run, options.progress, size - 1).run();
+    try {
+      return Coordinator(study, *run, options.progress, size - 1).run();
+    } catch (const std::exception& e) {
+      // The workers wait for rank 0: end the whole job rather than leave them hanging.
+      // What was written is on disk and --resume completes it.
+      std::fprintf(stderr, "bipedmc: rank 0: %s; aborting the MPI job\n", e.what());
+      MPI_Abort(MPI_COMM_WORLD, 3);
+      throw;
+    }
   }
   int code = 0;
   MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
