@@ -100,9 +100,14 @@ std::string with_key(const std::string& text, const std::string& section, const 
 }
 
 /// studies/paper.toml (the LHS campaign over the paper's one-sided box) with 8 samples a block.
+/// The integrator runs at 1e-11 instead of the default 1e-7, so that a sample costs ~20 ms of one
+/// core: the signal and kill tests need a campaign that is still running when they strike.
 std::string paper_text() {
   static const std::string text =
-      with_key(slurp(fs::path(BIPEDMC_SOURCE_DIR) / "studies" / "paper.toml"), "campaign", "block", "8");
+      with_key(with_key(with_key(slurp(fs::path(BIPEDMC_SOURCE_DIR) / "studies" / "paper.toml"), "campaign",
+                                 "block", "8"),
+                        "integrator", "abs_tol", "1e-11"),
+               "integrator", "rel_tol", "1e-11");
   return text;
 }
 
