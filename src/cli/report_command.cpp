@@ -38,11 +38,13 @@ int run(const ReportArgs& args) {
   const std::filesystem::path base = path.parent_path() / path.stem();
   const std::string json_path = base.string() + ".report.json", md_path = base.string() + ".report.md";
   const std::string md = report_markdown(report);
-  std::ofstream(json_path) << report.dump(2) << "\n";
-  std::ofstream(md_path) << md;
-  if (!std::ofstream(json_path, std::ios::app) || !std::ofstream(md_path, std::ios::app)) {
-    std::cerr << "bipedmc: cannot write " << json_path << " or " << md_path << "\n";
-    return kExitIoError;
+  for (const auto& [file, text] : {std::pair{json_path, report.dump(2) + "\n"}, std::pair{md_path, md}}) {
+    std::ofstream out(file);
+    out << text;
+    if (!out.flush()) {
+      std::cerr << "bipedmc: cannot write " << file << "\n";
+      return kExitIoError;
+    }
   }
   std::cout << md << "\nwrote " << json_path << " and " << md_path << "\n";
   return report["done"] == report["samples"] ? kExitOk : kExitRunFailed;
