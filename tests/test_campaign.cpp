@@ -670,3 +670,24 @@ TEST_F(CampaignTest, ProgressGoesToStderrAsPlainLinesUnlessQuiet) {
 
 } // namespace
 } // namespace bipedmc
+
+namespace bipedmc {
+namespace {
+
+TEST_F(CampaignTest, ReportOfACampaignWithoutCompleteTrajectoryStatesThatNothingIsEstimated) {
+  const std::string study = study_file(
+      "all_fail", "[uncertainty]\nmode = \"plant_variation\"\nl = 0.6\n[campaign]\nsamples = 6\nblock = 3\n");
+  const std::string out = path("all_fail.h5");
+  const Outcome c = run({"campaign", study, "--quiet", "--out", out});
+  ASSERT_EQ(c.exit_code, 1) << c.all();
+  const Outcome r = run({"report", out, "--no-search"});
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_NE(r.out.find("0 complete trajectories"), std::string::npos) << r.all();
+  EXPECT_NE(r.out.find("Fraction needing mu > 0.4: nan (0/0"), std::string::npos) << r.all();
+  EXPECT_NE(r.out.find("worst realized nu: none"), std::string::npos) << r.all();
+  EXPECT_TRUE(fs::exists(path("all_fail.report.json")));
+  EXPECT_TRUE(fs::exists(path("all_fail.report.md")));
+}
+
+} // namespace
+} // namespace bipedmc

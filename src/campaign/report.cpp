@@ -191,7 +191,10 @@ json sensitivity_json(const CampaignData& d, const Headline& h, const std::vecto
   return j;
 }
 
-json proportion_json(const stats::Proportion& p) {
+/// k of n with its Clopper-Pearson interval; with n = 0 there is nothing to estimate (nan).
+json proportion_json(long k, long n, double level) {
+  if (n == 0) return {{"k", 0}, {"n", 0}, {"estimate", "nan"}, {"ci", {"nan", "nan"}}, {"level", level}};
+  const stats::Proportion p = stats::clopper_pearson(k, n, level);
   return {{"k", p.k}, {"n", p.n}, {"estimate", p.estimate}, {"ci", {p.lo, p.hi}}, {"level", p.level}};
 }
 
@@ -304,14 +307,13 @@ json make_report(const std::string& campaign_file, const ReportOptions& options)
   report["first_failures"] = failures;
 
   const long ok = counts[static_cast<size_t>(SimStatus::kOk)];
-  report["failure_rate"] =
-      proportion_json(stats::clopper_pearson(done - ok, std::max(done, 1L), options.level));
+  report["failure_rate"] = proportion_json(done - ok, done, options.level);
   long mu_exceed = 0;
   for (long i : complete)
     mu_exceed += d.at(kMuRequired, i) > d.study.campaign.mu_limit;
   report["mu_limit"] = d.study.campaign.mu_limit;
-  report["mu_exceedance_rate"] = proportion_json(stats::clopper_pearson(
-      mu_exceed, std::max<long>(static_cast<long>(complete.size()), 1), options.level));
+  report["mu_exceedance_rate"] =
+      proportion_json(mu_exceed, static_cast<long>(complete.size()), options.level);
   const long nc = static_cast<long>(complete.size());
   report["probabilistic_worst_case"] = {
       {"n", nc},
@@ -349,7 +351,7 @@ json make_report(const std::string& campaign_file, const ReportOptions& options)
     if (margin_held && max_over(d, kSOutsideFraction, i) > 0.0 && left_layer.size() < 50)
       left_layer.push_back(i);
   }
-  double kmin = std::numeric_limits<double>::infinity();
+  double kmin = complete.empty() ? kNaN : std::numeric_limits<double>::infinity();
   for (long i : complete)
     kmin = std::min(kmin, min_over(d, kKMinRealized, i));
   report["lyapunov"] = {{"n", nc},
@@ -420,10 +422,13 @@ std::string report_markdown(const json& r) {
   md << "- samples with realized nu_i < 1 for all i: " << ly["nu_below_one"] << " of " << ly["n"] << "\n";
   md << "- samples with alpha margin >= 1 for all i: " << ly["alpha_margin_at_least_one"] << " of " << ly["n"]
      << "\n";
-  md << "- worst realized nu: " << fmt(r["metrics"]["nu_realized"]["worst"]) << " (sample "
-     << r["metrics"]["nu_realized"]["worst_sample"]["index"]
-     << "); worst alpha margin: " << fmt(r["metrics"]["alpha_margin"]["worst"]) << " (sample "
-     << r["metrics"]["alpha_margin"]["worst_sample"]["index"] << ")\n";
+  const auto worst_of = [&r](const char* name) {
+    const json& m = r["metrics"][name];
+    if (!m.contains("worst")) return std::string("none (no complete trajectory)");
+    return fmt(m["worst"]) + " (sample " + m["worst_sample"]["index"].dump() + ")";
+  };
+  md << "- worst realized nu: " << worst_of("nu_realized")
+     << "; worst alpha margin: " << worst_of("alpha_margin") << "\n";
   md << "- realized K_min (min diagonal of C C_hat^-): " << fmt(ly["k_min_realized"]) << " (design assumes "
      << fmt(ly["k_min_design"]) << ")\n";
   md << "- samples where the margin held but |s| left the boundary layer: "
