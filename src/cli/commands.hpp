@@ -24,5 +24,7 @@ std::function<int()> add_campaign_command(CLI::App& app);
 std::function<int()> add_merge_command(CLI::App& app);
 /// Adds `report`.
 std::function<int()> add_report_command(CLI::App& app);
+/// Adds `compare`.
+std::function<int()> add_compare_command(CLI::App& app);
 
 } // namespace bipedmc::cli

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
       {"campaign", bipedmc::cli::add_campaign_command(app)},
       {"merge", bipedmc::cli::add_merge_command(app)},
       {"report", bipedmc::cli::add_report_command(app)},
+      {"compare", bipedmc::cli::add_compare_command(app)},
   };
   try {
     app.parse(argc, argv);

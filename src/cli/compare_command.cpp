@@ -1,0 +1,65 @@
+// bipedmc compare BASELINE CANDIDATE [--alpha A] [--bootstrap B] [--json FILE]: statistical
+// regression test between two campaigns of the same uncertainty box (src/campaign/compare.hpp),
+// printed as Markdown.  Exit status 0 same or improved, 1 regressed, 2 refused or bad input.
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "campaign/campaign_file.hpp"
+#include "campaign/compare.hpp"
+#include "cli/commands.hpp"
+
+namespace bipedmc::cli {
+
+namespace {
+
+struct CompareArgs {
+  std::string baseline, candidate, json;
+  CompareOptions options;
+};
+
+int run(const CompareArgs& args) {
+  nlohmann::ordered_json comparison;
+  try {
+    comparison = compare_campaigns(args.baseline, args.candidate, args.options);
+  } catch (const CampaignMismatch& e) {
+    std::cerr << "bipedmc: refusing to compare " << args.baseline << " and " << args.candidate << ": "
+              << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "bipedmc: cannot compare " << args.baseline << " and " << args.candidate << ": " << e.what()
+              << "\n";
+    return kExitBadInput;
+  }
+  if (!args.json.empty()) {
+    std::ofstream out(args.json);
+    out << comparison.dump(2) << "\n";
+    if (!out.flush()) {
+      std::cerr << "bipedmc: cannot write " << args.json << "\n";
+      return kExitIoError;
+    }
+  }
+  std::cout << compare_markdown(comparison);
+  if (!args.json.empty()) std::cout << "\nwrote " << args.json << "\n";
+  return comparison["verdict"] == "regressed" ? kExitRunFailed : kExitOk;
+}
+
+} // namespace
+
+std::function<int()> add_compare_command(CLI::App& app) {
+  auto args = std::make_shared<CompareArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "compare", "Statistical regression test of a candidate campaign against a baseline of the same box");
+  sub->add_option("baseline", args->baseline, "Baseline campaign file")->required();
+  sub->add_option("candidate", args->candidate, "Candidate campaign file")->required();
+  sub->add_option("--alpha", args->options.alpha,
+                  "False-alarm rate of the verdict (Bonferroni over the tests)")
+      ->check(CLI::Range(1e-12, 0.5));
+  sub->add_option("--bootstrap", args->options.bootstrap,
+                  "Bootstrap resamples of the quantile-shift intervals")
+      ->check(CLI::Range(100, 1000000));
+  sub->add_option("--json", args->json, "Also write the comparison as JSON to FILE");
+  return [args] { return run(*args); };
+}
+
+} // namespace bipedmc::cli
