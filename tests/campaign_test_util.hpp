@@ -360,7 +360,7 @@ constexpr char kWallTimeDataset[] = "metrics/wall_time";
 
 /// The two files have the same datasets, bit for bit, /metrics/wall_time excepted (where only
 /// the shape and finiteness of the done samples must agree), and the same campaign identity.
-void expect_same_campaign(const fs::path& expected, const fs::path& actual) {
+[[maybe_unused]] void expect_same_campaign(const fs::path& expected, const fs::path& actual) {
   SCOPED_TRACE("expected " + expected.string() + ", actual " + actual.string());
   const auto a = read_datasets(expected), b = read_datasets(actual);
   std::vector<std::string> names_a, names_b;
@@ -404,7 +404,7 @@ void expect_same_campaign(const fs::path& expected, const fs::path& actual) {
 /// perturbation is there, every done sample's row equals the reference bit for bit (status,
 /// message, metrics: the metrics of a done sample are on disk), and pending samples are still
 /// untouched (NaN metrics, empty message).
-void expect_rows_of(const fs::path& reference, const fs::path& partial) {
+[[maybe_unused]] void expect_rows_of(const fs::path& reference, const fs::path& partial) {
   SCOPED_TRACE("reference " + reference.string() + ", partial " + partial.string());
   const auto ref = read_datasets(reference), part = read_datasets(partial);
   ASSERT_TRUE(part.count("samples/status"));
