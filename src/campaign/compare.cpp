@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "campaign/campaign_file.hpp"
+#include "campaign/headline.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "campaign/statistics.hpp"
 
@@ -161,33 +162,17 @@ namespace {
 using json = nlohmann::ordered_json;
 
 json num(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return v;
+  return json_number(v);
 }
 
-/// The headline metrics of report.cpp (nu_realized and alpha_margin aside): one number per
-/// sample from /metrics/<metric>, a column or the max / min / sum over the columns.
-enum class Reduce { kColumn, kMax, kMin, kSum };
-struct Headline {
-  const char* name;
-  const char* units;
-  bool larger_is_worse;
-  Metric metric;
-  Reduce reduce;
-  int col;
-};
-const Headline kHeadlines[] = {
-    {"max_abs_e_x_h", "m", true, kMaxAbsE, Reduce::kColumn, kHipX},
-    {"max_abs_e_y_h", "m", true, kMaxAbsE, Reduce::kColumn, kHipY},
-    {"max_abs_e_theta_3", "rad", true, kMaxAbsE, Reduce::kColumn, kTrunk},
-    {"mu_required", "1", true, kMuRequired, Reduce::kColumn, 0},
-    {"min_normal_force", "N", false, kMinNormalForce, Reduce::kMin, 0},
-    {"peak_tau", "N m", true, kPeakTau, Reduce::kMax, 0},
-    {"torque_tv", "N m", true, kTorqueTv, Reduce::kSum, 0},
-};
-constexpr int kNumHeadlines = static_cast<int>(sizeof kHeadlines / sizeof kHeadlines[0]);
-constexpr int kNumTests = kNumHeadlines + 2; // KS per metric, Fisher for the two rates
+/// Number of tests of the verdict: KS for every regression-tested headline (headline.hpp),
+/// Fisher for the two rates.
+int test_count() {
+  int n = 2;
+  for (const Headline& h : kHeadlines)
+    n += h.compared;
+  return n;
+}
 constexpr double kIntervalLevel = 0.95;
 
 struct Campaign {
@@ -198,16 +183,6 @@ struct Campaign {
   std::vector<long> complete;                ///< sample indices, status ok or contact_lost
   std::vector<std::vector<double>> headline; ///< per headline, values of the complete samples
 };
-
-double reduce(const Headline& h, const double* row, int cols) {
-  if (h.reduce == Reduce::kColumn) return row[h.col];
-  double v = h.reduce == Reduce::kSum ? 0.0 : row[0];
-  for (int c = h.reduce == Reduce::kSum ? 0 : 1; c < cols; ++c)
-    v = h.reduce == Reduce::kMax   ? std::max(v, row[c])
-        : h.reduce == Reduce::kMin ? std::min(v, row[c])
-                                   : v + row[c];
-  return v;
-}
 
 Campaign load(const std::string& path) {
   Campaign c;
@@ -229,11 +204,12 @@ Campaign load(const std::string& path) {
   for (long i : c.complete)
     c.mu_exceed += mu[static_cast<size_t>(i)] > c.mu_limit;
   for (const Headline& h : kHeadlines) {
+    if (!h.compared) continue;
     const int cols = kMetrics[h.metric].cols;
     const std::vector<double> all = f.read_metric(kMetrics[h.metric], 0, f.samples());
     std::vector<double> v;
     for (long i : c.complete) {
-      const double x = reduce(h, all.data() + i * cols, cols);
+      const double x = headline_value(h, all.data() + i * cols);
       if (!std::isnan(x)) v.push_back(h.larger_is_worse ? x : -x); // oriented: larger = worse
     }
     c.headline.push_back(std::move(v));
@@ -338,29 +314,32 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
   if (options.bootstrap < 1) throw std::invalid_argument("bootstrap must be at least 1");
   check_comparable(baseline, candidate);
   const Campaign a = load(baseline), b = load(candidate);
-  const double threshold = options.alpha / kNumTests;
+  const double threshold = options.alpha / test_count();
   json out;
   out["baseline"] = side_json(a);
   out["candidate"] = side_json(b);
   out["design"] = a.id.design;
   out["alpha"] = options.alpha;
-  out["tests"] = kNumTests;
+  out["tests"] = test_count();
   out["threshold"] = threshold;
   out["bootstrap"] = {{"resamples", options.bootstrap},
                       {"seed", std::to_string(options.seed)},
                       {"level", kIntervalLevel},
                       {"method", "percentile, both campaigns resampled independently"}};
-  out["ks_p_value"] = "asymptotic Kolmogorov distribution with Stephens' small-sample correction";
+  out["ks_p_value"] = "exact (interleaving count) when n m <= 1e6, else the asymptotic Kolmogorov "
+                      "distribution with Stephens' small-sample correction";
   out["orientation"] = "candidate - baseline, positive = worse (low-is-bad metrics negated)";
   json metrics = json::object();
   bool regressed = false, improved = false;
-  for (int k = 0; k < kNumHeadlines; ++k) {
-    const Headline& h = kHeadlines[k];
+  int k = 0; // index among the compared headlines, as load() stores them
+  for (const Headline& h : kHeadlines) {
+    if (!h.compared) continue;
     json m = metric_json(h, a.headline[static_cast<size_t>(k)], b.headline[static_cast<size_t>(k)], options,
                          options.seed + static_cast<std::uint64_t>(k), threshold);
     regressed |= m["verdict"] == "regressed";
     improved |= m["verdict"] == "improved";
     metrics[h.name] = std::move(m);
+    ++k;
   }
   out["metrics"] = metrics;
   json rates = json::object();
@@ -375,8 +354,8 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
   out["rates"] = rates;
   out["verdict"] = regressed ? "regressed" : improved ? "improved" : "same";
   std::ostringstream fa;
-  fa << "false-alarm rate <= " << options.alpha << ": each of the " << kNumTests
-     << " tests (KS per metric, Fisher per rate) must reject at alpha/" << kNumTests << " = " << threshold
+  fa << "false-alarm rate <= " << options.alpha << ": each of the " << test_count()
+     << " tests (KS per metric, Fisher per rate) must reject at alpha/" << test_count() << " = " << threshold
      << " (Bonferroni) for a verdict other than same";
   out["false_alarm_rate"] = options.alpha;
   out["statement"] = fa.str();
@@ -386,14 +365,7 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
 namespace {
 
 std::string fmt(const json& v, int precision = 3) {
-  std::ostringstream s;
-  if (v.is_number())
-    s << std::setprecision(precision) << v.get<double>();
-  else if (v.is_string())
-    s << v.get<std::string>();
-  else
-    s << v.dump();
-  return s.str();
+  return json_text(v, precision);
 }
 
 } // namespace

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "campaign/campaign_file.hpp"
+#include "campaign/headline.hpp"
 #include "campaign/statistics.hpp"
 #include "campaign/worst_case_search.hpp"
 #include "io/study_file.hpp"
@@ -20,11 +21,8 @@ namespace {
 using json = nlohmann::ordered_json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// JSON number, or "inf" / "-inf" / "nan" (JSON has no non-finite numbers).
 json num(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return v;
+  return json_number(v);
 }
 
 struct CampaignData {
@@ -66,13 +64,10 @@ CampaignData load(const std::string& path) {
   return d;
 }
 
-/// A headline metric: one number per sample.
-struct Headline {
-  const char* name;
-  const char* units;
-  bool larger_is_worse;
-  double (*value)(const CampaignData&, long);
-};
+/// Headline value h of sample i.
+double value(const CampaignData& d, const Headline& h, long i) {
+  return headline_value(h, &d.metric[h.metric][static_cast<size_t>(i * kMetrics[h.metric].cols)]);
+}
 
 double max_over(const CampaignData& d, Metric m, long i) {
   double v = -std::numeric_limits<double>::infinity();
@@ -86,27 +81,6 @@ double min_over(const CampaignData& d, Metric m, long i) {
     v = std::min(v, d.at(m, i, c));
   return v;
 }
-double sum_over(const CampaignData& d, Metric m, long i) {
-  double v = 0.0;
-  for (int c = 0; c < kMetrics[m].cols; ++c)
-    v += d.at(m, i, c);
-  return v;
-}
-
-const Headline kHeadlines[] = {
-    {"max_abs_e_x_h", "m", true, [](const CampaignData& d, long i) { return d.at(kMaxAbsE, i, kHipX); }},
-    {"max_abs_e_y_h", "m", true, [](const CampaignData& d, long i) { return d.at(kMaxAbsE, i, kHipY); }},
-    {"max_abs_e_theta_3", "rad", true,
-     [](const CampaignData& d, long i) { return d.at(kMaxAbsE, i, kTrunk); }},
-    {"mu_required", "1", true, [](const CampaignData& d, long i) { return d.at(kMuRequired, i); }},
-    {"min_normal_force", "N", false,
-     [](const CampaignData& d, long i) { return min_over(d, kMinNormalForce, i); }},
-    {"peak_tau", "N m", true, [](const CampaignData& d, long i) { return max_over(d, kPeakTau, i); }},
-    {"torque_tv", "N m", true, [](const CampaignData& d, long i) { return sum_over(d, kTorqueTv, i); }},
-    {"nu_realized", "1", true, [](const CampaignData& d, long i) { return max_over(d, kNuRealized, i); }},
-    {"alpha_margin", "1", false, [](const CampaignData& d, long i) { return min_over(d, kAlphaMargin, i); }},
-};
-
 json sample_json(const CampaignData& d, long i) {
   json params = json::object();
   const auto v = d.sample(i);
@@ -123,7 +97,7 @@ json headline_json(const CampaignData& d, const Headline& h, const std::vector<l
   long worst = -1;
   double worst_v = kNaN;
   for (long i : complete) {
-    const double v = h.value(d, i);
+    const double v = value(d, h, i);
     if (std::isnan(v)) continue;
     values.push_back(v);
     if (worst < 0 || (h.larger_is_worse ? v > worst_v : v < worst_v)) worst = i, worst_v = v;
@@ -151,7 +125,7 @@ json sensitivity_json(const CampaignData& d, const Headline& h, const std::vecto
                       const std::vector<int>& coords) {
   std::vector<long> rows;
   for (long i : complete) {
-    if (!std::isnan(h.value(d, i))) rows.push_back(i);
+    if (!std::isnan(value(d, h, i))) rows.push_back(i);
   }
   const auto k = static_cast<Eigen::Index>(coords.size());
   json j = json::object();
@@ -163,7 +137,7 @@ json sensitivity_json(const CampaignData& d, const Headline& h, const std::vecto
     for (Eigen::Index c = 0; c < k; ++c)
       X(static_cast<Eigen::Index>(r), c) =
           d.pert[static_cast<size_t>(rows[r] * kNumSampled + coords[static_cast<size_t>(c)])];
-    yv[r] = h.value(d, rows[r]);
+    yv[r] = value(d, h, rows[r]);
     y[static_cast<Eigen::Index>(r)] = yv[r];
   }
   const Eigen::VectorXd prcc = stats::prcc(X, y);
@@ -367,14 +341,7 @@ json make_report(const std::string& campaign_file, const ReportOptions& options)
 namespace {
 
 std::string fmt(const json& v, int precision = 4) {
-  std::ostringstream s;
-  if (v.is_number())
-    s << std::setprecision(precision) << v.get<double>();
-  else if (v.is_string())
-    s << v.get<std::string>();
-  else
-    s << v.dump();
-  return s.str();
+  return json_text(v, precision);
 }
 
 } // namespace
