@@ -28,7 +28,9 @@ file(GLOB_RECURSE BIPEDMC_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/reference/*.cpp
      ${PROJECT_SOURCE_DIR}/src/sim/*.cpp
      ${PROJECT_SOURCE_DIR}/src/io/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/campaign/*.cpp)
+     ${PROJECT_SOURCE_DIR}/src/campaign/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/design/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/tune/*.cpp)
 add_library(bipedmc_core STATIC ${BIPEDMC_SOURCES})
 target_include_directories(bipedmc_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(bipedmc_core PUBLIC BIPEDMC_VERSION="${PROJECT_VERSION}")

@@ -31,6 +31,17 @@ enum class Switching {
 };
 const char* to_string(Switching s);
 
+/// How the controller chooses, among all torques T with the same C_hat (T - H_hat), the one it
+/// applies.  C_hat is 3x5, so two torque directions (its null space) leave the motion of the
+/// estimated model unchanged and only shift the ground reactions between the feet
+/// (src/control/README.md, "Torque distribution in the null space").
+enum class TorqueDistribution {
+  kPseudoInverse,    ///< the paper's C_hat^- = C_hat^T (C_hat C_hat^T)^-1: least ||T - H_hat||
+  kFrictionOptimal,  ///< both feet at the friction ratio of the total ground force (the CoM bound)
+  kMinActuatorTorque ///< least ||tau|| of the physical actuator torques
+};
+const char* to_string(TorqueDistribution d);
+
 /// Gains of the sliding mode controller (14)-(18) and of its Lyapunov design (20)-(21).
 /// Consistent reading of the paper's indices (src/control/README.md):
 ///  eta (5) bounds the torque-space uncertainty |Delta_D,k| <= eta_k, sigma (3) is a margin
@@ -45,6 +56,10 @@ struct ControllerConfig {
   Switching switching = Switching::kTanh;
   bool alpha_from_epsilon = false; ///< choose alpha through (21) from epsilon
   double alpha_safety = 1.1;       ///< alpha = alpha_safety * (21)'s bound, > 1
+  TorqueDistribution distribution = TorqueDistribution::kPseudoInverse;
+  /// Smallest share of the total normal ground force each foot must carry under the
+  /// friction-optimal and min-actuator-torque distributions, in [0, 0.5) [-].
+  double min_load_share = 0.05;
 };
 
 /// Boundary data of one coordinate's quintic over the DSP [unit, unit/s, unit/s^2].

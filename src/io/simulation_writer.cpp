@@ -220,6 +220,8 @@ void write_controller(H5Group& root, const ControllerConfig& c, const Vec3* nu) 
   group.write_string_attribute("switching", to_string(c.switching));
   group.write_int_attribute("alpha_from_epsilon", c.alpha_from_epsilon ? 1 : 0);
   group.write_double_attribute("alpha_safety", c.alpha_safety);
+  group.write_string_attribute("distribution", to_string(c.distribution));
+  group.write_double_attribute("min_load_share", c.min_load_share);
 }
 
 void write_reference(H5Group& root, const ReferenceConfig& reference) {
