@@ -234,7 +234,15 @@ protected:
   static constexpr int kEvaluations = 1000;
 
   void SetUp() override {
-    study_ = load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + GetParam() + ".toml");
+    // "<study>" or "<study>_<distribution>": the null-space torque distributions too.
+    const std::string param = GetParam();
+    const auto split = param.find('_');
+    study_ = load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + param.substr(0, split) + ".toml");
+    if (split != std::string::npos) {
+      const std::string d = param.substr(split + 1);
+      study_.controller.distribution =
+          d == "friction" ? TorqueDistribution::kFrictionOptimal : TorqueDistribution::kMinActuatorTorque;
+    }
     setup_ = std::make_unique<SimulationSetup>(
         make_setup(study_, study_.perturbation.mode, study_.perturbation.errors));
     controller_ = std::make_unique<SlidingModeController>(setup_->estimate, setup_->controller);
@@ -366,7 +374,8 @@ TEST_P(NoAllocation, SolveKkt) {
   EXPECT_NO_ALLOCATION(count, kEvaluations, "solve_kkt");
 }
 
-INSTANTIATE_TEST_SUITE_P(Studies, NoAllocation, ::testing::Values("nominal", "paper"),
+INSTANTIATE_TEST_SUITE_P(Studies, NoAllocation,
+                         ::testing::Values("nominal", "paper", "paper_friction", "paper_torque"),
                          [](const ::testing::TestParamInfo<const char*>& info) {
                            return std::string(info.param);
                          });

@@ -95,6 +95,14 @@ std::string study_hash(const std::string& text) {
   return out.str();
 }
 
+std::string metric_layout() {
+  std::string names;
+  for (const MetricInfo& m : kMetrics)
+    names += (names.empty() ? "" : ",") + std::string(m.name) +
+             (m.cols > 1 ? "[" + std::to_string(m.cols) + "]" : "");
+  return names;
+}
+
 CampaignFile CampaignFile::create(const std::string& path, const StudyConfig& study, const Sampler& sampler,
                                   const CampaignIdentity& id, const std::string& shard, bool overwrite) {
   if (!overwrite && std::filesystem::exists(path)) {
@@ -110,6 +118,7 @@ CampaignFile CampaignFile::create(const std::string& path, const StudyConfig& st
     root.write_string_attribute("tool", "bipedmc");
     root.write_string_attribute("version", BIPEDMC_VERSION);
     root.write_string_attribute("kind", "campaign");
+    root.write_string_attribute("metrics", metric_layout());
     root.write_string_attribute("study_name", study.name);
     root.write_string_attribute("study_text", study.source_text);
     root.write_string_attribute("study_path", study.source_path);
@@ -178,6 +187,13 @@ CampaignFile CampaignFile::open_for_resume(const std::string& path, const Campai
   CampaignFile f(H5File::open(path, H5File::Access::kReadWrite), path, 0);
   f.n_ = static_cast<long>(f.file_.root().read_int_attribute("samples"));
   check_identity(f.identity(), id, path);
+  const H5Group root = f.file_.root();
+  const std::string layout = root.has_attribute("metrics") ? root.read_string_attribute("metrics") : "";
+  if (layout != metric_layout()) {
+    throw CampaignMismatch(path + " was written by a bipedmc with another set of metrics (" +
+                           (layout.empty() ? std::string("before the metric list was recorded") : layout) +
+                           "); this version writes " + metric_layout() + ": run the campaign anew");
+  }
   return f;
 }
 

@@ -35,6 +35,10 @@ struct CampaignIdentity {
 /// FNV-1a 64-bit hash of a text, as 16 hex digits.
 std::string study_hash(const std::string& text);
 
+/// The metric datasets this version writes, "name[cols],..." in kMetrics order; stored as the
+/// root attribute "metrics" so that a resume refuses a file of another layout.
+std::string metric_layout();
+
 /// A file operation the campaign store refuses: replacing a file without --force, resuming a
 /// file that does not exist.  Nothing was touched.
 class CampaignRefused : public std::runtime_error {

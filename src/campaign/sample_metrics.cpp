@@ -15,6 +15,9 @@ constexpr std::array<MetricInfo, kNumMetrics> make_table() {
       {"rms_e", 3, 0, "m, m, rad", "coords", "root mean square of e_i over the output grid"},
       {"max_abs_e_dot", 3, 0, "m/s, m/s, rad/s", "coords", "max over the DSP of |de_i/dt|"},
       {"mu_required", 1, 0, "1", "", "max over the DSP and both feet of |F_x| / F_y (+inf: contact lost)"},
+      {"mu_com_bound", 1, 0, "1", "",
+       "max over the DSP of |F_x| / F_y of the total ground force: the least mu any split between the feet "
+       "needs"},
       {"min_normal_force", 2, 0, "N", "feet",
        "min over the DSP of the normal force at the rear and front foot"},
       {"peak_tau", 6, 0, "N m", "actuators", "max over the DSP of |tau_j|"},
@@ -98,6 +101,7 @@ void compute_metrics(const SimulationResult& r, SampleMetrics& out) {
         entry < n ? static_cast<double>(outside) / static_cast<double>(n - entry) : 1.0;
   }
   out.at(kMuRequired) = r.mu_required.maxCoeff();
+  out.at(kMuComBound) = r.mu_com_bound.maxCoeff();
   out.at(kMinNormalForce, 0) = r.grf_rear.col(1).minCoeff();
   out.at(kMinNormalForce, 1) = r.grf_front.col(1).minCoeff();
   for (int j = 0; j < kNumActuators; ++j) {

@@ -24,6 +24,7 @@ enum Metric : int {
   kRmsE,
   kMaxAbsEDot,
   kMuRequired,
+  kMuComBound,
   kMinNormalForce,
   kPeakTau,
   kTorqueTv,
@@ -43,7 +44,7 @@ enum Metric : int {
 };
 
 inline constexpr int kNumMetricValues =
-    3 + 3 + 3 + 1 + 2 + 6 + 6 + 3 + 5 + 3 + 3 + 3 + 3 + 3 + 3 + 1 + 1 + 1 + 1;
+    3 + 3 + 3 + 1 + 1 + 2 + 6 + 6 + 3 + 5 + 3 + 3 + 3 + 3 + 3 + 3 + 1 + 1 + 1 + 1;
 extern const std::array<MetricInfo, kNumMetrics> kMetrics;
 
 /// All metrics of one sample.  Values that do not exist for a failed sample are NaN, and the

@@ -40,7 +40,9 @@ void print_summary(const SimulationResult& r, const std::string& out) {
     std::cout << "max |e|         x_h " << emax[kHipX] << " m, y_h " << emax[kHipY] << " m, theta_3 "
               << emax[kTrunk] << " rad\n";
     std::cout << "peak |tau| [Nm] " << taumax << "  (rear ankle .. front ankle)\n";
-    std::cout << "mu required     " << r.mu_required.maxCoeff() << "\n";
+    std::cout << "mu required     " << r.mu_required.maxCoeff() << "  (CoM bound "
+              << r.mu_com_bound.maxCoeff() << ", torque distribution " << to_string(r.controller.distribution)
+              << ")\n";
     std::cout << "min normal [N]  rear " << r.grf_rear.col(1).minCoeff() << ", front "
               << r.grf_front.col(1).minCoeff() << "\n";
   }

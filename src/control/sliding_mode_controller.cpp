@@ -45,6 +45,15 @@ void SlidingModeController::compute(const ControllerInput& in, ControllerWorkspa
     out.k[j] = sw * (out.C_eta[j] + config_.sigma[j]);
   }
   out.T = out.T_eq - m.C.transpose() * CCt_llt.solve(out.k);
+  out.T_null.setZero();
+  if (config_.distribution != TorqueDistribution::kPseudoInverse) {
+    // Same C_hat (T - H_hat), hence the same p_ddot of the estimated model, u - k; another
+    // split of the load between the feet (src/control/README.md).
+    const Vec5 T = distribute_torque(config_.distribution, config_.min_load_share, estimate_, m, in.theta,
+                                     in.theta_dot, in.p_dot, out.u - out.k);
+    out.T_null = T - out.T;
+    out.T = T;
+  }
 }
 
 } // namespace bipedmc

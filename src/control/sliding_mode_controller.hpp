@@ -2,6 +2,7 @@
 #pragma once
 
 #include "config/study_config.hpp"
+#include "control/torque_distribution.hpp"
 #include "model/biped_model.hpp"
 #include "model/constrained_dynamics.hpp"
 #include "reference/dsp_reference.hpp"
@@ -28,6 +29,9 @@ struct ControllerOutput {
   Vec3 u;     ///< PD reference acceleration (15)
   Vec3 k;     ///< switching term, sw(alpha s) (|C_hat| eta + sigma) [m/s^2, rad/s^2]
   Vec3 C_eta; ///< |C_hat| eta, the s-space image of the torque-space bound [m/s^2, rad/s^2]
+  /// Null-space part of T: T - (T_eq - C_hat^- k), zero for the paper's pseudo-inverse;
+  /// C_hat T_null = 0, so it leaves the estimated model's motion unchanged [N m].
+  Vec5 T_null;
 };
 
 /// Per-thread scratch space of the controller (the estimated model's reduced dynamics).

@@ -137,6 +137,10 @@ constexpr TrajectoryField kTrajectoryFields[] = {
     {"mu_required", "1", Columns::kNone, view_of<&SimulationResult::mu_required>,
      "required friction coefficient: max over both feet of |F_x| / F_y",
      "+inf (IEEE) where a normal force F_y <= 0, i.e. contact lost; stored as is"},
+    {"mu_com_bound", "1", Columns::kNone, view_of<&SimulationResult::mu_com_bound>,
+     "|F_x| / F_y of the total ground force M (a_com - g): the least friction coefficient any "
+     "distribution between the feet can need",
+     "+inf (IEEE) where the total normal force F_y <= 0"},
     {"delta_D", "N m", Columns::kLinks, view_of<&SimulationResult::delta_D>,
      "torque-space uncertainty of the equivalent control, T_hat - T* (src/control/README.md)", nullptr},
     {"C_delta_D", "m/s^2, m/s^2, rad/s^2", Columns::kCoords, view_of<&SimulationResult::C_delta_D>,

@@ -57,6 +57,7 @@ void allocate(SimulationResult& r, int n) {
   for (Series* s : {&r.lambda, &r.grf_rear, &r.grf_front})
     s->resize(n, 2);
   r.mu_required.resize(n);
+  r.mu_com_bound.resize(n);
   r.delta_D.resize(n, kNumLinks);
   for (Series* s : {&r.C_delta_D, &r.switching_gain, &r.K_diag, &r.K_coupling})
     s->resize(n, kNumCoords);
@@ -70,6 +71,7 @@ void truncate(SimulationResult& r, int n) {
     s->conservativeResize(n, s->cols());
   }
   r.mu_required.conservativeResize(n);
+  r.mu_com_bound.conservativeResize(n);
 }
 
 /// Evaluates the loop at an output time and stores every reported quantity in row k.
@@ -97,12 +99,15 @@ void record(const ClosedLoop& loop, const State& x, double t, int k, LoopWorkspa
   r.grf_front.row(k) = lambda.transpose();
   r.grf_rear.row(k) = rear.transpose();
   r.mu_required[k] = std::max(friction_ratio(rear), friction_ratio(lambda));
+  r.mu_com_bound[k] = friction_ratio(rear + lambda);
 
   // Lyapunov diagnostics: T* = C^-(u - B p_dot) + H with the true model, K = C C_hat^-.
+  // A null-space torque (C_hat T_null = 0) is part of the uncertainty the plant sees:
+  // s_dot = C (T_eq + T_null - T*) - C C_hat^- k (src/control/README.md).
   const Mat35& C = ws.plant.C;
   const Mat35& C_hat = ws.controller.model_hat.C;
   const Vec5 T_star = pseudo_inverse_apply(C, s.control.u - ws.plant.B * s.p_dot) + ws.plant.h;
-  const Vec5 delta_D = s.control.T_eq - T_star;
+  const Vec5 delta_D = s.control.T_eq + s.control.T_null - T_star;
   const Mat3 CCt_hat = C_hat * C_hat.transpose();
   const Mat3 K = C * C_hat.transpose() * CCt_hat.llt().solve(Mat3::Identity());
   r.delta_D.row(k) = delta_D.transpose();

@@ -35,26 +35,27 @@ struct SimulationResult {
   Vec3 nu = Vec3::Zero();      ///< nu_i of (20) used for alpha (max over the reference), see docs
 
   // Uniform output grid, N rows (N = number of output times actually reached).
-  Eigen::VectorXd t;           ///< [s]
-  Series theta;                ///< N x 5 [rad]
-  Series theta_dot;            ///< N x 5 [rad/s]
-  Series theta_ddot;           ///< N x 5 [rad/s^2]
-  Series T;                    ///< N x 5 generalized torques conjugate to theta [N m]
-  Series tau;                  ///< N x 6 actuator torques (rear ankle ... front ankle) [N m]
-  Series p;                    ///< N x 3 (x_h [m], y_h [m], theta_3 [rad])
-  Series p_dot;                ///< N x 3
-  Series p_ref;                ///< N x 3
-  Series p_dot_ref;            ///< N x 3
-  Series e;                    ///< N x 3, e = p - p_d
-  Series s;                    ///< N x 3, sliding variable (14)
-  Series lambda;               ///< N x 2, ground force on the front foot tip (== grf_front) [N]
-  Series grf_rear;             ///< N x 2, ground force on the rear foot (x forward, y up) [N]
-  Series grf_front;            ///< N x 2, ground force on the front foot [N]
-  Eigen::VectorXd mu_required; ///< N, max over both feet of |F_x| / F_y (inf when F_y <= 0)
+  Eigen::VectorXd t;            ///< [s]
+  Series theta;                 ///< N x 5 [rad]
+  Series theta_dot;             ///< N x 5 [rad/s]
+  Series theta_ddot;            ///< N x 5 [rad/s^2]
+  Series T;                     ///< N x 5 generalized torques conjugate to theta [N m]
+  Series tau;                   ///< N x 6 actuator torques (rear ankle ... front ankle) [N m]
+  Series p;                     ///< N x 3 (x_h [m], y_h [m], theta_3 [rad])
+  Series p_dot;                 ///< N x 3
+  Series p_ref;                 ///< N x 3
+  Series p_dot_ref;             ///< N x 3
+  Series e;                     ///< N x 3, e = p - p_d
+  Series s;                     ///< N x 3, sliding variable (14)
+  Series lambda;                ///< N x 2, ground force on the front foot tip (== grf_front) [N]
+  Series grf_rear;              ///< N x 2, ground force on the rear foot (x forward, y up) [N]
+  Series grf_front;             ///< N x 2, ground force on the front foot [N]
+  Eigen::VectorXd mu_required;  ///< N, max over both feet of |F_x| / F_y (inf when F_y <= 0)
+  Eigen::VectorXd mu_com_bound; ///< N, |F_x| / F_y of the total ground force: the CoM lower bound of mu
 
   // Lyapunov diagnostics of (19)-(21) along the motion, with the true and the estimated
   // model both known (src/control/README.md).
-  Series delta_D;        ///< N x 5, torque-space uncertainty Delta_D = T_hat - T* [N m]
+  Series delta_D;        ///< N x 5, torque-space uncertainty Delta_D = T_hat + T_null - T* [N m]
   Series C_delta_D;      ///< N x 3, C Delta_D, what the switching term must cancel [m/s^2, rad/s^2]
   Series switching_gain; ///< N x 3, (|C_hat| eta)_i + sigma_i [m/s^2, rad/s^2]
   Series K_diag;         ///< N x 3, diagonal K_ii of K = C C_hat^- (the paper's K_min bounds it) [-]
