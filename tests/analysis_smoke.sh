@@ -16,6 +16,9 @@ if [ -f "$src/analysis/plot_campaign.py" ]; then
   "$python" "$src/analysis/plot_campaign.py" "$work/c.h5" --report "$work/c.report.json" --worst "$work/sim.h5" \
     --outdir "$work" --prefix c > /dev/null
 fi
+# Torque distributions on the same samples (the friction-optimal study, same box and seed).
+"$bin" campaign "$src/studies/paper_friction_optimal.toml" --samples 24 --quiet --out "$work/fo.h5" > /dev/null
+"$python" "$src/analysis/plot_distributions.py" "$work/c.h5" "$work/fo.h5" --outdir "$work" --prefix dist > /dev/null
 n=0
 for png in "$work"/*.png; do
   [ -s "$png" ] || { echo "empty figure: $png"; exit 1; }

@@ -259,6 +259,9 @@ void BM_Sample(benchmark::State& state, const char* name) {
 }
 BENCHMARK_CAPTURE(BM_Sample, nominal, "nominal")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Sample, paper, "paper")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Sample, paper_friction_optimal, "paper_friction_optimal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Sample, paper_min_actuator_torque, "paper_min_actuator_torque")
+    ->Unit(benchmark::kMillisecond);
 
 /// make_setup alone (the models and the design of alpha from (21)), paper case.
 void BM_MakeSetup(benchmark::State& state) {
