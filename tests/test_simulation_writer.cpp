@@ -137,6 +137,9 @@ SimulationResult make_result(Eigen::Index n) {
   r.mu_required.resize(n);
   for (Eigen::Index i = 0; i < n; ++i)
     r.mu_required(i) = (i % 10 == 7) ? kInf : std::abs(value(15, i, 0));
+  r.mu_com_bound.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    r.mu_com_bound(i) = (i % 10 == 3) ? kInf : std::abs(value(21, i, 0));
   r.steps = 4242;
   r.rhs_evaluations = 25452;
   r.wall_time = 0.0123;
@@ -174,6 +177,7 @@ std::vector<Expected> expected_trajectory(const SimulationResult& r) {
       {"grf_rear", r.grf_rear.data(), {n, 2}, xy, "N"},
       {"grf_front", r.grf_front.data(), {n, 2}, xy, "N"},
       {"mu_required", r.mu_required.data(), {n}, {}, "1"},
+      {"mu_com_bound", r.mu_com_bound.data(), {n}, {}, "1"},
       {"delta_D", r.delta_D.data(), {n, 5}, links, "N m"},
       {"C_delta_D", r.C_delta_D.data(), {n, 3}, coords, "m/s^2, m/s^2, rad/s^2"},
       {"switching_gain", r.switching_gain.data(), {n, 3}, coords, "m/s^2, m/s^2, rad/s^2"},
