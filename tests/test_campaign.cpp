@@ -148,6 +148,26 @@ INSTANTIATE_TEST_SUITE_P(Designs, CampaignDesign, ::testing::Values("random", "l
                            return std::string(info.param);
                          });
 
+TEST_F(CampaignTest, ResumeKeepsTheShardItWasStartedWith) {
+  const std::string study = paper_study();
+  const std::string a = path("shard0.h5");
+  const Args base{"campaign", study, "--samples", "16", "--threads", "2", "--quiet", "--out", a};
+  Args first = base;
+  first.insert(first.end(), {"--shard", "0/2"});
+  ASSERT_EQ(run(first).exit_code, 0);
+  const std::string bytes = slurp(a);
+  Args whole = base;
+  whole.push_back("--resume");
+  const Outcome o = run(whole);
+  EXPECT_EQ(o.exit_code, 2) << o.all();
+  EXPECT_NE(o.err.find("is shard 0/2, not a whole campaign: resume it with --shard 0/2"), std::string::npos)
+      << o.all();
+  EXPECT_TRUE(slurp(a) == bytes) << "the shard file was modified";
+  Args same = whole;
+  same.insert(same.end(), {"--shard", "0/2"});
+  EXPECT_EQ(run(same).exit_code, 0); // nothing left to do
+}
+
 TEST_F(CampaignTest, MergeRefusesShardsOfAnotherSeedOrAnExistingOutput) {
   const std::string study = paper_study();
   const std::string a = path("seed_default.h5"), b = path("seed_99.h5");
@@ -325,6 +345,7 @@ TEST_F(CampaignTest, RefusalsLeaveAnExistingCampaignByteForByte) {
       {{"--samples", "16", "--resume"}, "the number of samples differs"},
       {{"--samples", "8", "--resume", "--force"}, "exclude each other"},
       {{"--samples", "8", "--resume", "--shard", "2/2"}, "--shard"},
+      {{"--samples", "8", "--resume", "--shard", "0/2"}, "is a whole campaign, not shard 0/2"},
       {{"--samples", "0", "--force"}, "--samples"},
       {{"--samples", "8", "--force", "--no-such-flag"}, "--no-such-flag"},
   };

@@ -182,7 +182,8 @@ CampaignFile CampaignFile::create(const std::string& path, const StudyConfig& st
   return CampaignFile(std::move(file), path, n);
 }
 
-CampaignFile CampaignFile::open_for_resume(const std::string& path, const CampaignIdentity& id) {
+CampaignFile CampaignFile::open_for_resume(const std::string& path, const CampaignIdentity& id,
+                                           const std::string& shard) {
   if (!std::filesystem::exists(path)) throw CampaignRefused(path + " does not exist: nothing to resume");
   CampaignFile f(H5File::open(path, H5File::Access::kReadWrite), path, 0);
   f.n_ = static_cast<long>(f.file_.root().read_int_attribute("samples"));
@@ -193,6 +194,15 @@ CampaignFile CampaignFile::open_for_resume(const std::string& path, const Campai
     throw CampaignMismatch(path + " was written by a bipedmc with another set of metrics (" +
                            (layout.empty() ? std::string("before the metric list was recorded") : layout) +
                            "); this version writes " + metric_layout() + ": run the campaign anew");
+  }
+  const std::string file_shard = root.read_string_attribute("shard");
+  if (file_shard != shard) {
+    auto describe = [](const std::string& s) {
+      return s.empty() ? std::string("a whole campaign") : "shard " + s;
+    };
+    throw CampaignMismatch(
+        path + " is " + describe(file_shard) + ", not " + describe(shard) + ": resume it " +
+        (file_shard.empty() ? std::string("without --shard") : "with --shard " + file_shard));
   }
   return f;
 }

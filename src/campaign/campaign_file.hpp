@@ -58,8 +58,10 @@ public:
   /// (CampaignRefused) when the file exists and `overwrite` is false.
   static CampaignFile create(const std::string& path, const StudyConfig& study, const Sampler& sampler,
                              const CampaignIdentity& id, const std::string& shard, bool overwrite);
-  /// Opens an existing campaign for writing; CampaignMismatch when its identity differs.
-  static CampaignFile open_for_resume(const std::string& path, const CampaignIdentity& id);
+  /// Opens an existing campaign for writing; CampaignMismatch when its identity, its metric
+  /// layout or its shard ("k/K", "" for a whole campaign) differs.
+  static CampaignFile open_for_resume(const std::string& path, const CampaignIdentity& id,
+                                      const std::string& shard);
   /// Opens read-only.
   static CampaignFile open_read(const std::string& path);
 

@@ -65,7 +65,7 @@ CampaignRun::CampaignRun(const StudyConfig& study, const CampaignOptions& option
                                                           std::to_string(options.shard_count)
                                                     : "";
   file_ = std::make_unique<CampaignFile>(
-      options.resume ? CampaignFile::open_for_resume(options.out, id)
+      options.resume ? CampaignFile::open_for_resume(options.out, id, shard)
                      : CampaignFile::create(options.out, study, *sampler_, id, shard, options.force));
   threads_ = options.threads > 0          ? options.threads
              : study.campaign.threads > 0 ? study.campaign.threads
