@@ -1,0 +1,400 @@
+// design/gain_design.hpp and `bipedmc design`: the Lyapunov design (20)-(21) over an uncertainty box.
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "control/lyapunov_design.hpp"
+#include "design/gain_design.hpp"
+#include "io/study_file.hpp"
+#include "io/study_writer.hpp"
+#include "model/biped_model.hpp"
+#include "sim/simulate.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using namespace bipedmc;
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string paper_text() {
+  return read_text(fs::path(BIPEDMC_SOURCE_DIR) / "studies" / "paper.toml");
+}
+
+/// A small, fast design section (64 samples, 11 reference times, 80 evaluations = 2 sweeps of the
+/// 20 box coordinates per target).
+const char* const kSmallDesign =
+    "\n[design]\nsamples = 64\nreference_points = 11\nworst_case_evaluations = 80\n";
+
+/// The paper study with a small design section and `extra` appended.
+StudyConfig paper_study(const std::string& extra = "") {
+  return parse_study(paper_text() + kSmallDesign + extra, "paper+design.toml");
+}
+
+std::uint64_t bits(double x) {
+  std::uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+
+template <int N>
+void expect_bitwise(const Eigen::Matrix<double, N, 1>& a, const Eigen::Matrix<double, N, 1>& b,
+                    const char* what) {
+  for (int i = 0; i < N; ++i)
+    EXPECT_EQ(bits(a[i]), bits(b[i])) << what << "[" << i << "]: " << a[i] << " vs " << b[i];
+}
+
+TEST(Design, AlphaMatchesEquation21ByHand) {
+  // nu_target = 0.8, epsilon = (0.02, 0.04, 0.05), alpha_safety = 1.25:
+  // alpha_i = 1.25 ln((1 + 0.8) / (1 - 0.8)) / (2 eps_i) = 1.25 ln 9 / (2 eps_i).
+  StudyConfig study = paper_study("nu_target = 0.8\n");
+  study.controller.epsilon = Vec3(0.02, 0.04, 0.05);
+  study.controller.alpha_safety = 1.25;
+  const GainDesignResult r = design_gains(study, 2);
+  const double ln9 = 2.1972245773362196; // ln 9
+  const Vec3 by_hand(1.25 * ln9 / 0.04, 1.25 * ln9 / 0.08, 1.25 * ln9 / 0.10);
+  for (int i = 0; i < kNumCoords; ++i) {
+    EXPECT_NEAR(r.nu[i], 0.8, 1e-14) << i;
+    EXPECT_NEAR(r.alpha[i], by_hand[i], 1e-9 * by_hand[i]) << i;
+    // And (21) with the nu the design reports, exactly as written in the paper.
+    const double exact =
+        1.25 / (2.0 * study.controller.epsilon[i]) * std::log((1.0 + r.nu[i]) / (1.0 - r.nu[i]));
+    EXPECT_NEAR(r.alpha[i], exact, 1e-12 * exact) << i;
+  }
+  EXPECT_NEAR(by_hand[kHipX], 68.66326804175686, 1e-9);
+  EXPECT_FALSE(r.controller.alpha_from_epsilon);
+  expect_bitwise(r.controller.alpha, r.alpha, "controller.alpha");
+}
+
+class DesignAgainstSimulation : public ::testing::TestWithParam<TorqueDistribution> {};
+
+TEST_P(DesignAgainstSimulation, StartOfTheDspMatchesTheLyapunovDiagnosticsOfSimulate) {
+  // At t = 0 the simulated plant sits exactly on the reference with e = 0 and int e = 0, so s = 0:
+  // the design's Delta_D and K there are the ones record() in src/sim/simulate.cpp stores.
+  StudyConfig study = paper_study();
+  study.controller.distribution = GetParam();
+  study.reference.duration = 0.01; // one short stretch is enough
+  study.integrator.dt_output = 0.005;
+  const SimulationResult sim = simulate(study);
+  ASSERT_GE(sim.t.size(), 1);
+  const BipedModel plant = make_model(study.robot);
+  const BipedModel estimate = make_model(perturbed(study.robot, study.perturbation.errors));
+  const ReferencePointEvaluation e =
+      evaluate_reference_point(study.controller, plant, estimate, DspReference(study.reference).at(0.0));
+  ASSERT_TRUE(e.reachable);
+  for (int k = 0; k < kNumLinks; ++k)
+    EXPECT_NEAR(e.delta_D[k], sim.delta_D(0, k), 1e-9 * (1.0 + std::abs(sim.delta_D(0, k)))) << k;
+  for (int i = 0; i < kNumCoords; ++i)
+    EXPECT_NEAR(e.K(i, i), sim.K_diag(0, i), 1e-10) << i;
+  EXPECT_GT(e.delta_D.cwiseAbs().maxCoeff(), 1.0); // the paper's +40 % error is felt
+}
+
+INSTANTIATE_TEST_SUITE_P(Distributions, DesignAgainstSimulation,
+                         ::testing::Values(TorqueDistribution::kPseudoInverse,
+                                           TorqueDistribution::kFrictionOptimal,
+                                           TorqueDistribution::kMinActuatorTorque),
+                         [](const ::testing::TestParamInfo<TorqueDistribution>& info) {
+                           return std::string(to_string(info.param));
+                         });
+
+TEST(Design, ZeroBoxGivesZeroUncertaintyAndUnitKMin) {
+  // No uncertainty: the estimate is the plant, Delta_D = 0 and C C_hat^- = I (the known answer).
+  StudyConfig study = paper_study("k_min_margin = 1.0\neta_margin = 1.0\n");
+  study.uncertainty.bound = RelativeErrors{};
+  const GainDesignResult r = design_gains(study, 2);
+  for (int k = 0; k < kNumLinks; ++k)
+    EXPECT_LE(r.worst[static_cast<size_t>(kTargetDeltaD + k)].searched, 1e-9) << k;
+  EXPECT_NEAR(r.k_min, 1.0, 1e-12);
+  EXPECT_LE(r.eta.maxCoeff(), 1e-9);
+  for (int i = 0; i < kNumCoords; ++i)
+    EXPECT_LE(r.nu[i], 0.9 + 1e-12) << i;
+  for (int q = 0; q < kNumDesignTargets; ++q)
+    EXPECT_EQ(r.worst[static_cast<size_t>(q)].evaluations, 0) << "nothing to search in a zero box";
+}
+
+TEST(Design, SigmaMakesTheLargestNuExactlyTheTarget) {
+  const StudyConfig study = paper_study();
+  const GainDesignResult r = design_gains(study, 2);
+  ASSERT_FALSE(r.sigma_kept);
+  // Re-evaluate nu of (20) with the written gains, independently of the design code: over every box
+  // sample and every searched worst point, as max_nu_along_reference does for `simulate`.
+  const DspReference reference(study.reference);
+  const Sampler sampler = design_sampler(study);
+  const auto nu_at = [&](const std::array<double, kNumSampled>& v) {
+    const BipedModel estimate = make_model(perturbed(study.robot, relative_errors_of(v)));
+    return max_nu_along_reference(estimate, r.controller, reference, study.design.reference_points);
+  };
+  Vec3 nu_max = Vec3::Zero();
+  for (long i = 0; i < study.design.samples; ++i) {
+    const Vec3 nu = nu_at(sampler.sample(i));
+    EXPECT_LE(nu.maxCoeff(), study.design.nu_target + 1e-12) << "sample " << i;
+    nu_max = nu_max.cwiseMax(nu);
+  }
+  for (int q = kTargetCEta; q < kNumDesignTargets; ++q)
+    nu_max = nu_max.cwiseMax(nu_at(r.worst[static_cast<size_t>(q)].at));
+  for (int i = 0; i < kNumCoords; ++i) {
+    EXPECT_NEAR(nu_max[i], study.design.nu_target, 1e-12) << kCoordNames[static_cast<size_t>(i)];
+    EXPECT_NEAR(r.nu[i], study.design.nu_target, 1e-14);
+    EXPECT_GT(r.sigma[i], 0.0);
+  }
+}
+
+TEST(Design, DesignedGainsWrittenBackReadTheSame) {
+  const StudyConfig study = paper_study();
+  const GainDesignResult r = design_gains(study, 2);
+  StudyConfig designed = study;
+  designed.controller = r.controller;
+  const StudyConfig back = parse_study(format_study_toml(designed, "test"), "designed.toml");
+  expect_bitwise(back.controller.eta, r.eta, "eta");
+  expect_bitwise(back.controller.sigma, r.sigma, "sigma");
+  expect_bitwise(back.controller.alpha, r.alpha, "alpha");
+  EXPECT_EQ(bits(back.controller.k_min), bits(r.k_min));
+  EXPECT_FALSE(back.controller.alpha_from_epsilon);
+  // The box and the [design] section come back too: designing again gives the same numbers.
+  const GainDesignResult again = design_gains(back, 1);
+  expect_bitwise(again.eta, r.eta, "eta (again)");
+  expect_bitwise(again.alpha, r.alpha, "alpha (again)");
+  // The simulation of the written study uses exactly these gains (alpha not recomputed by (21)).
+  EXPECT_EQ(bits(back.controller.alpha[kTrunk]), bits(r.alpha[kTrunk]));
+}
+
+TEST(Design, EtaCoversEverySampleAndTheSearchOnlyWorsens) {
+  const StudyConfig study = paper_study();
+  const GainDesignResult r = design_gains(study, 2);
+  const DspReference reference(study.reference);
+  const Sampler sampler = design_sampler(study);
+  Vec5 worst_delta = Vec5::Zero();
+  double worst_K = 1e300;
+  for (long i = 0; i < study.design.samples; ++i) {
+    const BoxPointEvaluation e = evaluate_box_point(study, reference, relative_errors_of(sampler.sample(i)),
+                                                    r.eta, study.design.reference_points);
+    ASSERT_TRUE(e.reachable) << e.failure;
+    for (int k = 0; k < kNumLinks; ++k)
+      EXPECT_LE(e.max_abs_delta_D[k] * study.design.eta_margin, r.eta[k] * (1 + 1e-15)) << "sample " << i;
+    EXPECT_GE(e.min_K_diag * study.design.k_min_margin, r.k_min);
+    worst_delta = worst_delta.cwiseMax(e.max_abs_delta_D);
+    worst_K = std::min(worst_K, e.min_K_diag);
+  }
+  for (int k = 0; k < kNumLinks; ++k) {
+    const DesignWorstCase& w = r.worst[static_cast<size_t>(kTargetDeltaD + k)];
+    EXPECT_EQ(w.sampled, worst_delta[k]) << k;
+    EXPECT_GE(w.searched, w.sampled) << k;
+    EXPECT_EQ(r.eta[k], study.design.eta_margin * w.searched);
+    EXPECT_GT(w.evaluations, 0);
+  }
+  const DesignWorstCase& K = r.worst[kTargetKMin];
+  EXPECT_EQ(K.sampled, worst_K);
+  EXPECT_LE(K.searched, K.sampled);
+  // The searched worst points are real box points with the reported values.
+  for (int k = 0; k < kNumLinks; ++k) {
+    const DesignWorstCase& w = r.worst[static_cast<size_t>(kTargetDeltaD + k)];
+    const BoxPointEvaluation e =
+        evaluate_box_point(study, reference, relative_errors_of(w.at), r.eta, study.design.reference_points);
+    EXPECT_EQ(e.max_abs_delta_D[k], w.searched) << k;
+  }
+  // In this box the search does find worse points than the samples for some target.
+  bool any = false;
+  for (const auto& w : r.worst)
+    any = any || w.improved_by_search;
+  EXPECT_TRUE(any);
+}
+
+TEST(Design, KeepSigmaTooSmallIsRefusedNamingTheCoordinate) {
+  StudyConfig study = paper_study("keep_sigma = true\n");
+  study.controller.sigma = Vec3(1000.0, 1000.0, 0.0); // theta_3: nu = 1 / K_min > 1
+  try {
+    design_gains(study, 2);
+    FAIL() << "not refused";
+  } catch (const DesignRefused& e) {
+    EXPECT_EQ(e.kind(), DesignRefused::Kind::kInfeasible);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("theta_3"), std::string::npos) << what;
+    EXPECT_NE(what.find("nu = "), std::string::npos) << what;
+    EXPECT_NE(what.find("sigma"), std::string::npos) << what;
+  }
+  // Large enough sigma passes and is kept.
+  study.controller.sigma = Vec3(1000.0, 1000.0, 1000.0);
+  const GainDesignResult r = design_gains(study, 2);
+  expect_bitwise(r.sigma, study.controller.sigma, "sigma");
+  EXPECT_TRUE(r.sigma_kept);
+  for (int i = 0; i < kNumCoords; ++i)
+    EXPECT_LT(r.nu[i], 0.2);
+}
+
+TEST(Design, UnreachableBoxIsRefusedWithThePointAndTime) {
+  // Legs up to 30 % shorter in the estimate cannot reach the hip height of the reference.
+  StudyConfig study = paper_study();
+  study.uncertainty.side = BoundSide::kSymmetric;
+  study.uncertainty.bound.l = Vec5::Constant(0.3);
+  try {
+    design_gains(study, 2);
+    FAIL() << "not refused";
+  } catch (const DesignRefused& e) {
+    EXPECT_EQ(e.kind(), DesignRefused::Kind::kUnreachable);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("box sample"), std::string::npos) << what;
+    EXPECT_NE(what.find("l = ["), std::string::npos) << what;
+    EXPECT_NE(what.find("t = "), std::string::npos) << what;
+    EXPECT_NE(what.find("unreachable"), std::string::npos) << what;
+  }
+}
+
+TEST(Design, ResultDoesNotDependOnTheThreadCount) {
+  const StudyConfig study = paper_study();
+  const GainDesignResult a = design_gains(study, 1);
+  const GainDesignResult b = design_gains(study, 2);
+  expect_bitwise(a.eta, b.eta, "eta");
+  expect_bitwise(a.sigma, b.sigma, "sigma");
+  expect_bitwise(a.nu, b.nu, "nu");
+  expect_bitwise(a.alpha, b.alpha, "alpha");
+  EXPECT_EQ(bits(a.k_min), bits(b.k_min));
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  for (int q = 0; q < kNumDesignTargets; ++q) {
+    EXPECT_EQ(bits(a.worst[static_cast<size_t>(q)].searched), bits(b.worst[static_cast<size_t>(q)].searched));
+    EXPECT_EQ(a.worst[static_cast<size_t>(q)].sample, b.worst[static_cast<size_t>(q)].sample);
+    EXPECT_EQ(a.worst[static_cast<size_t>(q)].at, b.worst[static_cast<size_t>(q)].at);
+  }
+  EXPECT_EQ(a.threads, 1);
+  EXPECT_EQ(b.threads, 2);
+}
+
+TEST(DesignStudyFile, DefaultsAndEveryKey) {
+  const StudyConfig d = parse_study("", "empty.toml");
+  EXPECT_EQ(d.design.samples, 1024);
+  EXPECT_EQ(d.design.reference_points, 51);
+  EXPECT_FALSE(d.design.keep_sigma);
+  const StudyConfig s =
+      parse_study("[design]\nsamples = 10\nreference_points = 2\nworst_case_evaluations = 0\n"
+                  "eta_margin = 1\nk_min_margin = 0.5\nnu_target = 0.75\nkeep_sigma = true\n",
+                  "design.toml");
+  EXPECT_EQ(s.design.samples, 10);
+  EXPECT_EQ(s.design.reference_points, 2);
+  EXPECT_EQ(s.design.worst_case_evaluations, 0);
+  EXPECT_EQ(s.design.eta_margin, 1.0);
+  EXPECT_EQ(s.design.k_min_margin, 0.5);
+  EXPECT_EQ(s.design.nu_target, 0.75);
+  EXPECT_TRUE(s.design.keep_sigma);
+}
+
+TEST(DesignStudyFile, OutOfRangeValuesNameTheKey) {
+  const std::pair<const char*, const char*> bad[] = {
+      {"samples = 0", "design.samples"},
+      {"reference_points = 1", "design.reference_points"},
+      {"eta_margin = 0.9", "design.eta_margin"},
+      {"k_min_margin = 0", "design.k_min_margin"},
+      {"k_min_margin = 1.5", "design.k_min_margin"},
+      {"nu_target = 1", "design.nu_target"},
+      {"keep_sigma = 1", "design.keep_sigma"},
+      {"worst_case_evaluations = -1", "design.worst_case_evaluations"},
+      {"nu = 0.5", "design.nu"}};
+  for (const auto& [line, key] : bad) {
+    try {
+      parse_study(std::string("[design]\n") + line + "\n", "bad.toml");
+      ADD_FAILURE() << line << " accepted";
+    } catch (const StudyError& e) {
+      EXPECT_EQ(e.key(), key) << e.what();
+    }
+  }
+}
+
+// --- The command line ------------------------------------------------------------------------
+
+struct CliRun {
+  int status;
+  std::string output; // stdout and stderr
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string(BIPEDMC_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe))
+    out.append(buf, n);
+  const int rc = pclose(pipe);
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
+}
+
+class DesignCli : public ::testing::Test {
+protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("bipedmc_design_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  fs::path dir_;
+};
+
+TEST_F(DesignCli, WritesTheStudyAndTheJsonAndPrintsTheTable) {
+  const std::string study = write("paper_small.toml", paper_text() + kSmallDesign);
+  const std::string out = (dir_ / "designed.toml").string(), json = (dir_ / "designed.json").string();
+  const CliRun r = run("design " + study + " --output " + out + " --json " + json + " --threads 2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* text : {"eta [N m]", "K_min [-]", "sigma", "nu of (20)", "alpha", "sampled", "searched",
+                           "does NOT cover the box"})
+    EXPECT_NE(r.output.find(text), std::string::npos) << text << "\n" << r.output;
+  const std::string written = read_text(out);
+  EXPECT_EQ(written.rfind("# Generated by bipedmc", 0), 0u) << written;
+  EXPECT_NE(written.find("Command: bipedmc design " + study + " --output " + out), std::string::npos);
+  const StudyConfig back = parse_study(written, out);
+  const GainDesignResult r2 = design_gains(load_study(study), 2);
+  expect_bitwise(back.controller.eta, r2.eta, "eta");
+  expect_bitwise(back.controller.alpha, r2.alpha, "alpha");
+  EXPECT_FALSE(back.controller.alpha_from_epsilon);
+  EXPECT_NE(read_text(json).find("\"worst_cases\""), std::string::npos);
+  EXPECT_FALSE(fs::exists(out + ".tmp"));
+}
+
+TEST_F(DesignCli, BadStudyExitsTwoNamingTheKey) {
+  const std::string study = write("bad.toml", "[design]\nnu_target = 1.5\n");
+  const std::string out = (dir_ / "o.toml").string();
+  const CliRun r = run("design " + study + " --output " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("design.nu_target"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run("design " + (dir_ / "missing.toml").string()).status, 2);
+  EXPECT_EQ(run("design").status, 2);
+}
+
+TEST_F(DesignCli, RefusalExitsTwoWithTheReasonAndWritesNothing) {
+  // keep_sigma with sigma = 0: nu_i = 1 / K_min > 1 for every coordinate, x_h is named first.
+  std::string text = paper_text() + kSmallDesign + "keep_sigma = true\n";
+  const std::string paper_sigma = "sigma = [5, 5, 20]";
+  ASSERT_NE(text.find(paper_sigma), std::string::npos);
+  text.replace(text.find(paper_sigma), paper_sigma.size(), "sigma = [0, 0, 0]");
+  const std::string zero = write("zero.toml", text);
+  const std::string out = (dir_ / "o.toml").string();
+  const CliRun r = run("design " + zero + " --output " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("design refused"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("x_h"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(DesignCli, UnwritableOutputExitsThree) {
+  const std::string study = write("paper_small.toml", paper_text() + kSmallDesign);
+  const CliRun r = run("design " + study + " --output " + (dir_ / "no" / "such" / "dir.toml").string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("cannot write"), std::string::npos) << r.output;
+}
+
+} // namespace
