@@ -19,6 +19,11 @@ fi
 # Torque distributions on the same samples (the friction-optimal study, same box and seed).
 "$bin" campaign "$src/studies/paper_friction_optimal.toml" --samples 24 --quiet --out "$work/fo.h5" > /dev/null
 "$python" "$src/analysis/plot_distributions.py" "$work/c.h5" "$work/fo.h5" --outdir "$work" --prefix dist > /dev/null
+if [ -f "$src/analysis/plot_tune.py" ]; then
+  "$bin" tune "$src/studies/paper_tune.toml" --gain-sets 5 --samples 6 --quiet --out "$work/t.h5" > /dev/null
+  "$python" "$src/analysis/plot_tune.py" "$work/t.h5" --outdir "$work" --prefix t > /dev/null
+  [ -s "$work/t_pareto.png" ] || { echo "plot_tune.py wrote no figure"; exit 1; }
+fi
 n=0
 for png in "$work"/*.png; do
   [ -s "$png" ] || { echo "empty figure: $png"; exit 1; }

@@ -26,5 +26,9 @@ std::function<int()> add_merge_command(CLI::App& app);
 std::function<int()> add_report_command(CLI::App& app);
 /// Adds `compare`.
 std::function<int()> add_compare_command(CLI::App& app);
+/// Adds `tune`.
+std::function<int()> add_tune_command(CLI::App& app);
+/// Adds `design`.
+std::function<int()> add_design_command(CLI::App& app);
 
 } // namespace bipedmc::cli

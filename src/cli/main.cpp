@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
       {"merge", bipedmc::cli::add_merge_command(app)},
       {"report", bipedmc::cli::add_report_command(app)},
       {"compare", bipedmc::cli::add_compare_command(app)},
+      {"tune", bipedmc::cli::add_tune_command(app)},
+      {"design", bipedmc::cli::add_design_command(app)},
   };
   try {
     app.parse(argc, argv);

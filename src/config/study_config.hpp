@@ -3,7 +3,9 @@
 // Units are SI (m, kg, s, N, N m, rad).
 #pragma once
 
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "model/biped_params.hpp"
 #include "model/types.hpp"
@@ -137,6 +139,59 @@ struct CampaignConfig {
   int worst_case_evaluations = 200; ///< simulations per start of the worst-case search
 };
 
+/// `bipedmc design`: worst-case eta and K_min over the [uncertainty] box, then sigma and alpha
+/// from (20)-(21) (src/design/README.md).  Box samples use campaign.design and campaign.seed.
+struct DesignConfig {
+  long samples = 1024;               ///< box samples evaluated along the reference
+  int reference_points = 51;         ///< uniform times over the DSP, both ends included (>= 2)
+  int worst_case_evaluations = 2000; ///< budget of the compass search per target (0: none)
+  double eta_margin = 1.1;           ///< eta_k = eta_margin * worst |Delta_D,k|, >= 1 [-]
+  double k_min_margin = 0.95;        ///< K_min = k_min_margin * worst min_i K_ii, in (0, 1] [-]
+  double nu_target = 0.9;            ///< sigma makes max_i nu_i of (20) equal to this, in (0, 1) [-]
+  bool keep_sigma = false;           ///< keep [controller].sigma and only check nu_i < 1
+};
+
+/// Gain-box design of `bipedmc tune` (src/tune/README.md).
+enum class GainDesign {
+  kGrid,           ///< full factorial of grid_points levels per varied factor
+  kLatinHypercube, ///< gain_sets points, one per stratum of every varied factor
+};
+
+/// Range [lo, hi] of a scale factor applied to a base [controller] vector; lo == hi fixes it.
+struct ScaleRange {
+  double lo = 1.0, hi = 1.0; ///< [-]
+  bool varied() const { return lo < hi; }
+};
+
+/// `bipedmc tune`: a gain box around the study's [controller], every gain set run on the same
+/// perturbation samples (common random numbers), and the constraints of the recommendation
+/// (src/tune/README.md).
+struct TuneConfig {
+  GainDesign design = GainDesign::kLatinHypercube;
+  long gain_sets = 64;         ///< Latin hypercube: design points (the base gain set comes on top)
+  int grid_points = 3;         ///< grid: levels per varied factor, >= 2
+  bool log_spacing = false;    ///< levels / strata uniform in log(factor) instead of the factor
+  bool include_base = true;    ///< gain set 0 = the study's own gains (every factor 1)
+  ScaleRange lambda_scale;     ///< factor on controller.Lambda
+  ScaleRange sigma_scale;      ///< factor on controller.sigma
+  ScaleRange eta_scale;        ///< factor on controller.eta
+  ScaleRange epsilon_scale;    ///< factor on controller.epsilon (alpha from (21): alpha_from_epsilon)
+  ScaleRange alpha_scale;      ///< factor on controller.alpha (only without alpha_from_epsilon)
+  unsigned long long seed = 1; ///< seed of the Latin hypercube of gain sets
+  long samples = 100;          ///< M perturbation samples per gain set, the same for every set
+  /// Scale of the tracking error e = max_i max_t |e_i| / tracking_scale_i [m, m, rad]:
+  /// the default reads it in mm (x_h, y_h) and mrad (theta_3).
+  Vec3 tracking_scale = Vec3::Constant(1e-3);
+  double mu_max = 0.0; ///< constraint on the worst-case required mu; 0: campaign.mu_limit
+  double tau_max = std::numeric_limits<double>::infinity(); ///< constraint on every peak |tau_j| [N m]
+  long max_failures = 0;                                    ///< constraint: samples whose status is not ok
+  bool require_lyapunov = false;     ///< constraint: realized nu_i < 1 of (20) on every sample
+  double nu_design_max = 1.0;        ///< constraint: design nu_i of (20) <= this on every sample
+  std::string objective = "e_worst"; ///< minimised among the gain sets meeting the constraints
+  /// Objectives of the Pareto set (all minimised), names of src/tune/tune_objectives.hpp.
+  std::vector<std::string> pareto = {"e_worst", "mu_worst", "tau_peak"};
+};
+
 /// A complete study: everything needed to reproduce a run.
 struct StudyConfig {
   std::string name = "unnamed";
@@ -149,6 +204,8 @@ struct StudyConfig {
   IntegratorConfig integrator;
   UncertaintyConfig uncertainty;
   CampaignConfig campaign;
+  TuneConfig tune; ///< read by `bipedmc tune` only
+  DesignConfig design;
   std::string source_path; ///< study file it was read from
   std::string source_text; ///< the study file's text, stored in every output
 };

@@ -23,6 +23,16 @@
 //                  worst_case_evaluations (integers >= 0), block (integer > 0),
 //                  design = "random" | "lhs" | "sobol" | "corners", mu_limit > 0,
 //                  target_epsilon, target_delta in (0, 1): both or neither
+//   [tune]         design = "grid" | "lhs", gain_sets (integer > 0), grid_points (integer >= 2),
+//                  spacing = "linear" | "log", include_base (bool), lambda_scale, sigma_scale,
+//                  eta_scale, epsilon_scale, alpha_scale: number or [lo, hi], 0 < lo <= hi;
+//                  seed, samples (integer > 0), tracking_scale (vec3, > 0), mu_max, tau_max (> 0),
+//                  max_failures (integer >= 0), require_lyapunov (bool), nu_design_max in (0, 1],
+//                  objective: an objective
+//                  name, pareto: array of >= 2 distinct objective names (src/tune/README.md)
+//   [design]       samples (integer > 0), reference_points (integer >= 2),
+//                  worst_case_evaluations (integer >= 0), eta_margin >= 1,
+//                  k_min_margin in (0, 1], nu_target in (0, 1), keep_sigma (bool)
 //
 // A vecN is a number (broadcast to all N entries) or an array of exactly N numbers;
 // integers are accepted wherever a number is.  Numbers must be finite.
@@ -125,7 +135,7 @@ constexpr Interval kNonNegative{0.0, kInf, false, false};
 constexpr Interval kUnitFraction{0.0, 1.0, false, true}; ///< [0, 1), relative error magnitudes
 constexpr Interval kKMin{0.0, 2.0, true, false};         ///< (0, 2]
 constexpr Interval kAboveOne{1.0, kInf, true, false};
-constexpr Interval kOpenUnit{0.0, 1.0, true, true}; ///< (0, 1), probabilities
+constexpr Interval kOpenUnit{0.0, 1.0, true, true};   ///< (0, 1), probabilities
 constexpr Interval kLoadShare{0.0, 0.5, false, true}; ///< [0, 0.5), share of the normal load per foot
 
 std::string type_name(const Value& v) {
@@ -449,6 +459,82 @@ void read_campaign(TableReader& t, CampaignConfig& c) {
   t.read("worst_case_evaluations", c.worst_case_evaluations, kNonNegative);
 }
 
+void read_design(TableReader& t, DesignConfig& d) {
+  t.read("samples", d.samples, kPositive);
+  t.read("reference_points", d.reference_points, Interval{2.0, kInf, false, false});
+  t.read("worst_case_evaluations", d.worst_case_evaluations, kNonNegative);
+  t.read("eta_margin", d.eta_margin, Interval{1.0, kInf, false, false});
+  t.read("k_min_margin", d.k_min_margin, Interval{0.0, 1.0, true, false});
+  t.read("nu_target", d.nu_target, kOpenUnit);
+  t.read("keep_sigma", d.keep_sigma);
+}
+
+/// A scale-factor range of [tune]: a number (fixed factor) or [lo, hi] with 0 < lo <= hi.
+void read_scale_range(TableReader& t, const std::string& key, ScaleRange& out) {
+  if (!t.has(key)) return;
+  Vec2 range(out.lo, out.hi);
+  t.read(key, range, kPositive);
+  if (range[0] > range[1])
+    t.fail(key, "must be [lo, hi] with lo <= hi, got [" + format_number(range[0]) + ", " +
+                    format_number(range[1]) + "]");
+  out.lo = range[0];
+  out.hi = range[1];
+}
+
+/// Names of the objectives of `bipedmc tune` (src/tune/tune_objectives.hpp, kTuneObjectiveNames).
+const char* const kTuneObjectiveKeys[] = {"e_worst",    "e_q99",    "mu_worst",        "tau_peak",
+                                          "chattering", "nu_worst", "nu_design_worst", "lyapunov_violations",
+                                          "failures"};
+
+void read_tune(TableReader& t, TuneConfig& c) {
+  t.read_choice("design", {{"grid", GainDesign::kGrid}, {"lhs", GainDesign::kLatinHypercube}}, c.design);
+  t.read("gain_sets", c.gain_sets, kPositive);
+  t.read("grid_points", c.grid_points, Interval{2.0, kInf, false, false});
+  t.read_choice("spacing", {{"linear", false}, {"log", true}}, c.log_spacing);
+  t.read("include_base", c.include_base);
+  read_scale_range(t, "lambda_scale", c.lambda_scale);
+  read_scale_range(t, "sigma_scale", c.sigma_scale);
+  read_scale_range(t, "eta_scale", c.eta_scale);
+  read_scale_range(t, "epsilon_scale", c.epsilon_scale);
+  read_scale_range(t, "alpha_scale", c.alpha_scale);
+  t.read("seed", c.seed, kNonNegative);
+  t.read("samples", c.samples, kPositive);
+  t.read("tracking_scale", c.tracking_scale, kPositive);
+  t.read("mu_max", c.mu_max, kPositive);
+  t.read("tau_max", c.tau_max, kPositive);
+  t.read("max_failures", c.max_failures, kNonNegative);
+  t.read("require_lyapunov", c.require_lyapunov);
+  t.read("nu_design_max", c.nu_design_max, Interval{0.0, 1.0, true, false});
+  std::vector<std::pair<const char*, std::string>> names;
+  for (const char* name : kTuneObjectiveKeys)
+    names.emplace_back(name, name);
+  const auto choose = [&](const std::string& key, const Value& v, const std::string& element) {
+    if (!v.is_string()) t.fail(key, element + "expected a string, got " + type_name(v));
+    const auto name = toml::get<std::string>(v);
+    std::vector<std::string> allowed;
+    for (const auto& [choice, value] : names) {
+      if (name == choice) return value;
+      allowed.push_back(quoted(choice));
+    }
+    t.fail(key, element + "must be one of " + join(allowed) + ", got " + quoted(name));
+  };
+  if (const Value* v = t.find("objective")) c.objective = choose("objective", *v, "");
+  if (const Value* v = t.find("pareto")) {
+    if (!v->is_array()) t.fail("pareto", "expected an array of objective names, got " + type_name(*v));
+    const auto& items = v->as_array();
+    if (items.size() < 2)
+      t.fail("pareto", "needs at least 2 objectives, got " + std::to_string(items.size()));
+    c.pareto.clear();
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string name =
+          choose("pareto", items[i], element_label(static_cast<int>(i), static_cast<int>(items.size())));
+      if (std::find(c.pareto.begin(), c.pareto.end(), name) != c.pareto.end())
+        t.fail("pareto", "objective " + quoted(name) + " is listed twice");
+      c.pareto.push_back(name);
+    }
+  }
+}
+
 /// Checks between sections, once all of them are read.
 void check_consistency(const TableReader& root, const StudyConfig& cfg) {
   if (cfg.integrator.dt_output > cfg.reference.duration)
@@ -469,6 +555,8 @@ StudyConfig read_study(const Value& document, const std::string& file) {
   root.section("integrator", read_integrator, cfg.integrator);
   root.section("uncertainty", read_uncertainty, cfg.uncertainty);
   root.section("campaign", read_campaign, cfg.campaign);
+  root.section("tune", read_tune, cfg.tune);
+  root.section("design", read_design, cfg.design);
   root.finish();
   check_consistency(root, cfg);
   return cfg;

@@ -1,0 +1,48 @@
+// The recommended gain set of a tune sweep: the least objective among the gain sets that meet
+// the [tune] constraints (src/tune/README.md, "Recommendation").
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "config/study_config.hpp"
+#include "tune/tune_objectives.hpp"
+
+namespace bipedmc {
+
+/// The constraints of a tune study, resolved (mu_max = campaign.mu_limit when [tune] has none).
+struct TuneConstraints {
+  double mu_max = 0.4;           ///< mu_worst <= mu_max [-]
+  double tau_max = 0.0;          ///< tau_peak <= tau_max [N m] (+inf: none)
+  long max_failures = 0;         ///< failures <= max_failures
+  bool require_lyapunov = false; ///< lyapunov_violations == 0
+  double nu_design_max = 1.0;    ///< nu_design_worst <= nu_design_max (1: feasibility only)
+};
+TuneConstraints tune_constraints(const StudyConfig& study);
+
+/// Which constraints a gain set meets, and by how much it misses the others.
+struct ConstraintCheck {
+  bool mu = true, tau = true, failures = true, lyapunov = true, nu_design = true;
+  /// Sum of the relative excesses: (mu_worst/mu_max - 1)+ + (tau_peak/tau_max - 1)+ +
+  /// (failures - max_failures)+ / M + (required: lyapunov_violations / M) +
+  /// (nu_design_worst/nu_design_max - 1)+ when nu_design_max < 1; 0 when all are met.
+  double violation = 0.0;
+  bool all() const { return mu && tau && failures && lyapunov && nu_design; }
+};
+ConstraintCheck check_constraints(const TuneObjectives& o, const TuneConstraints& c, long samples);
+
+struct Recommendation {
+  long index = -1;    ///< recommended gain set, -1 when none meets the constraints
+  long closest = -1;  ///< without a feasible set: the least violation (then objective, then index)
+  long feasible = 0;  ///< gain sets meeting the constraints
+  std::string reason; ///< one line saying why
+};
+
+/// Least `objective` among the feasible gain sets (ties: lowest index).
+Recommendation recommend(const std::vector<TuneObjectives>& objectives, const TuneConstraints& c,
+                         TuneObjective objective, long samples);
+
+/// "mu_worst <= 0.4, tau_peak <= 100 N m, failures <= 0, lyapunov_violations = 0".
+std::string describe(const TuneConstraints& c);
+
+} // namespace bipedmc

@@ -1,0 +1,181 @@
+#include "tune/tune_sweep.hpp"
+
+#include <omp.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+
+#include "campaign/campaign_file.hpp"
+#include "campaign/campaign_runner.hpp"
+#include "campaign/progress.hpp"
+#include "campaign/sample_evaluation.hpp"
+#include "io/study_file.hpp"
+#include "tune/pareto.hpp"
+#include "tune/tune_file.hpp"
+
+namespace bipedmc {
+
+namespace {
+
+/// Largest grid the tune command accepts (G x M simulations must stay affordable).
+constexpr long kMaxGridPoints = 1000000;
+
+std::string file_of(const StudyConfig& study) {
+  return study.source_path.empty() ? study.name : study.source_path;
+}
+
+long gain_set_count(const StudyConfig& study, const TuneOptions& options) {
+  return options.gain_sets > 0 ? options.gain_sets : study.tune.gain_sets;
+}
+
+} // namespace
+
+long TuneSweep::pending() const {
+  long n = 0;
+  for (const TuneRow& r : rows)
+    n += r.status < 0;
+  return n;
+}
+
+void validate_tune(const StudyConfig& study, const TuneOptions& options) {
+  const TuneConfig& t = study.tune;
+  const std::string file = file_of(study);
+  if (study.controller.alpha_from_epsilon && (t.alpha_scale.lo != 1.0 || t.alpha_scale.hi != 1.0))
+    throw StudyError(file, "tune.alpha_scale",
+                     "alpha comes from (21) (controller.alpha_from_epsilon = true): scale epsilon with "
+                     "tune.epsilon_scale instead");
+  if (!study.controller.alpha_from_epsilon && (t.epsilon_scale.lo != 1.0 || t.epsilon_scale.hi != 1.0))
+    throw StudyError(
+        file, "tune.epsilon_scale",
+        "epsilon only sets alpha through (21), which needs controller.alpha_from_epsilon = true; "
+        "scale alpha with tune.alpha_scale instead");
+  const std::vector<int> varied = varied_factors(t);
+  if (varied.empty())
+    throw StudyError(file, "tune",
+                     "no gain factor is varied: give at least one of lambda_scale, sigma_scale, eta_scale, "
+                     "epsilon_scale, alpha_scale as [lo, hi] with lo < hi");
+  if (t.design == GainDesign::kGrid) {
+    if (options.gain_sets > 0)
+      throw StudyError(file, "tune.design",
+                       "--gain-sets applies to design = \"lhs\"; a grid has grid_points^k gain sets");
+    double points = 1.0;
+    for (size_t d = 0; d < varied.size(); ++d)
+      points *= t.grid_points;
+    if (points > static_cast<double>(kMaxGridPoints))
+      throw StudyError(file, "tune.grid_points",
+                       "the grid has " + std::to_string(static_cast<long long>(points)) +
+                           " gain sets, more than " + std::to_string(kMaxGridPoints));
+  } else if (gain_set_count(study, options) > (1L << 40)) {
+    throw StudyError(file, "tune.gain_sets", "must be <= 2^40");
+  }
+}
+
+TuneSweep plan_sweep(const StudyConfig& study, const TuneOptions& options) {
+  validate_tune(study, options);
+  TuneSweep s;
+  s.gain_sets = design_gain_sets(study.tune, options.gain_sets);
+  for (const GainSet& g : s.gain_sets)
+    s.controllers.push_back(apply_gain_set(study.controller, g));
+  s.samples = options.samples > 0 ? options.samples : study.tune.samples;
+  // Common random numbers: the campaign's sampler, N = M; gain set g runs sample j on exactly
+  // sampler.sample(j), computed once here.
+  const Sampler sampler(study.campaign.design, study.uncertainty, s.samples, study.campaign.seed);
+  s.perturbations.reserve(static_cast<size_t>(s.samples));
+  for (long j = 0; j < s.samples; ++j)
+    s.perturbations.push_back(sampler.sample(j));
+  s.rows.assign(static_cast<size_t>(s.size() * s.samples), TuneRow{});
+  s.tracking_scale = study.tune.tracking_scale;
+  s.constraints = tune_constraints(study);
+  s.objective = tune_objective(study.tune.objective);
+  for (const std::string& name : study.tune.pareto)
+    s.pareto_objectives.push_back(tune_objective(name));
+  return s;
+}
+
+StudyConfig study_for_gain_set(const StudyConfig& study, const TuneSweep& sweep, long g) {
+  StudyConfig s = study;
+  s.controller = sweep.controllers[static_cast<size_t>(g)];
+  return s;
+}
+
+long evaluate_sweep(const StudyConfig& study, TuneSweep& sweep, int threads,
+                    const std::function<void(long, long)>& tick) {
+  std::vector<StudyConfig> studies;
+  for (long g = 0; g < sweep.size(); ++g)
+    studies.push_back(study_for_gain_set(study, sweep, g));
+  std::vector<long> todo;
+  for (long k = 0; k < static_cast<long>(sweep.rows.size()); ++k) {
+    if (sweep.rows[static_cast<size_t>(k)].status < 0) todo.push_back(k);
+  }
+  const long n = static_cast<long>(todo.size());
+  const long m = sweep.samples;
+  std::atomic<long> finished{0}, failed{0};
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (long t = 0; t < n; ++t) {
+    if (g_stop_signal.load() != 0) continue; // stop: what has not started stays pending
+    const long k = todo[static_cast<size_t>(t)];
+    const long g = k / m, j = k % m;
+    std::string message;
+    const SampleMetrics metrics = evaluate_sample(studies[static_cast<size_t>(g)],
+                                                  sweep.perturbations[static_cast<size_t>(j)], message);
+    sweep.rows[static_cast<size_t>(k)] = tune_row_of(metrics);
+    failed += metrics.status != SimStatus::kOk;
+    ++finished;
+    if (tick && omp_get_thread_num() == 0) tick(finished.load(), failed.load());
+  }
+  return finished.load();
+}
+
+void finish_sweep(TuneSweep& sweep) {
+  if (sweep.pending() > 0) throw std::logic_error("finish_sweep: pairs are pending");
+  const long g_count = sweep.size(), m = sweep.samples;
+  sweep.objectives.clear();
+  std::vector<std::vector<double>> points;
+  for (long g = 0; g < g_count; ++g) {
+    const std::vector<TuneRow> rows(sweep.rows.begin() + g * m, sweep.rows.begin() + (g + 1) * m);
+    sweep.objectives.push_back(compute_objectives(rows, sweep.tracking_scale));
+    std::vector<double> p;
+    for (int k : sweep.pareto_objectives)
+      p.push_back(sweep.objectives.back()[static_cast<size_t>(k)]);
+    points.push_back(p);
+  }
+  sweep.pareto = pareto_set(points);
+  sweep.recommendation = recommend(sweep.objectives, sweep.constraints, sweep.objective, m);
+  sweep.complete = true;
+}
+
+TuneSweep run_tune(const StudyConfig& study, const TuneOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  StopSignalGuard signals; // before any file exists: a signal stops the run cleanly
+  TuneSweep sweep = plan_sweep(study, options);
+  if (options.resume) {
+    read_tune_rows(options.out, study, sweep); // refuses another sweep
+  } else if (!options.force && std::filesystem::exists(options.out)) {
+    throw CampaignRefused(options.out + " exists: use --resume to complete it or --force to replace it");
+  }
+  sweep.threads = options.threads > 0          ? options.threads
+                  : study.campaign.threads > 0 ? study.campaign.threads
+                                               : omp_get_max_threads();
+  const std::vector<TuneRow> before = sweep.rows;
+  Progress progress(sweep.pending(), options.progress);
+  sweep.computed = evaluate_sweep(study, sweep, sweep.threads, [&](long finished, long failed) {
+    progress.update(finished, failed);
+    if (options.tick) options.tick(finished, failed);
+  });
+  long failed_now = 0;
+  sweep.failed = 0;
+  for (size_t k = 0; k < sweep.rows.size(); ++k) {
+    const bool failed = sweep.rows[k].status > 0;
+    sweep.failed += failed;
+    failed_now += failed && before[k].status < 0;
+  }
+  progress.finish(sweep.computed, failed_now);
+  sweep.signal = g_stop_signal.load();
+  if (sweep.pending() == 0) finish_sweep(sweep);
+  sweep.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  write_tune_file(options.out, study, sweep);
+  return sweep;
+}
+
+} // namespace bipedmc
