@@ -715,7 +715,8 @@ TEST_F(TuneDir, CommandLinePrintsTheTableAndTheRecommendation) {
   EXPECT_NE(out.find("recommended     gain set"), std::string::npos) << out;
   EXPECT_NE(out.find("pareto set"), std::string::npos) << out;
   EXPECT_NE(out.find("lambda_scale"), std::string::npos) << out;
-  EXPECT_NE(err.find("progress"), std::string::npos) << err; // plain progress lines (not a terminal)
+  EXPECT_NE(err.find("progress: "), std::string::npos) << err;     // plain progress lines (not a terminal)
+  EXPECT_NE(err.find(" simulations ("), std::string::npos) << err; // it counts (gain set, sample) pairs
   EXPECT_TRUE(fs::exists(path("t.json")));
   // An existing file is not replaced without --force (exit 2), with --force it is.
   EXPECT_EQ(run("tune " + study + " --out " + path("t.h5") + " --quiet", nullptr, &err), 2);

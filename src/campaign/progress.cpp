@@ -7,8 +7,8 @@
 
 namespace bipedmc {
 
-Progress::Progress(long total, bool enabled, std::FILE* out)
-    : total_(total), enabled_(enabled), tty_(isatty(fileno(out)) != 0), out_(out),
+Progress::Progress(long total, bool enabled, std::FILE* out, const char* unit)
+    : total_(total), enabled_(enabled), tty_(isatty(fileno(out)) != 0), out_(out), unit_(unit),
       start_(std::chrono::steady_clock::now()), last_(start_) {}
 
 void Progress::update(long done, long failed) {
@@ -32,9 +32,8 @@ void Progress::print(long done, long failed, bool final) {
   const double eta = rate > 0.0 ? static_cast<double>(total_ - done) / rate : 0.0;
   const double frac = total_ > 0 ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
   char line[256];
-  std::snprintf(line, sizeof line,
-                "%ld/%ld samples (%.1f%%), %.1f samples/s, %ld failed, elapsed %.0f s, ETA %.0f s", done,
-                total_, 100.0 * frac, rate, failed, elapsed, eta);
+  std::snprintf(line, sizeof line, "%ld/%ld %s (%.1f%%), %.1f %s/s, %ld failed, elapsed %.0f s, ETA %.0f s",
+                done, total_, unit_, 100.0 * frac, rate, unit_, failed, elapsed, eta);
   if (tty_) {
     constexpr int kWidth = 30;
     const int filled = static_cast<int>(std::floor(frac * kWidth));

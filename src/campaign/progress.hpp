@@ -8,8 +8,9 @@ namespace bipedmc {
 
 class Progress {
 public:
-  /// total: samples this run must compute; `enabled` false prints nothing.
-  Progress(long total, bool enabled, std::FILE* out = stderr);
+  /// total: items this run must compute; `enabled` false prints nothing; `unit` names the
+  /// items in the output ("samples" for a campaign, "simulations" for a tune sweep).
+  Progress(long total, bool enabled, std::FILE* out = stderr, const char* unit = "samples");
   /// done samples so far (of this run), failed among them.
   void update(long done, long failed);
   void finish(long done, long failed);
@@ -20,6 +21,7 @@ private:
   bool enabled_;
   bool tty_;
   std::FILE* out_;
+  const char* unit_;
   std::chrono::steady_clock::time_point start_, last_;
 };
 

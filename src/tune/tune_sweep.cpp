@@ -158,7 +158,7 @@ TuneSweep run_tune(const StudyConfig& study, const TuneOptions& options) {
                   : study.campaign.threads > 0 ? study.campaign.threads
                                                : omp_get_max_threads();
   const std::vector<TuneRow> before = sweep.rows;
-  Progress progress(sweep.pending(), options.progress);
+  Progress progress(sweep.pending(), options.progress, stderr, "simulations");
   sweep.computed = evaluate_sweep(study, sweep, sweep.threads, [&](long finished, long failed) {
     progress.update(finished, failed);
     if (options.tick) options.tick(finished, failed);
