@@ -168,6 +168,32 @@ TEST_F(CampaignTest, ResumeKeepsTheShardItWasStartedWith) {
   EXPECT_EQ(run(same).exit_code, 0); // nothing left to do
 }
 
+TEST_F(CampaignTest, AFileOfAnotherMetricLayoutIsRefusedByResumeAndReportButCompared) {
+  const std::string study = paper_study();
+  const std::string a = path("new.h5"), old = path("old.h5");
+  const Args base{"campaign", study, "--samples", "8", "--threads", "2", "--quiet"};
+  Args ra = base, rb = base;
+  ra.insert(ra.end(), {"--out", a});
+  rb.insert(rb.end(), {"--out", old});
+  ASSERT_EQ(run(ra).exit_code, 0);
+  ASSERT_EQ(run(rb).exit_code, 0);
+  {
+    // What an older version wrote: another list of metric datasets.
+    H5File f = H5File::open(old, H5File::Access::kReadWrite);
+    f.root().write_string_attribute("metrics", "max_abs_e[3],mu_required");
+  }
+  Args resume = rb;
+  resume.push_back("--resume");
+  const Outcome o = run(resume);
+  EXPECT_EQ(o.exit_code, 2) << o.all();
+  EXPECT_NE(o.err.find("another set of metrics (max_abs_e[3],mu_required)"), std::string::npos) << o.all();
+  const Outcome rep = run({"report", old, "--no-search"});
+  EXPECT_EQ(rep.exit_code, 2) << rep.all();
+  EXPECT_NE(rep.err.find("run the campaign again to report on it"), std::string::npos) << rep.all();
+  const Outcome cmp = run({"compare", a, old});
+  EXPECT_EQ(cmp.exit_code, 0) << cmp.all(); // same samples, same results: "same"
+}
+
 TEST_F(CampaignTest, MergeRefusesShardsOfAnotherSeedOrAnExistingOutput) {
   const std::string study = paper_study();
   const std::string a = path("seed_default.h5"), b = path("seed_99.h5");

@@ -52,6 +52,15 @@ struct CampaignData {
 CampaignData load(const std::string& path) {
   CampaignData d;
   const CampaignFile f = CampaignFile::open_read(path);
+  {
+    const H5Group root = f.file().root();
+    const std::string layout = root.has_attribute("metrics") ? root.read_string_attribute("metrics") : "";
+    if (layout != metric_layout()) {
+      throw CampaignMismatch(path + " was written by a bipedmc with another set of metrics (" +
+                             (layout.empty() ? std::string("before the metric list was recorded") : layout) +
+                             "): run the campaign again to report on it (compare still reads it)");
+    }
+  }
   d.n = f.samples();
   d.id = f.identity();
   d.status = f.read_all_status();
