@@ -7,6 +7,8 @@
 // The binary runs as a child process (posix_spawn, stdout and stderr to files) so that it can
 // be signalled.  Studies are studies/paper.toml with `[campaign] block = 8` (and a few keys
 // changed), N small: one paper sample costs ~25-40 ms of one core.
+#include <nlohmann/json.hpp>
+
 #include "campaign_test_util.hpp"
 
 namespace bipedmc {
@@ -720,6 +722,32 @@ TEST_F(CampaignTest, ProgressGoesToStderrAsPlainLinesUnlessQuiet) {
 
 namespace bipedmc {
 namespace {
+
+TEST_F(CampaignTest, ReportComparesTheRequiredFrictionWithTheComBound) {
+  // A box of 1e-9 relative errors: the controller's model is the plant's to rounding, so the
+  // friction-optimal split needs exactly the CoM bound, and the paper's pseudo-inverse does not.
+  std::string text = paper_text();
+  for (const char* group : {"m", "I", "l", "d"})
+    text = with_key(text, "uncertainty", group, "1e-9");
+  text = with_key(text, "campaign", "samples", "4");
+  const auto excess = [&](const std::string& distribution) {
+    const std::string name = "exact_" + distribution;
+    const std::string study =
+        study_file(name, with_key(text, "controller", "distribution", "\"" + distribution + "\""));
+    const std::string out = path(name + ".h5");
+    const Outcome c = run({"campaign", study, "--quiet", "--out", out});
+    EXPECT_EQ(c.exit_code, 0) << c.all();
+    const Outcome r = run({"report", out, "--no-search"});
+    EXPECT_EQ(r.exit_code, 0) << r.all();
+    EXPECT_NE(r.out.find("## Friction"), std::string::npos) << r.all();
+    const nlohmann::json j = nlohmann::json::parse(slurp(path(name + ".report.json")));
+    EXPECT_EQ(j["friction"]["distribution"], distribution);
+    EXPECT_EQ(j["friction"]["n"], 4);
+    return j["friction"]["excess_over_bound_worst"].get<double>();
+  };
+  EXPECT_LT(std::abs(excess("friction_optimal")), 1e-6);
+  EXPECT_GT(excess("pseudo_inverse"), 0.5); // the paper's split needs more than twice the bound
+}
 
 TEST_F(CampaignTest, ReportOfACampaignWithoutCompleteTrajectoryStatesThatNothingIsEstimated) {
   const std::string study = study_file(

@@ -343,6 +343,39 @@ json make_report(const std::string& campaign_file, const ReportOptions& options)
                         {"k_min_realized", num(kmin)},
                         {"k_min_design", d.study.controller.k_min},
                         {"margin_held_but_left_boundary_layer", left_layer}};
+  // Friction: what the feet need against what the centre-of-mass motion alone imposes.
+  {
+    std::vector<double> mu, bound, excess;
+    for (long i : complete) {
+      const double m = d.at(kMuRequired, i), b = d.at(kMuComBound, i);
+      if (!std::isfinite(m) || !std::isfinite(b)) continue;
+      mu.push_back(m);
+      bound.push_back(b);
+      if (b > 0.0) excess.push_back(m / b - 1.0);
+    }
+    const auto median = [](std::vector<double> v) {
+      if (v.empty()) return json("nan");
+      const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+      std::nth_element(v.begin(), mid, v.end());
+      if (v.size() % 2 == 1) return json(*mid);
+      return json(0.5 * (*mid + *std::max_element(v.begin(), mid)));
+    };
+    const auto worst = [](const std::vector<double>& v) {
+      return v.empty() ? json("nan") : json(*std::max_element(v.begin(), v.end()));
+    };
+    report["friction"] = {
+        {"distribution", to_string(d.study.controller.distribution)},
+        {"n", mu.size()},
+        {"mu_required_median", median(mu)},
+        {"mu_required_worst", worst(mu)},
+        {"mu_com_bound_median", median(bound)},
+        {"mu_com_bound_worst", worst(bound)},
+        {"excess_over_bound_median", median(excess)},
+        {"excess_over_bound_worst", worst(excess)},
+        {"statement",
+         "mu_com_bound = |F_x| / F_y of the total ground force M (a_com - g): no split of the load "
+         "between the feet can need less (src/control/README.md)"}};
+  }
   if (options.search) report["worst_case_search"] = search_json(d, complete, options);
   return report;
 }
@@ -414,6 +447,25 @@ std::string report_markdown(const json& r) {
              : " " + ly["margin_held_but_left_boundary_layer"].dump())
      << "\n\n";
 
+  if (r.contains("friction")) {
+    const json& fr = r["friction"];
+    md << "## Friction\n\n";
+    md << "- torque distribution: " << fr["distribution"].get<std::string>() << "\n";
+    md << "- required mu: median " << fmt(fr["mu_required_median"]) << ", worst "
+       << fmt(fr["mu_required_worst"]) << "\n";
+    md << "- centre-of-mass lower bound |F_x|/F_y of the total ground force (no split between the feet needs "
+          "less): median "
+       << fmt(fr["mu_com_bound_median"]) << ", worst " << fmt(fr["mu_com_bound_worst"]) << "\n";
+    md << "- required mu above that bound, per sample: median +"
+       << (fr["excess_over_bound_median"].is_number()
+               ? fmt(100.0 * fr["excess_over_bound_median"].get<double>(), 3)
+               : fmt(fr["excess_over_bound_median"]))
+       << " %, worst +"
+       << (fr["excess_over_bound_worst"].is_number()
+               ? fmt(100.0 * fr["excess_over_bound_worst"].get<double>(), 3)
+               : fmt(fr["excess_over_bound_worst"]))
+       << " % (distribution = \"friction_optimal\" plans the split to meet it)\n\n";
+  }
   md << "## Sensitivity (partial rank correlation, top 5 per metric)\n\n| metric | most influential "
         "parameters (PRCC) |\n|---|---|\n";
   for (const auto& [name, s] : r["sensitivity"].items()) {
