@@ -75,6 +75,8 @@ void expect_config_eq(const StudyConfig& a, const StudyConfig& b) {
   expect_vec_eq(a.controller.epsilon, b.controller.epsilon);
   EXPECT_DOUBLE_EQ(a.controller.k_min, b.controller.k_min);
   EXPECT_EQ(a.controller.switching, b.controller.switching);
+  EXPECT_EQ(a.controller.distribution, b.controller.distribution);
+  EXPECT_DOUBLE_EQ(a.controller.min_load_share, b.controller.min_load_share);
   EXPECT_EQ(a.controller.alpha_from_epsilon, b.controller.alpha_from_epsilon);
   EXPECT_DOUBLE_EQ(a.controller.alpha_safety, b.controller.alpha_safety);
   EXPECT_DOUBLE_EQ(a.reference.duration, b.reference.duration);
@@ -186,6 +188,8 @@ k_min = 1.5
 switching = "sign"
 alpha_from_epsilon = true
 alpha_safety = 1.5
+distribution = "friction_optimal"
+min_load_share = 0.25
 
 [reference]
 duration = 0.2
@@ -252,6 +256,8 @@ TEST(StudyFile, FullExampleReadsEveryKey) {
   expected.controller.switching = Switching::kSign;
   expected.controller.alpha_from_epsilon = true;
   expected.controller.alpha_safety = 1.5;
+  expected.controller.distribution = TorqueDistribution::kFrictionOptimal;
+  expected.controller.min_load_share = 0.25;
   expected.reference.duration = 0.2;
   expected.reference.x_h = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
   expected.reference.y_h = {0.45, 0.46, 0.01, 0.02, 0.03, 0.04};
@@ -463,6 +469,10 @@ const BadInput kBadInputs[] = {
     {"NegativeSigma", "[controller]\nsigma = -1\n", "controller.sigma", "must be >= 0"},
     {"NegativeEta", "[controller]\neta = -1\n", "controller.eta", "must be >= 0"},
     {"KMinZero", "[controller]\nk_min = 0\n", "controller.k_min", "must be in (0, 2]"},
+    {"LoadShareZero", "[controller]\nmin_load_share = 0\n", "controller.min_load_share",
+     "must be in (0, 0.5)"},
+    {"LoadShareHalf", "[controller]\nmin_load_share = 0.5\n", "controller.min_load_share",
+     "must be in (0, 0.5)"},
     {"AlphaSafetyOne", "[controller]\nalpha_safety = 1\n", "controller.alpha_safety", "must be > 1"},
     {"InfiniteInitialError", "[initial]\np_dot_error = inf\n", "initial.p_dot_error", "must be finite"},
     {"ZeroDuration", "[reference]\nduration = 0\n", "reference.duration", "must be > 0"},
@@ -499,6 +509,8 @@ const BadInput kBadInputs[] = {
     {"NegativeWorstCaseEvaluations", "[campaign]\nworst_case_evaluations = -3\n",
      "campaign.worst_case_evaluations", "must be >= 0, got -3"},
     // bad enum strings
+    {"BadDistribution", "[controller]\ndistribution = \"lsq\"\n", "controller.distribution",
+     "\"pseudo_inverse\", \"friction_optimal\", \"min_actuator_torque\", got \"lsq\""},
     {"BadSwitching", "[controller]\nswitching = \"sat\"\n", "controller.switching",
      "must be one of \"tanh\", \"sign\", got \"sat\""},
     {"BadMode", "[perturbation]\nmode = \"model\"\n", "perturbation.mode",

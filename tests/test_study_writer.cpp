@@ -190,7 +190,7 @@ StudyConfig awkward_study() {
   s.controller.k_min = 2.0;
   s.controller.switching = Switching::kSign;
   s.controller.distribution = TorqueDistribution::kMinActuatorTorque;
-  s.controller.min_load_share = 0.0;
+  s.controller.min_load_share = 5e-324; // the smallest value in (0, 0.5)
   s.perturbation.mode = UncertaintyMode::kPlantVariation;
   s.perturbation.errors.m << -0.4, -0.0, -0.1, -0.3, -0.2; // direction -1 with a zero magnitude
   s.perturbation.errors.l << 0.1, 0.0, 0.05, 0.1, 0.1;

@@ -60,7 +60,8 @@ struct ControllerConfig {
   double alpha_safety = 1.1;       ///< alpha = alpha_safety * (21)'s bound, > 1
   TorqueDistribution distribution = TorqueDistribution::kPseudoInverse;
   /// Smallest share of the total normal ground force each foot must carry under the
-  /// friction-optimal and min-actuator-torque distributions, in [0, 0.5) [-].
+  /// friction-optimal and min-actuator-torque distributions, in (0, 0.5): both planned normal
+  /// forces stay > 0 [-].
   double min_load_share = 0.05;
 };
 

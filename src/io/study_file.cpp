@@ -9,7 +9,7 @@
 //   [controller]   Lambda, alpha, epsilon (vec3, > 0), sigma (vec3, >= 0), eta (vec5, >= 0),
 //                  k_min in (0, 2], switching = "tanh" | "sign", alpha_from_epsilon (bool),
 //                  alpha_safety > 1, distribution = "pseudo_inverse" | "friction_optimal" |
-//                  "min_actuator_torque", min_load_share in [0, 0.5)
+//                  "min_actuator_torque", min_load_share in (0, 0.5)
 //   [reference]    duration > 0; x_h, y_h, theta_3: tables with any of
 //                  start, end, v_start, v_end, a_start, a_end
 //   [initial]      p_error, p_dot_error (vec3)
@@ -136,7 +136,7 @@ constexpr Interval kUnitFraction{0.0, 1.0, false, true}; ///< [0, 1), relative e
 constexpr Interval kKMin{0.0, 2.0, true, false};         ///< (0, 2]
 constexpr Interval kAboveOne{1.0, kInf, true, false};
 constexpr Interval kOpenUnit{0.0, 1.0, true, true};   ///< (0, 1), probabilities
-constexpr Interval kLoadShare{0.0, 0.5, false, true}; ///< [0, 0.5), share of the normal load per foot
+constexpr Interval kLoadShare{0.0, 0.5, true, true}; ///< (0, 0.5), share of the normal load per foot
 
 std::string type_name(const Value& v) {
   std::ostringstream out;
