@@ -1,5 +1,4 @@
 // The bipedmc executable end to end: exit statuses, messages, and what it leaves on disk.
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -8,46 +7,22 @@
 
 #include <gtest/gtest.h>
 
+#include "cli_test_util.hpp"
 #include "io/hdf5_file.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int status;
-  std::string output; // stdout and stderr
-};
+using bipedmc::test::CliRun;
+using bipedmc::test::run;
 
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(BIPEDMC_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe))
-    out.append(buf, n);
-  const int rc = pclose(pipe);
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
-}
-
-class CliTest : public ::testing::Test {
+class CliTest : public bipedmc::test::TempDirTest {
 protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("bipedmc_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
+  CliTest() : TempDirTest("bipedmc_cli") {}
   static std::string study(const std::string& name) {
     return std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml";
   }
-  fs::path dir_;
 };
 
 TEST_F(CliTest, SimulateWritesTheFileAndSucceeds) {

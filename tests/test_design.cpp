@@ -1,8 +1,6 @@
 // design/gain_design.hpp and `bipedmc design`: the Lyapunov design (20)-(21) over an uncertainty box.
-#include <sys/wait.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cli_test_util.hpp"
 #include "control/lyapunov_design.hpp"
 #include "design/gain_design.hpp"
 #include "io/study_file.hpp"
@@ -311,37 +310,12 @@ TEST(DesignStudyFile, OutOfRangeValuesNameTheKey) {
 
 // --- The command line ------------------------------------------------------------------------
 
-struct CliRun {
-  int status;
-  std::string output; // stdout and stderr
-};
+using test::CliRun;
+using test::run;
 
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(BIPEDMC_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe))
-    out.append(buf, n);
-  const int rc = pclose(pipe);
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
-}
-
-class DesignCli : public ::testing::Test {
+class DesignCli : public test::TempDirTest {
 protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("bipedmc_design_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-  fs::path dir_;
+  DesignCli() : TempDirTest("bipedmc_design") {}
 };
 
 TEST_F(DesignCli, WritesTheStudyAndTheJsonAndPrintsTheTable) {
