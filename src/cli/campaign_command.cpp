@@ -75,15 +75,8 @@ int run(const CampaignArgs& args) {
     summary = mpi ? run_campaign_mpi(study, opt) : run_campaign(study, opt);
   } catch (const MpiWorkerAbort& e) {
     return e.code(); // rank 0 printed why
-  } catch (const CampaignRefused& e) {
-    std::cerr << "bipedmc: refused: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "bipedmc: " << args.study << ": " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "bipedmc: " << e.what() << "\n";
-    return kExitIoError;
+  } catch (...) {
+    return report_run_error(args.study);
   }
   if (MpiSession::rank() != 0) return mpi_agree_exit_code(kExitOk);
   return mpi_agree_exit_code(report(summary, opt.out));

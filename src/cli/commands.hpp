@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -15,6 +16,11 @@ enum ExitCode : int {
   kExitBadInput = 2,  ///< bad command line or study file; no output touched
   kExitIoError = 3,   ///< the output could not be written
 };
+
+/// Call inside `catch (...)` around a long run (campaign, tune): prints the exception being
+/// handled as one line and returns its exit status: 2 for a study error, a refused file
+/// operation (CampaignRefused) or an invalid value of the study at `study_path`, 3 otherwise.
+int report_run_error(const std::string& study_path);
 
 /// Adds `simulate` to the app; the returned function runs it after parsing.
 std::function<int()> add_simulate_command(CLI::App& app);

@@ -215,18 +215,8 @@ int run(const TuneArgs& args) {
   TuneSweep sweep;
   try {
     sweep = run_tune(study, opt);
-  } catch (const StudyError& e) {
-    std::cerr << "bipedmc: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const CampaignRefused& e) {
-    std::cerr << "bipedmc: refused: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "bipedmc: " << args.study << ": " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "bipedmc: " << e.what() << "\n";
-    return kExitIoError;
+  } catch (...) {
+    return report_run_error(args.study);
   }
   if (!sweep.complete) {
     std::cerr << "bipedmc: interrupted by signal " << sweep.signal << " with " << sweep.pending() << " of "
