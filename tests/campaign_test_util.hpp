@@ -32,24 +32,19 @@
 #include "campaign/campaign_file.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "campaign/sampling.hpp"
+#include "cli_test_util.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/study_file.hpp"
-
-extern char** environ;
 
 namespace bipedmc {
 namespace {
 
 namespace fs = std::filesystem;
-using Args = std::vector<std::string>;
+using test::Args;
+using test::slurp;
 
 // ---------------------------------------------------------------------------------------
 // Files and study texts
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 void write_text(const fs::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::binary);
@@ -148,110 +143,14 @@ std::string study_file(const std::string& name, const std::string& text) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Running the binary
+// Running the binary (tests/cli_test_util.hpp)
 
-struct Outcome {
-  int exit_code = -1;  ///< exit status, -1 when killed by a signal
-  int term_signal = 0; ///< the signal that killed it, 0 when it exited
-  std::string out, err;
-  std::string all() const { return "stdout:\n" + out + "stderr:\n" + err; }
-};
-
-struct Child {
-  pid_t pid = -1;
-  fs::path out, err;
-};
-
-/// Starts BIPEDMC_BINARY with `args`: stdin /dev/null, stdout and stderr to files, SIGINT and
-/// SIGTERM at their default action and unblocked (whatever the test runner's are).
-Child start(const Args& args, const fs::path& log_stem, const Args& launcher = {}) {
-  Child c{-1, log_stem.string() + ".out", log_stem.string() + ".err"};
-  std::vector<std::string> strings = launcher; // e.g. mpirun -n 2 (launcher[0]: a full path)
-  strings.push_back(BIPEDMC_BINARY);
-  strings.insert(strings.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& s : strings)
-    argv.push_back(s.data());
-  argv.push_back(nullptr);
-
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 1, c.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, c.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  sigset_t defaults, mask;
-  sigemptyset(&defaults);
-  sigaddset(&defaults, SIGINT);
-  sigaddset(&defaults, SIGTERM);
-  sigemptyset(&mask);
-  posix_spawnattr_setsigdefault(&attr, &defaults);
-  posix_spawnattr_setsigmask(&attr, &mask);
-  short flags = POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK;
-  if (!launcher.empty()) {
-    // A launcher (mpirun) gets a session of its own: Open MPI puts every rank in a process
-    // group of its own, but they stay in the launcher's session, so kill_group() finds them.
-    flags |= POSIX_SPAWN_SETSID;
-  }
-  posix_spawnattr_setflags(&attr, flags);
-  const int rc = posix_spawn(&c.pid, argv[0], &actions, &attr, argv.data(), environ);
-  posix_spawnattr_destroy(&attr);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    ADD_FAILURE() << "cannot start " << BIPEDMC_BINARY << ": " << std::strerror(rc);
-    c.pid = -1;
-  }
-  return c;
-}
-
-/// Processes of session `sid` (field 6 of /proc/PID/stat).
-[[maybe_unused]] std::vector<pid_t> session_members(pid_t sid) {
-  std::vector<pid_t> pids;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string name = e.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream in(e.path() / "stat");
-    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const auto close = stat.rfind(')');
-    if (close == std::string::npos) continue;
-    std::istringstream fields(stat.substr(close + 2));
-    std::string state;
-    long ppid = 0, pgrp = 0, session = 0;
-    fields >> state >> ppid >> pgrp >> session;
-    if (session == sid && state != "Z") pids.push_back(static_cast<pid_t>(std::stol(name)));
-  }
-  return pids;
-}
-
-/// SIGKILL to a launcher started by start(..., launcher) and to every rank of its session,
-/// then waits until they are all gone.
-[[maybe_unused]] void kill_group(const Child& c) {
-  if (c.pid <= 0) return;
-  for (pid_t p : session_members(c.pid))
-    ::kill(p, SIGKILL);
-  int status = 0;
-  ::waitpid(c.pid, &status, 0);
-  for (int k = 0; k < 200 && !session_members(c.pid).empty(); ++k)
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-}
-
-Outcome finish(const Child& c) {
-  Outcome o;
-  if (c.pid <= 0) return o;
-  int status = 0;
-  while (::waitpid(c.pid, &status, 0) < 0) {
-    if (errno != EINTR) {
-      ADD_FAILURE() << "waitpid: " << std::strerror(errno);
-      return o;
-    }
-  }
-  if (WIFEXITED(status)) o.exit_code = WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) o.term_signal = WTERMSIG(status);
-  o.out = slurp(c.out);
-  o.err = slurp(c.err);
-  return o;
-}
+using test::Child;
+using test::finish;
+using test::kill_group;
+using test::Outcome;
+using test::session_members;
+using test::start;
 
 std::string quoted(const Args& args) {
   std::string s = "bipedmc";

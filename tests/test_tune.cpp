@@ -6,9 +6,7 @@
 //
 // Studies are studies/paper.toml plus a [tune] section; G and M are tiny (one paper sample costs
 // ~4 ms of one core).
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -32,6 +30,7 @@
 #include "campaign/campaign_runner.hpp"
 #include "campaign/sample_evaluation.hpp"
 #include "campaign/sampling.hpp"
+#include "cli_test_util.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/study_file.hpp"
 #include "tune/gain_sets.hpp"
@@ -41,18 +40,13 @@
 #include "tune/tune_objectives.hpp"
 #include "tune/tune_sweep.hpp"
 
-extern char** environ;
-
 namespace bipedmc {
 namespace {
 
 namespace fs = std::filesystem;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+using test::slurp;
 
 /// studies/paper.toml (no [tune] of its own) with `tune` as its [tune] section.
 std::string tune_text(const std::string& tune) {
@@ -655,35 +649,15 @@ TEST_F(TuneDir, SigintKeepsAValidPartialFileThatResumeCompletes) {
                                                              "gain_sets = 8\n"
                                                              "samples = 64\n"));
   const std::string out = path("sig.h5");
-  std::vector<std::string> args = {BIPEDMC_BINARY, "tune", study, "--out", out, "--threads", "2", "--quiet"};
-  std::vector<char*> argv;
-  for (std::string& a : args)
-    argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, path("sig.err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  sigset_t defaults, mask;
-  sigemptyset(&defaults);
-  sigaddset(&defaults, SIGINT);
-  sigemptyset(&mask);
-  posix_spawnattr_setsigdefault(&attr, &defaults);
-  posix_spawnattr_setsigmask(&attr, &mask);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
-  pid_t pid = -1;
-  ASSERT_EQ(posix_spawn(&pid, argv[0], &actions, &attr, argv.data(), environ), 0);
-  posix_spawnattr_destroy(&attr);
-  posix_spawn_file_actions_destroy(&actions);
+  const test::Child child =
+      test::start({"tune", study, "--out", out, "--threads", "2", "--quiet"}, path("sig"));
+  ASSERT_GT(child.pid, 0); // started (never kill(-1, ...))
   ::usleep(400000);
-  ::kill(pid, SIGINT);
-  int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
-  ASSERT_EQ(WEXITSTATUS(status), 128 + SIGINT) << slurp(path("sig.err"));
-  EXPECT_NE(slurp(path("sig.err")).find("--resume"), std::string::npos);
+  ::kill(child.pid, SIGINT);
+  const test::Outcome o = test::finish(child);
+  ASSERT_EQ(o.term_signal, 0) << "killed by signal " << o.term_signal;
+  ASSERT_EQ(o.exit_code, 128 + SIGINT) << o.err;
+  EXPECT_NE(o.err.find("--resume"), std::string::npos);
   EXPECT_FALSE(fs::exists(out + ".tmp"));
   long pending = 0;
   {
