@@ -33,4 +33,12 @@ const char* to_string(BoundSide s) {
   return s == BoundSide::kSymmetric ? "symmetric" : "one_sided";
 }
 
+const char* to_string(GainDesign d) {
+  switch (d) {
+  case GainDesign::kGrid: return "grid";
+  case GainDesign::kLatinHypercube: return "lhs";
+  }
+  return "unknown";
+}
+
 } // namespace bipedmc

@@ -157,6 +157,7 @@ enum class GainDesign {
   kGrid,           ///< full factorial of grid_points levels per varied factor
   kLatinHypercube, ///< gain_sets points, one per stratum of every varied factor
 };
+const char* to_string(GainDesign d); ///< "grid", "lhs": the [tune] design key's values
 
 /// Range [lo, hi] of a scale factor applied to a base [controller] vector; lo == hi fixes it.
 struct ScaleRange {

@@ -222,7 +222,7 @@ std::string format_study_toml(const StudyConfig& s, const std::string& header) {
 
   const TuneConfig& g = s.tune;
   t.section("tune");
-  t.line("design", format_toml_string(g.design == GainDesign::kGrid ? "grid" : "lhs"));
+  t.line("design", format_toml_string(to_string(g.design)));
   t.integer("gain_sets", g.gain_sets);
   t.integer("grid_points", g.grid_points);
   t.line("spacing", format_toml_string(g.log_spacing ? "log" : "linear"));

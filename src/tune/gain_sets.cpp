@@ -11,14 +11,6 @@ namespace bipedmc {
 const std::array<const char*, kNumGainFactors> kGainFactorNames = {"lambda_scale", "sigma_scale", "eta_scale",
                                                                    "epsilon_scale", "alpha_scale"};
 
-const char* to_string(GainDesign d) {
-  switch (d) {
-  case GainDesign::kGrid: return "grid";
-  case GainDesign::kLatinHypercube: return "lhs";
-  }
-  return "unknown";
-}
-
 const ScaleRange& factor_range(const TuneConfig& tune, GainFactor f) {
   switch (f) {
   case kLambdaScale: return tune.lambda_scale;

@@ -16,8 +16,6 @@ enum GainFactor : int { kLambdaScale, kSigmaScale, kEtaScale, kEpsilonScale, kAl
 /// "lambda_scale", "sigma_scale", "eta_scale", "epsilon_scale", "alpha_scale" (the [tune] keys).
 extern const std::array<const char*, kNumGainFactors> kGainFactorNames;
 
-const char* to_string(GainDesign d);
-
 /// The range of factor f in a tune config.
 const ScaleRange& factor_range(const TuneConfig& tune, GainFactor f);
 
