@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
+#include "control/sliding_mode_controller.hpp"
 #include "model/contact.hpp"
 
 namespace bipedmc {
@@ -61,8 +62,6 @@ Vec5 distribute_torque(TorqueDistribution distribution, double min_load_share, c
                        const Vec3& p_ddot_cmd, DistributionInfo* info) {
   // Motion rows (13): C T = C H + p_ddot_cmd - B p_dot.
   const Vec3 f_motion = rd.C * rd.h + p_ddot_cmd - rd.B * p_dot;
-  const Mat3 CCt = rd.C * rd.C.transpose();
-  const Vec5 T_pinv = rd.h + rd.C.transpose() * CCt.llt().solve(p_ddot_cmd - rd.B * p_dot);
 
   const Vec2 F = total_ground_force(model, rd, theta, theta_dot, p_ddot_cmd);
   const FrontForceMap front = front_force_map(rd, p_dot);
@@ -75,7 +74,8 @@ Vec5 distribute_torque(TorqueDistribution distribution, double min_load_share, c
     }
     return T;
   };
-  if (distribution == TorqueDistribution::kPseudoInverse || !(F.y() > 0.0)) return record(T_pinv, false);
+  if (distribution == TorqueDistribution::kPseudoInverse || !(F.y() > 0.0))
+    return record(Vec5(rd.h + pseudo_inverse_apply(rd.C, p_ddot_cmd - rd.B * p_dot)), false);
 
   const Mat5 P = actuated_to_generalized();
   const double lo = min_load_share, hi = 1.0 - min_load_share;
