@@ -52,12 +52,7 @@ int report(const CampaignSummary& summary, const std::string& out);
 
 int run(const CampaignArgs& args) {
   StudyConfig study;
-  try {
-    study = load_study(args.study);
-  } catch (const StudyError& e) {
-    std::cerr << "bipedmc: " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  if (!load_study_or_report(args.study, study)) return kExitBadInput;
   CampaignOptions opt = args.options;
   if (opt.resume && opt.force) {
     std::cerr << "bipedmc: --resume and --force exclude each other\n";

@@ -7,6 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "config/study_config.hpp"
+
 namespace bipedmc::cli {
 
 /// Exit statuses shared by every sub-command.
@@ -16,6 +18,10 @@ enum ExitCode : int {
   kExitBadInput = 2,  ///< bad command line or study file; no output touched
   kExitIoError = 3,   ///< the output could not be written
 };
+
+/// Reads the study file at `path` into `study`; on a StudyError prints its one-line message
+/// (file and key) and returns false, for the caller to exit with kExitBadInput.
+bool load_study_or_report(const std::string& path, StudyConfig& study);
 
 /// Call inside `catch (...)` around a long run (campaign, tune): prints the exception being
 /// handled as one line and returns its exit status: 2 for a study error, a refused file

@@ -172,12 +172,7 @@ bool write_atomically(const std::string& path, const std::string& text, std::str
 
 int run(const DesignArgs& args) {
   StudyConfig study;
-  try {
-    study = load_study(args.study);
-  } catch (const StudyError& e) {
-    std::cerr << "bipedmc: " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  if (!load_study_or_report(args.study, study)) return kExitBadInput;
   const int threads = args.threads > 0 ? args.threads : study.campaign.threads;
   GainDesignResult r;
   Vec3 study_nu;

@@ -53,12 +53,7 @@ void print_summary(const SimulationResult& r, const std::string& out) {
 
 int run_simulate(const SimulateOptions& opt) {
   StudyConfig study;
-  try {
-    study = load_study(opt.study);
-  } catch (const StudyError& e) {
-    std::cerr << "bipedmc: " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  if (!load_study_or_report(opt.study, study)) return kExitBadInput;
   const std::string out =
       opt.out.empty() ? std::filesystem::path(opt.study).stem().string() + "_simulate.h5" : opt.out;
   SimulationResult result;

@@ -1,4 +1,4 @@
-// The exit status of an exception that ended a long run (src/cli/commands.hpp).
+// What the sub-commands share in reporting bad input and failed runs (src/cli/commands.hpp).
 #include <exception>
 #include <iostream>
 #include <stdexcept>
@@ -8,6 +8,16 @@
 #include "io/study_file.hpp"
 
 namespace bipedmc::cli {
+
+bool load_study_or_report(const std::string& path, StudyConfig& study) {
+  try {
+    study = load_study(path);
+    return true;
+  } catch (const StudyError& e) {
+    std::cerr << "bipedmc: " << e.what() << "\n";
+    return false;
+  }
+}
 
 int report_run_error(const std::string& study_path) {
   try {
