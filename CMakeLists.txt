@@ -27,6 +27,7 @@ file(GLOB_RECURSE BIPEDMC_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/control/*.cpp
      ${PROJECT_SOURCE_DIR}/src/reference/*.cpp
      ${PROJECT_SOURCE_DIR}/src/sim/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/uq/*.cpp
      ${PROJECT_SOURCE_DIR}/src/io/*.cpp
      ${PROJECT_SOURCE_DIR}/src/campaign/*.cpp
      ${PROJECT_SOURCE_DIR}/src/design/*.cpp

@@ -112,7 +112,7 @@ TEST(ClosedLoop, UnreachableReferenceIsReportedNotNaN) {
   st.controller.alpha_from_epsilon = false; // the design itself would refuse the reference
   const SimulationSetup setup{make_model(st.robot), make_model(st.robot), st.controller, Vec3::Zero(),
                               DspReference(st.reference)};
-  const SimulationResult r = simulate(st, setup, st.initial);
+  const SimulationResult r = simulate(setup, st.initial, st.integrator);
   EXPECT_EQ(r.status, SimStatus::kUnreachable);
   EXPECT_NE(r.message.find("cannot reach"), std::string::npos) << r.message;
   EXPECT_GT(r.t.size(), 0);

@@ -61,7 +61,7 @@ TEST(Design, AlphaMatchesEquation21ByHand) {
   StudyConfig study = paper_study("nu_target = 0.8\n");
   study.controller.epsilon = Vec3(0.02, 0.04, 0.05);
   study.controller.alpha_safety = 1.25;
-  const GainDesignResult r = design_gains(study, 2);
+  const GainDesignResult r = design_gains(study, study.design, 2);
   const double ln9 = 2.1972245773362196; // ln 9
   const Vec3 by_hand(1.25 * ln9 / 0.04, 1.25 * ln9 / 0.08, 1.25 * ln9 / 0.10);
   for (int i = 0; i < kNumCoords; ++i) {
@@ -112,7 +112,7 @@ TEST(Design, ZeroBoxGivesZeroUncertaintyAndUnitKMin) {
   // No uncertainty: the estimate is the plant, Delta_D = 0 and C C_hat^- = I (the known answer).
   StudyConfig study = paper_study("k_min_margin = 1.0\neta_margin = 1.0\n");
   study.uncertainty.bound = RelativeErrors{};
-  const GainDesignResult r = design_gains(study, 2);
+  const GainDesignResult r = design_gains(study, study.design, 2);
   for (int k = 0; k < kNumLinks; ++k)
     EXPECT_LE(r.worst[static_cast<size_t>(kTargetDeltaD + k)].searched, 1e-9) << k;
   EXPECT_NEAR(r.k_min, 1.0, 1e-12);
@@ -125,12 +125,12 @@ TEST(Design, ZeroBoxGivesZeroUncertaintyAndUnitKMin) {
 
 TEST(Design, SigmaMakesTheLargestNuExactlyTheTarget) {
   const StudyConfig study = paper_study();
-  const GainDesignResult r = design_gains(study, 2);
+  const GainDesignResult r = design_gains(study, study.design, 2);
   ASSERT_FALSE(r.sigma_kept);
   // Re-evaluate nu of (20) with the written gains, independently of the design code: over every box
   // sample and every searched worst point, as max_nu_along_reference does for `simulate`.
   const DspReference reference(study.reference);
-  const Sampler sampler = design_sampler(study);
+  const Sampler sampler = design_sampler(study, study.design);
   const auto nu_at = [&](const std::array<double, kNumSampled>& v) {
     const BipedModel estimate = make_model(perturbed(study.robot, relative_errors_of(v)));
     return max_nu_along_reference(estimate, r.controller, reference, study.design.reference_points);
@@ -152,7 +152,7 @@ TEST(Design, SigmaMakesTheLargestNuExactlyTheTarget) {
 
 TEST(Design, DesignedGainsWrittenBackReadTheSame) {
   const StudyConfig study = paper_study();
-  const GainDesignResult r = design_gains(study, 2);
+  const GainDesignResult r = design_gains(study, study.design, 2);
   StudyConfig designed = study;
   designed.controller = r.controller;
   const StudyConfig back = parse_study(format_study_toml(designed, "test"), "designed.toml");
@@ -162,7 +162,7 @@ TEST(Design, DesignedGainsWrittenBackReadTheSame) {
   EXPECT_EQ(bits(back.controller.k_min), bits(r.k_min));
   EXPECT_FALSE(back.controller.alpha_from_epsilon);
   // The box and the [design] section come back too: designing again gives the same numbers.
-  const GainDesignResult again = design_gains(back, 1);
+  const GainDesignResult again = design_gains(back, back.design, 1);
   expect_bitwise(again.eta, r.eta, "eta (again)");
   expect_bitwise(again.alpha, r.alpha, "alpha (again)");
   // The simulation of the written study uses exactly these gains (alpha not recomputed by (21)).
@@ -171,9 +171,9 @@ TEST(Design, DesignedGainsWrittenBackReadTheSame) {
 
 TEST(Design, EtaCoversEverySampleAndTheSearchOnlyWorsens) {
   const StudyConfig study = paper_study();
-  const GainDesignResult r = design_gains(study, 2);
+  const GainDesignResult r = design_gains(study, study.design, 2);
   const DspReference reference(study.reference);
-  const Sampler sampler = design_sampler(study);
+  const Sampler sampler = design_sampler(study, study.design);
   Vec5 worst_delta = Vec5::Zero();
   double worst_K = 1e300;
   for (long i = 0; i < study.design.samples; ++i) {
@@ -214,7 +214,7 @@ TEST(Design, KeepSigmaTooSmallIsRefusedNamingTheCoordinate) {
   StudyConfig study = paper_study("keep_sigma = true\n");
   study.controller.sigma = Vec3(1000.0, 1000.0, 0.0); // theta_3: nu = 1 / K_min > 1
   try {
-    design_gains(study, 2);
+    design_gains(study, study.design, 2);
     FAIL() << "not refused";
   } catch (const DesignRefused& e) {
     EXPECT_EQ(e.kind(), DesignRefused::Kind::kInfeasible);
@@ -225,7 +225,7 @@ TEST(Design, KeepSigmaTooSmallIsRefusedNamingTheCoordinate) {
   }
   // Large enough sigma passes and is kept.
   study.controller.sigma = Vec3(1000.0, 1000.0, 1000.0);
-  const GainDesignResult r = design_gains(study, 2);
+  const GainDesignResult r = design_gains(study, study.design, 2);
   expect_bitwise(r.sigma, study.controller.sigma, "sigma");
   EXPECT_TRUE(r.sigma_kept);
   for (int i = 0; i < kNumCoords; ++i)
@@ -238,7 +238,7 @@ TEST(Design, UnreachableBoxIsRefusedWithThePointAndTime) {
   study.uncertainty.side = BoundSide::kSymmetric;
   study.uncertainty.bound.l = Vec5::Constant(0.3);
   try {
-    design_gains(study, 2);
+    design_gains(study, study.design, 2);
     FAIL() << "not refused";
   } catch (const DesignRefused& e) {
     EXPECT_EQ(e.kind(), DesignRefused::Kind::kUnreachable);
@@ -252,8 +252,8 @@ TEST(Design, UnreachableBoxIsRefusedWithThePointAndTime) {
 
 TEST(Design, ResultDoesNotDependOnTheThreadCount) {
   const StudyConfig study = paper_study();
-  const GainDesignResult a = design_gains(study, 1);
-  const GainDesignResult b = design_gains(study, 2);
+  const GainDesignResult a = design_gains(study, study.design, 1);
+  const GainDesignResult b = design_gains(study, study.design, 2);
   expect_bitwise(a.eta, b.eta, "eta");
   expect_bitwise(a.sigma, b.sigma, "sigma");
   expect_bitwise(a.nu, b.nu, "nu");
@@ -330,7 +330,8 @@ TEST_F(DesignCli, WritesTheStudyAndTheJsonAndPrintsTheTable) {
   EXPECT_EQ(written.rfind("# Generated by bipedmc", 0), 0u) << written;
   EXPECT_NE(written.find("Command: bipedmc design " + study + " --output " + out), std::string::npos);
   const StudyConfig back = parse_study(written, out);
-  const GainDesignResult r2 = design_gains(load_study(study), 2);
+  const StudyConfig reloaded = load_study(study);
+  const GainDesignResult r2 = design_gains(reloaded, reloaded.design, 2);
   expect_bitwise(back.controller.eta, r2.eta, "eta");
   expect_bitwise(back.controller.alpha, r2.alpha, "alpha");
   EXPECT_FALSE(back.controller.alpha_from_epsilon);

@@ -186,7 +186,7 @@ TEST(TuneStudy, ReadsEveryKey) {
   EXPECT_EQ(t.pareto, (std::vector<std::string>{"e_worst", "chattering", "nu_worst"}));
   // Defaults: mu_max from the campaign's mu_limit, no torque limit.
   const StudyConfig d = small_study();
-  const TuneConstraints c = tune_constraints(d);
+  const TuneConstraints c = tune_constraints(d, d.tune);
   EXPECT_EQ(c.mu_max, d.campaign.mu_limit);
   EXPECT_EQ(c.tau_max, kInf);
   EXPECT_EQ(c.max_failures, 0);
@@ -209,7 +209,7 @@ std::string tune_error(const std::string& tune, const std::string& key_expected)
   try {
     StudyConfig s = parse_study(tune_text(tune), "bad.toml");
     s.source_path = "bad.toml"; // as load_study sets it
-    validate_tune(s, TuneOptions{});
+    validate_tune(s, s.tune, TuneOptions{});
   } catch (const StudyError& e) {
     EXPECT_EQ(e.key(), key_expected) << e.what();
     EXPECT_EQ(e.file(), "bad.toml") << e.what();
@@ -466,7 +466,7 @@ TEST(TuneObjectives, FromRowsWithFailuresAndViolations) {
 TEST_F(TuneDir, CommonRandomNumbersReuseTheSameSamples) {
   StudyConfig study = small_study();
   study.source_path = study_file("crn.toml", study.source_text);
-  TuneSweep sweep = plan_sweep(study, TuneOptions{});
+  TuneSweep sweep = plan_sweep(study, study.tune, TuneOptions{});
   ASSERT_EQ(sweep.size(), 4); // base + 3
   ASSERT_EQ(sweep.samples, 4);
   const Sampler sampler(study.campaign.design, study.uncertainty, sweep.samples, study.campaign.seed);
@@ -477,7 +477,7 @@ TEST_F(TuneDir, CommonRandomNumbersReuseTheSameSamples) {
   ASSERT_EQ(sweep.pending(), 0);
   // Every pair (g, j) is exactly evaluate_sample(gain set g's study, sampler.sample(j)) ...
   for (long g = 0; g < sweep.size(); ++g) {
-    const StudyConfig sg = study_for_gain_set(study, sweep, g);
+    const CampaignStudy sg = study_for_gain_set(study, sweep, g);
     for (long j = 0; j < sweep.samples; ++j) {
       std::string message;
       const TuneRow expected = tune_row_of(evaluate_sample(sg, sampler.sample(j), message));
@@ -514,12 +514,12 @@ TEST_F(TuneDir, CommonRandomNumbersReuseTheSameSamples) {
   // The samples follow the campaign's seed: another seed, other samples.
   StudyConfig other = study;
   other.campaign.seed += 1;
-  EXPECT_NE(plan_sweep(other, TuneOptions{}).perturbations[0], sweep.perturbations[0]);
+  EXPECT_NE(plan_sweep(other, other.tune, TuneOptions{}).perturbations[0], sweep.perturbations[0]);
 }
 
 TEST_F(TuneDir, TheSweepFileStoresTheSamplesOnceForEveryGainSet) {
   StudyConfig study = small_study();
-  const TuneSweep sweep = run_tune(study, quiet_options(path("t.h5"), 2));
+  const TuneSweep sweep = run_tune(study, study.tune, quiet_options(path("t.h5"), 2));
   ASSERT_TRUE(sweep.complete);
   const H5File file = H5File::open(path("t.h5"));
   const H5Group root = file.root();
@@ -537,8 +537,8 @@ TEST_F(TuneDir, TheSweepFileStoresTheSamplesOnceForEveryGainSet) {
 
 TEST_F(TuneDir, OneThreadEqualsTwoThreadsBitForBit) {
   const StudyConfig study = small_study();
-  const TuneSweep one = run_tune(study, quiet_options(path("one.h5"), 1));
-  const TuneSweep two = run_tune(study, quiet_options(path("two.h5"), 2));
+  const TuneSweep one = run_tune(study, study.tune, quiet_options(path("one.h5"), 1));
+  const TuneSweep two = run_tune(study, study.tune, quiet_options(path("two.h5"), 2));
   ASSERT_TRUE(one.complete && two.complete);
   EXPECT_EQ(one.threads, 1);
   EXPECT_EQ(two.threads, 2);
@@ -555,7 +555,7 @@ TEST_F(TuneDir, OneThreadEqualsTwoThreadsBitForBit) {
 
 TEST_F(TuneDir, TheSweepFileReadsBack) {
   const StudyConfig study = small_study("tau_max = 200\nrequire_lyapunov = true\n");
-  const TuneSweep s = run_tune(study, quiet_options(path("t.h5"), 2));
+  const TuneSweep s = run_tune(study, study.tune, quiet_options(path("t.h5"), 2));
   ASSERT_TRUE(s.complete);
   EXPECT_FALSE(fs::exists(path("t.h5.tmp")));
   const H5File file = H5File::open(path("t.h5"));
@@ -610,13 +610,13 @@ TEST_F(TuneDir, TheSweepFileReadsBack) {
 
 TEST_F(TuneDir, ResumedEqualsUninterrupted) {
   const StudyConfig study = small_study();
-  const TuneSweep full = run_tune(study, quiet_options(path("full.h5"), 2));
+  const TuneSweep full = run_tune(study, study.tune, quiet_options(path("full.h5"), 2));
   // Stopped (as by SIGINT) after a few pairs: the file keeps them, the others pending.
   TuneOptions o = quiet_options(path("part.h5"), 2);
   o.tick = [](long finished, long) {
     if (finished >= 3) g_stop_signal.store(SIGINT);
   };
-  const TuneSweep part = run_tune(study, o);
+  const TuneSweep part = run_tune(study, study.tune, o);
   EXPECT_FALSE(part.complete);
   EXPECT_EQ(part.signal, SIGINT);
   EXPECT_GT(part.pending(), 0);
@@ -630,13 +630,14 @@ TEST_F(TuneDir, ResumedEqualsUninterrupted) {
     EXPECT_EQ(std::count(st.values.begin(), st.values.end(), -1), part.pending());
   }
   // A new run refuses to replace it; --resume of another study is refused.
-  EXPECT_THROW(run_tune(study, quiet_options(path("part.h5"), 2)), CampaignRefused);
+  EXPECT_THROW(run_tune(study, study.tune, quiet_options(path("part.h5"), 2)), CampaignRefused);
   TuneOptions other = quiet_options(path("part.h5"), 2);
   other.resume = true;
-  EXPECT_THROW(run_tune(small_study("tau_max = 7\n"), other), CampaignMismatch);
+  const StudyConfig changed = small_study("tau_max = 7\n");
+  EXPECT_THROW(run_tune(changed, changed.tune, other), CampaignMismatch);
   TuneOptions resume = quiet_options(path("part.h5"), 1);
   resume.resume = true;
-  const TuneSweep done = run_tune(study, resume);
+  const TuneSweep done = run_tune(study, study.tune, resume);
   ASSERT_TRUE(done.complete);
   EXPECT_EQ(done.computed, part.pending());
   expect_same_sweep(full, done);

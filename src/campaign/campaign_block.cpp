@@ -22,7 +22,7 @@ long BlockResult::failed() const {
   return f;
 }
 
-BlockResult compute_block(const StudyConfig& study, const Sampler& sampler, long first,
+BlockResult compute_block(const CampaignStudy& study, const Sampler& sampler, long first,
                           const std::vector<char>& pending, int threads, const SampleTick& tick) {
   BlockResult r;
   r.first = first;

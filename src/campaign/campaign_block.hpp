@@ -7,7 +7,7 @@
 
 #include "campaign/sample_metrics.hpp"
 #include "campaign/sampling.hpp"
-#include "config/study_config.hpp"
+#include "config/campaign_study.hpp"
 
 namespace bipedmc {
 
@@ -28,7 +28,7 @@ using SampleTick = std::function<void(long finished, long failed)>;
 /// Computes the samples k of [first, first + pending.size()) with pending[k] != 0 on
 /// `threads` threads (dynamic schedule: samples differ in cost).  Each sample is a pure
 /// function of (study, sampler, index), so the result does not depend on `threads`.
-BlockResult compute_block(const StudyConfig& study, const Sampler& sampler, long first,
+BlockResult compute_block(const CampaignStudy& study, const Sampler& sampler, long first,
                           const std::vector<char>& pending, int threads, const SampleTick& tick = {});
 
 } // namespace bipedmc

@@ -39,7 +39,7 @@ void write_vec(H5Group& g, const char* name, const double* data, hsize_t n) {
   g.write_dataset(name, data, n);
 }
 
-void write_study_groups(H5Group& root, const StudyConfig& study) {
+void write_study_groups(H5Group& root, const CampaignStudy& study) {
   H5Group unc = root.create_group("uncertainty");
   unc.write_string_attribute("mode", to_string(study.uncertainty.mode));
   unc.write_string_attribute("side", to_string(study.uncertainty.side));
@@ -103,7 +103,7 @@ std::string metric_layout() {
   return names;
 }
 
-CampaignFile CampaignFile::create(const std::string& path, const StudyConfig& study, const Sampler& sampler,
+CampaignFile CampaignFile::create(const std::string& path, const CampaignStudy& study, const Sampler& sampler,
                                   const CampaignIdentity& id, const std::string& shard, bool overwrite) {
   if (!overwrite && std::filesystem::exists(path)) {
     throw CampaignRefused(path + " exists: use --resume to complete it or --force to replace it");

@@ -14,7 +14,7 @@
 
 #include "campaign/sample_metrics.hpp"
 #include "campaign/sampling.hpp"
-#include "config/study_config.hpp"
+#include "config/campaign_study.hpp"
 #include "io/hdf5_file.hpp"
 
 namespace bipedmc {
@@ -56,7 +56,7 @@ class CampaignFile {
 public:
   /// Creates `path` with the study, the identity and every sample's perturbation.  Refuses
   /// (CampaignRefused) when the file exists and `overwrite` is false.
-  static CampaignFile create(const std::string& path, const StudyConfig& study, const Sampler& sampler,
+  static CampaignFile create(const std::string& path, const CampaignStudy& study, const Sampler& sampler,
                              const CampaignIdentity& id, const std::string& shard, bool overwrite);
   /// Opens an existing campaign for writing; CampaignMismatch when its identity, its metric
   /// layout or its shard ("k/K", "" for a whole campaign) differs.

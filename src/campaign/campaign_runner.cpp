@@ -47,7 +47,7 @@ long CampaignSummary::failed() const {
   return done - counts[static_cast<size_t>(SimStatus::kOk)];
 }
 
-long campaign_samples(const StudyConfig& study, const CampaignOptions& options) {
+long campaign_samples(const CampaignStudy& study, const CampaignOptions& options) {
   if (options.samples > 0) return options.samples;
   if (study.campaign.target_epsilon > 0.0) {
     return required_samples(study.campaign.target_epsilon, study.campaign.target_delta);
@@ -55,7 +55,7 @@ long campaign_samples(const StudyConfig& study, const CampaignOptions& options) 
   return study.campaign.samples;
 }
 
-CampaignRun::CampaignRun(const StudyConfig& study, const CampaignOptions& options)
+CampaignRun::CampaignRun(const CampaignStudy& study, const CampaignOptions& options)
     : study_(study), start_(std::chrono::steady_clock::now()) {
   n_ = campaign_samples(study, options);
   const std::uint64_t seed = options.seed_given ? options.seed : study.campaign.seed;
@@ -111,7 +111,7 @@ CampaignSummary CampaignRun::finish(int signal) {
   return summary_;
 }
 
-CampaignSummary run_campaign(const StudyConfig& study, const CampaignOptions& options) {
+CampaignSummary run_campaign(const CampaignStudy& study, const CampaignOptions& options) {
   StopSignalGuard signals; // before the file exists: a signal during its creation stops the run cleanly
   CampaignRun run(study, options);
   Progress progress(run.todo(), options.progress);

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "campaign/sampling.hpp"
-#include "config/study_config.hpp"
+#include "config/campaign_study.hpp"
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {
@@ -40,7 +40,7 @@ struct CampaignSummary {
 };
 
 /// N of a campaign: the options' value, else the (epsilon, delta) bound, else the study's.
-long campaign_samples(const StudyConfig& study, const CampaignOptions& options);
+long campaign_samples(const CampaignStudy& study, const CampaignOptions& options);
 
 class CampaignFile;
 struct BlockResult;
@@ -50,7 +50,7 @@ struct BlockResult;
 class CampaignRun {
 public:
   /// Creates or opens (resume) the file; throws CampaignRefused / CampaignMismatch.
-  CampaignRun(const StudyConfig& study, const CampaignOptions& options);
+  CampaignRun(const CampaignStudy& study, const CampaignOptions& options);
   ~CampaignRun();
   CampaignRun(const CampaignRun&) = delete;
   CampaignRun& operator=(const CampaignRun&) = delete;
@@ -70,7 +70,7 @@ public:
   CampaignSummary finish(int signal);
 
 private:
-  const StudyConfig& study_;
+  const CampaignStudy& study_;
   long n_ = 0, block_ = 0;
   int threads_ = 1;
   std::unique_ptr<Sampler> sampler_;
@@ -85,7 +85,7 @@ private:
 /// Runs (or resumes) a campaign and writes it to options.out.  Throws std::runtime_error
 /// (or CampaignMismatch) for a file it must not touch.  SIGINT and SIGTERM stop it after the
 /// block in flight, with every finished sample kept.
-CampaignSummary run_campaign(const StudyConfig& study, const CampaignOptions& options);
+CampaignSummary run_campaign(const CampaignStudy& study, const CampaignOptions& options);
 
 /// Request to stop (set by the signal handler; also usable by tests).
 extern std::atomic<int> g_stop_signal;

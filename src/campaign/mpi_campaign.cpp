@@ -104,7 +104,7 @@ void send(const std::vector<char>& buf, int dest, int tag) {
 /// Rank 0: the file, the queue of blocks, and the service of the workers' messages.
 class Coordinator {
 public:
-  Coordinator(const StudyConfig& study, CampaignRun& run, bool progress, int workers)
+  Coordinator(const CampaignStudy& study, CampaignRun& run, bool progress, int workers)
       : study_(study), run_(run), queue_(run.blocks().begin(), run.blocks().end()),
         progress_(run.todo(), progress), workers_(workers) {}
 
@@ -164,7 +164,7 @@ private:
     progress_.update(computed_, failed_);
   }
 
-  const StudyConfig& study_;
+  const CampaignStudy& study_;
   CampaignRun& run_;
   std::deque<long> queue_;
   Progress progress_;
@@ -175,7 +175,7 @@ private:
 
 /// Other ranks: request blocks (two in flight, so the next one is already there when a
 /// block ends), compute them, send the rows.
-void work(const StudyConfig& study, const CampaignOptions& options, long n) {
+void work(const CampaignStudy& study, const CampaignOptions& options, long n) {
   const std::uint64_t seed = options.seed_given ? options.seed : study.campaign.seed;
   const Sampler sampler(study.campaign.design, study.uncertainty, n, seed);
   const int threads = options.threads > 0          ? options.threads
@@ -232,7 +232,7 @@ int MpiSession::size() {
   return s;
 }
 
-CampaignSummary run_campaign_mpi(const StudyConfig& study, const CampaignOptions& options) {
+CampaignSummary run_campaign_mpi(const CampaignStudy& study, const CampaignOptions& options) {
   const int rank = MpiSession::rank(), size = MpiSession::size();
   StopSignalGuard signals;
   const long n = campaign_samples(study, options);
@@ -292,7 +292,7 @@ int MpiSession::rank() {
 int MpiSession::size() {
   return 1;
 }
-CampaignSummary run_campaign_mpi(const StudyConfig& study, const CampaignOptions& options) {
+CampaignSummary run_campaign_mpi(const CampaignStudy& study, const CampaignOptions& options) {
   return run_campaign(study, options);
 }
 int mpi_agree_exit_code(int code) {

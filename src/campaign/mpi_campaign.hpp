@@ -38,7 +38,7 @@ private:
 /// dataset but /metrics/wall_time).  Returns the summary on rank 0; on the other ranks a
 /// summary with only `samples` set.  Exceptions of rank 0 (refusals) are rethrown there and
 /// become MpiWorkerAbort elsewhere.
-CampaignSummary run_campaign_mpi(const StudyConfig& study, const CampaignOptions& options);
+CampaignSummary run_campaign_mpi(const CampaignStudy& study, const CampaignOptions& options);
 
 /// Rank 0's exit status, known to every rank (collective).
 int mpi_agree_exit_code(int code);

@@ -5,19 +5,20 @@
 
 namespace bipedmc {
 
-StudyConfig study_for_sample(const StudyConfig& study, const std::array<double, kNumSampled>& v) {
-  StudyConfig s = study;
-  s.perturbation.mode = study.uncertainty.mode;
+Scenario scenario_for_sample(const Scenario& scenario, const UncertaintyConfig& box,
+                             const std::array<double, kNumSampled>& v) {
+  Scenario s = scenario;
+  s.perturbation.mode = box.mode;
   s.perturbation.errors = relative_errors_of(v);
   s.initial = initial_error_of(v);
   return s;
 }
 
-SimulationResult simulate_sample(const StudyConfig& study, const std::array<double, kNumSampled>& v) {
-  const StudyConfig s = study_for_sample(study, v);
+SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConfig& box,
+                                 const std::array<double, kNumSampled>& v) {
   try {
-    const SimulationSetup setup = make_setup(s, s.perturbation.mode, s.perturbation.errors);
-    return simulate(s, setup, s.initial);
+    const SimulationSetup setup = make_setup(scenario, box.mode, relative_errors_of(v));
+    return simulate(setup, initial_error_of(v), scenario.integrator);
   } catch (const DesignError& e) {
     SimulationResult r;
     r.status =
@@ -27,9 +28,9 @@ SimulationResult simulate_sample(const StudyConfig& study, const std::array<doub
   }
 }
 
-SampleMetrics evaluate_sample(const StudyConfig& study, const std::array<double, kNumSampled>& v,
-                              std::string& message) {
-  const SimulationResult r = simulate_sample(study, v);
+SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,
+                              const std::array<double, kNumSampled>& v, std::string& message) {
+  const SimulationResult r = simulate_sample(scenario, box, v);
   SampleMetrics m;
   compute_metrics(r, m);
   message = r.message;

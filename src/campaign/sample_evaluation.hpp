@@ -1,25 +1,36 @@
-// One campaign sample as a pure function of (study, sampler, index).
+// One campaign sample as a pure function of (scenario, uncertainty box, sampled values).
 #pragma once
 
 #include <string>
 
+#include "config/campaign_study.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "campaign/sampling.hpp"
-#include "config/study_config.hpp"
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {
 
-/// The study with sample values v applied: perturbation mode and errors from the
-/// campaign's uncertainty box, initial state error from the sampled values.
-StudyConfig study_for_sample(const StudyConfig& study, const std::array<double, kNumSampled>& v);
+/// The scenario with sample values v applied: perturbation mode from the uncertainty box,
+/// errors and initial state error from the sampled values.
+Scenario scenario_for_sample(const Scenario& scenario, const UncertaintyConfig& box,
+                             const std::array<double, kNumSampled>& v);
 
 /// Simulates one sampled parameter set; never throws for a numerical or design failure
 /// (the result's status and message say what happened).
-SimulationResult simulate_sample(const StudyConfig& study, const std::array<double, kNumSampled>& v);
+SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConfig& box,
+                                 const std::array<double, kNumSampled>& v);
 
 /// Metrics of sample values v; `message` receives the failure reason (empty when ok).
-SampleMetrics evaluate_sample(const StudyConfig& study, const std::array<double, kNumSampled>& v,
-                              std::string& message);
+SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,
+                              const std::array<double, kNumSampled>& v, std::string& message);
+
+/// The same for a campaign study's own scenario and box.
+inline SimulationResult simulate_sample(const CampaignStudy& study, const std::array<double, kNumSampled>& v) {
+  return simulate_sample(study, study.uncertainty, v);
+}
+inline SampleMetrics evaluate_sample(const CampaignStudy& study, const std::array<double, kNumSampled>& v,
+                                     std::string& message) {
+  return evaluate_sample(study, study.uncertainty, v, message);
+}
 
 } // namespace bipedmc

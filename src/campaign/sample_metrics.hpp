@@ -3,7 +3,6 @@
 
 #include <array>
 
-#include "config/study_config.hpp"
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {

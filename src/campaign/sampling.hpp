@@ -11,7 +11,8 @@
 #include <memory>
 #include <vector>
 
-#include "config/study_config.hpp"
+#include "sim/initial_state_config.hpp"
+#include "uq/uncertainty_config.hpp"
 #include "model/biped_params.hpp"
 
 namespace bipedmc {

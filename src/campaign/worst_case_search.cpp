@@ -7,7 +7,7 @@
 
 namespace bipedmc {
 
-SearchResult worst_case_search(const StudyConfig& study, const Sampler& sampler, long start_sample,
+SearchResult worst_case_search(const CampaignStudy& study, const Sampler& sampler, long start_sample,
                                const std::array<double, kNumSampled>& start, double start_value,
                                const SearchObjective& objective, int budget, int threads) {
   SearchResult r;

@@ -8,7 +8,7 @@
 
 #include "campaign/sample_metrics.hpp"
 #include "campaign/sampling.hpp"
-#include "config/study_config.hpp"
+#include "config/campaign_study.hpp"
 
 namespace bipedmc {
 
@@ -28,7 +28,7 @@ struct SearchResult {
 /// in parallel, moves to the best improvement or halves the step; stops after `budget`
 /// simulations or when the step falls below 1/64 of the coordinate's range.  The initial
 /// state error stays that of the start.  Deterministic.
-SearchResult worst_case_search(const StudyConfig& study, const Sampler& sampler, long start_sample,
+SearchResult worst_case_search(const CampaignStudy& study, const Sampler& sampler, long start_sample,
                                const std::array<double, kNumSampled>& start, double start_value,
                                const SearchObjective& objective, int budget, int threads);
 

@@ -177,8 +177,8 @@ int run(const DesignArgs& args) {
   GainDesignResult r;
   Vec3 study_nu;
   try {
-    r = design_gains(study, threads);
-    study_nu = max_nu_over_samples(study, study.controller, threads);
+    r = design_gains(study, study.design, threads);
+    study_nu = max_nu_over_samples(study, study.design, study.controller, threads);
   } catch (const DesignRefused& e) {
     std::cerr << "bipedmc: " << args.study << ": design refused: " << e.what() << "\n";
     return kExitBadInput;

@@ -71,7 +71,9 @@ int run_simulate(const SimulateOptions& opt) {
                             opt.seed_given ? opt.seed : study.campaign.seed);
       const auto v = sampler.sample(opt.sample);
       result = simulate_sample(study, v);
-      study = study_for_sample(study, v);
+      const Scenario replayed = scenario_for_sample(study, study.uncertainty, v);
+      study.perturbation = replayed.perturbation; // the replay file records the sample's plant
+      study.initial = replayed.initial;
     } else {
       result = simulate(study);
     }

@@ -201,7 +201,7 @@ int run(const TuneArgs& args) {
   TuneOptions opt = args.options;
   try {
     study = load_study(args.study);
-    validate_tune(study, opt);
+    validate_tune(study, study.tune, opt);
   } catch (const StudyError& e) {
     std::cerr << "bipedmc: " << e.what() << "\n";
     return kExitBadInput;
@@ -214,7 +214,7 @@ int run(const TuneArgs& args) {
   opt.progress = !args.quiet;
   TuneSweep sweep;
   try {
-    sweep = run_tune(study, opt);
+    sweep = run_tune(study, study.tune, opt);
   } catch (...) {
     return report_run_error(args.study);
   }

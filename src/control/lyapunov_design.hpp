@@ -3,7 +3,7 @@
 
 #include <stdexcept>
 
-#include "config/study_config.hpp"
+#include "control/controller_config.hpp"
 #include "model/biped_model.hpp"
 #include "reference/dsp_reference.hpp"
 

@@ -1,7 +1,7 @@
 // Sliding mode controller of the paper, (14)-(18), acting on the reduced DSP dynamics (13).
 #pragma once
 
-#include "config/study_config.hpp"
+#include "control/controller_config.hpp"
 #include "control/torque_distribution.hpp"
 #include "model/biped_model.hpp"
 #include "model/constrained_dynamics.hpp"

@@ -6,7 +6,7 @@
 // pseudo-inverse; the others minimise the actuator torques, or the required friction.
 #pragma once
 
-#include "config/study_config.hpp"
+#include "control/controller_config.hpp"
 #include "model/biped_model.hpp"
 #include "model/constrained_dynamics.hpp"
 

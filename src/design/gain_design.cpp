@@ -61,7 +61,7 @@ struct SearchBox {
   std::vector<double> lo, hi;
 };
 
-SearchBox search_box(const StudyConfig& study, const Sampler& sampler) {
+SearchBox search_box(const CampaignStudy& study, const Sampler& sampler) {
   SearchBox box;
   for (int c : sampler.active_coordinates()) {
     if (c >= kNumSampledParams) continue; // initial state errors play no role along the reference
@@ -76,8 +76,8 @@ SearchBox search_box(const StudyConfig& study, const Sampler& sampler) {
 /// Shared state of one design run.
 class Designer {
 public:
-  Designer(const StudyConfig& study, int threads)
-      : study_(study), cfg_(study.design), reference_(study.reference), sampler_(make_sampler(study)),
+  Designer(const CampaignStudy& study, const DesignConfig& design, int threads)
+      : study_(study), cfg_(design), reference_(study.reference), sampler_(make_sampler(study, design)),
         box_(search_box(study, sampler_)), threads_(threads) {}
 
   GainDesignResult run() {
@@ -150,9 +150,9 @@ public:
   }
 
 private:
-  static Sampler make_sampler(const StudyConfig& study) {
+  static Sampler make_sampler(const CampaignStudy& study, const DesignConfig& design) {
     try {
-      return design_sampler(study);
+      return design_sampler(study, design);
     } catch (const std::exception& e) {
       throw DesignRefused(DesignRefused::Kind::kBadInput, std::string("cannot sample the box: ") + e.what());
     }
@@ -307,7 +307,7 @@ private:
     r.controller.alpha_from_epsilon = false;
   }
 
-  const StudyConfig& study_;
+  const CampaignStudy& study_;
   const DesignConfig& cfg_;
   DspReference reference_;
   Sampler sampler_;
@@ -331,8 +331,8 @@ const char* design_target_unit(int target) {
   return target - kTargetCEta == kTrunk ? "rad/s^2" : "m/s^2";
 }
 
-Sampler design_sampler(const StudyConfig& study) {
-  return Sampler(study.campaign.design, study.uncertainty, study.design.samples, study.campaign.seed);
+Sampler design_sampler(const CampaignStudy& study, const DesignConfig& design) {
+  return Sampler(study.campaign.design, study.uncertainty, design.samples, study.campaign.seed);
 }
 
 ReferencePointEvaluation evaluate_reference_point(const ControllerConfig& controller, const BipedModel& plant,
@@ -376,7 +376,7 @@ ReferencePointEvaluation evaluate_reference_point(const ControllerConfig& contro
   return out;
 }
 
-BoxPointEvaluation evaluate_box_point(const StudyConfig& study, const DspReference& reference,
+BoxPointEvaluation evaluate_box_point(const CampaignStudy& study, const DspReference& reference,
                                       const RelativeErrors& errors, const Vec5& eta, int reference_points) {
   BoxPointEvaluation out;
   out.min_K_diag = kInf;
@@ -419,11 +419,12 @@ BoxPointEvaluation evaluate_box_point(const StudyConfig& study, const DspReferen
   return out;
 }
 
-Vec3 max_nu_over_samples(const StudyConfig& study, const ControllerConfig& controller, int threads) {
+Vec3 max_nu_over_samples(const CampaignStudy& study, const DesignConfig& design,
+                         const ControllerConfig& controller, int threads) {
   if (threads <= 0) threads = omp_get_max_threads();
-  const Sampler sampler = design_sampler(study);
+  const Sampler sampler = design_sampler(study, design);
   const DspReference reference(study.reference);
-  const long n = study.design.samples;
+  const long n = design.samples;
   std::vector<Vec3> nu(static_cast<size_t>(n), Vec3::Zero());
   std::vector<std::string> failure(static_cast<size_t>(n));
   const bool model_error = study.uncertainty.mode == UncertaintyMode::kModelError;
@@ -433,7 +434,7 @@ Vec3 max_nu_over_samples(const StudyConfig& study, const ControllerConfig& contr
     const BipedModel estimate = make_model(model_error ? perturbed(study.robot, e) : study.robot);
     try {
       nu[static_cast<size_t>(i)] =
-          max_nu_along_reference(estimate, controller, reference, study.design.reference_points);
+          max_nu_along_reference(estimate, controller, reference, design.reference_points);
     } catch (const DesignError& err) {
       failure[static_cast<size_t>(i)] = err.what();
     }
@@ -451,9 +452,9 @@ Vec3 max_nu_over_samples(const StudyConfig& study, const ControllerConfig& contr
   return worst;
 }
 
-GainDesignResult design_gains(const StudyConfig& study, int threads) {
+GainDesignResult design_gains(const CampaignStudy& study, const DesignConfig& design, int threads) {
   if (threads <= 0) threads = omp_get_max_threads();
-  return Designer(study, threads).run();
+  return Designer(study, design, threads).run();
 }
 
 } // namespace bipedmc

@@ -8,7 +8,8 @@
 #include <string>
 
 #include "campaign/sampling.hpp"
-#include "config/study_config.hpp"
+#include "config/campaign_study.hpp"
+#include "design/design_config.hpp"
 #include "model/biped_model.hpp"
 #include "model/biped_params.hpp"
 #include "model/types.hpp"
@@ -66,7 +67,7 @@ struct BoxPointEvaluation {
 /// Evaluates box point `errors` (relative errors, applied per uncertainty.mode as make_setup
 /// does) at `reference_points` uniform times t_j = duration j / (n - 1).  `eta` only enters
 /// max_C_eta.  Never throws for a bad point: `reachable` says whether it could be evaluated.
-BoxPointEvaluation evaluate_box_point(const StudyConfig& study, const DspReference& reference,
+BoxPointEvaluation evaluate_box_point(const CampaignStudy& study, const DspReference& reference,
                                       const RelativeErrors& errors, const Vec5& eta, int reference_points);
 
 /// The quantities whose worst case over the box the design needs.
@@ -125,16 +126,17 @@ struct GainDesignResult {
 
 /// The design of the study's [design] section over its [uncertainty] box (src/design/README.md).
 /// `threads` <= 0: all cores.  The result does not depend on `threads`.  Throws DesignRefused.
-GainDesignResult design_gains(const StudyConfig& study, int threads);
+GainDesignResult design_gains(const CampaignStudy& study, const DesignConfig& design, int threads);
 
 /// max over the design's box samples of max_nu_along_reference (estimated model of each sample,
 /// design.reference_points times) for `controller`: nu_i of (20) of any gain set over the box, e.g.
 /// the study's own.  NaN entries where (|C_hat| eta)_i and sigma_i are both 0.  Throws DesignRefused
 /// (kUnreachable) like design_gains.
-Vec3 max_nu_over_samples(const StudyConfig& study, const ControllerConfig& controller, int threads);
+Vec3 max_nu_over_samples(const CampaignStudy& study, const DesignConfig& design,
+                         const ControllerConfig& controller, int threads);
 
 /// The box samples the design evaluates: campaign.design and campaign.seed over study.uncertainty
 /// with design.samples points.
-Sampler design_sampler(const StudyConfig& study);
+Sampler design_sampler(const CampaignStudy& study, const DesignConfig& design);
 
 } // namespace bipedmc

@@ -183,7 +183,7 @@ void write_trajectory(H5Group& parent, const SimulationResult& result) {
 // ---------------------------------------------------------------------------------------
 // Groups of the study
 
-void write_root_attributes(H5Group& root, const StudyConfig& study, const SimulationResult& result) {
+void write_root_attributes(H5Group& root, const CampaignStudy& study, const SimulationResult& result) {
   root.write_string_attribute("tool", "bipedmc");
   root.write_string_attribute("version", BIPEDMC_VERSION);
   root.write_string_attribute("study_name", study.name);
@@ -200,7 +200,7 @@ void write_root_attributes(H5Group& root, const StudyConfig& study, const Simula
   root.write_double_attribute("wall_time", result.wall_time);
 }
 
-void write_params(H5Group& root, const StudyConfig& study, const SimulationResult& result) {
+void write_params(H5Group& root, const CampaignStudy& study, const SimulationResult& result) {
   H5Group group = root.create_group("params");
   write_link_params(group, "true", result.true_params, false, "plant parameters");
   write_link_params(group, "estimate", result.estimate_params, false, "controller's model parameters");
@@ -276,7 +276,7 @@ std::string directory_of(const std::string& path) {
 
 } // namespace
 
-void write_simulation(H5Group& root, const StudyConfig& study, const SimulationResult& result) {
+void write_simulation(H5Group& root, const CampaignStudy& study, const SimulationResult& result) {
   validate_trajectory(result);
   write_root_attributes(root, study, result);
   write_params(root, study, result);
@@ -284,7 +284,7 @@ void write_simulation(H5Group& root, const StudyConfig& study, const SimulationR
   write_trajectory(root, result);
 }
 
-void write_configuration(H5Group& root, const StudyConfig& study, const ControllerConfig& controller,
+void write_configuration(H5Group& root, const CampaignStudy& study, const ControllerConfig& controller,
                          const Vec3* nu) {
   write_controller(root, controller, nu);
   write_reference(root, study.reference);
@@ -297,7 +297,7 @@ void write_parameter_group(H5Group& parent, const char* name, const BipedParams&
   write_link_params(parent, name, params, false, description);
 }
 
-void write_simulation(const std::string& path, const StudyConfig& study, const SimulationResult& result) {
+void write_simulation(const std::string& path, const CampaignStudy& study, const SimulationResult& result) {
   validate_trajectory(result); // before any file is touched
   const std::string tmp = path + ".tmp";
   try {

@@ -27,7 +27,7 @@
 
 #include <string>
 
-#include "config/study_config.hpp"
+#include "config/campaign_study.hpp"
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {
@@ -37,14 +37,14 @@ class H5Group;
 /// Writes the study and result to `path + ".tmp"`, syncs it and renames it onto `path`
 /// (atomic on POSIX): on failure the temporary file is removed, an existing `path` is left
 /// untouched and the exception (std::runtime_error naming the file) is rethrown.
-void write_simulation(const std::string& path, const StudyConfig& study, const SimulationResult& result);
+void write_simulation(const std::string& path, const CampaignStudy& study, const SimulationResult& result);
 
 /// Writes the layout above into `root` (a file's root group or any other group).
-void write_simulation(H5Group& root, const StudyConfig& study, const SimulationResult& result);
+void write_simulation(H5Group& root, const CampaignStudy& study, const SimulationResult& result);
 
 /// The configuration groups every bipedmc file carries: /controller (with `controller`'s gains
 /// and, when given, the nu of (20) used for alpha), /reference, /integrator and /initial.
-void write_configuration(H5Group& root, const StudyConfig& study, const ControllerConfig& controller,
+void write_configuration(H5Group& root, const CampaignStudy& study, const ControllerConfig& controller,
                          const Vec3* nu);
 /// /<parent>/<name>/{m, I, l, d} of a parameter set, with units.
 void write_parameter_group(H5Group& parent, const char* name, const BipedParams& params,

@@ -1,7 +1,8 @@
 // Reference trajectory of the DSP, p_d(t) = (x_h, y_h, theta_3); design in src/reference/README.md.
 #pragma once
 
-#include "config/study_config.hpp"
+#include "model/types.hpp"
+#include "reference/reference_config.hpp"
 #include "reference/quintic.hpp"
 
 namespace bipedmc {

@@ -3,7 +3,7 @@
 
 #include <array>
 
-#include "config/study_config.hpp"
+#include "reference/reference_config.hpp"
 
 namespace bipedmc {
 

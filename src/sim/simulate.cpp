@@ -28,7 +28,7 @@ const char* to_string(SimStatus status) {
   return "unknown";
 }
 
-SimulationSetup make_setup(const StudyConfig& study, UncertaintyMode mode, const RelativeErrors& errors) {
+SimulationSetup make_setup(const Scenario& study, UncertaintyMode mode, const RelativeErrors& errors) {
   const BipedParams varied = perturbed(study.robot, errors);
   const bool model_error = mode == UncertaintyMode::kModelError;
   SimulationSetup setup{make_model(model_error ? study.robot : varied),
@@ -43,8 +43,9 @@ SimulationSetup make_setup(const StudyConfig& study, UncertaintyMode mode, const
 
 namespace {
 
-int output_count(const StudyConfig& study) {
-  return static_cast<int>(std::floor(study.reference.duration / study.integrator.dt_output + 1e-9)) + 1;
+/// Rows of the uniform output grid over [0, duration], both ends included.
+int output_count(double duration, const IntegratorConfig& integrator) {
+  return static_cast<int>(std::floor(duration / integrator.dt_output + 1e-9)) + 1;
 }
 
 void allocate(SimulationResult& r, int n) {
@@ -288,15 +289,14 @@ void integrate_rosenbrock(Integration& in, const State& x0) {
 
 /// Integrates from x at t = 0 with the study's stepper and records every output time.
 /// Throws SimulationFailure on a numerical failure; `k` counts the rows recorded.
-void integrate(const StudyConfig& study, const ClosedLoop& loop, State x, LoopWorkspace& ws,
+void integrate(const IntegratorConfig& cfg, int n, const ClosedLoop& loop, State x, LoopWorkspace& ws,
                SimulationResult& r, int& k) {
   k = 0;
-  Integration in{study.integrator, loop, ws, r, k, output_count(study)};
+  Integration in{cfg, loop, ws, r, k, n};
   struct CountGuard { // keep the counter even when a failure unwinds the stack
     const Integration& in;
     ~CountGuard() { in.r.rhs_evaluations = in.rhs_count; }
   } guard{in};
-  const IntegratorConfig& cfg = study.integrator;
   const std::string& s = cfg.stepper;
   if (s == "rk4") {
     integrate_fixed(in, x);
@@ -323,8 +323,8 @@ void integrate(const StudyConfig& study, const ClosedLoop& loop, State x, LoopWo
 
 } // namespace
 
-SimulationResult simulate(const StudyConfig& study, const SimulationSetup& setup,
-                          const InitialStateConfig& initial) {
+SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig& initial,
+                          const IntegratorConfig& integrator) {
   const auto start = std::chrono::steady_clock::now();
   SimulationResult r;
   r.true_params = setup.plant.params;
@@ -342,12 +342,12 @@ SimulationResult simulate(const StudyConfig& study, const SimulationSetup& setup
     x[kStateEint + i] = 0.0;
   }
 
-  const int n = output_count(study);
+  const int n = output_count(setup.reference.duration(), integrator);
   allocate(r, n);
   LoopWorkspace ws;
   int rows = 0;
   try {
-    integrate(study, loop, x, ws, r, rows);
+    integrate(integrator, n, loop, x, ws, r, rows);
   } catch (const SimulationFailure& failure) {
     r.status = failure.status();
     r.message = failure.what();
@@ -372,9 +372,9 @@ SimulationResult simulate(const StudyConfig& study, const SimulationSetup& setup
   return r;
 }
 
-SimulationResult simulate(const StudyConfig& study) {
-  const SimulationSetup setup = make_setup(study, study.perturbation.mode, study.perturbation.errors);
-  return simulate(study, setup, study.initial);
+SimulationResult simulate(const Scenario& scenario) {
+  const SimulationSetup setup = make_setup(scenario, scenario.perturbation.mode, scenario.perturbation.errors);
+  return simulate(setup, scenario.initial, scenario.integrator);
 }
 
 } // namespace bipedmc

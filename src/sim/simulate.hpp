@@ -1,10 +1,10 @@
 // Integration driver: one closed-loop DSP simulation on a uniform output grid.
 #pragma once
 
-#include "config/study_config.hpp"
 #include "control/sliding_mode_controller.hpp"
 #include "model/biped_model.hpp"
 #include "reference/dsp_reference.hpp"
+#include "sim/scenario.hpp"
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {
@@ -20,14 +20,14 @@ struct SimulationSetup {
 
 /// Applies `errors` to the plant or to the estimate according to `mode`.  Throws
 /// DesignError when alpha must come from (21) and nu_i >= 1, or the reference is unreachable.
-SimulationSetup make_setup(const StudyConfig& study, UncertaintyMode mode, const RelativeErrors& errors);
+SimulationSetup make_setup(const Scenario& scenario, UncertaintyMode mode, const RelativeErrors& errors);
 
-/// Simulates the study's own perturbation and initial state.
-SimulationResult simulate(const StudyConfig& study);
+/// Simulates the scenario's own perturbation and initial state.
+SimulationResult simulate(const Scenario& scenario);
 
 /// Simulates a given setup from a given initial error; never throws on a numerical
 /// failure: the result's status and message say what happened.
-SimulationResult simulate(const StudyConfig& study, const SimulationSetup& setup,
-                          const InitialStateConfig& initial);
+SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig& initial,
+                          const IntegratorConfig& integrator);
 
 } // namespace bipedmc

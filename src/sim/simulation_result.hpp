@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-#include "config/study_config.hpp"
+#include "control/controller_config.hpp"
 #include "model/biped_params.hpp"
 
 namespace bipedmc {

@@ -6,7 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "config/study_config.hpp"
+#include "control/controller_config.hpp"
+#include "tune/tune_config.hpp"
 
 namespace bipedmc {
 

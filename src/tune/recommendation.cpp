@@ -23,13 +23,13 @@ double excess(double x, double limit) {
 
 } // namespace
 
-TuneConstraints tune_constraints(const StudyConfig& study) {
+TuneConstraints tune_constraints(const CampaignStudy& study, const TuneConfig& tune) {
   TuneConstraints c;
-  c.mu_max = study.tune.mu_max > 0.0 ? study.tune.mu_max : study.campaign.mu_limit;
-  c.tau_max = study.tune.tau_max;
-  c.max_failures = study.tune.max_failures;
-  c.require_lyapunov = study.tune.require_lyapunov;
-  c.nu_design_max = study.tune.nu_design_max;
+  c.mu_max = tune.mu_max > 0.0 ? tune.mu_max : study.campaign.mu_limit;
+  c.tau_max = tune.tau_max;
+  c.max_failures = tune.max_failures;
+  c.require_lyapunov = tune.require_lyapunov;
+  c.nu_design_max = tune.nu_design_max;
   return c;
 }
 

@@ -5,7 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "config/study_config.hpp"
+#include "config/campaign_study.hpp"
+#include "tune/tune_config.hpp"
 #include "tune/tune_objectives.hpp"
 
 namespace bipedmc {
@@ -18,7 +19,7 @@ struct TuneConstraints {
   bool require_lyapunov = false; ///< lyapunov_violations == 0
   double nu_design_max = 1.0;    ///< nu_design_worst <= nu_design_max (1: feasibility only)
 };
-TuneConstraints tune_constraints(const StudyConfig& study);
+TuneConstraints tune_constraints(const CampaignStudy& study, const TuneConfig& tune);
 
 /// Which constraints a gain set meets, and by how much it misses the others.
 struct ConstraintCheck {

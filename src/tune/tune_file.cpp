@@ -125,8 +125,8 @@ void write_range(H5Group& g, const char* name, const ScaleRange& r) {
   g.write_doubles_attribute(name, {r.lo, r.hi});
 }
 
-void write_tune_group(H5Group& root, const StudyConfig& study, const TuneSweep& sweep) {
-  const TuneConfig& t = study.tune;
+void write_tune_group(H5Group& root, const CampaignStudy& study, const TuneConfig& tune, const TuneSweep& sweep) {
+  const TuneConfig& t = tune;
   H5Group g = root.create_group("tune");
   g.write_string_attribute("design", to_string(t.design));
   g.write_int_attribute("gain_sets", t.gain_sets);
@@ -176,7 +176,7 @@ void write_gain_vectors(H5Group& g, const char* name, const std::vector<Controll
   annotate(g.write_dataset(name, v.data(), c.size(), N), units, description, columns);
 }
 
-void write_gain_sets(H5Group& root, const StudyConfig& study, const TuneSweep& s) {
+void write_gain_sets(H5Group& root, const CampaignStudy& study, const TuneSweep& s) {
   H5Group g = root.create_group("gain_sets");
   const auto n = static_cast<hsize_t>(s.size());
   std::vector<double> scale, unit;
@@ -288,7 +288,7 @@ void write_objectives(H5Group& root, const TuneSweep& s) {
   p.write_strings_attribute("objectives", names);
 }
 
-void write_file(H5File& file, const StudyConfig& study, const TuneSweep& s) {
+void write_file(H5File& file, const CampaignStudy& study, const TuneConfig& tune, const TuneSweep& s) {
   H5Group root = file.root();
   root.write_string_attribute("tool", "bipedmc");
   root.write_string_attribute("version", BIPEDMC_VERSION);
@@ -312,7 +312,7 @@ void write_file(H5File& file, const StudyConfig& study, const TuneSweep& s) {
   H5Group params = root.create_group("params");
   write_parameter_group(params, "nominal", study.robot, "nominal robot of the study");
   write_uncertainty_group(root, study.uncertainty);
-  write_tune_group(root, study, s);
+  write_tune_group(root, study, tune, s);
   write_gain_sets(root, study, s);
   write_samples(root, s);
   write_metrics(root, s);
@@ -321,11 +321,12 @@ void write_file(H5File& file, const StudyConfig& study, const TuneSweep& s) {
 
 } // namespace
 
-void write_tune_file(const std::string& path, const StudyConfig& study, const TuneSweep& sweep) {
+void write_tune_file(const std::string& path, const CampaignStudy& study, const TuneConfig& tune,
+                     const TuneSweep& sweep) {
   const std::string tmp = path + ".tmp";
   try {
     H5File file = H5File::create(tmp, H5File::Create::kTruncate);
-    write_file(file, study, sweep);
+    write_file(file, study, tune, sweep);
     file.close();
     std::error_code ec;
     std::filesystem::rename(tmp, path, ec);
@@ -337,7 +338,7 @@ void write_tune_file(const std::string& path, const StudyConfig& study, const Tu
   }
 }
 
-void read_tune_rows(const std::string& path, const StudyConfig& study, TuneSweep& sweep) {
+void read_tune_rows(const std::string& path, const CampaignStudy& study, TuneSweep& sweep) {
   if (!std::filesystem::exists(path)) throw CampaignRefused(path + " does not exist: nothing to resume");
   const H5File file = H5File::open(path);
   const H5Group root = file.root();

@@ -7,18 +7,20 @@
 
 #include <string>
 
-#include "config/study_config.hpp"
+#include "config/campaign_study.hpp"
+#include "tune/tune_config.hpp"
 #include "tune/tune_sweep.hpp"
 
 namespace bipedmc {
 
 /// Writes `sweep` of `study` to `path` atomically; on failure removes the temporary file, leaves
 /// an existing `path` untouched and rethrows (std::runtime_error naming the file).
-void write_tune_file(const std::string& path, const StudyConfig& study, const TuneSweep& sweep);
+void write_tune_file(const std::string& path, const CampaignStudy& study, const TuneConfig& tune,
+                     const TuneSweep& sweep);
 
 /// Fills the computed rows of a planned `sweep` from the sweep file at `path`.  Throws
 /// CampaignRefused when there is no such file and CampaignMismatch when it is not a tune file of
 /// this study text, gain sets and samples.
-void read_tune_rows(const std::string& path, const StudyConfig& study, TuneSweep& sweep);
+void read_tune_rows(const std::string& path, const CampaignStudy& study, TuneSweep& sweep);
 
 } // namespace bipedmc

@@ -8,7 +8,8 @@
 #include <vector>
 
 #include "campaign/sample_metrics.hpp"
-#include "config/study_config.hpp"
+#include "config/campaign_study.hpp"
+#include "tune/tune_config.hpp"
 #include "model/types.hpp"
 
 namespace bipedmc {

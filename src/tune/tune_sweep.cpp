@@ -21,12 +21,12 @@ namespace {
 /// Largest grid the tune command accepts (G x M simulations must stay affordable).
 constexpr long kMaxGridPoints = 1000000;
 
-std::string file_of(const StudyConfig& study) {
+std::string file_of(const CampaignStudy& study) {
   return study.source_path.empty() ? study.name : study.source_path;
 }
 
-long gain_set_count(const StudyConfig& study, const TuneOptions& options) {
-  return options.gain_sets > 0 ? options.gain_sets : study.tune.gain_sets;
+long gain_set_count(const TuneConfig& tune, const TuneOptions& options) {
+  return options.gain_sets > 0 ? options.gain_sets : tune.gain_sets;
 }
 
 } // namespace
@@ -38,8 +38,8 @@ long TuneSweep::pending() const {
   return n;
 }
 
-void validate_tune(const StudyConfig& study, const TuneOptions& options) {
-  const TuneConfig& t = study.tune;
+void validate_tune(const CampaignStudy& study, const TuneConfig& tune, const TuneOptions& options) {
+  const TuneConfig& t = tune;
   const std::string file = file_of(study);
   if (study.controller.alpha_from_epsilon && (t.alpha_scale.lo != 1.0 || t.alpha_scale.hi != 1.0))
     throw StudyError(file, "tune.alpha_scale",
@@ -66,18 +66,18 @@ void validate_tune(const StudyConfig& study, const TuneOptions& options) {
       throw StudyError(file, "tune.grid_points",
                        "the grid has " + std::to_string(static_cast<long long>(points)) +
                            " gain sets, more than " + std::to_string(kMaxGridPoints));
-  } else if (gain_set_count(study, options) > (1L << 40)) {
+  } else if (gain_set_count(tune, options) > (1L << 40)) {
     throw StudyError(file, "tune.gain_sets", "must be <= 2^40");
   }
 }
 
-TuneSweep plan_sweep(const StudyConfig& study, const TuneOptions& options) {
-  validate_tune(study, options);
+TuneSweep plan_sweep(const CampaignStudy& study, const TuneConfig& tune, const TuneOptions& options) {
+  validate_tune(study, tune, options);
   TuneSweep s;
-  s.gain_sets = design_gain_sets(study.tune, options.gain_sets);
+  s.gain_sets = design_gain_sets(tune, options.gain_sets);
   for (const GainSet& g : s.gain_sets)
     s.controllers.push_back(apply_gain_set(study.controller, g));
-  s.samples = options.samples > 0 ? options.samples : study.tune.samples;
+  s.samples = options.samples > 0 ? options.samples : tune.samples;
   // Common random numbers: the campaign's sampler, N = M; gain set g runs sample j on exactly
   // sampler.sample(j), computed once here.
   const Sampler sampler(study.campaign.design, study.uncertainty, s.samples, study.campaign.seed);
@@ -85,25 +85,27 @@ TuneSweep plan_sweep(const StudyConfig& study, const TuneOptions& options) {
   for (long j = 0; j < s.samples; ++j)
     s.perturbations.push_back(sampler.sample(j));
   s.rows.assign(static_cast<size_t>(s.size() * s.samples), TuneRow{});
-  s.tracking_scale = study.tune.tracking_scale;
-  s.constraints = tune_constraints(study);
-  s.objective = tune_objective(study.tune.objective);
-  for (const std::string& name : study.tune.pareto)
+  s.tracking_scale = tune.tracking_scale;
+  s.constraints = tune_constraints(study, tune);
+  s.objective = tune_objective(tune.objective);
+  for (const std::string& name : tune.pareto)
     s.pareto_objectives.push_back(tune_objective(name));
   return s;
 }
 
-StudyConfig study_for_gain_set(const StudyConfig& study, const TuneSweep& sweep, long g) {
-  StudyConfig s = study;
+CampaignStudy study_for_gain_set(const CampaignStudy& study, const TuneSweep& sweep, long g) {
+  CampaignStudy s = study;
   s.controller = sweep.controllers[static_cast<size_t>(g)];
   return s;
 }
 
-long evaluate_sweep(const StudyConfig& study, TuneSweep& sweep, int threads,
+long evaluate_sweep(const CampaignStudy& study, TuneSweep& sweep, int threads,
                     const std::function<void(long, long)>& tick) {
-  std::vector<StudyConfig> studies;
-  for (long g = 0; g < sweep.size(); ++g)
-    studies.push_back(study_for_gain_set(study, sweep, g));
+  std::vector<Scenario> scenarios; // one per gain set: the base scenario with controllers[g]
+  for (long g = 0; g < sweep.size(); ++g) {
+    scenarios.push_back(study);
+    scenarios.back().controller = sweep.controllers[static_cast<size_t>(g)];
+  }
   std::vector<long> todo;
   for (long k = 0; k < static_cast<long>(sweep.rows.size()); ++k) {
     if (sweep.rows[static_cast<size_t>(k)].status < 0) todo.push_back(k);
@@ -117,7 +119,7 @@ long evaluate_sweep(const StudyConfig& study, TuneSweep& sweep, int threads,
     const long k = todo[static_cast<size_t>(t)];
     const long g = k / m, j = k % m;
     std::string message;
-    const SampleMetrics metrics = evaluate_sample(studies[static_cast<size_t>(g)],
+    const SampleMetrics metrics = evaluate_sample(scenarios[static_cast<size_t>(g)], study.uncertainty,
                                                   sweep.perturbations[static_cast<size_t>(j)], message);
     sweep.rows[static_cast<size_t>(k)] = tune_row_of(metrics);
     failed += metrics.status != SimStatus::kOk;
@@ -145,10 +147,10 @@ void finish_sweep(TuneSweep& sweep) {
   sweep.complete = true;
 }
 
-TuneSweep run_tune(const StudyConfig& study, const TuneOptions& options) {
+TuneSweep run_tune(const CampaignStudy& study, const TuneConfig& tune, const TuneOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   StopSignalGuard signals; // before any file exists: a signal stops the run cleanly
-  TuneSweep sweep = plan_sweep(study, options);
+  TuneSweep sweep = plan_sweep(study, tune, options);
   if (options.resume) {
     read_tune_rows(options.out, study, sweep); // refuses another sweep
   } else if (!options.force && std::filesystem::exists(options.out)) {
@@ -174,7 +176,7 @@ TuneSweep run_tune(const StudyConfig& study, const TuneOptions& options) {
   sweep.signal = g_stop_signal.load();
   if (sweep.pending() == 0) finish_sweep(sweep);
   sweep.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  write_tune_file(options.out, study, sweep);
+  write_tune_file(options.out, study, tune, sweep);
   return sweep;
 }
 

@@ -8,7 +8,8 @@
 #include <vector>
 
 #include "campaign/sampling.hpp"
-#include "config/study_config.hpp"
+#include "config/campaign_study.hpp"
+#include "tune/tune_config.hpp"
 #include "tune/gain_sets.hpp"
 #include "tune/recommendation.hpp"
 #include "tune/tune_objectives.hpp"
@@ -62,20 +63,20 @@ struct TuneSweep {
 /// Cross-section checks of a tune study and of the options; throws StudyError naming the key
 /// (and the study's file) for alpha_scale with alpha_from_epsilon, epsilon_scale without it,
 /// a box with nothing varied, --gain-sets on a grid, a grid of more than 10^6 points.
-void validate_tune(const StudyConfig& study, const TuneOptions& options);
+void validate_tune(const CampaignStudy& study, const TuneConfig& tune, const TuneOptions& options);
 
 /// The gain sets, their controllers and the M common samples (campaign.design, campaign.seed and
 /// [uncertainty], N = M), every pair pending.
-TuneSweep plan_sweep(const StudyConfig& study, const TuneOptions& options);
+TuneSweep plan_sweep(const CampaignStudy& study, const TuneConfig& tune, const TuneOptions& options);
 
 /// The study that gain set g runs: the base study with controllers[g].
-StudyConfig study_for_gain_set(const StudyConfig& study, const TuneSweep& sweep, long g);
+CampaignStudy study_for_gain_set(const CampaignStudy& study, const TuneSweep& sweep, long g);
 
 /// Computes the pending pairs on `threads` threads (OpenMP, dynamic schedule).  Pair (g, j) is
 /// evaluate_sample(study for gain set g, perturbations[j]): a pure function of (study, g, j), so
 /// the rows do not depend on the thread count.  Pairs not yet started when g_stop_signal is set
 /// stay pending.  Returns the pairs computed.
-long evaluate_sweep(const StudyConfig& study, TuneSweep& sweep, int threads,
+long evaluate_sweep(const CampaignStudy& study, TuneSweep& sweep, int threads,
                     const std::function<void(long finished, long failed)>& tick = {});
 
 /// Objectives, Pareto set and recommendation of a sweep without pending pairs.
@@ -85,6 +86,6 @@ void finish_sweep(TuneSweep& sweep);
 /// FILE.tmp then rename, also when SIGINT / SIGTERM stop it — then with the pending pairs
 /// marked and complete = 0).  Throws StudyError, CampaignRefused (file exists without --force,
 /// nothing to resume), CampaignMismatch (resume of another sweep), std::runtime_error (I/O).
-TuneSweep run_tune(const StudyConfig& study, const TuneOptions& options);
+TuneSweep run_tune(const CampaignStudy& study, const TuneConfig& tune, const TuneOptions& options);
 
 } // namespace bipedmc

@@ -136,7 +136,7 @@ SampleMetrics run_paper_case(const StudyConfig& s, std::string& message) {
   SimulationResult r;
   try {
     const SimulationSetup setup = make_setup(s, s.perturbation.mode, s.perturbation.errors);
-    r = simulate(s, setup, s.initial);
+    r = simulate(setup, s.initial, s.integrator);
   } catch (const DesignError& e) {
     r.status =
         e.kind() == DesignError::Kind::kUnreachable ? SimStatus::kUnreachable : SimStatus::kDesignInfeasible;

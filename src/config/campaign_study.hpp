@@ -1,0 +1,23 @@
+// What a campaign (and every command that samples the uncertainty box) reads of a study:
+// the aggregate of the scenario, the uncertainty box and the campaign settings.
+#pragma once
+
+#include <string>
+
+#include "campaign/campaign_config.hpp"
+#include "sim/scenario.hpp"
+#include "uq/uncertainty_config.hpp"
+
+namespace bipedmc {
+
+/// A scenario with its uncertainty box, the campaign settings and the study's identity.
+struct CampaignStudy : Scenario {
+  std::string name = "unnamed";
+  std::string description;
+  UncertaintyConfig uncertainty;
+  CampaignConfig campaign;
+  std::string source_path; ///< study file it was read from
+  std::string source_text; ///< the study file's text, stored in every output
+};
+
+} // namespace bipedmc

@@ -1,0 +1,48 @@
+// Settings of the sliding mode controller (14)-(18) and of its Lyapunov design (20)-(21).
+// Units are SI (m, kg, s, N, N m, rad).
+#pragma once
+
+#include "model/types.hpp"
+
+namespace bipedmc {
+
+/// Switching function of the sliding mode controller.
+enum class Switching {
+  kTanh, ///< (18), smooth
+  kSign, ///< (17), discontinuous
+};
+const char* to_string(Switching s);
+
+/// How the controller chooses, among all torques T with the same C_hat (T - H_hat), the one it
+/// applies.  C_hat is 3x5, so two torque directions (its null space) leave the motion of the
+/// estimated model unchanged and only shift the ground reactions between the feet
+/// (src/control/README.md, "Torque distribution in the null space").
+enum class TorqueDistribution {
+  kPseudoInverse,    ///< the paper's C_hat^- = C_hat^T (C_hat C_hat^T)^-1: least ||T - H_hat||
+  kFrictionOptimal,  ///< both feet at the friction ratio of the total ground force (the CoM bound)
+  kMinActuatorTorque ///< least ||tau|| of the physical actuator torques
+};
+const char* to_string(TorqueDistribution d);
+
+/// Gains of the sliding mode controller (14)-(18) and of its Lyapunov design (20)-(21).
+/// Consistent reading of the paper's indices (src/control/README.md):
+///  eta (5) bounds the torque-space uncertainty |Delta_D,k| <= eta_k, sigma (3) is a margin
+///  in the sliding-variable space, alpha (3) the tanh slope, epsilon (3) the boundary layer.
+struct ControllerConfig {
+  Vec3 Lambda = Vec3::Constant(30.0); ///< diagonal of Lambda [1/s]; K_d = 2 Lambda, K_p = Lambda^2
+  Vec3 alpha = Vec3::Constant(100.0); ///< tanh slopes [s/m] (x_h, y_h), [s/rad] (theta_3)
+  Vec3 sigma = Vec3(5.0, 5.0, 20.0);  ///< robustness margin [m/s^2] (x_h, y_h), [rad/s^2] (theta_3)
+  Vec5 eta = (Vec5() << 60.0, 20.0, 30.0, 10.0, 10.0).finished(); ///< torque-space bound [N m]
+  Vec3 epsilon = Vec3(0.02, 0.02, 0.05);                          ///< boundary-layer widths [m/s], [rad/s]
+  double k_min = 0.9; ///< lower bound K_min of C Chat^- used in (20) [-]
+  Switching switching = Switching::kTanh;
+  bool alpha_from_epsilon = false; ///< choose alpha through (21) from epsilon
+  double alpha_safety = 1.1;       ///< alpha = alpha_safety * (21)'s bound, > 1
+  TorqueDistribution distribution = TorqueDistribution::kPseudoInverse;
+  /// Smallest share of the total normal ground force each foot must carry under the
+  /// friction-optimal and min-actuator-torque distributions, in (0, 0.5): both planned normal
+  /// forces stay > 0 [-].
+  double min_load_share = 0.05;
+};
+
+} // namespace bipedmc

@@ -1,0 +1,22 @@
+// Settings of the integration: stepper, tolerances, output grid.  Units are SI.
+#pragma once
+
+#include <string>
+
+namespace bipedmc {
+
+/// Odeint stepper and tolerances.
+struct IntegratorConfig {
+  /// "dopri5" (Dormand-Prince 5(4), dense output), "cash_karp" (5(4)), "fehlberg78" (7(8)),
+  /// "rosenbrock4" (stiff, dense output, finite-difference Jacobian), "rk4" (fixed step dt_fixed)
+  std::string stepper = "dopri5";
+  /// Default dopri5 at 1e-7: the cheapest choice of the work-precision study that keeps max|e|
+  /// to 1e-6 relative and mu to 1e-5 absolute (results/work_precision.md).
+  double abs_tol = 1e-7;    ///< absolute tolerance of the error-controlled stepper
+  double rel_tol = 1e-7;    ///< relative tolerance
+  double dt_output = 1e-3;  ///< uniform output grid [s]
+  double dt_fixed = 1e-5;   ///< step of the fixed-step stepper [s]
+  long max_steps = 2000000; ///< steps before the integration counts as failed
+};
+
+} // namespace bipedmc
