@@ -20,32 +20,65 @@ find_package(CLI11 REQUIRED)
 find_package(toml11 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
-# One library with the model, controller, reference, simulation and storage.
-file(GLOB_RECURSE BIPEDMC_SOURCES CONFIGURE_DEPENDS
-     ${PROJECT_SOURCE_DIR}/src/config/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/model/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/control/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/reference/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/sim/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/uq/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/io/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/campaign/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/design/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/tune/*.cpp)
-add_library(bipedmc_core STATIC ${BIPEDMC_SOURCES})
-target_include_directories(bipedmc_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_compile_definitions(bipedmc_core PUBLIC BIPEDMC_VERSION="${PROJECT_VERSION}")
-target_link_libraries(bipedmc_core PUBLIC Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX HDF5::HDF5
-                                          toml11::toml11 nlohmann_json::nlohmann_json)
-target_compile_options(bipedmc_core PUBLIC -Wall -Wextra -Wpedantic)
+# Warnings and the version, for every target of the project.
+add_library(bipedmc_options INTERFACE)
+target_compile_options(bipedmc_options INTERFACE -Wall -Wextra -Wpedantic)
+target_compile_definitions(bipedmc_options INTERFACE BIPEDMC_VERSION="${PROJECT_VERSION}")
+target_include_directories(bipedmc_options INTERFACE ${PROJECT_SOURCE_DIR}/src)
+
+# One static library per layer, each linking only what it uses (README, "Architecture"):
+#   bipedmc_model     model/, control/, reference/: the biped, the controller, the reference (Eigen)
+#   bipedmc_sim       sim/: closed loop and integration (Boost.Odeint)
+#   bipedmc_uq        uq/: sampling designs and statistics (Boost.Random, Boost.Math)
+#   bipedmc_io        io/, config/: study files (toml11) and HDF5 files
+#   bipedmc_campaign  campaign/: execution, store, merge (OpenMP, MPI when found)
+#   bipedmc_design, bipedmc_tune: the commands built on campaigns
+# Module configuration headers (*_config.hpp) are header-only, so every layer may name
+# the settings of the layers above it without linking them.
+function(bipedmc_layer name)
+  set(sources)
+  foreach(dir ${ARGN})
+    file(GLOB dir_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${dir}/*.cpp)
+    list(APPEND sources ${dir_sources})
+  endforeach()
+  add_library(${name} STATIC ${sources})
+  target_link_libraries(${name} PUBLIC bipedmc_options)
+endfunction()
+
+bipedmc_layer(bipedmc_model model control reference)
+target_link_libraries(bipedmc_model PUBLIC Eigen3::Eigen)
+
+bipedmc_layer(bipedmc_sim sim)
+target_link_libraries(bipedmc_sim PUBLIC bipedmc_model PRIVATE Boost::headers)
+
+bipedmc_layer(bipedmc_uq uq)
+target_link_libraries(bipedmc_uq PUBLIC bipedmc_model PRIVATE Boost::headers)
+
+bipedmc_layer(bipedmc_io io config)
+target_link_libraries(bipedmc_io PUBLIC bipedmc_sim bipedmc_uq HDF5::HDF5 PRIVATE toml11::toml11)
+
+bipedmc_layer(bipedmc_campaign campaign)
+target_link_libraries(bipedmc_campaign PUBLIC bipedmc_io bipedmc_sim bipedmc_uq OpenMP::OpenMP_CXX
+                                              nlohmann_json::nlohmann_json)
+
+bipedmc_layer(bipedmc_design design)
+target_link_libraries(bipedmc_design PUBLIC bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX)
+
+bipedmc_layer(bipedmc_tune tune)
+target_link_libraries(bipedmc_tune PUBLIC bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX)
+
+# Everything, for the command line and the tests that exercise several layers.
+add_library(bipedmc_core INTERFACE)
+target_link_libraries(bipedmc_core INTERFACE bipedmc_design bipedmc_tune bipedmc_campaign bipedmc_io
+                                             nlohmann_json::nlohmann_json)
 
 # Optional: campaigns across MPI ranks (src/campaign/mpi_campaign.hpp).
 if(BIPEDMC_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
 if(BIPEDMC_WITH_MPI AND MPI_CXX_FOUND)
-  target_link_libraries(bipedmc_core PUBLIC MPI::MPI_CXX)
-  target_compile_definitions(bipedmc_core PUBLIC BIPEDMC_WITH_MPI=1)
+  target_link_libraries(bipedmc_campaign PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(bipedmc_campaign PUBLIC BIPEDMC_WITH_MPI=1)
   message(STATUS "bipedmc: MPI campaigns enabled (${MPIEXEC_EXECUTABLE})")
 else()
   message(STATUS "bipedmc: MPI campaigns disabled")

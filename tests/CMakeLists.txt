@@ -6,12 +6,20 @@ if(BIPEDMC_WITH_MPI AND MPI_CXX_FOUND)
   add_compile_definitions(BIPEDMC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
 
+# Tests of the physics core link the model library alone: it builds without HDF5, toml11,
+# OpenMP or MPI (README, "Architecture").
+set(BIPEDMC_MODEL_TESTS test_kinematics test_dynamics test_constrained_dynamics test_actuation)
+
 # One executable per tests/test_*.cpp, every TEST registered with ctest.
 file(GLOB BIPEDMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(test_source ${BIPEDMC_TEST_SOURCES})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
-  target_link_libraries(${test_name} PRIVATE bipedmc_core GTest::gtest_main)
+  if(test_name IN_LIST BIPEDMC_MODEL_TESTS)
+    target_link_libraries(${test_name} PRIVATE bipedmc_model GTest::gtest_main)
+  else()
+    target_link_libraries(${test_name} PRIVATE bipedmc_core GTest::gtest_main)
+  endif()
   target_compile_definitions(${test_name} PRIVATE
     BIPEDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BIPEDMC_BINARY="$<TARGET_FILE:bipedmc>")

@@ -17,7 +17,7 @@
 #include <boost/random/sobol.hpp>
 #include <gtest/gtest.h>
 
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 namespace {

@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "campaign/statistics.hpp"
+#include "uq/statistics.hpp"
 
 namespace bipedmc::stats {
 namespace {

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "campaign/sample_metrics.hpp"
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 #include "config/campaign_study.hpp"
 #include "io/hdf5_file.hpp"
 

@@ -8,7 +8,7 @@
 #include "campaign/campaign_block.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/progress.hpp"
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 

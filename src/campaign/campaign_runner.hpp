@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 #include "config/campaign_study.hpp"
 #include "sim/simulation_result.hpp"
 

@@ -10,7 +10,7 @@
 #include "campaign/campaign_file.hpp"
 #include "campaign/headline.hpp"
 #include "campaign/sample_metrics.hpp"
-#include "campaign/statistics.hpp"
+#include "uq/statistics.hpp"
 
 namespace bipedmc {
 

@@ -10,7 +10,7 @@
 
 #include "campaign/campaign_file.hpp"
 #include "campaign/headline.hpp"
-#include "campaign/statistics.hpp"
+#include "uq/statistics.hpp"
 #include "campaign/worst_case_search.hpp"
 #include "io/study_file.hpp"
 

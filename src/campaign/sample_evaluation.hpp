@@ -5,7 +5,7 @@
 
 #include "config/campaign_study.hpp"
 #include "campaign/sample_metrics.hpp"
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "campaign/sample_metrics.hpp"
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 #include "config/campaign_study.hpp"
 
 namespace bipedmc {

@@ -7,7 +7,7 @@
 
 #include "campaign/campaign_runner.hpp"
 #include "campaign/sample_evaluation.hpp"
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 #include "cli/commands.hpp"
 #include "control/lyapunov_design.hpp"
 #include "io/simulation_writer.hpp"

@@ -11,7 +11,9 @@ enum class Switching {
   kTanh, ///< (18), smooth
   kSign, ///< (17), discontinuous
 };
-const char* to_string(Switching s);
+inline const char* to_string(Switching s) {
+  return s == Switching::kTanh ? "tanh" : "sign";
+}
 
 /// How the controller chooses, among all torques T with the same C_hat (T - H_hat), the one it
 /// applies.  C_hat is 3x5, so two torque directions (its null space) leave the motion of the
@@ -22,7 +24,14 @@ enum class TorqueDistribution {
   kFrictionOptimal,  ///< both feet at the friction ratio of the total ground force (the CoM bound)
   kMinActuatorTorque ///< least ||tau|| of the physical actuator torques
 };
-const char* to_string(TorqueDistribution d);
+inline const char* to_string(TorqueDistribution d) {
+  switch (d) {
+  case TorqueDistribution::kPseudoInverse: return "pseudo_inverse";
+  case TorqueDistribution::kFrictionOptimal: return "friction_optimal";
+  case TorqueDistribution::kMinActuatorTorque: return "min_actuator_torque";
+  }
+  return "unknown";
+}
 
 /// Gains of the sliding mode controller (14)-(18) and of its Lyapunov design (20)-(21).
 /// Consistent reading of the paper's indices (src/control/README.md):

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 #include "config/campaign_study.hpp"
 #include "design/design_config.hpp"
 #include "model/biped_model.hpp"

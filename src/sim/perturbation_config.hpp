@@ -11,7 +11,9 @@ enum class UncertaintyMode {
   kModelError,     ///< the paper's: plant = nominal, controller estimate = (1 + E) nominal
   kPlantVariation, ///< controller = nominal, plant = (1 + E) nominal
 };
-const char* to_string(UncertaintyMode mode);
+inline const char* to_string(UncertaintyMode mode) {
+  return mode == UncertaintyMode::kModelError ? "model_error" : "plant_variation";
+}
 
 /// One fixed parameter error, used by `simulate`.  Relative errors are signed:
 /// the study gives magnitudes E in [0, 1) and a direction +1 or -1 per group.

@@ -4,7 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 

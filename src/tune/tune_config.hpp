@@ -13,7 +13,14 @@ enum class GainDesign {
   kGrid,           ///< full factorial of grid_points levels per varied factor
   kLatinHypercube, ///< gain_sets points, one per stratum of every varied factor
 };
-const char* to_string(GainDesign d); ///< "grid", "lhs": the [tune] design key's values
+// "grid", "lhs": the [tune] design key's values
+inline const char* to_string(GainDesign d) {
+  switch (d) {
+  case GainDesign::kGrid: return "grid";
+  case GainDesign::kLatinHypercube: return "lhs";
+  }
+  return "unknown";
+}
 
 /// Range [lo, hi] of a scale factor applied to a base [controller] vector; lo == hi fixes it.
 struct ScaleRange {

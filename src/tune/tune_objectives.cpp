@@ -5,7 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "campaign/statistics.hpp"
+#include "uq/statistics.hpp"
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {

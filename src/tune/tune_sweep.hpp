@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 #include "config/campaign_study.hpp"
 #include "tune/tune_config.hpp"
 #include "tune/gain_sets.hpp"

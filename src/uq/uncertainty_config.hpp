@@ -15,11 +15,21 @@ enum class SamplingDesign {
   kSobol,          ///< Sobol' sequence (Boost.Random) with a random digital shift from the seed
   kCorners,        ///< vertices of the box: all 2^k, or a balanced two-level orthogonal array
 };
-const char* to_string(SamplingDesign d);
+inline const char* to_string(SamplingDesign d) {
+  switch (d) {
+  case SamplingDesign::kRandom: return "random";
+  case SamplingDesign::kLatinHypercube: return "lhs";
+  case SamplingDesign::kSobol: return "sobol";
+  case SamplingDesign::kCorners: return "corners";
+  }
+  return "unknown";
+}
 
 /// Whether a relative error is drawn from [-E, +E] or, as the paper's phi_hat = (1 + E) phi, [0, E].
 enum class BoundSide { kSymmetric, kOneSided };
-const char* to_string(BoundSide s);
+inline const char* to_string(BoundSide s) {
+  return s == BoundSide::kSymmetric ? "symmetric" : "one_sided";
+}
 
 /// The uncertainty box a campaign samples: per link and group a relative bound E >= 0.
 struct UncertaintyConfig {

@@ -29,7 +29,7 @@
 #include "campaign/campaign_runner.hpp"
 #include "campaign/sample_evaluation.hpp"
 #include "campaign/sample_metrics.hpp"
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 #include "control/sliding_mode_controller.hpp"
 #include "io/study_file.hpp"
 #include "model/constrained_dynamics.hpp"

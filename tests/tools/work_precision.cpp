@@ -25,7 +25,7 @@
 
 #include "campaign/sample_evaluation.hpp"
 #include "campaign/sample_metrics.hpp"
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 #include "control/lyapunov_design.hpp"
 #include "io/study_file.hpp"
 #include "sim/simulate.hpp"

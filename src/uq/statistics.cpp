@@ -1,4 +1,4 @@
-#include "campaign/statistics.hpp"
+#include "uq/statistics.hpp"
 
 #include <algorithm>
 #include <cfloat>

@@ -1,4 +1,4 @@
-#include "campaign/sampling.hpp"
+#include "uq/sampling.hpp"
 
 #include <algorithm>
 #include <cmath>
