@@ -1,0 +1,98 @@
+#include "sim/biped_recorder.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+#include "control/sliding_mode_controller.hpp"
+#include "model/actuation.hpp"
+#include "model/constrained_dynamics.hpp"
+#include "model/contact.hpp"
+
+namespace bipedmc {
+
+BipedRecorder::BipedRecorder(const ClosedLoop& loop, LoopWorkspace& ws, SimulationResult& r, int n)
+    : loop_(loop), ws_(ws), r_(r) {
+  r.t.resize(n);
+  for (Series* s : {&r.theta, &r.theta_dot, &r.theta_ddot, &r.T})
+    s->resize(n, kNumLinks);
+  r.tau.resize(n, kNumActuators);
+  for (Series* s : {&r.p, &r.p_dot, &r.p_ref, &r.p_dot_ref, &r.e, &r.s})
+    s->resize(n, kNumCoords);
+  for (Series* s : {&r.lambda, &r.grf_rear, &r.grf_front})
+    s->resize(n, 2);
+  r.mu_required.resize(n);
+  r.mu_com_bound.resize(n);
+  r.delta_D.resize(n, kNumLinks);
+  for (Series* s : {&r.C_delta_D, &r.switching_gain, &r.K_diag, &r.K_coupling})
+    s->resize(n, kNumCoords);
+}
+
+void BipedRecorder::truncate() const {
+  SimulationResult& r = r_;
+  const int n = rows_;
+  r.t.conservativeResize(n);
+  for (Series* s : {&r.theta, &r.theta_dot, &r.theta_ddot, &r.T, &r.tau, &r.p, &r.p_dot, &r.p_ref,
+                    &r.p_dot_ref, &r.e, &r.s, &r.lambda, &r.grf_rear, &r.grf_front, &r.delta_D, &r.C_delta_D,
+                    &r.switching_gain, &r.K_diag, &r.K_coupling}) {
+    s->conservativeResize(n, s->cols());
+  }
+  r.mu_required.conservativeResize(n);
+  r.mu_com_bound.conservativeResize(n);
+}
+
+void BipedRecorder::operator()(const State& x, double t, int k) {
+  loop_.evaluate(x, t, ws_);
+  LoopWorkspace& ws = ws_;
+  SimulationResult& r = r_;
+  const LoopSnapshot& s = ws.snap;
+  const BipedModel& plant = loop_.plant();
+  // theta_ddot from (9), the front foot's force lambda from (12b) and the rear foot's from the
+  // whole-body momentum balance F_rear + lambda + M g_vec = M a_com.
+  const Vec5 theta_ddot = joint_acceleration(ws.plant, s.theta_dot, s.p_ddot);
+  const Vec2 lambda = constraint_force(ws.plant, s.p_dot, s.control.T);
+  const Vec2 a_com = com_acceleration(plant, s.theta, s.theta_dot, theta_ddot);
+  const Vec2 rear = rear_ground_reaction(plant, a_com, lambda);
+  r.t[k] = t;
+  r.theta.row(k) = s.theta.transpose();
+  r.theta_dot.row(k) = s.theta_dot.transpose();
+  r.theta_ddot.row(k) = theta_ddot.transpose();
+  r.T.row(k) = s.control.T.transpose();
+  r.tau.row(k) = actuator_from_generalized(s.control.T).transpose();
+  r.p.row(k) = s.p.transpose();
+  r.p_dot.row(k) = s.p_dot.transpose();
+  r.p_ref.row(k) = s.ref.p.transpose();
+  r.p_dot_ref.row(k) = s.ref.p_dot.transpose();
+  r.e.row(k) = s.control.e.transpose();
+  r.s.row(k) = s.control.s.transpose();
+  r.lambda.row(k) = lambda.transpose();
+  r.grf_front.row(k) = lambda.transpose();
+  r.grf_rear.row(k) = rear.transpose();
+  r.mu_required[k] = std::max(friction_ratio(rear), friction_ratio(lambda));
+  r.mu_com_bound[k] = friction_ratio(rear + lambda);
+
+  // Lyapunov diagnostics: T* = C^-(u - B p_dot) + H with the true model, K = C C_hat^-.
+  // A null-space torque (C_hat T_null = 0) is part of the uncertainty the plant sees:
+  // s_dot = C (T_eq + T_null - T*) - C C_hat^- k (src/control/README.md).
+  const Mat35& C = ws.plant.C;
+  const Mat35& C_hat = ws.controller.model_hat.C;
+  const Vec5 T_star = pseudo_inverse_apply(C, s.control.u - ws.plant.B * s.p_dot) + ws.plant.h;
+  const Vec5 delta_D = s.control.T_eq + s.control.T_null - T_star;
+  const Mat3 CCt_hat = C_hat * C_hat.transpose();
+  const Mat3 K = C * C_hat.transpose() * CCt_hat.llt().solve(Mat3::Identity());
+  r.delta_D.row(k) = delta_D.transpose();
+  r.C_delta_D.row(k) = (C * delta_D).transpose();
+  // Switching gain (|C_hat| eta)_i + sigma_i of k_i; (20) assumes K diagonal >= K_min, so
+  // K_ii and the gain the other rows leak into row i, sum_{j != i} |K_ij| gain_j, say how
+  // far that assumption holds.
+  const Vec3 gain = s.control.C_eta + loop_.controller().config().sigma;
+  r.switching_gain.row(k) = gain.transpose();
+  for (int i = 0; i < kNumCoords; ++i) {
+    r.K_diag(k, i) = K(i, i);
+    r.K_coupling(k, i) = K.row(i).cwiseAbs().dot(gain.transpose()) - std::abs(K(i, i)) * gain[i];
+  }
+  rows_ = k + 1;
+}
+
+} // namespace bipedmc
