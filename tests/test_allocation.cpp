@@ -22,7 +22,9 @@
 #include "io/study_file.hpp"
 #include "model/constrained_dynamics.hpp"
 #include "model/kinematics.hpp"
+#include "sim/biped_recorder.hpp"
 #include "sim/closed_loop.hpp"
+#include "sim/integrate_on_grid.hpp"
 #include "sim/simulate.hpp"
 
 // ---------------------------------------------------------------------------------------
@@ -372,6 +374,33 @@ TEST_P(NoAllocation, SolveKkt) {
     keep(sol);
   });
   EXPECT_NO_ALLOCATION(count, kEvaluations, "solve_kkt");
+}
+
+TEST_P(NoAllocation, IntegrateOnGridWithBipedRecorder) {
+  // The generic driver's loop with the closed loop as system and the recording into the
+  // preallocated series as observer: allocation-free for the explicit steppers (Rosenbrock 4
+  // works on heap-allocated ublas vectors and is left out).
+  const ReferencePoint r0 = setup_->reference.at(0.0);
+  State x0{};
+  for (int i = 0; i < kNumCoords; ++i) {
+    x0[kStateP + i] = r0.p[i] + 1e-4;
+    x0[kStatePdot + i] = r0.p_dot[i];
+  }
+  const ode::Grid grid{51, study_.integrator.dt_output};
+  const auto system = [&](const State& x, State& dxdt, double t) { loop_->rhs(x, dxdt, t, *workspace_); };
+  for (ode::Stepper stepper :
+       {ode::Stepper::kDopri5, ode::Stepper::kCashKarp, ode::Stepper::kFehlberg78, ode::Stepper::kRk4}) {
+    const ode::StepperSettings settings{stepper, study_.integrator.abs_tol, study_.integrator.rel_tol,
+                                        study_.integrator.dt_fixed, study_.integrator.max_steps};
+    SimulationResult r;
+    BipedRecorder recorder(*loop_, *workspace_, r, grid.n);
+    ode::Stats stats;
+    ode::integrate_on_grid(system, x0, settings, grid, recorder, stats); // warm-up
+    const AllocationCount count = count_allocations(
+        1, [&](int) { ode::integrate_on_grid(system, x0, settings, grid, recorder, stats); });
+    EXPECT_NO_ALLOCATION(count, 1, "integrate_on_grid, stepper " << static_cast<int>(stepper));
+    EXPECT_EQ(recorder.rows(), grid.n);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Studies, NoAllocation,
