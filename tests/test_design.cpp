@@ -81,7 +81,7 @@ class DesignAgainstSimulation : public ::testing::TestWithParam<TorqueDistributi
 
 TEST_P(DesignAgainstSimulation, StartOfTheDspMatchesTheLyapunovDiagnosticsOfSimulate) {
   // At t = 0 the simulated plant sits exactly on the reference with e = 0 and int e = 0, so s = 0:
-  // the design's Delta_D and K there are the ones record() in src/sim/simulate.cpp stores.
+  // the design's Delta_D and K there are the ones BipedRecorder (src/sim/biped_recorder.cpp) stores.
   StudyConfig study = paper_study();
   study.controller.distribution = GetParam();
   study.reference.duration = 0.01; // one short stretch is enough
