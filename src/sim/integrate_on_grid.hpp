@@ -273,10 +273,6 @@ template <class State, class System, class Observer>
 void integrate_on_grid(System&& system, const State& x0, const StepperSettings& settings, const Grid& grid,
                        Observer&& observer, Stats& stats) {
   namespace odeint = boost::numeric::odeint;
-  if (settings.stepper == Stepper::kRosenbrock4) {
-    integrate_rosenbrock4(system, x0, settings, grid, observer, stats);
-    return;
-  }
   if (grid.n < 1) return;
   const detail::CountedSystem<State, std::remove_reference_t<System>> counted{system, stats};
   detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, stats, observer};
@@ -298,7 +294,7 @@ void integrate_on_grid(System&& system, const State& x0, const StepperSettings& 
     detail::integrate_controlled(odeint::make_controlled(atol, rtol, odeint::runge_kutta_fehlberg78<State>()),
                                  counted, x0, in);
     return;
-  case Stepper::kRosenbrock4: return; // handled above
+  case Stepper::kRosenbrock4: integrate_rosenbrock4(system, x0, settings, grid, observer, stats); return;
   }
 #pragma GCC diagnostic pop
 }
