@@ -49,7 +49,7 @@ bipedmc_layer(bipedmc_model model control reference)
 target_link_libraries(bipedmc_model PUBLIC Eigen3::Eigen)
 
 bipedmc_layer(bipedmc_sim sim)
-target_link_libraries(bipedmc_sim PUBLIC bipedmc_model PRIVATE Boost::headers)
+target_link_libraries(bipedmc_sim PUBLIC bipedmc_model Boost::headers) # integrate_on_grid.hpp is a template
 
 bipedmc_layer(bipedmc_uq uq)
 target_link_libraries(bipedmc_uq PUBLIC bipedmc_model PRIVATE Boost::headers)

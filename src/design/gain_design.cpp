@@ -347,7 +347,7 @@ ReferencePointEvaluation evaluate_reference_point(const ControllerConfig& contro
                       : std::string("estimated model: ") + to_string(ik_hat.status);
     return out;
   }
-  // The loop's view (as record() in src/sim/simulate.cpp): the plant exactly on the reference,
+  // The loop's view (as BipedRecorder in src/sim/biped_recorder.cpp): the plant exactly on the reference,
   // both models evaluated at the plant's (theta, theta_dot) -- what the controller measures.
   ReducedDynamics rd, rd_hat, rd_own;
   const Vec5 theta_dot = joint_velocity(task_jacobian(plant.params, ik.theta),
