@@ -20,7 +20,8 @@ find_package(CLI11 REQUIRED)
 find_package(toml11 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
-# One library with the model, controller, reference, simulation and storage.
+# One library with the model, controller, reference, simulation and storage, and the execution
+# infrastructure they share (src/exec: the parallel sample loop, atomic files, errors, stop signal).
 file(GLOB_RECURSE BIPEDMC_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/config/*.cpp
      ${PROJECT_SOURCE_DIR}/src/model/*.cpp
@@ -30,7 +31,8 @@ file(GLOB_RECURSE BIPEDMC_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/io/*.cpp
      ${PROJECT_SOURCE_DIR}/src/campaign/*.cpp
      ${PROJECT_SOURCE_DIR}/src/design/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/tune/*.cpp)
+     ${PROJECT_SOURCE_DIR}/src/tune/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/exec/*.cpp)
 add_library(bipedmc_core STATIC ${BIPEDMC_SOURCES})
 target_include_directories(bipedmc_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(bipedmc_core PUBLIC BIPEDMC_VERSION="${PROJECT_VERSION}")
