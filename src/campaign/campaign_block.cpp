@@ -1,10 +1,9 @@
 #include "campaign/campaign_block.hpp"
 
-#include <omp.h>
-
 #include <atomic>
 
 #include "campaign/sample_evaluation.hpp"
+#include "exec/parallel_for_samples.hpp"
 
 namespace bipedmc {
 
@@ -33,16 +32,19 @@ BlockResult compute_block(const StudyConfig& study, const Sampler& sampler, long
   for (size_t k = 0; k < pending.size(); ++k) {
     if (pending[k] != 0) todo.push_back(static_cast<long>(k));
   }
-  const long n = static_cast<long>(todo.size());
-  std::atomic<long> finished{0}, failed{0};
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (long j = 0; j < n; ++j) {
-    const auto k = static_cast<size_t>(todo[static_cast<size_t>(j)]);
-    r.rows[k] = evaluate_sample(study, sampler.sample(first + static_cast<long>(k)), r.messages[k]);
-    failed += r.rows[k].status != SimStatus::kOk;
-    ++finished;
-    if (tick && omp_get_thread_num() == 0) tick(finished.load(), failed.load());
-  }
+  // Sample todo[j] writes only rows[k] and messages[k] of its own index k.
+  std::atomic<long> failed{0};
+  parallel_for_samples(
+      static_cast<long>(todo.size()), LoopSchedule{threads, 1},
+      [&](long j) {
+        const auto k = static_cast<size_t>(todo[static_cast<size_t>(j)]);
+        r.rows[k] = evaluate_sample(study, sampler.sample(first + static_cast<long>(k)), r.messages[k]);
+        failed += r.rows[k].status != SimStatus::kOk;
+      },
+      NeverStop{}, // a block runs to its end: the campaign stops between blocks
+      [&](long finished) {
+        if (tick) tick(finished, failed.load());
+      });
   return r;
 }
 

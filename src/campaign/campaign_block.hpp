@@ -27,7 +27,9 @@ using SampleTick = std::function<void(long finished, long failed)>;
 
 /// Computes the samples k of [first, first + pending.size()) with pending[k] != 0 on
 /// `threads` threads (dynamic schedule: samples differ in cost).  Each sample is a pure
-/// function of (study, sampler, index), so the result does not depend on `threads`.
+/// function of (study, sampler, index), so the result does not depend on `threads`
+/// (exec/parallel_for_samples.hpp).  An exception of a sample or of `tick` is rethrown once the
+/// threads are done.
 BlockResult compute_block(const StudyConfig& study, const Sampler& sampler, long first,
                           const std::vector<char>& pending, int threads, const SampleTick& tick = {});
 

@@ -1,24 +1,18 @@
 #include "campaign/campaign_runner.hpp"
 
-#include <omp.h>
-
 #include <chrono>
-#include <csignal>
+#include <stdexcept>
 
 #include "campaign/campaign_block.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/progress.hpp"
 #include "campaign/sampling.hpp"
+#include "exec/errors.hpp"
+#include "exec/thread_count.hpp"
 
 namespace bipedmc {
 
-std::atomic<int> g_stop_signal{0};
-
 namespace {
-
-extern "C" void on_stop_signal(int sig) {
-  g_stop_signal.store(sig);
-}
 
 void count_status(const std::vector<std::int64_t>& status, CampaignSummary& summary) {
   summary.counts.fill(0);
@@ -31,17 +25,6 @@ void count_status(const std::vector<std::int64_t>& status, CampaignSummary& summ
 }
 
 } // namespace
-
-StopSignalGuard::StopSignalGuard() {
-  g_stop_signal.store(0);
-  old_int_ = std::signal(SIGINT, on_stop_signal);
-  old_term_ = std::signal(SIGTERM, on_stop_signal);
-}
-
-StopSignalGuard::~StopSignalGuard() {
-  std::signal(SIGINT, old_int_);
-  std::signal(SIGTERM, old_term_);
-}
 
 long CampaignSummary::failed() const {
   return done - counts[static_cast<size_t>(SimStatus::kOk)];
@@ -59,7 +42,13 @@ CampaignRun::CampaignRun(const StudyConfig& study, const CampaignOptions& option
     : study_(study), start_(std::chrono::steady_clock::now()) {
   n_ = campaign_samples(study, options);
   const std::uint64_t seed = options.seed_given ? options.seed : study.campaign.seed;
-  sampler_ = std::make_unique<Sampler>(study.campaign.design, study.uncertainty, n_, seed);
+  try {
+    sampler_ = std::make_unique<Sampler>(study.campaign.design, study.uncertainty, n_, seed);
+  } catch (const std::invalid_argument& e) {
+    // The sample count cannot be drawn (a Latin hypercube of more than 2^40 samples from
+    // --samples): the user's input, named by the study as before.
+    throw UsageError(study.source_path + ": " + e.what());
+  }
   const CampaignIdentity id{study_hash(study.source_text), seed, to_string(study.campaign.design), n_};
   const std::string shard = options.shard_count > 1 ? std::to_string(options.shard_index) + "/" +
                                                           std::to_string(options.shard_count)
@@ -67,9 +56,7 @@ CampaignRun::CampaignRun(const StudyConfig& study, const CampaignOptions& option
   file_ = std::make_unique<CampaignFile>(
       options.resume ? CampaignFile::open_for_resume(options.out, id, shard)
                      : CampaignFile::create(options.out, study, *sampler_, id, shard, options.force));
-  threads_ = options.threads > 0          ? options.threads
-             : study.campaign.threads > 0 ? study.campaign.threads
-                                          : omp_get_max_threads();
+  threads_ = thread_count(options.threads, study.campaign.threads);
   block_ = study.campaign.block;
   const long blocks = (n_ + block_ - 1) / block_;
   status_ = file_->read_all_status();
@@ -117,7 +104,7 @@ CampaignSummary run_campaign(const StudyConfig& study, const CampaignOptions& op
   Progress progress(run.todo(), options.progress);
   long computed = 0, failed = 0;
   for (long b : run.blocks()) {
-    if (g_stop_signal.load() != 0) break;
+    if (stop_requested()) break;
     const BlockResult r = compute_block(study, run.sampler(), b * run.block_size(), run.pending(b),
                                         run.threads(), [&](long finished, long failed_in_block) {
                                           progress.update(computed + finished, failed + failed_in_block);

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <array>
-#include <atomic>
 #include <chrono>
 #include <memory>
 #include <string>
@@ -10,6 +9,7 @@
 
 #include "campaign/sampling.hpp"
 #include "config/study_config.hpp"
+#include "exec/stop_signal.hpp" // g_stop_signal and StopSignalGuard, formerly declared here
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {
@@ -49,7 +49,8 @@ struct BlockResult;
 /// the single-process driver and by rank 0 of the MPI driver (mpi_campaign.hpp).
 class CampaignRun {
 public:
-  /// Creates or opens (resume) the file; throws CampaignRefused / CampaignMismatch.
+  /// Creates or opens (resume) the file; throws CampaignRefused / CampaignMismatch, UsageError
+  /// for a sample count the design cannot draw.
   CampaignRun(const StudyConfig& study, const CampaignOptions& options);
   ~CampaignRun();
   CampaignRun(const CampaignRun&) = delete;
@@ -86,21 +87,5 @@ private:
 /// (or CampaignMismatch) for a file it must not touch.  SIGINT and SIGTERM stop it after the
 /// block in flight, with every finished sample kept.
 CampaignSummary run_campaign(const StudyConfig& study, const CampaignOptions& options);
-
-/// Request to stop (set by the signal handler; also usable by tests).
-extern std::atomic<int> g_stop_signal;
-
-/// Routes SIGINT and SIGTERM to g_stop_signal (reset to 0) for its lifetime.
-class StopSignalGuard {
-public:
-  StopSignalGuard();
-  ~StopSignalGuard();
-  StopSignalGuard(const StopSignalGuard&) = delete;
-  StopSignalGuard& operator=(const StopSignalGuard&) = delete;
-
-private:
-  void (*old_int_)(int);
-  void (*old_term_)(int);
-};
 
 } // namespace bipedmc

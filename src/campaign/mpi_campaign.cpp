@@ -3,7 +3,6 @@
 #ifdef BIPEDMC_WITH_MPI
 
 #include <mpi.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -14,6 +13,8 @@
 #include "campaign/campaign_block.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/progress.hpp"
+#include "exec/exit_status.hpp"
+#include "exec/thread_count.hpp"
 
 namespace bipedmc {
 
@@ -111,7 +112,7 @@ public:
   CampaignSummary run() {
     while (true) {
       serve(false);
-      if (g_stop_signal.load() != 0 || queue_.empty()) break;
+      if (stop_requested() || queue_.empty()) break;
       const long b = queue_.front();
       queue_.pop_front();
       const BlockResult r = compute_block(study_, run_.sampler(), b * run_.block_size(), run_.pending(b),
@@ -144,7 +145,7 @@ private:
       const std::vector<char> buf = receive(st.MPI_SOURCE, st.MPI_TAG, st);
       if (st.MPI_TAG == kTagRequest) {
         long b = -1;
-        if (g_stop_signal.load() == 0 && !queue_.empty()) {
+        if (!stop_requested() && !queue_.empty()) {
           b = queue_.front();
           queue_.pop_front();
         }
@@ -178,9 +179,7 @@ private:
 void work(const StudyConfig& study, const CampaignOptions& options, long n) {
   const std::uint64_t seed = options.seed_given ? options.seed : study.campaign.seed;
   const Sampler sampler(study.campaign.design, study.uncertainty, n, seed);
-  const int threads = options.threads > 0          ? options.threads
-                      : study.campaign.threads > 0 ? study.campaign.threads
-                                                   : omp_get_max_threads();
+  const int threads = thread_count(options.threads, study.campaign.threads);
   const long block = study.campaign.block;
   int outstanding = 0;
   const std::vector<char> empty;
@@ -192,10 +191,10 @@ void work(const StudyConfig& study, const CampaignOptions& options, long n) {
     --outstanding;
     const char* p = buf.data();
     const long b = static_cast<long>(get<std::int64_t>(p));
-    if (b < 0 || g_stop_signal.load() != 0) continue;
+    if (b < 0 || stop_requested()) continue;
     const std::vector<char> mask(p, buf.data() + buf.size());
     send(pack_result(compute_block(study, sampler, b * block, mask, threads)), 0, kTagResult);
-    if (g_stop_signal.load() == 0) {
+    if (!stop_requested()) {
       send(empty, 0, kTagRequest);
       ++outstanding;
     }
@@ -241,12 +240,9 @@ CampaignSummary run_campaign_mpi(const StudyConfig& study, const CampaignOptions
     int code = 0;
     try {
       run = std::make_unique<CampaignRun>(study, options);
-    } catch (const CampaignRefused&) {
-      code = 2;
-      MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
-      throw;
     } catch (...) {
-      code = 3;
+      // Every rank exits with the status rank 0 reports for the same exception.
+      code = exit_status(std::current_exception());
       MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
       throw;
     }

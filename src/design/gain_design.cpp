@@ -8,11 +8,12 @@
 #include <vector>
 
 #include <Eigen/Cholesky>
-#include <omp.h>
 
 #include "control/lyapunov_design.hpp"
 #include "control/sliding_mode_controller.hpp"
 #include "control/torque_distribution.hpp"
+#include "exec/parallel_for_samples.hpp"
+#include "exec/thread_count.hpp"
 #include "model/constrained_dynamics.hpp"
 #include "model/kinematics.hpp"
 
@@ -21,6 +22,10 @@ namespace bipedmc {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Box points handed to a thread at a time: one costs ~reference_points reduced dynamics, cheap
+/// enough that scheduling them one by one would show.
+constexpr int kChunk = 16;
 
 /// "[0.4, 0, 0.1, 0.1, 0.1]" with 4 significant digits.
 std::string format_vec(const Vec5& v) {
@@ -162,10 +167,10 @@ private:
                     std::vector<BoxPointEvaluation>& out) {
     const long n = static_cast<long>(points.size());
     out.resize(points.size());
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads_)
-    for (long i = 0; i < n; ++i)
+    parallel_for_samples(n, LoopSchedule{threads_, kChunk}, [&](long i) {
       out[static_cast<size_t>(i)] = evaluate_box_point(
           study_, reference_, relative_errors_of(points[static_cast<size_t>(i)]), eta, cfg_.reference_points);
+    });
     evaluations_ += n;
   }
 
@@ -189,9 +194,7 @@ private:
   }
 
   /// A target's value as the objective the search maximises, and back (K_min: negated).
-  static double as_objective(double v, int target) {
-    return target == kTargetKMin ? -v : v;
-  }
+  static double as_objective(double v, int target) { return target == kTargetKMin ? -v : v; }
 
   /// Takes point e as the worst case of `target` when strictly worse (the first one wins, so the
   /// order of evaluation decides ties: deterministic).  `sample` < 0 for a searched point.
@@ -420,24 +423,23 @@ BoxPointEvaluation evaluate_box_point(const StudyConfig& study, const DspReferen
 }
 
 Vec3 max_nu_over_samples(const StudyConfig& study, const ControllerConfig& controller, int threads) {
-  if (threads <= 0) threads = omp_get_max_threads();
+  threads = thread_count(threads);
   const Sampler sampler = design_sampler(study);
   const DspReference reference(study.reference);
   const long n = study.design.samples;
   std::vector<Vec3> nu(static_cast<size_t>(n), Vec3::Zero());
   std::vector<std::string> failure(static_cast<size_t>(n));
   const bool model_error = study.uncertainty.mode == UncertaintyMode::kModelError;
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-  for (long i = 0; i < n; ++i) {
+  parallel_for_samples(n, LoopSchedule{threads, kChunk}, [&](long i) {
     const RelativeErrors e = relative_errors_of(sampler.sample(i));
     const BipedModel estimate = make_model(model_error ? perturbed(study.robot, e) : study.robot);
     try {
       nu[static_cast<size_t>(i)] =
           max_nu_along_reference(estimate, controller, reference, study.design.reference_points);
     } catch (const DesignError& err) {
-      failure[static_cast<size_t>(i)] = err.what();
+      failure[static_cast<size_t>(i)] = err.what(); // reported in index order below, not the first to throw
     }
-  }
+  });
   Vec3 worst = Vec3::Zero();
   for (long i = 0; i < n; ++i) {
     if (!failure[static_cast<size_t>(i)].empty())
@@ -452,7 +454,7 @@ Vec3 max_nu_over_samples(const StudyConfig& study, const ControllerConfig& contr
 }
 
 GainDesignResult design_gains(const StudyConfig& study, int threads) {
-  if (threads <= 0) threads = omp_get_max_threads();
+  threads = thread_count(threads);
   return Designer(study, threads).run();
 }
 

@@ -1,15 +1,17 @@
 #include "tune/tune_sweep.hpp"
 
-#include <omp.h>
-
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <stdexcept>
 
 #include "campaign/campaign_file.hpp"
-#include "campaign/campaign_runner.hpp"
 #include "campaign/progress.hpp"
 #include "campaign/sample_evaluation.hpp"
+#include "exec/errors.hpp"
+#include "exec/parallel_for_samples.hpp"
+#include "exec/stop_signal.hpp"
+#include "exec/thread_count.hpp"
 #include "io/study_file.hpp"
 #include "tune/pareto.hpp"
 #include "tune/tune_file.hpp"
@@ -71,8 +73,10 @@ void validate_tune(const StudyConfig& study, const TuneOptions& options) {
   }
 }
 
-TuneSweep plan_sweep(const StudyConfig& study, const TuneOptions& options) {
-  validate_tune(study, options);
+namespace {
+
+/// plan_sweep of a study that validate_tune accepted.
+TuneSweep plan_valid_sweep(const StudyConfig& study, const TuneOptions& options) {
   TuneSweep s;
   s.gain_sets = design_gain_sets(study.tune, options.gain_sets);
   for (const GainSet& g : s.gain_sets)
@@ -93,6 +97,19 @@ TuneSweep plan_sweep(const StudyConfig& study, const TuneOptions& options) {
   return s;
 }
 
+} // namespace
+
+TuneSweep plan_sweep(const StudyConfig& study, const TuneOptions& options) {
+  validate_tune(study, options);
+  try {
+    return plan_valid_sweep(study, options);
+  } catch (const std::invalid_argument& e) {
+    // What validate_tune cannot see: the sample count M a design cannot draw (a Latin hypercube
+    // of more than 2^40 from --samples).  The user's input, named by the study as before.
+    throw UsageError(file_of(study) + ": " + e.what());
+  }
+}
+
 StudyConfig study_for_gain_set(const StudyConfig& study, const TuneSweep& sweep, long g) {
   StudyConfig s = study;
   s.controller = sweep.controllers[static_cast<size_t>(g)];
@@ -110,21 +127,23 @@ long evaluate_sweep(const StudyConfig& study, TuneSweep& sweep, int threads,
   }
   const long n = static_cast<long>(todo.size());
   const long m = sweep.samples;
-  std::atomic<long> finished{0}, failed{0};
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (long t = 0; t < n; ++t) {
-    if (g_stop_signal.load() != 0) continue; // stop: what has not started stays pending
-    const long k = todo[static_cast<size_t>(t)];
-    const long g = k / m, j = k % m;
-    std::string message;
-    const SampleMetrics metrics = evaluate_sample(studies[static_cast<size_t>(g)],
-                                                  sweep.perturbations[static_cast<size_t>(j)], message);
-    sweep.rows[static_cast<size_t>(k)] = tune_row_of(metrics);
-    failed += metrics.status != SimStatus::kOk;
-    ++finished;
-    if (tick && omp_get_thread_num() == 0) tick(finished.load(), failed.load());
-  }
-  return finished.load();
+  std::atomic<long> failed{0};
+  // Pair todo[t] writes only its own row; a stop leaves the pairs not started pending.
+  return parallel_for_samples(
+      n, LoopSchedule{threads, 1},
+      [&](long t) {
+        const long k = todo[static_cast<size_t>(t)];
+        const long g = k / m, j = k % m;
+        std::string message;
+        const SampleMetrics metrics = evaluate_sample(studies[static_cast<size_t>(g)],
+                                                      sweep.perturbations[static_cast<size_t>(j)], message);
+        sweep.rows[static_cast<size_t>(k)] = tune_row_of(metrics);
+        failed += metrics.status != SimStatus::kOk;
+      },
+      stop_requested,
+      [&](long finished) {
+        if (tick) tick(finished, failed.load());
+      });
 }
 
 void finish_sweep(TuneSweep& sweep) {
@@ -154,9 +173,7 @@ TuneSweep run_tune(const StudyConfig& study, const TuneOptions& options) {
   } else if (!options.force && std::filesystem::exists(options.out)) {
     throw CampaignRefused(options.out + " exists: use --resume to complete it or --force to replace it");
   }
-  sweep.threads = options.threads > 0          ? options.threads
-                  : study.campaign.threads > 0 ? study.campaign.threads
-                                               : omp_get_max_threads();
+  sweep.threads = thread_count(options.threads, study.campaign.threads);
   const std::vector<TuneRow> before = sweep.rows;
   Progress progress(sweep.pending(), options.progress, stderr, "simulations");
   sweep.computed = evaluate_sweep(study, sweep, sweep.threads, [&](long finished, long failed) {

@@ -9,6 +9,7 @@
 
 #include "campaign/sampling.hpp"
 #include "config/study_config.hpp"
+#include "exec/stop_signal.hpp"
 #include "tune/gain_sets.hpp"
 #include "tune/recommendation.hpp"
 #include "tune/tune_objectives.hpp"
@@ -25,7 +26,7 @@ struct TuneOptions {
   bool resume = false; ///< complete an interrupted sweep file of the same study, G and M
   bool force = false;  ///< replace an existing file
   /// Called by OpenMP thread 0 after each of its pairs with the pairs finished by this run so
-  /// far (progress output, tests).  May set g_stop_signal.
+  /// far (progress output, tests).  May set g_stop_signal (exec/stop_signal.hpp).
   std::function<void(long finished, long failed)> tick;
 };
 
@@ -74,7 +75,8 @@ StudyConfig study_for_gain_set(const StudyConfig& study, const TuneSweep& sweep,
 /// Computes the pending pairs on `threads` threads (OpenMP, dynamic schedule).  Pair (g, j) is
 /// evaluate_sample(study for gain set g, perturbations[j]): a pure function of (study, g, j), so
 /// the rows do not depend on the thread count.  Pairs not yet started when g_stop_signal is set
-/// stay pending.  Returns the pairs computed.
+/// stay pending.  Returns the pairs computed.  An exception of a pair (or of tick) is rethrown
+/// once the threads are done (exec/parallel_for_samples.hpp).
 long evaluate_sweep(const StudyConfig& study, TuneSweep& sweep, int threads,
                     const std::function<void(long finished, long failed)>& tick = {});
 
@@ -82,8 +84,9 @@ long evaluate_sweep(const StudyConfig& study, TuneSweep& sweep, int threads,
 void finish_sweep(TuneSweep& sweep);
 
 /// Plans (or resumes from options.out), evaluates and writes the sweep file (atomically:
-/// FILE.tmp then rename, also when SIGINT / SIGTERM stop it — then with the pending pairs
-/// marked and complete = 0).  Throws StudyError, CampaignRefused (file exists without --force,
+/// a temporary file beside it, then rename, also when SIGINT / SIGTERM stop it — then with the pending pairs
+/// marked and complete = 0).  Throws StudyError, UsageError (M that the design cannot draw),
+/// CampaignRefused (file exists without --force,
 /// nothing to resume), CampaignMismatch (resume of another sweep), std::runtime_error (I/O).
 TuneSweep run_tune(const StudyConfig& study, const TuneOptions& options);
 

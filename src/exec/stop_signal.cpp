@@ -1,0 +1,30 @@
+#include "exec/stop_signal.hpp"
+
+#include <csignal>
+
+namespace bipedmc {
+
+std::atomic<int> g_stop_signal{0};
+
+namespace {
+
+// std::atomic<int> is lock-free on every platform we build for, so storing into it is
+// async-signal-safe.
+extern "C" void on_stop_signal(int sig) {
+  g_stop_signal.store(sig);
+}
+
+} // namespace
+
+StopSignalGuard::StopSignalGuard() {
+  g_stop_signal.store(0);
+  old_int_ = std::signal(SIGINT, on_stop_signal);
+  old_term_ = std::signal(SIGTERM, on_stop_signal);
+}
+
+StopSignalGuard::~StopSignalGuard() {
+  std::signal(SIGINT, old_int_);
+  std::signal(SIGTERM, old_term_);
+}
+
+} // namespace bipedmc

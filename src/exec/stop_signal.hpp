@@ -1,0 +1,34 @@
+// The SIGINT / SIGTERM stop request of the long runs (campaign, tune, ...): one flag of the
+// process, set by the signal handler, polled between samples.  It lives here, not in one of
+// the drivers, so that every driver reads the same flag without depending on another one.
+#pragma once
+
+#include <atomic>
+
+namespace bipedmc {
+
+/// Request to stop: the signal number, 0 while none arrived.  Set by the handler that
+/// StopSignalGuard installs; tests and progress callbacks may store into it too.
+extern std::atomic<int> g_stop_signal;
+
+/// The stop request as a predicate, for parallel_for_samples and the drivers' loops.
+inline bool stop_requested() {
+  return g_stop_signal.load() != 0;
+}
+
+/// Routes SIGINT and SIGTERM to g_stop_signal (reset to 0) for its lifetime and restores
+/// the previous handlers on destruction.  Install it before any output file exists, so that a
+/// signal during the file's creation still stops the run cleanly.
+class StopSignalGuard {
+public:
+  StopSignalGuard();
+  ~StopSignalGuard();
+  StopSignalGuard(const StopSignalGuard&) = delete;
+  StopSignalGuard& operator=(const StopSignalGuard&) = delete;
+
+private:
+  void (*old_int_)(int);
+  void (*old_term_)(int);
+};
+
+} // namespace bipedmc
