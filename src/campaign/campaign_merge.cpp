@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "campaign/campaign_file.hpp"
+#include "exec/errors.hpp"
 #include "io/study_file.hpp"
 
 namespace bipedmc {
@@ -51,10 +52,17 @@ bool same_row(const SampleMetrics& a, const SampleMetrics& b) {
 } // namespace
 
 MergeSummary merge_campaigns(const std::string& out, const std::vector<std::string>& inputs, bool force) {
-  if (inputs.empty()) throw std::invalid_argument("merge needs at least one input file");
+  if (inputs.empty()) throw UsageError("merge needs at least one input file");
   std::vector<CampaignFile> files;
-  for (const std::string& in : inputs)
-    files.push_back(CampaignFile::open_read(in));
+  for (const std::string& in : inputs) {
+    try {
+      files.push_back(CampaignFile::open_read(in));
+    } catch (const CampaignRefused&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputError(e.what()); // an input that cannot be read: the user's, not an output failure
+    }
+  }
   const CampaignIdentity id = files.front().identity();
   for (size_t k = 1; k < files.size(); ++k) {
     const CampaignIdentity other = files[k].identity();

@@ -1,4 +1,6 @@
 // What the sub-commands share in reporting bad input and failed runs (src/cli/commands.hpp).
+// The status of an exception is decided by exit_status() (exec/exit_status.hpp) alone; this
+// file only prints.
 #include <exception>
 #include <iostream>
 #include <stdexcept>
@@ -19,21 +21,25 @@ bool load_study_or_report(const std::string& path, StudyConfig& study) {
   }
 }
 
-int report_run_error(const std::string& study_path) {
+int report_error(const std::string& context) {
+  const std::exception_ptr error = std::current_exception();
+  try {
+    std::rethrow_exception(error);
+  } catch (const std::exception& e) {
+    std::cerr << "bipedmc: " << context << e.what() << "\n";
+  } catch (...) {
+    std::cerr << "bipedmc: " << context << "unknown exception\n";
+  }
+  return exit_status(error);
+}
+
+int report_run_error(const std::string& /*study_path*/) {
   try {
     throw;
-  } catch (const StudyError& e) {
-    std::cerr << "bipedmc: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const CampaignRefused& e) {
-    std::cerr << "bipedmc: refused: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "bipedmc: " << study_path << ": " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "bipedmc: " << e.what() << "\n";
-    return kExitIoError;
+  } catch (const CampaignRefused&) {
+    return report_error("refused: ");
+  } catch (...) {
+    return report_error();
   }
 }
 

@@ -8,24 +8,31 @@
 #include <CLI/CLI.hpp>
 
 #include "config/study_config.hpp"
+#include "exec/exit_status.hpp"
 
 namespace bipedmc::cli {
 
-/// Exit statuses shared by every sub-command.
-enum ExitCode : int {
-  kExitOk = 0,        ///< success
-  kExitRunFailed = 1, ///< the run completed but a simulation failed or lost contact (recorded in the output)
-  kExitBadInput = 2,  ///< bad command line or study file; no output touched
-  kExitIoError = 3,   ///< the output could not be written
-};
+// The exit statuses shared by every sub-command, and their mapping from exceptions, live in
+// exec/exit_status.hpp; the commands name them as before.
+using bipedmc::ExitCode;
+using bipedmc::kExitBadInput;
+using bipedmc::kExitIoError;
+using bipedmc::kExitOk;
+using bipedmc::kExitRunFailed;
 
 /// Reads the study file at `path` into `study`; on a StudyError prints its one-line message
 /// (file and key) and returns false, for the caller to exit with kExitBadInput.
 bool load_study_or_report(const std::string& path, StudyConfig& study);
 
-/// Call inside `catch (...)` around a long run (campaign, tune): prints the exception being
-/// handled as one line and returns its exit status: 2 for a study error, a refused file
-/// operation (CampaignRefused) or an invalid value of the study at `study_path`, 3 otherwise.
+/// Call inside `catch (...)`: prints the exception being handled as one line,
+/// "bipedmc: <context><what()>", and returns its exit status (exit_status(), the one mapping).
+/// Every command reports the exception that ends it through here.
+int report_error(const std::string& context = "");
+
+/// report_error for a long run (campaign, tune): a refused file operation (CampaignRefused) is
+/// printed as "refused: <what>", anything else as its what().  `study_path` is unused since
+/// std::invalid_argument is no longer reported as an error of the study (typed UsageError and
+/// StudyError carry the file themselves); kept for the callers.
 int report_run_error(const std::string& study_path);
 
 /// Adds `simulate` to the app; the returned function runs it after parsing.

@@ -1,11 +1,7 @@
 // bipedmc design STUDY [--output OUT.toml] [--json OUT.json] [--threads N]: worst-case eta and K_min
 // over the study's uncertainty box, sigma and alpha from (20)-(21) (src/design/README.md).
 // Exit status 0 designed, 2 bad study or refusal (the reason on stderr), 3 an output not written.
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -16,6 +12,8 @@
 #include "cli/commands.hpp"
 #include "control/lyapunov_design.hpp"
 #include "design/gain_design.hpp"
+#include "exec/atomic_file.hpp"
+#include "exec/errors.hpp"
 #include "io/study_file.hpp"
 #include "io/study_writer.hpp"
 
@@ -150,42 +148,12 @@ nlohmann::ordered_json to_json(const StudyConfig& study, const GainDesignResult&
   return j;
 }
 
-/// Writes `text` to `path` atomically (FILE.tmp, then rename); false with `error` on failure.
-bool write_atomically(const std::string& path, const std::string& text, std::string& error) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out.flush()) {
-      error = std::strerror(errno);
-      std::remove(tmp.c_str());
-      return false;
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    error = std::strerror(errno);
-    std::remove(tmp.c_str());
-    return false;
-  }
-  return true;
-}
-
-int run(const DesignArgs& args) {
-  StudyConfig study;
-  if (!load_study_or_report(args.study, study)) return kExitBadInput;
+/// The design, printed and written.  Throws DesignRefused / DesignError (refusals of the study),
+/// RefusalError (a designed value a study file cannot hold), OutputError (a file not written).
+int design_and_write(const DesignArgs& args, const StudyConfig& study) {
   const int threads = args.threads > 0 ? args.threads : study.campaign.threads;
-  GainDesignResult r;
-  Vec3 study_nu;
-  try {
-    r = design_gains(study, threads);
-    study_nu = max_nu_over_samples(study, study.controller, threads);
-  } catch (const DesignRefused& e) {
-    std::cerr << "bipedmc: " << args.study << ": design refused: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const DesignError& e) {
-    std::cerr << "bipedmc: " << args.study << ": design refused: " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  const GainDesignResult r = design_gains(study, threads);
+  const Vec3 study_nu = max_nu_over_samples(study, study.controller, threads);
   std::string toml;
   if (!args.output.empty()) {
     StudyConfig designed = study;
@@ -198,27 +166,34 @@ int run(const DesignArgs& args) {
           command_line(args);
       toml = format_study_toml(designed, header);
     } catch (const std::invalid_argument& e) {
-      std::cerr << "bipedmc: " << args.study << ": cannot write the designed study: " << e.what() << "\n";
-      return kExitBadInput;
+      // format_study_toml refuses a value a study file cannot hold (a non-finite gain).
+      throw RefusalError(args.study + ": cannot write the designed study: " + e.what());
     }
   }
   print_table(study, r, study_nu);
-  std::string error;
   if (!args.output.empty()) {
-    if (!write_atomically(args.output, toml, error)) {
-      std::cerr << "bipedmc: cannot write " << args.output << ": " << error << "\n";
-      return kExitIoError;
-    }
+    write_text_file_atomically(args.output, toml, true);
     std::cout << "\nwrote           " << args.output << "\n";
   }
   if (!args.json.empty()) {
-    if (!write_atomically(args.json, to_json(study, r, study_nu).dump(2) + "\n", error)) {
-      std::cerr << "bipedmc: cannot write " << args.json << ": " << error << "\n";
-      return kExitIoError;
-    }
+    write_text_file_atomically(args.json, to_json(study, r, study_nu).dump(2) + "\n", true);
     std::cout << (args.output.empty() ? "\n" : "") << "wrote           " << args.json << "\n";
   }
   return kExitOk;
+}
+
+int run(const DesignArgs& args) {
+  StudyConfig study;
+  if (!load_study_or_report(args.study, study)) return kExitBadInput;
+  try {
+    return design_and_write(args, study);
+  } catch (const DesignRefused&) {
+    return report_error(args.study + ": design refused: ");
+  } catch (const DesignError&) {
+    return report_error(args.study + ": design refused: ");
+  } catch (...) {
+    return report_error(); // RefusalError and OutputError name the file themselves
+  }
 }
 
 } // namespace

@@ -29,10 +29,16 @@ int main(int argc, char** argv) {
     const int code = app.exit(e); // prints help/version (code 0) or the error
     return code == 0 ? bipedmc::cli::kExitOk : bipedmc::cli::kExitBadInput;
   }
-  for (CLI::App* sub : app.get_subcommands()) {
-    for (const auto& [name, command] : commands) {
-      if (sub->get_name() == name) return command();
+  // Last resort: an exception a command did not report (a bug, bad_alloc) ends it with the
+  // status exit_status() gives it and one line, never with std::terminate.
+  try {
+    for (CLI::App* sub : app.get_subcommands()) {
+      for (const auto& [name, command] : commands) {
+        if (sub->get_name() == name) return command();
+      }
     }
+  } catch (...) {
+    return bipedmc::cli::report_error();
   }
   return bipedmc::cli::kExitBadInput;
 }

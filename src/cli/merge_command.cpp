@@ -2,7 +2,6 @@
 #include <iostream>
 #include <memory>
 
-#include "campaign/campaign_file.hpp"
 #include "campaign/campaign_merge.hpp"
 #include "cli/commands.hpp"
 
@@ -22,12 +21,10 @@ int run(const MergeArgs& args) {
     std::cout << "merged          " << args.inputs.size() << " files into " << args.out << ": " << s.done
               << " of " << s.samples << " samples done\n";
     return s.done == s.samples ? kExitOk : kExitRunFailed;
-  } catch (const CampaignMismatch& e) {
-    std::cerr << "bipedmc: cannot merge: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "bipedmc: cannot merge: " << e.what() << "\n";
-    return kExitBadInput;
+  } catch (...) {
+    // 2 for inputs that do not merge (InputError, CampaignMismatch) or an existing output
+    // without --force; 3 when the merged file cannot be written.
+    return report_error("cannot merge: ");
   }
 }
 

@@ -10,6 +10,7 @@
 #include "campaign/sampling.hpp"
 #include "cli/commands.hpp"
 #include "control/lyapunov_design.hpp"
+#include "exec/errors.hpp"
 #include "io/simulation_writer.hpp"
 #include "io/study_file.hpp"
 #include "sim/simulate.hpp"
@@ -75,15 +76,17 @@ int run_simulate(const SimulateOptions& opt) {
     } else {
       result = simulate(study);
     }
-  } catch (const DesignError& e) {
-    std::cerr << "bipedmc: " << opt.study << ": controller design: " << e.what() << "\n";
-    return kExitBadInput;
+  } catch (const DesignError&) {
+    return report_error(opt.study + ": controller design: ");
+  } catch (...) {
+    return report_error();
   }
   try {
     write_simulation(out, study, result);
-  } catch (const std::exception& e) {
-    std::cerr << "bipedmc: cannot write " << out << ": " << e.what() << "\n";
-    return kExitIoError;
+  } catch (const OutputError&) {
+    return report_error(); // "cannot write <out>: <reason>" already
+  } catch (...) {
+    return report_error("cannot write " + out + ": ");
   }
   print_summary(result, out);
   return result.status == SimStatus::kOk ? kExitOk : kExitRunFailed;

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -12,6 +11,7 @@
 
 #include "campaign/campaign_file.hpp"
 #include "cli/commands.hpp"
+#include "exec/atomic_file.hpp"
 #include "io/study_file.hpp"
 #include "io/study_writer.hpp"
 #include "tune/tune_sweep.hpp"
@@ -172,9 +172,7 @@ void write_json(const std::string& path, const StudyConfig& study, const TuneSwe
     sets.push_back(e);
   }
   j["gain_sets"] = sets;
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  if (!out) throw std::runtime_error("cannot write " + path);
+  write_text_file_atomically(path, j.dump(2) + "\n", true);
 }
 
 /// The base study with the recommended gains, as a study file (alpha_from_epsilon and [tune] kept).
@@ -186,14 +184,7 @@ void write_recommended_study(const std::string& path, const StudyConfig& study, 
   const std::string header = "Written by `bipedmc tune " + study.source_path + "` (" + sweep_path +
                              "): the base study with recommended gain set " +
                              std::to_string(s.recommendation.index) + ".\n" + s.recommendation.reason;
-  const std::string text = format_study_toml(rec, header);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
+  write_text_file_atomically(path, format_study_toml(rec, header), true);
 }
 
 int run(const TuneArgs& args) {
@@ -233,9 +224,8 @@ int run(const TuneArgs& args) {
       write_recommended_study(args.write_study, study, sweep, opt.out);
       std::cout << "study           " << args.write_study << " (the base study with the recommended gains)\n";
     }
-  } catch (const std::exception& e) {
-    std::cerr << "bipedmc: " << e.what() << "\n";
-    return kExitIoError;
+  } catch (...) {
+    return report_error(); // OutputError: "cannot write <file>: <reason>"
   }
   if (sweep.recommendation.index < 0) {
     std::cerr << "bipedmc: " << sweep.recommendation.reason << "\n";

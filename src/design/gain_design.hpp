@@ -9,6 +9,7 @@
 
 #include "campaign/sampling.hpp"
 #include "config/study_config.hpp"
+#include "exec/errors.hpp"
 #include "model/biped_model.hpp"
 #include "model/biped_params.hpp"
 #include "model/types.hpp"
@@ -17,7 +18,7 @@
 namespace bipedmc {
 
 /// Why the design cannot be given (exit status 2 of `bipedmc design`); what() is the reason.
-class DesignRefused : public std::runtime_error {
+class DesignRefused : public RefusalError {
 public:
   enum class Kind {
     kUnreachable, ///< a point of the box cannot reach the reference (inverse kinematics fails)
@@ -25,7 +26,7 @@ public:
     kInfeasible,  ///< keep_sigma: some nu_i >= 1 with the study's sigma
     kBadInput,    ///< the study's box cannot be sampled
   };
-  DesignRefused(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
+  DesignRefused(Kind kind, const std::string& what) : RefusalError(what), kind_(kind) {}
   Kind kind() const { return kind_; }
 
 private:

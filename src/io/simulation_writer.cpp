@@ -1,16 +1,11 @@
 #include "io/simulation_writer.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <array>
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
 #include <initializer_list>
 #include <stdexcept>
 #include <vector>
 
+#include "exec/atomic_file.hpp"
 #include "io/hdf5_file.hpp"
 
 #ifndef BIPEDMC_VERSION
@@ -257,23 +252,6 @@ void write_initial(H5Group& root, const InitialStateConfig& initial) {
                          "p_dot(0) - p_dot_d(0)"}});
 }
 
-// ---------------------------------------------------------------------------------------
-// Files
-
-void fsync_path(const std::string& path, int flags, bool required) {
-  const int fd = ::open(path.c_str(), flags);
-  const bool ok = fd >= 0 && ::fsync(fd) == 0;
-  const int err = errno;
-  if (fd >= 0) ::close(fd);
-  if (!ok && required) throw std::runtime_error("cannot sync '" + path + "': " + std::strerror(err));
-}
-
-std::string directory_of(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  if (slash == std::string::npos) return ".";
-  return slash == 0 ? "/" : path.substr(0, slash);
-}
-
 } // namespace
 
 void write_simulation(H5Group& root, const StudyConfig& study, const SimulationResult& result) {
@@ -299,24 +277,17 @@ void write_parameter_group(H5Group& parent, const char* name, const BipedParams&
 
 void write_simulation(const std::string& path, const StudyConfig& study, const SimulationResult& result) {
   validate_trajectory(result); // before any file is touched
-  const std::string tmp = path + ".tmp";
-  try {
-    {
-      H5File file = H5File::create(tmp, H5File::Create::kTruncate);
-      {
-        H5Group root = file.root();
-        write_simulation(root, study, result);
-      }
-      file.close();
-    }
-    fsync_path(tmp, O_RDONLY, true);
-    if (std::rename(tmp.c_str(), path.c_str()) != 0)
-      throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + std::strerror(errno));
-    fsync_path(directory_of(path), O_RDONLY | O_DIRECTORY, false); // durability of the rename, best effort
-  } catch (...) {
-    ::unlink(tmp.c_str()); // not remove(): never delete a directory that happens to carry the name
-    throw;
-  }
+  write_file_atomically(
+      path,
+      [&](const std::string& tmp) {
+        H5File file = H5File::create(tmp, H5File::Create::kTruncate);
+        {
+          H5Group root = file.root();
+          write_simulation(root, study, result);
+        }
+        file.close();
+      },
+      true); // simulate replaces its output, and only on success
 }
 
 } // namespace bipedmc

@@ -34,9 +34,10 @@ namespace bipedmc {
 
 class H5Group;
 
-/// Writes the study and result to `path + ".tmp"`, syncs it and renames it onto `path`
-/// (atomic on POSIX): on failure the temporary file is removed, an existing `path` is left
-/// untouched and the exception (std::runtime_error naming the file) is rethrown.
+/// Writes the study and result to a temporary file beside `path`, syncs it and renames it onto
+/// `path` (write_file_atomically, exec/atomic_file.hpp): on failure the temporary file is
+/// removed, an existing `path` is left untouched and the exception (std::runtime_error naming
+/// the file; OutputError when the file cannot be created, synced or renamed) is rethrown.
 void write_simulation(const std::string& path, const StudyConfig& study, const SimulationResult& result);
 
 /// Writes the layout above into `root` (a file's root group or any other group).

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "campaign/campaign_file.hpp"
+#include "exec/atomic_file.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/simulation_writer.hpp"
 #include "model/biped_params.hpp"
@@ -322,19 +323,16 @@ void write_file(H5File& file, const StudyConfig& study, const TuneSweep& s) {
 } // namespace
 
 void write_tune_file(const std::string& path, const StudyConfig& study, const TuneSweep& sweep) {
-  const std::string tmp = path + ".tmp";
-  try {
-    H5File file = H5File::create(tmp, H5File::Create::kTruncate);
-    write_file(file, study, sweep);
-    file.close();
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw;
-  }
+  // run_tune refused an existing file without --force before the sweep ran; what is replaced
+  // here is that file (--force) or the interrupted sweep being resumed.
+  write_file_atomically(
+      path,
+      [&](const std::string& tmp) {
+        H5File file = H5File::create(tmp, H5File::Create::kTruncate);
+        write_file(file, study, sweep);
+        file.close();
+      },
+      true);
 }
 
 void read_tune_rows(const std::string& path, const StudyConfig& study, TuneSweep& sweep) {

@@ -1,7 +1,8 @@
 // HDF5 file of a tune sweep (layout in src/tune/README.md, "Sweep file").
 //
-// Written in one go to FILE.tmp, closed and renamed onto FILE (atomic on POSIX): a crash or a
-// signal never leaves a half-written sweep under FILE.  An interrupted run writes the pairs it
+// Written in one go to a temporary file beside FILE, closed, synced and renamed onto FILE
+// (write_file_atomically, exec/atomic_file.hpp): a crash or a signal never leaves a
+// half-written sweep under FILE.  An interrupted run writes the pairs it
 // finished (the others with status -1) and complete = 0; `--resume` reads them back.
 #pragma once
 
