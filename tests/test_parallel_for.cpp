@@ -2,6 +2,7 @@
 // 1..4 threads and any chunk, the stop predicate skips the items not started, exceptions reach
 // the calling thread (the lowest index that threw), the tick runs on the calling thread only.
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -99,15 +100,16 @@ TEST(ParallelForSamples, TheTickRunsOnTheCallingThreadOnly) {
   std::atomic<long> ticks{0}, elsewhere{0};
   long last = 0;
   bool increasing = true;
+  // Items of 1 ms: every thread of the team, the caller included, gets some of the 60.
   const long ran = parallel_for_samples(
-      200, {3, 1}, [](long i) { (void)item(i); }, NeverStop{},
+      60, {3, 1}, [](long) { std::this_thread::sleep_for(std::chrono::milliseconds(1)); }, NeverStop{},
       [&](long finished) {
         ++ticks;
         if (std::this_thread::get_id() != caller) ++elsewhere;
         increasing = increasing && finished > last;
         last = finished;
       });
-  EXPECT_EQ(ran, 200);
+  EXPECT_EQ(ran, 60);
   EXPECT_GT(ticks.load(), 0);
   EXPECT_EQ(elsewhere.load(), 0);
   EXPECT_TRUE(increasing);
