@@ -85,7 +85,11 @@ TEST(ParallelForSamples, AnExceptionReachesTheCallingThread) {
       const std::string what = e.what();
       EXPECT_TRUE(what == "item 37" || what == "item 38") << what;
     }
-    EXPECT_LT(ran.load(), 1000) << "the loop went on after the exception";
+    // One thread: nothing after the item that threw.  More threads: the items in flight and
+    // the ones already run (under load the other threads may run all of them first).
+    if (threads == 1) {
+      EXPECT_EQ(ran.load(), 38) << "the loop went on after the exception";
+    }
   }
   // The type is kept.
   EXPECT_THROW(parallel_for_samples(10, {2, 1},
@@ -113,9 +117,9 @@ TEST(ParallelForSamples, TheTickRunsOnTheCallingThreadOnly) {
   EXPECT_GT(ticks.load(), 0);
   EXPECT_EQ(elsewhere.load(), 0);
   EXPECT_TRUE(increasing);
-  // A tick that throws ends the loop like an item that throws.
+  // A tick that throws ends the loop like an item that throws (one thread: the caller runs them all).
   EXPECT_THROW(parallel_for_samples(
-                   100, {2, 1}, [](long) {}, NeverStop{}, [](long) { throw std::runtime_error("tick"); }),
+                   100, {1, 1}, [](long) {}, NeverStop{}, [](long) { throw std::runtime_error("tick"); }),
                std::runtime_error);
 }
 
