@@ -1,6 +1,8 @@
 // The one mapping from the exception that ended a command to its exit status
 // (src/exec/exit_status.hpp, README.md "Exit statuses"): every typed error, the types that
-// predate them, and untyped exceptions — std::invalid_argument is not "bad input" any more.
+// predate them, and untyped exceptions — std::invalid_argument is not "bad input" any more;
+// then the command line: each kind of error ends a command with its status and one line.
+#include <filesystem>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -8,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "campaign/campaign_file.hpp"
+#include "cli_test_util.hpp"
 #include "control/lyapunov_design.hpp"
 #include "design/gain_design.hpp"
 #include "exec/errors.hpp"
@@ -59,6 +62,44 @@ TEST(Errors, Messages) {
   const DesignRefused d(DesignRefused::Kind::kUnreachable, "the reference cannot be reached");
   const RefusalError& r = d;
   EXPECT_EQ(std::string(r.what()), "the reference cannot be reached");
+}
+
+// ---------------------------------------------------------------------------------------
+// Through the command line (report_error and exit_status).
+
+class ErrorsCli : public test::TempDirTest {
+protected:
+  ErrorsCli() : TempDirTest("bipedmc_errors") {}
+  std::string out(const std::string& name) const { return (dir_ / name).string(); }
+  static std::string study(const char* name) {
+    return (std::filesystem::path(BIPEDMC_SOURCE_DIR) / "studies" / name).string();
+  }
+};
+
+TEST_F(ErrorsCli, ASampleCountTheDesignCannotDrawIsBadInputNamingTheStudy) {
+  // studies/paper_tune.toml samples a Latin hypercube: N <= 2^40.
+  const test::CliRun r = test::run("campaign " + study("paper_tune.toml") +
+                                   " --samples 2000000000000 --quiet --out " + out("c.h5"));
+  EXPECT_EQ(r.status, kExitBadInput) << r.output;
+  EXPECT_EQ(r.output,
+            "bipedmc: " + study("paper_tune.toml") + ": sampling: Latin hypercube needs N <= 2^40\n");
+  EXPECT_FALSE(std::filesystem::exists(out("c.h5")));
+}
+
+TEST_F(ErrorsCli, AnOutputThatCannotBeWrittenIsThree) {
+  const test::CliRun s = test::run("simulate " + study("regression.toml") + " --out " + out("no/dir/s.h5"));
+  EXPECT_EQ(s.status, kExitIoError) << s.output;
+  EXPECT_NE(s.output.find("bipedmc: cannot write " + out("no/dir/s.h5") + ": No such file or directory"),
+            std::string::npos)
+      << s.output;
+  EXPECT_FALSE(std::filesystem::exists(out("no")));
+}
+
+TEST_F(ErrorsCli, AnInputThatCannotBeReadIsBadInput) {
+  const test::CliRun m = test::run("merge " + out("m.h5") + " " + out("missing.h5"));
+  EXPECT_EQ(m.status, kExitBadInput) << m.output;
+  EXPECT_EQ(m.output.rfind("bipedmc: cannot merge: ", 0), 0u) << m.output;
+  EXPECT_FALSE(std::filesystem::exists(out("m.h5")));
 }
 
 } // namespace
