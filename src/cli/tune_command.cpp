@@ -193,9 +193,8 @@ int run(const TuneArgs& args) {
   try {
     study = load_study(args.study);
     validate_tune(study, opt);
-  } catch (const StudyError& e) {
-    std::cerr << "bipedmc: " << e.what() << "\n";
-    return kExitBadInput;
+  } catch (...) {
+    return report_error(); // StudyError: 2, naming the file and the key
   }
   if (opt.resume && opt.force) {
     std::cerr << "bipedmc: --resume and --force exclude each other\n";
