@@ -15,11 +15,11 @@ int exit_status(const std::exception_ptr& error) {
     return kExitBadInput;
   } catch (const InputError&) {
     return kExitBadInput;
+  } catch (const CampaignRefused&) { // before RefusalError: it may derive from it (no -Wexceptions then)
+    return kExitBadInput;
   } catch (const RefusalError&) {
     return kExitBadInput;
   } catch (const StudyError&) {
-    return kExitBadInput;
-  } catch (const CampaignRefused&) { // until it derives from RefusalError
     return kExitBadInput;
   } catch (const DesignError&) { // the study's gains cannot satisfy (20): a refusal of the input
     return kExitBadInput;
