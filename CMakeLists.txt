@@ -30,6 +30,7 @@ target_include_directories(bipedmc_options INTERFACE ${PROJECT_SOURCE_DIR}/src)
 #   bipedmc_model     model/, control/, reference/: the biped, the controller, the reference (Eigen)
 #   bipedmc_sim       sim/: closed loop and integration (Boost.Odeint)
 #   bipedmc_uq        uq/: sampling designs and statistics (Boost.Random, Boost.Math)
+#   bipedmc_exec      exec/: parallel sample loop, atomic files, typed errors, stop signal (OpenMP)
 #   bipedmc_io        io/, config/: study files (toml11) and HDF5 files
 #   bipedmc_campaign  campaign/: execution, store, merge (OpenMP, MPI when found)
 #   bipedmc_design, bipedmc_tune: the commands built on campaigns
@@ -54,8 +55,11 @@ target_link_libraries(bipedmc_sim PUBLIC bipedmc_model Boost::headers) # integra
 bipedmc_layer(bipedmc_uq uq)
 target_link_libraries(bipedmc_uq PUBLIC bipedmc_model PRIVATE Boost::headers)
 
+bipedmc_layer(bipedmc_exec exec)
+target_link_libraries(bipedmc_exec PUBLIC OpenMP::OpenMP_CXX)
+
 bipedmc_layer(bipedmc_io io config)
-target_link_libraries(bipedmc_io PUBLIC bipedmc_sim bipedmc_uq HDF5::HDF5 PRIVATE toml11::toml11)
+target_link_libraries(bipedmc_io PUBLIC bipedmc_sim bipedmc_uq bipedmc_exec HDF5::HDF5 PRIVATE toml11::toml11)
 
 bipedmc_layer(bipedmc_campaign campaign)
 target_link_libraries(bipedmc_campaign PUBLIC bipedmc_io bipedmc_sim bipedmc_uq OpenMP::OpenMP_CXX

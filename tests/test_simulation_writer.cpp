@@ -363,12 +363,14 @@ TEST_F(SimulationWriterTest, FailureKeepsTheExistingFile) {
   write_simulation(path, make_study(), make_result(101));
   const auto size = fs::file_size(path);
 
-  // The temporary name is taken by a (non-empty) directory: HDF5 cannot create it.
+  // What an older version or a crash left under FILE.tmp (here a non-empty directory) is neither
+  // in the way of the write nor deleted: the temporary name is unique (exec/atomic_file.hpp,
+  // whose tests cover a writer failing midway: old file kept, no temporary left).
   fs::create_directories(file("run.h5.tmp/blocker"));
-  SimulationResult other = make_result(5);
-  EXPECT_THROW(write_simulation(path, make_study(), other), std::runtime_error);
-  EXPECT_TRUE(fs::is_directory(file("run.h5.tmp/blocker"))); // not deleted by the clean-up
+  write_simulation(path, make_study(), make_result(101)); // the same content again
+  EXPECT_TRUE(fs::is_directory(file("run.h5.tmp/blocker")));
   fs::remove_all(file("run.h5.tmp"));
+  SimulationResult other = make_result(5);
 
   // A malformed result is refused before any file is touched.
   other.theta.resize(4, 5);

@@ -15,6 +15,7 @@
 #include "campaign/sample_metrics.hpp"
 #include "uq/sampling.hpp"
 #include "config/campaign_study.hpp"
+#include "exec/errors.hpp"
 #include "io/hdf5_file.hpp"
 
 namespace bipedmc {
@@ -41,9 +42,9 @@ std::string metric_layout();
 
 /// A file operation the campaign store refuses: replacing a file without --force, resuming a
 /// file that does not exist.  Nothing was touched.
-class CampaignRefused : public std::runtime_error {
+class CampaignRefused : public RefusalError {
 public:
-  using std::runtime_error::runtime_error;
+  using RefusalError::RefusalError;
 };
 
 /// Thrown when a file does not belong to the campaign at hand (resume, merge).

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "control/controller_config.hpp"
+#include "exec/errors.hpp"
 #include "model/biped_model.hpp"
 #include "reference/dsp_reference.hpp"
 
@@ -22,13 +23,13 @@ Vec3 max_nu_along_reference(const BipedModel& estimate, const ControllerConfig& 
 /// some nu_i >= 1: then no alpha satisfies (20) and sigma (or K_min) must grow.
 Vec3 alpha_from_nu(const Vec3& nu, const Vec3& epsilon, double safety);
 
-class DesignError : public std::runtime_error {
+class DesignError : public RefusalError {
 public:
   enum class Kind {
     kUnreachable, ///< the estimated model cannot reach the reference
     kInfeasible,  ///< some nu_i >= 1: no alpha satisfies (20)
   };
-  DesignError(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
+  DesignError(Kind kind, const std::string& what) : RefusalError(what), kind_(kind) {}
   Kind kind() const { return kind_; }
 
 private:

@@ -10,6 +10,7 @@
 #include "uq/sampling.hpp"
 #include "config/campaign_study.hpp"
 #include "design/design_config.hpp"
+#include "exec/errors.hpp"
 #include "model/biped_model.hpp"
 #include "model/biped_params.hpp"
 #include "model/types.hpp"
@@ -18,7 +19,7 @@
 namespace bipedmc {
 
 /// Why the design cannot be given (exit status 2 of `bipedmc design`); what() is the reason.
-class DesignRefused : public std::runtime_error {
+class DesignRefused : public RefusalError {
 public:
   enum class Kind {
     kUnreachable, ///< a point of the box cannot reach the reference (inverse kinematics fails)
@@ -26,7 +27,7 @@ public:
     kInfeasible,  ///< keep_sigma: some nu_i >= 1 with the study's sigma
     kBadInput,    ///< the study's box cannot be sampled
   };
-  DesignRefused(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
+  DesignRefused(Kind kind, const std::string& what) : RefusalError(what), kind_(kind) {}
   Kind kind() const { return kind_; }
 
 private:

@@ -78,7 +78,7 @@ std::string one_line(std::string s) {
 } // namespace
 
 StudyError::StudyError(std::string file, std::string key, std::string what)
-    : std::runtime_error(one_line(key.empty() ? file + ": " + what : file + ": key '" + key + "': " + what)),
+    : InputError(one_line(key.empty() ? file + ": " + what : file + ": key '" + key + "': " + what)),
       file_(std::move(file)), key_(std::move(key)), problem_(std::move(what)) {}
 
 namespace {

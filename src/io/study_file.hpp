@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "exec/errors.hpp"
+
 #include "config/study_config.hpp"
 
 namespace bipedmc {
@@ -14,7 +16,7 @@ namespace bipedmc {
 /// Error in a study file: names the file and the key (dotted path, e.g. "controller.Lambda").
 /// what() is one line, "<file>: key '<key>': <problem>", or "<file>: <problem>" when the
 /// error has no key (file cannot be read, invalid TOML).
-class StudyError : public std::runtime_error {
+class StudyError : public InputError {
 public:
   StudyError(std::string file, std::string key, std::string what);
 
