@@ -29,6 +29,7 @@ file(GLOB_RECURSE BIPEDMC_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/sim/*.cpp
      ${PROJECT_SOURCE_DIR}/src/io/*.cpp
      ${PROJECT_SOURCE_DIR}/src/campaign/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/report/*.cpp
      ${PROJECT_SOURCE_DIR}/src/design/*.cpp
      ${PROJECT_SOURCE_DIR}/src/tune/*.cpp)
 add_library(bipedmc_core STATIC ${BIPEDMC_SOURCES})

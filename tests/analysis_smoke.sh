@@ -10,14 +10,14 @@ trap 'rm -rf "$work"' EXIT
 "$bin" simulate "$src/studies/paper.toml" --out "$work/sim.h5" > /dev/null
 "$python" "$src/analysis/plot_simulation.py" "$work/sim.h5" --outdir "$work" --prefix sim > /dev/null
 "$python" "$src/analysis/reference_geometry.py" "$work/sim.h5" > /dev/null
-"$bin" campaign "$src/studies/paper.toml" --samples 24 --quiet --out "$work/c.h5" > /dev/null
+"$bin" campaign "$src/studies/paper.toml" --samples 24 --quiet --no-search --out "$work/c.h5" > /dev/null
 "$bin" report "$work/c.h5" --no-search > /dev/null
 if [ -f "$src/analysis/plot_campaign.py" ]; then
   "$python" "$src/analysis/plot_campaign.py" "$work/c.h5" --report "$work/c.report.json" --worst "$work/sim.h5" \
     --outdir "$work" --prefix c > /dev/null
 fi
 # Torque distributions on the same samples (the friction-optimal study, same box and seed).
-"$bin" campaign "$src/studies/paper_friction_optimal.toml" --samples 24 --quiet --out "$work/fo.h5" > /dev/null
+"$bin" campaign "$src/studies/paper_friction_optimal.toml" --samples 24 --quiet --no-search --out "$work/fo.h5" > /dev/null
 "$python" "$src/analysis/plot_distributions.py" "$work/c.h5" "$work/fo.h5" --outdir "$work" --prefix dist > /dev/null
 if [ -f "$src/analysis/plot_tune.py" ]; then
   "$bin" tune "$src/studies/paper_tune.toml" --gain-sets 5 --samples 6 --quiet --out "$work/t.h5" > /dev/null

@@ -97,12 +97,15 @@ std::string with_key(const std::string& text, const std::string& section, const 
 /// studies/paper.toml (the LHS campaign over the paper's one-sided box) with 8 samples a block.
 /// The integrator runs at 1e-11 instead of the default 1e-7, so that a sample costs ~20 ms of one
 /// core: the signal and kill tests need a campaign that is still running when they strike.
+/// worst_case_starts = 0: the search phase runs and is stored, but spends no simulation (the
+/// paper's 3 x 2 x 200 would dominate these tests; test_report.cpp searches for real).
 std::string paper_text() {
   static const std::string text =
-      with_key(with_key(with_key(slurp(fs::path(BIPEDMC_SOURCE_DIR) / "studies" / "paper.toml"), "campaign",
-                                 "block", "8"),
-                        "integrator", "abs_tol", "1e-11"),
-               "integrator", "rel_tol", "1e-11");
+      with_key(with_key(with_key(with_key(slurp(fs::path(BIPEDMC_SOURCE_DIR) / "studies" / "paper.toml"),
+                                          "campaign", "block", "8"),
+                                 "integrator", "abs_tol", "1e-11"),
+                        "integrator", "rel_tol", "1e-11"),
+               "campaign", "worst_case_starts", "0");
   return text;
 }
 

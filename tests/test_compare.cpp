@@ -3,7 +3,7 @@
 // end to end on small campaigns of studies/paper.toml (N = 48, blocks of 8, tolerances 1e-8):
 // another seed is "same" (exit 0), a much weaker controller "regressed" (exit 1), another box
 // is refused (exit 2).
-#include "campaign/compare.hpp"
+#include "report/compare.hpp"
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-function" // helpers of the other campaign tests

@@ -22,7 +22,7 @@ protected:
   Outcome candidate_against_baseline(const std::string& name, const std::string& text, const Args& extra) {
     const std::string study = study_file(name, text);
     const std::string out = path(name + ".h5");
-    Args args{"campaign", study, "--quiet", "--out", out};
+    Args args{"campaign", study, "--quiet", "--no-search", "--out", out};
     args.insert(args.end(), extra.begin(), extra.end());
     const Outcome c = run(args);
     EXPECT_TRUE(c.exit_code == 0 || c.exit_code == 1) << c.all();

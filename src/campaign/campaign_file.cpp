@@ -1,7 +1,9 @@
 #include "campaign/campaign_file.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 
 #include "io/simulation_writer.hpp"
@@ -18,6 +20,7 @@ constexpr char kPerturbation[] = "samples/perturbation";
 constexpr char kInitialError[] = "samples/initial_error";
 constexpr char kStatus[] = "samples/status";
 constexpr char kMessage[] = "samples/message";
+constexpr char kWorstCase[] = "worst_case";
 
 std::vector<std::string> column_names(const MetricInfo& m) {
   const std::string set = m.column_set;
@@ -315,6 +318,140 @@ void CampaignFile::write_sample_runs(long first, const std::vector<char>& done,
 void CampaignFile::set_complete(bool complete) {
   file_.root().write_int_attribute("complete", complete ? 1 : 0);
   file_.flush();
+}
+
+bool CampaignFile::has_worst_case() const {
+  return file_.root().contains(kWorstCase);
+}
+
+namespace {
+
+/// /worst_case/<objective>/metrics/<name>: the runs' best points' metrics, laid out as /metrics.
+void write_run_metrics(H5Group& g, const std::vector<WorstCaseRun>& runs) {
+  H5Group metrics = g.create_group("metrics");
+  const auto n = static_cast<hsize_t>(runs.size());
+  for (const MetricInfo& m : kMetrics) {
+    std::vector<double> buf;
+    for (const WorstCaseRun& r : runs)
+      for (int c = 0; c < m.cols; ++c)
+        buf.push_back(r.best_metrics.at(static_cast<Metric>(&m - kMetrics.data()), c));
+    H5Dataset d = m.cols == 1 ? metrics.write_dataset(m.name, buf.data(), n)
+                              : metrics.write_dataset(m.name, buf.data(), n, static_cast<hsize_t>(m.cols));
+    d.write_string_attribute("units", m.units);
+    if (m.cols > 1) d.write_strings_attribute("columns", column_names(m));
+  }
+}
+
+void write_worst_case_group(H5Group& root, const WorstCaseSearch& search) {
+  H5Group wc = root.create_group(kWorstCase);
+  wc.write_string_attribute("description", "compass search from the worst complete samples of each objective "
+                                           "(src/campaign/README.md, Worst-case search)");
+  wc.write_int_attribute("starts", search.starts);
+  wc.write_int_attribute("budget", search.budget);
+  wc.write_string_attribute("metrics", metric_layout());
+  std::vector<std::string> names;
+  for (const WorstCaseObjective& o : search.objectives)
+    names.push_back(o.name);
+  wc.write_strings_attribute("objectives", names);
+  for (const WorstCaseObjective& o : search.objectives) {
+    H5Group g = wc.create_group(o.name);
+    g.write_string_attribute("description", o.description);
+    const auto n = static_cast<hsize_t>(o.runs.size());
+    g.write_int_attribute("runs", static_cast<std::int64_t>(n));
+    if (std::isnan(o.sampled_max)) continue; // no complete sample: nothing searched, no NaN stored
+    const double summary[2] = {o.sampled_max, o.searched_max};
+    g.write_dataset("summary", summary, 2)
+        .write_strings_attribute("columns", {"sampled_max", "searched_max"});
+    if (n == 0) continue;
+    std::vector<std::int64_t> start, evaluations;
+    std::vector<double> start_value, best_value, best;
+    for (const WorstCaseRun& r : o.runs) {
+      start.push_back(r.start_sample);
+      evaluations.push_back(r.evaluations);
+      start_value.push_back(r.start_value);
+      best_value.push_back(r.best_value);
+      best.insert(best.end(), r.best.begin(), r.best.end());
+    }
+    g.write_dataset("start_sample", start.data(), n);
+    g.write_dataset("start_value", start_value.data(), n);
+    g.write_dataset("best_value", best_value.data(), n);
+    g.write_dataset("evaluations", evaluations.data(), n);
+    g.write_dataset("best_point", best.data(), n, kNumSampled)
+        .write_strings_attribute("columns", {kSampledNames.begin(), kSampledNames.end()});
+    write_run_metrics(g, o.runs);
+  }
+}
+
+} // namespace
+
+WorstCaseSearch CampaignFile::read_worst_case() const {
+  const H5Group wc = file_.root().open_group(kWorstCase);
+  WorstCaseSearch search;
+  search.starts = static_cast<int>(wc.read_int_attribute("starts"));
+  search.budget = static_cast<int>(wc.read_int_attribute("budget"));
+  const bool same_layout = wc.read_string_attribute("metrics") == metric_layout();
+  for (const std::string& name : wc.read_strings_attribute("objectives")) {
+    const H5Group g = wc.open_group(name);
+    WorstCaseObjective o;
+    o.name = name;
+    o.description = g.read_string_attribute("description");
+    o.sampled_max = o.searched_max = std::numeric_limits<double>::quiet_NaN();
+    if (g.contains("summary")) {
+      const std::vector<double> summary = g.read_doubles("summary").values;
+      o.sampled_max = summary.at(0);
+      o.searched_max = summary.at(1);
+    }
+    const auto n = static_cast<size_t>(g.read_int_attribute("runs"));
+    if (n > 0) {
+      const std::vector<std::int64_t> start = g.read_ints("start_sample").values,
+                                      evaluations = g.read_ints("evaluations").values;
+      const std::vector<double> start_value = g.read_doubles("start_value").values,
+                                best_value = g.read_doubles("best_value").values,
+                                best = g.read_doubles("best_point").values;
+      o.runs.resize(n);
+      for (size_t r = 0; r < n; ++r) {
+        WorstCaseRun& run = o.runs[r];
+        run.start_sample = static_cast<long>(start.at(r));
+        run.evaluations = static_cast<int>(evaluations.at(r));
+        run.start_value = start_value.at(r);
+        run.best_value = best_value.at(r);
+        std::copy(best.begin() + static_cast<std::ptrdiff_t>(r * kNumSampled),
+                  best.begin() + static_cast<std::ptrdiff_t>((r + 1) * kNumSampled), run.best.begin());
+        run.best_metrics.values.fill(std::numeric_limits<double>::quiet_NaN());
+      }
+      // The best points' metrics, when this version's layout (else left NaN).
+      for (int m = 0; m < kNumMetrics && same_layout; ++m) {
+        const std::vector<double> v =
+            g.read_doubles(std::string("metrics/") + kMetrics[static_cast<size_t>(m)].name).values;
+        const int cols = kMetrics[static_cast<size_t>(m)].cols;
+        for (size_t r = 0; r < n; ++r)
+          for (int c = 0; c < cols; ++c)
+            o.runs[r].best_metrics.at(static_cast<Metric>(m), c) =
+                v.at(r * static_cast<size_t>(cols) + static_cast<size_t>(c));
+      }
+    }
+    search.objectives.push_back(std::move(o));
+  }
+  return search;
+}
+
+void CampaignFile::store_worst_case(const std::string& path, const WorstCaseSearch& search) {
+  const std::string tmp = path + ".worst_case.tmp";
+  std::filesystem::copy_file(path, tmp, std::filesystem::copy_options::overwrite_existing);
+  {
+    H5File file = H5File::open(tmp, H5File::Access::kReadWrite);
+    {
+      H5Group root = file.root();
+      if (root.contains(kWorstCase) && H5Ldelete(root.id(), kWorstCase, H5P_DEFAULT) < 0)
+        throw std::runtime_error("cannot replace /worst_case in " + tmp);
+      write_worst_case_group(root, search);
+    }
+    file.flush();
+    file.close(); // every object closed: the copy is complete on disk before it replaces `path`
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
 }
 
 } // namespace bipedmc

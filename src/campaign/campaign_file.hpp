@@ -14,6 +14,7 @@
 
 #include "campaign/sample_metrics.hpp"
 #include "campaign/sampling.hpp"
+#include "campaign/worst_case_result.hpp"
 #include "config/study_config.hpp"
 #include "io/hdf5_file.hpp"
 
@@ -88,6 +89,17 @@ public:
                          const std::vector<std::string>& messages);
   /// Marks the file complete (every sample done) or not; flushes.
   void set_complete(bool complete);
+
+  /// True when the file holds a worst-case search (/worst_case).
+  bool has_worst_case() const;
+  /// The stored worst-case search; throws when there is none (has_worst_case).
+  WorstCaseSearch read_worst_case() const;
+  /// Stores `search` as /worst_case in the closed campaign file `path` without ever leaving
+  /// a half-written file there: the group is written into a copy (`path`.worst_case.tmp),
+  /// flushed and closed, and the copy renamed over `path`.  Killed at any moment, `path` is
+  /// the file before or the file after; the samples are never touched.  Replaces a stored
+  /// search.
+  static void store_worst_case(const std::string& path, const WorstCaseSearch& search);
 
 private:
   CampaignFile(H5File file, std::string path, long n)

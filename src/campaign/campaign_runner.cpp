@@ -9,6 +9,7 @@
 #include "campaign/campaign_file.hpp"
 #include "campaign/progress.hpp"
 #include "campaign/sampling.hpp"
+#include "campaign/status_counts.hpp"
 
 namespace bipedmc {
 
@@ -21,13 +22,9 @@ extern "C" void on_stop_signal(int sig) {
 }
 
 void count_status(const std::vector<std::int64_t>& status, CampaignSummary& summary) {
-  summary.counts.fill(0);
-  summary.done = 0;
-  for (std::int64_t s : status) {
-    if (s == kStatusPending) continue;
-    ++summary.done;
-    if (s >= 0 && s < kNumSimStatus) ++summary.counts[static_cast<size_t>(s)];
-  }
+  const StatusCounts c = StatusCounts::of(status);
+  summary.counts = c.counts;
+  summary.done = c.done;
 }
 
 } // namespace

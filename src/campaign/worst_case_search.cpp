@@ -30,6 +30,7 @@ SearchResult worst_case_search(const StudyConfig& study, const Sampler& sampler,
   if (k == 0) return r;
   std::vector<std::array<double, kNumSampled>> candidates(static_cast<size_t>(2 * k));
   std::vector<double> values(static_cast<size_t>(2 * k));
+  std::vector<SampleMetrics> metrics(static_cast<size_t>(2 * k));
   while (r.evaluations + 2 * k <= budget) {
     bool any_step = false;
     for (int j = 0; j < k; ++j) {
@@ -47,8 +48,8 @@ SearchResult worst_case_search(const StudyConfig& study, const Sampler& sampler,
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int q = 0; q < 2 * k; ++q) {
       std::string message;
-      values[static_cast<size_t>(q)] =
-          objective(evaluate_sample(study, candidates[static_cast<size_t>(q)], message));
+      metrics[static_cast<size_t>(q)] = evaluate_sample(study, candidates[static_cast<size_t>(q)], message);
+      values[static_cast<size_t>(q)] = objective(metrics[static_cast<size_t>(q)]);
     }
     r.evaluations += 2 * k;
     int best_q = -1;
@@ -60,6 +61,8 @@ SearchResult worst_case_search(const StudyConfig& study, const Sampler& sampler,
     if (best_q >= 0) {
       r.best = candidates[static_cast<size_t>(best_q)];
       r.best_value = values[static_cast<size_t>(best_q)];
+      r.best_metrics = metrics[static_cast<size_t>(best_q)];
+      r.moved = true;
     } else {
       for (double& s : step)
         s *= 0.5;

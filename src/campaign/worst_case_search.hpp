@@ -21,6 +21,8 @@ struct SearchResult {
   double best_value = 0.0;                ///< best objective found
   std::array<double, kNumSampled> best{}; ///< sampled values of the best point
   int evaluations = 0;                    ///< simulations spent
+  bool moved = false;                     ///< the search left the start (best != start)
+  SampleMetrics best_metrics;             ///< metrics of the best point when moved
 };
 
 /// Compass (pattern) search over the active parameter coordinates of the uncertainty box,

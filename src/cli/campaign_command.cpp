@@ -1,5 +1,5 @@
 // bipedmc campaign STUDY [--samples N] [--threads K] [--seed S] [--out FILE] [--resume] [--force] [--shard
-// k/K]
+// k/K] [--no-search]: the samples, then (once every sample is done) the worst-case search phase.
 #include <charconv>
 #include <filesystem>
 #include <iostream>
@@ -20,6 +20,7 @@ struct CampaignArgs {
   CampaignOptions options;
   std::string shard;
   bool quiet = false;
+  bool no_search = false;
 };
 
 /// "k/K" with 0 <= k < K (both fit an int).
@@ -45,7 +46,15 @@ void print_summary(const CampaignSummary& s, const std::string& out) {
   for (int c = 0; c < kNumSimStatus; ++c)
     std::cout << " " << to_string(static_cast<SimStatus>(c)) << " " << s.counts[static_cast<size_t>(c)];
   std::cout << "\n";
-  if (s.done == s.samples) std::cout << "next            bipedmc report " << out << "\n";
+}
+
+/// True when the campaign file at `path` holds a worst-case search.
+bool has_search(const std::string& path) {
+  try {
+    return CampaignFile::open_read(path).has_worst_case();
+  } catch (const std::exception&) {
+    return false;
+  }
 }
 
 int report(const CampaignSummary& summary, const std::string& out);
@@ -74,7 +83,15 @@ int run(const CampaignArgs& args) {
     return report_run_error(args.study);
   }
   if (MpiSession::rank() != 0) return mpi_agree_exit_code(kExitOk);
-  return mpi_agree_exit_code(report(summary, opt.out));
+  const int code = report(summary, opt.out);
+  // The search phase once the file is complete (also when a resume completes it, or finds it
+  // complete without a search, e.g. killed during the search).
+  const bool complete = !summary.interrupted && summary.done == summary.samples;
+  int searched = kExitOk;
+  if (complete && !args.no_search && !has_search(opt.out))
+    searched = run_search_phase(opt.out, opt.threads > 0 ? opt.threads : study.campaign.threads);
+  if (complete && searched == kExitOk) std::cout << "next            bipedmc report " << opt.out << "\n";
+  return mpi_agree_exit_code(searched != kExitOk ? searched : code);
 }
 
 /// Prints the summary and returns the exit status of a finished run.
@@ -116,6 +133,8 @@ std::function<int()> add_campaign_command(CLI::App& app) {
   sub->add_option("--shard", args->shard,
                   "Compute only shard k of K (blocks b with b % K == k); merge with `bipedmc merge`");
   sub->add_flag("--quiet,-q", args->quiet, "No progress output");
+  sub->add_flag("--no-search", args->no_search,
+                "Skip the worst-case search phase once the samples are done (bipedmc search adds it later)");
   return [args] { return run(*args); };
 }
 

@@ -28,6 +28,10 @@ bool load_study_or_report(const std::string& path, StudyConfig& study);
 /// operation (CampaignRefused) or an invalid value of the study at `study_path`, 3 otherwise.
 int report_run_error(const std::string& study_path);
 
+/// The worst-case search phase of the complete campaign file `file` (threads 0: all cores),
+/// stored in it; prints one line.  Returns 0, 2 (file not complete, not a campaign) or 3.
+int run_search_phase(const std::string& file, int threads);
+
 /// Adds `simulate` to the app; the returned function runs it after parsing.
 std::function<int()> add_simulate_command(CLI::App& app);
 /// Adds `campaign`.
@@ -36,6 +40,8 @@ std::function<int()> add_campaign_command(CLI::App& app);
 std::function<int()> add_merge_command(CLI::App& app);
 /// Adds `report`.
 std::function<int()> add_report_command(CLI::App& app);
+/// Adds `search`.
+std::function<int()> add_search_command(CLI::App& app);
 /// Adds `compare`.
 std::function<int()> add_compare_command(CLI::App& app);
 /// Adds `tune`.

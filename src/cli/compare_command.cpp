@@ -1,13 +1,13 @@
 // bipedmc compare BASELINE CANDIDATE [--alpha A] [--bootstrap B] [--json FILE]: statistical
-// regression test between two campaigns of the same uncertainty box (src/campaign/compare.hpp),
+// regression test between two campaigns of the same uncertainty box (src/report/compare.hpp),
 // printed as Markdown.  Exit status 0 same or improved, 1 regressed, 2 refused or bad input.
 #include <fstream>
 #include <iostream>
 #include <memory>
 
 #include "campaign/campaign_file.hpp"
-#include "campaign/compare.hpp"
 #include "cli/commands.hpp"
+#include "report/compare.hpp"
 
 namespace bipedmc::cli {
 

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
       {"simulate", bipedmc::cli::add_simulate_command(app)},
       {"campaign", bipedmc::cli::add_campaign_command(app)},
       {"merge", bipedmc::cli::add_merge_command(app)},
+      {"search", bipedmc::cli::add_search_command(app)},
       {"report", bipedmc::cli::add_report_command(app)},
       {"compare", bipedmc::cli::add_compare_command(app)},
       {"tune", bipedmc::cli::add_tune_command(app)},

@@ -1,4 +1,5 @@
-// bipedmc merge OUT SHARD.h5... [--force]: one campaign file from the files of its shards.
+// bipedmc merge OUT SHARD.h5... [--force] [--no-search] [--threads K]: one campaign file from the
+// files of its shards; when it is complete, the worst-case search phase as a campaign runs it.
 #include <iostream>
 #include <memory>
 
@@ -14,6 +15,8 @@ struct MergeArgs {
   std::string out;
   std::vector<std::string> inputs;
   bool force = false;
+  bool no_search = false;
+  int threads = 0;
 };
 
 int run(const MergeArgs& args) {
@@ -21,7 +24,8 @@ int run(const MergeArgs& args) {
     const MergeSummary s = merge_campaigns(args.out, args.inputs, args.force);
     std::cout << "merged          " << args.inputs.size() << " files into " << args.out << ": " << s.done
               << " of " << s.samples << " samples done\n";
-    return s.done == s.samples ? kExitOk : kExitRunFailed;
+    if (s.done != s.samples) return kExitRunFailed;
+    return args.no_search ? kExitOk : run_search_phase(args.out, args.threads);
   } catch (const CampaignMismatch& e) {
     std::cerr << "bipedmc: cannot merge: " << e.what() << "\n";
     return kExitBadInput;
@@ -39,6 +43,9 @@ std::function<int()> add_merge_command(CLI::App& app) {
   sub->add_option("out", args->out, "Merged campaign file")->required();
   sub->add_option("inputs", args->inputs, "Shard files")->required();
   sub->add_flag("--force", args->force, "Replace an existing output file");
+  sub->add_flag("--no-search", args->no_search, "Skip the worst-case search of the merged campaign");
+  sub->add_option("--threads,-j", args->threads, "Threads of the worst-case search (0 = all cores)")
+      ->check(CLI::NonNegativeNumber);
   return [args] { return run(*args); };
 }
 

@@ -1,14 +1,19 @@
 // bipedmc report FILE [--no-search] [--threads K]: robustness report of a campaign, printed
-// and written as FILE-stem.report.json and .report.md beside the file.
+// and written as FILE-stem.report.json and .report.md beside the file.  Reads only: the
+// worst-case search is the one stored by the campaign (--no-search leaves it out of the
+// report; --threads is accepted for compatibility and unused).
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 
 #include "campaign/campaign_file.hpp"
-#include "campaign/report.hpp"
 #include "cli/commands.hpp"
 #include "io/study_file.hpp"
+#include "report/campaign_data.hpp"
+#include "report/report_json.hpp"
+#include "report/report_markdown.hpp"
+#include "report/robustness_report.hpp"
 
 namespace bipedmc::cli {
 
@@ -21,12 +26,12 @@ struct ReportArgs {
 };
 
 int run(const ReportArgs& args) {
-  nlohmann::ordered_json report;
+  RobustnessReport report;
   try {
     ReportOptions options;
     options.search = !args.no_search;
     options.threads = args.threads;
-    report = make_report(args.file, options);
+    report = analyze(load_campaign(args.file), options);
   } catch (const StudyError& e) {
     std::cerr << "bipedmc: " << args.file << ": the stored study does not parse: " << e.what() << "\n";
     return kExitBadInput;
@@ -38,7 +43,8 @@ int run(const ReportArgs& args) {
   const std::filesystem::path base = path.parent_path() / path.stem();
   const std::string json_path = base.string() + ".report.json", md_path = base.string() + ".report.md";
   const std::string md = report_markdown(report);
-  for (const auto& [file, text] : {std::pair{json_path, report.dump(2) + "\n"}, std::pair{md_path, md}}) {
+  for (const auto& [file, text] :
+       {std::pair{json_path, report_json(report).dump(2) + "\n"}, std::pair{md_path, md}}) {
     std::ofstream out(file);
     out << text;
     if (!out.flush()) {
@@ -47,7 +53,7 @@ int run(const ReportArgs& args) {
     }
   }
   std::cout << md << "\nwrote " << json_path << " and " << md_path << "\n";
-  return report["done"] == report["samples"] ? kExitOk : kExitRunFailed;
+  return report.done == report.samples ? kExitOk : kExitRunFailed;
 }
 
 } // namespace
@@ -57,8 +63,9 @@ std::function<int()> add_report_command(CLI::App& app) {
   CLI::App* sub =
       app.add_subcommand("report", "Robustness report of a campaign file (Markdown and JSON beside it)");
   sub->add_option("file", args->file, "Campaign file")->required();
-  sub->add_flag("--no-search", args->no_search, "Skip the worst-case search (no new simulations)");
-  sub->add_option("--threads,-j", args->threads, "Threads of the worst-case search (0 = all cores)")
+  sub->add_flag("--no-search", args->no_search, "Leave the stored worst-case search out of the report");
+  sub->add_option("--threads,-j", args->threads,
+                  "Unused: the report runs no simulation (the search is stored by the campaign)")
       ->check(CLI::NonNegativeNumber);
   return [args] { return run(*args); };
 }

@@ -1,4 +1,4 @@
-#include "campaign/compare.hpp"
+#include "report/compare.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +11,7 @@
 #include "campaign/headline.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "campaign/statistics.hpp"
+#include "report/campaign_data.hpp"
 
 namespace bipedmc {
 
@@ -175,41 +176,31 @@ int test_count() {
 }
 constexpr double kIntervalLevel = 0.95;
 
+/// What the comparison needs of one campaign.
 struct Campaign {
   std::string path;
   CampaignIdentity id;
   long done = 0, ok = 0, mu_exceed = 0;
   double mu_limit = 0.0;
   std::vector<long> complete;                ///< sample indices, status ok or contact_lost
-  std::vector<std::vector<double>> headline; ///< per headline, values of the complete samples
+  std::vector<std::vector<double>> headline; ///< per compared headline, values of the complete samples
 };
 
-Campaign load(const std::string& path) {
+Campaign summarize(const CampaignData& d) {
   Campaign c;
-  c.path = path;
-  const CampaignFile f = CampaignFile::open_read(path);
-  c.id = f.identity();
-  c.mu_limit = f.file().root().open_group("campaign").read_double_attribute("mu_limit");
-  const std::vector<std::int64_t> status = f.read_all_status();
-  for (long i = 0; i < f.samples(); ++i) {
-    const std::int64_t s = status[static_cast<size_t>(i)];
-    if (s == kStatusPending) continue;
-    ++c.done;
-    c.ok += s == static_cast<std::int64_t>(SimStatus::kOk);
-    if (s == static_cast<std::int64_t>(SimStatus::kOk) ||
-        s == static_cast<std::int64_t>(SimStatus::kContactLost))
-      c.complete.push_back(i);
-  }
-  const std::vector<double> mu = f.read_metric(kMetrics[kMuRequired], 0, f.samples());
+  c.path = d.path;
+  c.id = d.id;
+  c.mu_limit = d.mu_limit();
+  c.done = d.counts.done;
+  c.ok = d.counts.ok();
+  c.complete = d.complete;
   for (long i : c.complete)
-    c.mu_exceed += mu[static_cast<size_t>(i)] > c.mu_limit;
+    c.mu_exceed += d.at(kMuRequired, i) > c.mu_limit;
   for (const Headline& h : kHeadlines) {
     if (!h.compared) continue;
-    const int cols = kMetrics[h.metric].cols;
-    const std::vector<double> all = f.read_metric(kMetrics[h.metric], 0, f.samples());
     std::vector<double> v;
     for (long i : c.complete) {
-      const double x = headline_value(h, all.data() + i * cols);
+      const double x = headline_value(h, d.row(h.metric, i));
       if (!std::isnan(x)) v.push_back(h.larger_is_worse ? x : -x); // oriented: larger = worse
     }
     c.headline.push_back(std::move(v));
@@ -217,37 +208,42 @@ Campaign load(const std::string& path) {
   return c;
 }
 
-/// Throws CampaignMismatch unless both files sample the same box with the same design.
-void check_comparable(const std::string& a, const std::string& b) {
-  const CampaignFile fa = CampaignFile::open_read(a), fb = CampaignFile::open_read(b);
-  const H5Group ra = fa.file().root(), rb = fb.file().root();
-  const H5Group ua = ra.open_group("uncertainty"), ub = rb.open_group("uncertainty");
+/// Throws CampaignMismatch unless both campaigns sample the same box with the same design.
+void check_comparable(const CampaignData& a, const CampaignData& b) {
   const auto refuse = [&](const std::string& what, const std::string& va, const std::string& vb) {
-    throw CampaignMismatch("not comparable: " + what + " differs (" + va + " in " + a + ", " + vb + " in " +
-                           b + ")");
+    throw CampaignMismatch("not comparable: " + what + " differs (" + va + " in " + a.path + ", " + vb +
+                           " in " + b.path + ")");
   };
-  for (const char* attr : {"mode", "side"}) {
-    const std::string va = ua.read_string_attribute(attr), vb = ub.read_string_attribute(attr);
-    if (va != vb) refuse(std::string("uncertainty ") + attr, va, vb);
-  }
-  if (fa.identity().design != fb.identity().design)
-    refuse("sampling design", fa.identity().design, fb.identity().design);
-  for (const char* set : {"m", "I", "l", "d", "p_error", "p_dot_error"}) {
-    const std::vector<double> va = ua.read_doubles(set).values, vb = ub.read_doubles(set).values;
+  const UncertaintyConfig &ua = a.study.uncertainty, &ub = b.study.uncertainty;
+  if (ua.mode != ub.mode) refuse("uncertainty mode", to_string(ua.mode), to_string(ub.mode));
+  if (ua.side != ub.side) refuse("uncertainty side", to_string(ua.side), to_string(ub.side));
+  if (a.id.design != b.id.design) refuse("sampling design", a.id.design, b.id.design);
+  const auto values = [](const auto& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
+  const std::pair<const char*, std::vector<double>> bounds_a[] = {
+      {"m", values(ua.bound.m)},
+      {"I", values(ua.bound.I)},
+      {"l", values(ua.bound.l)},
+      {"d", values(ua.bound.d)},
+      {"p_error", values(ua.p_error_bound)},
+      {"p_dot_error", values(ua.p_dot_error_bound)}};
+  const std::vector<double> bounds_b[] = {values(ub.bound.m),       values(ub.bound.I),
+                                          values(ub.bound.l),       values(ub.bound.d),
+                                          values(ub.p_error_bound), values(ub.p_dot_error_bound)};
+  for (size_t k = 0; k < std::size(bounds_a); ++k) {
+    const std::vector<double>&va = bounds_a[k].second, &vb = bounds_b[k];
     if (va != vb) {
       const auto text = [](const std::vector<double>& v) {
         std::ostringstream s;
         s << "[";
-        for (size_t k = 0; k < v.size(); ++k)
-          s << (k ? ", " : "") << v[k];
+        for (size_t j = 0; j < v.size(); ++j)
+          s << (j ? ", " : "") << v[j];
         return s.str() + "]";
       };
-      refuse(std::string("uncertainty bound ") + set, text(va), text(vb));
+      refuse(std::string("uncertainty bound ") + bounds_a[k].first, text(va), text(vb));
     }
   }
-  const double ma = ra.open_group("campaign").read_double_attribute("mu_limit");
-  const double mb = rb.open_group("campaign").read_double_attribute("mu_limit");
-  if (ma != mb) refuse("mu_limit", std::to_string(ma), std::to_string(mb));
+  if (a.mu_limit() != b.mu_limit())
+    refuse("mu_limit", std::to_string(a.mu_limit()), std::to_string(b.mu_limit()));
 }
 
 json metric_json(const Headline& h, const std::vector<double>& x, const std::vector<double>& y,
@@ -312,8 +308,9 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
                        const CompareOptions& options) {
   if (!(options.alpha > 0.0 && options.alpha < 1.0)) throw std::invalid_argument("alpha must lie in (0, 1)");
   if (options.bootstrap < 1) throw std::invalid_argument("bootstrap must be at least 1");
-  check_comparable(baseline, candidate);
-  const Campaign a = load(baseline), b = load(candidate);
+  const CampaignData da = load_campaign(baseline), db = load_campaign(candidate);
+  check_comparable(da, db);
+  const Campaign a = summarize(da), b = summarize(db);
   const double threshold = options.alpha / test_count();
   json out;
   out["baseline"] = side_json(a);
@@ -331,7 +328,7 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
   out["orientation"] = "candidate - baseline, positive = worse (low-is-bad metrics negated)";
   json metrics = json::object();
   bool regressed = false, improved = false;
-  int k = 0; // index among the compared headlines, as load() stores them
+  int k = 0; // index among the compared headlines, as summarize() stores them
   for (const Headline& h : kHeadlines) {
     if (!h.compared) continue;
     json m = metric_json(h, a.headline[static_cast<size_t>(k)], b.headline[static_cast<size_t>(k)], options,

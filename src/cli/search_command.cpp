@@ -1,0 +1,66 @@
+// bipedmc search FILE [--threads K]: the worst-case search phase of a complete campaign file
+// (src/campaign/worst_case_phase.hpp), stored in the file as /worst_case.  `campaign` and
+// `merge` run the same phase when their file is complete (unless --no-search); this command
+// adds it to a file made without it (--no-search, an older bipedmc) or replaces it.
+#include <chrono>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "campaign/campaign_file.hpp"
+#include "campaign/worst_case_phase.hpp"
+#include "cli/commands.hpp"
+#include "io/study_file.hpp"
+
+namespace bipedmc::cli {
+
+int run_search_phase(const std::string& file, int threads) {
+  const auto start = std::chrono::steady_clock::now();
+  WorstCaseSearch search;
+  try {
+    search = add_worst_case_search(file, threads);
+  } catch (const CampaignRefused& e) {
+    std::cerr << "bipedmc: cannot search " << file << ": " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const StudyError& e) {
+    std::cerr << "bipedmc: " << file << ": the stored study does not parse: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "bipedmc: worst-case search of " << file
+              << " failed (the file keeps its samples): " << e.what() << "\n";
+    return kExitIoError;
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  long evaluations = 0;
+  std::cout << "worst case     ";
+  for (const WorstCaseObjective& o : search.objectives) {
+    for (const WorstCaseRun& r : o.runs)
+      evaluations += r.evaluations;
+    std::cout << " " << o.name << " " << std::setprecision(4) << o.sampled_max << " -> " << o.searched_max;
+  }
+  std::cout << std::setprecision(6) << " (" << evaluations << " simulations in " << seconds
+            << " s, stored in /worst_case)\n";
+  return kExitOk;
+}
+
+namespace {
+
+struct SearchArgs {
+  std::string file;
+  int threads = 0;
+};
+
+} // namespace
+
+std::function<int()> add_search_command(CLI::App& app) {
+  auto args = std::make_shared<SearchArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "search", "Worst-case search of a complete campaign file, stored in it (campaign runs it by default)");
+  sub->add_option("file", args->file, "Campaign file")->required();
+  sub->add_option("--threads,-j", args->threads,
+                  "OpenMP threads (0 = all cores; the result does not depend on it)")
+      ->check(CLI::NonNegativeNumber);
+  return [args] { return run_search_phase(args->file, args->threads); };
+}
+
+} // namespace bipedmc::cli

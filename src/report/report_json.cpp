@@ -1,0 +1,152 @@
+#include "report/report_json.hpp"
+
+namespace bipedmc {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json num(double v) {
+  return json_number(v);
+}
+
+/// The nonzero sampled values by name.
+json values_json(const std::array<double, kNumSampled>& v) {
+  json params = json::object();
+  for (int c = 0; c < kNumSampled; ++c) {
+    if (v[static_cast<size_t>(c)] != 0.0)
+      params[kSampledNames[static_cast<size_t>(c)]] = v[static_cast<size_t>(c)];
+  }
+  return params;
+}
+
+json rate_json(const RateEstimate& p) {
+  if (p.n == 0) return {{"k", 0}, {"n", 0}, {"estimate", "nan"}, {"ci", {"nan", "nan"}}, {"level", p.level}};
+  return {{"k", p.k}, {"n", p.n}, {"estimate", p.estimate}, {"ci", {p.lo, p.hi}}, {"level", p.level}};
+}
+
+json headline_json(const HeadlineSummary& m) {
+  const Headline& h = *m.headline;
+  json j = {{"units", h.units}, {"larger_is_worse", h.larger_is_worse}, {"n", m.n}};
+  if (m.n == 0) return j;
+  j["worst"] = num(m.worst);
+  j["worst_sample"] = {{"index", m.worst_sample.index}, {"values", values_json(m.worst_sample.values)}};
+  json q = json::array();
+  for (const QuantileRow& e : m.quantiles)
+    q.push_back({{"p", e.p},
+                 {"value", num(e.value)},
+                 {"ci", {num(e.lo), num(e.hi)}},
+                 {"coverage", e.coverage},
+                 {"bounded", e.bounded}});
+  j["quantiles"] = q;
+  return j;
+}
+
+json sensitivity_json(const Sensitivity& s) {
+  json j = json::object();
+  if (!s.computed) return j;
+  json sp = json::object(), pr = json::object(), ranking = json::array();
+  for (size_t c = 0; c < s.coords.size(); ++c) {
+    const char* name = kSampledNames[static_cast<size_t>(s.coords[c])];
+    sp[name] = num(s.spearman[c]);
+    pr[name] = num(s.prcc[c]);
+  }
+  for (int c : s.ranking)
+    ranking.push_back(kSampledNames[static_cast<size_t>(c)]);
+  j["spearman"] = sp;
+  j["prcc"] = pr;
+  j["ranking"] = ranking;
+  return j;
+}
+
+json search_json(const WorstCaseSearch& search) {
+  json out = json::object();
+  for (const WorstCaseObjective& o : search.objectives) {
+    json runs = json::array();
+    for (const WorstCaseRun& r : o.runs)
+      runs.push_back({{"start_sample", r.start_sample},
+                      {"start_value", num(r.start_value)},
+                      {"best_value", num(r.best_value)},
+                      {"evaluations", r.evaluations},
+                      {"best_values", values_json(r.best)}});
+    out[o.name] = {{"description", o.description},
+                   {"sampled_max", num(o.sampled_max)},
+                   {"searched_max", num(o.searched_max)},
+                   {"runs", runs}};
+  }
+  return out;
+}
+
+/// A median or worst value of the friction summary: a number, or "nan" when there was no sample.
+json maybe(double v) {
+  return std::isnan(v) ? json("nan") : json(v);
+}
+
+} // namespace
+
+json report_json(const RobustnessReport& r) {
+  json report;
+  report["file"] = r.file;
+  report["study_name"] = r.study_name;
+  report["study_hash"] = r.study_hash;
+  report["seed"] = r.seed;
+  report["design"] = r.design;
+  report["mode"] = r.mode;
+  report["side"] = r.side;
+  report["samples"] = r.samples;
+  report["done"] = r.done;
+  report["complete_trajectories"] = r.complete_trajectories;
+  json status = json::object();
+  for (int c = 0; c < kNumSimStatus; ++c)
+    status[to_string(static_cast<SimStatus>(c))] = r.status[static_cast<size_t>(c)];
+  report["status"] = status;
+  json failures = json::array();
+  for (const FailedSample& f : r.first_failures)
+    failures.push_back({{"index", f.index}, {"status", to_string(f.status)}, {"message", f.message}});
+  report["first_failures"] = failures;
+  report["failure_rate"] = rate_json(r.failure_rate);
+  report["mu_limit"] = r.mu_limit;
+  report["mu_exceedance_rate"] = rate_json(r.mu_exceedance_rate);
+  report["probabilistic_worst_case"] = {
+      {"n", r.worst_case_n},
+      {"delta", r.delta},
+      {"epsilon", r.worst_case_n > 0 ? num(r.epsilon) : json("nan")},
+      {"statement",
+       "with confidence 1 - delta, a new parameter set drawn from the box exceeds the sampled worst "
+       "case of a metric with probability at most epsilon = 1 - delta^(1/n)"},
+      {"valid_for_design", r.valid_for_design}};
+  json metrics = json::object(), sensitivity = json::object();
+  for (size_t k = 0; k < kHeadlines.size(); ++k) {
+    metrics[kHeadlines[k].name] = headline_json(r.metrics[k]);
+    sensitivity[kHeadlines[k].name] = sensitivity_json(r.sensitivity[k]);
+  }
+  report["metrics"] = metrics;
+  report["sensitivity"] = sensitivity;
+  const LyapunovSummary& ly = r.lyapunov;
+  json left_layer = json::array();
+  for (long i : ly.margin_held_but_left_layer)
+    left_layer.push_back(i);
+  report["lyapunov"] = {{"n", ly.n},
+                        {"nu_below_one", ly.nu_below_one},
+                        {"alpha_margin_at_least_one", ly.alpha_margin_at_least_one},
+                        {"k_min_realized", num(ly.k_min_realized)},
+                        {"k_min_design", ly.k_min_design},
+                        {"margin_held_but_left_boundary_layer", left_layer}};
+  const FrictionSummary& fr = r.friction;
+  report["friction"] = {
+      {"distribution", fr.distribution},
+      {"n", fr.n},
+      {"mu_required_median", maybe(fr.mu_required_median)},
+      {"mu_required_worst", maybe(fr.mu_required_worst)},
+      {"mu_com_bound_median", maybe(fr.mu_com_bound_median)},
+      {"mu_com_bound_worst", maybe(fr.mu_com_bound_worst)},
+      {"excess_over_bound_median", maybe(fr.excess_median)},
+      {"excess_over_bound_worst", maybe(fr.excess_worst)},
+      {"statement",
+       "mu_com_bound = |F_x| / F_y of the total ground force M (a_com - g): no split of the load "
+       "between the feet can need less (src/control/README.md)"}};
+  if (r.search_section == SearchSection::kStored) report["worst_case_search"] = search_json(r.search);
+  return report;
+}
+
+} // namespace bipedmc

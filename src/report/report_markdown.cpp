@@ -1,0 +1,129 @@
+#include "report/report_markdown.hpp"
+
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace bipedmc {
+
+namespace {
+
+/// A number with `precision` significant digits, "nan" / "inf" / "-inf" when not finite: the
+/// text of the JSON report's value (json_text of json_number).
+std::string fmt(double v, int precision = 4) {
+  return json_text(json_number(v), precision);
+}
+
+const HeadlineSummary* find_metric(const RobustnessReport& r, const std::string& name) {
+  for (const HeadlineSummary& m : r.metrics) {
+    if (name == m.headline->name) return &m;
+  }
+  return nullptr;
+}
+
+} // namespace
+
+std::string report_markdown(const RobustnessReport& r) {
+  std::ostringstream md;
+  md << "# Robustness report: " << r.study_name << "\n\n";
+  md << "Campaign `" << r.file << "`: " << r.samples << " samples (" << r.design << " design, seed " << r.seed
+     << ", " << r.mode << ", " << r.side << " box), " << r.done << " done, " << r.complete_trajectories
+     << " complete trajectories.\n\n";
+  md << "| status | samples |\n|---|---|\n";
+  for (int c = 0; c < kNumSimStatus; ++c)
+    md << "| " << to_string(static_cast<SimStatus>(c)) << " | " << r.status[static_cast<size_t>(c)] << " |\n";
+  const RateEstimate& fr = r.failure_rate;
+  const RateEstimate& mr = r.mu_exceedance_rate;
+  md << "\nFailure rate " << fmt(fr.estimate) << " (" << fr.k << "/" << fr.n << ", " << 100 * fr.level
+     << " % Clopper-Pearson interval [" << fmt(fr.lo) << ", " << fmt(fr.hi) << "]).  ";
+  md << "Fraction needing mu > " << fmt(r.mu_limit) << ": " << fmt(mr.estimate) << " (" << mr.k << "/" << mr.n
+     << ", interval [" << fmt(mr.lo) << ", " << fmt(mr.hi) << "]).\n\n";
+  md << "Probabilistic worst case: with confidence " << 1.0 - r.delta << ", a new parameter set exceeds a "
+     << "sampled worst case with probability at most " << fmt(r.epsilon) << " (n = " << r.worst_case_n << "; "
+     << r.valid_for_design << ").\n\n";
+
+  md << "## Headline metrics\n\n| metric | unit | worst | sample | q50 [CI] | q90 [CI] | q99 [CI] "
+        "|\n|---|---|---|---|---|---|---|\n";
+  for (const HeadlineSummary& m : r.metrics) {
+    if (m.n == 0) continue;
+    const Headline& h = *m.headline;
+    md << "| " << h.name << (h.larger_is_worse ? "" : " (low is bad)") << " | " << h.units << " | "
+       << fmt(m.worst) << " | " << m.worst_sample.index;
+    for (const QuantileRow& q : m.quantiles)
+      md << " | " << fmt(q.value) << " [" << fmt(q.lo, 3) << ", " << fmt(q.hi, 3) << "]"
+         << (q.bounded ? "" : "*");
+    md << " |\n";
+  }
+  md << "\nQuantiles of the bad tail (for \"low is bad\" metrics the 50/10/1 % quantiles); intervals are "
+        "distribution-free"
+        " order-statistic intervals at 95 %; * marks an interval that N cannot make reach that level.\n\n";
+
+  md << "## Lyapunov conditions (20)-(21) along the trajectories\n\n";
+  const LyapunovSummary& ly = r.lyapunov;
+  md << "- samples with realized nu_i < 1 for all i: " << ly.nu_below_one << " of " << ly.n << "\n";
+  md << "- samples with alpha margin >= 1 for all i: " << ly.alpha_margin_at_least_one << " of " << ly.n
+     << "\n";
+  const auto worst_of = [&r](const char* name) {
+    const HeadlineSummary* m = find_metric(r, name);
+    if (m == nullptr || m->n == 0) return std::string("none (no complete trajectory)");
+    return fmt(m->worst) + " (sample " + std::to_string(m->worst_sample.index) + ")";
+  };
+  md << "- worst realized nu: " << worst_of("nu_realized")
+     << "; worst alpha margin: " << worst_of("alpha_margin") << "\n";
+  md << "- realized K_min (min diagonal of C C_hat^-): " << fmt(ly.k_min_realized) << " (design assumes "
+     << fmt(ly.k_min_design) << ")\n";
+  const nlohmann::json left_layer(ly.margin_held_but_left_layer);
+  md << "- samples where the margin held but |s| left the boundary layer: " << left_layer.size()
+     << (left_layer.empty() ? "" : " " + left_layer.dump()) << "\n\n";
+
+  const FrictionSummary& fs = r.friction;
+  md << "## Friction\n\n";
+  md << "- torque distribution: " << fs.distribution << "\n";
+  md << "- required mu: median " << fmt(fs.mu_required_median) << ", worst " << fmt(fs.mu_required_worst)
+     << "\n";
+  md << "- centre-of-mass lower bound |F_x|/F_y of the total ground force (no split between the feet needs "
+        "less): median "
+     << fmt(fs.mu_com_bound_median) << ", worst " << fmt(fs.mu_com_bound_worst) << "\n";
+  md << "- required mu above that bound, per sample: median +" << fmt(100.0 * fs.excess_median, 3)
+     << " %, worst +" << fmt(100.0 * fs.excess_worst, 3)
+     << " % (distribution = \"friction_optimal\" plans the split to meet it)\n\n";
+
+  md << "## Sensitivity (partial rank correlation, top 5 per metric)\n\n| metric | most influential "
+        "parameters (PRCC) |\n|---|---|\n";
+  for (size_t k = 0; k < r.sensitivity.size(); ++k) {
+    const Sensitivity& s = r.sensitivity[k];
+    if (!s.computed) continue;
+    md << "| " << kHeadlines[k].name << " |";
+    int shown = 0;
+    for (int c : s.ranking) {
+      if (shown++ == 5) break;
+      const auto at = static_cast<size_t>(std::find(s.coords.begin(), s.coords.end(), c) - s.coords.begin());
+      md << " " << kSampledNames[static_cast<size_t>(c)] << " (" << fmt(s.prcc[at], 2) << ")";
+    }
+    md << " |\n";
+  }
+  if (r.search_section == SearchSection::kStored) {
+    md << "\n## Worst-case search\n\n| objective | sampled max | after local search | evaluations "
+          "|\n|---|---|---|---|\n";
+    for (const WorstCaseObjective& o : r.search.objectives) {
+      int evals = 0;
+      for (const WorstCaseRun& run : o.runs)
+        evals += run.evaluations;
+      md << "| " << o.name << " | " << fmt(o.sampled_max) << " | " << fmt(o.searched_max) << " | " << evals
+         << " |\n";
+    }
+    md << "\nA compass search over the parameter box from the worst samples (src/campaign/README.md).\n";
+  } else if (r.search_section == SearchSection::kNotStored) {
+    md << "\n## Worst-case search\n\nNot in the campaign file (the campaign ran with --no-search, is not "
+          "complete, or was written by an older bipedmc): `bipedmc search "
+       << r.file << "` runs it and stores it.\n";
+  }
+  if (!r.first_failures.empty()) {
+    md << "\n## First failed samples\n\n| sample | status | reason |\n|---|---|---|\n";
+    for (const FailedSample& f : r.first_failures)
+      md << "| " << f.index << " | " << to_string(f.status) << " | " << f.message << " |\n";
+  }
+  return md.str();
+}
+
+} // namespace bipedmc

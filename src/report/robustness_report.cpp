@@ -1,0 +1,209 @@
+#include "report/robustness_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Dense>
+
+#include "campaign/statistics.hpp"
+#include "report/campaign_data.hpp"
+
+namespace bipedmc {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// Headline value h of sample i.
+double value(const CampaignData& d, const Headline& h, long i) {
+  return headline_value(h, d.row(h.metric, i));
+}
+
+double max_over(const CampaignData& d, Metric m, long i) {
+  double v = -std::numeric_limits<double>::infinity();
+  for (int c = 0; c < kMetrics[m].cols; ++c)
+    v = std::max(v, d.at(m, i, c));
+  return v;
+}
+double min_over(const CampaignData& d, Metric m, long i) {
+  double v = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < kMetrics[m].cols; ++c)
+    v = std::min(v, d.at(m, i, c));
+  return v;
+}
+
+HeadlineSummary headline_summary(const CampaignData& d, const Headline& h, double level) {
+  HeadlineSummary out;
+  out.headline = &h;
+  std::vector<double> values;
+  long worst = -1;
+  double worst_v = kNaN;
+  for (long i : d.complete) {
+    const double v = value(d, h, i);
+    if (std::isnan(v)) continue;
+    values.push_back(v);
+    if (worst < 0 || (h.larger_is_worse ? v > worst_v : v < worst_v)) worst = i, worst_v = v;
+  }
+  out.n = values.size();
+  if (values.empty()) return out;
+  out.worst = worst_v;
+  out.worst_sample = {worst, d.sample(worst)};
+  const std::vector<double> sorted = stats::sorted_finite_or_inf(values);
+  for (double p : {0.5, 0.9, 0.99}) {
+    const double pq = h.larger_is_worse ? p : 1.0 - p;
+    const stats::QuantileEstimate e = stats::quantile_with_ci(sorted, pq, level);
+    out.quantiles.push_back({pq, e.value, e.lo, e.hi, e.coverage, e.bounded});
+  }
+  return out;
+}
+
+Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vector<int>& coords) {
+  Sensitivity out;
+  std::vector<long> rows;
+  for (long i : d.complete) {
+    if (!std::isnan(value(d, h, i))) rows.push_back(i);
+  }
+  const auto k = static_cast<Eigen::Index>(coords.size());
+  if (rows.size() < static_cast<size_t>(k) + 3) return out;
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(rows.size()), k);
+  Eigen::VectorXd y(static_cast<Eigen::Index>(rows.size()));
+  std::vector<double> yv(rows.size());
+  for (size_t r = 0; r < rows.size(); ++r) {
+    for (Eigen::Index c = 0; c < k; ++c)
+      X(static_cast<Eigen::Index>(r), c) =
+          d.perturbation[static_cast<size_t>(rows[r] * kNumSampled + coords[static_cast<size_t>(c)])];
+    yv[r] = value(d, h, rows[r]);
+    y[static_cast<Eigen::Index>(r)] = yv[r];
+  }
+  const Eigen::VectorXd prcc = stats::prcc(X, y);
+  std::vector<std::pair<double, int>> order;
+  for (Eigen::Index c = 0; c < k; ++c) {
+    std::vector<double> xc(rows.size());
+    for (size_t r = 0; r < rows.size(); ++r)
+      xc[r] = X(static_cast<Eigen::Index>(r), c);
+    const double rho = stats::spearman(xc, yv);
+    out.spearman.push_back(rho);
+    out.prcc.push_back(prcc[c]);
+    order.emplace_back(std::isnan(prcc[c]) ? (std::isnan(rho) ? 0.0 : std::abs(rho)) : std::abs(prcc[c]),
+                       coords[static_cast<size_t>(c)]);
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (const auto& [score, coord] : order)
+    out.ranking.push_back(coord);
+  out.coords = coords;
+  out.computed = true;
+  return out;
+}
+
+/// k of n with its Clopper-Pearson interval; with n = 0 there is nothing to estimate (NaN).
+RateEstimate rate(long k, long n, double level) {
+  if (n == 0) return {0, 0, kNaN, kNaN, kNaN, level};
+  const stats::Proportion p = stats::clopper_pearson(k, n, level);
+  return {p.k, p.n, p.estimate, p.lo, p.hi, p.level};
+}
+
+LyapunovSummary lyapunov(const CampaignData& d) {
+  LyapunovSummary out;
+  out.n = static_cast<long>(d.complete.size());
+  for (long i : d.complete) {
+    const bool nu_below = max_over(d, kNuRealized, i) < 1.0;
+    const bool margin_held = min_over(d, kAlphaMargin, i) >= 1.0;
+    out.nu_below_one += nu_below;
+    out.alpha_margin_at_least_one += margin_held;
+    if (margin_held && max_over(d, kSOutsideFraction, i) > 0.0 && out.margin_held_but_left_layer.size() < 50)
+      out.margin_held_but_left_layer.push_back(i);
+  }
+  out.k_min_realized = d.complete.empty() ? kNaN : std::numeric_limits<double>::infinity();
+  for (long i : d.complete)
+    out.k_min_realized = std::min(out.k_min_realized, min_over(d, kKMinRealized, i));
+  out.k_min_design = d.study.controller.k_min;
+  return out;
+}
+
+/// Median of v (mean of the two middle values for an even count); NaN when empty.
+double median(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2 == 1) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+double worst(const std::vector<double>& v) {
+  return v.empty() ? kNaN : *std::max_element(v.begin(), v.end());
+}
+
+FrictionSummary friction(const CampaignData& d) {
+  FrictionSummary out;
+  std::vector<double> mu, bound, excess;
+  for (long i : d.complete) {
+    const double m = d.at(kMuRequired, i), b = d.at(kMuComBound, i);
+    if (!std::isfinite(m) || !std::isfinite(b)) continue;
+    mu.push_back(m);
+    bound.push_back(b);
+    if (b > 0.0) excess.push_back(m / b - 1.0);
+  }
+  out.distribution = to_string(d.study.controller.distribution);
+  out.n = mu.size();
+  out.mu_required_median = median(mu);
+  out.mu_required_worst = worst(mu);
+  out.mu_com_bound_median = median(bound);
+  out.mu_com_bound_worst = worst(bound);
+  out.excess_median = median(excess);
+  out.excess_worst = worst(excess);
+  return out;
+}
+
+} // namespace
+
+RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
+  require_current_layout(d, "report on it");
+  RobustnessReport r;
+  r.file = d.path;
+  r.study_name = d.study.name;
+  r.study_hash = d.id.study_hash;
+  r.seed = std::to_string(d.id.seed);
+  r.design = d.id.design;
+  r.mode = to_string(d.study.uncertainty.mode);
+  r.side = to_string(d.study.uncertainty.side);
+  r.samples = d.n;
+  r.done = d.counts.done;
+  r.complete_trajectories = d.complete.size();
+  r.status = d.counts.counts;
+  for (long i = 0; i < d.n && r.first_failures.size() < 20; ++i) {
+    const std::int64_t s = d.status[static_cast<size_t>(i)];
+    if (s > 0) r.first_failures.push_back({i, static_cast<SimStatus>(s), d.messages[static_cast<size_t>(i)]});
+  }
+  r.failure_rate = rate(d.counts.failed(), d.counts.done, options.level);
+  long mu_exceed = 0;
+  for (long i : d.complete)
+    mu_exceed += d.at(kMuRequired, i) > d.mu_limit();
+  r.mu_limit = d.mu_limit();
+  r.mu_exceedance_rate = rate(mu_exceed, static_cast<long>(d.complete.size()), options.level);
+  r.worst_case_n = static_cast<long>(d.complete.size());
+  r.delta = options.delta;
+  r.epsilon = r.worst_case_n > 0 ? stats::worst_case_epsilon(r.worst_case_n, options.delta) : kNaN;
+  r.valid_for_design = d.id.design == "random" ? "yes (independent samples)"
+                                               : "approximate: the bound assumes independent random samples";
+  const std::vector<int> coords =
+      Sampler(d.study.campaign.design, d.study.uncertainty, d.n, d.id.seed).active_coordinates();
+  for (size_t k = 0; k < kHeadlines.size(); ++k) {
+    r.metrics[k] = headline_summary(d, kHeadlines[k], options.level);
+    r.sensitivity[k] = sensitivity(d, kHeadlines[k], coords);
+  }
+  r.lyapunov = lyapunov(d);
+  r.friction = friction(d);
+  if (!options.search) {
+    r.search_section = SearchSection::kOmitted;
+  } else if (d.worst_case) {
+    r.search_section = SearchSection::kStored;
+    r.search = *d.worst_case;
+  } else {
+    r.search_section = SearchSection::kNotStored;
+  }
+  return r;
+}
+
+} // namespace bipedmc

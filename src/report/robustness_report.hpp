@@ -1,0 +1,125 @@
+// The robustness report of a campaign as typed data (src/campaign/README.md, "Report"):
+// analyze() computes it from a loaded campaign without simulating; report_json.hpp and
+// report_markdown.hpp render it.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "campaign/headline.hpp"
+#include "campaign/sampling.hpp"
+#include "campaign/worst_case_result.hpp"
+#include "sim/simulation_result.hpp"
+
+namespace bipedmc {
+
+struct CampaignData;
+
+struct ReportOptions {
+  /// Include the worst-case search stored in the file (`report --no-search`: leave it out).
+  /// The report never simulates: the search is a phase of the campaign.
+  bool search = true;
+  int threads = 0;     ///< unused (the report runs no simulation); kept for the command line
+  double level = 0.95; ///< confidence level of the intervals
+  double delta = 0.01; ///< 1 - confidence of the probabilistic worst-case statement
+};
+
+/// k of n with its Clopper-Pearson interval at `level`; with n = 0 nothing is estimated
+/// (estimate and interval NaN).
+struct RateEstimate {
+  long k = 0, n = 0;
+  double estimate = 0.0, lo = 0.0, hi = 0.0, level = 0.0;
+};
+
+/// A campaign sample: its index and sampled values (replayable with `simulate --sample i`).
+struct SampleRef {
+  long index = -1;
+  std::array<double, kNumSampled> values{};
+};
+
+/// Quantile p of a headline's values with its order-statistic interval.
+struct QuantileRow {
+  double p = 0.0, value = 0.0, lo = 0.0, hi = 0.0, coverage = 0.0;
+  bool bounded = false;
+};
+
+/// A headline metric over the complete samples with a value (NaN values dropped).
+struct HeadlineSummary {
+  const Headline* headline = nullptr;
+  size_t n = 0;                       ///< complete samples with a value; 0: no worst, no quantiles
+  double worst = 0.0;                 ///< largest (smallest for low-is-bad)
+  SampleRef worst_sample;             ///< the first sample reaching it
+  std::vector<QuantileRow> quantiles; ///< of the bad tail: 50/90/99 % (50/10/1 % for low-is-bad)
+};
+
+/// Rank correlations of a headline with every active sampled coordinate.
+struct Sensitivity {
+  bool computed = false;        ///< at least coordinates + 3 samples with a value
+  std::vector<int> coords;      ///< active coordinates (indices into kSampledNames)
+  std::vector<double> spearman; ///< per coordinate
+  std::vector<double> prcc;     ///< per coordinate
+  std::vector<int> ranking;     ///< coordinates by decreasing |PRCC| (|rho| where PRCC is NaN)
+};
+
+/// Does the theory's promise, (20)-(21), hold in simulation?
+struct LyapunovSummary {
+  long n = 0;                         ///< complete samples
+  long nu_below_one = 0;              ///< realized nu_i < 1 for every i
+  long alpha_margin_at_least_one = 0; ///< alpha margin >= 1 for every i
+  double k_min_realized = 0.0;        ///< min over the samples of the realized K_ii (NaN: none)
+  double k_min_design = 0.0;
+  std::vector<long> margin_held_but_left_layer; ///< the first 50 such samples
+};
+
+/// The required friction against the centre-of-mass bound.
+struct FrictionSummary {
+  std::string distribution;
+  size_t n = 0; ///< complete samples with finite mu_required and mu_com_bound
+  /// Medians and worst values; NaN when there is no sample.
+  double mu_required_median = 0.0, mu_required_worst = 0.0;
+  double mu_com_bound_median = 0.0, mu_com_bound_worst = 0.0;
+  double excess_median = 0.0, excess_worst = 0.0; ///< mu_required / mu_com_bound - 1
+};
+
+struct FailedSample {
+  long index = 0;
+  SimStatus status = SimStatus::kOk;
+  std::string message;
+};
+
+/// What the report says about the worst-case search.
+enum class SearchSection {
+  kOmitted,   ///< not asked for (report --no-search)
+  kNotStored, ///< the file holds no search (campaign --no-search, an older file, a shard)
+  kStored,    ///< the stored search
+};
+
+struct RobustnessReport {
+  std::string file;
+  std::string study_name, study_hash, seed, design, mode, side;
+  long samples = 0, done = 0;
+  size_t complete_trajectories = 0;
+  std::array<long, kNumSimStatus> status{};
+  std::vector<FailedSample> first_failures; ///< the first 20 samples with status > 0
+  RateEstimate failure_rate;                ///< done samples not ok
+  double mu_limit = 0.0;
+  RateEstimate mu_exceedance_rate; ///< complete samples with mu_required > mu_limit
+  long worst_case_n = 0;           ///< complete samples of the probabilistic worst case
+  double delta = 0.0;
+  double epsilon = 0.0; ///< 1 - delta^(1/n); NaN when n = 0
+  std::string valid_for_design;
+  std::array<HeadlineSummary, kNumHeadlines> metrics;
+  std::array<Sensitivity, kNumHeadlines> sensitivity;
+  LyapunovSummary lyapunov;
+  FrictionSummary friction;
+  SearchSection search_section = SearchSection::kOmitted;
+  WorstCaseSearch search; ///< when kStored
+};
+
+/// The report of a loaded campaign; runs no simulation.  Throws CampaignMismatch for a file
+/// of another metric layout.
+RobustnessReport analyze(const CampaignData& d, const ReportOptions& options);
+
+} // namespace bipedmc
