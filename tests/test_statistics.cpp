@@ -4,6 +4,7 @@
 // and with PRCC from the inverse rank-correlation matrix.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <numeric>
@@ -313,6 +314,32 @@ TEST(Statistics, PrccOfOneColumnIsSpearman) {
   const std::vector<double> x(s.X.col(1).data(), s.X.col(1).data() + 200);
   const std::vector<double> y(s.y.data(), s.y.data() + 200);
   EXPECT_NEAR(prcc(s.X.col(1), s.y)[0], spearman(x, y), 1e-12);
+}
+
+TEST(Statistics, FromTheRanksIsBitForBitFromTheValues) {
+  // The report ranks every coordinate once and correlates from the ranks: the same bits.
+  const Synthetic s = synthetic(300);
+  const auto column = [](const Eigen::VectorXd& v) {
+    return std::vector<double>(v.data(), v.data() + v.size());
+  };
+  const auto ranked = [&](const Eigen::VectorXd& v) {
+    const std::vector<double> r = ranks(column(v));
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size())));
+  };
+  Eigen::MatrixXd R(300, 4);
+  for (Eigen::Index j = 0; j < 3; ++j)
+    R.col(j) = ranked(s.X.col(j));
+  R.col(3) = ranked(s.y);
+  const Eigen::VectorXd a = prcc(s.X, s.y), b = prcc_of_ranks(R);
+  ASSERT_EQ(a.size(), b.size());
+  for (Eigen::Index j = 0; j < 3; ++j) {
+    EXPECT_EQ(std::memcmp(&a[j], &b[j], sizeof(double)), 0) << j << ": " << a[j] << " vs " << b[j];
+    const double rho = spearman(column(s.X.col(j)), column(s.y)),
+                 from_ranks = spearman_of_ranks(R.col(j), R.col(3));
+    EXPECT_EQ(std::memcmp(&rho, &from_ranks, sizeof(double)), 0) << j;
+  }
+  // Ties among equal values, whatever order the sort leaves them in, share one mid-rank.
+  EXPECT_EQ(ranks({0.0, -0.0, 1.0, 0.0}), (std::vector<double>{2.0, 2.0, 4.0, 2.0}));
 }
 
 // ---------------------------------------------------------------- validation

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include <boost/math/distributions/binomial.hpp>
 #include <boost/math/special_functions/beta.hpp>
@@ -130,17 +131,21 @@ double worst_case_epsilon(long n, double delta) {
 std::vector<double> ranks(const std::vector<double>& x) {
   if (std::any_of(x.begin(), x.end(), [](double v) { return std::isnan(v); }))
     throw std::invalid_argument("stats: x must not contain NaN");
-  std::vector<std::size_t> order(x.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  // (value, index) pairs sorted by value: the values travel with their indices, so the sort
+  // reads contiguous memory.  The order inside a run of equal values does not matter: the run
+  // gets one mid-rank.
+  std::vector<std::pair<double, std::size_t>> order(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    order[i] = {x[i], i};
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<double> r(x.size());
   for (std::size_t first = 0; first < order.size();) {
-    std::size_t last = first + 1; // one past the run of values equal to x[order[first]]
-    while (last < order.size() && x[order[last]] == x[order[first]])
+    std::size_t last = first + 1; // one past the run of values equal to order[first].first
+    while (last < order.size() && order[last].first == order[first].first)
       ++last;
     const double mid = 0.5 * static_cast<double>(first + 1 + last); // mean of ranks first+1 .. last
     for (std::size_t i = first; i < last; ++i)
-      r[order[i]] = mid;
+      r[order[i].second] = mid;
     first = last;
   }
   return r;
@@ -165,6 +170,20 @@ Eigen::VectorXd prcc(const Eigen::MatrixXd& X, const Eigen::VectorXd& y) {
   for (Eigen::Index j = 0; j < k; ++j)
     R.col(j) = ranks_of(X.col(j).data(), n);
   R.col(k) = ranks_of(y.data(), n);
+  return prcc_of_ranks(std::move(R));
+}
+
+double spearman_of_ranks(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry) {
+  if (rx.size() == 0) throw std::invalid_argument("stats: x must not be empty (n = 0)");
+  if (ry.size() != rx.size())
+    throw std::invalid_argument("stats: y has " + std::to_string(ry.size()) + " values, x has " +
+                                std::to_string(rx.size()));
+  return pearson(rx, ry);
+}
+
+Eigen::VectorXd prcc_of_ranks(Eigen::MatrixXd R) {
+  const Eigen::Index n = R.rows(), k = R.cols() - 1;
+  if (n == 0 || k < 1) throw std::invalid_argument("stats: R must have rows and at least two columns");
   R.rowwise() -= R.colwise().mean(); // centred: the intercept drops out of every regression
 
   Eigen::VectorXd out(k);

@@ -82,4 +82,10 @@ double spearman(const std::vector<double>& x, const std::vector<double>& y);
 /// ranks()).
 Eigen::VectorXd prcc(const Eigen::MatrixXd& X, const Eigen::VectorXd& y);
 
+/// The same from the ranks: spearman(x, y) = spearman_of_ranks(ranks(x), ranks(y)) and
+/// prcc(X, y) = prcc_of_ranks(R) with R = [ranks of every column of X, ranks(y)] (n x (k + 1)),
+/// bit for bit.  For many correlations over the same columns, rank each column once.
+double spearman_of_ranks(const Eigen::VectorXd& rx, const Eigen::VectorXd& ry);
+Eigen::VectorXd prcc_of_ranks(Eigen::MatrixXd R);
+
 } // namespace bipedmc::stats

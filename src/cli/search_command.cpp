@@ -3,6 +3,7 @@
 // `merge` run the same phase when their file is complete (unless --no-search); this command
 // adds it to a file made without it (--no-search, an older bipedmc) or replaces it.
 #include <chrono>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -15,6 +16,10 @@
 namespace bipedmc::cli {
 
 int run_search_phase(const std::string& file, int threads) {
+  if (!std::filesystem::exists(file)) {
+    std::cerr << "bipedmc: cannot search " << file << ": no such file\n";
+    return kExitBadInput;
+  }
   const auto start = std::chrono::steady_clock::now();
   WorstCaseSearch search;
   try {

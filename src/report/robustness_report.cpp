@@ -58,7 +58,23 @@ HeadlineSummary headline_summary(const CampaignData& d, const Headline& h, doubl
   return out;
 }
 
-Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vector<int>& coords) {
+/// Mid-ranks of v as a column.
+Eigen::VectorXd rank_column(const std::vector<double>& v) {
+  const std::vector<double> r = stats::ranks(v);
+  return Eigen::Map<const Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size()));
+}
+
+/// The ranks of every active coordinate over a set of samples: the same for every headline
+/// whose values exist on the same samples, so ranked once.
+struct CoordinateRanks {
+  std::vector<long> rows;
+  Eigen::MatrixXd ranks; ///< rows x coordinates
+};
+
+/// Spearman's rho and the PRCC of headline h with every active coordinate (statistics.hpp),
+/// from the ranks: the same numbers as stats::spearman and stats::prcc on the values.
+Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vector<int>& coords,
+                        CoordinateRanks& cache) {
   Sensitivity out;
   std::vector<long> rows;
   for (long i : d.complete) {
@@ -66,23 +82,28 @@ Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vec
   }
   const auto k = static_cast<Eigen::Index>(coords.size());
   if (rows.size() < static_cast<size_t>(k) + 3) return out;
-  Eigen::MatrixXd X(static_cast<Eigen::Index>(rows.size()), k);
-  Eigen::VectorXd y(static_cast<Eigen::Index>(rows.size()));
-  std::vector<double> yv(rows.size());
-  for (size_t r = 0; r < rows.size(); ++r) {
-    for (Eigen::Index c = 0; c < k; ++c)
-      X(static_cast<Eigen::Index>(r), c) =
-          d.perturbation[static_cast<size_t>(rows[r] * kNumSampled + coords[static_cast<size_t>(c)])];
-    yv[r] = value(d, h, rows[r]);
-    y[static_cast<Eigen::Index>(r)] = yv[r];
+  const auto n = static_cast<Eigen::Index>(rows.size());
+  if (cache.rows != rows) {
+    cache.rows = rows;
+    cache.ranks.resize(n, k);
+    std::vector<double> xc(rows.size());
+    for (Eigen::Index c = 0; c < k; ++c) {
+      for (size_t r = 0; r < rows.size(); ++r)
+        xc[r] = d.perturbation[static_cast<size_t>(rows[r] * kNumSampled + coords[static_cast<size_t>(c)])];
+      cache.ranks.col(c) = rank_column(xc);
+    }
   }
-  const Eigen::VectorXd prcc = stats::prcc(X, y);
+  std::vector<double> yv(rows.size());
+  for (size_t r = 0; r < rows.size(); ++r)
+    yv[r] = value(d, h, rows[r]);
+  const Eigen::VectorXd ry = rank_column(yv);
+  Eigen::MatrixXd R(n, k + 1);
+  R.leftCols(k) = cache.ranks;
+  R.col(k) = ry;
+  const Eigen::VectorXd prcc = stats::prcc_of_ranks(std::move(R));
   std::vector<std::pair<double, int>> order;
   for (Eigen::Index c = 0; c < k; ++c) {
-    std::vector<double> xc(rows.size());
-    for (size_t r = 0; r < rows.size(); ++r)
-      xc[r] = X(static_cast<Eigen::Index>(r), c);
-    const double rho = stats::spearman(xc, yv);
+    const double rho = stats::spearman_of_ranks(cache.ranks.col(c), ry);
     out.spearman.push_back(rho);
     out.prcc.push_back(prcc[c]);
     order.emplace_back(std::isnan(prcc[c]) ? (std::isnan(rho) ? 0.0 : std::abs(rho)) : std::abs(prcc[c]),
@@ -158,8 +179,27 @@ FrictionSummary friction(const CampaignData& d) {
 
 } // namespace
 
+namespace {
+
+/// Eigen's matrix products on one thread while it lives: the partial rank correlations are a
+/// few small least-squares fits, which parallel products only slow down (their threads spin on
+/// a shared machine), and one thread makes the report independent of the machine's cores.
+class SingleThreadedEigen {
+public:
+  SingleThreadedEigen() : threads_(Eigen::nbThreads()) { Eigen::setNbThreads(1); }
+  ~SingleThreadedEigen() { Eigen::setNbThreads(threads_); }
+  SingleThreadedEigen(const SingleThreadedEigen&) = delete;
+  SingleThreadedEigen& operator=(const SingleThreadedEigen&) = delete;
+
+private:
+  int threads_;
+};
+
+} // namespace
+
 RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
   require_current_layout(d, "report on it");
+  const SingleThreadedEigen one_thread;
   RobustnessReport r;
   r.file = d.path;
   r.study_name = d.study.name;
@@ -189,9 +229,10 @@ RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
                                                : "approximate: the bound assumes independent random samples";
   const std::vector<int> coords =
       Sampler(d.study.campaign.design, d.study.uncertainty, d.n, d.id.seed).active_coordinates();
+  CoordinateRanks ranks;
   for (size_t k = 0; k < kHeadlines.size(); ++k) {
     r.metrics[k] = headline_summary(d, kHeadlines[k], options.level);
-    r.sensitivity[k] = sensitivity(d, kHeadlines[k], coords);
+    r.sensitivity[k] = sensitivity(d, kHeadlines[k], coords, ranks);
   }
   r.lyapunov = lyapunov(d);
   r.friction = friction(d);
