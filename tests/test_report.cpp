@@ -145,6 +145,49 @@ TEST_F(ReportTest, AFileWithoutSearchIsReportedAsSuchUntilSearchOrResumeAddsIt) 
   EXPECT_EQ(drop_file(report_text(with)), drop_file(report_text(without)));
 }
 
+TEST_F(ReportTest, KilledDuringTheSearchPhaseTheFileIsWholeAndResumeCompletesIt) {
+  // The samples take ~0.3 s on one thread, the search 160 simulations (~2 s): most kills land
+  // in the search.  Wherever they land, the file is a readable campaign with no or the whole
+  // search, and a resume gives the uninterrupted file.
+  const std::string ref = campaign("ref", {"--threads", "2"});
+  const std::string study = study_file("searched", searched_text());
+  std::mt19937 gen(10u);
+  std::uniform_real_distribution<double> delay_s(0.4, 2.5);
+  int during_search = 0;
+  for (int iteration = 0; iteration < 3; ++iteration) {
+    const double delay = delay_s(gen);
+    SCOPED_TRACE("SIGKILL after " + std::to_string(delay) + " s");
+    const std::string out = path("killed" + std::to_string(iteration) + ".h5");
+    const Args args{"campaign", study, "--samples", "16", "--quiet", "--threads", "1", "--out", out};
+    const Child c = start(args);
+    ASSERT_GT(c.pid, 0);
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    ::kill(c.pid, SIGKILL);
+    const Outcome k = finish(c);
+    if (!fs::exists(out)) continue; // killed before the file was made
+    bool searched = false, complete = false;
+    ASSERT_NO_THROW({
+      const CampaignData d = load_campaign(out);
+      searched = d.worst_case.has_value();
+      complete = d.counts.done == d.n;
+    }) << "the killed run left an unreadable file";
+    if (searched) {
+      expect_same_campaign(ref, out); // a stored search is the whole search
+    }
+    during_search += complete && !searched;
+    Args resume = args;
+    resume.push_back("--resume");
+    const Outcome r = run(resume);
+    ASSERT_EQ(r.exit_code, 0) << r.all();
+    expect_same_campaign(ref, out);
+    RecordProperty(
+        "killed_" + std::to_string(iteration),
+        std::string(k.term_signal == SIGKILL ? "killed" : "finished") +
+            (complete ? (searched ? ", searched" : ", samples done, no search") : ", samples pending"));
+  }
+  RecordProperty("kills_during_search", during_search);
+}
+
 TEST_F(ReportTest, SearchRefusesAnIncompleteFileAndLeavesItUntouched) {
   const std::string shard = campaign("shard", {"--threads", "2", "--shard", "0/2"});
   EXPECT_FALSE(load_campaign(shard).worst_case.has_value()) << "a shard is not complete: no search";
