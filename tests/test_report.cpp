@@ -145,6 +145,21 @@ TEST_F(ReportTest, AFileWithoutSearchIsReportedAsSuchUntilSearchOrResumeAddsIt) 
   EXPECT_EQ(drop_file(report_text(with)), drop_file(report_text(without)));
 }
 
+TEST_F(ReportTest, MergedShardsGetTheSearchOfTheWholeCampaign) {
+  const std::string whole = campaign("whole", {"--threads", "2"});
+  const std::string s0 = campaign("s0", {"--threads", "1", "--shard", "0/2"});
+  const std::string s1 = campaign("s1", {"--threads", "1", "--shard", "1/2"});
+  EXPECT_FALSE(load_campaign(s0).worst_case.has_value());
+  const std::string merged = path("merged.h5");
+  const Outcome m = run({"merge", merged, s0, s1, "--threads", "1"});
+  ASSERT_EQ(m.exit_code, 0) << m.all();
+  EXPECT_NE(m.out.find("worst case      tracking_ratio"), std::string::npos) << m.all();
+  expect_same_campaign(whole, merged);
+  const std::string bare = path("bare.h5");
+  ASSERT_EQ(run({"merge", bare, s0, s1, "--no-search"}).exit_code, 0);
+  EXPECT_FALSE(load_campaign(bare).worst_case.has_value());
+}
+
 TEST_F(ReportTest, KilledDuringTheSearchPhaseTheFileIsWholeAndResumeCompletesIt) {
   // The samples take ~0.3 s on one thread, the search 160 simulations (~2 s): most kills land
   // in the search.  Wherever they land, the file is a readable campaign with no or the whole
