@@ -203,6 +203,34 @@ TEST_F(ReportTest, KilledDuringTheSearchPhaseTheFileIsWholeAndResumeCompletesIt)
   RecordProperty("kills_during_search", during_search);
 }
 
+TEST_F(ReportTest, SigtermDuringTheSearchStoresNothingAndResumeCompletesIt) {
+  const std::string ref = campaign("ref", {"--threads", "2"});
+  const std::string study = study_file("searched", searched_text());
+  const std::string out = path("stopped.h5");
+  const Args args{"campaign", study, "--samples", "16", "--quiet", "--threads", "1", "--out", out};
+  const Child c = start(args);
+  ASSERT_GT(c.pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200)); // samples ~0.3 s, search ~2 s
+  ::kill(c.pid, SIGTERM);
+  const Outcome o = finish(c);
+  EXPECT_EQ(o.term_signal, 0) << "the signal must be handled\n" << o.all();
+  const bool in_search = o.err.find("during the worst-case search") != std::string::npos;
+  if (in_search) {
+    EXPECT_EQ(o.exit_code, 128 + SIGTERM) << o.all();
+    EXPECT_NE(o.err.find("nothing of it was stored"), std::string::npos) << o.all();
+    const CampaignData d = load_campaign(out);
+    EXPECT_EQ(d.counts.done, d.n);
+    EXPECT_FALSE(d.worst_case.has_value());
+    EXPECT_FALSE(fs::exists(out + ".worst_case.tmp"));
+  }
+  RecordProperty("stopped_in_search", in_search ? "yes" : "no");
+  Args resume = args;
+  resume.push_back("--resume");
+  const Outcome r = run(resume);
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  expect_same_campaign(ref, out);
+}
+
 TEST_F(ReportTest, SearchRefusesAnIncompleteFileAndLeavesItUntouched) {
   const std::string shard = campaign("shard", {"--threads", "2", "--shard", "0/2"});
   EXPECT_FALSE(load_campaign(shard).worst_case.has_value()) << "a shard is not complete: no search";

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "campaign/campaign_file.hpp"
+#include "campaign/campaign_runner.hpp"
 #include "campaign/worst_case_search.hpp"
 #include "report/campaign_data.hpp"
 
@@ -67,7 +68,7 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads) {
     o.sampled_max = ranked.empty() ? std::numeric_limits<double>::quiet_NaN() : ranked.front().first;
     o.searched_max = o.sampled_max;
     const int starts = std::min<int>(study.campaign.worst_case_starts, static_cast<int>(ranked.size()));
-    for (int s = 0; s < starts; ++s) {
+    for (int s = 0; s < starts && g_stop_signal.load() == 0; ++s) {
       const long i = ranked[static_cast<size_t>(s)].second;
       const SearchResult r =
           worst_case_search(study, sampler, i, d.sample(i), ranked[static_cast<size_t>(s)].first, obj.f,
@@ -96,6 +97,7 @@ WorstCaseSearch add_worst_case_search(const std::string& path, int threads) {
                             " pending samples: complete it (campaign --resume, merge) before the search");
     search = search_worst_cases(d, threads);
   }
+  if (const int signal = g_stop_signal.load(); signal != 0) throw SearchInterrupted(signal);
   CampaignFile::store_worst_case(path, search);
   return search;
 }

@@ -4,6 +4,7 @@
 // "Worst-case search").
 #pragma once
 
+#include <stdexcept>
 #include <string>
 
 #include "campaign/sample_metrics.hpp"
@@ -14,6 +15,18 @@ namespace bipedmc {
 
 struct CampaignData;
 
+/// SIGINT or SIGTERM (g_stop_signal, campaign_runner.hpp) arrived during the search: nothing
+/// was stored.
+class SearchInterrupted : public std::runtime_error {
+public:
+  explicit SearchInterrupted(int signal)
+      : std::runtime_error("interrupted by signal " + std::to_string(signal)), signal_(signal) {}
+  int signal() const { return signal_; }
+
+private:
+  int signal_;
+};
+
 /// Tracking error relative to the boundary-layer bound 2 eps_i / (e Lambda_i), worst
 /// coordinate: max_i max|e_i| / (2 eps_i / (e Lambda_i)) (NaN when every coordinate is NaN).
 double tracking_ratio(const StudyConfig& study, const SampleMetrics& m);
@@ -22,10 +35,12 @@ double tracking_ratio(const StudyConfig& study, const SampleMetrics& m);
 /// samples ranked by their stored objective value (largest first, ties in index order), and a
 /// compass search of budget worst_case_evaluations from each of the worst_case_starts worst.
 /// Deterministic and independent of `threads` (0: all cores).  Needs this version's metrics.
+/// A stop request (g_stop_signal) ends it after the search in flight, with the runs so far.
 WorstCaseSearch search_worst_cases(const CampaignData& d, int threads);
 
 /// Loads the closed campaign file `path`, searches it and stores the result
-/// (CampaignFile::store_worst_case).  Throws CampaignRefused when a sample is still pending.
+/// (CampaignFile::store_worst_case).  Throws CampaignRefused when a sample is still pending,
+/// SearchInterrupted (nothing stored) when a stop was requested during the search.
 WorstCaseSearch add_worst_case_search(const std::string& path, int threads);
 
 } // namespace bipedmc

@@ -29,7 +29,8 @@ bool load_study_or_report(const std::string& path, StudyConfig& study);
 int report_run_error(const std::string& study_path);
 
 /// The worst-case search phase of the complete campaign file `file` (threads 0: all cores),
-/// stored in it; prints one line.  Returns 0, 2 (file not complete, not a campaign) or 3.
+/// stored in it; prints one line.  Returns 0, 2 (file not complete, not a campaign), 3, or
+/// 128 + signal when SIGINT / SIGTERM stopped it (nothing stored).
 int run_search_phase(const std::string& file, int threads);
 
 /// Adds `simulate` to the app; the returned function runs it after parsing.

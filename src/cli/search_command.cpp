@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "campaign/campaign_file.hpp"
+#include "campaign/campaign_runner.hpp"
 #include "campaign/worst_case_phase.hpp"
 #include "cli/commands.hpp"
 #include "io/study_file.hpp"
@@ -23,7 +24,13 @@ int run_search_phase(const std::string& file, int threads) {
   const auto start = std::chrono::steady_clock::now();
   WorstCaseSearch search;
   try {
+    const StopSignalGuard signals; // SIGINT / SIGTERM end the search after the start in flight
     search = add_worst_case_search(file, threads);
+  } catch (const SearchInterrupted& e) {
+    std::cerr << "bipedmc: " << e.what() << " during the worst-case search of " << file
+              << "; nothing of it was stored (the samples are kept): campaign --resume or bipedmc search "
+                 "runs it\n";
+    return 128 + e.signal();
   } catch (const CampaignRefused& e) {
     std::cerr << "bipedmc: cannot search " << file << ": " << e.what() << "\n";
     return kExitBadInput;
