@@ -72,9 +72,9 @@ MergeSummary merge_campaigns(const std::string& out, const std::vector<std::stri
     }
   }
   H5Group root = files.front().file().root();
-  const StudyConfig study =
+  const CampaignStudy study =
       parse_study(root.read_string_attribute("study_text"), root.read_string_attribute("study_path"));
-  StudyConfig with_path = study;
+  CampaignStudy with_path = study;
   with_path.source_path = root.read_string_attribute("study_path");
   const Sampler sampler(study.campaign.design, study.uncertainty, id.samples, id.seed);
   CampaignFile merged = CampaignFile::create(out, with_path, sampler, id, "", force);

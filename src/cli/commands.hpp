@@ -35,6 +35,11 @@ int report_error(const std::string& context = "");
 /// StudyError carry the file themselves); kept for the callers.
 int report_run_error(const std::string& study_path);
 
+/// The worst-case search phase of the complete campaign file `file` (threads 0: all cores),
+/// stored in it; prints one line.  Returns 0, 2 (file not complete, not a campaign), 3, or
+/// 128 + signal when SIGINT / SIGTERM stopped it (nothing stored).
+int run_search_phase(const std::string& file, int threads);
+
 /// Adds `simulate` to the app; the returned function runs it after parsing.
 std::function<int()> add_simulate_command(CLI::App& app);
 /// Adds `campaign`.
@@ -43,6 +48,8 @@ std::function<int()> add_campaign_command(CLI::App& app);
 std::function<int()> add_merge_command(CLI::App& app);
 /// Adds `report`.
 std::function<int()> add_report_command(CLI::App& app);
+/// Adds `search`.
+std::function<int()> add_search_command(CLI::App& app);
 /// Adds `compare`.
 std::function<int()> add_compare_command(CLI::App& app);
 /// Adds `tune`.

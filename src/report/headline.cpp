@@ -1,4 +1,4 @@
-#include "campaign/headline.hpp"
+#include "report/headline.hpp"
 
 #include <algorithm>
 #include <cmath>
