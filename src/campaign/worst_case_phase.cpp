@@ -1,7 +1,5 @@
 #include "campaign/worst_case_phase.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,6 +7,7 @@
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
 #include "campaign/worst_case_search.hpp"
+#include "exec/thread_count.hpp"
 #include "campaign/campaign_data.hpp"
 
 namespace bipedmc {
@@ -37,7 +36,7 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads) {
   require_current_layout(d, "search it");
   const CampaignStudy& study = d.study;
   const Sampler sampler(study.campaign.design, study.uncertainty, d.n, d.id.seed);
-  if (threads <= 0) threads = omp_get_max_threads();
+  threads = thread_count(threads);
   struct Objective {
     const char* name;
     const char* description;

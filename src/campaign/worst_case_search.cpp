@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "campaign/sample_evaluation.hpp"
+#include "exec/parallel_for_samples.hpp"
 
 namespace bipedmc {
 
@@ -45,12 +46,11 @@ SearchResult worst_case_search(const CampaignStudy& study, const Sampler& sample
                                  (hi[static_cast<size_t>(j)] - lo[static_cast<size_t>(j)]) / 64.0;
     }
     if (!any_step) break;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-    for (int q = 0; q < 2 * k; ++q) {
+    parallel_for_samples(2 * k, LoopSchedule{threads, 1}, [&](long q) {
       std::string message;
       metrics[static_cast<size_t>(q)] = evaluate_sample(study, candidates[static_cast<size_t>(q)], message);
       values[static_cast<size_t>(q)] = objective(metrics[static_cast<size_t>(q)]);
-    }
+    });
     r.evaluations += 2 * k;
     int best_q = -1;
     for (int q = 0; q < 2 * k; ++q) {

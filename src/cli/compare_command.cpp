@@ -1,12 +1,12 @@
 // bipedmc compare BASELINE CANDIDATE [--alpha A] [--bootstrap B] [--json FILE]: statistical
 // regression test between two campaigns of the same uncertainty box (src/report/compare.hpp),
 // printed as Markdown.  Exit status 0 same or improved, 1 regressed, 2 refused or bad input.
-#include <fstream>
 #include <iostream>
 #include <memory>
 
 #include "campaign/campaign_file.hpp"
 #include "cli/commands.hpp"
+#include "exec/atomic_file.hpp"
 #include "report/compare.hpp"
 
 namespace bipedmc::cli {
@@ -32,11 +32,10 @@ int run(const CompareArgs& args) {
     return kExitBadInput;
   }
   if (!args.json.empty()) {
-    std::ofstream out(args.json);
-    out << comparison.dump(2) << "\n";
-    if (!out.flush()) {
-      std::cerr << "bipedmc: cannot write " << args.json << "\n";
-      return kExitIoError;
+    try {
+      write_text_file_atomically(args.json, comparison.dump(2) + "\n", true);
+    } catch (...) {
+      return report_error(); // OutputError: "cannot write <file>: <reason>", 3
     }
   }
   std::cout << compare_markdown(comparison);

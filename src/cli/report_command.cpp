@@ -3,12 +3,12 @@
 // worst-case search is the one stored by the campaign (--no-search leaves it out of the
 // report; --threads is accepted for compatibility and unused).
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
 #include "campaign/campaign_file.hpp"
 #include "cli/commands.hpp"
+#include "exec/atomic_file.hpp"
 #include "io/study_file.hpp"
 #include "campaign/campaign_data.hpp"
 #include "report/report_json.hpp"
@@ -45,11 +45,10 @@ int run(const ReportArgs& args) {
   const std::string md = report_markdown(report);
   for (const auto& [file, text] :
        {std::pair{json_path, report_json(report).dump(2) + "\n"}, std::pair{md_path, md}}) {
-    std::ofstream out(file);
-    out << text;
-    if (!out.flush()) {
-      std::cerr << "bipedmc: cannot write " << file << "\n";
-      return kExitIoError;
+    try {
+      write_text_file_atomically(file, text, true);
+    } catch (...) {
+      return report_error(); // OutputError: "cannot write <file>: <reason>", 3
     }
   }
   std::cout << md << "\nwrote " << json_path << " and " << md_path << "\n";
