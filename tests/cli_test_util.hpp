@@ -29,6 +29,26 @@ namespace bipedmc::test {
 
 using Args = std::vector<std::string>;
 
+/// Temporary files a writer may have left beside `path`: every name in its directory that
+/// starts with its file name followed by ".tmp" or ".worst_case.tmp" (write_file_atomically
+/// names them "<path>.tmp.<pid>.<n>"; older versions used "<path>.tmp").
+inline std::vector<std::string> temporaries_beside(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  const std::string name = p.filename().string();
+  std::vector<std::string> found;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string f = entry.path().filename().string();
+    for (const char* suffix : {".tmp", ".worst_case.tmp"}) {
+      const std::string prefix = name + suffix;
+      if (f.compare(0, prefix.size(), prefix) == 0) found.push_back(f);
+    }
+  }
+  return found;
+}
+
 /// The whole content of a file ("" when it cannot be read).
 inline std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

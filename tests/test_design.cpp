@@ -336,7 +336,7 @@ TEST_F(DesignCli, WritesTheStudyAndTheJsonAndPrintsTheTable) {
   expect_bitwise(back.controller.alpha, r2.alpha, "alpha");
   EXPECT_FALSE(back.controller.alpha_from_epsilon);
   EXPECT_NE(read_text(json).find("\"worst_cases\""), std::string::npos);
-  EXPECT_FALSE(fs::exists(out + ".tmp"));
+  EXPECT_TRUE(test::temporaries_beside(out).empty());
 }
 
 TEST_F(DesignCli, BadStudyExitsTwoNamingTheKey) {

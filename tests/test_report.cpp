@@ -129,7 +129,7 @@ TEST_F(ReportTest, AFileWithoutSearchIsReportedAsSuchUntilSearchOrResumeAddsIt) 
   EXPECT_NE(o.out.find("16 of 16 done (0 computed"), std::string::npos) << o.all();
   EXPECT_NE(o.out.find("worst case      tracking_ratio"), std::string::npos) << o.all();
   expect_same_campaign(with, resumed);
-  EXPECT_FALSE(fs::exists(resumed + ".worst_case.tmp"));
+  EXPECT_TRUE(test::temporaries_beside(resumed).empty());
 
   // `bipedmc search` adds it too, and running it again replaces it by the same.
   for (int k = 0; k < 2; ++k) {
@@ -221,7 +221,7 @@ TEST_F(ReportTest, SigtermDuringTheSearchStoresNothingAndResumeCompletesIt) {
     const CampaignData d = load_campaign(out);
     EXPECT_EQ(d.counts.done, d.n);
     EXPECT_FALSE(d.worst_case.has_value());
-    EXPECT_FALSE(fs::exists(out + ".worst_case.tmp"));
+    EXPECT_TRUE(test::temporaries_beside(out).empty());
   }
   RecordProperty("stopped_in_search", in_search ? "yes" : "no");
   Args resume = args;

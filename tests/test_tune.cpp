@@ -557,7 +557,7 @@ TEST_F(TuneDir, TheSweepFileReadsBack) {
   const StudyConfig study = small_study("tau_max = 200\nrequire_lyapunov = true\n");
   const TuneSweep s = run_tune(study, study.tune, quiet_options(path("t.h5"), 2));
   ASSERT_TRUE(s.complete);
-  EXPECT_FALSE(fs::exists(path("t.h5.tmp")));
+  EXPECT_TRUE(test::temporaries_beside(path("t.h5")).empty());
   const H5File file = H5File::open(path("t.h5"));
   const H5Group root = file.root();
   const hsize_t g = 4, m = 4;
@@ -659,7 +659,7 @@ TEST_F(TuneDir, SigintKeepsAValidPartialFileThatResumeCompletes) {
   ASSERT_EQ(o.term_signal, 0) << "killed by signal " << o.term_signal;
   ASSERT_EQ(o.exit_code, 128 + SIGINT) << o.err;
   EXPECT_NE(o.err.find("--resume"), std::string::npos);
-  EXPECT_FALSE(fs::exists(out + ".tmp"));
+  EXPECT_TRUE(test::temporaries_beside(out).empty());
   long pending = 0;
   {
     const H5File f = H5File::open(out);

@@ -4,8 +4,10 @@
 #include <filesystem>
 #include <iomanip>
 #include <limits>
+#include <optional>
 #include <sstream>
 
+#include "exec/atomic_file.hpp"
 #include "io/simulation_writer.hpp"
 
 #ifndef BIPEDMC_VERSION
@@ -106,83 +108,95 @@ std::string metric_layout() {
   return names;
 }
 
+namespace {
+
+/// Writes a new campaign file's attributes, study groups and pre-allocated datasets, and every
+/// sample's perturbation, into the open `file`.
+void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler& sampler,
+                        const CampaignIdentity& id, const std::string& shard) {
+  const long n = id.samples;
+  H5Group root = file.root();
+  root.write_string_attribute("tool", "bipedmc");
+  root.write_string_attribute("version", BIPEDMC_VERSION);
+  root.write_string_attribute("kind", "campaign");
+  root.write_string_attribute("metrics", metric_layout());
+  root.write_string_attribute("study_name", study.name);
+  root.write_string_attribute("study_text", study.source_text);
+  root.write_string_attribute("study_path", study.source_path);
+  root.write_string_attribute("study_hash", id.study_hash);
+  root.write_string_attribute("seed", std::to_string(id.seed)); // 64-bit unsigned, exact as text
+  root.write_string_attribute("design", id.design);
+  root.write_int_attribute("samples", n);
+  root.write_string_attribute("mode", to_string(study.uncertainty.mode));
+  root.write_string_attribute("shard", shard);
+  root.write_int_attribute("complete", 0);
+  root.write_double_attribute("L", study.robot.L);
+  root.write_double_attribute("g", study.robot.g);
+  write_study_groups(root, study);
+
+  const auto N = static_cast<hsize_t>(n);
+  H5Dataset pert = root.create_fixed_dataset(kPerturbation, N, kNumSampledParams, 0.0);
+  pert.write_strings_attribute("columns",
+                               {kSampledNames.begin(), kSampledNames.begin() + kNumSampledParams});
+  pert.write_string_attribute("units", "1");
+  pert.write_string_attribute("description",
+                              "relative parameter errors E of every sample: phi -> (1 + E) phi");
+  H5Dataset init = root.create_fixed_dataset(kInitialError, N, kNumSampled - kNumSampledParams, 0.0);
+  init.write_strings_attribute("columns", {kSampledNames.begin() + kNumSampledParams, kSampledNames.end()});
+  init.write_string_attribute("units", "m, m, rad, m/s, m/s, rad/s");
+  init.write_string_attribute("description", "initial state error p(0) - p_d(0), p_dot(0) - p_dot_d(0)");
+  H5Dataset status = root.create_fixed_dataset(kStatus, N, 0, kStatusPending);
+  status.write_strings_attribute("codes", status_names());
+  status.write_string_attribute("description", "-1 pending, otherwise index into the attribute codes");
+  H5Dataset msg = root.create_fixed_strings(kMessage, N, kMessageWidth);
+  msg.write_string_attribute("description", "reason of a failed sample (empty when ok)");
+  for (const MetricInfo& m : kMetrics) {
+    H5Dataset d = root.create_fixed_dataset(std::string("metrics/") + m.name, N,
+                                            m.cols == 1 ? 0 : static_cast<hsize_t>(m.cols),
+                                            std::numeric_limits<double>::quiet_NaN());
+    d.write_string_attribute("units", m.units);
+    d.write_string_attribute("description", m.description);
+    if (m.cols > 1) d.write_strings_attribute("columns", column_names(m));
+  }
+
+  // Every sample's perturbation, block by block (memory flat in N).
+  const long block = 4096;
+  std::vector<double> p, e;
+  for (long first = 0; first < n; first += block) {
+    const long rows = std::min(block, n - first);
+    p.assign(static_cast<size_t>(rows) * kNumSampledParams, 0.0);
+    e.assign(static_cast<size_t>(rows) * (kNumSampled - kNumSampledParams), 0.0);
+    for (long r = 0; r < rows; ++r) {
+      const auto v = sampler.sample(first + r);
+      std::copy(v.begin(), v.begin() + kNumSampledParams, p.begin() + r * kNumSampledParams);
+      std::copy(v.begin() + kNumSampledParams, v.end(), e.begin() + r * (kNumSampled - kNumSampledParams));
+    }
+    pert.write_rows(static_cast<hsize_t>(first), p.data(), static_cast<hsize_t>(rows), kNumSampledParams);
+    init.write_rows(static_cast<hsize_t>(first), e.data(), static_cast<hsize_t>(rows),
+                    kNumSampled - kNumSampledParams);
+  }
+}
+
+} // namespace
+
 CampaignFile CampaignFile::create(const std::string& path, const CampaignStudy& study, const Sampler& sampler,
                                   const CampaignIdentity& id, const std::string& shard, bool overwrite) {
   if (!overwrite && std::filesystem::exists(path)) {
     throw CampaignRefused(path + " exists: use --resume to complete it or --force to replace it");
   }
-  // Built under a temporary name and renamed once complete, so that a crash while it is
-  // being created never leaves a half-made campaign file under `path`.
-  const std::string tmp = path + ".tmp";
-  H5File file = H5File::create(tmp, H5File::Create::kTruncate);
-  const long n = id.samples;
-  {
-    H5Group root = file.root();
-    root.write_string_attribute("tool", "bipedmc");
-    root.write_string_attribute("version", BIPEDMC_VERSION);
-    root.write_string_attribute("kind", "campaign");
-    root.write_string_attribute("metrics", metric_layout());
-    root.write_string_attribute("study_name", study.name);
-    root.write_string_attribute("study_text", study.source_text);
-    root.write_string_attribute("study_path", study.source_path);
-    root.write_string_attribute("study_hash", id.study_hash);
-    root.write_string_attribute("seed", std::to_string(id.seed)); // 64-bit unsigned, exact as text
-    root.write_string_attribute("design", id.design);
-    root.write_int_attribute("samples", n);
-    root.write_string_attribute("mode", to_string(study.uncertainty.mode));
-    root.write_string_attribute("shard", shard);
-    root.write_int_attribute("complete", 0);
-    root.write_double_attribute("L", study.robot.L);
-    root.write_double_attribute("g", study.robot.g);
-    write_study_groups(root, study);
-
-    const auto N = static_cast<hsize_t>(n);
-    H5Dataset pert = root.create_fixed_dataset(kPerturbation, N, kNumSampledParams, 0.0);
-    pert.write_strings_attribute("columns",
-                                 {kSampledNames.begin(), kSampledNames.begin() + kNumSampledParams});
-    pert.write_string_attribute("units", "1");
-    pert.write_string_attribute("description",
-                                "relative parameter errors E of every sample: phi -> (1 + E) phi");
-    H5Dataset init = root.create_fixed_dataset(kInitialError, N, kNumSampled - kNumSampledParams, 0.0);
-    init.write_strings_attribute("columns", {kSampledNames.begin() + kNumSampledParams, kSampledNames.end()});
-    init.write_string_attribute("units", "m, m, rad, m/s, m/s, rad/s");
-    init.write_string_attribute("description", "initial state error p(0) - p_d(0), p_dot(0) - p_dot_d(0)");
-    H5Dataset status = root.create_fixed_dataset(kStatus, N, 0, kStatusPending);
-    status.write_strings_attribute("codes", status_names());
-    status.write_string_attribute("description", "-1 pending, otherwise index into the attribute codes");
-    H5Dataset msg = root.create_fixed_strings(kMessage, N, kMessageWidth);
-    msg.write_string_attribute("description", "reason of a failed sample (empty when ok)");
-    for (const MetricInfo& m : kMetrics) {
-      H5Dataset d = root.create_fixed_dataset(std::string("metrics/") + m.name, N,
-                                              m.cols == 1 ? 0 : static_cast<hsize_t>(m.cols),
-                                              std::numeric_limits<double>::quiet_NaN());
-      d.write_string_attribute("units", m.units);
-      d.write_string_attribute("description", m.description);
-      if (m.cols > 1) d.write_strings_attribute("columns", column_names(m));
-    }
-
-    // Every sample's perturbation, block by block (memory flat in N).
-    const long block = 4096;
-    std::vector<double> p, e;
-    for (long first = 0; first < n; first += block) {
-      const long rows = std::min(block, n - first);
-      p.assign(static_cast<size_t>(rows) * kNumSampledParams, 0.0);
-      e.assign(static_cast<size_t>(rows) * (kNumSampled - kNumSampledParams), 0.0);
-      for (long r = 0; r < rows; ++r) {
-        const auto v = sampler.sample(first + r);
-        std::copy(v.begin(), v.begin() + kNumSampledParams, p.begin() + r * kNumSampledParams);
-        std::copy(v.begin() + kNumSampledParams, v.end(), e.begin() + r * (kNumSampled - kNumSampledParams));
-      }
-      pert.write_rows(static_cast<hsize_t>(first), p.data(), static_cast<hsize_t>(rows), kNumSampledParams);
-      init.write_rows(static_cast<hsize_t>(first), e.data(), static_cast<hsize_t>(rows),
-                      kNumSampled - kNumSampledParams);
-    }
-  }
-  file.flush();
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
-  return CampaignFile(std::move(file), path, n);
+  // Built under a temporary name and published once complete (write_file_atomically), so that
+  // a crash while it is being created never leaves a half-made campaign file under `path`; the
+  // handle stays open and the samples are then written in place, under `path`.
+  std::optional<H5File> file;
+  write_file_atomically(
+      path,
+      [&](const std::string& tmp) {
+        file.emplace(H5File::create(tmp, H5File::Create::kTruncate));
+        write_new_campaign(*file, study, sampler, id, shard);
+        file->flush();
+      },
+      overwrite);
+  return CampaignFile(std::move(*file), path, id.samples);
 }
 
 CampaignFile CampaignFile::open_for_resume(const std::string& path, const CampaignIdentity& id,
@@ -436,22 +450,23 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
 }
 
 void CampaignFile::store_worst_case(const std::string& path, const WorstCaseSearch& search) {
-  const std::string tmp = path + ".worst_case.tmp";
-  std::filesystem::copy_file(path, tmp, std::filesystem::copy_options::overwrite_existing);
-  {
-    H5File file = H5File::open(tmp, H5File::Access::kReadWrite);
-    {
-      H5Group root = file.root();
-      if (root.contains(kWorstCase) && H5Ldelete(root.id(), kWorstCase, H5P_DEFAULT) < 0)
-        throw std::runtime_error("cannot replace /worst_case in " + tmp);
-      write_worst_case_group(root, search);
-    }
-    file.flush();
-    file.close(); // every object closed: the copy is complete on disk before it replaces `path`
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  // A copy with the group added replaces the file (write_file_atomically): a kill leaves either
+  // the file without the search or the file with all of it.
+  write_file_atomically(
+      path,
+      [&](const std::string& tmp) {
+        std::filesystem::copy_file(path, tmp, std::filesystem::copy_options::overwrite_existing);
+        H5File file = H5File::open(tmp, H5File::Access::kReadWrite);
+        {
+          H5Group root = file.root();
+          if (root.contains(kWorstCase) && H5Ldelete(root.id(), kWorstCase, H5P_DEFAULT) < 0)
+            throw std::runtime_error("cannot replace /worst_case in " + tmp);
+          write_worst_case_group(root, search);
+        }
+        file.flush();
+        file.close(); // every object closed: the copy is complete on disk before it replaces `path`
+      },
+      true);
 }
 
 } // namespace bipedmc
