@@ -31,10 +31,10 @@
 
 #include "campaign/campaign_file.hpp"
 #include "campaign/sample_metrics.hpp"
-#include "uq/sampling.hpp"
 #include "cli_test_util.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/study_file.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 namespace {

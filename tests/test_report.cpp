@@ -11,8 +11,8 @@
 #include "campaign_test_util.hpp"
 #pragma GCC diagnostic pop
 
-#include "campaign/worst_case_phase.hpp"
 #include "campaign/campaign_data.hpp"
+#include "campaign/worst_case_phase.hpp"
 #include "report/compare.hpp"
 #include "report/report_json.hpp"
 #include "report/report_markdown.hpp"

@@ -29,7 +29,6 @@
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
 #include "campaign/sample_evaluation.hpp"
-#include "uq/sampling.hpp"
 #include "cli_test_util.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/study_file.hpp"
@@ -39,6 +38,7 @@
 #include "tune/tune_file.hpp"
 #include "tune/tune_objectives.hpp"
 #include "tune/tune_sweep.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 namespace {

@@ -10,10 +10,10 @@
 
 #include "campaign/campaign_file.hpp"
 #include "campaign/sample_metrics.hpp"
-#include "uq/sampling.hpp"
 #include "campaign/status_counts.hpp"
 #include "campaign/worst_case_result.hpp"
 #include "config/campaign_study.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 

@@ -136,8 +136,7 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
 
   const auto N = static_cast<hsize_t>(n);
   H5Dataset pert = root.create_fixed_dataset(kPerturbation, N, kNumSampledParams, 0.0);
-  pert.write_strings_attribute("columns",
-                               {kSampledNames.begin(), kSampledNames.begin() + kNumSampledParams});
+  pert.write_strings_attribute("columns", {kSampledNames.begin(), kSampledNames.begin() + kNumSampledParams});
   pert.write_string_attribute("units", "1");
   pert.write_string_attribute("description",
                               "relative parameter errors E of every sample: phi -> (1 + E) phi");

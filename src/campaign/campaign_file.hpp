@@ -13,11 +13,11 @@
 #include <vector>
 
 #include "campaign/sample_metrics.hpp"
-#include "uq/sampling.hpp"
+#include "campaign/worst_case_result.hpp"
 #include "config/campaign_study.hpp"
 #include "exec/errors.hpp"
-#include "campaign/worst_case_result.hpp"
 #include "io/hdf5_file.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 

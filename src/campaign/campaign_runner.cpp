@@ -6,10 +6,10 @@
 #include "campaign/campaign_block.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/progress.hpp"
-#include "uq/sampling.hpp"
+#include "campaign/status_counts.hpp"
 #include "exec/errors.hpp"
 #include "exec/thread_count.hpp"
-#include "campaign/status_counts.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 

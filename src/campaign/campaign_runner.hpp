@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "uq/sampling.hpp"
 #include "config/campaign_study.hpp"
 #include "exec/stop_signal.hpp" // g_stop_signal and StopSignalGuard, formerly declared here
 #include "sim/simulation_result.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 

@@ -3,10 +3,10 @@
 
 #include <string>
 
-#include "config/campaign_study.hpp"
 #include "campaign/sample_metrics.hpp"
-#include "uq/sampling.hpp"
+#include "config/campaign_study.hpp"
 #include "sim/simulation_result.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 
@@ -25,7 +25,8 @@ SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig&
                               const std::array<double, kNumSampled>& v, std::string& message);
 
 /// The same for a campaign study's own scenario and box.
-inline SimulationResult simulate_sample(const CampaignStudy& study, const std::array<double, kNumSampled>& v) {
+inline SimulationResult simulate_sample(const CampaignStudy& study,
+                                        const std::array<double, kNumSampled>& v) {
   return simulate_sample(study, study.uncertainty, v);
 }
 inline SampleMetrics evaluate_sample(const CampaignStudy& study, const std::array<double, kNumSampled>& v,

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "campaign/campaign_data.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
 #include "campaign/worst_case_search.hpp"
 #include "exec/thread_count.hpp"
-#include "campaign/campaign_data.hpp"
 
 namespace bipedmc {
 

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "campaign/sample_metrics.hpp"
-#include "uq/sampling.hpp"
 #include "config/campaign_study.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 

@@ -6,11 +6,11 @@
 #include <iostream>
 #include <memory>
 
+#include "campaign/campaign_data.hpp"
 #include "campaign/campaign_file.hpp"
 #include "cli/commands.hpp"
 #include "exec/atomic_file.hpp"
 #include "io/study_file.hpp"
-#include "campaign/campaign_data.hpp"
 #include "report/report_json.hpp"
 #include "report/report_markdown.hpp"
 #include "report/robustness_report.hpp"

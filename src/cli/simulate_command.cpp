@@ -7,13 +7,13 @@
 
 #include "campaign/campaign_runner.hpp"
 #include "campaign/sample_evaluation.hpp"
-#include "uq/sampling.hpp"
 #include "cli/commands.hpp"
 #include "control/lyapunov_design.hpp"
 #include "exec/errors.hpp"
 #include "io/simulation_writer.hpp"
 #include "io/study_file.hpp"
 #include "sim/simulate.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc::cli {
 

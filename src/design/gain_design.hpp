@@ -7,7 +7,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "uq/sampling.hpp"
 #include "config/campaign_study.hpp"
 #include "design/design_config.hpp"
 #include "exec/errors.hpp"
@@ -15,6 +14,7 @@
 #include "model/biped_params.hpp"
 #include "model/types.hpp"
 #include "reference/dsp_reference.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 

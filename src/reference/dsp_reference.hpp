@@ -2,8 +2,8 @@
 #pragma once
 
 #include "model/types.hpp"
-#include "reference/reference_config.hpp"
 #include "reference/quintic.hpp"
+#include "reference/reference_config.hpp"
 
 namespace bipedmc {
 

@@ -7,11 +7,11 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "campaign/campaign_file.hpp"
-#include "report/headline.hpp"
-#include "campaign/sample_metrics.hpp"
-#include "uq/statistics.hpp"
 #include "campaign/campaign_data.hpp"
+#include "campaign/campaign_file.hpp"
+#include "campaign/sample_metrics.hpp"
+#include "report/headline.hpp"
+#include "uq/statistics.hpp"
 
 namespace bipedmc {
 

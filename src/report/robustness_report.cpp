@@ -6,8 +6,8 @@
 
 #include <Eigen/Dense>
 
-#include "uq/statistics.hpp"
 #include "campaign/campaign_data.hpp"
+#include "uq/statistics.hpp"
 
 namespace bipedmc {
 

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "report/headline.hpp"
-#include "uq/sampling.hpp"
 #include "campaign/worst_case_result.hpp"
+#include "report/headline.hpp"
 #include "sim/simulation_result.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 

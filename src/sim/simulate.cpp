@@ -118,7 +118,8 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
 }
 
 SimulationResult simulate(const Scenario& scenario) {
-  const SimulationSetup setup = make_setup(scenario, scenario.perturbation.mode, scenario.perturbation.errors);
+  const SimulationSetup setup =
+      make_setup(scenario, scenario.perturbation.mode, scenario.perturbation.errors);
   return simulate(setup, scenario.initial, scenario.integrator);
 }
 

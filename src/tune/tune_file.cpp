@@ -126,7 +126,8 @@ void write_range(H5Group& g, const char* name, const ScaleRange& r) {
   g.write_doubles_attribute(name, {r.lo, r.hi});
 }
 
-void write_tune_group(H5Group& root, const CampaignStudy& study, const TuneConfig& tune, const TuneSweep& sweep) {
+void write_tune_group(H5Group& root, const CampaignStudy& study, const TuneConfig& tune,
+                      const TuneSweep& sweep) {
   const TuneConfig& t = tune;
   H5Group g = root.create_group("tune");
   g.write_string_attribute("design", to_string(t.design));

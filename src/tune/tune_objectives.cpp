@@ -5,8 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
-#include "uq/statistics.hpp"
 #include "sim/simulation_result.hpp"
+#include "uq/statistics.hpp"
 
 namespace bipedmc {
 

@@ -9,8 +9,8 @@
 
 #include "campaign/sample_metrics.hpp"
 #include "config/campaign_study.hpp"
-#include "tune/tune_config.hpp"
 #include "model/types.hpp"
+#include "tune/tune_config.hpp"
 
 namespace bipedmc {
 

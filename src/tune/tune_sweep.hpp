@@ -7,13 +7,13 @@
 #include <string>
 #include <vector>
 
-#include "uq/sampling.hpp"
 #include "config/campaign_study.hpp"
-#include "tune/tune_config.hpp"
 #include "exec/stop_signal.hpp"
 #include "tune/gain_sets.hpp"
 #include "tune/recommendation.hpp"
+#include "tune/tune_config.hpp"
 #include "tune/tune_objectives.hpp"
+#include "uq/sampling.hpp"
 
 namespace bipedmc {
 

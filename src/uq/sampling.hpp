@@ -11,9 +11,9 @@
 #include <memory>
 #include <vector>
 
+#include "model/biped_params.hpp"
 #include "sim/initial_state_config.hpp"
 #include "uq/uncertainty_config.hpp"
-#include "model/biped_params.hpp"
 
 namespace bipedmc {
 

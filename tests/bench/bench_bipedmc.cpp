@@ -29,7 +29,6 @@
 #include "campaign/campaign_runner.hpp"
 #include "campaign/sample_evaluation.hpp"
 #include "campaign/sample_metrics.hpp"
-#include "uq/sampling.hpp"
 #include "control/sliding_mode_controller.hpp"
 #include "io/study_file.hpp"
 #include "model/constrained_dynamics.hpp"
@@ -37,6 +36,7 @@
 #include "model/kinematics.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/simulate.hpp"
+#include "uq/sampling.hpp"
 
 // ---------------------------------------------------------------------------------------
 // Heap allocation counter.  glibc lets a program replace malloc, free, calloc and realloc;

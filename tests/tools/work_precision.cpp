@@ -25,10 +25,10 @@
 
 #include "campaign/sample_evaluation.hpp"
 #include "campaign/sample_metrics.hpp"
-#include "uq/sampling.hpp"
 #include "control/lyapunov_design.hpp"
 #include "io/study_file.hpp"
 #include "sim/simulate.hpp"
+#include "uq/sampling.hpp"
 
 #ifndef BIPEDMC_SOURCE_DIR
 #define BIPEDMC_SOURCE_DIR "."
