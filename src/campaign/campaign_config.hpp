@@ -19,4 +19,23 @@ struct CampaignConfig {
   int worst_case_evaluations = 200; ///< simulations per start of the worst-case search
 };
 
+/// [campaign] of a study file.
+template <class Archive> void describe(Archive& a, CampaignConfig& c) {
+  a.field("samples", c.samples,
+          {"", "N, replaced by the (epsilon, delta) bound when target_epsilon is given", range::kPositive});
+  a.both_or_neither("target_epsilon", c.target_epsilon, "target_delta", c.target_delta,
+                    {"1", "probabilistic worst case P(metric > max) <= epsilon with confidence 1 - delta",
+                     range::kOpenUnit, 0.0});
+  a.field("seed", c.seed, {"", "seed of every random stream of the campaign", range::kNonNegative});
+  a.choice("design", c.design, kSamplingDesignChoices, {"", "sampling design over the uncertainty box"});
+  a.field("threads", c.threads, {"", "OpenMP threads, 0: all cores", range::kNonNegative});
+  a.field("block", c.block, {"", "samples per block written to disk at once", range::kPositive});
+  a.field("mu_limit", c.mu_limit,
+          {"1", "friction coefficient the report counts exceedances of", range::kPositive});
+  a.field("worst_case_starts", c.worst_case_starts,
+          {"", "worst samples the worst-case search starts from", range::kNonNegative});
+  a.field("worst_case_evaluations", c.worst_case_evaluations,
+          {"", "simulations per start of the worst-case search", range::kNonNegative});
+}
+
 } // namespace bipedmc

@@ -1,12 +1,14 @@
 // A complete study: the aggregate of every module's configuration.  Each module owns its
 // settings (control/controller_config.hpp, reference/reference_config.hpp,
 // sim/integrator_config.hpp, uq/uncertainty_config.hpp, campaign/campaign_config.hpp,
-// design/design_config.hpp, tune/tune_config.hpp); this header only puts them together.
-// Only config/, io/ and cli/ include it: the other modules take the part they use
+// design/design_config.hpp, tune/tune_config.hpp) and describes them next to the struct
+// (config/describe.hpp); this header only puts them together, as the sections of a study
+// file.  Only config/, io/ and cli/ include it: the other modules take the part they use
 // (sim/scenario.hpp, config/campaign_study.hpp).  Units are SI (m, kg, s, N, N m, rad).
 #pragma once
 
 #include "config/campaign_study.hpp"
+#include "config/describe.hpp"
 #include "design/design_config.hpp"
 #include "tune/tune_config.hpp"
 
@@ -18,5 +20,38 @@ struct StudyConfig : CampaignStudy {
   TuneConfig tune; ///< read by `bipedmc tune` only
   DesignConfig design;
 };
+
+/// The sections of a study file, in the order of the file (source_path and source_text
+/// describe the file, not the study: they are not settings).
+template <class Archive> void describe(Archive& a, StudyConfig& s) {
+  a.section("study", "the study's identity", [&](auto& t) {
+    t.field("name", s.name, {"", "name of the study, stored in every output"});
+    t.field("description", s.description, {"", "free text"});
+  });
+  a.section("robot", "nominal robot; Table 1 of the paper unless overridden",
+            [&](auto& t) { describe(t, s.robot); });
+  a.section("perturbation", "the one fixed parameter error of `bipedmc simulate`",
+            [&](auto& t) { describe(t, s.perturbation); });
+  a.section("controller", "gains of the sliding mode controller (14)-(18)",
+            [&](auto& t) { describe(t, s.controller); });
+  a.section("reference", "DSP reference p_d(t): one quintic per coordinate",
+            [&](auto& t) { describe(t, s.reference); });
+  a.section("initial", "initial state error of `bipedmc simulate`", [&](auto& t) { describe(t, s.initial); });
+  a.section("integrator", "odeint stepper, tolerances, output grid",
+            [&](auto& t) { describe(t, s.integrator); });
+  a.section("uncertainty", "the uncertainty box a campaign samples",
+            [&](auto& t) { describe(t, s.uncertainty); });
+  a.section("campaign", "Monte Carlo campaign settings", [&](auto& t) { describe(t, s.campaign); });
+  a.section("tune", "settings of `bipedmc tune` (src/tune/README.md)", [&](auto& t) { describe(t, s.tune); });
+  a.section("design", "settings of `bipedmc design` (src/design/README.md)",
+            [&](auto& t) { describe(t, s.design); });
+  a.check("integrator.dt_output <= reference.duration", [&s]() -> Problem {
+    if (s.integrator.dt_output > s.reference.duration)
+      return {"integrator.dt_output",
+              "must be <= reference.duration = " + format_number(s.reference.duration) + ", got " +
+                  format_number(s.integrator.dt_output)};
+    return {};
+  });
+}
 
 } // namespace bipedmc

@@ -3,16 +3,11 @@
 namespace bipedmc {
 
 const char* to_string(Switching s) {
-  return s == Switching::kTanh ? "tanh" : "sign";
+  return choice_name(kSwitchingChoices, s);
 }
 
 const char* to_string(TorqueDistribution d) {
-  switch (d) {
-  case TorqueDistribution::kPseudoInverse: return "pseudo_inverse";
-  case TorqueDistribution::kFrictionOptimal: return "friction_optimal";
-  case TorqueDistribution::kMinActuatorTorque: return "min_actuator_torque";
-  }
-  return "unknown";
+  return choice_name(kTorqueDistributionChoices, d);
 }
 
 } // namespace bipedmc

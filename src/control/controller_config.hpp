@@ -2,6 +2,7 @@
 // Units are SI (m, kg, s, N, N m, rad).
 #pragma once
 
+#include "config/describe.hpp"
 #include "model/types.hpp"
 
 namespace bipedmc {
@@ -11,6 +12,8 @@ enum class Switching {
   kTanh, ///< (18), smooth
   kSign, ///< (17), discontinuous
 };
+inline constexpr Choices<Switching, 2> kSwitchingChoices = {
+    {{"tanh", Switching::kTanh}, {"sign", Switching::kSign}}};
 const char* to_string(Switching s);
 
 /// How the controller chooses, among all torques T with the same C_hat (T - H_hat), the one it
@@ -22,6 +25,10 @@ enum class TorqueDistribution {
   kFrictionOptimal,  ///< both feet at the friction ratio of the total ground force (the CoM bound)
   kMinActuatorTorque ///< least ||tau|| of the physical actuator torques
 };
+inline constexpr Choices<TorqueDistribution, 3> kTorqueDistributionChoices = {
+    {{"pseudo_inverse", TorqueDistribution::kPseudoInverse},
+     {"friction_optimal", TorqueDistribution::kFrictionOptimal},
+     {"min_actuator_torque", TorqueDistribution::kMinActuatorTorque}}};
 const char* to_string(TorqueDistribution d);
 
 /// Gains of the sliding mode controller (14)-(18) and of its Lyapunov design (20)-(21).
@@ -44,5 +51,27 @@ struct ControllerConfig {
   /// forces stay > 0 [-].
   double min_load_share = 0.05;
 };
+
+/// [controller] of a study file.
+template <class Archive> void describe(Archive& a, ControllerConfig& c) {
+  a.field("Lambda", c.Lambda,
+          {"1/s", "diagonal of Lambda (14); K_d = 2 Lambda, K_p = Lambda^2", range::kPositive});
+  a.field("alpha", c.alpha, {"s/m, s/m, s/rad", "tanh slopes (18)", range::kPositive});
+  a.field("sigma", c.sigma,
+          {"m/s^2, m/s^2, rad/s^2", "robustness margin in the sliding-variable space", range::kNonNegative});
+  a.field("eta", c.eta, {"N m", "torque-space uncertainty bound |Delta_D,k| <= eta_k", range::kNonNegative});
+  a.field("epsilon", c.epsilon, {"m/s, m/s, rad/s", "boundary-layer widths", range::kPositive});
+  a.field("k_min", c.k_min,
+          {"1", "lower bound K_min of C C_hat^- used in (20)", Interval{0.0, 2.0, true, false}});
+  a.choice("switching", c.switching, kSwitchingChoices,
+           {"", "switching function: tanh (18), smooth, or sign (17)"});
+  a.field("alpha_from_epsilon", c.alpha_from_epsilon, {"", "choose alpha through (21) from epsilon"});
+  a.field("alpha_safety", c.alpha_safety, {"1", "alpha = alpha_safety * (21)'s bound", range::kAboveOne});
+  a.choice("distribution", c.distribution, kTorqueDistributionChoices,
+           {"", "torque distribution in the null space of C_hat (src/control/README.md)"});
+  a.field("min_load_share", c.min_load_share,
+          {"1", "least share of the normal ground force per foot (friction_optimal, min_actuator_torque)",
+           Interval{0.0, 0.5, true, true}});
+}
 
 } // namespace bipedmc

@@ -1,7 +1,7 @@
 // Settings of `bipedmc design` (src/design/README.md).
 #pragma once
 
-
+#include "config/describe.hpp"
 
 namespace bipedmc {
 
@@ -16,5 +16,19 @@ struct DesignConfig {
   double nu_target = 0.9;            ///< sigma makes max_i nu_i of (20) equal to this, in (0, 1) [-]
   bool keep_sigma = false;           ///< keep [controller].sigma and only check nu_i < 1
 };
+
+/// [design] of a study file.
+template <class Archive> void describe(Archive& a, DesignConfig& d) {
+  a.field("samples", d.samples, {"", "box samples evaluated along the reference", range::kPositive});
+  a.field("reference_points", d.reference_points,
+          {"", "uniform times over the DSP, both ends included", range::kAtLeastTwo});
+  a.field("worst_case_evaluations", d.worst_case_evaluations,
+          {"", "budget of the compass search per target (0: none)", range::kNonNegative});
+  a.field("eta_margin", d.eta_margin, {"1", "eta_k = eta_margin * worst |Delta_D,k|", range::kAtLeastOne});
+  a.field("k_min_margin", d.k_min_margin,
+          {"1", "K_min = k_min_margin * worst min_i K_ii", range::kUnitHalfOpen});
+  a.field("nu_target", d.nu_target, {"1", "sigma makes max_i nu_i of (20) equal to this", range::kOpenUnit});
+  a.field("keep_sigma", d.keep_sigma, {"", "keep [controller].sigma and only check nu_i < 1"});
+}
 
 } // namespace bipedmc

@@ -1,45 +1,11 @@
-// Study file reader.  Schema (every section and key optional; unknown keys are errors):
+// Study file reader: a TOML archive over the one description of every setting
+// (config/describe.hpp; the schema is `bipedmc schema`, README "Study files").  Every section
+// and key is optional, unknown keys are errors, and every value is validated:
 //
-//   [study]        name, description                                   strings
-//   [robot]        m, I, l (vec5, > 0), d (vec5, in [0, l_i]), g, L (> 0); then validate()
-//   [perturbation] mode = "model_error" | "plant_variation"
-//                  m, I, l, d: vec5 magnitudes E in [0, 1)
-//                  direction = +1 | -1, or a table {m, I, l, d} of +1 | -1 (missing: +1)
-//                  errors.<group> = direction_<group> * E_<group>
-//   [controller]   Lambda, alpha, epsilon (vec3, > 0), sigma (vec3, >= 0), eta (vec5, >= 0),
-//                  k_min in (0, 2], switching = "tanh" | "sign", alpha_from_epsilon (bool),
-//                  alpha_safety > 1, distribution = "pseudo_inverse" | "friction_optimal" |
-//                  "min_actuator_torque", min_load_share in (0, 0.5)
-//   [reference]    duration > 0; x_h, y_h, theta_3: tables with any of
-//                  start, end, v_start, v_end, a_start, a_end
-//   [initial]      p_error, p_dot_error (vec3)
-//   [integrator]   stepper = "dopri5" | "cash_karp" | "fehlberg78" | "rosenbrock4" | "rk4", abs_tol, rel_tol,
-//   dt_fixed (> 0),
-//                  dt_output in (0, reference.duration], max_steps (integer > 0)
-//   [uncertainty]  mode = "model_error" | "plant_variation", side = "symmetric" | "one_sided"
-//                  m, I, l, d: vec5 relative bounds E in [0, 1)
-//                  p_error, p_dot_error: vec3 symmetric initial-error bounds, >= 0
-//   [campaign]     samples (integer > 0), seed, threads (0: all cores), worst_case_starts,
-//                  worst_case_evaluations (integers >= 0), block (integer > 0),
-//                  design = "random" | "lhs" | "sobol" | "corners", mu_limit > 0,
-//                  target_epsilon, target_delta in (0, 1): both or neither
-//   [tune]         design = "grid" | "lhs", gain_sets (integer > 0), grid_points (integer >= 2),
-//                  spacing = "linear" | "log", include_base (bool), lambda_scale, sigma_scale,
-//                  eta_scale, epsilon_scale, alpha_scale: number or [lo, hi], 0 < lo <= hi;
-//                  seed, samples (integer > 0), tracking_scale (vec3, > 0), mu_max, tau_max (> 0),
-//                  max_failures (integer >= 0), require_lyapunov (bool), nu_design_max in (0, 1],
-//                  objective: an objective
-//                  name, pareto: array of >= 2 distinct objective names (src/tune/README.md)
-//   [design]       samples (integer > 0), reference_points (integer >= 2),
-//                  worst_case_evaluations (integer >= 0), eta_margin >= 1,
-//                  k_min_margin in (0, 1], nu_target in (0, 1), keep_sigma (bool)
+//   A vecN is a number (broadcast to all N entries) or an array of exactly N numbers;
+//   integers are accepted wherever a number is.  Numbers must be finite.
 //
-// A vecN is a number (broadcast to all N entries) or an array of exactly N numbers;
-// integers are accepted wherever a number is.  Numbers must be finite.
-//
-// To add a section: write `void read_xxx(TableReader& t, XxxConfig& out)` calling
-// t.read(...) once per key, and add `root.section("xxx", read_xxx, cfg.xxx)` to
-// read_study().  The keys a reader asks for are the allowed keys of its table.
+// The keys the description names are the allowed keys of each table, in its order.
 #include "io/study_file.hpp"
 
 #include <algorithm>
@@ -52,7 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <initializer_list>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -86,18 +52,6 @@ namespace {
 /// Tables keep their keys sorted, so that error messages do not depend on hashing.
 using Value = toml::basic_value<toml::discard_comments, std::map, std::vector>;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-/// Shortest decimal form that reads back as `x` (-3, 0.1, 1e-10).
-std::string format_number(double x) {
-  char buf[32];
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, x);
-    if (std::strtod(buf, nullptr) == x) break;
-  }
-  return buf;
-}
-
 std::string quoted(const std::string& s) {
   return '"' + s + '"';
 }
@@ -110,33 +64,7 @@ std::string join(const std::vector<std::string>& items) {
   return out;
 }
 
-/// The interval a number must lie in.  Each end is open or closed and may be infinite.
-struct Interval {
-  double lo = -kInf, hi = kInf;
-  bool lo_open = false, hi_open = false;
-
-  bool contains(double x) const {
-    return std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-  }
-
-  /// "must be > 0", "must be in [0, 1)", ...
-  std::string describe() const {
-    if (lo == -kInf && hi == kInf) return "must be finite";
-    if (hi == kInf) return std::string("must be ") + (lo_open ? "> " : ">= ") + format_number(lo);
-    if (lo == -kInf) return std::string("must be ") + (hi_open ? "< " : "<= ") + format_number(hi);
-    return std::string("must be in ") + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
-           (hi_open ? ")" : "]");
-  }
-};
-
-constexpr Interval kFinite{};
-constexpr Interval kPositive{0.0, kInf, true, false};
-constexpr Interval kNonNegative{0.0, kInf, false, false};
-constexpr Interval kUnitFraction{0.0, 1.0, false, true}; ///< [0, 1), relative error magnitudes
-constexpr Interval kKMin{0.0, 2.0, true, false};         ///< (0, 2]
-constexpr Interval kAboveOne{1.0, kInf, true, false};
-constexpr Interval kOpenUnit{0.0, 1.0, true, true};   ///< (0, 1), probabilities
-constexpr Interval kLoadShare{0.0, 0.5, true, true}; ///< (0, 0.5), share of the normal load per foot
+constexpr Interval kFinite = range::kFinite;
 
 std::string type_name(const Value& v) {
   std::ostringstream out;
@@ -146,11 +74,6 @@ std::string type_name(const Value& v) {
 
 bool is_number(const Value& v) {
   return v.is_integer() || v.is_floating();
-}
-
-/// Prefix of a message about entry i (0-based) of an array of n: "element 2 of 5: ".
-std::string element_label(int i, int n) {
-  return "element " + std::to_string(i + 1) + " of " + std::to_string(n) + ": ";
 }
 
 /// One TOML table being read, with its dotted path for messages.  Every key the reader
@@ -257,23 +180,6 @@ public:
       out[i] = number(key, items[static_cast<std::size_t>(i)], range, element_label(i, N));
   }
 
-  /// A string naming one of `choices`; stores the matching value.
-  template <typename T>
-  void read_choice(const std::string& key, std::initializer_list<std::pair<const char*, T>> choices, T& out) {
-    const Value* v = find(key);
-    if (v == nullptr) return;
-    const auto name = toml::get<std::string>(typed(key, *v, toml::value_t::string, "a string"));
-    std::vector<std::string> names;
-    for (const auto& [choice_name, choice] : choices) {
-      if (name == choice_name) {
-        out = choice;
-        return;
-      }
-      names.push_back(quoted(choice_name));
-    }
-    fail(key, "must be one of " + join(names) + ", got " + quoted(name));
-  }
-
   /// The integer +1 or -1.
   void read_sign(const std::string& key, double& out) {
     const Value* v = find(key);
@@ -304,261 +210,174 @@ private:
   std::vector<std::string> known_; ///< keys asked for, in order: the allowed keys
 };
 
-// --- Sections ----------------------------------------------------------------------------
+// --- The reading archive ------------------------------------------------------------------
 
-/// The parameter groups of the robot and of the uncertainty model, by study-file key.
-struct ParamGroupKey {
-  const char* key;
-  Vec5 BipedParams::*param;
-  Vec5 RelativeErrors::*error;
-  Interval robot_range;
-};
-const std::array<ParamGroupKey, 4> kParamGroups = {{
-    {"m", &BipedParams::m, &RelativeErrors::m, kPositive},
-    {"I", &BipedParams::I, &RelativeErrors::I, kPositive},
-    {"l", &BipedParams::l, &RelativeErrors::l, kPositive},
-    {"d", &BipedParams::d, &RelativeErrors::d, kNonNegative},
-}};
-using GroupSigns = std::array<double, kParamGroups.size()>;
+/// Reads the fields a describe() names from one table (config/describe.hpp).  Checks of a
+/// sub-table run once its fields are read, before its unknown keys are rejected; checks of the
+/// root run after the whole file is read.
+class ReadArchive {
+public:
+  ReadArchive(TableReader& table, bool root) : t_(table), root_(root) {}
 
-void read_header(TableReader& t, StudyConfig& cfg) {
-  t.read("name", cfg.name);
-  t.read("description", cfg.description);
-}
-
-void read_robot(TableReader& t, BipedParams& robot) {
-  for (const auto& group : kParamGroups)
-    t.read(group.key, robot.*group.param, group.robot_range);
-  t.read("g", robot.g, kPositive);
-  t.read("L", robot.L, kPositive);
-  for (int i = 0; i < kNumLinks; ++i) {
-    if (robot.d[i] > robot.l[i])
-      t.fail("d", element_label(i, kNumLinks) + "must be <= l = " + format_number(robot.l[i]) + ", got " +
-                      format_number(robot.d[i]));
+  template <class T> void field(const char* key, T& value, const Meta& meta) {
+    if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>)
+      t_.read(key, value);
+    else
+      t_.read(key, value, meta.range);
   }
-  const std::string problem = validate(robot);
-  if (!problem.empty()) t.fail("", problem);
-}
 
-void read_group_signs(TableReader& t, GroupSigns& signs) {
-  for (std::size_t k = 0; k < kParamGroups.size(); ++k)
-    t.read_sign(kParamGroups[k].key, signs[k]);
-}
-
-void read_perturbation(TableReader& t, PerturbationConfig& p) {
-  t.read_choice(
-      "mode",
-      {{"model_error", UncertaintyMode::kModelError}, {"plant_variation", UncertaintyMode::kPlantVariation}},
-      p.mode);
-  GroupSigns signs;
-  signs.fill(1.0);
-  if (t.has_table("direction")) {
-    t.section("direction", read_group_signs, signs);
-  } else {
-    double sign = 1.0;
-    t.read_sign("direction", sign);
-    signs.fill(sign);
-  }
-  for (std::size_t k = 0; k < kParamGroups.size(); ++k) {
-    Vec5& error = p.errors.*kParamGroups[k].error;
-    t.read(kParamGroups[k].key, error, kUnitFraction);
-    error *= signs[k];
-  }
-}
-
-void read_controller(TableReader& t, ControllerConfig& c) {
-  t.read("Lambda", c.Lambda, kPositive);
-  t.read("alpha", c.alpha, kPositive);
-  t.read("sigma", c.sigma, kNonNegative);
-  t.read("eta", c.eta, kNonNegative);
-  t.read("epsilon", c.epsilon, kPositive);
-  t.read("k_min", c.k_min, kKMin);
-  t.read_choice("switching", {{"tanh", Switching::kTanh}, {"sign", Switching::kSign}}, c.switching);
-  t.read("alpha_from_epsilon", c.alpha_from_epsilon);
-  t.read("alpha_safety", c.alpha_safety, kAboveOne);
-  t.read_choice("distribution",
-                {{"pseudo_inverse", TorqueDistribution::kPseudoInverse},
-                 {"friction_optimal", TorqueDistribution::kFrictionOptimal},
-                 {"min_actuator_torque", TorqueDistribution::kMinActuatorTorque}},
-                c.distribution);
-  t.read("min_load_share", c.min_load_share, kLoadShare);
-}
-
-void read_quintic(TableReader& t, QuinticBoundary& q) {
-  const std::pair<const char*, double QuinticBoundary::*> fields[] = {
-      {"start", &QuinticBoundary::start},     {"end", &QuinticBoundary::end},
-      {"v_start", &QuinticBoundary::v_start}, {"v_end", &QuinticBoundary::v_end},
-      {"a_start", &QuinticBoundary::a_start}, {"a_end", &QuinticBoundary::a_end},
-  };
-  for (const auto& [key, field] : fields)
-    t.read(key, q.*field);
-}
-
-void read_reference(TableReader& t, ReferenceConfig& r) {
-  t.read("duration", r.duration, kPositive);
-  const std::pair<const char*, QuinticBoundary ReferenceConfig::*> coords[] = {
-      {"x_h", &ReferenceConfig::x_h}, {"y_h", &ReferenceConfig::y_h}, {"theta_3", &ReferenceConfig::theta_3}};
-  for (const auto& [key, coord] : coords)
-    t.section(key, read_quintic, r.*coord);
-}
-
-void read_initial(TableReader& t, InitialStateConfig& s) {
-  t.read("p_error", s.p_error);
-  t.read("p_dot_error", s.p_dot_error);
-}
-
-void read_integrator(TableReader& t, IntegratorConfig& c) {
-  t.read_choice<std::string>("stepper",
-                             {{"dopri5", "dopri5"},
-                              {"cash_karp", "cash_karp"},
-                              {"fehlberg78", "fehlberg78"},
-                              {"rosenbrock4", "rosenbrock4"},
-                              {"rk4", "rk4"}},
-                             c.stepper);
-  t.read("abs_tol", c.abs_tol, kPositive);
-  t.read("rel_tol", c.rel_tol, kPositive);
-  t.read("dt_output", c.dt_output, kPositive);
-  t.read("dt_fixed", c.dt_fixed, kPositive);
-  t.read("max_steps", c.max_steps, kPositive);
-}
-
-void read_uncertainty(TableReader& t, UncertaintyConfig& u) {
-  t.read_choice(
-      "mode",
-      {{"model_error", UncertaintyMode::kModelError}, {"plant_variation", UncertaintyMode::kPlantVariation}},
-      u.mode);
-  t.read_choice("side", {{"symmetric", BoundSide::kSymmetric}, {"one_sided", BoundSide::kOneSided}}, u.side);
-  for (const auto& group : kParamGroups)
-    t.read(group.key, u.bound.*group.error, kUnitFraction);
-  t.read("p_error", u.p_error_bound, kNonNegative);
-  t.read("p_dot_error", u.p_dot_error_bound, kNonNegative);
-}
-
-void read_campaign(TableReader& t, CampaignConfig& c) {
-  t.read("samples", c.samples, kPositive);
-  const bool has_epsilon = t.has("target_epsilon");
-  const bool has_delta = t.has("target_delta");
-  t.read("target_epsilon", c.target_epsilon, kOpenUnit);
-  t.read("target_delta", c.target_delta, kOpenUnit);
-  if (has_epsilon != has_delta) {
-    const char* missing = has_epsilon ? "target_delta" : "target_epsilon";
-    const char* given = has_epsilon ? "target_epsilon" : "target_delta";
-    t.fail(missing, "missing: must be given together with " + t.path_of(given));
-  }
-  t.read("seed", c.seed, kNonNegative);
-  t.read_choice("design",
-                {{"random", SamplingDesign::kRandom},
-                 {"lhs", SamplingDesign::kLatinHypercube},
-                 {"sobol", SamplingDesign::kSobol},
-                 {"corners", SamplingDesign::kCorners}},
-                c.design);
-  t.read("threads", c.threads, kNonNegative);
-  t.read("block", c.block, kPositive);
-  t.read("mu_limit", c.mu_limit, kPositive);
-  t.read("worst_case_starts", c.worst_case_starts, kNonNegative);
-  t.read("worst_case_evaluations", c.worst_case_evaluations, kNonNegative);
-}
-
-void read_design(TableReader& t, DesignConfig& d) {
-  t.read("samples", d.samples, kPositive);
-  t.read("reference_points", d.reference_points, Interval{2.0, kInf, false, false});
-  t.read("worst_case_evaluations", d.worst_case_evaluations, kNonNegative);
-  t.read("eta_margin", d.eta_margin, Interval{1.0, kInf, false, false});
-  t.read("k_min_margin", d.k_min_margin, Interval{0.0, 1.0, true, false});
-  t.read("nu_target", d.nu_target, kOpenUnit);
-  t.read("keep_sigma", d.keep_sigma);
-}
-
-/// A scale-factor range of [tune]: a number (fixed factor) or [lo, hi] with 0 < lo <= hi.
-void read_scale_range(TableReader& t, const std::string& key, ScaleRange& out) {
-  if (!t.has(key)) return;
-  Vec2 range(out.lo, out.hi);
-  t.read(key, range, kPositive);
-  if (range[0] > range[1])
-    t.fail(key, "must be [lo, hi] with lo <= hi, got [" + format_number(range[0]) + ", " +
-                    format_number(range[1]) + "]");
-  out.lo = range[0];
-  out.hi = range[1];
-}
-
-/// Names of the objectives of `bipedmc tune` (src/tune/tune_objectives.hpp, kTuneObjectiveNames).
-const char* const kTuneObjectiveKeys[] = {"e_worst",    "e_q99",    "mu_worst",        "tau_peak",
-                                          "chattering", "nu_worst", "nu_design_worst", "lyapunov_violations",
-                                          "failures"};
-
-void read_tune(TableReader& t, TuneConfig& c) {
-  t.read_choice("design", {{"grid", GainDesign::kGrid}, {"lhs", GainDesign::kLatinHypercube}}, c.design);
-  t.read("gain_sets", c.gain_sets, kPositive);
-  t.read("grid_points", c.grid_points, Interval{2.0, kInf, false, false});
-  t.read_choice("spacing", {{"linear", false}, {"log", true}}, c.log_spacing);
-  t.read("include_base", c.include_base);
-  read_scale_range(t, "lambda_scale", c.lambda_scale);
-  read_scale_range(t, "sigma_scale", c.sigma_scale);
-  read_scale_range(t, "eta_scale", c.eta_scale);
-  read_scale_range(t, "epsilon_scale", c.epsilon_scale);
-  read_scale_range(t, "alpha_scale", c.alpha_scale);
-  t.read("seed", c.seed, kNonNegative);
-  t.read("samples", c.samples, kPositive);
-  t.read("tracking_scale", c.tracking_scale, kPositive);
-  t.read("mu_max", c.mu_max, kPositive);
-  t.read("tau_max", c.tau_max, kPositive);
-  t.read("max_failures", c.max_failures, kNonNegative);
-  t.read("require_lyapunov", c.require_lyapunov);
-  t.read("nu_design_max", c.nu_design_max, Interval{0.0, 1.0, true, false});
-  std::vector<std::pair<const char*, std::string>> names;
-  for (const char* name : kTuneObjectiveKeys)
-    names.emplace_back(name, name);
-  const auto choose = [&](const std::string& key, const Value& v, const std::string& element) {
-    if (!v.is_string()) t.fail(key, element + "expected a string, got " + type_name(v));
-    const auto name = toml::get<std::string>(v);
-    std::vector<std::string> allowed;
-    for (const auto& [choice, value] : names) {
-      if (name == choice) return value;
-      allowed.push_back(quoted(choice));
+  template <class T, std::size_t N>
+  void choice(const char* key, T& value, const Choices<T, N>& table, const Meta&) {
+    const Value* v = t_.find(key);
+    if (v == nullptr) return;
+    const std::string name = string_of(key, *v, "");
+    for (const auto& [choice_name, choice] : table) {
+      if (name == choice_name) {
+        value = choice;
+        return;
+      }
     }
-    t.fail(key, element + "must be one of " + join(allowed) + ", got " + quoted(name));
-  };
-  if (const Value* v = t.find("objective")) c.objective = choose("objective", *v, "");
-  if (const Value* v = t.find("pareto")) {
-    if (!v->is_array()) t.fail("pareto", "expected an array of objective names, got " + type_name(*v));
+    fail_choice(key, table, name, "");
+  }
+
+  template <std::size_t N>
+  void choice(const char* key, std::string& value, const Names<N>& names, const Meta&) {
+    if (const Value* v = t_.find(key)) value = named(key, *v, names, "");
+  }
+
+  void range_pair(const char* key, double& lo, double& hi, const Meta& meta) {
+    if (!t_.has(key)) return;
+    Vec2 range(lo, hi);
+    t_.read(key, range, meta.range);
+    if (range[0] > range[1])
+      t_.fail(key, "must be [lo, hi] with lo <= hi, got [" + format_number(range[0]) + ", " +
+                       format_number(range[1]) + "]");
+    lo = range[0];
+    hi = range[1];
+  }
+
+  template <std::size_t N>
+  void name_list(const char* key, std::vector<std::string>& out, const Names<N>& names, std::size_t min_size,
+                 const Meta&) {
+    const Value* v = t_.find(key);
+    if (v == nullptr) return;
+    if (!v->is_array()) t_.fail(key, "expected an array of objective names, got " + type_name(*v));
     const auto& items = v->as_array();
-    if (items.size() < 2)
-      t.fail("pareto", "needs at least 2 objectives, got " + std::to_string(items.size()));
-    c.pareto.clear();
+    if (items.size() < min_size)
+      t_.fail(key, "needs at least " + std::to_string(min_size) + " objectives, got " +
+                       std::to_string(items.size()));
+    out.clear();
     for (std::size_t i = 0; i < items.size(); ++i) {
       const std::string name =
-          choose("pareto", items[i], element_label(static_cast<int>(i), static_cast<int>(items.size())));
-      if (std::find(c.pareto.begin(), c.pareto.end(), name) != c.pareto.end())
-        t.fail("pareto", "objective " + quoted(name) + " is listed twice");
-      c.pareto.push_back(name);
+          named(key, items[i], names, element_label(static_cast<int>(i), static_cast<int>(items.size())));
+      if (std::find(out.begin(), out.end(), name) != out.end())
+        t_.fail(key, "objective " + quoted(name) + " is listed twice");
+      out.push_back(name);
     }
   }
-}
 
-/// Checks between sections, once all of them are read.
-void check_consistency(const TableReader& root, const StudyConfig& cfg) {
-  if (cfg.integrator.dt_output > cfg.reference.duration)
-    root.fail("integrator.dt_output",
-              "must be <= reference.duration = " + format_number(cfg.reference.duration) + ", got " +
-                  format_number(cfg.integrator.dt_output));
-}
+  void both_or_neither(const char* key1, double& value1, const char* key2, double& value2, const Meta& meta) {
+    const bool has1 = t_.has(key1);
+    const bool has2 = t_.has(key2);
+    t_.read(key1, value1, meta.range);
+    t_.read(key2, value2, meta.range);
+    if (has1 != has2)
+      t_.fail(has1 ? key2 : key1, "missing: must be given together with " + t_.path_of(has1 ? key1 : key2));
+  }
+
+  template <std::size_t G>
+  void signed_groups(const char* direction_key, const std::array<SignedGroup, G>& groups, const Meta& meta) {
+    std::array<double, G> signs;
+    signs.fill(1.0);
+    if (t_.has_table(direction_key)) {
+      t_.section(
+          direction_key,
+          [&](TableReader& sub, std::array<double, G>& out) {
+            for (std::size_t k = 0; k < G; ++k)
+              sub.read_sign(groups[k].key, out[k]);
+          },
+          signs);
+    } else {
+      double sign = 1.0;
+      t_.read_sign(direction_key, sign);
+      signs.fill(sign);
+    }
+    for (std::size_t k = 0; k < G; ++k) {
+      t_.read(groups[k].key, *groups[k].values, meta.range);
+      *groups[k].values *= signs[k];
+    }
+  }
+
+  template <class Fields> void section(const char* key, const char*, Fields&& fields) {
+    int unused = 0;
+    t_.section(
+        key,
+        [&](TableReader& sub, int&) {
+          ReadArchive archive(sub, false);
+          fields(archive);
+        },
+        unused);
+  }
+
+  template <class Check> void check(const char*, Check&& problem) {
+    if (root_) {
+      deferred_.emplace_back(std::forward<Check>(problem));
+      return;
+    }
+    run(problem());
+  }
+
+  /// Rejects the unknown keys of the root table, then runs its checks.
+  void finish_root() {
+    t_.finish();
+    for (const auto& problem : deferred_)
+      run(problem());
+  }
+
+private:
+  void run(const Problem& p) const {
+    if (!p.message.empty()) t_.fail(p.key, p.message);
+  }
+
+  std::string string_of(const std::string& key, const Value& v, const std::string& element) const {
+    if (!v.is_string()) t_.fail(key, element + "expected a string, got " + type_name(v));
+    return toml::get<std::string>(v);
+  }
+
+  template <class Table>
+  [[noreturn]] void fail_choice(const std::string& key, const Table& table, const std::string& name,
+                                const std::string& element) const {
+    std::vector<std::string> allowed;
+    for (const auto& entry : table) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(entry)>, const char*>)
+        allowed.push_back(quoted(entry));
+      else
+        allowed.push_back(quoted(entry.first));
+    }
+    t_.fail(key, element + "must be one of " + join(allowed) + ", got " + quoted(name));
+  }
+
+  template <std::size_t N>
+  std::string named(const std::string& key, const Value& v, const Names<N>& names,
+                    const std::string& element) const {
+    const std::string name = string_of(key, v, element);
+    for (const char* allowed : names) {
+      if (name == allowed) return name;
+    }
+    fail_choice(key, names, name, element);
+  }
+
+  TableReader& t_;
+  bool root_;
+  std::vector<std::function<Problem()>> deferred_;
+};
 
 StudyConfig read_study(const Value& document, const std::string& file) {
   StudyConfig cfg;
   TableReader root(document, "", file);
-  root.section("study", read_header, cfg);
-  root.section("robot", read_robot, cfg.robot);
-  root.section("perturbation", read_perturbation, cfg.perturbation);
-  root.section("controller", read_controller, cfg.controller);
-  root.section("reference", read_reference, cfg.reference);
-  root.section("initial", read_initial, cfg.initial);
-  root.section("integrator", read_integrator, cfg.integrator);
-  root.section("uncertainty", read_uncertainty, cfg.uncertainty);
-  root.section("campaign", read_campaign, cfg.campaign);
-  root.section("tune", read_tune, cfg.tune);
-  root.section("design", read_design, cfg.design);
-  root.finish();
-  check_consistency(root, cfg);
+  ReadArchive archive(root, true);
+  describe(archive, cfg);
+  archive.finish_root();
   return cfg;
 }
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <string>
 
+#include "config/describe.hpp"
 #include "model/types.hpp"
 
 namespace bipedmc {
@@ -22,6 +23,29 @@ struct BipedParams {
   double total_mass() const { return m.sum(); }
 };
 
+/// Returns an empty string when the parameters describe a physical robot,
+/// otherwise a message naming the first offending parameter (e.g. "m[2] <= 0").
+std::string validate(const BipedParams& params);
+
+/// [robot] of a study file (every key optional: Table 1 values are kept).
+template <class Archive> void describe(Archive& a, BipedParams& robot) {
+  a.field("m", robot.m, {"kg", "link masses", range::kPositive});
+  a.field("I", robot.I, {"kg m^2", "link inertias about their centre of mass", range::kPositive});
+  a.field("l", robot.l, {"m", "link lengths", range::kPositive});
+  a.field("d", robot.d,
+          {"m", "centre-of-mass offset from the link's proximal joint, <= l", range::kNonNegative});
+  a.field("g", robot.g, {"m/s^2", "gravitational acceleration", range::kPositive});
+  a.field("L", robot.L, {"m", "step length: front foot tip at (L, 0)", range::kPositive});
+  a.check("d_i <= l_i for every link, then the robot is physical (validate)", [&robot]() -> Problem {
+    for (int i = 0; i < kNumLinks; ++i) {
+      if (robot.d[i] > robot.l[i])
+        return {"d", element_label(i, kNumLinks) + "must be <= l = " + format_number(robot.l[i]) + ", got " +
+                         format_number(robot.d[i])};
+    }
+    return {"", validate(robot)};
+  });
+}
+
 /// The nominal robot of Table 1 (Hurmuzlu's biped).  Table 1 lists d from the
 /// lower joint of each link (Hurmuzlu's convention).  Both legs are physically
 /// identical, so in the paper's chain convention the rear leg keeps the table's
@@ -39,10 +63,6 @@ struct RelativeErrors {
 
 /// phi -> (1 + E) phi for every parameter; g and L are unchanged.
 BipedParams perturbed(const BipedParams& nominal, const RelativeErrors& E);
-
-/// Returns an empty string when the parameters describe a physical robot,
-/// otherwise a message naming the first offending parameter (e.g. "m[2] <= 0").
-std::string validate(const BipedParams& params);
 
 /// Names of the link indices, for messages and HDF5 attributes.
 inline constexpr std::array<const char*, kNumLinks> kLinkNames = {"rear_shank", "rear_thigh", "torso",

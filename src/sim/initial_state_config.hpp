@@ -1,6 +1,7 @@
 // Initial state error of a simulation.  Units are SI.
 #pragma once
 
+#include "config/describe.hpp"
 #include "model/types.hpp"
 
 namespace bipedmc {
@@ -10,5 +11,11 @@ struct InitialStateConfig {
   Vec3 p_error = Vec3::Zero();     ///< p(0) - p_d(0) [m, m, rad]
   Vec3 p_dot_error = Vec3::Zero(); ///< p_dot(0) - p_dot_d(0) [m/s, m/s, rad/s]
 };
+
+/// [initial] of a study file.
+template <class Archive> void describe(Archive& a, InitialStateConfig& s) {
+  a.field("p_error", s.p_error, {"m, m, rad", "initial error p(0) - p_d(0)"});
+  a.field("p_dot_error", s.p_dot_error, {"m/s, m/s, rad/s", "initial error p_dot(0) - p_dot_d(0)"});
+}
 
 } // namespace bipedmc

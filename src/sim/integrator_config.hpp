@@ -3,7 +3,12 @@
 
 #include <string>
 
+#include "config/describe.hpp"
+
 namespace bipedmc {
+
+/// Values of integrator.stepper.
+inline constexpr Names<5> kStepperNames = {"dopri5", "cash_karp", "fehlberg78", "rosenbrock4", "rk4"};
 
 /// Odeint stepper and tolerances.
 struct IntegratorConfig {
@@ -18,5 +23,19 @@ struct IntegratorConfig {
   double dt_fixed = 1e-5;   ///< step of the fixed-step stepper [s]
   long max_steps = 2000000; ///< steps before the integration counts as failed
 };
+
+/// [integrator] of a study file.
+template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
+  a.choice(
+      "stepper", c.stepper, kStepperNames,
+      {"",
+       "odeint stepper: dopri5, cash_karp (5(4)), fehlberg78 (7(8)), rosenbrock4 (stiff), rk4 (fixed step)"});
+  a.field("abs_tol", c.abs_tol,
+          {"1", "absolute tolerance of the error-controlled stepper", range::kPositive});
+  a.field("rel_tol", c.rel_tol, {"1", "relative tolerance", range::kPositive});
+  a.field("dt_output", c.dt_output, {"s", "uniform output grid, <= reference.duration", range::kPositive});
+  a.field("dt_fixed", c.dt_fixed, {"s", "step of the fixed-step stepper (rk4)", range::kPositive});
+  a.field("max_steps", c.max_steps, {"", "steps before the integration counts as failed", range::kPositive});
+}
 
 } // namespace bipedmc

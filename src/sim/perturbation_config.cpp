@@ -3,7 +3,7 @@
 namespace bipedmc {
 
 const char* to_string(UncertaintyMode mode) {
-  return mode == UncertaintyMode::kModelError ? "model_error" : "plant_variation";
+  return choice_name(kUncertaintyModeChoices, mode);
 }
 
 } // namespace bipedmc

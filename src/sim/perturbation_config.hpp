@@ -2,6 +2,7 @@
 // Units are SI.
 #pragma once
 
+#include "config/describe.hpp"
 #include "model/biped_params.hpp"
 
 namespace bipedmc {
@@ -11,6 +12,8 @@ enum class UncertaintyMode {
   kModelError,     ///< the paper's: plant = nominal, controller estimate = (1 + E) nominal
   kPlantVariation, ///< controller = nominal, plant = (1 + E) nominal
 };
+inline constexpr Choices<UncertaintyMode, 2> kUncertaintyModeChoices = {
+    {{"model_error", UncertaintyMode::kModelError}, {"plant_variation", UncertaintyMode::kPlantVariation}}};
 const char* to_string(UncertaintyMode mode);
 
 /// One fixed parameter error, used by `simulate`.  Relative errors are signed:
@@ -19,5 +22,17 @@ struct PerturbationConfig {
   UncertaintyMode mode = UncertaintyMode::kModelError;
   RelativeErrors errors; ///< signed relative errors, all zero by default
 };
+
+/// [perturbation] of a study file: errors.<group> = direction_<group> * E_<group>.
+template <class Archive> void describe(Archive& a, PerturbationConfig& p) {
+  a.choice(
+      "mode", p.mode, kUncertaintyModeChoices,
+      {"", "model_error: controller estimate = (1 + E) nominal; plant_variation: plant = (1 + E) nominal"});
+  a.signed_groups("direction",
+                  std::array<SignedGroup, 4>{
+                      {{"m", &p.errors.m}, {"I", &p.errors.I}, {"l", &p.errors.l}, {"d", &p.errors.d}}},
+                  {"1", "relative error magnitudes E of the link masses, inertias, lengths, CoM offsets",
+                   range::kUnitFraction});
+}
 
 } // namespace bipedmc

@@ -3,11 +3,7 @@
 namespace bipedmc {
 
 const char* to_string(GainDesign d) {
-  switch (d) {
-  case GainDesign::kGrid: return "grid";
-  case GainDesign::kLatinHypercube: return "lhs";
-  }
-  return "unknown";
+  return choice_name(kGainDesignChoices, d);
 }
 
 } // namespace bipedmc

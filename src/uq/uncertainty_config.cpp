@@ -3,17 +3,11 @@
 namespace bipedmc {
 
 const char* to_string(SamplingDesign d) {
-  switch (d) {
-  case SamplingDesign::kRandom: return "random";
-  case SamplingDesign::kLatinHypercube: return "lhs";
-  case SamplingDesign::kSobol: return "sobol";
-  case SamplingDesign::kCorners: return "corners";
-  }
-  return "unknown";
+  return choice_name(kSamplingDesignChoices, d);
 }
 
 const char* to_string(BoundSide s) {
-  return s == BoundSide::kSymmetric ? "symmetric" : "one_sided";
+  return choice_name(kBoundSideChoices, s);
 }
 
 } // namespace bipedmc

@@ -15,10 +15,17 @@ enum class SamplingDesign {
   kSobol,          ///< Sobol' sequence (Boost.Random) with a random digital shift from the seed
   kCorners,        ///< vertices of the box: all 2^k, or a balanced two-level orthogonal array
 };
+inline constexpr Choices<SamplingDesign, 4> kSamplingDesignChoices = {
+    {{"random", SamplingDesign::kRandom},
+     {"lhs", SamplingDesign::kLatinHypercube},
+     {"sobol", SamplingDesign::kSobol},
+     {"corners", SamplingDesign::kCorners}}};
 const char* to_string(SamplingDesign d);
 
 /// Whether a relative error is drawn from [-E, +E] or, as the paper's phi_hat = (1 + E) phi, [0, E].
 enum class BoundSide { kSymmetric, kOneSided };
+inline constexpr Choices<BoundSide, 2> kBoundSideChoices = {
+    {{"symmetric", BoundSide::kSymmetric}, {"one_sided", BoundSide::kOneSided}}};
 const char* to_string(BoundSide s);
 
 /// The uncertainty box a campaign samples: per link and group a relative bound E >= 0.
@@ -31,5 +38,22 @@ struct UncertaintyConfig {
   Vec3 p_error_bound = Vec3::Zero();
   Vec3 p_dot_error_bound = Vec3::Zero();
 };
+
+/// [uncertainty] of a study file.
+template <class Archive> void describe(Archive& a, UncertaintyConfig& u) {
+  a.choice("mode", u.mode, kUncertaintyModeChoices,
+           {"", "which side of the loop the sampled error is applied to"});
+  a.choice("side", u.side, kBoundSideChoices,
+           {"", "errors drawn from [-E, +E] (symmetric) or [0, E] (one_sided)"});
+  a.field("m", u.bound.m, {"1", "relative bounds E of the link masses", range::kUnitFraction});
+  a.field("I", u.bound.I, {"1", "relative bounds E of the link inertias", range::kUnitFraction});
+  a.field("l", u.bound.l, {"1", "relative bounds E of the link lengths", range::kUnitFraction});
+  a.field("d", u.bound.d, {"1", "relative bounds E of the CoM offsets", range::kUnitFraction});
+  a.field("p_error", u.p_error_bound,
+          {"m, m, rad", "symmetric bounds of the initial error p(0) - p_d(0)", range::kNonNegative});
+  a.field("p_dot_error", u.p_dot_error_bound,
+          {"m/s, m/s, rad/s", "symmetric bounds of the initial error p_dot(0) - p_dot_d(0)",
+           range::kNonNegative});
+}
 
 } // namespace bipedmc
