@@ -1,6 +1,8 @@
 // Tests of the study-file reader (io/study_file.hpp).
 #include "io/study_file.hpp"
 
+#include "config/study_equality.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -44,71 +46,11 @@ Vec5 vec5(double a, double b, double c, double d, double e) {
   return v;
 }
 
-void expect_quintic_eq(const QuinticBoundary& actual, const QuinticBoundary& expected) {
-  EXPECT_DOUBLE_EQ(actual.start, expected.start);
-  EXPECT_DOUBLE_EQ(actual.end, expected.end);
-  EXPECT_DOUBLE_EQ(actual.v_start, expected.v_start);
-  EXPECT_DOUBLE_EQ(actual.v_end, expected.v_end);
-  EXPECT_DOUBLE_EQ(actual.a_start, expected.a_start);
-  EXPECT_DOUBLE_EQ(actual.a_end, expected.a_end);
-}
-
-/// Every field of two configs, except source_path and source_text.
+/// Every setting of two configs (source_path and source_text are not settings), doubles
+/// bitwise: the equality archive over the one description (config/study_equality.hpp).
 void expect_config_eq(const StudyConfig& a, const StudyConfig& b) {
-  EXPECT_EQ(a.name, b.name);
-  EXPECT_EQ(a.description, b.description);
-  expect_vec_eq(a.robot.m, b.robot.m);
-  expect_vec_eq(a.robot.I, b.robot.I);
-  expect_vec_eq(a.robot.l, b.robot.l);
-  expect_vec_eq(a.robot.d, b.robot.d);
-  EXPECT_DOUBLE_EQ(a.robot.g, b.robot.g);
-  EXPECT_DOUBLE_EQ(a.robot.L, b.robot.L);
-  EXPECT_EQ(a.perturbation.mode, b.perturbation.mode);
-  expect_vec_eq(a.perturbation.errors.m, b.perturbation.errors.m);
-  expect_vec_eq(a.perturbation.errors.I, b.perturbation.errors.I);
-  expect_vec_eq(a.perturbation.errors.l, b.perturbation.errors.l);
-  expect_vec_eq(a.perturbation.errors.d, b.perturbation.errors.d);
-  expect_vec_eq(a.controller.Lambda, b.controller.Lambda);
-  expect_vec_eq(a.controller.alpha, b.controller.alpha);
-  expect_vec_eq(a.controller.sigma, b.controller.sigma);
-  expect_vec_eq(a.controller.eta, b.controller.eta);
-  expect_vec_eq(a.controller.epsilon, b.controller.epsilon);
-  EXPECT_DOUBLE_EQ(a.controller.k_min, b.controller.k_min);
-  EXPECT_EQ(a.controller.switching, b.controller.switching);
-  EXPECT_EQ(a.controller.distribution, b.controller.distribution);
-  EXPECT_DOUBLE_EQ(a.controller.min_load_share, b.controller.min_load_share);
-  EXPECT_EQ(a.controller.alpha_from_epsilon, b.controller.alpha_from_epsilon);
-  EXPECT_DOUBLE_EQ(a.controller.alpha_safety, b.controller.alpha_safety);
-  EXPECT_DOUBLE_EQ(a.reference.duration, b.reference.duration);
-  expect_quintic_eq(a.reference.x_h, b.reference.x_h);
-  expect_quintic_eq(a.reference.y_h, b.reference.y_h);
-  expect_quintic_eq(a.reference.theta_3, b.reference.theta_3);
-  expect_vec_eq(a.initial.p_error, b.initial.p_error);
-  expect_vec_eq(a.initial.p_dot_error, b.initial.p_dot_error);
-  EXPECT_EQ(a.integrator.stepper, b.integrator.stepper);
-  EXPECT_DOUBLE_EQ(a.integrator.abs_tol, b.integrator.abs_tol);
-  EXPECT_DOUBLE_EQ(a.integrator.rel_tol, b.integrator.rel_tol);
-  EXPECT_DOUBLE_EQ(a.integrator.dt_output, b.integrator.dt_output);
-  EXPECT_DOUBLE_EQ(a.integrator.dt_fixed, b.integrator.dt_fixed);
-  EXPECT_EQ(a.integrator.max_steps, b.integrator.max_steps);
-  EXPECT_EQ(a.uncertainty.mode, b.uncertainty.mode);
-  EXPECT_EQ(a.uncertainty.side, b.uncertainty.side);
-  expect_vec_eq(a.uncertainty.bound.m, b.uncertainty.bound.m);
-  expect_vec_eq(a.uncertainty.bound.I, b.uncertainty.bound.I);
-  expect_vec_eq(a.uncertainty.bound.l, b.uncertainty.bound.l);
-  expect_vec_eq(a.uncertainty.bound.d, b.uncertainty.bound.d);
-  expect_vec_eq(a.uncertainty.p_error_bound, b.uncertainty.p_error_bound);
-  expect_vec_eq(a.uncertainty.p_dot_error_bound, b.uncertainty.p_dot_error_bound);
-  EXPECT_EQ(a.campaign.samples, b.campaign.samples);
-  EXPECT_DOUBLE_EQ(a.campaign.target_epsilon, b.campaign.target_epsilon);
-  EXPECT_DOUBLE_EQ(a.campaign.target_delta, b.campaign.target_delta);
-  EXPECT_EQ(a.campaign.seed, b.campaign.seed);
-  EXPECT_EQ(a.campaign.design, b.campaign.design);
-  EXPECT_EQ(a.campaign.threads, b.campaign.threads);
-  EXPECT_EQ(a.campaign.block, b.campaign.block);
-  EXPECT_DOUBLE_EQ(a.campaign.mu_limit, b.campaign.mu_limit);
-  EXPECT_EQ(a.campaign.worst_case_starts, b.campaign.worst_case_starts);
-  EXPECT_EQ(a.campaign.worst_case_evaluations, b.campaign.worst_case_evaluations);
+  for (const std::string& difference : setting_differences(a, b))
+    ADD_FAILURE() << difference;
 }
 
 /// Writes `text` to a fresh file in the test's temporary directory and returns its path.
@@ -375,10 +317,9 @@ TEST(StudyFile, CampaignDesignsAndLargeSeed) {
 
 TEST(StudyFile, QuinticSubsetKeepsStructDefaults) {
   const StudyConfig cfg = parse("[reference]\nx_h = { end = 0.41 }\n");
-  QuinticBoundary expected = ReferenceConfig{}.x_h;
-  expected.end = 0.41;
-  expect_quintic_eq(cfg.reference.x_h, expected);
-  expect_quintic_eq(cfg.reference.y_h, ReferenceConfig{}.y_h);
+  StudyConfig expected;
+  expected.reference.x_h.end = 0.41;
+  expect_config_eq(cfg, expected);
 }
 
 TEST(StudyFile, DottedKeysAreTheSameTable) {

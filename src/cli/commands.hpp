@@ -43,4 +43,7 @@ std::function<int()> add_tune_command(CLI::App& app);
 /// Adds `design`.
 std::function<int()> add_design_command(CLI::App& app);
 
+/// Adds `schema`.
+std::function<int()> add_schema_command(CLI::App& app);
+
 } // namespace bipedmc::cli

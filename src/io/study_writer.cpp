@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <limits>
 #include <sstream>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 namespace bipedmc {
 
@@ -73,185 +76,128 @@ template <int N> std::string vec(const Eigen::Matrix<double, N, 1>& v) {
   return out + "]";
 }
 
-std::string boolean(bool b) {
-  return b ? "true" : "false";
-}
-
-/// Accumulates `key = value` lines.
-class Toml {
-public:
-  void comment_block(const std::string& text) {
-    std::istringstream lines(text);
-    std::string line;
-    while (std::getline(lines, line))
-      out_ << (line.empty() ? "#" : "# " + line) << "\n";
-  }
-  void section(const char* name) { out_ << (out_.tellp() > 0 ? "\n[" : "[") << name << "]\n"; }
-  void line(const char* key, const std::string& value) { out_ << key << " = " << value << "\n"; }
-  void number(const char* key, double x) { line(key, format_toml_float(x)); }
-  template <typename Int> void integer(const char* key, Int n) { line(key, std::to_string(n)); }
-  std::string str() const { return out_.str(); }
-
-private:
-  std::ostringstream out_;
-};
-
 /// +1 or -1 of one [perturbation] group: the sign bit of its errors, which must agree
 /// (E = 0 under direction -1 is stored as -0.0 and keeps its sign).
-int group_sign(const Vec5& errors, const char* group) {
+int group_sign(const Vec5& errors, const std::string& path) {
   const bool negative = std::signbit(errors[0]);
   for (int i = 1; i < kNumLinks; ++i) {
     if (std::signbit(errors[i]) != negative)
-      throw std::invalid_argument(std::string("perturbation.") + group +
+      throw std::invalid_argument(path +
                                   ": errors of mixed sign cannot be written (one direction per group)");
   }
   return negative ? -1 : 1;
 }
 
-std::string quintic(const QuinticBoundary& q) {
-  return "{ start = " + format_toml_float(q.start) + ", end = " + format_toml_float(q.end) +
-         ", v_start = " + format_toml_float(q.v_start) + ", v_end = " + format_toml_float(q.v_end) +
-         ", a_start = " + format_toml_float(q.a_start) + ", a_end = " + format_toml_float(q.a_end) + " }";
-}
+/// Writes the fields a describe() names as `key = value` pairs (config/describe.hpp).  The
+/// sections of the root become [tables], deeper sections inline tables { k = v, ... }.
+class WriteArchive {
+public:
+  explicit WriteArchive(std::string path = "", int depth = 0) : path_(std::move(path)), depth_(depth) {}
+
+  void field(const char* key, double x, const Meta& meta) {
+    if (x == meta.not_given) return; // tune.mu_max = 0, tune.tau_max = +inf: "not given"
+    line(key, format_toml_float(x));
+  }
+  template <int N> void field(const char* key, const Eigen::Matrix<double, N, 1>& v, const Meta&) {
+    line(key, vec(v));
+  }
+  void field(const char* key, bool b, const Meta&) { line(key, b ? "true" : "false"); }
+  void field(const char* key, const std::string& text, const Meta&) { line(key, format_toml_string(text)); }
+  template <class Int, class = std::enable_if_t<std::is_integral_v<Int>>>
+  void field(const char* key, Int n, const Meta&) {
+    if constexpr (std::is_unsigned_v<Int> && sizeof(Int) >= sizeof(std::int64_t)) {
+      if (n > static_cast<Int>(std::numeric_limits<std::int64_t>::max()))
+        throw std::invalid_argument(path_of(key) + ": above the largest TOML integer");
+    }
+    line(key, std::to_string(n));
+  }
+
+  template <class T, std::size_t N>
+  void choice(const char* key, const T& value, const Choices<T, N>& table, const Meta&) {
+    line(key, format_toml_string(choice_name(table, value)));
+  }
+  template <std::size_t N>
+  void choice(const char* key, const std::string& value, const Names<N>&, const Meta&) {
+    line(key, format_toml_string(value));
+  }
+
+  void range_pair(const char* key, double lo, double hi, const Meta&) {
+    line(key, "[" + format_toml_float(lo) + ", " + format_toml_float(hi) + "]");
+  }
+
+  template <std::size_t N>
+  void name_list(const char* key, const std::vector<std::string>& names, const Names<N>&, std::size_t,
+                 const Meta&) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < names.size(); ++i)
+      out += (i ? ", " : "") + format_toml_string(names[i]);
+    line(key, out + "]");
+  }
+
+  /// The reader wants both or neither; meta.not_given (0) for both means "not given".
+  void both_or_neither(const char* key1, double value1, const char* key2, double value2, const Meta& meta) {
+    const bool given1 = value1 != meta.not_given, given2 = value2 != meta.not_given;
+    if (given1 != given2)
+      throw std::invalid_argument(path_of(key1) + " and " + path_of(key2) + ": both or neither");
+    if (!given1) return;
+    field(key1, value1, Meta{});
+    field(key2, value2, Meta{});
+  }
+
+  /// The magnitudes |E| of each group, then the direction of each as an inline table.
+  template <std::size_t G>
+  void signed_groups(const char* direction_key, const std::array<SignedGroup, G>& groups, const Meta&) {
+    std::string direction = "{ ";
+    for (std::size_t k = 0; k < G; ++k) {
+      const Vec5& errors = *groups[k].values;
+      line(groups[k].key, vec(Vec5(errors.cwiseAbs())));
+      direction += std::string(k ? ", " : "") + groups[k].key + " = " +
+                   std::to_string(group_sign(errors, path_of(groups[k].key)));
+    }
+    line(direction_key, direction + " }");
+  }
+
+  template <class Fields> void section(const char* key, const char*, Fields&& fields) {
+    WriteArchive sub(path_of(key), depth_ + 1);
+    fields(sub);
+    if (depth_ == 0) {
+      text_ += (text_.empty() ? "[" : "\n[") + std::string(key) + "]\n";
+      for (const auto& [k, v] : sub.lines_)
+        text_ += k + " = " + v + "\n";
+      return;
+    }
+    std::string inline_table = "{ ";
+    for (std::size_t i = 0; i < sub.lines_.size(); ++i)
+      inline_table += (i ? ", " : "") + sub.lines_[i].first + " = " + sub.lines_[i].second;
+    line(key, inline_table + " }");
+  }
+
+  template <class Check> void check(const char*, Check&&) {} // the reader's business
+
+  const std::string& text() const { return text_; }
+
+private:
+  std::string path_of(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  void line(const std::string& key, const std::string& value) { lines_.emplace_back(key, value); }
+
+  std::string path_;
+  int depth_;
+  std::vector<std::pair<std::string, std::string>> lines_; ///< of this table
+  std::string text_;                                       ///< the root: its [sections]
+};
 
 } // namespace
 
 std::string format_study_toml(const StudyConfig& s, const std::string& header) {
-  Toml t;
-  if (!header.empty()) t.comment_block(header);
-
-  t.section("study");
-  t.line("name", format_toml_string(s.name));
-  t.line("description", format_toml_string(s.description));
-
-  t.section("robot");
-  t.line("m", vec(s.robot.m));
-  t.line("I", vec(s.robot.I));
-  t.line("l", vec(s.robot.l));
-  t.line("d", vec(s.robot.d));
-  t.number("g", s.robot.g);
-  t.number("L", s.robot.L);
-
-  t.section("perturbation");
-  t.line("mode", format_toml_string(to_string(s.perturbation.mode)));
-  const std::pair<const char*, const Vec5*> groups[] = {{"m", &s.perturbation.errors.m},
-                                                        {"I", &s.perturbation.errors.I},
-                                                        {"l", &s.perturbation.errors.l},
-                                                        {"d", &s.perturbation.errors.d}};
-  std::string direction = "{ ";
-  for (const auto& [key, errors] : groups) {
-    t.line(key, vec(Vec5(errors->cwiseAbs())));
-    direction += std::string(direction.size() > 2 ? ", " : "") + key + " = " +
-                 std::to_string(group_sign(*errors, key));
-  }
-  t.line("direction", direction + " }");
-
-  const ControllerConfig& c = s.controller;
-  t.section("controller");
-  t.line("Lambda", vec(c.Lambda));
-  t.line("alpha", vec(c.alpha));
-  t.line("sigma", vec(c.sigma));
-  t.line("eta", vec(c.eta));
-  t.line("epsilon", vec(c.epsilon));
-  t.number("k_min", c.k_min);
-  t.line("switching", format_toml_string(to_string(c.switching)));
-  t.line("alpha_from_epsilon", boolean(c.alpha_from_epsilon));
-  t.number("alpha_safety", c.alpha_safety);
-  t.line("distribution", format_toml_string(to_string(c.distribution)));
-  t.number("min_load_share", c.min_load_share);
-
-  t.section("reference");
-  t.number("duration", s.reference.duration);
-  t.line("x_h", quintic(s.reference.x_h));
-  t.line("y_h", quintic(s.reference.y_h));
-  t.line("theta_3", quintic(s.reference.theta_3));
-
-  t.section("initial");
-  t.line("p_error", vec(s.initial.p_error));
-  t.line("p_dot_error", vec(s.initial.p_dot_error));
-
-  const IntegratorConfig& in = s.integrator;
-  t.section("integrator");
-  t.line("stepper", format_toml_string(in.stepper));
-  t.number("abs_tol", in.abs_tol);
-  t.number("rel_tol", in.rel_tol);
-  t.number("dt_output", in.dt_output);
-  t.number("dt_fixed", in.dt_fixed);
-  t.integer("max_steps", in.max_steps);
-
-  const UncertaintyConfig& u = s.uncertainty;
-  t.section("uncertainty");
-  t.line("mode", format_toml_string(to_string(u.mode)));
-  t.line("side", format_toml_string(to_string(u.side)));
-  t.line("m", vec(u.bound.m));
-  t.line("I", vec(u.bound.I));
-  t.line("l", vec(u.bound.l));
-  t.line("d", vec(u.bound.d));
-  t.line("p_error", vec(u.p_error_bound));
-  t.line("p_dot_error", vec(u.p_dot_error_bound));
-
-  const CampaignConfig& k = s.campaign;
-  t.section("campaign");
-  t.integer("samples", k.samples);
-  // The reader wants both or neither, each in (0, 1); 0 (the default) means "not given".
-  if ((k.target_epsilon != 0.0) != (k.target_delta != 0.0))
-    throw std::invalid_argument("campaign.target_epsilon and campaign.target_delta: both or neither");
-  if (k.target_epsilon != 0.0) {
-    t.number("target_epsilon", k.target_epsilon);
-    t.number("target_delta", k.target_delta);
-  }
-  if (k.seed > static_cast<unsigned long long>(std::numeric_limits<std::int64_t>::max()))
-    throw std::invalid_argument("campaign.seed: above the largest TOML integer");
-  t.integer("seed", k.seed);
-  t.line("design", format_toml_string(to_string(k.design)));
-  t.integer("threads", k.threads);
-  t.integer("block", k.block);
-  t.number("mu_limit", k.mu_limit);
-  t.integer("worst_case_starts", k.worst_case_starts);
-  t.integer("worst_case_evaluations", k.worst_case_evaluations);
-
-  const DesignConfig& d = s.design;
-  t.section("design");
-  t.integer("samples", d.samples);
-  t.integer("reference_points", d.reference_points);
-  t.integer("worst_case_evaluations", d.worst_case_evaluations);
-  t.number("eta_margin", d.eta_margin);
-  t.number("k_min_margin", d.k_min_margin);
-  t.number("nu_target", d.nu_target);
-  t.line("keep_sigma", boolean(d.keep_sigma));
-
-  const TuneConfig& g = s.tune;
-  t.section("tune");
-  t.line("design", format_toml_string(to_string(g.design)));
-  t.integer("gain_sets", g.gain_sets);
-  t.integer("grid_points", g.grid_points);
-  t.line("spacing", format_toml_string(g.log_spacing ? "log" : "linear"));
-  t.line("include_base", boolean(g.include_base));
-  const std::pair<const char*, const ScaleRange*> scales[] = {{"lambda_scale", &g.lambda_scale},
-                                                              {"sigma_scale", &g.sigma_scale},
-                                                              {"eta_scale", &g.eta_scale},
-                                                              {"epsilon_scale", &g.epsilon_scale},
-                                                              {"alpha_scale", &g.alpha_scale}};
-  for (const auto& [key, range] : scales)
-    t.line(key, "[" + format_toml_float(range->lo) + ", " + format_toml_float(range->hi) + "]");
-  if (g.seed > static_cast<unsigned long long>(std::numeric_limits<std::int64_t>::max()))
-    throw std::invalid_argument("tune.seed: above the largest TOML integer");
-  t.integer("seed", g.seed);
-  t.integer("samples", g.samples);
-  t.line("tracking_scale", vec(g.tracking_scale));
-  // mu_max = 0 (use campaign.mu_limit) and tau_max = +inf (no constraint) are "not given".
-  if (g.mu_max != 0.0) t.number("mu_max", g.mu_max);
-  if (!std::isinf(g.tau_max)) t.number("tau_max", g.tau_max);
-  t.integer("max_failures", g.max_failures);
-  t.line("require_lyapunov", boolean(g.require_lyapunov));
-  t.number("nu_design_max", g.nu_design_max);
-  t.line("objective", format_toml_string(g.objective));
-  std::string pareto = "[";
-  for (std::size_t i = 0; i < g.pareto.size(); ++i)
-    pareto += (i ? ", " : "") + format_toml_string(g.pareto[i]);
-  t.line("pareto", pareto + "]");
-
-  return t.str();
+  std::string out;
+  std::istringstream lines(header);
+  std::string line;
+  while (std::getline(lines, line))
+    out += (line.empty() ? "#" : "# " + line) + "\n";
+  WriteArchive archive;
+  describe(archive, const_cast<StudyConfig&>(s)); // the archive only reads
+  if (!out.empty() && !archive.text().empty()) out += "\n";
+  return out + archive.text();
 }
 
 } // namespace bipedmc

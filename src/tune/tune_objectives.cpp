@@ -7,13 +7,13 @@
 
 #include "campaign/statistics.hpp"
 #include "sim/simulation_result.hpp"
+#include "tune/tune_config.hpp"
 
 namespace bipedmc {
 
-const std::array<const char*, kNumTuneObjectives> kTuneObjectiveNames = {
-    "e_worst",    "e_q99",    "mu_worst",        "tau_peak",
-    "chattering", "nu_worst", "nu_design_worst", "lyapunov_violations",
-    "failures"};
+static_assert(kTuneObjectiveKeys.size() == static_cast<std::size_t>(kNumTuneObjectives),
+              "one [tune] objective name per TuneObjective");
+const std::array<const char*, kNumTuneObjectives> kTuneObjectiveNames = kTuneObjectiveKeys;
 const std::array<const char*, kNumTuneObjectives> kTuneObjectiveUnits = {"1", "1", "1",       "N m",    "N m",
                                                                          "1", "1", "samples", "samples"};
 
