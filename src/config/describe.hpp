@@ -122,6 +122,7 @@ struct Problem {
 struct SignedGroup {
   const char* key;
   Vec5* values;
+  const char* doc; ///< one line, of the magnitude
 };
 
 } // namespace bipedmc

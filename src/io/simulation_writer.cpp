@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "io/hdf5_attribute_archive.hpp"
 #include "io/hdf5_file.hpp"
 
 #ifndef BIPEDMC_VERSION
@@ -220,17 +221,12 @@ void write_controller(H5Group& root, const ControllerConfig& c, const Vec3* nu) 
   if (nu != nullptr) {
     write_vectors(group, {{"nu", "1", Columns::kCoords, nu->data(), "nu_i of (20) used for alpha"}});
   }
-  group.write_double_attribute("k_min", c.k_min);
-  group.write_string_attribute("switching", to_string(c.switching));
-  group.write_int_attribute("alpha_from_epsilon", c.alpha_from_epsilon ? 1 : 0);
-  group.write_double_attribute("alpha_safety", c.alpha_safety);
-  group.write_string_attribute("distribution", to_string(c.distribution));
-  group.write_double_attribute("min_load_share", c.min_load_share);
+  write_setting_attributes(group, c); // k_min, switching, alpha_from_epsilon (0/1), alpha_safety, ...
 }
 
 void write_reference(H5Group& root, const ReferenceConfig& reference) {
   H5Group group = root.create_group("reference");
-  group.write_double_attribute("duration", reference.duration);
+  write_setting_attributes(group, reference); // duration
   const std::array<double, 6> x_h = boundary_values(reference.x_h), y_h = boundary_values(reference.y_h),
                               theta_3 = boundary_values(reference.theta_3);
   const char* const length_units = "m, m, m/s, m/s, m/s^2, m/s^2";
@@ -242,12 +238,7 @@ void write_reference(H5Group& root, const ReferenceConfig& reference) {
 
 void write_integrator(H5Group& root, const IntegratorConfig& integrator) {
   H5Group group = root.create_group("integrator");
-  group.write_string_attribute("stepper", integrator.stepper);
-  group.write_double_attribute("abs_tol", integrator.abs_tol);
-  group.write_double_attribute("rel_tol", integrator.rel_tol);
-  group.write_double_attribute("dt_output", integrator.dt_output);
-  group.write_double_attribute("dt_fixed", integrator.dt_fixed);
-  group.write_int_attribute("max_steps", integrator.max_steps);
+  write_setting_attributes(group, integrator); // stepper, abs_tol, rel_tol, dt_output, dt_fixed, max_steps
 }
 
 void write_initial(H5Group& root, const InitialStateConfig& initial) {

@@ -1,7 +1,8 @@
 // Reader of study files: TOML (read with toml11) into the plain structs of
 // config/study_config.hpp.  Every section and key is optional (the struct defaults
 // apply), unknown keys and sections are errors, and every value is validated.
-// The schema (sections, keys, types and ranges) is documented in study_file.cpp.
+// The reader is an archive over the settings' descriptions (config/describe.hpp); the schema
+// (sections, keys, types, defaults, units and ranges) is the output of `bipedmc schema`.
 #pragma once
 
 #include <stdexcept>

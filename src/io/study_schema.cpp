@@ -103,7 +103,9 @@ public:
   void signed_groups(const char* direction_key, const std::array<SignedGroup, G>& groups, const Meta& m) {
     std::string names;
     for (std::size_t k = 0; k < G; ++k) {
-      row(groups[k].key, "vec5", code(vec(Vec5(groups[k].values->cwiseAbs()))), m,
+      Meta group = m;
+      group.doc = groups[k].doc;
+      row(groups[k].key, "vec5", code(vec(Vec5(groups[k].values->cwiseAbs()))), group,
           m.range.condition() + " (each)");
       names += std::string(k ? ", " : "") + groups[k].key;
     }
@@ -131,7 +133,9 @@ public:
   std::string markdown() const {
     std::string out;
     for (const Section& s : sections_) {
-      out += "### [" + s.key + "]\n\n" + s.doc + ".\n\n";
+      std::string doc = s.doc;
+      if (!doc.empty() && doc[0] >= 'a' && doc[0] <= 'z') doc[0] = static_cast<char>(doc[0] - 'a' + 'A');
+      out += "### [" + s.key + "]\n\n" + doc + ".\n\n";
       out += "| key | type | default | unit | range | description |\n";
       out += "|---|---|---|---|---|---|\n";
       for (const Row& r : s.rows)

@@ -3,8 +3,8 @@
 // parse_study(format_study_toml(s)) reproduces every field of s bit for bit (source_path and
 // source_text excepted: they describe the file, not the study).  Keys whose default means "not
 // given" are omitted at that default: campaign.target_epsilon / target_delta = 0, tune.mu_max = 0,
-// tune.tau_max = +inf.  tests/test_study_writer.cpp checks that every section written has exactly
-// the keys its reader allows: a key added to a reader must be added here too.
+// tune.tau_max = +inf (Meta::not_given).  The writer is an archive over the settings'
+// descriptions (config/describe.hpp), like the reader: both follow the description's order.
 #pragma once
 
 #include <stdexcept>

@@ -14,12 +14,12 @@ struct QuinticBoundary {
 
 /// An inline table { start, end, v_start, v_end, a_start, a_end } of [reference].
 template <class Archive> void describe(Archive& a, QuinticBoundary& q) {
-  a.field("start", q.start, {"unit", "value at t = 0"});
-  a.field("end", q.end, {"unit", "value at t = duration"});
-  a.field("v_start", q.v_start, {"unit/s", "velocity at t = 0"});
-  a.field("v_end", q.v_end, {"unit/s", "velocity at t = duration"});
-  a.field("a_start", q.a_start, {"unit/s^2", "acceleration at t = 0"});
-  a.field("a_end", q.a_end, {"unit/s^2", "acceleration at t = duration"});
+  a.field("start", q.start, {"m or rad", "value at t = 0"});
+  a.field("end", q.end, {"m or rad", "value at t = duration"});
+  a.field("v_start", q.v_start, {"m/s or rad/s", "velocity at t = 0"});
+  a.field("v_end", q.v_end, {"m/s or rad/s", "velocity at t = duration"});
+  a.field("a_start", q.a_start, {"m/s^2 or rad/s^2", "acceleration at t = 0"});
+  a.field("a_end", q.a_end, {"m/s^2 or rad/s^2", "acceleration at t = duration"});
 }
 
 /// DSP reference p_d(t) = (x_h, y_h, theta_3): one quintic per coordinate (C^2 at

@@ -28,11 +28,13 @@ template <class Archive> void describe(Archive& a, PerturbationConfig& p) {
   a.choice(
       "mode", p.mode, kUncertaintyModeChoices,
       {"", "model_error: controller estimate = (1 + E) nominal; plant_variation: plant = (1 + E) nominal"});
-  a.signed_groups("direction",
-                  std::array<SignedGroup, 4>{
-                      {{"m", &p.errors.m}, {"I", &p.errors.I}, {"l", &p.errors.l}, {"d", &p.errors.d}}},
-                  {"1", "relative error magnitudes E of the link masses, inertias, lengths, CoM offsets",
-                   range::kUnitFraction});
+  a.signed_groups(
+      "direction",
+      std::array<SignedGroup, 4>{{{"m", &p.errors.m, "relative error magnitudes E of the link masses"},
+                                  {"I", &p.errors.I, "relative error magnitudes E of the link inertias"},
+                                  {"l", &p.errors.l, "relative error magnitudes E of the link lengths"},
+                                  {"d", &p.errors.d, "relative error magnitudes E of the CoM offsets"}}},
+      {"1", "", range::kUnitFraction});
 }
 
 } // namespace bipedmc
