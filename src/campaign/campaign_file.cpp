@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "io/hdf5_attribute_archive.hpp"
 #include "io/simulation_writer.hpp"
 
 #ifndef BIPEDMC_VERSION
@@ -41,8 +42,7 @@ void write_vec(H5Group& g, const char* name, const double* data, hsize_t n) {
 
 void write_study_groups(H5Group& root, const CampaignStudy& study) {
   H5Group unc = root.create_group("uncertainty");
-  unc.write_string_attribute("mode", to_string(study.uncertainty.mode));
-  unc.write_string_attribute("side", to_string(study.uncertainty.side));
+  write_setting_attributes(unc, study.uncertainty); // mode, side; the bounds are datasets
   const RelativeErrors& b = study.uncertainty.bound;
   write_vec(unc, "m", b.m.data(), 5);
   write_vec(unc, "I", b.I.data(), 5);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "campaign/campaign_file.hpp"
+#include "io/hdf5_attribute_archive.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/simulation_writer.hpp"
 #include "model/biped_params.hpp"
@@ -155,8 +156,7 @@ void write_tune_group(H5Group& root, const CampaignStudy& study, const TuneConfi
 
 void write_uncertainty_group(H5Group& root, const UncertaintyConfig& u) {
   H5Group g = root.create_group("uncertainty");
-  g.write_string_attribute("mode", to_string(u.mode));
-  g.write_string_attribute("side", to_string(u.side));
+  write_setting_attributes(g, u); // mode, side; the bounds are datasets
   g.write_dataset("m", u.bound.m.data(), 5);
   g.write_dataset("I", u.bound.I.data(), 5);
   g.write_dataset("l", u.bound.l.data(), 5);
