@@ -1,4 +1,4 @@
-// Checks of src/campaign/sampling: the storage layout, purity of every sample, the box
+// Checks of src/uq/sampling: the storage layout, purity of every sample, the box
 // mapping, each design's defining property (Latin hypercube strata, Sobol' against Boost's
 // own sequence, corners' factorial and orthogonal arrays) and the (epsilon, delta) bound.
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Independent checks of src/campaign/statistics: binomial probabilities are summed here from
+// Independent checks of src/uq/statistics: binomial probabilities are summed here from
 // lgamma-based pmf terms (never with the library or Boost), Clopper–Pearson bounds are found
 // by bisection on those sums, and the rank statistics are compared with hand-computed values
 // and with PRCC from the inverse rank-correlation matrix.

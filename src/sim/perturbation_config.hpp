@@ -2,6 +2,7 @@
 // Units are SI.
 #pragma once
 
+#include "config/describe.hpp"
 #include "model/biped_params.hpp"
 
 namespace bipedmc {
@@ -11,8 +12,10 @@ enum class UncertaintyMode {
   kModelError,     ///< the paper's: plant = nominal, controller estimate = (1 + E) nominal
   kPlantVariation, ///< controller = nominal, plant = (1 + E) nominal
 };
+inline constexpr Choices<UncertaintyMode, 2> kUncertaintyModeChoices = {
+    {{"model_error", UncertaintyMode::kModelError}, {"plant_variation", UncertaintyMode::kPlantVariation}}};
 inline const char* to_string(UncertaintyMode mode) {
-  return mode == UncertaintyMode::kModelError ? "model_error" : "plant_variation";
+  return choice_name(kUncertaintyModeChoices, mode);
 }
 
 /// One fixed parameter error, used by `simulate`.  Relative errors are signed:
@@ -21,5 +24,19 @@ struct PerturbationConfig {
   UncertaintyMode mode = UncertaintyMode::kModelError;
   RelativeErrors errors; ///< signed relative errors, all zero by default
 };
+
+/// [perturbation] of a study file: errors.<group> = direction_<group> * E_<group>.
+template <class Archive> void describe(Archive& a, PerturbationConfig& p) {
+  a.choice(
+      "mode", p.mode, kUncertaintyModeChoices,
+      {"", "model_error: controller estimate = (1 + E) nominal; plant_variation: plant = (1 + E) nominal"});
+  a.signed_groups(
+      "direction",
+      std::array<SignedGroup, 4>{{{"m", &p.errors.m, "relative error magnitudes E of the link masses"},
+                                  {"I", &p.errors.I, "relative error magnitudes E of the link inertias"},
+                                  {"l", &p.errors.l, "relative error magnitudes E of the link lengths"},
+                                  {"d", &p.errors.d, "relative error magnitudes E of the CoM offsets"}}},
+      {"1", "", range::kUnitFraction});
+}
 
 } // namespace bipedmc
