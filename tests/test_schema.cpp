@@ -78,7 +78,7 @@ TEST(Schema, ReadmeHoldsTheGeneratedSchema) {
 TEST(Schema, EveryAcceptedKeyIsWrittenDocumentedAndCompared) {
   const std::vector<std::string> keys = accepted_keys();
   ASSERT_GE(keys.size(), 100u); // 100 keys today
-  StudyConfig s; // tune.mu_max and tau_max are written only when given
+  StudyConfig s;                // tune.mu_max and tau_max are written only when given
   s.tune.mu_max = 0.3;
   s.tune.tau_max = 100.0;
   s.campaign.target_epsilon = 0.01;

@@ -62,9 +62,19 @@ std::string write_temp_file(const std::string& name, const std::string& text) {
 
 // --- Valid files -------------------------------------------------------------------------
 
+TEST(StudyFile, OutputRowsUpToTheBoundAreAccepted) {
+  // 0.1 s at 1e-7 s: 1 000 001 rows, one more than the default bound; at 1e-6 s 100 001 rows.
+  EXPECT_EQ(parse_study("[integrator]\ndt_output = 1e-6\n", "rows.toml").integrator.max_output_rows, 1000000);
+  EXPECT_EQ(output_row_count(0.1, parse_study("[integrator]\ndt_output = 1e-6\n", "rows.toml").integrator),
+            100001.0);
+  EXPECT_THROW(parse_study("[integrator]\ndt_output = 1e-7\n", "rows.toml"), StudyError);
+  EXPECT_NO_THROW(parse_study("[integrator]\ndt_output = 1e-7\nmax_output_rows = 1000001\n", "rows.toml"));
+}
+
 TEST(StudyFile, EmptyFileGivesDefaults) {
   const StudyConfig cfg = parse("");
-  expect_config_eq(cfg, StudyConfig{});
+  const StudyConfig defaults; // default members (StudyConfig{} trips a GCC 12 false -Wmaybe-uninitialized)
+  expect_config_eq(cfg, defaults);
   EXPECT_TRUE(cfg.source_path.empty());
   EXPECT_TRUE(cfg.source_text.empty());
 }
@@ -95,7 +105,8 @@ TEST(StudyFile, EmptySectionsAndCommentsGiveDefaults) {
   const std::string text = "# only comments\n[study]\n[robot]\n[perturbation]\n[controller]\n[reference]\n"
                            "x_h = {}\n[initial]\n[integrator]\n[uncertainty]\n[campaign]\n";
   const StudyConfig cfg = parse(text);
-  expect_config_eq(cfg, StudyConfig{});
+  const StudyConfig defaults; // default members (StudyConfig{} trips a GCC 12 false -Wmaybe-uninitialized)
+  expect_config_eq(cfg, defaults);
   EXPECT_EQ(cfg.source_text, text);
 }
 
@@ -422,6 +433,14 @@ const BadInput kBadInputs[] = {
     {"ZeroMaxSteps", "[integrator]\nmax_steps = 0\n", "integrator.max_steps", "must be > 0, got 0"},
     {"OutputStepBeyondDuration", "[reference]\nduration = 0.1\n[integrator]\ndt_output = 0.2\n",
      "integrator.dt_output", "must be <= reference.duration = 0.1, got 0.2"},
+    // dt_output = 1e-9 once ended in std::bad_alloc: the row count is bounded and named.
+    {"TooManyOutputRows", "[integrator]\ndt_output = 1e-9\n", "integrator.dt_output",
+     "gives 100000001 output rows over reference.duration = 0.1 s, more than integrator.max_output_rows = "
+     "1000000"},
+    {"RowBoundFromTheStudy", "[integrator]\ndt_output = 1e-6\nmax_output_rows = 100000\n",
+     "integrator.dt_output", "gives 100001 output rows"},
+    {"ZeroMaxOutputRows", "[integrator]\nmax_output_rows = 0\n", "integrator.max_output_rows",
+     "must be > 0, got 0"},
     {"UncertaintyBoundOne", "[uncertainty]\nm = 1.0\n", "uncertainty.m", "must be in [0, 1), got 1"},
     {"UncertaintyBoundNegative", "[uncertainty]\nI = -0.1\n", "uncertainty.I", "must be in [0, 1), got -0.1"},
     {"UncertaintyBoundNegativeElement", "[uncertainty]\nd = [0.1, 0.1, -0.05, 0.1, 0.1]\n", "uncertainty.d",

@@ -43,7 +43,8 @@ TEST(StudyWriter, EveryShippedStudyRoundTripsBitwise) {
 }
 
 TEST(StudyWriter, DefaultsRoundTrip) {
-  expect_round_trip(StudyConfig{}, "defaults");
+  const StudyConfig defaults; // default members (StudyConfig{} trips a GCC 12 false -Wmaybe-uninitialized)
+  expect_round_trip(defaults, "defaults");
 }
 
 /// Every field away from its default, with awkward values; optional keys all present.
@@ -163,7 +164,8 @@ TEST(StudyWriter, UnrepresentableStudiesAreRefused) {
 }
 
 TEST(StudyWriter, HeaderIsComments) {
-  const std::string text = format_study_toml(StudyConfig{}, "line one\n\nline three");
+  const StudyConfig defaults; // StudyConfig{} trips a GCC 12 false -Wmaybe-uninitialized
+  const std::string text = format_study_toml(defaults, "line one\n\nline three");
   EXPECT_EQ(text.rfind("# line one\n#\n# line three\n\n[study]\n", 0), 0u) << text;
 }
 

@@ -52,6 +52,15 @@ template <class Archive> void describe(Archive& a, StudyConfig& s) {
                   format_number(s.integrator.dt_output)};
     return {};
   });
+  a.check("output rows <= integrator.max_output_rows", [&s]() -> Problem {
+    const double rows = output_row_count(s.reference.duration, s.integrator);
+    if (rows > static_cast<double>(s.integrator.max_output_rows))
+      return {"integrator.dt_output",
+              "gives " + format_number(rows) + " output rows over reference.duration = " +
+                  format_number(s.reference.duration) + " s, more than integrator.max_output_rows = " +
+                  std::to_string(s.integrator.max_output_rows)};
+    return {};
+  });
 }
 
 } // namespace bipedmc

@@ -1,6 +1,7 @@
 // Settings of the integration: stepper, tolerances, output grid.  Units are SI.
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include "config/describe.hpp"
@@ -22,7 +23,17 @@ struct IntegratorConfig {
   double dt_output = 1e-3;  ///< uniform output grid [s]
   double dt_fixed = 1e-5;   ///< step of the fixed-step stepper [s]
   long max_steps = 2000000; ///< steps before the integration counts as failed
+  /// Largest number of output rows; a row of a simulation holds 69 doubles (552 bytes), so the
+  /// default bounds one trajectory to about 0.55 GB.
+  long max_output_rows = 1000000;
 };
+
+/// Rows of the uniform output grid over [0, duration], both ends included: floor(duration /
+/// dt_output) + 1 (the 1e-9 absorbs the rounding of a duration that is a multiple of dt_output).
+/// A double, so that a tiny dt_output cannot overflow before it is compared with a bound.
+inline double output_row_count(double duration, const IntegratorConfig& c) {
+  return std::floor(duration / c.dt_output + 1e-9) + 1.0;
+}
 
 /// [integrator] of a study file.
 template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
@@ -36,6 +47,8 @@ template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
   a.field("dt_output", c.dt_output, {"s", "uniform output grid, <= reference.duration", range::kPositive});
   a.field("dt_fixed", c.dt_fixed, {"s", "step of the fixed-step stepper (rk4)", range::kPositive});
   a.field("max_steps", c.max_steps, {"", "steps before the integration counts as failed", range::kPositive});
+  a.field("max_output_rows", c.max_output_rows,
+          {"", "largest number of output rows, reference.duration / dt_output + 1", range::kPositive});
 }
 
 } // namespace bipedmc

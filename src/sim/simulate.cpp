@@ -40,9 +40,10 @@ SimulationSetup make_setup(const Scenario& study, UncertaintyMode mode, const Re
 
 namespace {
 
-/// Rows of the uniform output grid over [0, duration], both ends included.
+/// Rows of the uniform output grid (output_row_count); the study refuses more than
+/// integrator.max_output_rows, so the count fits an int.
 int output_count(double duration, const IntegratorConfig& integrator) {
-  return static_cast<int>(std::floor(duration / integrator.dt_output + 1e-9)) + 1;
+  return static_cast<int>(output_row_count(duration, integrator));
 }
 
 /// The study's stepper name as the driver's choice (the study file admits only these).

@@ -6,8 +6,8 @@
 #include <stdexcept>
 
 #include "sim/simulation_result.hpp"
-#include "uq/statistics.hpp"
 #include "tune/tune_config.hpp"
+#include "uq/statistics.hpp"
 
 namespace bipedmc {
 
