@@ -99,7 +99,9 @@ TEST(Schema, EveryAcceptedKeyIsWrittenDocumentedAndCompared) {
     const auto next = written.find("\n[", at + 1);
     const std::string body = written.substr(at, next == std::string::npos ? std::string::npos : next - at);
     EXPECT_NE(body.find("\n" + leaf + " = "), std::string::npos) << key << " is not written";
-    if (rest != leaf) EXPECT_NE(body.find(rest.substr(leaf.size() + 1) + " = "), std::string::npos) << key;
+    if (rest != leaf) {
+      EXPECT_NE(body.find(rest.substr(leaf.size() + 1) + " = "), std::string::npos) << key;
+    }
     // Documented: a row of its section's table.
     const auto heading = schema.find("### [" + table + "]\n");
     ASSERT_NE(heading, std::string::npos) << key;
@@ -127,7 +129,8 @@ TEST(Schema, EqualityNoticesEverySetting) {
   EXPECT_EQ(d[0].rfind("perturbation.d[4]: ", 0), 0u) << d[0];
   EXPECT_EQ(d[1].rfind("reference.theta_3.a_end: ", 0), 0u) << d[1];
   EXPECT_EQ(d[2].rfind("tune.tau_max: ", 0), 0u) << d[2];
-  EXPECT_TRUE(setting_differences(a, StudyConfig{}).empty());
+  const StudyConfig defaults; // StudyConfig{} trips a GCC 12 false -Wmaybe-uninitialized
+  EXPECT_TRUE(setting_differences(a, defaults).empty());
 }
 
 } // namespace
