@@ -12,38 +12,15 @@
 #include "io/study_file.hpp"
 #include "io/study_schema.hpp"
 #include "io/study_writer.hpp"
+#include "study_test_util.hpp"
 
 namespace {
 
 using namespace bipedmc;
+using test::allowed_keys;
 
 constexpr const char* kBegin = "<!-- schema:begin -->\n";
 constexpr const char* kEnd = "<!-- schema:end -->";
-
-/// The keys the reader allows in `table` ("" for the root), in its order, from its message.
-std::vector<std::string> allowed_keys(const std::string& table) {
-  std::string text = "zzz_unknown = 1\n";
-  if (!table.empty()) {
-    const auto dot = table.find('.');
-    text = dot == std::string::npos
-               ? "[" + table + "]\n" + text
-               : "[" + table.substr(0, dot) + "]\n" + table.substr(dot + 1) + " = { zzz_unknown = 1 }\n";
-  }
-  try {
-    parse_study(text, "probe.toml");
-  } catch (const StudyError& e) {
-    const std::string what = e.problem();
-    const auto open = what.find("(allowed: ");
-    if (open == std::string::npos) return {};
-    std::vector<std::string> keys;
-    std::istringstream list(what.substr(open + 10, what.rfind(')') - open - 10));
-    std::string key;
-    while (std::getline(list, key, ','))
-      keys.push_back(key.substr(key.find_first_not_of(' ')));
-    return keys;
-  }
-  return {};
-}
 
 /// Every dotted key the reader accepts ("robot.m", "reference.x_h.start", ...).
 std::vector<std::string> accepted_keys() {

@@ -15,6 +15,7 @@
 #include "config/study_equality.hpp"
 #include "io/study_file.hpp"
 #include "io/study_writer.hpp"
+#include "study_test_util.hpp"
 
 namespace {
 
@@ -100,23 +101,10 @@ TEST(StudyWriter, AwkwardValuesRoundTrip) {
   expect_round_trip(awkward_study(), "awkward");
 }
 
-/// The keys the reader allows in `section` ("" for the root), from its "unknown key" message.
+/// The keys the reader allows in `section` ("" for the root), as a set.
 std::set<std::string> allowed_keys(const std::string& section) {
-  const std::string text = section.empty() ? "zzz_unknown = 1\n" : "[" + section + "]\nzzz_unknown = 1\n";
-  try {
-    parse_study(text, "probe.toml");
-  } catch (const StudyError& e) {
-    const std::string what = e.problem();
-    const auto open = what.find("(allowed: ");
-    if (open == std::string::npos) return {};
-    std::set<std::string> keys;
-    std::istringstream list(what.substr(open + 10, what.rfind(')') - open - 10));
-    std::string key;
-    while (std::getline(list, key, ','))
-      keys.insert(key.substr(key.find_first_not_of(' ')));
-    return keys;
-  }
-  return {};
+  const std::vector<std::string> keys = test::allowed_keys(section);
+  return {keys.begin(), keys.end()};
 }
 
 TEST(StudyWriter, WritesExactlyTheKeysTheReaderAllows) {
