@@ -235,10 +235,14 @@ TEST_P(SteppersTest, NonFiniteStateDetected) {
   const auto count = [&](const State1&, double, int) { ++calls; };
   if (GetParam() == Stepper::kRosenbrock4) {
     // Rosenbrock's error control rejects every NaN step (its error norm is NaN, never < 1)
-    // until Odeint gives up: the failure is Odeint's own, not a non-finite state.
-    EXPECT_THROW(integrate_on_grid(nan_after, State1{1.0}, settings_for(GetParam(), 1e-8), Grid{11, 0.2},
-                                   count, stats),
-                 odeint::step_adjustment_error);
+    // until Odeint gives up (step_adjustment_error): reported as an IntegrationFailure like
+    // every other failure, so that simulate() records it instead of letting it escape.
+    try {
+      integrate_on_grid(nan_after, State1{1.0}, settings_for(GetParam(), 1e-8), Grid{11, 0.2}, count, stats);
+      FAIL() << "no failure";
+    } catch (const IntegrationFailure& failure) {
+      EXPECT_EQ(std::string(failure.what()).rfind("the stepper gave up: ", 0), 0u) << failure.what();
+    }
     EXPECT_EQ(calls, 3);
     return;
   }

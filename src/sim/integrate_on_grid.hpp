@@ -265,7 +265,9 @@ void integrate_rosenbrock4(System&& system, const State& x0, const StepperSettin
 ///   * State: a fixed-size container of double (std::array<double, N>).
 ///   * system(x, dxdt, t): the right-hand side; may throw (the exception passes through).
 ///   * Each accepted step is checked: finite state, at most settings.max_steps steps, step
-///     size > 1e-14 s; a failed check throws IntegrationFailure.
+///     size > 1e-14 s; a failed check throws IntegrationFailure, and so does a stepper that
+///     gives up by itself (Odeint's odeint_error, e.g. Rosenbrock's error control rejecting
+///     every step of a NaN right-hand side, whose error norm is never < 1).
 ///   * stats counts steps and rhs evaluations as it goes (also valid after a throw); the
 ///     number of observer calls that returned is the number of rows reached.
 /// The single dispatch on the stepper choice.
@@ -278,25 +280,29 @@ void integrate_on_grid(System&& system, const State& x0, const StepperSettings& 
   detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, stats, observer};
   const double atol = settings.abs_tol, rtol = settings.rel_tol;
   const auto same = [](const State& v) { return v; };
+  try {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-  switch (settings.stepper) {
-  case Stepper::kRk4: detail::integrate_fixed(counted, x0, settings.dt_fixed, in); return;
-  case Stepper::kDopri5:
-    detail::integrate_dense(odeint::make_dense_output(atol, rtol, odeint::runge_kutta_dopri5<State>()),
-                            counted, x0, same, same, in);
-    return;
-  case Stepper::kCashKarp:
-    detail::integrate_controlled(
-        odeint::make_controlled(atol, rtol, odeint::runge_kutta_cash_karp54<State>()), counted, x0, in);
-    return;
-  case Stepper::kFehlberg78:
-    detail::integrate_controlled(odeint::make_controlled(atol, rtol, odeint::runge_kutta_fehlberg78<State>()),
-                                 counted, x0, in);
-    return;
-  case Stepper::kRosenbrock4: integrate_rosenbrock4(system, x0, settings, grid, observer, stats); return;
-  }
+    switch (settings.stepper) {
+    case Stepper::kRk4: detail::integrate_fixed(counted, x0, settings.dt_fixed, in); return;
+    case Stepper::kDopri5:
+      detail::integrate_dense(odeint::make_dense_output(atol, rtol, odeint::runge_kutta_dopri5<State>()),
+                              counted, x0, same, same, in);
+      return;
+    case Stepper::kCashKarp:
+      detail::integrate_controlled(
+          odeint::make_controlled(atol, rtol, odeint::runge_kutta_cash_karp54<State>()), counted, x0, in);
+      return;
+    case Stepper::kFehlberg78:
+      detail::integrate_controlled(
+          odeint::make_controlled(atol, rtol, odeint::runge_kutta_fehlberg78<State>()), counted, x0, in);
+      return;
+    case Stepper::kRosenbrock4: integrate_rosenbrock4(system, x0, settings, grid, observer, stats); return;
+    }
 #pragma GCC diagnostic pop
+  } catch (const odeint::odeint_error& e) {
+    throw IntegrationFailure(std::string("the stepper gave up: ") + e.what());
+  }
 }
 
 } // namespace bipedmc::ode
