@@ -34,6 +34,20 @@ TEST_F(CliTest, SimulateWritesTheFileAndSucceeds) {
   EXPECT_EQ(f.root().open_dataset("trajectory/tau").shape()[1], 6u);
 }
 
+TEST_F(CliTest, AStudyThatSetsNothingSaysSoAndRunsTheDefaults) {
+  // Empty, a UTF-8 byte-order mark alone, comments alone: one line, then the defaults run.
+  for (const char* text : {"", "\xef\xbb\xbf", "# nothing here\n[controller]\n"}) {
+    const std::string path = write("nothing.toml", text);
+    const CliRun r = run("simulate " + path + " --out " + (dir_ / "nothing.h5").string());
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("bipedmc: note: " + path + " sets no setting: every section runs its defaults"),
+              std::string::npos)
+        << r.output;
+  }
+  const CliRun r = run("simulate " + study("nominal") + " --out " + (dir_ / "nominal.h5").string());
+  EXPECT_EQ(r.output.find("sets no setting"), std::string::npos) << r.output;
+}
+
 struct BadStudy {
   const char* name;
   const char* text;

@@ -7,6 +7,7 @@
 
 #include "campaign/campaign_file.hpp"
 #include "cli/commands.hpp"
+#include "config/study_equality.hpp"
 #include "io/study_file.hpp"
 
 namespace bipedmc::cli {
@@ -14,6 +15,10 @@ namespace bipedmc::cli {
 bool load_study_or_report(const std::string& path, StudyConfig& study) {
   try {
     study = load_study(path);
+    // A wrong or empty file (a BOM, comments only) would otherwise run a "result" silently.
+    if (setting_differences(study, StudyConfig()).empty())
+      std::cerr << "bipedmc: note: " << path
+                << " sets no setting: every section runs its defaults (bipedmc schema lists them)\n";
     return true;
   } catch (const StudyError& e) {
     std::cerr << "bipedmc: " << e.what() << "\n";
