@@ -386,6 +386,15 @@ TEST_F(CampaignTest, RefusalsLeaveAnExistingCampaignByteForByte) {
     EXPECT_TRUE(slurp(out) == bytes) << "the campaign file was modified";
   }
 
+  // A file that is not HDF5 is refused (2, not the output failure 3) and left as it is.
+  const std::string junk = path("junk.h5");
+  write_text(junk, "not a campaign\n");
+  const Outcome not_hdf5 = run({"campaign", study, "--samples", "8", "--quiet", "--out", junk, "--resume"});
+  EXPECT_EQ(not_hdf5.exit_code, 2) << not_hdf5.all();
+  EXPECT_NE(not_hdf5.all().find("is not a campaign file that can be resumed"), std::string::npos)
+      << not_hdf5.all();
+  EXPECT_EQ(slurp(junk), "not a campaign\n");
+
   // Another study text (a comment more) is another campaign.
   write_text(study, paper_text() + "# changed\n");
   const Outcome o = run(with({"--samples", "8", "--resume"}));

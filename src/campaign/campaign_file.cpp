@@ -201,8 +201,24 @@ CampaignFile CampaignFile::create(const std::string& path, const CampaignStudy& 
 CampaignFile CampaignFile::open_for_resume(const std::string& path, const CampaignIdentity& id,
                                            const std::string& shard) {
   if (!std::filesystem::exists(path)) throw CampaignRefused(path + " does not exist: nothing to resume");
-  CampaignFile f(H5File::open(path, H5File::Access::kReadWrite), path, 0);
-  f.n_ = static_cast<long>(f.file_.root().read_int_attribute("samples"));
+  // A file that is not an HDF5 campaign is a refusal (2), not an output failure: nothing is
+  // written to it.
+  const auto refuse = [&path](const std::exception& e) {
+    return CampaignMismatch(path + " is not a campaign file that can be resumed (" + e.what() + ")");
+  };
+  H5File opened = [&] {
+    try {
+      return H5File::open(path, H5File::Access::kReadWrite);
+    } catch (const std::exception& e) {
+      throw refuse(e);
+    }
+  }();
+  CampaignFile f(std::move(opened), path, 0);
+  try {
+    f.n_ = static_cast<long>(f.file_.root().read_int_attribute("samples"));
+  } catch (const std::exception& e) {
+    throw refuse(e);
+  }
   check_identity(f.identity(), id, path);
   const H5Group root = f.file_.root();
   const std::string layout = root.has_attribute("metrics") ? root.read_string_attribute("metrics") : "";
