@@ -45,7 +45,9 @@ from matplotlib.lines import Line2D
 
 MU_DEFAULT = 0.4  # used when /campaign has no mu_limit
 USED_STATUS = (0, 4)  # ok, contact_lost
-DEFAULT_CODES = ("ok", "unreachable", "singular", "integration_failed", "contact_lost", "design_infeasible")
+DEFAULT_CODES = (
+    "ok", "unreachable", "singular", "integration_failed", "contact_lost", "design_infeasible", "numerical"
+)
 DEFAULT_PARAMS = tuple("%s%d" % (g, i) for g in ("m", "I", "l", "d") for i in range(1, 6))
 TOP_PARAMS = 10
 HEADROOM = 1.4  # histogram y axis = HEADROOM x the tallest bar: room for the notes

@@ -53,8 +53,8 @@ StudyConfig awkward_study() {
   StudyConfig s;
   s.name = "quote \" backslash \\ tab \t newline \n unicode \xc3\xa9 bell \x07";
   s.description = "";
-  s.controller.Lambda = Vec3(0.1 + 0.2, 1.0 / 3.0, 123456789.0);
-  s.controller.sigma = Vec3(0.0, 5e-324, 1e300); // zero, the smallest subnormal, a huge value
+  s.controller.Lambda = Vec3(0.1 + 0.2, 1.0 / 3.0, std::nextafter(1e3, 0.0)); // just inside (0, 1e3]
+  s.controller.sigma = Vec3(0.0, 5e-324, 1e4); // zero, the smallest subnormal, the largest allowed
   s.controller.eta << 1e-17, 2.0 / 3.0, 60.0, std::nextafter(10.0, 11.0), 0.0;
   s.controller.k_min = 2.0;
   s.controller.switching = Switching::kSign;
@@ -65,7 +65,7 @@ StudyConfig awkward_study() {
   s.perturbation.errors.l << 0.1, 0.0, 0.05, 0.1, 0.1;
   s.reference.theta_3.v_end = -0.35;
   s.initial.p_error = Vec3(-1e-3, 0.0, 2e-3);
-  s.integrator.stepper = "rosenbrock4";
+  s.integrator.stepper = "rk4"; // switching = "sign" needs the fixed-step stepper
   s.integrator.max_steps = 123456789012L;
   s.uncertainty.side = BoundSide::kOneSided;
   s.uncertainty.p_dot_error_bound = Vec3(0.01, 0.02, 0.03);

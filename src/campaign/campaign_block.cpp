@@ -4,6 +4,8 @@
 
 #include "campaign/sample_evaluation.hpp"
 #include "exec/parallel_for_samples.hpp"
+#include "exec/stop_signal.hpp"
+#include "sim/integrate_on_grid.hpp"
 
 namespace bipedmc {
 
@@ -25,7 +27,7 @@ BlockResult compute_block(const CampaignStudy& study, const Sampler& sampler, lo
                           const std::vector<char>& pending, int threads, const SampleTick& tick) {
   BlockResult r;
   r.first = first;
-  r.computed = pending;
+  r.computed.assign(pending.size(), 0); // set by each sample that finishes
   r.rows.resize(pending.size());
   r.messages.resize(pending.size());
   std::vector<long> todo;
@@ -33,17 +35,24 @@ BlockResult compute_block(const CampaignStudy& study, const Sampler& sampler, lo
     if (pending[k] != 0) todo.push_back(static_cast<long>(k));
   }
   // Sample todo[j] writes only rows[k] and messages[k] of its own index k.
-  std::atomic<long> failed{0};
+  std::atomic<long> failed{0}, cancelled{0};
   parallel_for_samples(
       static_cast<long>(todo.size()), LoopSchedule{threads, 1},
       [&](long j) {
         const auto k = static_cast<size_t>(todo[static_cast<size_t>(j)]);
-        r.rows[k] = evaluate_sample(study, sampler.sample(first + static_cast<long>(k)), r.messages[k]);
+        try {
+          r.rows[k] = evaluate_sample(study, study.uncertainty, sampler.sample(first + static_cast<long>(k)),
+                                      r.messages[k], &g_stop_signal);
+        } catch (const ode::Cancelled&) {
+          ++cancelled; // stopped in flight: stays pending, computed again on resume
+          return;
+        }
+        r.computed[k] = 1;
         failed += r.rows[k].status != SimStatus::kOk;
       },
-      NeverStop{}, // a block runs to its end: the campaign stops between blocks
+      stop_requested, // samples not started stay pending
       [&](long finished) {
-        if (tick) tick(finished, failed.load());
+        if (tick) tick(finished - cancelled.load(), failed.load());
       });
   return r;
 }

@@ -29,7 +29,9 @@ using SampleTick = std::function<void(long finished, long failed)>;
 /// `threads` threads (dynamic schedule: samples differ in cost).  Each sample is a pure
 /// function of (study, sampler, index), so the result does not depend on `threads`
 /// (exec/parallel_for_samples.hpp).  An exception of a sample or of `tick` is rethrown once the
-/// threads are done.
+/// threads are done.  A stop request (g_stop_signal) leaves the samples not started pending
+/// and cancels those in flight at their next integration step (computed[k] == 0 for both):
+/// the block returns within a step of the signal, with every finished sample.
 BlockResult compute_block(const CampaignStudy& study, const Sampler& sampler, long first,
                           const std::vector<char>& pending, int threads, const SampleTick& tick = {});
 

@@ -12,7 +12,7 @@ Progress::Progress(long total, bool enabled, std::FILE* out, const char* unit)
       start_(std::chrono::steady_clock::now()), last_(start_) {}
 
 void Progress::update(long done, long failed) {
-  if (!enabled_) return;
+  if (!enabled_ || total_ == 0) return;
   const auto now = std::chrono::steady_clock::now();
   // A terminal gets a bar redrawn at most 5 times a second; a log a line every 10 s.
   const double interval = tty_ ? 0.2 : 10.0;
@@ -23,6 +23,11 @@ void Progress::update(long done, long failed) {
 
 void Progress::finish(long done, long failed) {
   if (!enabled_) return;
+  if (total_ == 0) { // e.g. a resume of a complete file: nothing ran, say so instead of "0/0"
+    std::fprintf(out_, "progress: nothing to compute, all %s were already done\n", unit_);
+    std::fflush(out_);
+    return;
+  }
   print(done, failed, true);
 }
 

@@ -15,10 +15,10 @@ Scenario scenario_for_sample(const Scenario& scenario, const UncertaintyConfig& 
 }
 
 SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConfig& box,
-                                 const std::array<double, kNumSampled>& v) {
+                                 const std::array<double, kNumSampled>& v, const std::atomic<int>* cancel) {
   try {
     const SimulationSetup setup = make_setup(scenario, box.mode, relative_errors_of(v));
-    return simulate(setup, initial_error_of(v), scenario.integrator);
+    return simulate(setup, initial_error_of(v), scenario.integrator, cancel);
   } catch (const DesignError& e) {
     SimulationResult r;
     r.status =
@@ -29,8 +29,9 @@ SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConf
 }
 
 SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,
-                              const std::array<double, kNumSampled>& v, std::string& message) {
-  const SimulationResult r = simulate_sample(scenario, box, v);
+                              const std::array<double, kNumSampled>& v, std::string& message,
+                              const std::atomic<int>* cancel) {
+  const SimulationResult r = simulate_sample(scenario, box, v, cancel);
   SampleMetrics m;
   compute_metrics(r, m);
   message = r.message;

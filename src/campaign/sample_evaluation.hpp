@@ -1,6 +1,7 @@
 // One campaign sample as a pure function of (scenario, uncertainty box, sampled values).
 #pragma once
 
+#include <atomic>
 #include <string>
 
 #include "campaign/sample_metrics.hpp"
@@ -16,13 +17,16 @@ Scenario scenario_for_sample(const Scenario& scenario, const UncertaintyConfig& 
                              const std::array<double, kNumSampled>& v);
 
 /// Simulates one sampled parameter set; never throws for a numerical or design failure
-/// (the result's status and message say what happened).
+/// (the result's status and message say what happened).  A nonzero `*cancel` during the
+/// integration throws ode::Cancelled (the sample stays pending).
 SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConfig& box,
-                                 const std::array<double, kNumSampled>& v);
+                                 const std::array<double, kNumSampled>& v,
+                                 const std::atomic<int>* cancel = nullptr);
 
 /// Metrics of sample values v; `message` receives the failure reason (empty when ok).
 SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,
-                              const std::array<double, kNumSampled>& v, std::string& message);
+                              const std::array<double, kNumSampled>& v, std::string& message,
+                              const std::atomic<int>* cancel = nullptr);
 
 /// The same for a campaign study's own scenario and box.
 inline SimulationResult simulate_sample(const CampaignStudy& study,

@@ -1,5 +1,6 @@
 // bipedmc campaign STUDY [--samples N] [--threads K] [--seed S] [--out FILE] [--resume] [--force] [--shard
 // k/K] [--no-search]: the samples, then (once every sample is done) the worst-case search phase.
+#include <limits>
 #include <charconv>
 #include <filesystem>
 #include <iostream>
@@ -8,7 +9,10 @@
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
 #include "campaign/mpi_campaign.hpp"
+#include "campaign/campaign_data.hpp"
 #include "cli/commands.hpp"
+#include "cli/output_path.hpp"
+#include "cli/integer_option.hpp"
 #include "io/study_file.hpp"
 
 namespace bipedmc::cli {
@@ -48,6 +52,29 @@ void print_summary(const CampaignSummary& s, const std::string& out) {
   std::cout << "\n";
 }
 
+/// One line when complete samples left their boundary layer after the reaching phase
+/// (metric s_outside_fraction > 0): the bound 2 epsilon/(e Lambda) does not cover them.
+void print_boundary_layer_exits(const std::string& path) {
+  try {
+    const CampaignData d = load_campaign(path);
+    if (d.metric[kSOutsideFraction].empty()) return;
+    long left = 0;
+    for (long i : d.complete) {
+      bool any = false;
+      for (int c = 0; c < kNumCoords; ++c)
+        any = any || d.at(kSOutsideFraction, i, c) > 0.0;
+      left += any;
+    }
+    if (left > 0) {
+      std::cout << "boundary layer  " << left << " of " << d.complete.size()
+                << " complete samples left |s_i| <= epsilon_i after first entering it (metric s_outside_fraction); "
+                   "the tracking bound 2 epsilon/(e Lambda) does not cover them\n";
+    }
+  } catch (const std::exception&) {
+    // a diagnostic line only: the campaign's result and status do not depend on it
+  }
+}
+
 /// True when the campaign file at `path` holds a worst-case search.
 bool has_search(const std::string& path) {
   try {
@@ -73,6 +100,11 @@ int run(const CampaignArgs& args) {
   }
   if (opt.out.empty()) opt.out = std::filesystem::path(args.study).stem().string() + "_campaign.h5";
   opt.progress = !args.quiet;
+  try {
+    check_output_path("--out", opt.out); // existing: --force or --resume, decided by the runner
+  } catch (...) {
+    return report_error();
+  }
   const bool mpi = MpiSession::size() > 1;
   CampaignSummary summary;
   try {
@@ -90,6 +122,7 @@ int run(const CampaignArgs& args) {
   int searched = kExitOk;
   if (complete && !args.no_search && !has_search(opt.out))
     searched = run_search_phase(opt.out, opt.threads > 0 ? opt.threads : study.campaign.threads);
+  if (complete) print_boundary_layer_exits(opt.out);
   if (complete && searched == kExitOk) std::cout << "next            bipedmc report " << opt.out << "\n";
   return mpi_agree_exit_code(searched != kExitOk ? searched : code);
 }
@@ -118,14 +151,12 @@ std::function<int()> add_campaign_command(CLI::App& app) {
   CLI::App* sub =
       app.add_subcommand("campaign", "Monte Carlo robustness campaign over the study's uncertainty box");
   sub->add_option("study", args->study, "Study file (TOML)")->required();
-  sub->add_option("--samples,-n", args->options.samples, "Number of samples (default: the study's)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--threads,-j", args->options.threads,
-                  "OpenMP threads (default: the study's, 0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option_function<unsigned long long>(
-      "--seed", [args](unsigned long long s) { args->options.seed = s, args->options.seed_given = true; },
-      "Seed of the sampling (default: the study's)");
+  add_integer_option(sub, "--samples,-n", args->options.samples, 1L, std::numeric_limits<long>::max(),
+                     "Number of samples (default: the study's)");
+  add_integer_option(sub, "--threads,-j", args->options.threads, 0, kMaxThreads,
+                     "OpenMP threads (default: the study's, 0 = all cores)");
+  add_integer_option(sub, "--seed", args->options.seed, 0ULL, std::numeric_limits<unsigned long long>::max(), "Seed of the sampling (default: the study's)",
+                     [args] { args->options.seed_given = true; });
   sub->add_option("--out,-o", args->options.out, "Campaign file (default: <study stem>_campaign.h5)");
   sub->add_flag("--resume", args->options.resume,
                 "Complete an interrupted campaign file of the same study and seed");

@@ -1,6 +1,7 @@
 // bipedmc design STUDY [--output OUT.toml] [--json OUT.json] [--threads N]: worst-case eta and K_min
 // over the study's uncertainty box, sigma and alpha from (20)-(21) (src/design/README.md).
 // Exit status 0 designed, 2 bad study or refusal (the reason on stderr), 3 an output not written.
+#include <limits>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -10,6 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/output_path.hpp"
+#include "cli/integer_option.hpp"
 #include "control/lyapunov_design.hpp"
 #include "design/gain_design.hpp"
 #include "exec/atomic_file.hpp"
@@ -23,6 +26,7 @@ namespace {
 
 struct DesignArgs {
   std::string study, output, json;
+  bool force = false; ///< replace an existing --output or --json file
   int threads = 0; ///< 0: campaign.threads of the study (0 there: all cores)
 };
 
@@ -186,6 +190,8 @@ int run(const DesignArgs& args) {
   StudyConfig study;
   if (!load_study_or_report(args.study, study)) return kExitBadInput;
   try {
+    check_output_path("--output", args.output, replace_if(args.force));
+    check_output_path("--json", args.json, replace_if(args.force));
     return design_and_write(args, study);
   } catch (const DesignRefused&) {
     return report_error(args.study + ": design refused: ");
@@ -206,9 +212,9 @@ std::function<int()> add_design_command(CLI::App& app) {
   sub->add_option("--output,-o", args->output,
                   "Write the study with the designed [controller] gains to this TOML file");
   sub->add_option("--json", args->json, "Also write the design as JSON to this file");
-  sub->add_option("--threads", args->threads,
-                  "OpenMP threads (default: campaign.threads; 0 there: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--force", args->force, "Replace an existing --output or --json file");
+  add_integer_option(sub, "--threads", args->threads, 0, kMaxThreads,
+                     "OpenMP threads (default: campaign.threads; 0 there: all cores)");
   return [args] { return run(*args); };
 }
 

@@ -14,6 +14,10 @@ int main(int argc, char** argv) {
                "double support phase under sliding mode control"};
   app.set_version_flag("--version", std::string("bipedmc ") + BIPEDMC_VERSION);
   app.require_subcommand(1);
+  // A command-line error is one line, like every other bad input (exit status 2).
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return std::string("bipedmc: ") + e.what() + " (bipedmc --help lists the commands and options)\n";
+  });
   const std::vector<std::pair<std::string, std::function<int()>>> commands = {
       {"simulate", bipedmc::cli::add_simulate_command(app)},
       {"campaign", bipedmc::cli::add_campaign_command(app)},

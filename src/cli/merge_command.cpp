@@ -1,10 +1,13 @@
 // bipedmc merge OUT SHARD.h5... [--force] [--no-search] [--threads K]: one campaign file from the
 // files of its shards; when it is complete, the worst-case search phase as a campaign runs it.
+#include <limits>
 #include <iostream>
 #include <memory>
 
 #include "campaign/campaign_merge.hpp"
 #include "cli/commands.hpp"
+#include "cli/output_path.hpp"
+#include "cli/integer_option.hpp"
 
 namespace bipedmc::cli {
 
@@ -20,10 +23,18 @@ struct MergeArgs {
 
 int run(const MergeArgs& args) {
   try {
+    check_output_path("", args.out); // existing: --force, decided by merge_campaigns
     const MergeSummary s = merge_campaigns(args.out, args.inputs, args.force);
     std::cout << "merged          " << args.inputs.size() << " files into " << args.out << ": " << s.done
               << " of " << s.samples << " samples done\n";
-    if (s.done != s.samples) return kExitRunFailed;
+    if (s.done != s.samples) {
+      std::cerr << "bipedmc: " << s.samples - s.done << " of " << s.samples
+                << " samples are still pending in " << args.out
+                << ": the inputs do not cover every shard (merge all K files of --shard k/K, or complete it with "
+                   "`bipedmc campaign STUDY --resume --out "
+                << args.out << "`); no worst-case search until it is complete\n";
+      return kExitRunFailed;
+    }
     return args.no_search ? kExitOk : run_search_phase(args.out, args.threads);
   } catch (...) {
     // 2 for inputs that do not merge (InputError, CampaignMismatch) or an existing output
@@ -41,8 +52,8 @@ std::function<int()> add_merge_command(CLI::App& app) {
   sub->add_option("inputs", args->inputs, "Shard files")->required();
   sub->add_flag("--force", args->force, "Replace an existing output file");
   sub->add_flag("--no-search", args->no_search, "Skip the worst-case search of the merged campaign");
-  sub->add_option("--threads,-j", args->threads, "Threads of the worst-case search (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+  add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
+                     "Threads of the worst-case search (0 = all cores)");
   return [args] { return run(*args); };
 }
 

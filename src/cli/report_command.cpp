@@ -9,6 +9,7 @@
 #include "campaign/campaign_data.hpp"
 #include "campaign/campaign_file.hpp"
 #include "cli/commands.hpp"
+#include "cli/integer_option.hpp"
 #include "exec/atomic_file.hpp"
 #include "io/study_file.hpp"
 #include "report/report_json.hpp"
@@ -63,9 +64,8 @@ std::function<int()> add_report_command(CLI::App& app) {
       app.add_subcommand("report", "Robustness report of a campaign file (Markdown and JSON beside it)");
   sub->add_option("file", args->file, "Campaign file")->required();
   sub->add_flag("--no-search", args->no_search, "Leave the stored worst-case search out of the report");
-  sub->add_option("--threads,-j", args->threads,
-                  "Unused: the report runs no simulation (the search is stored by the campaign)")
-      ->check(CLI::NonNegativeNumber);
+  add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
+                     "Unused: the report runs no simulation (the search is stored by the campaign)");
   return [args] { return run(*args); };
 }
 

@@ -12,6 +12,7 @@
 #include "campaign/campaign_runner.hpp"
 #include "campaign/worst_case_phase.hpp"
 #include "cli/commands.hpp"
+#include "cli/integer_option.hpp"
 #include "io/study_file.hpp"
 
 namespace bipedmc::cli {
@@ -69,9 +70,8 @@ std::function<int()> add_search_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "search", "Worst-case search of a complete campaign file, stored in it (campaign runs it by default)");
   sub->add_option("file", args->file, "Campaign file")->required();
-  sub->add_option("--threads,-j", args->threads,
-                  "OpenMP threads (0 = all cores; the result does not depend on it)")
-      ->check(CLI::NonNegativeNumber);
+  add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
+                     "OpenMP threads (0 = all cores; the result does not depend on it)");
   return [args] { return run_search_phase(args->file, args->threads); };
 }
 

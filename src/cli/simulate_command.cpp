@@ -1,13 +1,18 @@
 // bipedmc simulate STUDY [--out FILE]: one closed-loop DSP simulation written to HDF5.
+#include <limits>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "campaign/campaign_runner.hpp"
 #include "campaign/sample_evaluation.hpp"
+#include "campaign/sample_metrics.hpp"
 #include "cli/commands.hpp"
+#include "cli/output_path.hpp"
+#include "cli/integer_option.hpp"
 #include "control/lyapunov_design.hpp"
 #include "exec/errors.hpp"
 #include "io/simulation_writer.hpp"
@@ -28,10 +33,29 @@ struct SimulateOptions {
   unsigned long long seed = 0;
 };
 
+/// "x_h 12 %, theta_3 3 %": the coordinates whose s left its boundary layer |s_i| <= eps_i
+/// after first entering it (metric s_outside_fraction), "" when none did.
+std::string boundary_layer_exits(const SimulationResult& r) {
+  if (r.t.size() == 0) return "";
+  SampleMetrics m;
+  compute_metrics(r, m);
+  std::ostringstream out;
+  for (int i = 0; i < kNumCoords; ++i) {
+    const double f = m.at(kSOutsideFraction, i);
+    if (f > 0.0) out << (out.tellp() > 0 ? ", " : "") << kCoordNames[static_cast<size_t>(i)] << " " << 100.0 * f << " %";
+  }
+  return out.str();
+}
+
 void print_summary(const SimulationResult& r, const std::string& out) {
   std::cout << std::setprecision(4);
+  const std::string exits = boundary_layer_exits(r);
   std::cout << "status          " << to_string(r.status) << (r.message.empty() ? "" : ": " + r.message)
-            << "\n";
+            << (exits.empty() ? "" : " (boundary layer left after the reaching phase)") << "\n";
+  if (!exits.empty()) {
+    std::cout << "boundary layer  s left |s_i| <= epsilon_i after first entering it: " << exits
+              << " of the later output times; the tracking bound 2 epsilon/(e Lambda) does not hold there\n";
+  }
   std::cout << "samples         " << r.t.size() << " (t = 0 .. " << (r.t.size() ? r.t[r.t.size() - 1] : 0.0)
             << " s), " << r.steps << " steps, " << r.rhs_evaluations << " rhs evaluations, "
             << r.wall_time * 1e3 << " ms\n";
@@ -57,6 +81,11 @@ int run_simulate(const SimulateOptions& opt) {
   if (!load_study_or_report(opt.study, study)) return kExitBadInput;
   const std::string out =
       opt.out.empty() ? std::filesystem::path(opt.study).stem().string() + "_simulate.h5" : opt.out;
+  try {
+    check_output_path("--out", out);
+  } catch (...) {
+    return report_error();
+  }
   SimulationResult result;
   try {
     if (opt.sample >= 0) {
@@ -102,13 +131,12 @@ std::function<int()> add_simulate_command(CLI::App& app) {
       app.add_subcommand("simulate", "Simulate one closed-loop DSP with the study's perturbation");
   sub->add_option("study", opt->study, "Study file (TOML)")->required();
   sub->add_option("--out,-o", opt->out, "Output HDF5 file (default: <study stem>_simulate.h5)");
-  sub->add_option("--sample", opt->sample, "Replay sample i of the study's campaign (its full time series)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--samples,-n", opt->samples, "N of that campaign when it was run with --samples")
-      ->check(CLI::PositiveNumber);
-  sub->add_option_function<unsigned long long>(
-      "--seed", [opt](unsigned long long s) { opt->seed = s, opt->seed_given = true; },
-      "Seed of that campaign when it was run with --seed");
+  add_integer_option(sub, "--sample", opt->sample, 0L, std::numeric_limits<long>::max(),
+                     "Replay sample i of the study's campaign (its full time series)");
+  add_integer_option(sub, "--samples,-n", opt->samples, 1L, std::numeric_limits<long>::max(),
+                     "N of that campaign when it was run with --samples");
+  add_integer_option(sub, "--seed", opt->seed, 0ULL, std::numeric_limits<unsigned long long>::max(), "Seed of that campaign when it was run with --seed",
+                     [opt] { opt->seed_given = true; });
   return [opt] { return run_simulate(*opt); };
 }
 

@@ -1,5 +1,6 @@
 // bipedmc tune TUNE_STUDY --out FILE.h5 [--threads N] [--quiet] [--gain-sets G] [--samples M]
 //                         [--json FILE] [--write-study OUT.toml] [--resume] [--force]
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +12,8 @@
 
 #include "campaign/campaign_file.hpp"
 #include "cli/commands.hpp"
+#include "cli/output_path.hpp"
+#include "cli/integer_option.hpp"
 #include "exec/atomic_file.hpp"
 #include "io/study_file.hpp"
 #include "io/study_writer.hpp"
@@ -202,6 +205,13 @@ int run(const TuneArgs& args) {
   }
   if (opt.out.empty()) opt.out = std::filesystem::path(args.study).stem().string() + "_tune.h5";
   opt.progress = !args.quiet;
+  try {
+    check_output_path("--out", opt.out); // existing: --force or --resume, decided by run_tune
+    check_output_path("--json", args.json, replace_if(opt.force));
+    check_output_path("--write-study", args.write_study, replace_if(opt.force));
+  } catch (...) {
+    return report_error();
+  }
   TuneSweep sweep;
   try {
     sweep = run_tune(study, study.tune, opt);
@@ -241,18 +251,18 @@ std::function<int()> add_tune_command(CLI::App& app) {
       "tune", "Gain tuning: a grid or Latin hypercube of gain sets, each on the same perturbation samples");
   sub->add_option("study", args->study, "Tune study file (TOML with a [tune] section)")->required();
   sub->add_option("--out,-o", args->options.out, "Sweep file (default: <study stem>_tune.h5)");
-  sub->add_option("--threads,-j", args->options.threads,
-                  "OpenMP threads (default: the study's, 0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--gain-sets,-g", args->options.gain_sets,
-                  "Latin hypercube gain sets (default: the study's)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--samples,-n", args->options.samples, "Common perturbation samples per gain set")
-      ->check(CLI::PositiveNumber);
+  add_integer_option(sub, "--threads,-j", args->options.threads, 0, kMaxThreads,
+                     "OpenMP threads (default: the study's, 0 = all cores)");
+  add_integer_option(sub, "--gain-sets,-g", args->options.gain_sets, decltype(args->options.gain_sets){1},
+                     std::numeric_limits<decltype(args->options.gain_sets)>::max(),
+                     "Latin hypercube gain sets (default: the study's)");
+  add_integer_option(sub, "--samples,-n", args->options.samples, decltype(args->options.samples){1},
+                     std::numeric_limits<decltype(args->options.samples)>::max(),
+                     "Common perturbation samples per gain set");
   sub->add_option("--json", args->json, "Also write the gain sets, objectives and recommendation as JSON");
   sub->add_option("--write-study", args->write_study, "Write the base study with the recommended gains");
   sub->add_flag("--resume", args->options.resume, "Complete an interrupted sweep file of the same study");
-  sub->add_flag("--force", args->options.force, "Replace an existing sweep file");
+  sub->add_flag("--force", args->options.force, "Replace an existing sweep file (and --json, --write-study files)");
   sub->add_flag("--quiet,-q", args->quiet, "No progress output");
   return [args] { return run(*args); };
 }

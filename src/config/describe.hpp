@@ -56,14 +56,19 @@ struct Interval {
     return std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
   }
 
-  /// "finite", "> 0", "in [0, 1)", ...: the condition without "must be".
+  /// "finite", "> 0", "in [0, 1)", "in [0, 10000]", ...: the condition without "must be".
   std::string condition() const {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     if (lo == -kInf && hi == kInf) return "finite";
-    if (hi == kInf) return std::string(lo_open ? "> " : ">= ") + format_number(lo);
-    if (lo == -kInf) return std::string(hi_open ? "< " : "<= ") + format_number(hi);
-    return std::string("in ") + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
-           (hi_open ? ")" : "]");
+    if (hi == kInf) return std::string(lo_open ? "> " : ">= ") + bound(lo);
+    if (lo == -kInf) return std::string(hi_open ? "< " : "<= ") + bound(hi);
+    return std::string("in ") + (lo_open ? "(" : "[") + bound(lo) + ", " + bound(hi) + (hi_open ? ")" : "]");
+  }
+
+  /// A bound as a reader writes it: whole numbers below 10^6 in full (10000, not 1e+04).
+  static std::string bound(double x) {
+    if (x == std::floor(x) && std::abs(x) < 1e6) return std::to_string(static_cast<long>(x));
+    return format_number(x);
   }
 
   /// "must be > 0", "must be in [0, 1)", ...: the reader's message.
@@ -82,6 +87,11 @@ inline constexpr Interval kAboveOne{1.0, kInf, true, false};
 inline constexpr Interval kUnitFraction{0.0, 1.0, false, true}; ///< [0, 1), relative error magnitudes
 inline constexpr Interval kOpenUnit{0.0, 1.0, true, true};      ///< (0, 1), probabilities
 inline constexpr Interval kUnitHalfOpen{0.0, 1.0, true, false}; ///< (0, 1]
+/// [lo, hi] and (lo, hi]: the plausible ranges of physical settings and gains, so that a
+/// typo of a few orders of magnitude (m = 1e300, sigma = 1e200) is refused with its range
+/// instead of running into overflow or a meaningless result.
+constexpr Interval closed(double lo, double hi) { return {lo, hi, false, false}; }
+constexpr Interval left_open(double lo, double hi) { return {lo, hi, true, false}; }
 } // namespace range
 
 /// Unit, one-line documentation, allowed range and "not given" value of one setting.

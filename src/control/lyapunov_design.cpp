@@ -17,7 +17,7 @@ Vec3 sliding_condition_nu(const Mat35& C_hat, const ControllerConfig& config) {
 }
 
 Vec3 max_nu_along_reference(const BipedModel& estimate, const ControllerConfig& config,
-                            const DspReference& reference, int n_points) {
+                            const DspReference& reference, int n_points, Reach reach) {
   Vec3 nu_max = Vec3::Zero();
   ReducedDynamics rd;
   for (int k = 0; k < n_points; ++k) {
@@ -25,6 +25,7 @@ Vec3 max_nu_along_reference(const BipedModel& estimate, const ControllerConfig& 
     const ReferencePoint r = reference.at(t);
     const InverseKinematics ik = inverse_kinematics(estimate.params, r.p);
     if (ik.status != KinematicStatus::kOk) {
+      if (reach == Reach::kSkipUnreachable) continue;
       std::ostringstream msg;
       msg << "reference at t = " << t
           << " s is not reachable by the estimated model: " << to_string(ik.status);

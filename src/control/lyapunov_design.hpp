@@ -15,9 +15,14 @@ Vec3 sliding_condition_nu(const Mat35& C_hat, const ControllerConfig& config);
 
 /// Largest nu_i of (20) along the reference (n_points uniform times over the DSP), with
 /// C_hat of the estimated model at the reference configuration (theta from its inverse
-/// kinematics, theta_dot from p_dot_d).  Throws DesignError if the reference is unreachable.
+/// kinematics, theta_dot from p_dot_d).  With `Reach::kRequired` (alpha designed from nu,
+/// (21)) a reference point the estimated model cannot reach throws DesignError; with
+/// `Reach::kSkipUnreachable` (alpha given: nu is a diagnostic only) such points are left out
+/// of the max (nu = 0 if none is reachable), since the controller never needs the estimated
+/// model's inverse kinematics -- it evaluates C_hat at the measured configuration.
+enum class Reach { kRequired, kSkipUnreachable };
 Vec3 max_nu_along_reference(const BipedModel& estimate, const ControllerConfig& config,
-                            const DspReference& reference, int n_points = 101);
+                            const DspReference& reference, int n_points = 101, Reach reach = Reach::kRequired);
 
 /// alpha_i = safety / (2 eps_i) ln((1 + nu_i) / (1 - nu_i)), (21).  Throws DesignError when
 /// some nu_i >= 1: then no alpha satisfies (20) and sigma (or K_min) must grow.

@@ -72,6 +72,19 @@ std::string type_name(const Value& v) {
   return out.str();
 }
 
+/// toml11 saturates an integer literal beyond the 64 bits of a TOML integer to the nearest
+/// limit (99999999999999999999 reads as 2^63 - 1).  A value at a limit is therefore checked
+/// against its literal in the file: it is an overflow unless the literal is that limit.
+bool integer_literal_overflows(const Value& v, std::int64_t n) {
+  if (n != std::numeric_limits<std::int64_t>::max() && n != std::numeric_limits<std::int64_t>::min()) return false;
+  const toml::source_location loc = v.location();
+  if (loc.column() < 1 || loc.line_str().size() < loc.column() - 1 + loc.region()) return true;
+  std::string literal;
+  for (char c : loc.line_str().substr(loc.column() - 1, loc.region()))
+    if (c != '_' && c != '+') literal += c;
+  return literal != std::to_string(n); // hex, octal, binary forms of the limits count as overflow too
+}
+
 bool is_number(const Value& v) {
   return v.is_integer() || v.is_floating();
 }
@@ -140,6 +153,8 @@ public:
     const Value* v = find(key);
     if (v == nullptr) return;
     const std::int64_t n = typed(key, *v, toml::value_t::integer, "an integer").as_integer();
+    if (integer_literal_overflows(*v, n))
+      fail(key, "does not fit a 64-bit integer (TOML integers are in [-2^63, 2^63 - 1])");
     if (!range.contains(static_cast<double>(n))) fail(key, range.describe() + ", got " + std::to_string(n));
     using Limits = std::numeric_limits<Int>;
     bool fits;

@@ -29,13 +29,13 @@ std::string validate(const BipedParams& params);
 
 /// [robot] of a study file (every key optional: Table 1 values are kept).
 template <class Archive> void describe(Archive& a, BipedParams& robot) {
-  a.field("m", robot.m, {"kg", "link masses", range::kPositive});
-  a.field("I", robot.I, {"kg m^2", "link inertias about their centre of mass", range::kPositive});
-  a.field("l", robot.l, {"m", "link lengths", range::kPositive});
+  a.field("m", robot.m, {"kg", "link masses", range::closed(1e-3, 1e3)});
+  a.field("I", robot.I, {"kg m^2", "link inertias about their centre of mass", range::closed(1e-6, 1e2)});
+  a.field("l", robot.l, {"m", "link lengths", range::closed(1e-2, 5.0)});
   a.field("d", robot.d,
-          {"m", "centre-of-mass offset from the link's proximal joint, <= l", range::kNonNegative});
-  a.field("g", robot.g, {"m/s^2", "gravitational acceleration", range::kPositive});
-  a.field("L", robot.L, {"m", "step length: front foot tip at (L, 0)", range::kPositive});
+          {"m", "centre-of-mass offset from the link's proximal joint, <= l", range::closed(0.0, 5.0)});
+  a.field("g", robot.g, {"m/s^2", "gravitational acceleration", range::closed(0.1, 100.0)});
+  a.field("L", robot.L, {"m", "step length: front foot tip at (L, 0)", range::closed(1e-2, 5.0)});
   a.check("d_i <= l_i for every link, then the robot is physical (validate)", [&robot]() -> Problem {
     for (int i = 0; i < kNumLinks; ++i) {
       if (robot.d[i] > robot.l[i])

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Cholesky>
 
@@ -92,7 +93,26 @@ void BipedRecorder::operator()(const State& x, double t, int k) {
     r.K_diag(k, i) = K(i, i);
     r.K_coupling(k, i) = K.row(i).cwiseAbs().dot(gain.transpose()) - std::abs(K(i, i)) * gain[i];
   }
+  check_row_finite(k, t);
   rows_ = k + 1;
+}
+
+void BipedRecorder::check_row_finite(int k, double t) const {
+  const SimulationResult& r = r_;
+  // mu_required and mu_com_bound are +inf, by definition, where a normal force is <= 0
+  // (contact lost, reported by its own status); every other recorded value must be finite.
+  const std::pair<const char*, const Series*> series[] = {
+      {"theta", &r.theta},         {"theta_dot", &r.theta_dot},   {"theta_ddot", &r.theta_ddot},
+      {"T", &r.T},                 {"tau", &r.tau},               {"p", &r.p},
+      {"p_dot", &r.p_dot},         {"p_ref", &r.p_ref},           {"p_dot_ref", &r.p_dot_ref},
+      {"e", &r.e},                 {"s", &r.s},                   {"grf_rear", &r.grf_rear},
+      {"grf_front", &r.grf_front}, {"delta_D", &r.delta_D},       {"C_delta_D", &r.C_delta_D},
+      {"switching_gain", &r.switching_gain}, {"K_diag", &r.K_diag}, {"K_coupling", &r.K_coupling}};
+  for (const auto& [name, data] : series) {
+    if (!data->row(k).allFinite()) throw_non_finite(name, t);
+  }
+  if (std::isnan(r.mu_required[k])) throw_non_finite("mu_required", t);
+  if (std::isnan(r.mu_com_bound[k])) throw_non_finite("mu_com_bound", t);
 }
 
 } // namespace bipedmc

@@ -17,7 +17,8 @@ public:
   BipedRecorder(const ClosedLoop& loop, LoopWorkspace& ws, SimulationResult& r, int n);
 
   /// Evaluates the loop at (x, t) and stores row `row`.  Throws SimulationFailure when the
-  /// configuration is unreachable or singular (the row then does not count).
+  /// configuration is unreachable or singular, or (status numerical) when a stored value is
+  /// not finite; the row then does not count, so no series ever holds a NaN.
   void operator()(const State& x, double t, int row);
 
   /// Rows stored so far (the rows before the first failure).
@@ -27,6 +28,8 @@ public:
   void truncate() const;
 
 private:
+  void check_row_finite(int row, double t) const;
+
   const ClosedLoop& loop_;
   LoopWorkspace& ws_;
   SimulationResult& r_;

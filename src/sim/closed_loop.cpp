@@ -1,5 +1,7 @@
 #include "sim/closed_loop.hpp"
 
+#include <array>
+#include <cmath>
 #include <sstream>
 
 namespace bipedmc {
@@ -8,10 +10,25 @@ namespace {
 Eigen::Map<const Vec3> block(const State& x, int offset) {
   return Eigen::Map<const Vec3>(x.data() + offset);
 }
+
+/// Names of the state's components, for the message of a non-finite one.
+constexpr std::array<const char*, kStateSize> kStateNames = {
+    "x_h", "y_h", "theta_3", "x_h_dot", "y_h_dot", "theta_3_dot", "int_e_x_h", "int_e_y_h", "int_e_theta_3"};
 } // namespace
+
+void throw_non_finite(const char* quantity, double t) {
+  std::ostringstream msg;
+  msg << "non-finite " << quantity << " at t = " << t << " s";
+  throw SimulationFailure(SimStatus::kNumerical, msg.str());
+}
 
 void ClosedLoop::evaluate(const State& x, double t, LoopWorkspace& ws) const {
   LoopSnapshot& s = ws.snap;
+  // A non-finite value ends the sample as `numerical` where it first appears (a stage state
+  // of the stepper, the torque, the acceleration), never as a NaN carried into the outputs.
+  for (int i = 0; i < kStateSize; ++i) {
+    if (!std::isfinite(x[i])) throw_non_finite(kStateNames[i], t);
+  }
   s.p = block(x, kStateP);
   s.p_dot = block(x, kStatePdot);
   const InverseKinematics ik = inverse_kinematics(plant_.params, s.p);
@@ -30,9 +47,11 @@ void ClosedLoop::evaluate(const State& x, double t, LoopWorkspace& ws) const {
   s.ref = reference_.at(t);
   const ControllerInput in{s.theta, s.theta_dot, s.p, s.p_dot, block(x, kStateEint), s.ref};
   controller_.compute(in, ws.controller, s.control);
+  if (!s.control.T.allFinite()) throw_non_finite("controller torque T", t);
 
   evaluate_reduced_dynamics(plant_, s.theta, s.theta_dot, ws.plant);
   s.p_ddot = reduced_acceleration(ws.plant, s.p_dot, s.control.T);
+  if (!s.p_ddot.allFinite()) throw_non_finite("plant acceleration p_ddot", t);
 }
 
 void ClosedLoop::rhs(const State& x, State& dxdt, double t, LoopWorkspace& ws) const {

@@ -28,6 +28,9 @@ private:
   SimStatus status_;
 };
 
+/// Throws SimulationFailure(kNumerical, "non-finite QUANTITY at t = T s").
+[[noreturn]] void throw_non_finite(const char* quantity, double t);
+
 /// Everything the loop computes at one instant; filled by ClosedLoop::evaluate.
 struct LoopSnapshot {
   Vec5 theta, theta_dot;
@@ -51,7 +54,8 @@ public:
 
   /// Full evaluation at (x, t): configuration by inverse kinematics (closed form, so the
   /// constraint (1) holds to rounding), theta_dot from (8), control, p_ddot from (13).
-  /// Throws SimulationFailure when the configuration is unreachable or singular.
+  /// Throws SimulationFailure when the configuration is unreachable or singular, and
+  /// (status numerical) when the state, the torque or the acceleration is not finite.
   void evaluate(const State& x, double t, LoopWorkspace& ws) const;
 
   /// dx/dt for Odeint.

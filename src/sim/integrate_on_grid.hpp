@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <sstream>
@@ -32,6 +33,9 @@ struct StepperSettings {
   double rel_tol = 1e-7;    ///< relative tolerance
   double dt_fixed = 1e-5;   ///< step of rk4, rounded so that an integer number of steps spans Grid::dt
   long max_steps = 2000000; ///< accepted steps before the integration counts as failed
+  /// Stop request polled at every accepted step (a relaxed atomic load): nonzero throws
+  /// Cancelled, so that a stop is answered within one step whatever the run's cost.
+  const std::atomic<int>* cancel = nullptr;
 };
 
 /// Uniform output grid t_k = k dt, k = 0 .. n-1.
@@ -52,6 +56,13 @@ struct Stats {
 class IntegrationFailure : public std::runtime_error {
 public:
   using std::runtime_error::runtime_error;
+};
+
+/// The run was asked to stop (StepperSettings::cancel) before it ended: not a result, the
+/// caller leaves the item pending and computes it again on resume.
+class Cancelled : public std::runtime_error {
+public:
+  Cancelled() : std::runtime_error("cancelled by a stop request") {}
 };
 
 /// Boost 1.74's Rosenbrock 4 coefficients with the sign of d4 corrected: the method's d
@@ -90,12 +101,14 @@ template <class State, class System> struct CountedSystem {
 template <class Observer> struct GridLoop {
   const Grid& grid;
   long max_steps;
+  const std::atomic<int>* cancel;
   Stats& stats;
   Observer& observer;
   int k = 0;
 
   template <class State> void accept_step(const State& x, double t, double dt) {
     ++stats.steps;
+    if (cancel != nullptr && cancel->load(std::memory_order_relaxed) != 0) throw Cancelled();
     for (double v : x) {
       if (!std::isfinite(v)) fail("non-finite state", t);
     }
@@ -253,7 +266,7 @@ void integrate_rosenbrock4(System&& system, const State& x0, const StepperSettin
   if (grid.n < 1) return;
   using Counted = detail::CountedSystem<State, std::remove_reference_t<System>>;
   const RosenbrockSystem<State, Counted> rosenbrock{Counted{system, stats}};
-  detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, stats, observer};
+  detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, settings.cancel, stats, observer};
   detail::integrate_dense(odeint::make_dense_output(settings.abs_tol, settings.rel_tol,
                                                     odeint::rosenbrock4<double, Coefficients>()),
                           rosenbrock.odeint_pair(), x0, detail::to_state<State>, detail::from_state<State>,
@@ -268,6 +281,7 @@ void integrate_rosenbrock4(System&& system, const State& x0, const StepperSettin
 ///     size > 1e-14 s; a failed check throws IntegrationFailure, and so does a stepper that
 ///     gives up by itself (Odeint's odeint_error, e.g. Rosenbrock's error control rejecting
 ///     every step of a NaN right-hand side, whose error norm is never < 1).
+///   * settings.cancel, when set, is polled at every accepted step; nonzero throws Cancelled.
 ///   * stats counts steps and rhs evaluations as it goes (also valid after a throw); the
 ///     number of observer calls that returned is the number of rows reached.
 /// The single dispatch on the stepper choice.
@@ -277,7 +291,7 @@ void integrate_on_grid(System&& system, const State& x0, const StepperSettings& 
   namespace odeint = boost::numeric::odeint;
   if (grid.n < 1) return;
   const detail::CountedSystem<State, std::remove_reference_t<System>> counted{system, stats};
-  detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, stats, observer};
+  detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, settings.cancel, stats, observer};
   const double atol = settings.abs_tol, rtol = settings.rel_tol;
   const auto same = [](const State& v) { return v; };
   try {

@@ -42,13 +42,13 @@ template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
       {"",
        "odeint stepper: dopri5, cash_karp (5(4)), fehlberg78 (7(8)), rosenbrock4 (stiff), rk4 (fixed step)"});
   a.field("abs_tol", c.abs_tol,
-          {"1", "absolute tolerance of the error-controlled stepper", range::kPositive});
-  a.field("rel_tol", c.rel_tol, {"1", "relative tolerance", range::kPositive});
+          {"1", "absolute tolerance of the error-controlled stepper", range::closed(1e-15, 1.0)});
+  a.field("rel_tol", c.rel_tol, {"1", "relative tolerance", range::closed(1e-15, 1.0)});
   a.field("dt_output", c.dt_output, {"s", "uniform output grid, <= reference.duration", range::kPositive});
-  a.field("dt_fixed", c.dt_fixed, {"s", "step of the fixed-step stepper (rk4)", range::kPositive});
-  a.field("max_steps", c.max_steps, {"", "steps before the integration counts as failed", range::kPositive});
+  a.field("dt_fixed", c.dt_fixed, {"s", "step of the fixed-step stepper (rk4)", range::closed(1e-9, 1.0)});
+  a.field("max_steps", c.max_steps, {"", "steps before the integration counts as failed", range::closed(1.0, 1e12)});
   a.field("max_output_rows", c.max_output_rows,
-          {"", "largest number of output rows, reference.duration / dt_output + 1", range::kPositive});
+          {"", "largest number of output rows, reference.duration / dt_output + 1", range::closed(1.0, 1e7)});
 }
 
 } // namespace bipedmc

@@ -21,6 +21,7 @@ const char* to_string(SimStatus status) {
   case SimStatus::kIntegrationFailed: return "integration_failed";
   case SimStatus::kContactLost: return "contact_lost";
   case SimStatus::kDesignInfeasible: return "design_infeasible";
+  case SimStatus::kNumerical: return "numerical";
   }
   return "unknown";
 }
@@ -31,8 +32,14 @@ SimulationSetup make_setup(const Scenario& study, UncertaintyMode mode, const Re
   SimulationSetup setup{make_model(model_error ? study.robot : varied),
                         make_model(model_error ? varied : study.robot), study.controller, Vec3::Zero(),
                         DspReference(study.reference)};
-  setup.nu = max_nu_along_reference(setup.estimate, study.controller, setup.reference);
-  if (study.controller.alpha_from_epsilon) {
+  // The estimated model must reach the reference only where alpha is designed from it, (21).
+  const bool design = study.controller.alpha_from_epsilon;
+  setup.nu = max_nu_along_reference(setup.estimate, study.controller, setup.reference, 101,
+                                    design ? Reach::kRequired : Reach::kSkipUnreachable);
+  if (!setup.nu.allFinite()) {
+    throw DesignError(DesignError::Kind::kInfeasible, "nu of (20) is not finite for this model (overflow)");
+  }
+  if (design) {
     setup.controller.alpha = alpha_from_nu(setup.nu, study.controller.epsilon, study.controller.alpha_safety);
   }
   return setup;
@@ -57,13 +64,13 @@ ode::Stepper stepper_of(const std::string& name) {
 }
 
 ode::StepperSettings stepper_settings(const IntegratorConfig& cfg) {
-  return {stepper_of(cfg.stepper), cfg.abs_tol, cfg.rel_tol, cfg.dt_fixed, cfg.max_steps};
+  return {stepper_of(cfg.stepper), cfg.abs_tol, cfg.rel_tol, cfg.dt_fixed, cfg.max_steps, nullptr};
 }
 
 } // namespace
 
 SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig& initial,
-                          const IntegratorConfig& integrator) {
+                          const IntegratorConfig& integrator, const std::atomic<int>* cancel) {
   const auto start = std::chrono::steady_clock::now();
   SimulationResult r;
   r.true_params = setup.plant.params;
@@ -81,7 +88,8 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
     x[kStateEint + i] = 0.0;
   }
 
-  const ode::StepperSettings settings = stepper_settings(integrator);
+  ode::StepperSettings settings = stepper_settings(integrator);
+  settings.cancel = cancel;
   const ode::Grid grid{output_count(setup.reference.duration(), integrator), integrator.dt_output};
   LoopWorkspace ws;
   BipedRecorder recorder(loop, ws, r, grid.n);

@@ -1,6 +1,8 @@
 // Integration driver: one closed-loop DSP simulation on a uniform output grid.
 #pragma once
 
+#include <atomic>
+
 #include "control/sliding_mode_controller.hpp"
 #include "model/biped_model.hpp"
 #include "reference/dsp_reference.hpp"
@@ -26,8 +28,10 @@ SimulationSetup make_setup(const Scenario& scenario, UncertaintyMode mode, const
 SimulationResult simulate(const Scenario& scenario);
 
 /// Simulates a given setup from a given initial error; never throws on a numerical
-/// failure: the result's status and message say what happened.
+/// failure: the result's status and message say what happened.  `cancel` (e.g.
+/// &g_stop_signal of exec/stop_signal.hpp), polled at every step, throws ode::Cancelled
+/// (sim/integrate_on_grid.hpp) once nonzero: a stopped run is no result.
 SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig& initial,
-                          const IntegratorConfig& integrator);
+                          const IntegratorConfig& integrator, const std::atomic<int>* cancel = nullptr);
 
 } // namespace bipedmc

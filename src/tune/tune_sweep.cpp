@@ -13,6 +13,7 @@
 #include "exec/stop_signal.hpp"
 #include "exec/thread_count.hpp"
 #include "io/study_file.hpp"
+#include "sim/integrate_on_grid.hpp"
 #include "tune/pareto.hpp"
 #include "tune/tune_file.hpp"
 
@@ -129,23 +130,31 @@ long evaluate_sweep(const CampaignStudy& study, TuneSweep& sweep, int threads,
   }
   const long n = static_cast<long>(todo.size());
   const long m = sweep.samples;
-  std::atomic<long> failed{0};
-  // Pair todo[t] writes only its own row; a stop leaves the pairs not started pending.
-  return parallel_for_samples(
+  std::atomic<long> failed{0}, cancelled{0};
+  // Pair todo[t] writes only its own row; a stop leaves the pairs not started pending and
+  // cancels those in flight (pending too).
+  const long finished = parallel_for_samples(
       n, LoopSchedule{threads, 1},
       [&](long t) {
         const long k = todo[static_cast<size_t>(t)];
         const long g = k / m, j = k % m;
         std::string message;
-        const SampleMetrics metrics = evaluate_sample(scenarios[static_cast<size_t>(g)], study.uncertainty,
-                                                      sweep.perturbations[static_cast<size_t>(j)], message);
+        SampleMetrics metrics;
+        try {
+          metrics = evaluate_sample(scenarios[static_cast<size_t>(g)], study.uncertainty,
+                                    sweep.perturbations[static_cast<size_t>(j)], message, &g_stop_signal);
+        } catch (const ode::Cancelled&) {
+          ++cancelled; // stopped in flight: the pair stays pending
+          return;
+        }
         sweep.rows[static_cast<size_t>(k)] = tune_row_of(metrics);
         failed += metrics.status != SimStatus::kOk;
       },
       stop_requested,
-      [&](long finished) {
-        if (tick) tick(finished, failed.load());
+      [&](long done) {
+        if (tick) tick(done - cancelled.load(), failed.load());
       });
+  return finished - cancelled.load();
 }
 
 void finish_sweep(TuneSweep& sweep) {

@@ -54,10 +54,10 @@ template <class Archive> void describe(Archive& a, UncertaintyConfig& u) {
   a.field("l", u.bound.l, {"1", "relative bounds E of the link lengths", range::kUnitFraction});
   a.field("d", u.bound.d, {"1", "relative bounds E of the CoM offsets", range::kUnitFraction});
   a.field("p_error", u.p_error_bound,
-          {"m, m, rad", "symmetric bounds of the initial error p(0) - p_d(0)", range::kNonNegative});
+          {"m, m, rad", "symmetric bounds of the initial error p(0) - p_d(0)", range::closed(0.0, 1.0)});
   a.field("p_dot_error", u.p_dot_error_bound,
           {"m/s, m/s, rad/s", "symmetric bounds of the initial error p_dot(0) - p_dot_d(0)",
-           range::kNonNegative});
+           range::closed(0.0, 10.0)});
 }
 
 } // namespace bipedmc
