@@ -11,6 +11,27 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(BIPEDMC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(BIPEDMC_WITH_MPI "Build the MPI campaign driver when MPI is found" ON)
+option(BIPEDMC_PYTHON "Build the Python module bipedmc (src/python) when pybind11 is found" ON)
+
+# The Python module links the static layers into a shared object: they are then compiled as
+# position-independent code (src/python/README.md).
+if(BIPEDMC_PYTHON)
+  # Debian's interpreter (the one python3-numpy, -pandas, -pytest belong to), not the first on PATH.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    message(STATUS "bipedmc: Python module enabled (${Python3_EXECUTABLE}, pybind11 ${pybind11_VERSION})")
+  else()
+    set(BIPEDMC_PYTHON OFF)
+    message(STATUS "bipedmc: Python module disabled (pybind11 or the Python headers not found)")
+  endif()
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)              # header-only: Odeint
@@ -100,4 +121,8 @@ target_link_libraries(bipedmc PRIVATE bipedmc_core CLI11::CLI11)
 if(BIPEDMC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(BIPEDMC_PYTHON)
+  add_subdirectory(src/python)
 endif()

@@ -1,0 +1,829 @@
+// bipedmc._core: the C++ engine for Python (pybind11).  The Python package bipedmc
+// (src/python/bipedmc/__init__.py) wraps it; src/python/README.md describes the interface.
+//
+// What lives here: the study (parsed and written by the engine's own TOML reader and writer, so
+// validation and messages are the CLI's), one simulation with its time series as NumPy views of
+// the C++ result (zero copy), a campaign in memory or in a file (the engine's parallel block
+// loop, GIL released, SIGINT honoured through exec/stop_signal), campaign files, the report,
+// compare, design and tune.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "campaign/campaign_block.hpp"
+#include "campaign/campaign_data.hpp"
+#include "campaign/campaign_file.hpp"
+#include "campaign/campaign_runner.hpp"
+#include "campaign/progress.hpp"
+#include "campaign/sample_evaluation.hpp"
+#include "campaign/status_counts.hpp"
+#include "campaign/worst_case_phase.hpp"
+#include "config/study_config.hpp"
+#include "config/study_equality.hpp"
+#include "control/lyapunov_design.hpp"
+#include "design/gain_design.hpp"
+#include "exec/errors.hpp"
+#include "exec/stop_signal.hpp"
+#include "exec/thread_count.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/simulation_writer.hpp"
+#include "io/study_file.hpp"
+#include "io/study_schema.hpp"
+#include "io/study_writer.hpp"
+#include "python/schema_list.hpp"
+#include "report/compare.hpp"
+#include "report/report_json.hpp"
+#include "report/report_markdown.hpp"
+#include "report/robustness_report.hpp"
+#include "sim/simulate.hpp"
+#include "tune/tune_sweep.hpp"
+#include "uq/sampling.hpp"
+
+namespace py = pybind11;
+
+namespace bipedmc::python {
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// Errors
+
+/// Raised by Python for a file operation the engine refuses (exists without force, resume of
+/// another campaign): bipedmc.RefusedError, a RuntimeError.
+PyObject* g_refused = nullptr;
+
+/// Raises KeyboardInterrupt (SIGINT) or SystemExit-free RuntimeError (SIGTERM) for a run that the
+/// stop flag ended; nothing when it ran to the end.
+void raise_if_stopped(int signal, const std::string& what) {
+  if (signal == 0) return;
+  if (signal == SIGINT) {
+    PyErr_SetString(PyExc_KeyboardInterrupt, what.c_str());
+  } else {
+    PyErr_SetString(PyExc_RuntimeError, (what + " (signal " + std::to_string(signal) + ")").c_str());
+  }
+  throw py::error_already_set();
+}
+
+/// A long run with the GIL released and SIGINT / SIGTERM routed to g_stop_signal: Python's own
+/// handler cannot run while C++ holds the thread, so the engine's stop flag takes the signal and
+/// the caller raises KeyboardInterrupt once the samples in flight are done.
+template <class F> auto stoppable(F&& f) {
+  py::gil_scoped_release release;
+  const StopSignalGuard signals;
+  return f();
+}
+
+// ---------------------------------------------------------------------------------------
+// Arrays
+
+/// A NumPy view of `rows` x `cols` doubles owned by `owner` (kept alive by the array).
+py::array_t<double> view(const double* data, Eigen::Index rows, Eigen::Index cols, bool matrix,
+                         const py::object& owner) {
+  const auto item = static_cast<py::ssize_t>(sizeof(double));
+  if (!matrix)
+    return py::array_t<double>(std::vector<py::ssize_t>{rows}, std::vector<py::ssize_t>{item}, data, owner);
+  return py::array_t<double>(std::vector<py::ssize_t>{rows, cols},
+                             std::vector<py::ssize_t>{cols * item, item}, data, owner);
+}
+
+template <int N> py::array_t<double> vec(const Eigen::Matrix<double, N, 1>& v) {
+  py::array_t<double> a(N);
+  std::copy(v.data(), v.data() + N, a.mutable_data());
+  return a;
+}
+
+py::array_t<double> matrix_copy(const std::vector<double>& values, long rows, long cols, bool matrix) {
+  py::array_t<double> a = matrix ? py::array_t<double>(std::vector<py::ssize_t>{rows, cols})
+                                 : py::array_t<double>(std::vector<py::ssize_t>{rows});
+  if (!values.empty()) std::copy(values.begin(), values.end(), a.mutable_data());
+  return a;
+}
+
+const char* const* column_names_of(const char* set, int& count) {
+  if (std::string(set) == "coords") return count = kNumCoords, kCoordNames.data();
+  if (std::string(set) == "actuators") return count = kNumActuators, kActuatorNames.data();
+  if (std::string(set) == "links") return count = kNumLinks, kLinkNames.data();
+  static const char* const kFeet[] = {"rear", "front"};
+  if (std::string(set) == "feet") return count = 2, kFeet;
+  return count = 0, nullptr;
+}
+
+// ---------------------------------------------------------------------------------------
+// Simulation
+
+/// One trajectory series of SimulationResult (the /trajectory/ datasets of a simulate file).
+struct SeriesInfo {
+  const char* name;
+  const char* units;
+  const char* columns; ///< "links", "actuators", "coords", "xy" or "" (a vector of N)
+  const double* (*data)(const SimulationResult&);
+  Eigen::Index (*cols)(const SimulationResult&);
+  double* (*resize)(SimulationResult&, Eigen::Index rows, Eigen::Index cols);
+};
+
+template <auto Member> SeriesInfo series(const char* name, const char* units, const char* columns) {
+  return {name,
+          units,
+          columns,
+          [](const SimulationResult& r) { return (r.*Member).data(); },
+          [](const SimulationResult& r) { return static_cast<Eigen::Index>((r.*Member).cols()); },
+          [](SimulationResult& r, Eigen::Index rows, Eigen::Index cols) {
+            auto& m = r.*Member;
+            if constexpr (std::decay_t<decltype(m)>::ColsAtCompileTime == 1)
+              m.resize(rows);
+            else
+              m.resize(rows, cols);
+            return m.data();
+          }};
+}
+
+const std::vector<SeriesInfo>& trajectory_series() {
+  static const std::vector<SeriesInfo> list = {
+      series<&SimulationResult::t>("t", "s", ""),
+      series<&SimulationResult::theta>("theta", "rad", "links"),
+      series<&SimulationResult::theta_dot>("theta_dot", "rad/s", "links"),
+      series<&SimulationResult::theta_ddot>("theta_ddot", "rad/s^2", "links"),
+      series<&SimulationResult::T>("T", "N m", "links"),
+      series<&SimulationResult::tau>("tau", "N m", "actuators"),
+      series<&SimulationResult::p>("p", "m, m, rad", "coords"),
+      series<&SimulationResult::p_dot>("p_dot", "m/s, m/s, rad/s", "coords"),
+      series<&SimulationResult::p_ref>("p_ref", "m, m, rad", "coords"),
+      series<&SimulationResult::p_dot_ref>("p_dot_ref", "m/s, m/s, rad/s", "coords"),
+      series<&SimulationResult::e>("e", "m, m, rad", "coords"),
+      series<&SimulationResult::s>("s", "m/s, m/s, rad/s", "coords"),
+      series<&SimulationResult::lambda>("lambda", "N", "xy"),
+      series<&SimulationResult::grf_rear>("grf_rear", "N", "xy"),
+      series<&SimulationResult::grf_front>("grf_front", "N", "xy"),
+      series<&SimulationResult::mu_required>("mu_required", "1", ""),
+      series<&SimulationResult::mu_com_bound>("mu_com_bound", "1", ""),
+      series<&SimulationResult::delta_D>("delta_D", "N m", "links"),
+      series<&SimulationResult::C_delta_D>("C_delta_D", "m/s^2, m/s^2, rad/s^2", "coords"),
+      series<&SimulationResult::switching_gain>("switching_gain", "m/s^2, m/s^2, rad/s^2", "coords"),
+      series<&SimulationResult::K_diag>("K_diag", "1", "coords"),
+      series<&SimulationResult::K_coupling>("K_coupling", "m/s^2, m/s^2, rad/s^2", "coords"),
+  };
+  return list;
+}
+
+/// A simulation: the study it ran (for a replay, with the sample's perturbation and initial
+/// error) and its result.  Python's Simulation object holds one and views its arrays.
+struct SimulationHolder {
+  StudyConfig study;
+  SimulationResult result;
+  bool has_metrics = true; ///< false for a file that lacks a series the metrics need
+  SampleMetrics metrics;
+};
+
+py::dict metrics_dict(const SampleMetrics& m) {
+  py::dict out;
+  for (int k = 0; k < kNumMetrics; ++k) {
+    const MetricInfo& info = kMetrics[static_cast<size_t>(k)];
+    if (info.cols == 1) {
+      out[info.name] = m.at(static_cast<Metric>(k));
+    } else {
+      py::array_t<double> a(info.cols);
+      for (int c = 0; c < info.cols; ++c)
+        a.mutable_data()[c] = m.at(static_cast<Metric>(k), c);
+      out[info.name] = a;
+    }
+  }
+  return out;
+}
+
+std::shared_ptr<SimulationHolder> run_simulation(const StudyConfig& study,
+                                                 const std::optional<std::vector<double>>& perturbation,
+                                                 std::optional<long> sample, long samples,
+                                                 std::optional<unsigned long long> seed) {
+  if (perturbation && sample) throw py::value_error("simulate: give perturbation or sample, not both");
+  auto h = std::make_shared<SimulationHolder>();
+  h->study = study;
+  std::optional<std::array<double, kNumSampled>> v;
+  if (perturbation) {
+    if (perturbation->size() != static_cast<size_t>(kNumSampled))
+      throw py::value_error("simulate: perturbation must have " + std::to_string(kNumSampled) +
+                            " values (a row of the campaign's perturbation table), got " +
+                            std::to_string(perturbation->size()));
+    v.emplace();
+    std::copy(perturbation->begin(), perturbation->end(), v->begin());
+  } else if (sample) {
+    // Replay of campaign sample i: its 26 values are a pure function of (study, seed, N, i),
+    // as `bipedmc simulate --sample i [--samples N] [--seed S]`.
+    CampaignOptions campaign;
+    campaign.samples = samples;
+    const long n = campaign_samples(study, campaign);
+    if (*sample < 0 || *sample >= n)
+      throw py::value_error("simulate: sample " + std::to_string(*sample) + " is outside the campaign's " +
+                            std::to_string(n) + " samples");
+    const Sampler sampler(study.campaign.design, study.uncertainty, n, seed ? *seed : study.campaign.seed);
+    v = sampler.sample(*sample);
+  }
+  {
+    py::gil_scoped_release release;
+    if (v) {
+      h->result = simulate_sample(h->study, *v);
+      const Scenario replayed = scenario_for_sample(h->study, h->study.uncertainty, *v);
+      h->study.perturbation = replayed.perturbation; // the file records the sample's plant
+      h->study.initial = replayed.initial;
+    } else {
+      h->result = simulate(h->study);
+    }
+    compute_metrics(h->result, h->metrics);
+  }
+  return h;
+}
+
+/// A simulate file read back: the study stored in it, the status and every trajectory series.
+std::shared_ptr<SimulationHolder> load_simulation(const std::string& path) {
+  auto h = std::make_shared<SimulationHolder>();
+  H5File f = H5File::open(path);
+  const H5Group root = f.root();
+  h->study = parse_study(root.read_string_attribute("study_text"), path);
+  h->study.source_path = root.read_string_attribute("study_path");
+  h->result.status = static_cast<SimStatus>(root.read_int_attribute("status_code"));
+  h->result.message = root.read_string_attribute("message");
+  h->result.steps = root.read_int_attribute("steps");
+  h->result.rhs_evaluations = root.read_int_attribute("rhs_evaluations");
+  h->result.wall_time = root.read_double_attribute("wall_time");
+  const H5Group trajectory = root.open_group("trajectory");
+  for (const SeriesInfo& s : trajectory_series()) {
+    if (!trajectory.contains(s.name)) {
+      h->has_metrics = false;
+      continue;
+    }
+    const H5Array<double> a = trajectory.read_doubles(s.name);
+    const auto rows = static_cast<Eigen::Index>(a.shape.empty() ? 0 : a.shape[0]);
+    const auto cols = static_cast<Eigen::Index>(a.shape.size() < 2 ? 1 : a.shape[1]);
+    double* out = s.resize(h->result, rows, cols);
+    std::copy(a.values.begin(), a.values.end(), out);
+  }
+  // The gains the run used (alpha resolved through (21)) and nu of (20), as stored.
+  const H5Group controller = root.open_group("controller");
+  h->result.controller = h->study.controller;
+  const auto read3 = [&](const char* name, Vec3& out) {
+    const H5Array<double> a = controller.read_doubles(name);
+    for (int i = 0; i < 3 && i < static_cast<int>(a.values.size()); ++i)
+      out[i] = a.values[static_cast<size_t>(i)];
+  };
+  read3("alpha", h->result.controller.alpha);
+  if (controller.contains("nu")) read3("nu", h->result.nu);
+  if (h->has_metrics) compute_metrics(h->result, h->metrics);
+  return h;
+}
+
+// ---------------------------------------------------------------------------------------
+// Campaign
+
+/// A campaign in memory: CampaignData, whether it came from a file or from memory.
+struct CampaignHolder {
+  CampaignData data;
+  double wall_time = 0.0;
+  long computed = 0;
+};
+
+/// Samples per slice of a block: the stop flag is read between slices (compute_block runs a
+/// slice to its end), so that Ctrl-C is honoured within about 4 sample times (~0.1-0.2 s),
+/// not after a whole block of campaign.block samples.  Slicing changes no result: every
+/// sample is a pure function of (study, sampler, index) and is written to its own row.
+long slice_of(int threads) {
+  return 4L * std::max(threads, 1);
+}
+
+/// Computes the pending samples k of block [first, first + pending.size()) in slices, calling
+/// `commit` with each slice's BlockResult; stops between slices when a stop is requested.
+template <class Commit>
+void compute_sliced(const CampaignStudy& study, const Sampler& sampler, long first,
+                    const std::vector<char>& pending, int threads, Progress& progress, long& computed,
+                    long& failed, Commit&& commit) {
+  const long n = static_cast<long>(pending.size()), slice = slice_of(threads);
+  for (long k0 = 0; k0 < n && !stop_requested(); k0 += slice) {
+    const long k1 = std::min(n, k0 + slice);
+    const std::vector<char> part(pending.begin() + k0, pending.begin() + k1);
+    if (std::find(part.begin(), part.end(), 1) == part.end()) continue;
+    const BlockResult r =
+        compute_block(study, sampler, first + k0, part, threads,
+                      [&](long finished, long f) { progress.update(computed + finished, failed + f); });
+    commit(r);
+    computed += r.count();
+    failed += r.failed();
+    progress.update(computed, failed);
+  }
+}
+
+/// The campaign of `study` without a file: the blocks of the engine's single-process driver
+/// (run_campaign), computed by compute_block on `threads` threads, kept in memory.  Every row is
+/// the one the CLI writes for the same (study, N, seed).
+std::shared_ptr<CampaignHolder> campaign_in_memory(const StudyConfig& study, const CampaignOptions& options) {
+  auto h = std::make_shared<CampaignHolder>();
+  CampaignData& d = h->data;
+  d.n = campaign_samples(study, options);
+  const std::uint64_t seed = options.seed_given ? options.seed : study.campaign.seed;
+  std::unique_ptr<Sampler> sampler;
+  try {
+    sampler = std::make_unique<Sampler>(study.campaign.design, study.uncertainty, d.n, seed);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(study.source_path + ": " + e.what());
+  }
+  d.id = CampaignIdentity{study_hash(study.source_text), seed, to_string(study.campaign.design), d.n};
+  d.metric_layout = metric_layout();
+  d.study_text = study.source_text;
+  d.study_path = study.source_path;
+  d.study = study;
+  d.status.assign(static_cast<size_t>(d.n), kStatusPending);
+  d.messages.assign(static_cast<size_t>(d.n), "");
+  d.perturbation.resize(static_cast<size_t>(d.n * kNumSampled));
+  for (long i = 0; i < d.n; ++i) {
+    const auto v = sampler->sample(i);
+    std::copy(v.begin(), v.end(), d.perturbation.begin() + i * kNumSampled);
+  }
+  for (int m = 0; m < kNumMetrics; ++m)
+    d.metric[static_cast<size_t>(m)].assign(static_cast<size_t>(d.n * kMetrics[static_cast<size_t>(m)].cols),
+                                            std::numeric_limits<double>::quiet_NaN());
+  const int threads = thread_count(options.threads, study.campaign.threads);
+  const auto start = std::chrono::steady_clock::now();
+  const int signal = stoppable([&] {
+    Progress progress(d.n, options.progress);
+    long computed = 0, failed = 0;
+    const std::vector<char> all(static_cast<size_t>(d.n), 1);
+    compute_sliced(study, *sampler, 0, all, threads, progress, computed, failed, [&](const BlockResult& r) {
+      for (size_t k = 0; k < r.computed.size(); ++k) {
+        if (!r.computed[k]) continue;
+        const size_t i = static_cast<size_t>(r.first) + k;
+        d.status[i] = static_cast<std::int64_t>(r.rows[k].status);
+        d.messages[i] = r.messages[k];
+        for (int m = 0; m < kNumMetrics; ++m) {
+          const MetricInfo& info = kMetrics[static_cast<size_t>(m)];
+          for (int c = 0; c < info.cols; ++c)
+            d.metric[static_cast<size_t>(m)][i * static_cast<size_t>(info.cols) + static_cast<size_t>(c)] =
+                r.rows[k].at(static_cast<Metric>(m), c);
+        }
+      }
+    });
+    progress.finish(computed, failed);
+    h->computed = computed;
+    return g_stop_signal.load();
+  });
+  h->wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  raise_if_stopped(signal, "campaign interrupted after " + std::to_string(h->computed) + " of " +
+                               std::to_string(d.n) +
+                               " samples (nothing kept: give out= to keep them in a file)");
+  d.counts = StatusCounts::of(d.status);
+  for (long i = 0; i < d.n; ++i)
+    if (complete_trajectory(d.status[static_cast<size_t>(i)])) d.complete.push_back(i);
+  return h;
+}
+
+/// run_campaign (campaign/campaign_runner.cpp) with each block computed in slices (slice_of):
+/// the same file, the same rows, a stop honoured between slices instead of between blocks.
+/// Call with the stop signals routed (stoppable): a signal during the file's creation stops it.
+CampaignSummary run_campaign_sliced(const CampaignStudy& study, const CampaignOptions& options) {
+  CampaignRun run(study, options);
+  Progress progress(run.todo(), options.progress);
+  long computed = 0, failed = 0;
+  for (long b : run.blocks()) {
+    if (stop_requested()) break;
+    compute_sliced(study, run.sampler(), b * run.block_size(), run.pending(b), run.threads(), progress,
+                   computed, failed, [&](const BlockResult& r) { run.commit(r); });
+  }
+  progress.finish(computed, failed);
+  return run.finish(g_stop_signal.load());
+}
+
+/// The CLI's `bipedmc campaign STUDY --out FILE`: the samples, then (file complete) the
+/// worst-case search phase unless `search` is false; returns the file loaded.
+std::shared_ptr<CampaignHolder> campaign_to_file(const StudyConfig& study, const CampaignOptions& options,
+                                                 bool search) {
+  const auto start = std::chrono::steady_clock::now();
+  const CampaignSummary summary = stoppable([&] { return run_campaign_sliced(study, options); });
+  raise_if_stopped(summary.signal, "campaign interrupted after " + std::to_string(summary.done) + " of " +
+                                       std::to_string(summary.samples) +
+                                       " samples; every finished sample is kept in " + options.out +
+                                       ", complete it with resume=True");
+  const bool complete = summary.done == summary.samples;
+  if (complete && search) {
+    bool stored = false;
+    {
+      const CampaignFile f = CampaignFile::open_read(options.out);
+      stored = f.has_worst_case();
+    }
+    if (!stored) {
+      int signal = 0;
+      stoppable([&] {
+        try {
+          add_worst_case_search(options.out, options.threads > 0 ? options.threads : study.campaign.threads);
+        } catch (const SearchInterrupted& e) {
+          signal = e.signal();
+        }
+        return 0;
+      });
+      raise_if_stopped(signal, "worst-case search of " + options.out +
+                                   " interrupted; nothing of it was stored (the samples are kept)");
+    }
+  }
+  auto h = std::make_shared<CampaignHolder>();
+  h->data = load_campaign(options.out);
+  h->computed = summary.computed;
+  h->wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return h;
+}
+
+/// Writes an in-memory campaign as the file the CLI writes (without the worst-case search):
+/// the same layout, study, identity and rows.
+void save_campaign(const CampaignHolder& h, const std::string& path, bool overwrite) {
+  const CampaignData& d = h.data;
+  const Sampler sampler(d.study.campaign.design, d.study.uncertainty, d.n, d.id.seed);
+  CampaignFile f = CampaignFile::create(path, d.study, sampler, d.id, "", overwrite);
+  std::vector<SampleMetrics> rows(static_cast<size_t>(d.n));
+  std::vector<char> done(static_cast<size_t>(d.n));
+  for (long i = 0; i < d.n; ++i) {
+    rows[static_cast<size_t>(i)] = d.sample_metrics(i);
+    done[static_cast<size_t>(i)] = d.status[static_cast<size_t>(i)] != kStatusPending;
+  }
+  f.write_sample_runs(0, done, rows, d.messages);
+  f.set_complete(d.counts.done == d.n);
+}
+
+py::dict campaign_arrays(const std::shared_ptr<CampaignHolder>& h) {
+  const CampaignData& d = h->data;
+  py::dict out;
+  py::array_t<std::int64_t> status(d.n);
+  std::copy(d.status.begin(), d.status.end(), status.mutable_data());
+  out["status"] = status;
+  out["perturbation"] = matrix_copy(d.perturbation, d.n, kNumSampled, true);
+  py::dict metrics;
+  for (int m = 0; m < kNumMetrics; ++m) {
+    const MetricInfo& info = kMetrics[static_cast<size_t>(m)];
+    metrics[info.name] = matrix_copy(d.metric[static_cast<size_t>(m)], d.n, info.cols, info.cols > 1);
+  }
+  out["metrics"] = metrics;
+  out["messages"] = d.messages;
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------
+// Design and tune
+
+py::dict design_dict(const GainDesignResult& r) {
+  py::dict out;
+  out["eta"] = vec(r.eta);
+  out["k_min"] = r.k_min;
+  out["sigma"] = vec(r.sigma);
+  out["nu"] = vec(r.nu);
+  out["alpha"] = vec(r.alpha);
+  out["C_eta"] = vec(r.C_eta);
+  out["coupling"] = vec(r.coupling);
+  out["k_min_raw"] = r.k_min_raw;
+  out["sigma_kept"] = r.sigma_kept;
+  out["samples"] = r.samples;
+  out["reference_points"] = r.reference_points;
+  out["evaluations"] = r.evaluations;
+  out["threads"] = r.threads;
+  out["wall_time"] = r.wall_time;
+  py::list worst;
+  for (int q = 0; q < kNumDesignTargets; ++q) {
+    const DesignWorstCase& w = r.worst[static_cast<size_t>(q)];
+    py::dict row;
+    row["target"] = design_target_name(q);
+    row["unit"] = design_target_unit(q);
+    row["sampled"] = w.sampled;
+    row["sample"] = w.sample;
+    row["searched"] = w.searched;
+    row["improved_by_search"] = w.improved_by_search;
+    row["time"] = w.time;
+    row["evaluations"] = w.evaluations;
+    py::array_t<double> at(kNumSampled);
+    std::copy(w.at.begin(), w.at.end(), at.mutable_data());
+    row["at"] = at;
+    worst.append(row);
+  }
+  out["worst"] = worst;
+  return out;
+}
+
+py::dict tune_dict(const TuneSweep& s) {
+  py::dict out;
+  const long g = s.size();
+  py::array_t<double> scale(std::vector<py::ssize_t>{g, kNumGainFactors});
+  py::array_t<double> objectives(std::vector<py::ssize_t>{g, kNumTuneObjectives});
+  py::array_t<bool> pareto(g), base(g);
+  for (long k = 0; k < g; ++k) {
+    for (int f = 0; f < kNumGainFactors; ++f)
+      scale.mutable_at(k, f) = s.gain_sets[static_cast<size_t>(k)].scale[static_cast<size_t>(f)];
+    for (int o = 0; o < kNumTuneObjectives; ++o)
+      objectives.mutable_at(k, o) = s.complete ? s.objectives[static_cast<size_t>(k)][static_cast<size_t>(o)]
+                                               : std::numeric_limits<double>::quiet_NaN();
+    pareto.mutable_at(k) = s.complete && s.pareto[static_cast<size_t>(k)];
+    base.mutable_at(k) = s.gain_sets[static_cast<size_t>(k)].base;
+  }
+  out["factor_names"] = std::vector<std::string>(kGainFactorNames.begin(), kGainFactorNames.end());
+  out["objective_names"] = std::vector<std::string>(kTuneObjectiveNames.begin(), kTuneObjectiveNames.end());
+  out["objective_units"] = std::vector<std::string>(kTuneObjectiveUnits.begin(), kTuneObjectiveUnits.end());
+  out["scale"] = scale;
+  out["objectives"] = objectives;
+  out["pareto"] = pareto;
+  out["base"] = base;
+  out["samples"] = s.samples;
+  out["objective"] = kTuneObjectiveNames[static_cast<size_t>(s.objective)];
+  out["constraints"] = describe(s.constraints);
+  out["recommended"] = s.recommendation.index;
+  out["closest"] = s.recommendation.closest;
+  out["feasible"] = s.recommendation.feasible;
+  out["reason"] = s.recommendation.reason;
+  out["failed"] = s.failed;
+  out["computed"] = s.computed;
+  out["threads"] = s.threads;
+  out["wall_time"] = s.wall_time;
+  return out;
+}
+
+/// The study with new [controller] gains, as a study text of its own (what `bipedmc design
+/// --output` and `bipedmc tune` write): source_text the written TOML, so that a campaign of it
+/// stores exactly what it ran.
+StudyConfig with_controller(const StudyConfig& study, const ControllerConfig& controller,
+                            const std::string& header) {
+  StudyConfig out = study;
+  out.controller = controller;
+  out.source_text = format_study_toml(out, header);
+  out.source_path.clear();
+  return out;
+}
+
+} // namespace
+} // namespace bipedmc::python
+
+PYBIND11_MODULE(_core, m) {
+  using namespace bipedmc;
+  using namespace bipedmc::python;
+  m.doc() = "bipedmc C++ engine (use the package bipedmc, not this module)";
+  m.attr("version") = BIPEDMC_VERSION;
+
+  static py::exception<RefusalError> refused(m, "RefusedError", PyExc_RuntimeError);
+  g_refused = refused.ptr();
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const DesignError& e) { // a RefusalError: the study's gains cannot be designed
+      PyErr_SetString(PyExc_ValueError, (std::string("controller design: ") + e.what()).c_str());
+    } catch (const RefusalError& e) { // CampaignRefused, DesignRefused, OutputExists
+      PyErr_SetString(g_refused, e.what());
+    } catch (const InputError& e) { // StudyError: "<file>: key '<key>': <problem>", the CLI's line
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const UsageError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const OutputError& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
+    }
+  });
+
+  // Schema.
+  m.def(
+      "settings",
+      [] {
+        StudyConfig defaults;
+        SettingListArchive archive;
+        describe(archive, defaults);
+        py::list out;
+        for (const SettingInfo& s : archive.settings)
+          out.append(py::make_tuple(s.section, s.key, s.type, s.unit, s.doc, s.range));
+        py::list sections;
+        for (const SectionInfo& s : archive.sections)
+          sections.append(py::make_tuple(s.key, s.doc));
+        return py::make_tuple(sections, out);
+      },
+      "(sections [(key, doc)], settings [(section, key, type, unit, doc, range)]) from describe()");
+  m.def("schema_markdown", &format_study_schema, "the Markdown schema of `bipedmc schema`");
+  m.def("format_toml_float", &format_toml_float);
+  m.def("format_toml_string", &format_toml_string);
+  m.def("sampled_names", [] { return std::vector<std::string>(kSampledNames.begin(), kSampledNames.end()); });
+  m.def("status_names", [] {
+    std::vector<std::string> out;
+    for (int c = 0; c < kNumSimStatus; ++c)
+      out.emplace_back(to_string(static_cast<SimStatus>(c)));
+    return out;
+  });
+  m.def("metric_info", [] {
+    py::list out;
+    for (const MetricInfo& info : kMetrics) {
+      int count = 0;
+      const char* const* names = column_names_of(info.column_set, count);
+      std::vector<std::string> columns(names, names + count);
+      out.append(py::make_tuple(info.name, info.cols, info.units, columns, info.description));
+    }
+    return out;
+  });
+  m.def("series_info", [] {
+    py::list out;
+    for (const SeriesInfo& s : trajectory_series())
+      out.append(py::make_tuple(s.name, s.units, s.columns));
+    return out;
+  });
+
+  // Study.
+  py::class_<StudyConfig>(m, "StudyConfig")
+      .def_static("parse", &parse_study, py::arg("text"), py::arg("file_name"))
+      .def_static("load", &load_study, py::arg("path"))
+      .def(
+          "toml",
+          [](const StudyConfig& s, const std::string& header) { return format_study_toml(s, header); },
+          py::arg("header") = "")
+      .def_readwrite("source_path", &StudyConfig::source_path)
+      .def_readwrite("source_text", &StudyConfig::source_text)
+      .def("differences",
+           [](const StudyConfig& a, const StudyConfig& b) { return setting_differences(a, b); })
+      .def("copy", [](const StudyConfig& s) { return StudyConfig(s); });
+
+  // Simulation.
+  py::class_<SimulationHolder, std::shared_ptr<SimulationHolder>>(m, "SimulationHolder")
+      .def_property_readonly("study", [](const SimulationHolder& h) { return h.study; })
+      .def_property_readonly("status", [](const SimulationHolder& h) { return to_string(h.result.status); })
+      .def_property_readonly("status_code",
+                             [](const SimulationHolder& h) { return static_cast<int>(h.result.status); })
+      .def_property_readonly("message", [](const SimulationHolder& h) { return h.result.message; })
+      .def_property_readonly("steps", [](const SimulationHolder& h) { return h.result.steps; })
+      .def_property_readonly("rhs_evaluations",
+                             [](const SimulationHolder& h) { return h.result.rhs_evaluations; })
+      .def_property_readonly("wall_time", [](const SimulationHolder& h) { return h.result.wall_time; })
+      .def_property_readonly("alpha",
+                             [](const SimulationHolder& h) { return vec(h.result.controller.alpha); })
+      .def_property_readonly("nu", [](const SimulationHolder& h) { return vec(h.result.nu); })
+      .def_property_readonly("metrics",
+                             [](const SimulationHolder& h) -> py::object {
+                               if (!h.has_metrics) return py::none();
+                               return metrics_dict(h.metrics);
+                             })
+      .def(
+          "series",
+          [](py::object self) {
+            const auto& h = self.cast<const SimulationHolder&>();
+            py::dict out;
+            const Eigen::Index n = h.result.t.size();
+            for (const SeriesInfo& s : trajectory_series()) {
+              const bool matrix = s.columns[0] != '\0';
+              const Eigen::Index cols = s.cols(h.result);
+              out[s.name] = n == 0 ? (matrix ? py::array_t<double>(std::vector<py::ssize_t>{0, 0})
+                                             : py::array_t<double>(std::vector<py::ssize_t>{0}))
+                                   : view(s.data(h.result), n, cols, matrix, self);
+            }
+            return out;
+          },
+          "every trajectory series as a read-only NumPy view of the C++ result (zero copy)")
+      .def(
+          "write",
+          [](const SimulationHolder& h, const std::string& path) {
+            py::gil_scoped_release release;
+            write_simulation(path, h.study, h.result);
+          },
+          py::arg("path"));
+  m.def("simulate", &run_simulation, py::arg("study"), py::arg("perturbation") = py::none(),
+        py::arg("sample") = py::none(), py::arg("samples") = 0, py::arg("seed") = py::none());
+  m.def("load_simulation", &load_simulation, py::arg("path"));
+  m.def("is_campaign_file", [](const std::string& path) {
+    const H5File f = H5File::open(path);
+    return f.root().has_attribute("samples");
+  });
+
+  // Campaign.
+  py::class_<CampaignHolder, std::shared_ptr<CampaignHolder>>(m, "CampaignHolder")
+      .def_property_readonly("path", [](const CampaignHolder& h) { return h.data.path; })
+      .def_property_readonly("samples", [](const CampaignHolder& h) { return h.data.n; })
+      .def_property_readonly("seed", [](const CampaignHolder& h) { return h.data.id.seed; })
+      .def_property_readonly("design", [](const CampaignHolder& h) { return h.data.id.design; })
+      .def_property_readonly("study_hash", [](const CampaignHolder& h) { return h.data.id.study_hash; })
+      .def_property_readonly("study",
+                             [](const CampaignHolder& h) {
+                               // The stored text, whole (CampaignData keeps the campaign part).
+                               StudyConfig s = parse_study(h.data.study_text, h.data.study_path);
+                               s.source_path = h.data.study_path;
+                               return s;
+                             })
+      .def_property_readonly("done", [](const CampaignHolder& h) { return h.data.counts.done; })
+      .def_property_readonly("computed", [](const CampaignHolder& h) { return h.computed; })
+      .def_property_readonly("wall_time", [](const CampaignHolder& h) { return h.wall_time; })
+      .def_property_readonly("has_worst_case",
+                             [](const CampaignHolder& h) { return h.data.worst_case.has_value(); })
+      .def("arrays", &campaign_arrays)
+      .def(
+          "save",
+          [](const CampaignHolder& h, const std::string& path, bool overwrite) {
+            py::gil_scoped_release release;
+            save_campaign(h, path, overwrite);
+          },
+          py::arg("path"), py::arg("overwrite") = false)
+      .def(
+          "report",
+          [](const CampaignHolder& h, double level, double delta, bool search) {
+            ReportOptions options;
+            options.level = level;
+            options.delta = delta;
+            options.search = search;
+            RobustnessReport r;
+            {
+              py::gil_scoped_release release;
+              r = analyze(h.data, options);
+            }
+            return py::make_tuple(report_json(r).dump(), report_markdown(r));
+          },
+          py::arg("level") = 0.95, py::arg("delta") = 0.01, py::arg("search") = true);
+  m.def(
+      "campaign",
+      [](const StudyConfig& study, long samples, int threads, std::optional<unsigned long long> seed,
+         const std::string& out, bool progress, bool force, bool resume, bool search) {
+        CampaignOptions o;
+        o.samples = samples;
+        o.threads = threads;
+        o.seed_given = seed.has_value();
+        o.seed = seed.value_or(0);
+        o.out = out;
+        o.progress = progress;
+        o.force = force;
+        o.resume = resume;
+        if (o.resume && o.force) throw py::value_error("campaign: resume and force exclude each other");
+        return out.empty() ? campaign_in_memory(study, o) : campaign_to_file(study, o, search);
+      },
+      py::arg("study"), py::arg("samples") = 0, py::arg("threads") = 0, py::arg("seed") = py::none(),
+      py::arg("out") = "", py::arg("progress") = true, py::arg("force") = false, py::arg("resume") = false,
+      py::arg("search") = true);
+  m.def(
+      "load_campaign",
+      [](const std::string& path) {
+        auto h = std::make_shared<CampaignHolder>();
+        h->data = load_campaign(path);
+        return h;
+      },
+      py::arg("path"));
+  m.def(
+      "compare",
+      [](const std::string& a, const std::string& b, double alpha, int bootstrap, std::uint64_t seed) {
+        CompareOptions o;
+        o.alpha = alpha;
+        o.bootstrap = bootstrap;
+        o.seed = seed;
+        nlohmann::ordered_json j;
+        {
+          py::gil_scoped_release release;
+          j = compare_campaigns(a, b, o);
+        }
+        return py::make_tuple(j.dump(), compare_markdown(j));
+      },
+      py::arg("baseline"), py::arg("candidate"), py::arg("alpha") = 0.01, py::arg("bootstrap") = 2000,
+      py::arg("seed") = 1);
+
+  // Design and tune.
+  m.def(
+      "design",
+      [](const StudyConfig& study, int threads) {
+        GainDesignResult r;
+        {
+          py::gil_scoped_release release;
+          r = design_gains(study, study.design, threads);
+        }
+        py::dict out = design_dict(r);
+        out["study"] = with_controller(study, r.controller, "designed by bipedmc.design (Python)");
+        return out;
+      },
+      py::arg("study"), py::arg("threads") = 0);
+  m.def(
+      "tune",
+      [](const StudyConfig& study, int threads, long gain_sets, long samples, bool progress) {
+        TuneOptions o;
+        o.threads = threads;
+        o.gain_sets = gain_sets;
+        o.samples = samples;
+        o.progress = progress;
+        validate_tune(study, study.tune, o);
+        TuneSweep sweep = plan_sweep(study, study.tune, o);
+        const auto start = std::chrono::steady_clock::now();
+        const int t = thread_count(threads, study.campaign.threads);
+        const int signal = stoppable([&] {
+          Progress bar(sweep.pending(), progress, stderr, "simulations");
+          sweep.computed = evaluate_sweep(study, sweep, t,
+                                          [&](long finished, long failed) { bar.update(finished, failed); });
+          sweep.failed = 0;
+          for (const TuneRow& row : sweep.rows)
+            sweep.failed += row.status > 0;
+          bar.finish(sweep.computed, sweep.failed);
+          return g_stop_signal.load();
+        });
+        raise_if_stopped(signal, "tune interrupted (nothing kept)");
+        sweep.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        sweep.threads = t;
+        finish_sweep(sweep);
+        py::dict out = tune_dict(sweep);
+        if (sweep.recommendation.index >= 0)
+          out["study"] =
+              with_controller(study, sweep.controllers[static_cast<size_t>(sweep.recommendation.index)],
+                              "recommended by bipedmc.tune (Python)");
+        else
+          out["study"] = py::none();
+        return out;
+      },
+      py::arg("study"), py::arg("threads") = 0, py::arg("gain_sets") = 0, py::arg("samples") = 0,
+      py::arg("progress") = true);
+}
