@@ -13,8 +13,8 @@ option(BIPEDMC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(BIPEDMC_WITH_MPI "Build the MPI campaign driver when MPI is found" ON)
 option(BIPEDMC_PYTHON "Build the Python module bipedmc (src/python) when pybind11 is found" ON)
 
-# The Python module links the static layers into a shared object: they are then compiled as
-# position-independent code (src/python/README.md).
+# The Python module (src/python/README.md); it compiles the static layers as
+# position-independent code, since it links them into a shared object.
 if(BIPEDMC_PYTHON)
   # Debian's interpreter (the one python3-numpy, -pandas, -pytest belong to), not the first on PATH.
   if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -25,7 +25,6 @@ if(BIPEDMC_PYTHON)
     find_package(pybind11 CONFIG)
   endif()
   if(Python3_FOUND AND pybind11_FOUND)
-    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
     message(STATUS "bipedmc: Python module enabled (${Python3_EXECUTABLE}, pybind11 ${pybind11_VERSION})")
   else()
     set(BIPEDMC_PYTHON OFF)
