@@ -44,6 +44,8 @@ def test_table_load_replay_and_report(paper_file, tmp_path):
     assert isinstance(loaded, bipedmc.Campaign) and loaded.metrics["peak_tau"].tobytes() == c.metrics["peak_tau"].tobytes()
     i = c.worst("max_abs_e")
     assert np.nanmax(c.metrics["max_abs_e"][i]) == np.nanmax(c.metrics["max_abs_e"])
+    low = c.worst("min_normal_force", low_is_bad=True)
+    assert np.nanmin(c.metrics["min_normal_force"][low]) == np.nanmin(c.metrics["min_normal_force"])
     r = c.replay(i)
     assert r.metrics["max_abs_e"].tobytes() == c.metrics["max_abs_e"][i].tobytes()
     rep = bipedmc.report(c)

@@ -488,8 +488,13 @@ class Campaign:
         its maximum over the columns unless ``column`` is given.  ValueError when none has one."""
         a = self.metrics[metric]
         if a.ndim == 2:
-            a = a[:, column] if column is not None else _np.where(_np.isnan(a).all(axis=1), _np.nan,
-                                                                   _np.nanmax(_np.where(_np.isnan(a), -_np.inf, a), axis=1))
+            if column is not None:
+                a = a[:, column]
+            else:  # the worst column of each row; NaN where the row has no value
+                fill = _np.inf if low_is_bad else -_np.inf
+                filled = _np.where(_np.isnan(a), fill, a)
+                reduced = filled.min(axis=1) if low_is_bad else filled.max(axis=1)
+                a = _np.where(_np.isnan(a).all(axis=1), _np.nan, reduced)
         if _np.isnan(a).all():
             raise ValueError(f"no sample has a value of {metric}")
         return int(_np.nanargmin(a) if low_is_bad else _np.nanargmax(a))
