@@ -101,20 +101,26 @@ def test_threads_share_the_work_and_release_the_gil(paper_file):
 
 
 def test_threads_run_in_parallel(paper_file):
-    # Wall time against CPU time: two busy threads give about 2 s of CPU per s of wall time
-    # (1 if the engine held the GIL or ran serially).  Meaningful only on an idle machine: on
-    # a shared one the threads wait for a core, so the test is skipped when the load average
-    # says the cores are busy.
+    # Wall time against CPU time: busy threads accumulate CPU time k times faster than wall time
+    # on k free cores; the two-thread run is compared with a one-thread run measured just
+    # before (a ratio against a baseline of the same moment): with the GIL held or a serial
+    # engine the two rates would be equal.  Only on an idle machine: on this shared 2-core
+    # machine (load average ~11) both runs get ~0.3 CPU s per wall s whatever their thread
+    # count, and test_threads_share_the_work_and_release_the_gil is the check that holds there.
     cores = os.cpu_count() or 1
     if cores < 2:
         pytest.skip("one core")
     if os.getloadavg()[0] > cores - 1.0:
         pytest.skip(f"load average {os.getloadavg()[0]:.1f} on {cores} cores: CPU/wall would measure the others")
     study = bipedmc.Study(paper_file)
-    wall0, cpu0 = time.perf_counter(), time.process_time()
-    bipedmc.campaign(study, samples=32, threads=2, progress=False)
-    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
-    assert cpu / wall > 1.3, f"CPU {cpu:.2f} s in {wall:.2f} s of wall time"
+
+    def cpu_per_wall(samples, threads):
+        wall0, cpu0 = time.perf_counter(), time.process_time()
+        bipedmc.campaign(study, samples=samples, threads=threads, progress=False)
+        return (time.process_time() - cpu0) / (time.perf_counter() - wall0)
+
+    one, two = cpu_per_wall(16, 1), cpu_per_wall(32, 2)
+    assert two / one > 1.3, f"CPU per wall second: {one:.2f} on 1 thread, {two:.2f} on 2"
 
 
 def test_ctrl_c_raises_keyboard_interrupt_and_keeps_the_samples(paper_file, tmp_path):
