@@ -218,6 +218,8 @@ class Study:
     ``study.reference.x_h.start``), keys also by dotted name (``study["controller.Lambda"]``).
     Assigning a value re-validates the whole study with the reader of study files: a bad value
     raises ValueError with the command line's message and leaves the study unchanged.
+    Assigning a dict to a section (``study.design = {"samples": 8}``) replaces the section as a
+    study file's table would: keys it does not give take their defaults.
     """
 
     __slots__ = ("_config", "_name")
