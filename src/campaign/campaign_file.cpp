@@ -7,7 +7,9 @@
 #include <optional>
 #include <sstream>
 
+#include "campaign/campaign_size.hpp"
 #include "exec/atomic_file.hpp"
+#include "exec/stop_signal.hpp"
 #include "io/hdf5_attribute_archive.hpp"
 #include "io/simulation_writer.hpp"
 
@@ -113,7 +115,12 @@ namespace {
 /// Writes a new campaign file's attributes, study groups and pre-allocated datasets, and every
 /// sample's perturbation, into the open `file`.
 void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler& sampler,
-                        const CampaignIdentity& id, const std::string& shard) {
+                        const CampaignIdentity& id, const std::string& shard, const std::string& path) {
+  // A stop signal while a large file is allocated and filled ends the creation between two
+  // datasets or two blocks of perturbations (the caller removes the partial file).
+  const auto check_stop = [&path] {
+    if (stop_requested()) throw CampaignCreationInterrupted(path, g_stop_signal.load());
+  };
   const long n = id.samples;
   H5Group root = file.root();
   root.write_string_attribute("tool", "bipedmc");
@@ -150,6 +157,7 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
   H5Dataset msg = root.create_fixed_strings(kMessage, N, kMessageWidth);
   msg.write_string_attribute("description", "reason of a failed sample (empty when ok)");
   for (const MetricInfo& m : kMetrics) {
+    check_stop();
     H5Dataset d = root.create_fixed_dataset(std::string("metrics/") + m.name, N,
                                             m.cols == 1 ? 0 : static_cast<hsize_t>(m.cols),
                                             std::numeric_limits<double>::quiet_NaN());
@@ -162,6 +170,7 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
   const long block = 4096;
   std::vector<double> p, e;
   for (long first = 0; first < n; first += block) {
+    check_stop();
     const long rows = std::min(block, n - first);
     p.assign(static_cast<size_t>(rows) * kNumSampledParams, 0.0);
     e.assign(static_cast<size_t>(rows) * (kNumSampled - kNumSampledParams), 0.0);
@@ -183,6 +192,7 @@ CampaignFile CampaignFile::create(const std::string& path, const CampaignStudy& 
   if (!overwrite && std::filesystem::exists(path)) {
     throw CampaignRefused(path + " exists: use --resume to complete it or --force to replace it");
   }
+  check_campaign_fits(path, id.samples); // before any file: refused (2) with the size and the free space
   // Built under a temporary name and published once complete (write_file_atomically), so that
   // a crash while it is being created never leaves a half-made campaign file under `path`; the
   // handle stays open and the samples are then written in place, under `path`.
@@ -190,9 +200,18 @@ CampaignFile CampaignFile::create(const std::string& path, const CampaignStudy& 
   write_file_atomically(
       path,
       [&](const std::string& tmp) {
-        file.emplace(H5File::create(tmp, H5File::Create::kTruncate));
-        write_new_campaign(*file, study, sampler, id, shard);
-        file->flush();
+        try {
+          file.emplace(H5File::create(tmp, H5File::Create::kTruncate));
+          write_new_campaign(*file, study, sampler, id, shard, path);
+          file->flush();
+        } catch (const std::runtime_error& e) {
+          file.reset(); // closed (or given up, on a full disk) before the partial file is removed
+          if (dynamic_cast<const CampaignCreationInterrupted*>(&e) != nullptr ||
+              dynamic_cast<const OutputError*>(&e) != nullptr ||
+              dynamic_cast<const RefusalError*>(&e) != nullptr)
+            throw;
+          throw OutputError(path, e.what()); // an HDF5 failure, e.g. a full disk: exit 3
+        }
       },
       overwrite);
   return CampaignFile(std::move(*file), path, id.samples);

@@ -7,6 +7,7 @@
 
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
+#include "campaign/campaign_size.hpp"
 #include "campaign/mpi_campaign.hpp"
 #include "cli/commands.hpp"
 #include "io/study_file.hpp"
@@ -79,6 +80,9 @@ int run(const CampaignArgs& args) {
     summary = mpi ? run_campaign_mpi(study, opt) : run_campaign(study, opt);
   } catch (const MpiWorkerAbort& e) {
     return e.code(); // rank 0 printed why
+  } catch (const CampaignCreationInterrupted& e) {
+    std::cerr << "bipedmc: " << e.what() << "\n";
+    return 128 + e.signal();
   } catch (...) {
     return report_run_error(args.study);
   }

@@ -1,6 +1,9 @@
 #include "io/hdf5_file.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <mutex>
 #include <stdexcept>
 
 namespace bipedmc {
@@ -10,10 +13,55 @@ namespace {
 // ---------------------------------------------------------------------------------------
 // Errors
 
+// ---------------------------------------------------------------------------------------
+// The library's shutdown
+//
+// HDF5 1.10 registers H5_term_library with atexit when it initialises, and that closes every
+// file still open.  A file whose H5Fclose failed (a full disk: the last metadata cannot be
+// flushed) stays registered half torn down, and H5_term_library then dereferences it: a
+// segfault at exit, after the error was reported (issue #11).  So the library is told not to
+// register itself (H5dont_atexit, before its first call) and our own exit handler shuts it
+// down instead, unless a close has failed: then the process leaves the library as it is (the
+// operating system closes the descriptors; there is nothing left to flush that could succeed).
+
+std::atomic<bool> g_close_failed{false};
+
+extern "C" void close_library_at_exit() {
+  if (!g_close_failed.load()) H5close();
+}
+
+/// Called before the first HDF5 call of the process (every file is created or opened here).
+void initialise_library() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (H5dont_atexit() >= 0) std::atexit(close_library_at_exit);
+  });
+}
+
 /// Switches off HDF5's printing of its error stack to stderr; failures are reported
 /// through exceptions instead.  (Serial HDF5: one global setting.)
 void silence_hdf5_errors() {
+  initialise_library();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+/// One line out of an HDF5 error description.  A failed write's description spans lines
+/// ("file write failed: time = ...\n, filename = ..., errno = 28, error message = 'No space
+/// left on device', buf = ..."): it becomes "file write failed: No space left on device".
+std::string one_line(std::string text) {
+  const std::string key = "error message = '";
+  const std::size_t at = text.find(key);
+  if (at != std::string::npos) {
+    const std::size_t first = at + key.size();
+    const std::size_t last = text.find('\'', first);
+    const std::size_t colon = text.find(':');
+    const std::string reason =
+        text.substr(first, last == std::string::npos ? std::string::npos : last - first);
+    text = (colon != std::string::npos && colon < at ? text.substr(0, colon) + ": " : std::string()) + reason;
+  }
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  std::replace(text.begin(), text.end(), '\r', ' ');
+  return text;
 }
 
 herr_t innermost_error(unsigned n, const H5E_error2_t* err, void* client) {
@@ -21,7 +69,7 @@ herr_t innermost_error(unsigned n, const H5E_error2_t* err, void* client) {
   auto* out = static_cast<std::string*>(client);
   char minor[256] = "";
   if (H5Eget_msg(err->min_num, nullptr, minor, sizeof minor) < 0) minor[0] = '\0';
-  *out = err->desc != nullptr ? err->desc : "";
+  *out = one_line(err->desc != nullptr ? err->desc : "");
   if (minor[0] != '\0') *out = out->empty() ? std::string(minor) : *out + " (" + minor + ")";
   return 0;
 }
@@ -393,6 +441,7 @@ H5Id& H5Id::operator=(H5Id&& other) noexcept {
 herr_t H5Id::close() noexcept {
   herr_t status = 0;
   if (id_ >= 0 && closer_ != nullptr) status = closer_(id_);
+  if (status < 0) g_close_failed.store(true); // see close_library_at_exit
   id_ = -1;
   return status;
 }
