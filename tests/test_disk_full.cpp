@@ -18,6 +18,7 @@
 
 #include "campaign/campaign_size.hpp"
 #include "campaign_test_util.hpp"
+#include "exec/atomic_file.hpp"
 
 namespace bipedmc {
 namespace {
@@ -188,16 +189,24 @@ TEST_F(DiskFull, AFailedHdf5CloseDoesNotCrashTheProcessAtExit) {
   if (pid == 0) {
     int code = 0;
     try {
-      H5File f = H5File::create(full, H5File::Create::kTruncate);
-      std::mt19937_64 gen(11);
-      std::uniform_real_distribution<double> u(0.0, 1.0);
-      std::vector<double> values(1 << 19);
-      for (double& v : values)
-        v = u(gen); // incompressible: the chunked datasets are deflated
-      H5Group root = f.root();
-      root.write_dataset("x", values);
-      root.write_dataset("y", values);
-      f.flush();
+      // As simulate writes its file: a temporary name, removed on failure.
+      write_file_atomically(
+          full,
+          [&](const std::string& tmp) {
+            H5File f = H5File::create(tmp, H5File::Create::kTruncate);
+            std::mt19937_64 gen(11);
+            std::uniform_real_distribution<double> u(0.0, 1.0);
+            std::vector<double> values(512);
+            for (double& v : values)
+              v = u(gen);
+            {
+              H5Group root = f.root();
+              for (int k = 0; k < 400; ++k) // 400 x 4 kB: more than the disk, in small writes
+                root.write_dataset("x" + std::to_string(k), values.data(), values.size());
+            }
+            f.close();
+          },
+          true);
       code = 10; // no failure: nothing tested
     } catch (const std::exception&) {
     }
