@@ -39,9 +39,10 @@ add_subdirectory(bench)
 # classes "nan" (a non-finite value stored by a run that ends ok) and "timeout" (a mutant whose
 # simulation runs > 20 s, e.g. a boundary layer of 1e-14) are known and open in issue #11 (NaN
 # statuses, stop flag inside the integration): reported, not failing, until those land.
+set(BIPEDMC_FUZZ_SECONDS 60 CACHE STRING "Seconds of mutants the fuzz_studies test runs")
 add_test(NAME fuzz_studies
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/fuzz_studies.py
                  --bin $<TARGET_FILE:bipedmc> --studies ${PROJECT_SOURCE_DIR}/studies
-                 --budget 60 --timeout 20 --save ${CMAKE_CURRENT_BINARY_DIR}/fuzz_failures
+                 --budget ${BIPEDMC_FUZZ_SECONDS} --timeout 20 --save ${CMAKE_CURRENT_BINARY_DIR}/fuzz_failures
                  --xfail nan,timeout)
 set_tests_properties(fuzz_studies PROPERTIES TIMEOUT 150)
