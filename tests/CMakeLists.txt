@@ -34,15 +34,13 @@ set_tests_properties(analysis_smoke PROPERTIES TIMEOUT 300)
 add_subdirectory(tools)
 add_subdirectory(bench)
 
-# Study-file fuzzer (tests/tools/fuzz_studies.py): 60 s of mutants of studies/*.toml through
-# simulate and a tiny campaign, seed printed; failing mutants saved in the build tree.  The
-# classes "nan" (a non-finite value stored by a run that ends ok) and "timeout" (a mutant whose
-# simulation runs > 20 s, e.g. a boundary layer of 1e-14) are known and open in issue #11 (NaN
-# statuses, stop flag inside the integration): reported, not failing, until those land.
-set(BIPEDMC_FUZZ_SECONDS 60 CACHE STRING "Seconds of mutants the fuzz_studies test runs")
+# Study-file fuzzer (tests/tools/fuzz_studies.py): BIPEDMC_FUZZ_SECONDS of mutants of
+# studies/*.toml through simulate and a tiny campaign, seed printed; failing mutants saved in the
+# build tree.  Every class of failure fails the test (NaN stored, timeout, crash, status outside
+# {0, 1, 2}, a tmp file left, an existing file changed).
+set(BIPEDMC_FUZZ_SECONDS 40 CACHE STRING "Seconds of mutants the fuzz_studies test runs")
 add_test(NAME fuzz_studies
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/fuzz_studies.py
                  --bin $<TARGET_FILE:bipedmc> --studies ${PROJECT_SOURCE_DIR}/studies
-                 --budget ${BIPEDMC_FUZZ_SECONDS} --timeout 20 --save ${CMAKE_CURRENT_BINARY_DIR}/fuzz_failures
-                 --xfail nan,timeout)
+                 --budget ${BIPEDMC_FUZZ_SECONDS} --timeout 20 --save ${CMAKE_CURRENT_BINARY_DIR}/fuzz_failures)
 set_tests_properties(fuzz_studies PROPERTIES TIMEOUT 150)

@@ -282,14 +282,13 @@ TEST_F(FaultInjection, DesignRerunWritesTheUninterruptedStudyAfterAnySignalAtAny
   }
 }
 
-// Disabled until the stop flag is checked inside a sample's integration (issue #11, the lead's
-// item): a campaign whose samples are slow (sign switching with an adaptive stepper, ~1 million
-// steps a sample) waits for the whole block in flight, tens of seconds.  Run it with
-// --gtest_also_run_disabled_tests.
-TEST_F(FaultInjection, DISABLED_SigintIsAnsweredWithinTwoSecondsOnASlowStudy) {
-  std::string text = with_key(paper_text(), "controller", "switching", "\"sign\"");
-  text = with_key(text, "integrator", "stepper", "\"dopri5\"");
-  const std::string study = study_file("slow_sign", text);
+// A campaign whose samples are slow (rk4 at dt_fixed = 1e-8 s: 10^7 steps, about a minute a
+// sample) answers SIGINT within one integration step, not at the end of the samples in flight:
+// the stop request is polled at every accepted step (ode::StepperSettings::cancel).
+TEST_F(FaultInjection, SigintIsAnsweredWithinTwoSecondsOnASlowStudy) {
+  std::string text = with_key(paper_text(), "integrator", "stepper", "\"rk4\"");
+  text = with_key(text, "integrator", "dt_fixed", "1e-8");
+  const std::string study = study_file("slow_rk4", text);
   const std::string out = path("slow.h5");
   const Child c = start({"campaign", study, "--samples", "16", "--threads", "1", "--quiet", "--out", out});
   ASSERT_GT(c.pid, 0);
