@@ -2,6 +2,7 @@
 // The status of an exception is decided by exit_status() (exec/exit_status.hpp) alone; this
 // file only prints.
 #include <exception>
+#include <new>
 #include <iostream>
 #include <stdexcept>
 
@@ -30,6 +31,10 @@ int report_error(const std::string& context) {
   const std::exception_ptr error = std::current_exception();
   try {
     std::rethrow_exception(error);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "bipedmc: " << context
+              << "out of memory (std::bad_alloc): fewer output rows (integrator.dt_output), samples or threads, or "
+                 "a larger memory limit\n";
   } catch (const std::exception& e) {
     std::cerr << "bipedmc: " << context << e.what() << "\n";
   } catch (...) {
