@@ -62,7 +62,7 @@ target_link_libraries(bipedmc_exec PUBLIC OpenMP::OpenMP_CXX)
 bipedmc_layer(bipedmc_io io config)
 target_link_libraries(bipedmc_io PUBLIC bipedmc_sim bipedmc_uq bipedmc_exec HDF5::HDF5 PRIVATE toml11::toml11)
 
-bipedmc_layer(bipedmc_campaign campaign)
+bipedmc_layer(bipedmc_campaign campaign requirements)
 target_link_libraries(bipedmc_campaign PUBLIC bipedmc_io bipedmc_sim bipedmc_uq OpenMP::OpenMP_CXX
                                               nlohmann_json::nlohmann_json)
 

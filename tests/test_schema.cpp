@@ -60,6 +60,14 @@ TEST(Schema, EveryAcceptedKeyIsWrittenDocumentedAndCompared) {
   s.tune.tau_max = 100.0;
   s.campaign.target_epsilon = 0.01;
   s.campaign.target_delta = 0.01;
+  s.requirements.max_abs_e = Vec3(1e-3, 1e-3, 1e-2); // [requirements] keys are written only when given
+  s.requirements.max_abs_e_fraction = Vec3::Constant(1.0);
+  s.requirements.mu_available = 0.4;
+  s.requirements.min_normal_force = 10.0;
+  s.requirements.peak_tau = Vec6::Constant(150.0);
+  s.requirements.nu_below_one = s.requirements.alpha_margin = s.requirements.contact_kept = true;
+  s.requirements.yield = 0.99;
+  s.requirements.confidence = 0.95;
   const std::string written = format_study_toml(s);
   const std::string schema = format_study_schema();
   std::set<std::string> compared;

@@ -94,6 +94,14 @@ StudyConfig awkward_study() {
   s.tune.nu_design_max = 0.95;
   s.tune.objective = "mu_worst";
   s.tune.pareto = {"e_q99", "chattering", "failures"};
+  s.requirements.max_abs_e = Vec3(0.0, 1.0 / 3.0, 5e-324); // a zero entry of a given vector is written
+  s.requirements.max_abs_e_fraction = Vec3(0.5, 0.0, 0.0);
+  s.requirements.mu_available = 0.1 + 0.2;
+  s.requirements.min_normal_force = -0.0; // "at least zero" is given (not given is -inf)
+  s.requirements.peak_tau << 0.0, 150.0, 150.5, 1e300, 0.0, 1.0;
+  s.requirements.nu_below_one = s.requirements.alpha_margin = s.requirements.contact_kept = true;
+  s.requirements.yield = 0.999999;
+  s.requirements.confidence = 0.5;
   return s;
 }
 
@@ -128,6 +136,18 @@ TEST(StudyWriter, WritesExactlyTheKeysTheReaderAllows) {
     if (name.empty()) continue;
     EXPECT_EQ(keys, allowed_keys(name)) << "[" << name << "]";
   }
+}
+
+TEST(StudyWriter, ADefaultRequirementsSectionIsNotWritten) {
+  // A study without requirements is written as before [requirements] existed: the design and
+  // tune outputs of such a study are unchanged.  A false boolean or an all-zero vector of that
+  // section is "not given".
+  StudyConfig s;
+  EXPECT_EQ(format_study_toml(s).find("[requirements]"), std::string::npos);
+  s.requirements.contact_kept = true;
+  const std::string text = format_study_toml(s);
+  EXPECT_NE(text.find("[requirements]\ncontact_kept = true\n"), std::string::npos) << text;
+  expect_round_trip(s, "contact_kept");
 }
 
 TEST(StudyWriter, ShortestFloats) {

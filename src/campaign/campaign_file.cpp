@@ -484,4 +484,70 @@ void CampaignFile::store_worst_case(const std::string& path, const WorstCaseSear
       true);
 }
 
+// --- /requirements (src/requirements/README.md) -------------------------------------------
+
+namespace {
+
+constexpr char kRequirements[] = "requirements";
+
+void write_requirements_group(H5Group& root, const RequirementResults& res) {
+  H5Group g = root.create_group(kRequirements);
+  g.write_string_attribute("description", "per-sample pass/fail of the study's [requirements] "
+                                          "(src/requirements/README.md)");
+  std::vector<std::string> names, conditions, units;
+  std::vector<double> limits;
+  for (const Requirement& q : res.list) {
+    names.push_back(q.name);
+    conditions.push_back(q.condition);
+    units.push_back(q.units);
+    limits.push_back(q.limit);
+  }
+  const auto n = static_cast<hsize_t>(res.samples), r = static_cast<hsize_t>(res.list.size());
+  H5Dataset pass = g.write_dataset("pass", res.pass.data(), n, r);
+  pass.write_strings_attribute("columns", names);
+  pass.write_strings_attribute("conditions", conditions);
+  pass.write_strings_attribute("units", units);
+  pass.write_doubles_attribute("limits", limits);
+  pass.write_string_attribute("description", "1 requirement met, 0 not met, -1 sample pending");
+  g.write_dataset("all", res.all.data(), n)
+      .write_string_attribute("description", "1 every requirement met, 0 not, -1 sample pending");
+  std::vector<std::int64_t> met(res.met.begin(), res.met.end());
+  g.write_dataset("met", met.data(), r).write_strings_attribute("columns", names);
+  g.write_int_attribute("done", res.done);
+  g.write_int_attribute("all_met", res.all_met);
+  if (!res.has_target) return;
+  const YieldVerdict& v = res.verdict;
+  g.write_double_attribute("yield_target", v.target);
+  g.write_double_attribute("confidence", v.level);
+  g.write_double_attribute("yield", v.estimate);
+  g.write_doubles_attribute("yield_interval", {v.lo, v.hi});
+  g.write_string_attribute("verdict", to_string(v.verdict));
+  g.write_int_attribute("more_samples", v.more_samples);
+}
+
+} // namespace
+
+bool CampaignFile::has_requirements() const {
+  return file_.root().contains(kRequirements);
+}
+
+void CampaignFile::store_requirements(const std::string& path, const RequirementResults& results) {
+  if (results.list.empty()) return;
+  write_file_atomically(
+      path,
+      [&](const std::string& tmp) {
+        std::filesystem::copy_file(path, tmp, std::filesystem::copy_options::overwrite_existing);
+        H5File file = H5File::open(tmp, H5File::Access::kReadWrite);
+        {
+          H5Group root = file.root();
+          if (root.contains(kRequirements) && H5Ldelete(root.id(), kRequirements, H5P_DEFAULT) < 0)
+            throw std::runtime_error("cannot replace /requirements in " + tmp);
+          write_requirements_group(root, results);
+        }
+        file.flush();
+        file.close();
+      },
+      true);
+}
+
 } // namespace bipedmc

@@ -17,6 +17,7 @@
 #include "config/campaign_study.hpp"
 #include "exec/errors.hpp"
 #include "io/hdf5_file.hpp"
+#include "requirements/requirements.hpp"
 #include "uq/sampling.hpp"
 
 namespace bipedmc {
@@ -101,6 +102,13 @@ public:
   /// the file before or the file after; the samples are never touched.  Replaces a stored
   /// search.
   static void store_worst_case(const std::string& path, const WorstCaseSearch& search);
+
+  /// True when the file holds the per-sample requirement results (/requirements).
+  bool has_requirements() const;
+  /// Stores `results` as /requirements in the closed campaign file `path`, as store_worst_case
+  /// does (a copy with the group renamed over `path`); replaces a stored one.  Nothing is
+  /// written for a study without requirements.
+  static void store_requirements(const std::string& path, const RequirementResults& results);
 
 private:
   CampaignFile(H5File file, std::string path, long n)

@@ -10,6 +10,7 @@
 #include "campaign/mpi_campaign.hpp"
 #include "cli/commands.hpp"
 #include "io/study_file.hpp"
+#include "requirements/requirements.hpp"
 
 namespace bipedmc::cli {
 
@@ -87,11 +88,24 @@ int run(const CampaignArgs& args) {
   // The search phase once the file is complete (also when a resume completes it, or finds it
   // complete without a search, e.g. killed during the search).
   const bool complete = !summary.interrupted && summary.done == summary.samples;
+  int verdict = -1; // the yield verdict's status when the study gives a target
+  if (complete && has_requirements(study.requirements)) {
+    try {
+      const RequirementResults r = add_requirement_results(opt.out);
+      std::cout << verdict_line(r) << "\n";
+      if (r.has_target) verdict = verdict_exit_status(r.verdict.verdict);
+    } catch (...) {
+      return mpi_agree_exit_code(report_error("cannot evaluate the requirements of " + opt.out + ": "));
+    }
+  }
   int searched = kExitOk;
   if (complete && !args.no_search && !has_search(opt.out))
     searched = run_search_phase(opt.out, opt.threads > 0 ? opt.threads : study.campaign.threads);
   if (complete && searched == kExitOk) std::cout << "next            bipedmc report " << opt.out << "\n";
-  return mpi_agree_exit_code(searched != kExitOk ? searched : code);
+  // A verdict decides the status of a complete run (src/requirements/README.md): 0 pass,
+  // 1 fail, 4 inconclusive, whatever the individual failures; an interrupted search still wins.
+  if (searched != kExitOk) return mpi_agree_exit_code(searched);
+  return mpi_agree_exit_code(verdict >= 0 ? verdict : code);
 }
 
 /// Prints the summary and returns the exit status of a finished run.

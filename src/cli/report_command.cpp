@@ -52,6 +52,9 @@ int run(const ReportArgs& args) {
     }
   }
   std::cout << md << "\nwrote " << json_path << " and " << md_path << "\n";
+  // A verdict decides the status of a complete campaign: 0 pass, 1 fail, 4 inconclusive.
+  if (report.done == report.samples && report.requirements.has_target && !report.requirements.list.empty())
+    return verdict_exit_status(report.requirements.verdict.verdict);
   return report.done == report.samples ? kExitOk : kExitRunFailed;
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "campaign/campaign_config.hpp"
+#include "requirements/requirements_config.hpp"
 #include "sim/scenario.hpp"
 #include "uq/uncertainty_config.hpp"
 
@@ -16,8 +17,9 @@ struct CampaignStudy : Scenario {
   std::string description;
   UncertaintyConfig uncertainty;
   CampaignConfig campaign;
-  std::string source_path; ///< study file it was read from
-  std::string source_text; ///< the study file's text, stored in every output
+  RequirementsConfig requirements; ///< what every sample must meet, the yield (none by default)
+  std::string source_path;         ///< study file it was read from
+  std::string source_text;         ///< the study file's text, stored in every output
 };
 
 } // namespace bipedmc

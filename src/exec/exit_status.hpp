@@ -14,6 +14,8 @@ enum ExitCode : int {
   kExitRunFailed = 1, ///< the run completed but a simulation failed or lost contact (recorded in the output)
   kExitBadInput = 2,  ///< bad command line or study file, a refusal; no output touched
   kExitIoError = 3,   ///< the output could not be written, or an untyped failure
+  kExitInconclusive =
+      4, ///< the yield requirement is neither met nor violated at its confidence (more samples)
 };
 
 /// kExitBadInput for UsageError, InputError (StudyError), RefusalError (OutputExists,

@@ -98,10 +98,14 @@ public:
     if (x == meta.not_given) return; // tune.mu_max = 0, tune.tau_max = +inf: "not given"
     line(key, format_toml_float(x));
   }
-  template <int N> void field(const char* key, const Eigen::Matrix<double, N, 1>& v, const Meta&) {
+  template <int N> void field(const char* key, const Eigen::Matrix<double, N, 1>& v, const Meta& meta) {
+    if ((v.array() == meta.not_given).all()) return; // requirements.peak_tau = 0: "not given"
     line(key, vec(v));
   }
-  void field(const char* key, bool b, const Meta&) { line(key, b ? "true" : "false"); }
+  void field(const char* key, bool b, const Meta& meta) {
+    if ((b ? 1.0 : 0.0) == meta.not_given) return; // requirements.contact_kept = false: "not given"
+    line(key, b ? "true" : "false");
+  }
   void field(const char* key, const std::string& text, const Meta&) { line(key, format_toml_string(text)); }
   template <class Int, class = std::enable_if_t<std::is_integral_v<Int>>>
   void field(const char* key, Int n, const Meta&) {
@@ -161,6 +165,7 @@ public:
     WriteArchive sub(path_of(key), depth_ + 1);
     fields(sub);
     if (depth_ == 0) {
+      if (sub.lines_.empty()) return; // a section that sets nothing ([requirements] by default)
       text_ += (text_.empty() ? "[" : "\n[") + std::string(key) + "]\n";
       for (const auto& [k, v] : sub.lines_)
         text_ += k + " = " + v + "\n";

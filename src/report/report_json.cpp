@@ -82,6 +82,36 @@ json maybe(double v) {
   return std::isnan(v) ? json("nan") : json(v);
 }
 
+json requirements_json(const RequirementResults& q) {
+  json list = json::array();
+  for (size_t k = 0; k < q.list.size(); ++k) {
+    const Requirement& e = q.list[k];
+    const long met = q.met[k];
+    json item = {
+        {"name", e.name},
+        {"condition", e.condition},
+        {"limit", num(e.limit)},
+        {"units", e.units},
+        {"met", met},
+        {"n", q.done},
+        {"rate", q.done > 0 ? num(static_cast<double>(met) / static_cast<double>(q.done)) : json("nan")}};
+    list.push_back(item);
+  }
+  json j = {{"requirements", list}, {"done", q.done}, {"all_met", q.all_met}};
+  if (!q.has_target) return j;
+  const YieldVerdict& v = q.verdict;
+  j["verdict"] = {
+      {"verdict", to_string(v.verdict)},
+      {"yield", num(v.estimate)},
+      {"ci", {num(v.lo), num(v.hi)}},
+      {"level", v.level},
+      {"target", v.target},
+      {"more_samples", v.more_samples},
+      {"rule", "pass when the Clopper-Pearson interval of the yield lies at or above the target, fail when "
+               "it lies below, inconclusive otherwise"}};
+  return j;
+}
+
 } // namespace
 
 json report_json(const RobustnessReport& r) {
@@ -146,6 +176,7 @@ json report_json(const RobustnessReport& r) {
        "mu_com_bound = |F_x| / F_y of the total ground force M (a_com - g): no split of the load "
        "between the feet can need less (src/control/README.md)"}};
   if (r.search_section == SearchSection::kStored) report["worst_case_search"] = search_json(r.search);
+  if (!r.requirements.list.empty()) report["requirements"] = requirements_json(r.requirements);
   return report;
 }
 

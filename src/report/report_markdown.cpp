@@ -21,6 +21,45 @@ const HeadlineSummary* find_metric(const RobustnessReport& r, const std::string&
   return nullptr;
 }
 
+/// `text` with '|' escaped, for a Markdown table cell.
+std::string table_cell(const std::string& text) {
+  std::string out;
+  for (const char c : text)
+    out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+/// The verdict and the yield of every requirement (only for a study with requirements).
+void requirements_markdown(std::ostringstream& md, const RequirementResults& q) {
+  if (q.has_target) {
+    const YieldVerdict& v = q.verdict;
+    md << "## Verdict: " << to_string(v.verdict) << "\n\n";
+    md << "Required: P(every requirement met) >= " << fmt(v.target) << " at " << fmt(100.0 * v.level)
+       << " % confidence.  Observed: " << v.k << " of " << v.n << " samples, yield " << fmt(v.estimate)
+       << ", Clopper-Pearson interval [" << fmt(v.lo) << ", " << fmt(v.hi) << "]";
+    if (v.verdict == Verdict::kPass) md << " lies at or above the target.\n\n";
+    if (v.verdict == Verdict::kFail) md << " lies below the target.\n\n";
+    if (v.verdict == Verdict::kInconclusive) {
+      md << " straddles the target: ";
+      if (v.more_samples > 0)
+        md << "about " << v.more_samples << " more samples at this yield would decide it.\n\n";
+      else
+        md << "the observed yield equals the target, more samples cannot decide it.\n\n";
+    }
+  } else {
+    md << "## Requirements\n\n";
+  }
+  md << "| requirement | condition | met | yield |\n|---|---|---|---|\n";
+  for (size_t k = 0; k < q.list.size(); ++k)
+    md << "| " << q.list[k].name << " | " << table_cell(q.list[k].condition) << " | " << q.met[k] << "/"
+       << q.done << " | "
+       << (q.done > 0 ? fmt(static_cast<double>(q.met[k]) / static_cast<double>(q.done)) : "nan") << " |\n";
+  md << "| all | every requirement | " << q.all_met << "/" << q.done << " | "
+     << (q.done > 0 ? fmt(static_cast<double>(q.all_met) / static_cast<double>(q.done)) : "nan") << " |\n\n";
+  md << "A sample meets a requirement when its metric is within the bound; a sample whose simulation did "
+        "not complete the DSP meets none.\n\n";
+}
+
 } // namespace
 
 std::string report_markdown(const RobustnessReport& r) {
@@ -29,6 +68,7 @@ std::string report_markdown(const RobustnessReport& r) {
   md << "Campaign `" << r.file << "`: " << r.samples << " samples (" << r.design << " design, seed " << r.seed
      << ", " << r.mode << ", " << r.side << " box), " << r.done << " done, " << r.complete_trajectories
      << " complete trajectories.\n\n";
+  if (!r.requirements.list.empty()) requirements_markdown(md, r.requirements);
   md << "| status | samples |\n|---|---|\n";
   for (int c = 0; c < kNumSimStatus; ++c)
     md << "| " << to_string(static_cast<SimStatus>(c)) << " | " << r.status[static_cast<size_t>(c)] << " |\n";

@@ -217,6 +217,9 @@ RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
     if (s > 0) r.first_failures.push_back({i, static_cast<SimStatus>(s), d.messages[static_cast<size_t>(i)]});
   }
   r.failure_rate = rate(d.counts.failed(), d.counts.done, options.level);
+  r.requirements = evaluate_requirements(d);
+  r.requirements.pass.clear(); // the per-sample table is the campaign file's (/requirements)
+  r.requirements.all.clear();
   long mu_exceed = 0;
   for (long i : d.complete)
     mu_exceed += d.at(kMuRequired, i) > d.mu_limit();

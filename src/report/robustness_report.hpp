@@ -10,6 +10,7 @@
 
 #include "campaign/worst_case_result.hpp"
 #include "report/headline.hpp"
+#include "requirements/requirements.hpp"
 #include "sim/simulation_result.hpp"
 #include "uq/sampling.hpp"
 
@@ -116,6 +117,9 @@ struct RobustnessReport {
   FrictionSummary friction;
   SearchSection search_section = SearchSection::kOmitted;
   WorstCaseSearch search; ///< when kStored
+  /// The study's [requirements] evaluated on every done sample, with the verdict (an empty
+  /// list: the study states none, and the report says nothing of them).
+  RequirementResults requirements;
 };
 
 /// The report of a loaded campaign; runs no simulation.  Throws CampaignMismatch for a file
