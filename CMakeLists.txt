@@ -19,6 +19,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 REQUIRED)
 find_package(toml11 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
+find_package(NLopt REQUIRED)                   # the worst-case search (libnlopt-dev): NLopt::nlopt
 
 # Warnings and the version, for every target of the project.
 add_library(bipedmc_options INTERFACE)
@@ -64,7 +65,7 @@ target_link_libraries(bipedmc_io PUBLIC bipedmc_sim bipedmc_uq bipedmc_exec HDF5
 
 bipedmc_layer(bipedmc_campaign campaign requirements)
 target_link_libraries(bipedmc_campaign PUBLIC bipedmc_io bipedmc_sim bipedmc_uq OpenMP::OpenMP_CXX
-                                              nlohmann_json::nlohmann_json)
+                                              nlohmann_json::nlohmann_json PRIVATE NLopt::nlopt)
 
 bipedmc_layer(bipedmc_design design)
 target_link_libraries(bipedmc_design PUBLIC bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX)

@@ -56,20 +56,28 @@ TEST_F(ReportTest, TheStoredSearchIsThreadIndependentAndReportedAsIfRunNow) {
   CampaignData d = load_campaign(two);
   ASSERT_TRUE(d.worst_case.has_value()) << "the campaign stored no search";
   const WorstCaseSearch& stored = *d.worst_case;
-  ASSERT_EQ(stored.objectives.size(), 2u);
+  const std::vector<SearchObjectiveInfo> objectives = search_objectives(d.study);
+  ASSERT_EQ(stored.objectives.size(), objectives.size());
+  ASSERT_EQ(stored.objectives.size(), 5u);
   EXPECT_EQ(stored.starts, 1);
   EXPECT_EQ(stored.budget, 80);
-  for (const WorstCaseObjective& o : stored.objectives) {
+  EXPECT_EQ(stored.method, "nlopt DIRECT-L + BOBYQA");
+  ASSERT_EQ(stored.corners.size(), 16u);
+  for (size_t k = 0; k < stored.objectives.size(); ++k) {
+    const WorstCaseObjective& o = stored.objectives[k];
     SCOPED_TRACE(o.name);
+    EXPECT_EQ(o.name, objectives[k].name);
     ASSERT_EQ(o.runs.size(), 1u);
     const WorstCaseRun& r = o.runs[0];
-    EXPECT_EQ(r.evaluations, 80);
+    EXPECT_GT(r.evaluations, 0);
+    EXPECT_LE(r.evaluations, 80);
     EXPECT_GE(r.best_value, r.start_value);
-    EXPECT_EQ(o.searched_max, std::max(o.sampled_max, r.best_value));
+    // The corners are part of the worst case; the stored maxima are those of the points.
+    ASSERT_GE(o.corner_best, 0);
+    EXPECT_EQ(o.corner_max, objectives[k].f(stored.corners[static_cast<size_t>(o.corner_best)].metrics));
+    EXPECT_EQ(o.searched_max, std::max({o.sampled_max, o.corner_max, r.best_value}));
     // The stored objective is the stored metrics' objective.
-    const double again =
-        o.name == "mu_required" ? r.best_metrics.at(kMuRequired) : tracking_ratio(d.study, r.best_metrics);
-    EXPECT_EQ(again, r.best_value);
+    EXPECT_EQ(objectives[k].f(r.best_metrics), r.best_value);
     EXPECT_EQ(r.best_metrics.at(kWallTime), 0.0);
   }
   EXPECT_GT(stored.objectives[0].searched_max, stored.objectives[0].sampled_max)
@@ -82,7 +90,9 @@ TEST_F(ReportTest, TheStoredSearchIsThreadIndependentAndReportedAsIfRunNow) {
   EXPECT_EQ(from_file, run_now);
   const nlohmann::json j = nlohmann::json::parse(from_file);
   ASSERT_TRUE(j.contains("worst_case_search"));
-  EXPECT_EQ(j["worst_case_search"]["tracking_ratio"]["runs"][0]["evaluations"], 80);
+  EXPECT_EQ(j["worst_case_search"]["tracking_ratio"]["runs"][0]["evaluations"],
+            stored.objectives[0].runs[0].evaluations);
+  EXPECT_EQ(j["worst_case_corners"].size(), 16u);
 
   // The command writes the same and reads only (no simulation: well under a second here).
   const auto start = std::chrono::steady_clock::now();

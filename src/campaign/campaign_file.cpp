@@ -355,15 +355,15 @@ bool CampaignFile::has_worst_case() const {
 
 namespace {
 
-/// /worst_case/<objective>/metrics/<name>: the runs' best points' metrics, laid out as /metrics.
-void write_run_metrics(H5Group& g, const std::vector<WorstCaseRun>& runs) {
+/// `g`/metrics/<name>: the metrics of a list of points, laid out as /metrics.
+void write_point_metrics(H5Group& g, const std::vector<const SampleMetrics*>& rows) {
   H5Group metrics = g.create_group("metrics");
-  const auto n = static_cast<hsize_t>(runs.size());
+  const auto n = static_cast<hsize_t>(rows.size());
   for (const MetricInfo& m : kMetrics) {
     std::vector<double> buf;
-    for (const WorstCaseRun& r : runs)
+    for (const SampleMetrics* r : rows)
       for (int c = 0; c < m.cols; ++c)
-        buf.push_back(r.best_metrics.at(static_cast<Metric>(&m - kMetrics.data()), c));
+        buf.push_back(r->at(static_cast<Metric>(&m - kMetrics.data()), c));
     H5Dataset d = m.cols == 1 ? metrics.write_dataset(m.name, buf.data(), n)
                               : metrics.write_dataset(m.name, buf.data(), n, static_cast<hsize_t>(m.cols));
     d.write_string_attribute("units", m.units);
@@ -371,10 +371,42 @@ void write_run_metrics(H5Group& g, const std::vector<WorstCaseRun>& runs) {
   }
 }
 
+/// /worst_case/<objective>/metrics/<name>: the runs' best points' metrics, laid out as /metrics.
+void write_run_metrics(H5Group& g, const std::vector<WorstCaseRun>& runs) {
+  std::vector<const SampleMetrics*> rows;
+  for (const WorstCaseRun& r : runs)
+    rows.push_back(&r.best_metrics);
+  write_point_metrics(g, rows);
+}
+
+/// /worst_case/corners: the structured corners, their points and metrics.
+void write_corners(H5Group& wc, const std::vector<WorstCaseCorner>& corners) {
+  if (corners.empty()) return;
+  H5Group g = wc.create_group("corners");
+  g.write_string_attribute("description", "structured corners of the parameter box: each group m, I, l, d at "
+                                          "its lower (-) or upper (+) bound, initial error 0");
+  std::vector<std::string> labels;
+  std::vector<double> points;
+  std::vector<const SampleMetrics*> rows;
+  for (const WorstCaseCorner& c : corners) {
+    labels.push_back(c.label);
+    points.insert(points.end(), c.point.begin(), c.point.end());
+    rows.push_back(&c.metrics);
+  }
+  g.write_strings_attribute("labels", labels);
+  g.write_dataset("points", points.data(), static_cast<hsize_t>(corners.size()), kNumSampled)
+      .write_strings_attribute("columns", {kSampledNames.begin(), kSampledNames.end()});
+  write_point_metrics(g, rows);
+}
+
 void write_worst_case_group(H5Group& root, const WorstCaseSearch& search) {
   H5Group wc = root.create_group(kWorstCase);
-  wc.write_string_attribute("description", "compass search from the worst complete samples of each objective "
-                                           "(src/campaign/README.md, Worst-case search)");
+  wc.write_string_attribute("description",
+                            "the structured corners, then a search (attribute method) from the "
+                            "worst samples and corners of each objective (src/campaign/README.md, "
+                            "Worst-case search)");
+  wc.write_string_attribute("method", search.method);
+  write_corners(wc, search.corners);
   wc.write_int_attribute("starts", search.starts);
   wc.write_int_attribute("budget", search.budget);
   wc.write_string_attribute("metrics", metric_layout());
@@ -387,21 +419,27 @@ void write_worst_case_group(H5Group& root, const WorstCaseSearch& search) {
     g.write_string_attribute("description", o.description);
     const auto n = static_cast<hsize_t>(o.runs.size());
     g.write_int_attribute("runs", static_cast<std::int64_t>(n));
+    if (!std::isnan(o.corner_max)) {
+      g.write_double_attribute("corner_max", o.corner_max);
+      g.write_int_attribute("corner_best", o.corner_best);
+    }
     if (std::isnan(o.sampled_max)) continue; // no complete sample: nothing searched, no NaN stored
     const double summary[2] = {o.sampled_max, o.searched_max};
     g.write_dataset("summary", summary, 2)
         .write_strings_attribute("columns", {"sampled_max", "searched_max"});
     if (n == 0) continue;
-    std::vector<std::int64_t> start, evaluations;
+    std::vector<std::int64_t> start, start_corner, evaluations;
     std::vector<double> start_value, best_value, best;
     for (const WorstCaseRun& r : o.runs) {
       start.push_back(r.start_sample);
+      start_corner.push_back(r.start_corner);
       evaluations.push_back(r.evaluations);
       start_value.push_back(r.start_value);
       best_value.push_back(r.best_value);
       best.insert(best.end(), r.best.begin(), r.best.end());
     }
     g.write_dataset("start_sample", start.data(), n);
+    g.write_dataset("start_corner", start_corner.data(), n);
     g.write_dataset("start_value", start_value.data(), n);
     g.write_dataset("best_value", best_value.data(), n);
     g.write_dataset("evaluations", evaluations.data(), n);
@@ -419,12 +457,45 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
   search.starts = static_cast<int>(wc.read_int_attribute("starts"));
   search.budget = static_cast<int>(wc.read_int_attribute("budget"));
   const bool same_layout = wc.read_string_attribute("metrics") == metric_layout();
+  const auto read_point_metrics = [same_layout](const H5Group& g, std::vector<SampleMetrics*> rows) {
+    for (SampleMetrics* r : rows)
+      r->values.fill(std::numeric_limits<double>::quiet_NaN());
+    for (int m = 0; m < kNumMetrics && same_layout; ++m) {
+      const std::vector<double> v =
+          g.read_doubles(std::string("metrics/") + kMetrics[static_cast<size_t>(m)].name).values;
+      const int cols = kMetrics[static_cast<size_t>(m)].cols;
+      for (size_t r = 0; r < rows.size(); ++r)
+        for (int c = 0; c < cols; ++c)
+          rows[r]->at(static_cast<Metric>(m), c) =
+              v.at(r * static_cast<size_t>(cols) + static_cast<size_t>(c));
+    }
+  };
+  if (wc.has_attribute("method")) search.method = wc.read_string_attribute("method");
+  if (wc.contains("corners")) {
+    const H5Group g = wc.open_group("corners");
+    const std::vector<std::string> labels = g.read_strings_attribute("labels");
+    const std::vector<double> points = g.read_doubles("points").values;
+    search.corners.resize(labels.size());
+    std::vector<SampleMetrics*> rows;
+    for (size_t c = 0; c < labels.size(); ++c) {
+      search.corners[c].label = labels[c];
+      std::copy(points.begin() + static_cast<std::ptrdiff_t>(c * kNumSampled),
+                points.begin() + static_cast<std::ptrdiff_t>((c + 1) * kNumSampled),
+                search.corners[c].point.begin());
+      rows.push_back(&search.corners[c].metrics);
+    }
+    read_point_metrics(g, rows);
+  }
   for (const std::string& name : wc.read_strings_attribute("objectives")) {
     const H5Group g = wc.open_group(name);
     WorstCaseObjective o;
     o.name = name;
     o.description = g.read_string_attribute("description");
     o.sampled_max = o.searched_max = std::numeric_limits<double>::quiet_NaN();
+    if (g.has_attribute("corner_max")) {
+      o.corner_max = g.read_double_attribute("corner_max");
+      o.corner_best = static_cast<int>(g.read_int_attribute("corner_best"));
+    }
     if (g.contains("summary")) {
       const std::vector<double> summary = g.read_doubles("summary").values;
       o.sampled_max = summary.at(0);
@@ -437,10 +508,13 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
       const std::vector<double> start_value = g.read_doubles("start_value").values,
                                 best_value = g.read_doubles("best_value").values,
                                 best = g.read_doubles("best_point").values;
+      const std::vector<std::int64_t> start_corner =
+          g.contains("start_corner") ? g.read_ints("start_corner").values : std::vector<std::int64_t>(n, -1);
       o.runs.resize(n);
       for (size_t r = 0; r < n; ++r) {
         WorstCaseRun& run = o.runs[r];
         run.start_sample = static_cast<long>(start.at(r));
+        run.start_corner = static_cast<int>(start_corner.at(r));
         run.evaluations = static_cast<int>(evaluations.at(r));
         run.start_value = start_value.at(r);
         run.best_value = best_value.at(r);

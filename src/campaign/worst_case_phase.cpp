@@ -7,7 +7,9 @@
 #include "campaign/campaign_data.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
+#include "campaign/sample_evaluation.hpp"
 #include "campaign/worst_case_search.hpp"
+#include "exec/parallel_for_samples.hpp"
 #include "exec/thread_count.hpp"
 
 namespace bipedmc {
@@ -32,57 +34,121 @@ SampleMetrics without_wall_time(SampleMetrics m) {
 
 } // namespace
 
-WorstCaseSearch search_worst_cases(const CampaignData& d, int threads) {
-  require_current_layout(d, "search it");
-  const CampaignStudy& study = d.study;
-  const Sampler sampler(study.campaign.design, study.uncertainty, d.n, d.id.seed);
-  threads = thread_count(threads);
-  struct Objective {
-    const char* name;
-    const char* description;
-    SearchObjective f;
-  };
-  const Objective objectives[] = {
+const char* const kSearchMethod = "nlopt DIRECT-L + BOBYQA";
+
+std::vector<SearchObjectiveInfo> search_objectives(const CampaignStudy& study) {
+  return {
       {"tracking_ratio",
        "max_i max|e_i| / (2 eps_i / (e Lambda_i)), the tracking error relative to its bound",
        [&study](const SampleMetrics& m) { return tracking_ratio(study, m); }},
       {"mu_required", "required friction coefficient",
        [](const SampleMetrics& m) { return m.at(kMuRequired); }},
+      {"normal_force_deficit",
+       "minus the smaller normal force of the two feet [N] (larger: closer to unloading)",
+       [](const SampleMetrics& m) { return -std::min(m.at(kMinNormalForce, 0), m.at(kMinNormalForce, 1)); }},
+      {"peak_tau", "largest peak |tau_j| over the actuators [N m]",
+       [](const SampleMetrics& m) {
+         double v = m.at(kPeakTau, 0);
+         for (int j = 1; j < kNumActuators; ++j)
+           v = std::max(v, m.at(kPeakTau, j));
+         return v;
+       }},
+      {"nu_realized", "largest realized nu_i of (20) (>= 1: the Lyapunov argument fails)",
+       [](const SampleMetrics& m) {
+         return std::max({m.at(kNuRealized, 0), m.at(kNuRealized, 1), m.at(kNuRealized, 2)});
+       }},
   };
+}
+
+WorstCaseSearch search_worst_cases(const CampaignData& d, int threads) {
+  require_current_layout(d, "search it");
+  const CampaignStudy& study = d.study;
+  const Sampler sampler(study.campaign.design, study.uncertainty, d.n, d.id.seed);
+  threads = thread_count(threads);
   WorstCaseSearch out;
   out.starts = study.campaign.worst_case_starts;
   out.budget = study.campaign.worst_case_evaluations;
-  for (const Objective& obj : objectives) {
-    // Objective value of every complete sample, from the stored metrics.
-    std::vector<std::pair<double, long>> ranked;
+  out.method = kSearchMethod;
+
+  // The structured corners, always evaluated (in parallel, each a pure function of the box).
+  out.corners.resize(kNumStructuredCorners);
+  parallel_for_samples(kNumStructuredCorners, LoopSchedule{threads, 1}, [&](long c) {
+    WorstCaseCorner& corner = out.corners[static_cast<size_t>(c)];
+    corner.label = corner_label(static_cast<int>(c));
+    corner.point = structured_corner(study.uncertainty, static_cast<int>(c));
+    std::string message;
+    corner.metrics = without_wall_time(evaluate_sample(study, corner.point, message));
+  });
+
+  // Per objective: the samples and corners ranked by their value (largest first, samples
+  // before corners, each in index order, for ties); the search starts from the best few.
+  struct Start {
+    size_t objective;
+    long sample;
+    int corner;
+    double value;
+    std::array<double, kNumSampled> point;
+  };
+  const std::vector<SearchObjectiveInfo> objectives = search_objectives(study);
+  std::vector<Start> starts;
+  for (size_t k = 0; k < objectives.size(); ++k) {
+    const SearchObjectiveInfo& obj = objectives[k];
+    std::vector<Start> ranked;
     for (long i : d.complete) {
       const double v = obj.f(d.sample_metrics(i));
-      if (std::isfinite(v)) ranked.emplace_back(v, i);
+      if (std::isfinite(v)) ranked.push_back({k, i, -1, v, d.sample(i)});
     }
-    std::stable_sort(ranked.begin(), ranked.end(),
-                     [](const auto& a, const auto& b) { return a.first > b.first; });
     WorstCaseObjective o;
     o.name = obj.name;
     o.description = obj.description;
-    o.sampled_max = ranked.empty() ? std::numeric_limits<double>::quiet_NaN() : ranked.front().first;
-    o.searched_max = o.sampled_max;
-    const int starts = std::min<int>(study.campaign.worst_case_starts, static_cast<int>(ranked.size()));
-    for (int s = 0; s < starts && g_stop_signal.load() == 0; ++s) {
-      const long i = ranked[static_cast<size_t>(s)].second;
-      const SearchResult r =
-          worst_case_search(study, sampler, i, d.sample(i), ranked[static_cast<size_t>(s)].first, obj.f,
-                            study.campaign.worst_case_evaluations, threads);
-      WorstCaseRun run;
-      run.start_sample = i;
-      run.start_value = r.start_value;
-      run.best_value = r.best_value;
-      run.evaluations = r.evaluations;
-      run.best = r.best;
-      run.best_metrics = without_wall_time(r.moved ? r.best_metrics : d.sample_metrics(i));
-      o.runs.push_back(run);
-      o.searched_max = std::max(o.searched_max, r.best_value);
+    o.sampled_max = std::numeric_limits<double>::quiet_NaN();
+    for (const Start& s : ranked)
+      o.sampled_max = std::isnan(o.sampled_max) ? s.value : std::max(o.sampled_max, s.value);
+    for (int c = 0; c < kNumStructuredCorners; ++c) {
+      const double v = obj.f(out.corners[static_cast<size_t>(c)].metrics);
+      if (std::isnan(v)) continue;
+      if (o.corner_best < 0 || v > o.corner_max) o.corner_max = v, o.corner_best = c;
+      if (std::isfinite(v)) ranked.push_back({k, -1, c, v, out.corners[static_cast<size_t>(c)].point});
     }
+    o.searched_max = o.sampled_max;
+    if (!std::isnan(o.corner_max))
+      o.searched_max = std::isnan(o.searched_max) ? o.corner_max : std::max(o.searched_max, o.corner_max);
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [](const Start& a, const Start& b) { return a.value > b.value; });
+    const int n = std::min<int>(study.campaign.worst_case_starts, static_cast<int>(ranked.size()));
+    // A complete sample is needed to search at all (as before the corners): no NaN stored.
+    if (!std::isnan(o.sampled_max)) starts.insert(starts.end(), ranked.begin(), ranked.begin() + n);
     out.objectives.push_back(std::move(o));
+  }
+
+  // Every (objective, start) run in parallel: each is serial and deterministic, so the result
+  // does not depend on the thread count.  A stop request ends the runs in flight early and
+  // skips the others (the caller then stores nothing).
+  std::vector<SearchResult> results(starts.size());
+  const auto stop = [] { return g_stop_signal.load() != 0; };
+  parallel_for_samples(static_cast<long>(starts.size()), LoopSchedule{threads, 1}, [&](long q) {
+    if (stop()) return;
+    const Start& s = starts[static_cast<size_t>(q)];
+    results[static_cast<size_t>(q)] =
+        nlopt_worst_case_search(study, sampler, s.sample, s.point, s.value, objectives[s.objective].f,
+                                study.campaign.worst_case_evaluations, stop);
+  });
+  for (size_t q = 0; q < starts.size(); ++q) {
+    const Start& s = starts[q];
+    const SearchResult& r = results[q];
+    WorstCaseObjective& o = out.objectives[s.objective];
+    WorstCaseRun run;
+    run.start_sample = s.sample;
+    run.start_corner = s.corner;
+    run.start_value = s.value;
+    run.best_value = r.moved ? r.best_value : s.value;
+    run.evaluations = r.evaluations;
+    run.best = r.moved ? r.best : s.point;
+    run.best_metrics = without_wall_time(r.moved         ? r.best_metrics
+                                         : s.corner >= 0 ? out.corners[static_cast<size_t>(s.corner)].metrics
+                                                         : d.sample_metrics(s.sample));
+    o.runs.push_back(run);
+    o.searched_max = std::max(o.searched_max, run.best_value);
   }
   return out;
 }

@@ -4,8 +4,10 @@
 // "Worst-case search").
 #pragma once
 
+#include <functional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "campaign/sample_metrics.hpp"
 #include "campaign/worst_case_result.hpp"
@@ -31,11 +33,24 @@ private:
 /// coordinate: max_i max|e_i| / (2 eps_i / (e Lambda_i)) (NaN when every coordinate is NaN).
 double tracking_ratio(const CampaignStudy& study, const SampleMetrics& m);
 
-/// The search of a campaign: for each objective (tracking_ratio, mu_required) the complete
-/// samples ranked by their stored objective value (largest first, ties in index order), and a
-/// compass search of budget worst_case_evaluations from each of the worst_case_starts worst.
-/// Deterministic and independent of `threads` (0: all cores).  Needs this version's metrics.
-/// A stop request (g_stop_signal) ends it after the search in flight, with the runs so far.
+/// One objective of the search: name, one-line description, value of a sample's metrics.
+struct SearchObjectiveInfo {
+  const char* name;
+  const char* description;
+  std::function<double(const SampleMetrics&)> f;
+};
+
+/// The objectives, in report order: tracking_ratio, mu_required, normal_force_deficit (minus
+/// the smaller normal force), peak_tau (largest actuator), nu_realized (largest coordinate).
+std::vector<SearchObjectiveInfo> search_objectives(const CampaignStudy& study);
+
+/// The search of a campaign: the 16 structured corners of the parameter box (all upper, all
+/// lower and the group corners of m, I, l, d) are evaluated; for each objective the complete
+/// samples and the corners are ranked by their value (largest first), and NLopt's DIRECT-L then
+/// BOBYQA (nlopt_worst_case_search) of budget worst_case_evaluations runs from each of the
+/// worst_case_starts worst.  Deterministic and independent of `threads` (0: all cores): the
+/// runs are serial, spread over the threads.  Needs this version's metrics.  A stop request
+/// (g_stop_signal) ends it early (the caller stores nothing).
 WorstCaseSearch search_worst_cases(const CampaignData& d, int threads);
 
 /// Loads the closed campaign file `path`, searches it and stores the result

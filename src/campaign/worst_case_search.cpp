@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
+
+#include <nlopt.h>
 
 #include "campaign/sample_evaluation.hpp"
 #include "exec/parallel_for_samples.hpp"
@@ -67,6 +71,164 @@ SearchResult worst_case_search(const CampaignStudy& study, const Sampler& sample
       for (double& s : step)
         s *= 0.5;
     }
+  }
+  return r;
+}
+
+std::array<double, kNumSampled> structured_corner(const UncertaintyConfig& box, int c) {
+  std::array<double, kNumSampled> v{};
+  const Vec5* groups[4] = {&box.bound.m, &box.bound.I, &box.bound.l, &box.bound.d};
+  for (int g = 0; g < 4; ++g) {
+    const bool upper = ((c >> g) & 1) != 0;
+    for (int k = 0; k < kNumLinks; ++k) {
+      const double e = (*groups[g])[k];
+      // The sampler's vertices exactly: +E, and -E or 0 (one-sided); a zero bound stays +0.
+      v[static_cast<size_t>(5 * g + k)] = e == 0.0                           ? 0.0
+                                          : upper                            ? e
+                                          : box.side == BoundSide::kOneSided ? 0.0
+                                                                             : -e;
+    }
+  }
+  return v;
+}
+
+std::string corner_label(int c) {
+  static constexpr const char* kGroups[4] = {"m", "I", "l", "d"};
+  std::string out;
+  for (int g = 0; g < 4; ++g)
+    out += std::string(g ? " " : "") + kGroups[g] + (((c >> g) & 1) != 0 ? "+" : "-");
+  return out;
+}
+
+namespace {
+
+/// What the NLopt callback needs: the function, the incumbent, the budget.
+struct MaximiseContext {
+  const std::function<double(const std::vector<double>&)>* f;
+  const std::function<bool()>* stop;
+  nlopt_opt opt = nullptr; ///< the optimiser running (for nlopt_force_stop)
+  int evaluations = 0, budget = 0;
+  double best = -std::numeric_limits<double>::infinity();
+  std::vector<double> best_x;
+  double lowest = std::numeric_limits<double>::infinity(); ///< the lowest finite value seen
+  bool done = false;                                       ///< +inf reached, stop requested or budget spent
+};
+
+double maximise_callback(unsigned n, const double* x, double*, void* data) {
+  MaximiseContext& c = *static_cast<MaximiseContext*>(data);
+  const double neutral = std::isfinite(c.lowest) ? c.lowest : (std::isfinite(c.best) ? c.best : 0.0);
+  if (c.done || c.evaluations >= c.budget) {
+    c.done = true;
+    nlopt_force_stop(c.opt);
+    return neutral;
+  }
+  std::vector<double> xv(x, x + n);
+  const double v = (*c.f)(xv);
+  ++c.evaluations;
+  if (!std::isnan(v) && v > c.best) {
+    c.best = v;
+    c.best_x = xv;
+  }
+  if (std::isfinite(v)) c.lowest = std::min(c.lowest, v);
+  if (v == std::numeric_limits<double>::infinity() || (*c.stop)() || c.evaluations >= c.budget) {
+    c.done = true;
+    nlopt_force_stop(c.opt);
+  }
+  // The optimisers need finite values: a failed simulation (NaN) looks like the worst point
+  // seen so far, so that they move away from it; +-inf is clipped.
+  if (std::isnan(v)) return neutral;
+  if (std::isinf(v)) return v > 0.0 ? 1e300 : -1e300;
+  return v;
+}
+
+/// Runs one NLopt algorithm on the context for at most `evaluations` more calls from x.
+void run_phase(nlopt_algorithm algorithm, MaximiseContext& c, const std::vector<double>& lo,
+               const std::vector<double>& hi, std::vector<double> x, int evaluations) {
+  if (c.done || evaluations <= 0) return;
+  const auto n = static_cast<unsigned>(lo.size());
+  std::unique_ptr<nlopt_opt_s, decltype(&nlopt_destroy)> opt(nlopt_create(algorithm, n), &nlopt_destroy);
+  if (!opt) throw std::runtime_error("nlopt_create failed");
+  c.opt = opt.get();
+  nlopt_set_lower_bounds(opt.get(), lo.data());
+  nlopt_set_upper_bounds(opt.get(), hi.data());
+  nlopt_set_max_objective(opt.get(), maximise_callback, &c);
+  nlopt_set_maxeval(opt.get(), evaluations);
+  for (size_t k = 0; k < x.size(); ++k)
+    x[k] = std::clamp(x[k], lo[k], hi[k]);
+  double f = 0.0;
+  nlopt_optimize(opt.get(), x.data(), &f); // the result is the context's incumbent, whatever it returns
+  c.opt = nullptr;
+}
+
+} // namespace
+
+std::vector<double> nlopt_maximise(const std::function<double(const std::vector<double>&)>& f,
+                                   const std::vector<double>& lo, const std::vector<double>& hi,
+                                   const std::vector<double>& x0, int budget, double& best_value,
+                                   int& evaluations, const std::function<bool()>& stop) {
+  MaximiseContext c{&f, &stop};
+  c.budget = budget;
+  c.best = best_value; // the incumbent: x0 with its known value (-inf: unknown)
+  c.best_x = x0;
+  if (std::isfinite(best_value)) c.lowest = best_value;
+  if (!lo.empty()) {
+    // Global: DIRECT-L divides the normalised box into hyper-rectangles, deterministic.
+    const int global = budget / 2;
+    run_phase(NLOPT_GN_DIRECT_L, c, lo, hi, x0, global);
+    // Local: BOBYQA (quadratic models in a trust region, bounds respected) from the incumbent.
+    run_phase(NLOPT_LN_BOBYQA, c, lo, hi, c.best_x, budget - c.evaluations);
+  }
+  best_value = c.best;
+  evaluations = c.evaluations;
+  return c.best_x;
+}
+
+SearchResult nlopt_worst_case_search(const CampaignStudy& study, const Sampler& sampler, long start_sample,
+                                     const std::array<double, kNumSampled>& start, double start_value,
+                                     const SearchObjective& objective, int budget,
+                                     const std::function<bool()>& stop) {
+  SearchResult r;
+  r.start_sample = start_sample;
+  r.start_value = start_value;
+  r.best_value = start_value;
+  r.best = start;
+  std::vector<int> coords;
+  std::vector<double> lo, hi, x0;
+  for (int c : sampler.active_coordinates()) {
+    if (c >= kNumSampledParams) continue;
+    const double b = sampler.bounds()[static_cast<size_t>(c)];
+    coords.push_back(c);
+    lo.push_back(study.uncertainty.side == BoundSide::kOneSided ? 0.0 : -b);
+    hi.push_back(b);
+    x0.push_back(start[static_cast<size_t>(c)]);
+  }
+  if (coords.empty()) return r;
+  const auto point = [&](const std::vector<double>& x) {
+    std::array<double, kNumSampled> v = start;
+    for (size_t k = 0; k < coords.size(); ++k)
+      v[static_cast<size_t>(coords[k])] = x[k];
+    return v;
+  };
+  SampleMetrics best_metrics;
+  double best_seen = std::isnan(start_value) ? -std::numeric_limits<double>::infinity() : start_value;
+  const auto f = [&](const std::vector<double>& x) {
+    std::string message;
+    const SampleMetrics m = evaluate_sample(study, point(x), message);
+    const double v = objective(m);
+    if (!std::isnan(v) && v > best_seen) {
+      best_seen = v;
+      best_metrics = m;
+    }
+    return v;
+  };
+  double best_value = best_seen;
+  const std::vector<double> x = nlopt_maximise(f, lo, hi, x0, budget, best_value, r.evaluations, stop);
+  if (best_value > r.best_value || (std::isnan(r.best_value) && !std::isnan(best_value) &&
+                                    best_value > -std::numeric_limits<double>::infinity())) {
+    r.best_value = best_value;
+    r.best = point(x);
+    r.best_metrics = best_metrics;
+    r.moved = true;
   }
   return r;
 }

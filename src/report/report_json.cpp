@@ -65,6 +65,7 @@ json search_json(const WorstCaseSearch& search) {
     json runs = json::array();
     for (const WorstCaseRun& r : o.runs)
       runs.push_back({{"start_sample", r.start_sample},
+                      {"start_corner", r.start_corner},
                       {"start_value", num(r.start_value)},
                       {"best_value", num(r.best_value)},
                       {"evaluations", r.evaluations},
@@ -73,6 +74,10 @@ json search_json(const WorstCaseSearch& search) {
                    {"sampled_max", num(o.sampled_max)},
                    {"searched_max", num(o.searched_max)},
                    {"runs", runs}};
+    if (o.corner_best >= 0) {
+      out[o.name]["corner_max"] = num(o.corner_max);
+      out[o.name]["corner_best"] = o.corner_best;
+    }
   }
   return out;
 }
@@ -175,7 +180,16 @@ json report_json(const RobustnessReport& r) {
       {"statement",
        "mu_com_bound = |F_x| / F_y of the total ground force M (a_com - g): no split of the load "
        "between the feet can need less (src/control/README.md)"}};
-  if (r.search_section == SearchSection::kStored) report["worst_case_search"] = search_json(r.search);
+  if (r.search_section == SearchSection::kStored) {
+    report["worst_case_search"] = search_json(r.search);
+    if (r.search.method != "compass") { // this version's search: the method and the corners
+      report["worst_case_method"] = r.search.method;
+      json corners = json::array();
+      for (const WorstCaseCorner& c : r.search.corners)
+        corners.push_back({{"label", c.label}, {"values", values_json(c.point)}});
+      report["worst_case_corners"] = corners;
+    }
+  }
   if (!r.requirements.list.empty()) report["requirements"] = requirements_json(r.requirements);
   return report;
 }

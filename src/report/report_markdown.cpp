@@ -143,16 +143,28 @@ std::string report_markdown(const RobustnessReport& r) {
     md << " |\n";
   }
   if (r.search_section == SearchSection::kStored) {
-    md << "\n## Worst-case search\n\n| objective | sampled max | after local search | evaluations "
-          "|\n|---|---|---|---|\n";
+    md << "\n## Worst-case search\n\n| objective | sampled max | worst structured corner | after the search "
+          "| "
+          "evaluations |\n|---|---|---|---|---|\n";
     for (const WorstCaseObjective& o : r.search.objectives) {
       int evals = 0;
       for (const WorstCaseRun& run : o.runs)
         evals += run.evaluations;
-      md << "| " << o.name << " | " << fmt(o.sampled_max) << " | " << fmt(o.searched_max) << " | " << evals
-         << " |\n";
+      std::string corner = "not evaluated";
+      if (o.corner_best >= 0 && static_cast<size_t>(o.corner_best) < r.search.corners.size())
+        corner = fmt(o.corner_max) + " (" + r.search.corners[static_cast<size_t>(o.corner_best)].label + ")";
+      md << "| " << o.name << " | " << fmt(o.sampled_max) << " | " << corner << " | " << fmt(o.searched_max)
+         << " | " << evals << " |\n";
     }
-    md << "\nA compass search over the parameter box from the worst samples (src/campaign/README.md).\n";
+    if (r.search.method == "compass")
+      md << "\nA compass search over the parameter box from the worst samples (src/campaign/README.md).\n";
+    else
+      md << "\nThe " << r.search.corners.size()
+         << " structured corners (each group m, I, l, d at its lower - or upper + bound) are always "
+            "evaluated; then "
+         << r.search.method
+         << " over the parameter box from the worst samples and corners of each objective "
+            "(src/campaign/README.md).\n";
   } else if (r.search_section == SearchSection::kNotStored) {
     md << "\n## Worst-case search\n\nNot in the campaign file (the campaign ran with --no-search, is not "
           "complete, or was written by an older bipedmc): `bipedmc search "

@@ -1,0 +1,135 @@
+// The worst case of the box: the structured corners (exact vertices, always evaluated, in the
+// stored search), and the NLopt global-then-local optimiser on test functions with a known
+// maximum.
+#include <cmath>
+#include <vector>
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function" // helpers of the other campaign tests
+#include "campaign_test_util.hpp"
+#pragma GCC diagnostic pop
+
+#include "campaign/campaign_data.hpp"
+#include "campaign/sample_evaluation.hpp"
+#include "campaign/worst_case_phase.hpp"
+#include "campaign/worst_case_search.hpp"
+
+namespace bipedmc {
+namespace {
+
+TEST(StructuredCorners, AreTheVerticesOfTheBoxByGroup) {
+  UncertaintyConfig box;
+  box.side = BoundSide::kSymmetric;
+  box.bound.m = Vec5::Constant(0.4);
+  box.bound.I = Vec5::Constant(0.3);
+  box.bound.l = Vec5::Constant(0.1);
+  box.bound.d = Vec5::Zero(); // inactive: stays +0
+  const auto upper = structured_corner(box, 15), lower = structured_corner(box, 0);
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_EQ(upper[static_cast<size_t>(k)], 0.4);
+    EXPECT_EQ(lower[static_cast<size_t>(k)], -0.4);
+    EXPECT_EQ(upper[static_cast<size_t>(5 + k)], 0.3);
+    EXPECT_EQ(lower[static_cast<size_t>(10 + k)], -0.1);
+    EXPECT_EQ(upper[static_cast<size_t>(15 + k)], 0.0);
+    EXPECT_FALSE(std::signbit(lower[static_cast<size_t>(15 + k)]));
+  }
+  for (int c = kNumSampledParams; c < kNumSampled; ++c)
+    EXPECT_EQ(upper[static_cast<size_t>(c)], 0.0);
+  // Corner 0b0101: m and l up, I and d down.
+  const auto mixed = structured_corner(box, 5);
+  EXPECT_EQ(mixed[0], 0.4);
+  EXPECT_EQ(mixed[5], -0.3);
+  EXPECT_EQ(mixed[10], 0.1);
+  EXPECT_EQ(corner_label(5), "m+ I- l+ d-");
+  box.side = BoundSide::kOneSided; // the paper's phi_hat = (1 + E) phi: lower bound 0
+  EXPECT_EQ(structured_corner(box, 0)[0], 0.0);
+  EXPECT_EQ(structured_corner(box, 15)[5], 0.3);
+}
+
+TEST(NloptMaximise, FindsTheKnownMaximumInsideTheBox) {
+  // A concave quadratic in 20 dimensions with its maximum 3 at a, strictly inside the box
+  // [-0.4, 0.4]^20, from a start on a vertex.
+  const int n = 20;
+  std::vector<double> a(n), lo(n, -0.4), hi(n, 0.4), x0(n, 0.4);
+  for (int k = 0; k < n; ++k)
+    a[static_cast<size_t>(k)] = 0.3 * std::sin(1.0 + k);
+  const auto f = [&](const std::vector<double>& x) {
+    double s = 0.0;
+    for (int k = 0; k < n; ++k)
+      s += (1.0 + 0.1 * k) * (x[static_cast<size_t>(k)] - a[static_cast<size_t>(k)]) *
+           (x[static_cast<size_t>(k)] - a[static_cast<size_t>(k)]);
+    return 3.0 - s;
+  };
+  double best = -std::numeric_limits<double>::infinity();
+  int evaluations = 0;
+  const std::vector<double> x = nlopt_maximise(f, lo, hi, x0, 400, best, evaluations);
+  EXPECT_LE(evaluations, 400);
+  EXPECT_NEAR(best, 3.0, 1e-6);
+  for (int k = 0; k < n; ++k)
+    EXPECT_NEAR(x[static_cast<size_t>(k)], a[static_cast<size_t>(k)], 1e-3) << k;
+  EXPECT_EQ(f(x), best);
+}
+
+TEST(NloptMaximise, TheGlobalPhaseFindsTheHigherOfTwoPeaks) {
+  // Two bumps in 2 dimensions: a local one at the start (height 1) and the global one
+  // (height 2) far from it; a local method from the start alone stays on the first.
+  const auto bump = [](double x, double y, double cx, double cy) {
+    return std::exp(-((x - cx) * (x - cx) + (y - cy) * (y - cy)) / 0.02);
+  };
+  const auto f = [&](const std::vector<double>& x) {
+    return bump(x[0], x[1], -0.3, -0.3) + 2.0 * bump(x[0], x[1], 0.25, 0.3);
+  };
+  double best = f({-0.3, -0.3});
+  int evaluations = 0;
+  const std::vector<double> x =
+      nlopt_maximise(f, {-0.4, -0.4}, {0.4, 0.4}, {-0.3, -0.3}, 200, best, evaluations);
+  EXPECT_NEAR(best, 2.0, 1e-4);
+  EXPECT_NEAR(x[0], 0.25, 1e-2);
+  EXPECT_NEAR(x[1], 0.3, 1e-2);
+  // The budget is a hard limit, and the incumbent is kept when nothing beats it.
+  double start = 5.0;
+  const std::vector<double> kept =
+      nlopt_maximise(f, {-0.4, -0.4}, {0.4, 0.4}, {0.1, 0.1}, 30, start, evaluations);
+  EXPECT_EQ(evaluations, 30);
+  EXPECT_EQ(start, 5.0);
+  EXPECT_EQ(kept, (std::vector<double>{0.1, 0.1}));
+}
+
+class WorstCaseCorners : public CampaignTest {};
+
+TEST_F(WorstCaseCorners, ACornerThatIsTheKnownWorstIsInTheStoredWorstCase) {
+  // Only the torso mass is uncertain, m3 in [0, 0.4] overestimated: the peak torque grows with
+  // it, so the upper vertex is the worst point of the box (checked here against the samples).
+  std::string text = paper_text();
+  text = with_key(text, "uncertainty", "m", "[0, 0, 0.4, 0, 0]");
+  text = with_key(text, "uncertainty", "I", "0");
+  text = with_key(text, "uncertainty", "l", "0");
+  text = with_key(text, "uncertainty", "d", "0");
+  text = with_key(text, "campaign", "worst_case_starts", "0"); // corners only, no search runs
+  const std::string out = path("torso.h5");
+  const Outcome o =
+      run({"campaign", study_file("torso_mass", text), "--samples", "6", "--quiet", "--out", out});
+  ASSERT_EQ(o.exit_code, 0) << o.all();
+  const CampaignData d = load_campaign(out);
+  ASSERT_TRUE(d.worst_case.has_value());
+  const WorstCaseSearch& s = *d.worst_case;
+  ASSERT_EQ(s.corners.size(), 16u);
+  // Corner 15 (all up) has m3 = 0.4 and is simulated exactly as a sample with those values.
+  EXPECT_EQ(s.corners[15].point[2], 0.4);
+  std::string message;
+  const SampleMetrics direct = evaluate_sample(d.study, s.corners[15].point, message);
+  const WorstCaseObjective* peak = nullptr;
+  for (const WorstCaseObjective& obj : s.objectives)
+    if (obj.name == "peak_tau") peak = &obj;
+  ASSERT_NE(peak, nullptr);
+  double direct_peak = 0.0;
+  for (int j = 0; j < kNumActuators; ++j)
+    direct_peak = std::max(direct_peak, direct.at(kPeakTau, j));
+  EXPECT_EQ(peak->corner_max, direct_peak);
+  EXPECT_GE(peak->corner_max, peak->sampled_max) << "the vertex is the worst point of this box";
+  EXPECT_EQ(peak->searched_max, peak->corner_max);
+  EXPECT_EQ(s.corners[peak->corner_best].point[2], 0.4);
+}
+
+} // namespace
+} // namespace bipedmc
