@@ -1,15 +1,19 @@
 // bipedmc simulate STUDY [--out FILE]: one closed-loop DSP simulation written to HDF5.
+// bipedmc simulate --from CAMPAIGN.h5 (--sample i | --worst NAME) [--out FILE]: the replay of a
+// campaign sample or of a stored worst point, with the study, seed and N of the file itself.
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 
+#include "campaign/campaign_data.hpp"
 #include "campaign/campaign_runner.hpp"
 #include "campaign/sample_evaluation.hpp"
 #include "cli/commands.hpp"
 #include "control/lyapunov_design.hpp"
 #include "exec/errors.hpp"
+#include "io/hdf5_file.hpp"
 #include "io/simulation_writer.hpp"
 #include "io/study_file.hpp"
 #include "sim/simulate.hpp"
@@ -21,6 +25,8 @@ namespace {
 
 struct SimulateOptions {
   std::string study;
+  std::string from;  ///< campaign file to replay from (--from)
+  std::string worst; ///< objective of the stored worst point to replay (--worst)
   std::string out;
   long sample = -1; ///< replay this campaign sample instead of [perturbation]
   long samples = 0; ///< N of the campaign (LHS and corners depend on it)
@@ -52,7 +58,97 @@ void print_summary(const SimulationResult& r, const std::string& out) {
   std::cout << "wrote           " << out << "\n";
 }
 
+/// The replay of a stored campaign sample or worst point: the study, seed and N from the file,
+/// the 26 sampled values read from it (so the replay is that row, bit for bit).
+int run_replay(const SimulateOptions& opt) {
+  if (!opt.study.empty() || opt.samples > 0 || opt.seed_given) {
+    std::cerr << "bipedmc: --from reads the study, --samples and --seed from the campaign file: give none of "
+                 "them\n";
+    return kExitBadInput;
+  }
+  if ((opt.sample >= 0) == !opt.worst.empty()) {
+    std::cerr << "bipedmc: --from needs exactly one of --sample i and --worst NAME\n";
+    return kExitBadInput;
+  }
+  CampaignData d;
+  try {
+    d = load_campaign(opt.from);
+  } catch (...) {
+    return report_error("cannot replay from " + opt.from + ": ");
+  }
+  std::array<double, kNumSampled> v{};
+  std::string what;
+  if (opt.sample >= 0) {
+    if (opt.sample >= d.n) {
+      std::cerr << "bipedmc: --sample " << opt.sample << " is outside the campaign's " << d.n << " samples\n";
+      return kExitBadInput;
+    }
+    v = d.sample(opt.sample);
+    what = "sample " + std::to_string(opt.sample);
+  } else {
+    const WorstCaseRun* best = nullptr;
+    std::string names;
+    if (d.worst_case) {
+      for (const WorstCaseObjective& o : d.worst_case->objectives) {
+        names += (names.empty() ? "" : ", ") + o.name;
+        if (o.name != opt.worst) continue;
+        for (const WorstCaseRun& r : o.runs)
+          if (best == nullptr || r.best_value > best->best_value) best = &r;
+      }
+    }
+    if (best == nullptr) {
+      std::cerr << "bipedmc: " << opt.from << " has no searched worst point '" << opt.worst << "'"
+                << (names.empty() ? std::string(" (no /worst_case: bipedmc search adds it)")
+                                  : " (stored: " + names + ")")
+                << "\n";
+      return kExitBadInput;
+    }
+    v = best->best;
+    what = "worst " + opt.worst;
+  }
+  CampaignStudy study = d.study;
+  SimulationResult result = simulate_sample(study, v);
+  const Scenario replayed = scenario_for_sample(study, study.uncertainty, v);
+  study.perturbation = replayed.perturbation; // the replay file records the sample's plant
+  study.initial = replayed.initial;
+  const std::string out =
+      opt.out.empty() ? std::filesystem::path(opt.from).stem().string() + "_replay.h5" : opt.out;
+  try {
+    write_simulation(out, study, result);
+    // Which campaign point this is (the file is complete before; these attributes are added).
+    H5File f = H5File::open(out, H5File::Access::kReadWrite);
+    H5Group root = f.root();
+    root.write_string_attribute("replay_of", opt.from);
+    root.write_string_attribute("replay_point", what);
+    root.write_int_attribute("replay_sample", opt.sample);
+    root.write_string_attribute("replay_worst", opt.worst);
+    root.write_int_attribute("replay_samples", d.n);
+    root.write_string_attribute("replay_seed", std::to_string(d.id.seed));
+    root.write_string_attribute("replay_design", d.id.design);
+    root.write_string_attribute("replay_study_hash", d.id.study_hash);
+    root.write_doubles_attribute("replay_values", std::vector<double>(v.begin(), v.end()));
+    f.flush();
+  } catch (const OutputError&) {
+    return report_error();
+  } catch (...) {
+    return report_error("cannot write " + out + ": ");
+  }
+  std::cout << "replay          " << what << " of " << opt.from << " (N = " << d.n << ", seed " << d.id.seed
+            << ", study hash " << d.id.study_hash << ")\n";
+  print_summary(result, out);
+  return result.status == SimStatus::kOk ? kExitOk : kExitRunFailed;
+}
+
 int run_simulate(const SimulateOptions& opt) {
+  if (!opt.from.empty()) return run_replay(opt);
+  if (opt.study.empty()) {
+    std::cerr << "bipedmc: simulate needs a study file (or --from CAMPAIGN.h5)\n";
+    return kExitBadInput;
+  }
+  if (!opt.worst.empty()) {
+    std::cerr << "bipedmc: --worst replays a point stored in a campaign file: use it with --from\n";
+    return kExitBadInput;
+  }
   StudyConfig study;
   if (!load_study_or_report(opt.study, study)) return kExitBadInput;
   const std::string out =
@@ -61,6 +157,16 @@ int run_simulate(const SimulateOptions& opt) {
   try {
     if (opt.sample >= 0) {
       // Replay of campaign sample i: its 26 values are a pure function of (study, seed, N, i).
+      // LHS and the corners design depend on N: without --samples the study's N could silently
+      // replay another plant than the campaign's (the campaign may have run with --samples).
+      const SamplingDesign design = study.campaign.design;
+      if (opt.samples == 0 &&
+          (design == SamplingDesign::kLatinHypercube || design == SamplingDesign::kCorners)) {
+        std::cerr << "bipedmc: --sample with the " << to_string(design)
+                  << " design needs --samples N (its points depend on N): give the campaign's N, or replay "
+                     "from the file with --from CAMPAIGN.h5 --sample i\n";
+        return kExitBadInput;
+      }
       CampaignOptions campaign;
       campaign.samples = opt.samples;
       const long n = campaign_samples(study, campaign);
@@ -100,7 +206,11 @@ std::function<int()> add_simulate_command(CLI::App& app) {
   auto opt = std::make_shared<SimulateOptions>();
   CLI::App* sub =
       app.add_subcommand("simulate", "Simulate one closed-loop DSP with the study's perturbation");
-  sub->add_option("study", opt->study, "Study file (TOML)")->required();
+  sub->add_option("study", opt->study, "Study file (TOML); not with --from");
+  sub->add_option("--from", opt->from,
+                  "Replay from this campaign file (its study, seed and N) with --sample i or --worst NAME");
+  sub->add_option("--worst", opt->worst,
+                  "With --from: replay the stored worst point of this objective (e.g. mu_required)");
   sub->add_option("--out,-o", opt->out, "Output HDF5 file (default: <study stem>_simulate.h5)");
   sub->add_option("--sample", opt->sample, "Replay sample i of the study's campaign (its full time series)")
       ->check(CLI::NonNegativeNumber);
