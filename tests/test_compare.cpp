@@ -1,8 +1,11 @@
 // `bipedmc compare`: the statistics on textbook cases (Kolmogorov-Smirnov against the series
-// computed here, Fisher's tea-tasting table, the bootstrap of a known shift) and the command
-// end to end on small campaigns of studies/paper.toml (N = 48, blocks of 8, tolerances 1e-8):
-// another seed is "same" (exit 0), a much weaker controller "regressed" (exit 1), another box
-// is refused (exit 2).
+// computed here, Fisher's tea-tasting table, the bootstrap of a known shift, Wilcoxon's
+// signed-rank and the sign test against R / scipy, the paired bootstrap's power) and the
+// command end to end on small campaigns of studies/paper.toml (N = 48, blocks of 8,
+// tolerances 1e-8): another seed is "same" (exit 0), a much weaker controller "regressed"
+// (exit 1), another box is refused (exit 2); Lambda = 29 against 30 on the same samples is
+// paired and regressed, unpaired it is not seen, and a tolerance makes it equivalent; a shard
+// (an incomplete campaign) is refused, or flagged with --allow-incomplete.
 #include "report/compare.hpp"
 
 #pragma GCC diagnostic push
@@ -142,6 +145,99 @@ TEST(BootstrapQuantileShift, FindsAKnownShiftAndIsDeterministic) {
   EXPECT_GT(same[0].hi, 0.0);
 }
 
+TEST(SignTest, BinomialTails) {
+  // 9 worse, 1 better, 2 equal: 2 P(K <= 1), K ~ B(10, 1/2) = 2 * 11 / 1024 (scipy binomtest).
+  const SignTestResult r = sign_test({1, 2, 3, 4, 5, 6, 7, 8, 9, -1, 0, 0});
+  EXPECT_EQ(r.positive, 9);
+  EXPECT_EQ(r.negative, 1);
+  EXPECT_EQ(r.zero, 2);
+  EXPECT_NEAR(r.p, 22.0 / 1024.0, 1e-15);
+  std::vector<double> d(100, -1.0);
+  std::fill(d.begin(), d.begin() + 30, 1.0);
+  EXPECT_NEAR(sign_test(d).p, 7.85013964559367e-05, 1e-12); // scipy.stats.binomtest(30, 100)
+  EXPECT_EQ(sign_test({0, 0, std::nan("")}).p, 1.0);
+  EXPECT_EQ(sign_test({1, -1}).p, 1.0); // capped at 1
+}
+
+TEST(WilcoxonSignedRank, ExactOnRsDepressionData) {
+  // R's ?wilcox.test (Hollander & Wolfe): x - y of the depression scale, V = 40, two-sided
+  // p = 0.0390625 (= 2 * 10 / 512).
+  const std::vector<double> x = {1.83, 0.50, 1.62, 2.48, 1.68, 1.88, 1.55, 3.06, 1.30},
+                            y = {0.878, 0.647, 0.598, 2.05, 1.06, 1.29, 1.06, 3.14, 1.29};
+  std::vector<double> d;
+  for (size_t i = 0; i < x.size(); ++i)
+    d.push_back(x[i] - y[i]);
+  const WilcoxonResult r = wilcoxon_signed_rank(d);
+  EXPECT_TRUE(r.exact);
+  EXPECT_EQ(r.n, 9);
+  EXPECT_DOUBLE_EQ(r.w_plus, 40.0);
+  EXPECT_NEAR(r.p, 0.0390625, 1e-14);
+  for (double& v : d)
+    v = -v; // symmetric: the same p the other way round
+  EXPECT_NEAR(wilcoxon_signed_rank(d).p, 0.0390625, 1e-14);
+  EXPECT_DOUBLE_EQ(wilcoxon_signed_rank(d).w_plus, 5.0);
+  // Every sign pattern of n = 3 (ranks 1, 2, 3): P(W+ >= 6) = 1/8, two-sided 1/4.
+  EXPECT_NEAR(wilcoxon_signed_rank({1, 2, 3}).p, 0.25, 1e-15);
+  EXPECT_EQ(wilcoxon_signed_rank({0, 0}).p, 1.0);
+}
+
+TEST(WilcoxonSignedRank, NormalApproximationWithTiesMatchesScipy) {
+  // 57 differences, one zero (dropped), ties among |d|: scipy.stats.wilcoxon(d,
+  // zero_method="wilcox", correction=True, method="approx") gives p = 9.954437308874603e-10,
+  // and W+ = 1547.5 from scipy.stats.rankdata.
+  const std::vector<double> d = {1,  2,  2,  3,  -1, 4,  4,  4,  5,  -2, 6,  7,  0,  8,  -3, 9,  10, 10, 11,
+                                 12, -4, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, -5, 23, 24, 25, 26, 27, 28,
+                                 29, 30, 31, 32, 33, 34, 35, 36, -6, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46};
+  ASSERT_EQ(d.size(), 57u);
+  const WilcoxonResult r = wilcoxon_signed_rank(d);
+  EXPECT_FALSE(r.exact);
+  EXPECT_EQ(r.n, 56);
+  EXPECT_DOUBLE_EQ(r.w_plus, 1547.5);
+  EXPECT_NEAR(r.p, 9.954437308874603e-10, 1e-6 * 9.954437308874603e-10);
+}
+
+TEST(PairedBootstrap, SeesASmallShiftTheUnpairedOneCannot) {
+  // y = x + 0.01 per sample, spread 1: the pairs make the shift exact, the unpaired resampling
+  // drowns it in the spread of the median (se ~ 0.056 at n = 500).
+  const std::vector<double> x = normal_sample(500, 0.0, 31);
+  std::vector<double> y = x;
+  for (double& v : y)
+    v += 0.01;
+  const auto paired = paired_bootstrap_quantile_shift(x, y, {0.5, 0.9}, 0.95, 500, 1);
+  const auto unpaired = bootstrap_quantile_shift(x, y, {0.5, 0.9}, 0.95, 500, 1);
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_NEAR(paired[k].shift, 0.01, 1e-12);
+    EXPECT_NEAR(paired[k].lo, 0.01, 1e-12);
+    EXPECT_NEAR(paired[k].hi, 0.01, 1e-12);
+    EXPECT_LT(paired[k].se, 1e-12);
+    EXPECT_LT(unpaired[k].lo, 0.0);
+    EXPECT_GT(unpaired[k].hi, 0.02);
+    EXPECT_GT(unpaired[k].se, 0.02);
+  }
+  // Deterministic, and refusing samples of unequal length.
+  EXPECT_EQ(paired_bootstrap_quantile_shift(x, normal_sample(500, 0.0, 32), {0.5}, 0.95, 200, 4)[0].lo,
+            paired_bootstrap_quantile_shift(x, normal_sample(500, 0.0, 32), {0.5}, 0.95, 200, 4)[0].lo);
+  EXPECT_THROW(paired_bootstrap_quantile_shift(x, {1.0}, {0.5}, 0.95, 10, 1), std::invalid_argument);
+}
+
+TEST(Tolerance, ParsesRelativeAbsoluteAndRates) {
+  auto [name, t] = parse_tolerance("mu_required=2%");
+  EXPECT_EQ(name, "mu_required");
+  EXPECT_TRUE(t.relative);
+  EXPECT_DOUBLE_EQ(t.value, 0.02);
+  std::tie(name, t) = parse_tolerance("max_abs_e_x_h=0.001");
+  EXPECT_FALSE(t.relative);
+  EXPECT_DOUBLE_EQ(t.value, 0.001);
+  std::tie(name, t) = parse_tolerance("failure_rate=1%"); // percentage points of the rate
+  EXPECT_FALSE(t.relative);
+  EXPECT_DOUBLE_EQ(t.value, 0.01);
+  EXPECT_EQ(parse_tolerance("all=5%").first, "all");
+  EXPECT_EQ(parse_tolerance("alpha_margin=0").second.value, 0.0);
+  for (const char* bad : {"mu=2%", "mu_required", "mu_required=", "=2", "mu_required=-1", "mu_required=2x",
+                          "mu_required=nan", "mu_required=%"})
+    EXPECT_THROW(parse_tolerance(bad), UsageError) << bad;
+}
+
 // ---------------------------------------------------------------------------------------
 // End to end
 
@@ -156,8 +252,8 @@ protected:
     Args args{"campaign",  study_file("compare_" + name, text),
               "--samples", "48",
               "--threads", "2",
-              "--quiet",   "--out",
-              out};
+              "--quiet",   "--no-search",
+              "--out",     out};
     args.insert(args.end(), extra.begin(), extra.end());
     const Outcome o = run(args);
     EXPECT_TRUE(o.exit_code == 0 || o.exit_code == 1) << o.all();
@@ -177,16 +273,29 @@ TEST_F(CompareCli, AnotherSeedIsTheSame) {
   EXPECT_EQ(j["verdict"], "same");
   EXPECT_EQ(j["baseline"]["seed"], "20261213");
   EXPECT_EQ(j["candidate"]["seed"], "3");
-  EXPECT_EQ(j["metrics"].size(), 7u);
-  EXPECT_EQ(j["tests"], 9);
-  // A campaign against itself: D = 0 everywhere, every shift 0.
+  EXPECT_EQ(j["paired"], false);
+  EXPECT_EQ(j["metrics"].size(), 9u); // every headline of the report, nu and the alpha margin included
+  EXPECT_TRUE(j["metrics"].contains("nu_realized"));
+  EXPECT_TRUE(j["metrics"]["alpha_margin"].contains("ks"));
+  EXPECT_EQ(j["tests"], 11);
+  EXPECT_NE(o.out.find("max_abs_e_x_h [m]"), std::string::npos) << o.out; // units beside the shifts
+  // A campaign against itself: paired, every difference 0, p = 1, every shift 0.
   const Outcome self = run({"compare", a, a, "--json", json_path, "--bootstrap", "200"});
   EXPECT_EQ(self.exit_code, 0) << self.all();
   const auto s = nlohmann::json::parse(slurp(json_path));
+  EXPECT_EQ(s["paired"], true);
   for (const auto& [name, m] : s["metrics"].items()) {
+    EXPECT_EQ(m["test"]["p"], 1.0) << name;
+    EXPECT_EQ(m["sign_test"]["equal"], m["pairs"]) << name;
+    EXPECT_EQ(m["quantile_shifts"][0]["shift"], 0.0) << name;
+  }
+  // Unpaired on request: D = 0 everywhere.
+  EXPECT_EQ(run({"compare", a, a, "--json", json_path, "--bootstrap", "200", "--unpaired"}).exit_code, 0);
+  const auto u = nlohmann::json::parse(slurp(json_path));
+  EXPECT_EQ(u["paired"], false);
+  for (const auto& [name, m] : u["metrics"].items()) {
     EXPECT_EQ(m["ks"]["d"], 0.0) << name;
     EXPECT_EQ(m["ks"]["p"], 1.0) << name;
-    EXPECT_EQ(m["quantile_shifts"][0]["shift"], 0.0) << name;
   }
 }
 
@@ -212,6 +321,69 @@ TEST_F(CompareCli, AWeakerControllerRegresses) {
   const Outcome back = run({"compare", b, a});
   EXPECT_EQ(back.exit_code, 0) << back.all();
   EXPECT_NE(back.out.find("**Verdict: improved**"), std::string::npos) << back.all();
+}
+
+TEST_F(CompareCli, LambdaOneLessOnTheSameSamplesIsPairedAndRegressed) {
+  const std::string a = campaign("base", fast_paper_text());
+  const std::string b =
+      campaign("lambda29", with_key(fast_paper_text(), "controller", "Lambda", "[29, 29, 29]"));
+  const std::string json_path = path("cmp.json");
+  const Outcome o = run({"compare", a, b, "--json", json_path, "--bootstrap", "500"});
+  EXPECT_EQ(o.exit_code, 1) << o.all();
+  EXPECT_NE(o.out.find("**Paired**"), std::string::npos) << o.out;
+  const auto j = nlohmann::json::parse(slurp(json_path));
+  EXPECT_EQ(j["paired"], true);
+  EXPECT_EQ(j["verdict"], "regressed");
+  // Every pair of the hip's horizontal tracking error is worse: W+ = 48 * 49 / 2, exact
+  // p = 2 / 2^48, the sign test 2 / 2^48 too, and every paired bootstrap shift > 0.
+  const auto& ex = j["metrics"]["max_abs_e_x_h"];
+  EXPECT_EQ(ex["verdict"], "regressed");
+  EXPECT_EQ(ex["pairs"], 48);
+  EXPECT_EQ(ex["sign_test"]["worse"], 48);
+  EXPECT_TRUE(ex["test"]["exact"].get<bool>());
+  EXPECT_NEAR(ex["test"]["p"].get<double>(), std::ldexp(2.0, -48), 1e-25);
+  EXPECT_GT(ex["quantile_shifts"][0]["ci"][0].get<double>(), 0.0);
+  const double rel = ex["paired_differences"]["median_relative"].get<double>();
+  EXPECT_GT(rel, 0.005);
+  EXPECT_LT(rel, 0.1);
+  // The same files unpaired (as compare did before): the KS test cannot see it at N = 48.
+  const Outcome u = run({"compare", a, b, "--json", json_path, "--bootstrap", "500", "--unpaired"});
+  EXPECT_EQ(u.exit_code, 0) << u.all();
+  EXPECT_EQ(nlohmann::json::parse(slurp(json_path))["verdict"], "same");
+  // A margin of 20 % on every metric: the shift (a few %) is too small to matter, and shown so.
+  const Outcome t =
+      run({"compare", a, b, "--json", json_path, "--bootstrap", "500", "--tolerance", "all=20%"});
+  EXPECT_EQ(t.exit_code, 0) << t.all();
+  const auto jt = nlohmann::json::parse(slurp(json_path));
+  EXPECT_EQ(jt["verdict"], "same");
+  EXPECT_EQ(jt["metrics"]["max_abs_e_x_h"]["tolerance"]["equivalent"], true);
+  EXPECT_NE(t.out.find("equivalent"), std::string::npos) << t.out;
+  // A margin far below the shift: regressed again.
+  const double q50 = ex["quantile_shifts"][0]["shift"].get<double>();
+  const Outcome r = run({"compare", a, b, "--json", json_path, "--bootstrap", "500", "--tolerance",
+                         "max_abs_e_x_h=" + std::to_string(q50 / 10.0)});
+  EXPECT_EQ(r.exit_code, 1) << r.all();
+  EXPECT_EQ(nlohmann::json::parse(slurp(json_path))["metrics"]["max_abs_e_x_h"]["verdict"], "regressed");
+  EXPECT_EQ(run({"compare", a, b, "--tolerance", "mu=2%"}).exit_code, 2);
+}
+
+TEST_F(CompareCli, AnIncompleteCampaignIsRefusedOrFlagged) {
+  const std::string a = campaign("base", fast_paper_text());
+  const std::string half = campaign("half", fast_paper_text(), {"--shard", "0/2"});
+  const Outcome o = run({"compare", a, half});
+  EXPECT_EQ(o.exit_code, 2) << o.all();
+  EXPECT_NE(o.err.find("24 of 48 samples done"), std::string::npos) << o.all();
+  EXPECT_TRUE(o.out.empty()) << o.all();
+  const std::string json_path = path("cmp.json");
+  const Outcome f =
+      run({"compare", a, half, "--allow-incomplete", "--json", json_path, "--bootstrap", "200"});
+  EXPECT_EQ(f.exit_code, 0) << f.all();
+  EXPECT_NE(f.out.find("Warning: incomplete campaign"), std::string::npos) << f.out;
+  const auto j = nlohmann::json::parse(slurp(json_path));
+  EXPECT_EQ(j["paired"], true); // the done samples are the same samples
+  EXPECT_EQ(j["incomplete"].size(), 1u);
+  EXPECT_EQ(j["metrics"]["mu_required"]["pairs"], 24);
+  EXPECT_EQ(j["metrics"]["mu_required"]["test"]["p"], 1.0); // the shard computed them identically
 }
 
 TEST_F(CompareCli, RefusesAnotherBoxAndBadInput) {

@@ -1,6 +1,8 @@
-// bipedmc compare BASELINE CANDIDATE [--alpha A] [--bootstrap B] [--json FILE]: statistical
-// regression test between two campaigns of the same uncertainty box (src/report/compare.hpp),
-// printed as Markdown.  Exit status 0 same or improved, 1 regressed, 2 refused or bad input.
+// bipedmc compare BASELINE CANDIDATE [--alpha A] [--bootstrap B] [--tolerance NAME=VALUE[%]]...
+// [--allow-incomplete] [--unpaired] [--json FILE]: statistical regression test between two
+// campaigns of the same uncertainty box, paired when they share their samples
+// (src/report/compare.hpp), printed as Markdown.  Exit status 0 same or improved, 1 regressed,
+// 2 refused (another box, an incomplete campaign) or bad input.
 #include <iostream>
 #include <memory>
 
@@ -15,14 +17,24 @@ namespace {
 
 struct CompareArgs {
   std::string baseline, candidate, json;
+  std::vector<std::string> tolerances;
   CompareOptions options;
 };
 
-int run(const CompareArgs& args) {
+int run(CompareArgs args) {
   nlohmann::ordered_json comparison;
   try {
+    for (const std::string& spec : args.tolerances) {
+      const auto [name, t] = parse_tolerance(spec);
+      args.options.tolerances[name] = t;
+    }
+  } catch (const UsageError& e) {
+    std::cerr << "bipedmc: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  try {
     comparison = compare_campaigns(args.baseline, args.candidate, args.options);
-  } catch (const CampaignMismatch& e) {
+  } catch (const RefusalError& e) {
     std::cerr << "bipedmc: refusing to compare " << args.baseline << " and " << args.candidate << ": "
               << e.what() << "\n";
     return kExitBadInput;
@@ -57,6 +69,17 @@ std::function<int()> add_compare_command(CLI::App& app) {
   sub->add_option("--bootstrap", args->options.bootstrap,
                   "Bootstrap resamples of the quantile-shift intervals")
       ->check(CLI::Range(100, 1000000));
+  sub->add_option(
+         "--tolerance", args->tolerances,
+         "Equivalence margin NAME=VALUE (metric unit) or NAME=VALUE% (of the baseline quantile; for "
+         "failure_rate / mu_exceedance_rate: percentage points); NAME a headline metric, a rate or all; "
+         "repeatable")
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  sub->add_flag("--allow-incomplete", args->options.allow_incomplete,
+                "Compare a campaign with pending samples (flagged) instead of refusing");
+  sub->add_flag("--unpaired", args->options.unpaired,
+                "Use the unpaired tests (KS, Fisher) even when the campaigns share their samples");
   sub->add_option("--json", args->json, "Also write the comparison as JSON to FILE");
   return [args] { return run(*args); };
 }
