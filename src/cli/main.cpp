@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       {"compare", bipedmc::cli::add_compare_command(app)},
       {"tune", bipedmc::cli::add_tune_command(app)},
       {"design", bipedmc::cli::add_design_command(app)},
+      {"sensitivity", bipedmc::cli::add_sensitivity_command(app)},
       {"schema", bipedmc::cli::add_schema_command(app)},
   };
   try {
