@@ -50,7 +50,7 @@ void estimate(const std::vector<double>& f, long n, int d, const std::vector<lon
     double s = 0.0, t = 0.0;
     for (long j : rows) {
       const double fa = at(0, j), fb = at(1, j), fab = at(2 + i, j);
-      s += fb * (fab - fa);
+      s += (fb - mean) * (fab - fa); // centred: the same expectation, less variance
       t += (fa - fab) * (fa - fab);
     }
     first[i] = variance > 0.0 ? s / m / variance : std::numeric_limits<double>::quiet_NaN();

@@ -10,7 +10,11 @@
 // N (d + 2) rows of A, B and the d matrices A_B^(i): cost N (d + 2) evaluations.  Estimators
 // (Saltelli et al. 2010, Table 2, b and f):
 //   V    = variance of the 2N values f(A), f(B)
-//   S_i  = (1/N) sum_j f(B)_j (f(A_B^(i))_j - f(A)_j) / V          (Saltelli 2010)
+//   S_i  = (1/N) sum_j (f(B)_j - m) (f(A_B^(i))_j - f(A)_j) / V    (Saltelli 2010, centred)
+// with m the mean of the 2N values: subtracting m changes the estimate by m times the mean of
+// f(A_B^(i)) - f(A), whose expectation is 0, and removes the mean's contribution to the
+// estimator's variance (which dominates when the mean is large against the spread, as for
+// mu_required).
 //   ST_i = (1/2N) sum_j (f(A)_j - f(A_B^(i))_j)^2 / V               (Jansen 1999)
 // Confidence intervals: percentile bootstrap over the N rows (a row j carries f(A)_j, f(B)_j
 // and every f(A_B^(i))_j), as SALib's sobol.analyze.
