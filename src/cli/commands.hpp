@@ -58,6 +58,8 @@ std::function<int()> add_tune_command(CLI::App& app);
 std::function<int()> add_design_command(CLI::App& app);
 /// Adds `sensitivity`.
 std::function<int()> add_sensitivity_command(CLI::App& app);
+/// Adds `rare`.
+std::function<int()> add_rare_command(CLI::App& app);
 
 /// Adds `schema`.
 std::function<int()> add_schema_command(CLI::App& app);

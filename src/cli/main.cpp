@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
       {"tune", bipedmc::cli::add_tune_command(app)},
       {"design", bipedmc::cli::add_design_command(app)},
       {"sensitivity", bipedmc::cli::add_sensitivity_command(app)},
+      {"rare", bipedmc::cli::add_rare_command(app)},
       {"schema", bipedmc::cli::add_schema_command(app)},
   };
   try {

@@ -1,0 +1,159 @@
+// bipedmc rare STUDY --metric NAME --limit VALUE [--samples N] [--p0 P] [--seed S] [--threads K]
+// [--json FILE]: probability that a headline metric is worse than a limit over the study's
+// uncertainty box, by subset simulation (src/uq/subset_simulation.hpp) when it is too small for
+// plain Monte Carlo.
+//
+// The box's d active coordinates are uniform; subset simulation works on standard normals z,
+// mapped exactly by u = Phi(z) and then into the box as the campaign's sampler does (E u
+// one-sided, E (2u - 1) symmetric).  Y = the metric (negated for low-is-bad metrics); a sample
+// without a value (failed simulation) counts as failed (Y = +inf).  Each batch of candidate
+// points is evaluated on the parallel loop writing slot i: the same result on any thread count.
+// Exit status 0, 2 bad input, 3 output not written.
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include <boost/math/distributions/normal.hpp>
+#include <nlohmann/json.hpp>
+
+#include "campaign/sample_evaluation.hpp"
+#include "cli/commands.hpp"
+#include "exec/atomic_file.hpp"
+#include "exec/errors.hpp"
+#include "exec/parallel_for_samples.hpp"
+#include "exec/thread_count.hpp"
+#include "report/headline.hpp"
+#include "uq/sampling.hpp"
+#include "uq/subset_simulation.hpp"
+
+namespace bipedmc::cli {
+
+namespace {
+
+struct RareArgs {
+  std::string study, metric, json;
+  double limit = std::numeric_limits<double>::quiet_NaN();
+  uq::SubsetOptions options;
+  int threads = 0;
+};
+
+int run(const RareArgs& a) {
+  StudyConfig study;
+  if (!load_study_or_report(a.study, study)) return kExitBadInput;
+  try {
+    const Headline* h = nullptr;
+    for (const Headline& x : kHeadlines)
+      if (a.metric == x.name) h = &x;
+    if (!h) throw UsageError("--metric " + a.metric + ": not a headline metric");
+    if (!std::isfinite(a.limit)) throw UsageError("--limit must be a finite number");
+    const Sampler sampler(study.campaign.design, study.uncertainty, 1, study.campaign.seed);
+    const std::vector<int> active = sampler.active_coordinates();
+    const auto bounds = sampler.bounds();
+    const bool one_sided = study.uncertainty.side == BoundSide::kOneSided;
+    const int d = static_cast<int>(active.size());
+    if (d < 1)
+      throw UsageError("rare: the uncertainty box of " + a.study + " has no coordinate with a bound > 0");
+    const int threads = thread_count(a.threads, study.campaign.threads);
+    const boost::math::normal_distribution<double> normal;
+    const double sign = h->larger_is_worse ? 1.0 : -1.0;
+    long failed_sims = 0;
+    const uq::BatchEvaluate evaluate = [&](const std::vector<double>& z, std::vector<double>& y) {
+      const long m = static_cast<long>(z.size()) / d;
+      y.assign(static_cast<size_t>(m), 0.0);
+      std::vector<char> failed(static_cast<size_t>(m), 0);
+      parallel_for_samples(m, LoopSchedule{threads, 1}, [&](long i) {
+        std::array<double, kNumSampled> v{};
+        for (int j = 0; j < d; ++j) {
+          const auto c = static_cast<size_t>(active[static_cast<size_t>(j)]);
+          const double u = boost::math::cdf(normal, z[static_cast<size_t>(i * d + j)]);
+          v[c] = one_sided && active[static_cast<size_t>(j)] < kNumSampledParams
+                     ? bounds[c] * u
+                     : bounds[c] * (2.0 * u - 1.0);
+        }
+        std::string message;
+        const SampleMetrics s = evaluate_sample(study, v, message);
+        const double value =
+            headline_value(*h, &s.values[static_cast<size_t>(kMetrics[h->metric].offset)]) * sign;
+        const bool none = std::isnan(value);
+        failed[static_cast<size_t>(i)] = none;
+        y[static_cast<size_t>(i)] = none ? std::numeric_limits<double>::infinity() : value;
+      });
+      for (char f : failed)
+        failed_sims += f;
+    };
+    const auto start = std::chrono::steady_clock::now();
+    const uq::SubsetResult r = uq::subset_simulation(d, sign * a.limit, evaluate, a.options);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double mc = r.probability > 0.0 && r.cv > 0.0
+                          ? (1.0 - r.probability) / (r.probability * r.cv * r.cv)
+                          : std::numeric_limits<double>::infinity();
+    nlohmann::ordered_json j = {
+        {"study", study.source_path},
+        {"metric", h->name},
+        {"units", h->units},
+        {"event", std::string(h->name) + (h->larger_is_worse ? " >= " : " <= ") + std::to_string(a.limit)},
+        {"limit", a.limit},
+        {"d", d},
+        {"method", "subset simulation (Au & Beck 2001), modified Metropolis, standard normal -> Phi -> box"},
+        {"samples_per_level", a.options.n},
+        {"p0", a.options.p0},
+        {"seed", std::to_string(a.options.seed)},
+        {"probability", r.probability},
+        {"cv", r.cv},
+        {"converged", r.converged},
+        {"levels", r.levels},
+        {"evaluations", r.evaluations},
+        {"simulations_without_value", failed_sims},
+        {"thresholds", r.thresholds},
+        {"level_cv", r.level_cv},
+        {"acceptance", r.acceptance},
+        {"plain_mc_samples_for_same_cv", mc},
+        {"threads", threads},
+        {"wall_time_s", wall}};
+    std::ostringstream out;
+    out << "rare event      " << j["event"].get<std::string>() << " over the box of " << study.source_path
+        << " (d = " << d << ")\n"
+        << "probability     " << r.probability << " (CV " << r.cv
+        << (r.converged ? "" : ", NOT converged: a bound") << ")\nlevels          " << r.levels
+        << ", thresholds";
+    for (double t : r.thresholds)
+      out << " " << sign * t;
+    out << "\nsimulations     " << r.evaluations << " (" << a.options.n << " per level, p0 = " << a.options.p0
+        << "; " << failed_sims << " without a value, counted as failures), " << wall << " s on " << threads
+        << " threads\nplain MC        " << mc
+        << " samples for the same CV; with 0 failures in n it only bounds P < "
+        << "3/n (95 %)\n";
+    std::cout << out.str();
+    if (!a.json.empty()) write_text_file_atomically(a.json, j.dump(2) + "\n", true);
+    return kExitOk;
+  } catch (...) {
+    return report_error();
+  }
+}
+
+} // namespace
+
+std::function<int()> add_rare_command(CLI::App& app) {
+  auto args = std::make_shared<RareArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "rare", "Probability of a headline metric worse than a limit over the box, by subset simulation");
+  sub->add_option("study", args->study, "Study file (TOML)")->required();
+  sub->add_option("--metric", args->metric, "Headline metric (e.g. mu_required)")->required();
+  sub->add_option("--limit", args->limit,
+                  "Failure: the metric at or beyond this value (>= , or <= when low is bad)")
+      ->required();
+  sub->add_option("--samples,-n", args->options.n, "Samples per level (N p0 and 1/p0 integers)")
+      ->check(CLI::Range(10L, 10000000L));
+  sub->add_option("--p0", args->options.p0, "Conditional probability of each level")
+      ->check(CLI::Range(0.01, 0.5));
+  sub->add_option("--seed", args->options.seed, "Seed of the chains");
+  sub->add_option("--threads,-j", args->threads, "OpenMP threads (default: the study's, 0 = all cores)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--json", args->json, "Also write the result as JSON to FILE");
+  return [args] { return run(*args); };
+}
+
+} // namespace bipedmc::cli
