@@ -1,7 +1,9 @@
 // `bipedmc sensitivity` end to end on a tiny Saltelli design of studies/paper.toml (N = 8,
 // R = 2 Morris trajectories, tolerances 1e-6: 8 * 22 + 2 * 21 = 218 simulations): the file and
 // report are written, the cost is N (d + 2) with d = 20, the indices and every value are bit
-// for bit the same on 1 and 2 threads, an existing output is refused without --force.
+// for bit the same on 1 and 2 threads, an existing output is refused without --force; and
+// `bipedmc rare` (subset simulation, N = 20 per level) gives the same estimate on 1 and 2
+// threads with the stated cost.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-function" // helpers of the other campaign tests
 #include "campaign_test_util.hpp"
@@ -46,6 +48,28 @@ TEST_F(SensitivityCli, WritesTheIndicesIdenticallyOnAnyThreadCount) {
   const Outcome again = run({"sensitivity", study, "-n", "8", "--morris", "0", "-q", "--out", one});
   EXPECT_EQ(again.exit_code, 2) << again.all();
   EXPECT_EQ(read_datasets(one).at("sobol/values").bytes, da.at("sobol/values").bytes);
+}
+
+TEST_F(SensitivityCli, RareEventEstimateIsTheSameOnAnyThreadCount) {
+  const std::string study = study_file("rare_tiny", tiny_text());
+  const std::string one = path("one.json"), two = path("two.json");
+  // mu_required >= 0.27: about the 95 % quantile over the paper's box, two levels at p0 = 0.1.
+  const Args args{"rare", study, "--metric", "mu_required", "--limit", "0.27", "-n", "20", "--p0", "0.1"};
+  Args a1 = args, a2 = args;
+  a1.insert(a1.end(), {"-j", "1", "--json", one});
+  a2.insert(a2.end(), {"-j", "2", "--json", two});
+  const Outcome o1 = run(a1), o2 = run(a2);
+  ASSERT_EQ(o1.exit_code, 0) << o1.all();
+  ASSERT_EQ(o2.exit_code, 0) << o2.all();
+  const auto j1 = nlohmann::json::parse(slurp(one)), j2 = nlohmann::json::parse(slurp(two));
+  EXPECT_EQ(j1["probability"], j2["probability"]);
+  EXPECT_EQ(j1["cv"], j2["cv"]);
+  EXPECT_EQ(j1["thresholds"], j2["thresholds"]);
+  const long levels = j1["levels"].get<long>();
+  EXPECT_EQ(j1["evaluations"].get<long>(), 20 + (levels - 1) * 18);
+  EXPECT_GT(j1["probability"].get<double>(), 0.0);
+  EXPECT_LT(j1["probability"].get<double>(), 0.5);
+  EXPECT_EQ(run({"rare", study, "--metric", "mu", "--limit", "0.3"}).exit_code, 2);
 }
 
 } // namespace
