@@ -8,6 +8,7 @@
 
 #include "campaign/campaign_file.hpp"
 #include "cli/commands.hpp"
+#include "cli/integer_option.hpp"
 #include "exec/atomic_file.hpp"
 #include "report/compare.hpp"
 
@@ -66,9 +67,8 @@ std::function<int()> add_compare_command(CLI::App& app) {
   sub->add_option("--alpha", args->options.alpha,
                   "False-alarm rate of the verdict (Bonferroni over the tests)")
       ->check(CLI::Range(1e-12, 0.5));
-  sub->add_option("--bootstrap", args->options.bootstrap,
-                  "Bootstrap resamples of the quantile-shift intervals")
-      ->check(CLI::Range(100, 1000000));
+  add_integer_option(sub, "--bootstrap", args->options.bootstrap, decltype(args->options.bootstrap){100},
+                     decltype(args->options.bootstrap){1000000}, "Bootstrap resamples of the quantile-shift intervals");
   sub->add_option(
          "--tolerance", args->tolerances,
          "Equivalence margin NAME=VALUE (metric unit) or NAME=VALUE% (of the baseline quantile; for "

@@ -10,6 +10,7 @@
 // points is evaluated on the parallel loop writing slot i: the same result on any thread count.
 // Exit status 0, 2 bad input, 3 output not written.
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -21,6 +22,7 @@
 
 #include "campaign/sample_evaluation.hpp"
 #include "cli/commands.hpp"
+#include "cli/integer_option.hpp"
 #include "exec/atomic_file.hpp"
 #include "exec/errors.hpp"
 #include "exec/parallel_for_samples.hpp"
@@ -145,13 +147,14 @@ std::function<int()> add_rare_command(CLI::App& app) {
   sub->add_option("--limit", args->limit,
                   "Failure: the metric at or beyond this value (>= , or <= when low is bad)")
       ->required();
-  sub->add_option("--samples,-n", args->options.n, "Samples per level (N p0 and 1/p0 integers)")
-      ->check(CLI::Range(10L, 10000000L));
+  add_integer_option(sub, "--samples,-n", args->options.n, 10L, 10000000L,
+                     "Samples per level (N p0 and 1/p0 integers)");
   sub->add_option("--p0", args->options.p0, "Conditional probability of each level")
       ->check(CLI::Range(0.01, 0.5));
-  sub->add_option("--seed", args->options.seed, "Seed of the chains");
-  sub->add_option("--threads,-j", args->threads, "OpenMP threads (default: the study's, 0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+  add_integer_option(sub, "--seed", args->options.seed, std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max(),
+                     "Seed of the chains");
+  add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
+                     "OpenMP threads (default: the study's, 0 = all cores)");
   sub->add_option("--json", args->json, "Also write the result as JSON to FILE");
   return [args] { return run(*args); };
 }

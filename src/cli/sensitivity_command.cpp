@@ -25,6 +25,7 @@
 
 #include "campaign/sample_evaluation.hpp"
 #include "cli/commands.hpp"
+#include "cli/integer_option.hpp"
 #include "exec/atomic_file.hpp"
 #include "exec/errors.hpp"
 #include "exec/parallel_for_samples.hpp"
@@ -392,14 +393,13 @@ std::function<int()> add_sensitivity_command(CLI::App& app) {
       "sensitivity",
       "Sobol' indices (Saltelli design), Morris screening and PRCC of every headline metric over the box");
   sub->add_option("study", args->study, "Study file (TOML)")->required();
-  sub->add_option("--samples,-n", args->samples, "N of the Saltelli design (N (d + 2) simulations)")
-      ->check(CLI::Range(2L, 1L << 30));
-  sub->add_option("--morris", args->morris, "Morris trajectories R (R (d + 1) simulations; 0: no screening)")
-      ->check(CLI::Range(0, 100000));
-  sub->add_option("--bootstrap", args->bootstrap, "Bootstrap resamples of the index intervals")
-      ->check(CLI::Range(10, 100000));
-  sub->add_option("--threads,-j", args->threads, "OpenMP threads (default: the study's, 0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+  add_integer_option(sub, "--samples,-n", args->samples, 2L, 1L << 30,
+                     "N of the Saltelli design (N (d + 2) simulations)");
+  add_integer_option(sub, "--morris", args->morris, 0, 100000,
+                     "Morris trajectories R (R (d + 1) simulations; 0: no screening)");
+  add_integer_option(sub, "--bootstrap", args->bootstrap, 10, 100000, "Bootstrap resamples of the index intervals");
+  add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
+                     "OpenMP threads (default: the study's, 0 = all cores)");
   sub->add_option("--out,-o", args->out, "HDF5 output (default: <study stem>_sensitivity.h5)");
   sub->add_option("--report", args->report, "Markdown report (default: the output with .md)");
   sub->add_flag("--force", args->force, "Replace existing outputs");

@@ -37,7 +37,8 @@ json headline_json(const HeadlineSummary& m) {
                  {"value", num(e.value)},
                  {"ci", {num(e.lo), num(e.hi)}},
                  {"coverage", e.coverage},
-                 {"bounded", e.bounded}});
+                 {"bounded", e.bounded},
+                 {"one_sided", e.one_sided}});
   j["quantiles"] = q;
   return j;
 }
@@ -82,9 +83,10 @@ json search_json(const WorstCaseSearch& search) {
   return out;
 }
 
-/// A median or worst value of the friction summary: a number, or "nan" when there was no sample.
+/// A median or worst value of the friction summary: a number, "inf" (contact lost) or "nan"
+/// (no sample), as every other number of the report (json_number).
 json maybe(double v) {
-  return std::isnan(v) ? json("nan") : json(v);
+  return json_number(v);
 }
 
 json requirements_json(const RequirementResults& q) {
@@ -171,6 +173,7 @@ json report_json(const RobustnessReport& r) {
   report["friction"] = {
       {"distribution", fr.distribution},
       {"n", fr.n},
+      {"contact_lost", fr.contact_lost},
       {"mu_required_median", maybe(fr.mu_required_median)},
       {"mu_required_worst", maybe(fr.mu_required_worst)},
       {"mu_com_bound_median", maybe(fr.mu_com_bound_median)},

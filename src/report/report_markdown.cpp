@@ -1,5 +1,6 @@
 #include "report/report_markdown.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -10,7 +11,10 @@ namespace {
 
 /// A number with `precision` significant digits, "nan" / "inf" / "-inf" when not finite: the
 /// text of the JSON report's value (json_text of json_number).
+/// A number of the report: "inf" for +inf (a contact lost: the worst value), "n/a" where
+/// nothing could be computed (NaN), in every section alike.
 std::string fmt(double v, int precision = 4) {
+  if (std::isnan(v)) return "n/a";
   return json_text(json_number(v), precision);
 }
 
@@ -78,9 +82,20 @@ std::string report_markdown(const RobustnessReport& r) {
      << " % Clopper-Pearson interval [" << fmt(fr.lo) << ", " << fmt(fr.hi) << "]).  ";
   md << "Fraction needing mu > " << fmt(r.mu_limit) << ": " << fmt(mr.estimate) << " (" << mr.k << "/" << mr.n
      << ", interval [" << fmt(mr.lo) << ", " << fmt(mr.hi) << "]).\n\n";
-  md << "Probabilistic worst case: with confidence " << 1.0 - r.delta << ", a new parameter set exceeds a "
-     << "sampled worst case with probability at most " << fmt(r.epsilon) << " (n = " << r.worst_case_n << "; "
-     << r.valid_for_design << ").\n\n";
+  if (r.worst_case_n == r.done) {
+    md << "Probabilistic worst case: with confidence " << 1.0 - r.delta << ", a new parameter set exceeds a "
+       << "sampled worst case with probability at most " << fmt(r.epsilon) << " (n = " << r.worst_case_n << "; "
+       << r.valid_for_design << ").\n\n";
+  } else {
+    // Over the complete samples only: the statement is conditional on completing the DSP; the
+    // samples that did not are the failure rate above, not exceedances of a finite worst case.
+    md << "Probabilistic worst case, conditional on completing the DSP: with confidence " << 1.0 - r.delta
+       << ", a new parameter set that completes it exceeds a sampled worst case of the complete samples with "
+          "probability at most "
+       << fmt(r.epsilon) << " (n = " << r.worst_case_n << " complete of " << r.done << " done; the "
+       << r.done - r.worst_case_n << " that did not complete are counted by the failure rate above; "
+       << r.valid_for_design << ").\n\n";
+  }
 
   md << "## Headline metrics\n\n| metric | unit | worst | sample | q50 [CI] | q90 [CI] | q99 [CI] "
         "|\n|---|---|---|---|---|---|---|\n";
@@ -89,14 +104,21 @@ std::string report_markdown(const RobustnessReport& r) {
     const Headline& h = *m.headline;
     md << "| " << h.name << (h.larger_is_worse ? "" : " (low is bad)") << " | " << h.units << " | "
        << fmt(m.worst) << " | " << m.worst_sample.index;
-    for (const QuantileRow& q : m.quantiles)
-      md << " | " << fmt(q.value) << " [" << fmt(q.lo, 3) << ", " << fmt(q.hi, 3) << "]"
-         << (q.bounded ? "" : "*");
+    for (const QuantileRow& q : m.quantiles) {
+      md << " | " << fmt(q.value);
+      if (q.one_sided == "lower")
+        md << " [>= " << fmt(q.lo, 3) << "]+";
+      else if (q.one_sided == "upper")
+        md << " [<= " << fmt(q.hi, 3) << "]+";
+      else
+        md << " [" << fmt(q.lo, 3) << ", " << fmt(q.hi, 3) << "]" << (q.bounded ? "" : "*");
+    }
     md << " |\n";
   }
   md << "\nQuantiles of the bad tail (for \"low is bad\" metrics the 50/10/1 % quantiles); intervals are "
         "distribution-free"
-        " order-statistic intervals at 95 %; * marks an interval that N cannot make reach that level.\n\n";
+        " order-statistic intervals at 95 %; + marks the one-sided bound N supports where it cannot give a "
+        "two-sided interval at that level (q99 needs N >= ~300), * an interval that reaches neither.\n\n";
 
   md << "## Lyapunov conditions (20)-(21) along the trajectories\n\n";
   const LyapunovSummary& ly = r.lyapunov;
@@ -119,14 +141,17 @@ std::string report_markdown(const RobustnessReport& r) {
   const FrictionSummary& fs = r.friction;
   md << "## Friction\n\n";
   md << "- torque distribution: " << fs.distribution << "\n";
-  md << "- required mu: median " << fmt(fs.mu_required_median) << ", worst " << fmt(fs.mu_required_worst)
-     << "\n";
+  md << "- required mu: median " << fmt(fs.mu_required_median) << ", worst " << fmt(fs.mu_required_worst);
+  if (fs.contact_lost > 0)
+    md << " (" << fs.contact_lost << " of " << fs.n << " complete samples lost contact: mu = inf, as in the headline)";
+  md << "\n";
   md << "- centre-of-mass lower bound |F_x|/F_y of the total ground force (no split between the feet needs "
         "less): median "
      << fmt(fs.mu_com_bound_median) << ", worst " << fmt(fs.mu_com_bound_worst) << "\n";
   md << "- required mu above that bound, per sample: median +" << fmt(100.0 * fs.excess_median, 3)
      << " %, worst +" << fmt(100.0 * fs.excess_worst, 3)
-     << " % (distribution = \"friction_optimal\" plans the split to meet it)\n\n";
+     << " % (distribution = \"friction_optimal\" plans the split to meet it"
+     << (fs.contact_lost > 0 ? "; samples that lost contact have no ratio" : "") << ")\n\n";
 
   md << "## Sensitivity (partial rank correlation, top 5 per metric)\n\n| metric | most influential "
         "parameters (PRCC) |\n|---|---|\n";

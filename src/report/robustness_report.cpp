@@ -1,5 +1,7 @@
 #include "report/robustness_report.hpp"
 
+#include <boost/math/distributions/binomial.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -33,6 +35,36 @@ double min_over(const CampaignData& d, Metric m, long i) {
   return v;
 }
 
+/// The one-sided order-statistic bound N supports when the two-sided interval cannot reach
+/// `level`: with B ~ Binomial(n, p), P(X_(l) <= q_p) = P(B >= l) and P(q_p <= X_(u)) =
+/// P(B <= u - 1).  An upper quantile (p >= 1/2) gets the largest l with P(B >= l) >= level
+/// (q_p >= X_(l)); a lower one the smallest u with P(B <= u - 1) >= level (q_p <= X_(u)).
+/// Instead of an interval widened to [X_(1), X_(n)], whose far end says nothing at the level.
+void one_sided_bound(const std::vector<double>& sorted, double level, QuantileRow& row) {
+  const auto n = static_cast<long>(sorted.size());
+  const boost::math::binomial_distribution<double> B(static_cast<double>(n), row.p);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (row.p >= 0.5) {
+    for (long l = n; l >= 1; --l) {
+      const double coverage = boost::math::cdf(boost::math::complement(B, static_cast<double>(l - 1)));
+      if (coverage >= level) {
+        row.lo = sorted[static_cast<size_t>(l - 1)], row.hi = kInf, row.coverage = coverage;
+        row.one_sided = "lower";
+        return;
+      }
+    }
+  } else {
+    for (long u = 1; u <= n; ++u) {
+      const double coverage = boost::math::cdf(B, static_cast<double>(u - 1));
+      if (coverage >= level) {
+        row.lo = -kInf, row.hi = sorted[static_cast<size_t>(u - 1)], row.coverage = coverage;
+        row.one_sided = "upper";
+        return;
+      }
+    }
+  }
+}
+
 HeadlineSummary headline_summary(const CampaignData& d, const Headline& h, double level) {
   HeadlineSummary out;
   out.headline = &h;
@@ -53,7 +85,8 @@ HeadlineSummary headline_summary(const CampaignData& d, const Headline& h, doubl
   for (double p : {0.5, 0.9, 0.99}) {
     const double pq = h.larger_is_worse ? p : 1.0 - p;
     const stats::QuantileEstimate e = stats::quantile_with_ci(sorted, pq, level);
-    out.quantiles.push_back({pq, e.value, e.lo, e.hi, e.coverage, e.bounded});
+    out.quantiles.push_back({pq, e.value, e.lo, e.hi, e.coverage, e.bounded, ""});
+    if (!e.bounded) one_sided_bound(sorted, level, out.quantiles.back());
   }
   return out;
 }
@@ -159,12 +192,15 @@ double worst(const std::vector<double>& v) {
 FrictionSummary friction(const CampaignData& d) {
   FrictionSummary out;
   std::vector<double> mu, bound, excess;
+  // One treatment of infinite values across the report: mu = +inf (contact lost) is a value,
+  // the worst one, as in the headline table; only a ratio of it is undefined.
   for (long i : d.complete) {
     const double m = d.at(kMuRequired, i), b = d.at(kMuComBound, i);
-    if (!std::isfinite(m) || !std::isfinite(b)) continue;
+    if (std::isnan(m) || std::isnan(b)) continue;
     mu.push_back(m);
     bound.push_back(b);
-    if (b > 0.0) excess.push_back(m / b - 1.0);
+    out.contact_lost += std::isinf(m);
+    if (std::isfinite(m) && std::isfinite(b) && b > 0.0) excess.push_back(m / b - 1.0);
   }
   out.distribution = to_string(d.study.controller.distribution);
   out.n = mu.size();

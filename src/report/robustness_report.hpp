@@ -44,6 +44,10 @@ struct SampleRef {
 struct QuantileRow {
   double p = 0.0, value = 0.0, lo = 0.0, hi = 0.0, coverage = 0.0;
   bool bounded = false;
+  /// When N cannot give a two-sided interval at the level (q99 with N < ~300): the one-sided
+  /// bound it supports, "lower" (q_p >= lo, hi = +inf) or "upper" (q_p <= hi, lo = -inf),
+  /// with its coverage; "" for a two-sided interval (or none reaching the level either).
+  std::string one_sided;
 };
 
 /// A headline metric over the complete samples with a value (NaN values dropped).
@@ -77,8 +81,11 @@ struct LyapunovSummary {
 /// The required friction against the centre-of-mass bound.
 struct FrictionSummary {
   std::string distribution;
-  size_t n = 0; ///< complete samples with finite mu_required and mu_com_bound
-  /// Medians and worst values; NaN when there is no sample.
+  size_t n = 0;            ///< complete samples (mu_required +inf where contact was lost)
+  size_t contact_lost = 0; ///< of them, with mu_required = +inf (a normal force <= 0)
+  /// Medians and worst values over the n samples, +inf counted as the worst value (the
+  /// headline's convention); NaN when there is no sample.  The excess is over the samples
+  /// with a finite mu_required and a positive mu_com_bound.
   double mu_required_median = 0.0, mu_required_worst = 0.0;
   double mu_com_bound_median = 0.0, mu_com_bound_worst = 0.0;
   double excess_median = 0.0, excess_worst = 0.0; ///< mu_required / mu_com_bound - 1
