@@ -20,6 +20,7 @@ const char* name(Stepper s) {
   case Stepper::kFehlberg78: return "fehlberg78";
   case Stepper::kRosenbrock4: return "rosenbrock4";
   case Stepper::kRk4: return "rk4";
+  case Stepper::kRadau5: return "radau5";
   }
   return "unknown";
 }
@@ -64,6 +65,7 @@ double nominal_order(Stepper s) {
   case Stepper::kFehlberg78: return 8.0;
   case Stepper::kRosenbrock4: return 4.0;
   case Stepper::kRk4: return 4.0;
+  case Stepper::kRadau5: return 5.0;
   }
   return 0.0;
 }

@@ -1,6 +1,6 @@
 // Generic integration driver: x' = f(x, t) from t = 0 on a uniform output grid, with one of
-// five Boost.Odeint steppers.  Knows nothing of the biped: the closed loop is one system, its
-// recording one observer (src/sim/biped_recorder.hpp).
+// five Boost.Odeint steppers or the project's Radau IIA-5 (sim/radau5.hpp).  Knows nothing of the biped: the
+// closed loop is one system, its recording one observer (src/sim/biped_recorder.hpp).
 #pragma once
 
 #include <algorithm>
@@ -9,10 +9,13 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 
 #include <boost/numeric/odeint.hpp>
+
+#include "sim/radau5.hpp"
 
 namespace bipedmc::ode {
 
@@ -23,6 +26,7 @@ enum class Stepper {
   kFehlberg78,  ///< Fehlberg 7(8), error-controlled, steps shortened to land on the grid
   kRosenbrock4, ///< Rosenbrock 4 (stiff, corrected coefficients), finite-difference Jacobian, dense output
   kRk4,         ///< classical Runge-Kutta 4, fixed step
+  kRadau5,      ///< Radau IIA order 5 (stiffly accurate, implicit; sim/radau5.hpp), dense output
 };
 
 /// Settings of the stepper and of the step checks.
@@ -260,6 +264,19 @@ void integrate_rosenbrock4(System&& system, const State& x0, const StepperSettin
                           in);
 }
 
+/// Radau IIA-5 (sim/radau5.hpp) on x' = f(x, t); `counters` (optional) receives its Newton
+/// and Jacobian counts.
+template <class State, class System, class Observer>
+void integrate_radau5(System&& system, const State& x0, const StepperSettings& settings, const Grid& grid,
+                      Observer&& observer, Stats& stats, Radau5Counters* counters = nullptr) {
+  if (grid.n < 1) return;
+  detail::CountedSystem<State, std::remove_reference_t<System>> counted{system, stats};
+  detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, stats, observer};
+  radau5::integrate<static_cast<int>(std::tuple_size<State>::value)>(
+      counted, x0, settings.abs_tol, settings.rel_tol, in,
+      [](const std::string& what, double t) { detail::fail(what, t); }, counters);
+}
+
 /// Integrates x' = f(x, t) from x0 at t = 0 and calls observer(x, t, row) at every grid time
 /// t = row * grid.dt, row = 0 .. grid.n - 1, in order, with t exactly the grid time.
 ///   * State: a fixed-size container of double (std::array<double, N>).
@@ -298,6 +315,7 @@ void integrate_on_grid(System&& system, const State& x0, const StepperSettings& 
           odeint::make_controlled(atol, rtol, odeint::runge_kutta_fehlberg78<State>()), counted, x0, in);
       return;
     case Stepper::kRosenbrock4: integrate_rosenbrock4(system, x0, settings, grid, observer, stats); return;
+    case Stepper::kRadau5: integrate_radau5(system, x0, settings, grid, observer, stats); return;
     }
 #pragma GCC diagnostic pop
   } catch (const odeint::odeint_error& e) {

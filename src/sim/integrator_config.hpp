@@ -9,12 +9,14 @@
 namespace bipedmc {
 
 /// Values of integrator.stepper.
-inline constexpr Names<5> kStepperNames = {"dopri5", "cash_karp", "fehlberg78", "rosenbrock4", "rk4"};
+inline constexpr Names<6> kStepperNames = {"dopri5",      "cash_karp", "fehlberg78",
+                                           "rosenbrock4", "rk4",       "radau5"};
 
 /// Odeint stepper and tolerances.
 struct IntegratorConfig {
   /// "dopri5" (Dormand-Prince 5(4), dense output), "cash_karp" (5(4)), "fehlberg78" (7(8)),
-  /// "rosenbrock4" (stiff, dense output, finite-difference Jacobian), "rk4" (fixed step dt_fixed)
+  /// "rosenbrock4" (stiff, dense output, finite-difference Jacobian), "rk4" (fixed step dt_fixed),
+  /// "radau5" (Radau IIA order 5, stiffly accurate, dense output; src/sim/radau5.md)
   std::string stepper = "dopri5";
   /// Default dopri5 at 1e-7: the cheapest choice of the work-precision study that keeps max|e|
   /// to 1e-6 relative and mu to 1e-5 absolute (results/work_precision.md).
@@ -37,10 +39,10 @@ inline double output_row_count(double duration, const IntegratorConfig& c) {
 
 /// [integrator] of a study file.
 template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
-  a.choice(
-      "stepper", c.stepper, kStepperNames,
-      {"",
-       "odeint stepper: dopri5, cash_karp (5(4)), fehlberg78 (7(8)), rosenbrock4 (stiff), rk4 (fixed step)"});
+  a.choice("stepper", c.stepper, kStepperNames,
+           {"", "stepper: dopri5, cash_karp (5(4)), fehlberg78 (7(8)), rosenbrock4 (stiff), rk4 (fixed step) "
+                "of odeint; "
+                "radau5 (Radau IIA-5, stiffly accurate)"});
   a.field("abs_tol", c.abs_tol,
           {"1", "absolute tolerance of the error-controlled stepper", range::kPositive});
   a.field("rel_tol", c.rel_tol, {"1", "relative tolerance", range::kPositive});

@@ -53,6 +53,7 @@ ode::Stepper stepper_of(const std::string& name) {
   if (name == "fehlberg78") return ode::Stepper::kFehlberg78;
   if (name == "rosenbrock4") return ode::Stepper::kRosenbrock4;
   if (name == "rk4") return ode::Stepper::kRk4;
+  if (name == "radau5") return ode::Stepper::kRadau5;
   throw std::invalid_argument("unknown stepper '" + name + "'");
 }
 

@@ -10,3 +10,14 @@ target_compile_definitions(bipedmc_bench PRIVATE BIPEDMC_SOURCE_DIR="${PROJECT_S
 # Google Benchmark 1.7 (Debian 12 has 1.7.1); 1.8 also accepts "0.01s".
 add_test(NAME bench_smoke COMMAND bipedmc_bench --benchmark_min_time=0.01)
 set_tests_properties(bench_smoke PROPERTIES TIMEOUT 600)
+
+# The maintained library on the same closed loop (results/performance.md, "The library
+# first"): SUNDIALS' CVODE and ARKODE against the project's steppers.  A measurement tool,
+# built with the suite, never run by ctest.  Debian's libsundials-dev.
+find_package(SUNDIALS CONFIG)
+if(SUNDIALS_FOUND)
+  add_executable(bipedmc_sundials_compare sundials_compare.cpp)
+  target_link_libraries(bipedmc_sundials_compare PRIVATE bipedmc_core SUNDIALS::cvode_shared SUNDIALS::arkode_shared
+                        SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
+  target_compile_definitions(bipedmc_sundials_compare PRIVATE BIPEDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
