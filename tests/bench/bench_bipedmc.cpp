@@ -1,7 +1,8 @@
 // Google Benchmark suite of bipedmc (results/performance.md, "Benchmarks"):
 //  * the model at one DSP state: D and H + G, the reduced dynamics (B, C), lambda;
 //  * one closed-loop right-hand side (plant + controller) and the controller alone;
-//  * one closed-loop sample with its metrics (nominal and paper case, a campaign sample);
+//  * one closed-loop sample with its metrics (nominal and paper case, a campaign sample),
+//    also with Radau IIA-5 (BM_SampleStepper) for the ratio against dopri5 in the same run;
 //  * campaign throughput (paper study, 64 samples, HDF5 included) with 1 and 2 threads;
 //  * the HDF5 cost per sample of CampaignFile::write_samples.
 //
@@ -261,6 +262,31 @@ BENCHMARK_CAPTURE(BM_Sample, nominal, "nominal")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Sample, paper, "paper")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Sample, paper_friction_optimal, "paper_friction_optimal")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Sample, paper_min_actuator_torque, "paper_min_actuator_torque")
+    ->Unit(benchmark::kMillisecond);
+
+/// The same sample with another stepper and tolerance (abs = rel): the paper case with
+/// Radau IIA-5 against dopri5 at the study's 1e-7 (BM_Sample/paper) in the same run; the
+/// ratio of the two medians is what results/performance.md reports.
+void BM_SampleStepper(benchmark::State& state, const char* name, const char* stepper, double tol) {
+  StudyConfig s = study(name);
+  s.integrator.stepper = stepper;
+  s.integrator.abs_tol = s.integrator.rel_tol = tol;
+  SimulationResult r;
+  SampleMetrics m;
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    r = simulate(s);
+    compute_metrics(r, m);
+    benchmark::DoNotOptimize(m);
+  }
+  allocs.report(state);
+  report_sample(state, r);
+}
+BENCHMARK_CAPTURE(BM_SampleStepper, paper_radau5_1e7, "paper", "radau5", 1e-7)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleStepper, paper_radau5_1e9, "paper", "radau5", 1e-9)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleStepper, paper_radau5_1e11, "paper", "radau5", 1e-11)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleStepper, nominal_radau5_1e7, "nominal", "radau5", 1e-7)
     ->Unit(benchmark::kMillisecond);
 
 /// make_setup alone (the models and the design of alpha from (21)), paper case.
