@@ -306,7 +306,7 @@ int main(int argc, char** argv) {
   std::printf("%s, %d output rows; reference dopri5 1e-12: %ld steps, %ld rhs\n", path.c_str(), p.grid.n,
               ref.steps, ref.rhs);
   std::printf("time is the median of %d runs relative to dopri5 1e-7 in the same run\n\n", reps);
-  std::printf("| method | tol | steps | rhs | time / dopri5 1e-7 | err max|e| (rel) | err x (rel) |\n");
+  std::printf("| method | tol | steps | rhs | time / dopri5 1e-7 | err max\\|e\\| (rel) | err x (rel) |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|\n");
   struct Method {
     const char* name;
