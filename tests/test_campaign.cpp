@@ -497,11 +497,12 @@ INSTANTIATE_TEST_SUITE_P(
                       BadStudy{"unknown_side", "uncertainty", "side", "\"both\"", "uncertainty.side"}),
     [](const ::testing::TestParamInfo<BadStudy>& info) { return std::string(info.param.name); });
 
-TEST_F(CampaignTest, UnwritableOutputExitsThree) {
+TEST_F(CampaignTest, AnOutputInAMissingDirectoryIsRefusedBeforeAnyWork) {
   const std::string out = path("no/such/dir/c.h5");
   const Outcome o = run({"campaign", paper_study(), "--samples", "8", "--quiet", "--out", out});
-  EXPECT_EQ(o.exit_code, 3) << o.all();
+  EXPECT_EQ(o.exit_code, 2) << o.all();
   EXPECT_NE(o.err.find(out), std::string::npos) << o.all();
+  EXPECT_NE(o.err.find("does not exist"), std::string::npos) << o.all();
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -767,7 +768,7 @@ TEST_F(CampaignTest, ReportOfACampaignWithoutCompleteTrajectoryStatesThatNothing
   const Outcome r = run({"report", out, "--no-search"});
   ASSERT_EQ(r.exit_code, 0) << r.all();
   EXPECT_NE(r.out.find("0 complete trajectories"), std::string::npos) << r.all();
-  EXPECT_NE(r.out.find("Fraction needing mu > 0.4: nan (0/0"), std::string::npos) << r.all();
+  EXPECT_NE(r.out.find("Fraction needing mu > 0.4: n/a (0/0"), std::string::npos) << r.all();
   EXPECT_NE(r.out.find("worst realized nu: none"), std::string::npos) << r.all();
   EXPECT_TRUE(fs::exists(path("all_fail.report.json")));
   EXPECT_TRUE(fs::exists(path("all_fail.report.md")));

@@ -365,11 +365,11 @@ TEST_F(DesignCli, RefusalExitsTwoWithTheReasonAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-TEST_F(DesignCli, UnwritableOutputExitsThree) {
+TEST_F(DesignCli, AnOutputInAMissingDirectoryIsRefusedBeforeAnyWork) {
   const std::string study = write("paper_small.toml", paper_text() + kSmallDesign);
   const CliRun r = run("design " + study + " --output " + (dir_ / "no" / "such" / "dir.toml").string());
-  EXPECT_EQ(r.status, 3) << r.output;
-  EXPECT_NE(r.output.find("cannot write"), std::string::npos) << r.output;
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
 }
 
 } // namespace

@@ -298,13 +298,15 @@ Outcome run_limited(const Args& args, rlim_t bytes, const fs::path& log_stem) {
 }
 
 TEST_F(DiskFull, AnOutputGridThatCannotBeAllocatedEndsInOneLineNotAnAbort) {
-  // dt_output = 1e-9 over 0.1 s: 1e8 rows.  Refused by the row bound (2); with the bound
-  // raised, the allocation fails under a 1.5 GB address space: an output failure (3), one line,
-  // never std::terminate (134).
-  const std::string base = with_key(nominal_text(), "integrator", "dt_output", "1e-9");
-  const std::string refused = study_file("dt_refused", base);
+  // dt_output = 1e-8 over 0.1 s: 10^7 + 1 rows.  Refused by the default row bound 10^6 (2);
+  // with the bound raised to its largest allowed value (10^7 rows at 2e-8 s: 5·10^6 + 1 rows,
+  // about 2.4 GB of series), the allocation fails under a 1.5 GB address space: an output
+  // failure (3), one line, never std::terminate (134).
+  const std::string refused =
+      study_file("dt_refused", with_key(nominal_text(), "integrator", "dt_output", "1e-8"));
   const std::string raised =
-      study_file("dt_raised", with_key(base, "integrator", "max_output_rows", "1000000000"));
+      study_file("dt_raised", with_key(with_key(nominal_text(), "integrator", "dt_output", "2e-8"),
+                                       "integrator", "max_output_rows", "10000000"));
   const rlim_t limit = rlim_t{1500} << 20;
   for (const auto& [study, expected] : {std::pair{refused, 2}, std::pair{raised, 3}}) {
     SCOPED_TRACE(study);

@@ -86,10 +86,12 @@ TEST_F(ErrorsCli, ASampleCountTheDesignCannotDrawIsBadInputNamingTheStudy) {
   EXPECT_FALSE(std::filesystem::exists(out("c.h5")));
 }
 
-TEST_F(ErrorsCli, AnOutputThatCannotBeWrittenIsThree) {
+TEST_F(ErrorsCli, AnOutputInAMissingDirectoryIsARefusalBeforeAnyWork) {
+  // Checked before the simulation runs (cli/output_path.hpp): a refusal, 2, not a write failure.
   const test::CliRun s = test::run("simulate " + study("regression.toml") + " --out " + out("no/dir/s.h5"));
-  EXPECT_EQ(s.status, kExitIoError) << s.output;
-  EXPECT_NE(s.output.find("bipedmc: cannot write " + out("no/dir/s.h5") + ": No such file or directory"),
+  EXPECT_EQ(s.status, kExitBadInput) << s.output;
+  EXPECT_NE(s.output.find("bipedmc: --out " + out("no/dir/s.h5") + ": directory " + out("no/dir") +
+                          " does not exist"),
             std::string::npos)
       << s.output;
   EXPECT_FALSE(std::filesystem::exists(out("no")));

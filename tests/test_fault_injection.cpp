@@ -262,6 +262,9 @@ TEST_F(FaultInjection, DesignRerunWritesTheUninterruptedStudyAfterAnySignalAtAny
     SCOPED_TRACE(std::string(signal_name(sig)) + " after " + std::to_string(delay) + " s of " +
                  std::to_string(duration) + " s");
     fs::remove(out);
+    for (const std::string& t :
+         test::temporaries_beside(out)) // a SIGKILL may leave one: nothing can remove it
+      fs::remove(fs::path(out).parent_path() / t);
     const Outcome o = strike(args, sig, delay);
     if (o.term_signal == 0) {
       EXPECT_TRUE(o.exit_code == 0 || o.exit_code == 128 + sig) << o.all();

@@ -157,13 +157,14 @@ TEST_F(HardeningCli, StudyValuesOutsideTheirPlausibleRangeOrOverflowingAreRefuse
     const char* key;
     const char* reason;
   };
-  for (const Case& c : {Case{"[integrator]\nmax_steps = 99999999999999999999\n", "integrator.max_steps", "64-bit"},
-                        Case{"[integrator]\nmax_steps = 9223372036854775807\n", "integrator.max_steps", "in [1, 1e+12]"},
-                        Case{"[campaign]\nseed = -5\n", "campaign.seed", ">= 0"},
-                        Case{"[controller]\nsigma = [1e200, 5, 20]\n", "controller.sigma", "[0, 10000]"},
-                        Case{"[controller]\nLambda = [1e300, 30, 30]\n", "controller.Lambda", "(0, 1000]"},
-                        Case{"[robot]\nm = [1e300, 5, 14, 5, 2]\n", "robot.m", "[0.001, 1000]"},
-                        Case{"[controller]\nswitching = \"sign\"\n", "controller.switching", "rk4"}}) {
+  for (const Case& c :
+       {Case{"[integrator]\nmax_steps = 99999999999999999999\n", "integrator.max_steps", "64-bit"},
+        Case{"[integrator]\nmax_steps = 9223372036854775807\n", "integrator.max_steps", "in [1, 1e+12]"},
+        Case{"[campaign]\nseed = -5\n", "campaign.seed", ">= 0"},
+        Case{"[controller]\nsigma = [1e200, 5, 20]\n", "controller.sigma", "[0, 10000]"},
+        Case{"[controller]\nLambda = [1e300, 30, 30]\n", "controller.Lambda", "(0, 1000]"},
+        Case{"[robot]\nm = [1e300, 5, 14, 5, 2]\n", "robot.m", "[0.001, 1000]"},
+        Case{"[controller]\nswitching = \"sign\"\n", "controller.switching", "rk4"}}) {
     const std::string path = write("bad.toml", c.text);
     const CliRun r = run("simulate " + path + " --out " + (dir_ / "s.h5").string());
     expect_one_line_refusal(r, {path, c.key, c.reason});
@@ -173,7 +174,8 @@ TEST_F(HardeningCli, StudyValuesOutsideTheirPlausibleRangeOrOverflowingAreRefuse
   const std::string seed = write("seed.toml", "[campaign]\nseed = 9223372036854775807\n");
   EXPECT_NO_THROW(load_study(seed));
   // sign switching with the fixed-step stepper is allowed.
-  const std::string sign = write("sign.toml", "[controller]\nswitching = \"sign\"\n[integrator]\nstepper = \"rk4\"\n");
+  const std::string sign =
+      write("sign.toml", "[controller]\nswitching = \"sign\"\n[integrator]\nstepper = \"rk4\"\n");
   EXPECT_NO_THROW(load_study(sign));
 }
 
@@ -193,9 +195,9 @@ TEST_F(HardeningCli, OutputPathsAreCheckedBeforeAnyWork) {
   const std::string existing = write("existing.toml", "precious");
   expect_one_line_refusal(run("design " + paper + " --output " + existing), {existing, "--force"});
   expect_one_line_refusal(run("design " + paper + " --json " + existing), {existing, "--force"});
-  expect_one_line_refusal(
-      run("tune " + study_path("paper_tune") + " --out " + (dir_ / "t.h5").string() + " --write-study " + existing),
-      {existing, "--force"});
+  expect_one_line_refusal(run("tune " + study_path("paper_tune") + " --out " + (dir_ / "t.h5").string() +
+                              " --write-study " + existing),
+                          {existing, "--force"});
   EXPECT_EQ(test::slurp(existing), "precious");
   EXPECT_FALSE(fs::exists(dir_ / "t.h5"));
 }

@@ -1,19 +1,19 @@
 // bipedmc campaign STUDY [--samples N] [--threads K] [--seed S] [--out FILE] [--resume] [--force] [--shard
 // k/K] [--no-search]: the samples, then (once every sample is done) the worst-case search phase.
-#include <limits>
 #include <charconv>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 
+#include "campaign/campaign_data.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
 #include "campaign/campaign_size.hpp"
 #include "campaign/mpi_campaign.hpp"
-#include "campaign/campaign_data.hpp"
 #include "cli/commands.hpp"
-#include "cli/output_path.hpp"
 #include "cli/integer_option.hpp"
+#include "cli/output_path.hpp"
 #include "io/study_file.hpp"
 #include "requirements/requirements.hpp"
 
@@ -68,9 +68,10 @@ void print_boundary_layer_exits(const std::string& path) {
       left += any;
     }
     if (left > 0) {
-      std::cout << "boundary layer  " << left << " of " << d.complete.size()
-                << " complete samples left |s_i| <= epsilon_i after first entering it (metric s_outside_fraction); "
-                   "the tracking bound 2 epsilon/(e Lambda) does not cover them\n";
+      std::cout
+          << "boundary layer  " << left << " of " << d.complete.size()
+          << " complete samples left |s_i| <= epsilon_i after first entering it (metric s_outside_fraction); "
+             "the tracking bound 2 epsilon/(e Lambda) does not cover them\n";
     }
   } catch (const std::exception&) {
     // a diagnostic line only: the campaign's result and status do not depend on it
@@ -173,7 +174,8 @@ std::function<int()> add_campaign_command(CLI::App& app) {
                      "Number of samples (default: the study's)");
   add_integer_option(sub, "--threads,-j", args->options.threads, 0, kMaxThreads,
                      "OpenMP threads (default: the study's, 0 = all cores)");
-  add_integer_option(sub, "--seed", args->options.seed, 0ULL, std::numeric_limits<unsigned long long>::max(), "Seed of the sampling (default: the study's)",
+  add_integer_option(sub, "--seed", args->options.seed, 0ULL, std::numeric_limits<unsigned long long>::max(),
+                     "Seed of the sampling (default: the study's)",
                      [args] { args->options.seed_given = true; });
   sub->add_option("--out,-o", args->options.out, "Campaign file (default: <study stem>_campaign.h5)");
   sub->add_flag("--resume", args->options.resume,

@@ -2,8 +2,8 @@
 // The status of an exception is decided by exit_status() (exec/exit_status.hpp) alone; this
 // file only prints.
 #include <exception>
-#include <new>
 #include <iostream>
+#include <new>
 #include <stdexcept>
 
 #include "campaign/campaign_file.hpp"
@@ -32,9 +32,10 @@ int report_error(const std::string& context) {
   try {
     std::rethrow_exception(error);
   } catch (const std::bad_alloc&) {
-    std::cerr << "bipedmc: " << context
-              << "out of memory (std::bad_alloc): fewer output rows (integrator.dt_output), samples or threads, or "
-                 "a larger memory limit\n";
+    std::cerr
+        << "bipedmc: " << context
+        << "out of memory (std::bad_alloc): fewer output rows (integrator.dt_output), samples or threads, or "
+           "a larger memory limit\n";
   } catch (const std::exception& e) {
     std::cerr << "bipedmc: " << context << e.what() << "\n";
   } catch (...) {

@@ -68,7 +68,8 @@ std::function<int()> add_compare_command(CLI::App& app) {
                   "False-alarm rate of the verdict (Bonferroni over the tests)")
       ->check(CLI::Range(1e-12, 0.5));
   add_integer_option(sub, "--bootstrap", args->options.bootstrap, decltype(args->options.bootstrap){100},
-                     decltype(args->options.bootstrap){1000000}, "Bootstrap resamples of the quantile-shift intervals");
+                     decltype(args->options.bootstrap){1000000},
+                     "Bootstrap resamples of the quantile-shift intervals");
   sub->add_option(
          "--tolerance", args->tolerances,
          "Equivalence margin NAME=VALUE (metric unit) or NAME=VALUE% (of the baseline quantile; for "

@@ -1,18 +1,18 @@
 // bipedmc design STUDY [--output OUT.toml] [--json OUT.json] [--threads N]: worst-case eta and K_min
 // over the study's uncertainty box, sigma and alpha from (20)-(21) (src/design/README.md).
 // Exit status 0 designed, 2 bad study or refusal (the reason on stderr), 3 an output not written.
-#include <limits>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
-#include "cli/output_path.hpp"
 #include "cli/integer_option.hpp"
+#include "cli/output_path.hpp"
 #include "control/lyapunov_design.hpp"
 #include "design/gain_design.hpp"
 #include "exec/atomic_file.hpp"
@@ -27,7 +27,7 @@ namespace {
 struct DesignArgs {
   std::string study, output, json;
   bool force = false; ///< replace an existing --output or --json file
-  int threads = 0; ///< 0: campaign.threads of the study (0 there: all cores)
+  int threads = 0;    ///< 0: campaign.threads of the study (0 there: all cores)
 };
 
 /// The command line that reproduces this run, for the header of the written study.

@@ -26,16 +26,17 @@ template <class Int> Int parse_integer(const std::string& option, const std::str
   if (first != last && *first == '+') ++first; // from_chars takes no '+'
   const auto [ptr, ec] = std::from_chars(first, last, value);
   if (text.empty() || ec != std::errc() || ptr != last || value < lo || value > hi) {
-    throw CLI::ValidationError(option, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                                           "], got '" + text + "'");
+    throw CLI::ValidationError(option, "must be an integer in [" + std::to_string(lo) + ", " +
+                                           std::to_string(hi) + "], got '" + text + "'");
   }
   return value;
 }
 
 /// An integer option in [lo, hi] stored into `target`; `on_set` (optional) runs after it.
 template <class Int, class OnSet = void (*)()>
-CLI::Option* add_integer_option(CLI::App* sub, const std::string& flags, Int& target, Int lo, Int hi,
-                                const std::string& doc, OnSet on_set = [] {}) {
+CLI::Option* add_integer_option(
+    CLI::App* sub, const std::string& flags, Int& target, Int lo, Int hi, const std::string& doc,
+    OnSet on_set = [] {}) {
   static_assert(std::is_integral_v<Int> && !std::is_same_v<Int, bool>);
   const std::string name = flags.substr(0, flags.find(','));
   CLI::Option* opt = sub->add_option_function<std::string>(

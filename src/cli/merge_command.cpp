@@ -1,13 +1,13 @@
 // bipedmc merge OUT SHARD.h5... [--force] [--no-search] [--threads K]: one campaign file from the
 // files of its shards; when it is complete, the worst-case search phase as a campaign runs it.
-#include <limits>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "campaign/campaign_merge.hpp"
 #include "cli/commands.hpp"
-#include "cli/output_path.hpp"
 #include "cli/integer_option.hpp"
+#include "cli/output_path.hpp"
 
 namespace bipedmc::cli {
 
@@ -28,11 +28,12 @@ int run(const MergeArgs& args) {
     std::cout << "merged          " << args.inputs.size() << " files into " << args.out << ": " << s.done
               << " of " << s.samples << " samples done\n";
     if (s.done != s.samples) {
-      std::cerr << "bipedmc: " << s.samples - s.done << " of " << s.samples
-                << " samples are still pending in " << args.out
-                << ": the inputs do not cover every shard (merge all K files of --shard k/K, or complete it with "
-                   "`bipedmc campaign STUDY --resume --out "
-                << args.out << "`); no worst-case search until it is complete\n";
+      std::cerr
+          << "bipedmc: " << s.samples - s.done << " of " << s.samples << " samples are still pending in "
+          << args.out
+          << ": the inputs do not cover every shard (merge all K files of --shard k/K, or complete it with "
+             "`bipedmc campaign STUDY --resume --out "
+          << args.out << "`); no worst-case search until it is complete\n";
       return kExitRunFailed;
     }
     return args.no_search ? kExitOk : run_search_phase(args.out, args.threads);

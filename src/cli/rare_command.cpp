@@ -10,8 +10,8 @@
 // points is evaluated on the parallel loop writing slot i: the same result on any thread count.
 // Exit status 0, 2 bad input, 3 output not written.
 #include <chrono>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -151,8 +151,8 @@ std::function<int()> add_rare_command(CLI::App& app) {
                      "Samples per level (N p0 and 1/p0 integers)");
   sub->add_option("--p0", args->options.p0, "Conditional probability of each level")
       ->check(CLI::Range(0.01, 0.5));
-  add_integer_option(sub, "--seed", args->options.seed, std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max(),
-                     "Seed of the chains");
+  add_integer_option(sub, "--seed", args->options.seed, std::uint64_t{0},
+                     std::numeric_limits<std::uint64_t>::max(), "Seed of the chains");
   add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
                      "OpenMP threads (default: the study's, 0 = all cores)");
   sub->add_option("--json", args->json, "Also write the result as JSON to FILE");

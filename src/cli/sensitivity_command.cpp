@@ -397,7 +397,8 @@ std::function<int()> add_sensitivity_command(CLI::App& app) {
                      "N of the Saltelli design (N (d + 2) simulations)");
   add_integer_option(sub, "--morris", args->morris, 0, 100000,
                      "Morris trajectories R (R (d + 1) simulations; 0: no screening)");
-  add_integer_option(sub, "--bootstrap", args->bootstrap, 10, 100000, "Bootstrap resamples of the index intervals");
+  add_integer_option(sub, "--bootstrap", args->bootstrap, 10, 100000,
+                     "Bootstrap resamples of the index intervals");
   add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
                      "OpenMP threads (default: the study's, 0 = all cores)");
   sub->add_option("--out,-o", args->out, "HDF5 output (default: <study stem>_sensitivity.h5)");

@@ -2,10 +2,10 @@
 // bipedmc simulate --from CAMPAIGN.h5 (--sample i | --worst NAME) [--out FILE]: the replay of a
 // campaign sample or of a stored worst point, with the study, seed and N of the file itself.
 #include <cmath>
-#include <limits>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -14,8 +14,8 @@
 #include "campaign/sample_evaluation.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "cli/commands.hpp"
-#include "cli/output_path.hpp"
 #include "cli/integer_option.hpp"
+#include "cli/output_path.hpp"
 #include "control/lyapunov_design.hpp"
 #include "exec/errors.hpp"
 #include "io/hdf5_file.hpp"
@@ -48,7 +48,8 @@ std::string boundary_layer_exits(const SimulationResult& r) {
   std::ostringstream out;
   for (int i = 0; i < kNumCoords; ++i) {
     const double f = m.at(kSOutsideFraction, i);
-    if (f > 0.0) out << (out.tellp() > 0 ? ", " : "") << kCoordNames[static_cast<size_t>(i)] << " " << 100.0 * f << " %";
+    if (f > 0.0)
+      out << (out.tellp() > 0 ? ", " : "") << kCoordNames[static_cast<size_t>(i)] << " " << 100.0 * f << " %";
   }
   return out.str();
 }
@@ -245,8 +246,8 @@ std::function<int()> add_simulate_command(CLI::App& app) {
                      "Replay sample i of the study's campaign (its full time series)");
   add_integer_option(sub, "--samples,-n", opt->samples, 1L, std::numeric_limits<long>::max(),
                      "N of that campaign when it was run with --samples");
-  add_integer_option(sub, "--seed", opt->seed, 0ULL, std::numeric_limits<unsigned long long>::max(), "Seed of that campaign when it was run with --seed",
-                     [opt] { opt->seed_given = true; });
+  add_integer_option(sub, "--seed", opt->seed, 0ULL, std::numeric_limits<unsigned long long>::max(),
+                     "Seed of that campaign when it was run with --seed", [opt] { opt->seed_given = true; });
   return [opt] { return run_simulate(*opt); };
 }
 

@@ -1,10 +1,10 @@
 // bipedmc tune TUNE_STUDY --out FILE.h5 [--threads N] [--quiet] [--gain-sets G] [--samples M]
 //                         [--json FILE] [--write-study OUT.toml] [--resume] [--force]
-#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -12,8 +12,8 @@
 
 #include "campaign/campaign_file.hpp"
 #include "cli/commands.hpp"
-#include "cli/output_path.hpp"
 #include "cli/integer_option.hpp"
+#include "cli/output_path.hpp"
 #include "exec/atomic_file.hpp"
 #include "io/study_file.hpp"
 #include "io/study_writer.hpp"
@@ -262,7 +262,8 @@ std::function<int()> add_tune_command(CLI::App& app) {
   sub->add_option("--json", args->json, "Also write the gain sets, objectives and recommendation as JSON");
   sub->add_option("--write-study", args->write_study, "Write the base study with the recommended gains");
   sub->add_flag("--resume", args->options.resume, "Complete an interrupted sweep file of the same study");
-  sub->add_flag("--force", args->options.force, "Replace an existing sweep file (and --json, --write-study files)");
+  sub->add_flag("--force", args->options.force,
+                "Replace an existing sweep file (and --json, --write-study files)");
   sub->add_flag("--quiet,-q", args->quiet, "No progress output");
   return [args] { return run(*args); };
 }

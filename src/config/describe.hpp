@@ -90,8 +90,12 @@ inline constexpr Interval kUnitHalfOpen{0.0, 1.0, true, false}; ///< (0, 1]
 /// [lo, hi] and (lo, hi]: the plausible ranges of physical settings and gains, so that a
 /// typo of a few orders of magnitude (m = 1e300, sigma = 1e200) is refused with its range
 /// instead of running into overflow or a meaningless result.
-constexpr Interval closed(double lo, double hi) { return {lo, hi, false, false}; }
-constexpr Interval left_open(double lo, double hi) { return {lo, hi, true, false}; }
+constexpr Interval closed(double lo, double hi) {
+  return {lo, hi, false, false};
+}
+constexpr Interval left_open(double lo, double hi) {
+  return {lo, hi, true, false};
+}
 } // namespace range
 
 /// Unit, one-line documentation, allowed range and "not given" value of one setting.

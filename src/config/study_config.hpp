@@ -58,10 +58,11 @@ template <class Archive> void describe(Archive& a, StudyConfig& s) {
     // The discontinuous sign(s) makes an error-controlled stepper shrink its step at every
     // crossing of s = 0 (about 10^6 steps per sample, then a failure): a trap, not a result.
     if (s.controller.switching == Switching::kSign && s.integrator.stepper != "rk4")
-      return {"controller.switching",
-              "\"sign\" with the error-controlled stepper \"" + s.integrator.stepper +
-                  "\" chases the discontinuity at s = 0 (about 10^6 steps per sample): use integrator.stepper = "
-                  "\"rk4\" (fixed step dt_fixed) or switching = \"tanh\""};
+      return {
+          "controller.switching",
+          "\"sign\" with the error-controlled stepper \"" + s.integrator.stepper +
+              "\" chases the discontinuity at s = 0 (about 10^6 steps per sample): use integrator.stepper = "
+              "\"rk4\" (fixed step dt_fixed) or switching = \"tanh\""};
     return {};
   });
   a.check("output rows <= integrator.max_output_rows", [&s]() -> Problem {

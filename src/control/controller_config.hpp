@@ -61,16 +61,19 @@ template <class Archive> void describe(Archive& a, ControllerConfig& c) {
   a.field("Lambda", c.Lambda,
           {"1/s", "diagonal of Lambda (14); K_d = 2 Lambda, K_p = Lambda^2", range::left_open(0.0, 1e3)});
   a.field("alpha", c.alpha, {"s/m, s/m, s/rad", "tanh slopes (18)", range::left_open(0.0, 1e6)});
-  a.field("sigma", c.sigma,
-          {"m/s^2, m/s^2, rad/s^2", "robustness margin in the sliding-variable space", range::closed(0.0, 1e4)});
-  a.field("eta", c.eta, {"N m", "torque-space uncertainty bound |Delta_D,k| <= eta_k", range::closed(0.0, 1e4)});
+  a.field(
+      "sigma", c.sigma,
+      {"m/s^2, m/s^2, rad/s^2", "robustness margin in the sliding-variable space", range::closed(0.0, 1e4)});
+  a.field("eta", c.eta,
+          {"N m", "torque-space uncertainty bound |Delta_D,k| <= eta_k", range::closed(0.0, 1e4)});
   a.field("epsilon", c.epsilon, {"m/s, m/s, rad/s", "boundary-layer widths", range::closed(1e-6, 10.0)});
   a.field("k_min", c.k_min,
           {"1", "lower bound K_min of C C_hat^- used in (20)", Interval{0.0, 2.0, true, false}});
   a.choice("switching", c.switching, kSwitchingChoices,
            {"", "switching function: tanh (18), smooth, or sign (17)"});
   a.field("alpha_from_epsilon", c.alpha_from_epsilon, {"", "choose alpha through (21) from epsilon"});
-  a.field("alpha_safety", c.alpha_safety, {"1", "alpha = alpha_safety * (21)'s bound", range::left_open(1.0, 100.0)});
+  a.field("alpha_safety", c.alpha_safety,
+          {"1", "alpha = alpha_safety * (21)'s bound", range::left_open(1.0, 100.0)});
   a.choice("distribution", c.distribution, kTorqueDistributionChoices,
            {"", "torque distribution in the null space of C_hat (src/control/README.md)"});
   a.field("min_load_share", c.min_load_share,

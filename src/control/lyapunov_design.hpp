@@ -22,7 +22,8 @@ Vec3 sliding_condition_nu(const Mat35& C_hat, const ControllerConfig& config);
 /// model's inverse kinematics -- it evaluates C_hat at the measured configuration.
 enum class Reach { kRequired, kSkipUnreachable };
 Vec3 max_nu_along_reference(const BipedModel& estimate, const ControllerConfig& config,
-                            const DspReference& reference, int n_points = 101, Reach reach = Reach::kRequired);
+                            const DspReference& reference, int n_points = 101,
+                            Reach reach = Reach::kRequired);
 
 /// alpha_i = safety / (2 eps_i) ln((1 + nu_i) / (1 - nu_i)), (21).  Throws DesignError when
 /// some nu_i >= 1: then no alpha satisfies (20) and sigma (or K_min) must grow.

@@ -1,11 +1,14 @@
 #include "exec/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -80,11 +83,54 @@ void publish(const std::string& tmp, const std::string& path, bool overwrite) {
     throw OutputError(path, std::string("cannot rename ") + tmp + ": " + std::strerror(errno));
 }
 
+/// The signal DeferKillingSignals held back (0: none).
+volatile std::sig_atomic_t g_deferred_signal = 0;
+extern "C" void remember_signal(int sig) {
+  g_deferred_signal = sig;
+}
+
+/// While it lives, SIGINT, SIGTERM and SIGHUP are held back if they would kill the process
+/// (their action is the default: no StopSignalGuard is installed, e.g. `simulate`, `design`)
+/// and re-raised, with the default action, when it ends: a signal during the write then
+/// arrives once the file is published (or its temporary removed), never leaving FILE.tmp.*
+/// behind.  A process-wide handler, not a thread mask, since any thread may take the signal.
+/// With a guard installed the signals only set the stop flag, which long writers poll.
+class DeferKillingSignals {
+public:
+  DeferKillingSignals() {
+    for (size_t k = 0; k < kSignals.size(); ++k) {
+      struct sigaction current;
+      if (::sigaction(kSignals[k], nullptr, &current) != 0 || current.sa_handler != SIG_DFL) continue;
+      struct sigaction hold {};
+      hold.sa_handler = remember_signal;
+      sigemptyset(&hold.sa_mask);
+      installed_[k] = ::sigaction(kSignals[k], &hold, nullptr) == 0;
+    }
+  }
+  ~DeferKillingSignals() {
+    for (size_t k = 0; k < kSignals.size(); ++k) {
+      if (installed_[k]) ::signal(kSignals[k], SIG_DFL);
+    }
+    const int sig = g_deferred_signal;
+    if (sig != 0) {
+      g_deferred_signal = 0;
+      ::raise(sig); // the default action now: the process ends as the signal asked
+    }
+  }
+  DeferKillingSignals(const DeferKillingSignals&) = delete;
+  DeferKillingSignals& operator=(const DeferKillingSignals&) = delete;
+
+private:
+  static constexpr std::array<int, 3> kSignals = {SIGINT, SIGTERM, SIGHUP};
+  std::array<bool, 3> installed_{};
+};
+
 } // namespace
 
 void write_file_atomically(const std::string& path, const std::function<void(const std::string& tmp)>& writer,
                            bool overwrite) {
   if (!overwrite && exists(path)) throw OutputExists(path); // before any work or any file
+  const DeferKillingSignals defer;
   const std::string tmp = create_temporary(path);
   try {
     writer(tmp);

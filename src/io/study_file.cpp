@@ -76,7 +76,8 @@ std::string type_name(const Value& v) {
 /// limit (99999999999999999999 reads as 2^63 - 1).  A value at a limit is therefore checked
 /// against its literal in the file: it is an overflow unless the literal is that limit.
 bool integer_literal_overflows(const Value& v, std::int64_t n) {
-  if (n != std::numeric_limits<std::int64_t>::max() && n != std::numeric_limits<std::int64_t>::min()) return false;
+  if (n != std::numeric_limits<std::int64_t>::max() && n != std::numeric_limits<std::int64_t>::min())
+    return false;
   const toml::source_location loc = v.location();
   if (loc.column() < 1 || loc.line_str().size() < loc.column() - 1 + loc.region()) return true;
   std::string literal;

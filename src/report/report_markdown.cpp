@@ -84,8 +84,8 @@ std::string report_markdown(const RobustnessReport& r) {
      << ", interval [" << fmt(mr.lo) << ", " << fmt(mr.hi) << "]).\n\n";
   if (r.worst_case_n == r.done) {
     md << "Probabilistic worst case: with confidence " << 1.0 - r.delta << ", a new parameter set exceeds a "
-       << "sampled worst case with probability at most " << fmt(r.epsilon) << " (n = " << r.worst_case_n << "; "
-       << r.valid_for_design << ").\n\n";
+       << "sampled worst case with probability at most " << fmt(r.epsilon) << " (n = " << r.worst_case_n
+       << "; " << r.valid_for_design << ").\n\n";
   } else {
     // Over the complete samples only: the statement is conditional on completing the DSP; the
     // samples that did not are the failure rate above, not exceedances of a finite worst case.
@@ -143,7 +143,8 @@ std::string report_markdown(const RobustnessReport& r) {
   md << "- torque distribution: " << fs.distribution << "\n";
   md << "- required mu: median " << fmt(fs.mu_required_median) << ", worst " << fmt(fs.mu_required_worst);
   if (fs.contact_lost > 0)
-    md << " (" << fs.contact_lost << " of " << fs.n << " complete samples lost contact: mu = inf, as in the headline)";
+    md << " (" << fs.contact_lost << " of " << fs.n
+       << " complete samples lost contact: mu = inf, as in the headline)";
   md << "\n";
   md << "- centre-of-mass lower bound |F_x|/F_y of the total ground force (no split between the feet needs "
         "less): median "

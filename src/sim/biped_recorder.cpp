@@ -101,13 +101,24 @@ void BipedRecorder::check_row_finite(int k, double t) const {
   const SimulationResult& r = r_;
   // mu_required and mu_com_bound are +inf, by definition, where a normal force is <= 0
   // (contact lost, reported by its own status); every other recorded value must be finite.
-  const std::pair<const char*, const Series*> series[] = {
-      {"theta", &r.theta},         {"theta_dot", &r.theta_dot},   {"theta_ddot", &r.theta_ddot},
-      {"T", &r.T},                 {"tau", &r.tau},               {"p", &r.p},
-      {"p_dot", &r.p_dot},         {"p_ref", &r.p_ref},           {"p_dot_ref", &r.p_dot_ref},
-      {"e", &r.e},                 {"s", &r.s},                   {"grf_rear", &r.grf_rear},
-      {"grf_front", &r.grf_front}, {"delta_D", &r.delta_D},       {"C_delta_D", &r.C_delta_D},
-      {"switching_gain", &r.switching_gain}, {"K_diag", &r.K_diag}, {"K_coupling", &r.K_coupling}};
+  const std::pair<const char*, const Series*> series[] = {{"theta", &r.theta},
+                                                          {"theta_dot", &r.theta_dot},
+                                                          {"theta_ddot", &r.theta_ddot},
+                                                          {"T", &r.T},
+                                                          {"tau", &r.tau},
+                                                          {"p", &r.p},
+                                                          {"p_dot", &r.p_dot},
+                                                          {"p_ref", &r.p_ref},
+                                                          {"p_dot_ref", &r.p_dot_ref},
+                                                          {"e", &r.e},
+                                                          {"s", &r.s},
+                                                          {"grf_rear", &r.grf_rear},
+                                                          {"grf_front", &r.grf_front},
+                                                          {"delta_D", &r.delta_D},
+                                                          {"C_delta_D", &r.C_delta_D},
+                                                          {"switching_gain", &r.switching_gain},
+                                                          {"K_diag", &r.K_diag},
+                                                          {"K_coupling", &r.K_coupling}};
   for (const auto& [name, data] : series) {
     if (!data->row(k).allFinite()) throw_non_finite(name, t);
   }

@@ -15,7 +15,8 @@ struct InitialStateConfig {
 /// [initial] of a study file.
 template <class Archive> void describe(Archive& a, InitialStateConfig& s) {
   a.field("p_error", s.p_error, {"m, m, rad", "initial error p(0) - p_d(0)", range::closed(-1.0, 1.0)});
-  a.field("p_dot_error", s.p_dot_error, {"m/s, m/s, rad/s", "initial error p_dot(0) - p_dot_d(0)", range::closed(-10.0, 10.0)});
+  a.field("p_dot_error", s.p_dot_error,
+          {"m/s, m/s, rad/s", "initial error p_dot(0) - p_dot_d(0)", range::closed(-10.0, 10.0)});
 }
 
 } // namespace bipedmc

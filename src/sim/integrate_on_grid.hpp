@@ -270,7 +270,8 @@ void integrate_rosenbrock4(System&& system, const State& x0, const StepperSettin
   if (grid.n < 1) return;
   using Counted = detail::CountedSystem<State, std::remove_reference_t<System>>;
   const RosenbrockSystem<State, Counted> rosenbrock{Counted{system, stats}};
-  detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, settings.cancel, stats, observer};
+  detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, settings.cancel, stats,
+                                                         observer};
   detail::integrate_dense(odeint::make_dense_output(settings.abs_tol, settings.rel_tol,
                                                     odeint::rosenbrock4<double, Coefficients>()),
                           rosenbrock.odeint_pair(), x0, detail::to_state<State>, detail::from_state<State>,
@@ -284,7 +285,8 @@ void integrate_radau5(System&& system, const State& x0, const StepperSettings& s
                       Observer&& observer, Stats& stats, Radau5Counters* counters = nullptr) {
   if (grid.n < 1) return;
   detail::CountedSystem<State, std::remove_reference_t<System>> counted{system, stats};
-  detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, stats, observer};
+  detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, settings.cancel, stats,
+                                                         observer};
   radau5::integrate<static_cast<int>(std::tuple_size<State>::value)>(
       counted, x0, settings.abs_tol, settings.rel_tol, in,
       [](const std::string& what, double t) { detail::fail(what, t); }, counters);
@@ -308,7 +310,8 @@ void integrate_on_grid(System&& system, const State& x0, const StepperSettings& 
   namespace odeint = boost::numeric::odeint;
   if (grid.n < 1) return;
   const detail::CountedSystem<State, std::remove_reference_t<System>> counted{system, stats};
-  detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, settings.cancel, stats, observer};
+  detail::GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, settings.cancel, stats,
+                                                         observer};
   const double atol = settings.abs_tol, rtol = settings.rel_tol;
   const auto same = [](const State& v) { return v; };
   try {

@@ -48,7 +48,8 @@ template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
   a.field("rel_tol", c.rel_tol, {"1", "relative tolerance", range::closed(1e-15, 1.0)});
   a.field("dt_output", c.dt_output, {"s", "uniform output grid, <= reference.duration", range::kPositive});
   a.field("dt_fixed", c.dt_fixed, {"s", "step of the fixed-step stepper (rk4)", range::closed(1e-9, 1.0)});
-  a.field("max_steps", c.max_steps, {"", "steps before the integration counts as failed", range::closed(1.0, 1e12)});
+  a.field("max_steps", c.max_steps,
+          {"", "steps before the integration counts as failed", range::closed(1.0, 1e12)});
   a.field("max_output_rows", c.max_output_rows,
           {"", "largest number of output rows, reference.duration / dt_output + 1", range::closed(1.0, 1e7)});
 }

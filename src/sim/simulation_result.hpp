@@ -18,7 +18,7 @@ enum class SimStatus : int {
   kIntegrationFailed = 3, ///< step budget exhausted, step size underflow or non-finite state
   kContactLost = 4,       ///< a normal force <= 0 at an output time (the run is still complete)
   kDesignInfeasible = 5,  ///< alpha from (21) impossible (nu_i >= 1) for this sample's estimate
-  kNumerical = 6,         ///< a non-finite value (overflow, 0/0) in the right-hand side or a recorded quantity
+  kNumerical = 6, ///< a non-finite value (overflow, 0/0) in the right-hand side or a recorded quantity
 };
 inline constexpr int kNumSimStatus = 7;
 const char* to_string(SimStatus status);

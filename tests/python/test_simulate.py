@@ -32,8 +32,9 @@ def test_series_are_read_only_views_of_the_result(paper_file):
 
 
 def test_replay_equals_cli_simulate_sample(cli, paper_file, tmp_path):
-    cli("simulate", paper_file, "--sample", 5, "--out", tmp_path / "cli5.h5")
-    sim = bipedmc.simulate(bipedmc.Study(paper_file), sample=5)
+    # The paper's design is a Latin hypercube: sample 5 depends on N, given on both sides.
+    cli("simulate", paper_file, "--sample", 5, "--samples", 1000, "--out", tmp_path / "cli5.h5")
+    sim = bipedmc.simulate(bipedmc.Study(paper_file), sample=5, samples=1000)
     sim.write(tmp_path / "py5.h5")
     assert same_h5(tmp_path / "cli5.h5", tmp_path / "py5.h5", skip={"/@wall_time"}) == []
     loaded = bipedmc.load(tmp_path / "cli5.h5")

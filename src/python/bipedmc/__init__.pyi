@@ -15,45 +15,45 @@ _Vec = Union[float, List[float], np.ndarray]
 
 class ReferenceXHSection:
     start: float
-    """Value at t = 0.  Type: number.  Unit: m or rad.  Range: finite."""
+    """Value at t = 0.  Type: number.  Unit: m or rad.  Range: in [-10, 10]."""
     end: float
-    """Value at t = duration.  Type: number.  Unit: m or rad.  Range: finite."""
+    """Value at t = duration.  Type: number.  Unit: m or rad.  Range: in [-10, 10]."""
     v_start: float
-    """Velocity at t = 0.  Type: number.  Unit: m/s or rad/s.  Range: finite."""
+    """Velocity at t = 0.  Type: number.  Unit: m/s or rad/s.  Range: in [-100, 100]."""
     v_end: float
-    """Velocity at t = duration.  Type: number.  Unit: m/s or rad/s.  Range: finite."""
+    """Velocity at t = duration.  Type: number.  Unit: m/s or rad/s.  Range: in [-100, 100]."""
     a_start: float
-    """Acceleration at t = 0.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: finite."""
+    """Acceleration at t = 0.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: in [-10000, 10000]."""
     a_end: float
-    """Acceleration at t = duration.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: finite."""
+    """Acceleration at t = duration.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: in [-10000, 10000]."""
 
 class ReferenceYHSection:
     start: float
-    """Value at t = 0.  Type: number.  Unit: m or rad.  Range: finite."""
+    """Value at t = 0.  Type: number.  Unit: m or rad.  Range: in [-10, 10]."""
     end: float
-    """Value at t = duration.  Type: number.  Unit: m or rad.  Range: finite."""
+    """Value at t = duration.  Type: number.  Unit: m or rad.  Range: in [-10, 10]."""
     v_start: float
-    """Velocity at t = 0.  Type: number.  Unit: m/s or rad/s.  Range: finite."""
+    """Velocity at t = 0.  Type: number.  Unit: m/s or rad/s.  Range: in [-100, 100]."""
     v_end: float
-    """Velocity at t = duration.  Type: number.  Unit: m/s or rad/s.  Range: finite."""
+    """Velocity at t = duration.  Type: number.  Unit: m/s or rad/s.  Range: in [-100, 100]."""
     a_start: float
-    """Acceleration at t = 0.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: finite."""
+    """Acceleration at t = 0.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: in [-10000, 10000]."""
     a_end: float
-    """Acceleration at t = duration.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: finite."""
+    """Acceleration at t = duration.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: in [-10000, 10000]."""
 
 class ReferenceTheta3Section:
     start: float
-    """Value at t = 0.  Type: number.  Unit: m or rad.  Range: finite."""
+    """Value at t = 0.  Type: number.  Unit: m or rad.  Range: in [-10, 10]."""
     end: float
-    """Value at t = duration.  Type: number.  Unit: m or rad.  Range: finite."""
+    """Value at t = duration.  Type: number.  Unit: m or rad.  Range: in [-10, 10]."""
     v_start: float
-    """Velocity at t = 0.  Type: number.  Unit: m/s or rad/s.  Range: finite."""
+    """Velocity at t = 0.  Type: number.  Unit: m/s or rad/s.  Range: in [-100, 100]."""
     v_end: float
-    """Velocity at t = duration.  Type: number.  Unit: m/s or rad/s.  Range: finite."""
+    """Velocity at t = duration.  Type: number.  Unit: m/s or rad/s.  Range: in [-100, 100]."""
     a_start: float
-    """Acceleration at t = 0.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: finite."""
+    """Acceleration at t = 0.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: in [-10000, 10000]."""
     a_end: float
-    """Acceleration at t = duration.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: finite."""
+    """Acceleration at t = duration.  Type: number.  Unit: m/s^2 or rad/s^2.  Range: in [-10000, 10000]."""
 
 class StudySection:
     name: str
@@ -63,17 +63,17 @@ class StudySection:
 
 class RobotSection:
     m: _Vec
-    """Link masses.  Type: vec5.  Unit: kg.  Range: > 0 (each)."""
+    """Link masses.  Type: vec5.  Unit: kg.  Range: in [0.001, 1000] (each)."""
     I: _Vec
-    """Link inertias about their centre of mass.  Type: vec5.  Unit: kg m^2.  Range: > 0 (each)."""
+    """Link inertias about their centre of mass.  Type: vec5.  Unit: kg m^2.  Range: in [1e-06, 100] (each)."""
     l: _Vec
-    """Link lengths.  Type: vec5.  Unit: m.  Range: > 0 (each)."""
+    """Link lengths.  Type: vec5.  Unit: m.  Range: in [0.01, 5] (each)."""
     d: _Vec
-    """Centre-of-mass offset from the link's proximal joint, <= l.  Type: vec5.  Unit: m.  Range: >= 0 (each)."""
+    """Centre-of-mass offset from the link's proximal joint, <= l.  Type: vec5.  Unit: m.  Range: in [0, 5] (each)."""
     g: float
-    """Gravitational acceleration.  Type: number.  Unit: m/s^2.  Range: > 0."""
+    """Gravitational acceleration.  Type: number.  Unit: m/s^2.  Range: in [0.1, 100]."""
     L: float
-    """Step length: front foot tip at (L, 0).  Type: number.  Unit: m.  Range: > 0."""
+    """Step length: front foot tip at (L, 0).  Type: number.  Unit: m.  Range: in [0.01, 5]."""
 
 class PerturbationSection:
     mode: str
@@ -91,15 +91,15 @@ class PerturbationSection:
 
 class ControllerSection:
     Lambda: _Vec
-    """Diagonal of Lambda (14); K_d = 2 Lambda, K_p = Lambda^2.  Type: vec3.  Unit: 1/s.  Range: > 0 (each)."""
+    """Diagonal of Lambda (14); K_d = 2 Lambda, K_p = Lambda^2.  Type: vec3.  Unit: 1/s.  Range: in (0, 1000] (each)."""
     alpha: _Vec
-    """Tanh slopes (18).  Type: vec3.  Unit: s/m, s/m, s/rad.  Range: > 0 (each)."""
+    """Tanh slopes (18).  Type: vec3.  Unit: s/m, s/m, s/rad.  Range: in (0, 1e+06] (each)."""
     sigma: _Vec
-    """Robustness margin in the sliding-variable space.  Type: vec3.  Unit: m/s^2, m/s^2, rad/s^2.  Range: >= 0 (each)."""
+    """Robustness margin in the sliding-variable space.  Type: vec3.  Unit: m/s^2, m/s^2, rad/s^2.  Range: in [0, 10000] (each)."""
     eta: _Vec
-    """Torque-space uncertainty bound |Delta_D,k| <= eta_k.  Type: vec5.  Unit: N m.  Range: >= 0 (each)."""
+    """Torque-space uncertainty bound |Delta_D,k| <= eta_k.  Type: vec5.  Unit: N m.  Range: in [0, 10000] (each)."""
     epsilon: _Vec
-    """Boundary-layer widths.  Type: vec3.  Unit: m/s, m/s, rad/s.  Range: > 0 (each)."""
+    """Boundary-layer widths.  Type: vec3.  Unit: m/s, m/s, rad/s.  Range: in [1e-06, 10] (each)."""
     k_min: float
     """Lower bound K_min of C C_hat^- used in (20).  Type: number.  Unit: 1.  Range: in (0, 2]."""
     switching: str
@@ -107,7 +107,7 @@ class ControllerSection:
     alpha_from_epsilon: bool
     """Choose alpha through (21) from epsilon.  Type: boolean."""
     alpha_safety: float
-    """Alpha = alpha_safety * (21)'s bound.  Type: number.  Unit: 1.  Range: > 1."""
+    """Alpha = alpha_safety * (21)'s bound.  Type: number.  Unit: 1.  Range: in (1, 100]."""
     distribution: str
     """Torque distribution in the null space of C_hat (src/control/README.md).  Type: string.  Range: one of 'pseudo_inverse', 'friction_optimal', 'min_actuator_torque'."""
     min_load_share: float
@@ -115,32 +115,32 @@ class ControllerSection:
 
 class ReferenceSection:
     duration: float
-    """DSP duration.  Type: number.  Unit: s.  Range: > 0."""
+    """DSP duration.  Type: number.  Unit: s.  Range: in (0, 10]."""
     x_h: ReferenceXHSection
     y_h: ReferenceYHSection
     theta_3: ReferenceTheta3Section
 
 class InitialSection:
     p_error: _Vec
-    """Initial error p(0) - p_d(0).  Type: vec3.  Unit: m, m, rad.  Range: finite (each)."""
+    """Initial error p(0) - p_d(0).  Type: vec3.  Unit: m, m, rad.  Range: in [-1, 1] (each)."""
     p_dot_error: _Vec
-    """Initial error p_dot(0) - p_dot_d(0).  Type: vec3.  Unit: m/s, m/s, rad/s.  Range: finite (each)."""
+    """Initial error p_dot(0) - p_dot_d(0).  Type: vec3.  Unit: m/s, m/s, rad/s.  Range: in [-10, 10] (each)."""
 
 class IntegratorSection:
     stepper: str
-    """Odeint stepper: dopri5, cash_karp (5(4)), fehlberg78 (7(8)), rosenbrock4 (stiff), rk4 (fixed step).  Type: string.  Range: one of 'dopri5', 'cash_karp', 'fehlberg78', 'rosenbrock4', 'rk4'."""
+    """Stepper: dopri5, cash_karp (5(4)), fehlberg78 (7(8)), rosenbrock4 (stiff), rk4 (fixed step) of odeint; radau5 (Radau IIA-5, stiffly accurate).  Type: string.  Range: one of 'dopri5', 'cash_karp', 'fehlberg78', 'rosenbrock4', 'rk4', 'radau5'."""
     abs_tol: float
-    """Absolute tolerance of the error-controlled stepper.  Type: number.  Unit: 1.  Range: > 0."""
+    """Absolute tolerance of the error-controlled stepper.  Type: number.  Unit: 1.  Range: in [1e-15, 1]."""
     rel_tol: float
-    """Relative tolerance.  Type: number.  Unit: 1.  Range: > 0."""
+    """Relative tolerance.  Type: number.  Unit: 1.  Range: in [1e-15, 1]."""
     dt_output: float
     """Uniform output grid, <= reference.duration.  Type: number.  Unit: s.  Range: > 0."""
     dt_fixed: float
-    """Step of the fixed-step stepper (rk4).  Type: number.  Unit: s.  Range: > 0."""
+    """Step of the fixed-step stepper (rk4).  Type: number.  Unit: s.  Range: in [1e-09, 1]."""
     max_steps: int
-    """Steps before the integration counts as failed.  Type: integer.  Range: > 0."""
+    """Steps before the integration counts as failed.  Type: integer.  Range: in [1, 1e+12]."""
     max_output_rows: int
-    """Largest number of output rows, reference.duration / dt_output + 1.  Type: integer.  Range: > 0."""
+    """Largest number of output rows, reference.duration / dt_output + 1.  Type: integer.  Range: in [1, 1e+07]."""
 
 class UncertaintySection:
     mode: str
@@ -156,9 +156,9 @@ class UncertaintySection:
     d: _Vec
     """Relative bounds E of the CoM offsets.  Type: vec5.  Unit: 1.  Range: in [0, 1) (each)."""
     p_error: _Vec
-    """Symmetric bounds of the initial error p(0) - p_d(0).  Type: vec3.  Unit: m, m, rad.  Range: >= 0 (each)."""
+    """Symmetric bounds of the initial error p(0) - p_d(0).  Type: vec3.  Unit: m, m, rad.  Range: in [0, 1] (each)."""
     p_dot_error: _Vec
-    """Symmetric bounds of the initial error p_dot(0) - p_dot_d(0).  Type: vec3.  Unit: m/s, m/s, rad/s.  Range: >= 0 (each)."""
+    """Symmetric bounds of the initial error p_dot(0) - p_dot_d(0).  Type: vec3.  Unit: m/s, m/s, rad/s.  Range: in [0, 10] (each)."""
 
 class CampaignSection:
     samples: int
@@ -181,6 +181,26 @@ class CampaignSection:
     """Worst samples the worst-case search starts from.  Type: integer.  Range: >= 0."""
     worst_case_evaluations: int
     """Simulations per start of the worst-case search.  Type: integer.  Range: >= 0."""
+
+class RequirementsSection:
+    max_abs_e: _Vec
+    """Bound of max|e_i| over the DSP per coordinate (0: none).  Type: vec3.  Unit: m, m, rad.  Range: >= 0 (each)."""
+    max_abs_e_fraction: _Vec
+    """Bound of max|e_i| as a fraction of 2 eps_i / (e Lambda_i) (0: none).  Type: vec3.  Unit: 1.  Range: >= 0 (each)."""
+    mu_available: float
+    """Friction coefficient available: mu_required <= mu_available.  Type: number.  Unit: 1.  Range: > 0."""
+    min_normal_force: float
+    """Least normal force each foot must keep over the DSP.  Type: number.  Unit: N.  Range: finite."""
+    peak_tau: Any
+    """Peak |tau_j| limit per actuator, rear ankle (passive) first (0: none).  Type: vec6.  Unit: N m.  Range: >= 0 (each)."""
+    nu_below_one: bool
+    """Require realized nu_i < 1 of (20) for every i.  Type: boolean."""
+    alpha_margin: bool
+    """Require alpha_i / alpha_required_i >= 1 of (21) for every i.  Type: boolean."""
+    contact_kept: bool
+    """Require that no foot loses contact during the DSP.  Type: boolean."""
+    confidence: float
+    """Required P(every requirement met) and the level of its Clopper-Pearson interval (the verdict).  Type: number.  Unit: 1.  Range: in (0, 1); with yield or not at all."""
 
 class TuneSection:
     design: str
@@ -269,6 +289,7 @@ class Study:
     integrator: IntegratorSection
     uncertainty: UncertaintySection
     campaign: CampaignSection
+    requirements: RequirementsSection
     tune: TuneSection
     design: DesignSection
 
