@@ -557,9 +557,12 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
   return search;
 }
 
-void CampaignFile::store_worst_case(const std::string& path, const WorstCaseSearch& search) {
-  // A copy with the group added replaces the file (write_file_atomically): a kill leaves either
-  // the file without the search or the file with all of it.
+namespace {
+
+/// The campaign file at `path` with its group `name` written anew by write(root): a copy with
+/// the group replaced is renamed over the file (write_file_atomically), so a kill leaves either
+/// the file as it was or the file with all of the new group.
+template <class Write> void replace_group(const std::string& path, const char* name, Write&& write) {
   write_file_atomically(
       path,
       [&](const std::string& tmp) {
@@ -567,14 +570,20 @@ void CampaignFile::store_worst_case(const std::string& path, const WorstCaseSear
         H5File file = H5File::open(tmp, H5File::Access::kReadWrite);
         {
           H5Group root = file.root();
-          if (root.contains(kWorstCase) && H5Ldelete(root.id(), kWorstCase, H5P_DEFAULT) < 0)
-            throw std::runtime_error("cannot replace /worst_case in " + tmp);
-          write_worst_case_group(root, search);
+          if (root.contains(name) && H5Ldelete(root.id(), name, H5P_DEFAULT) < 0)
+            throw std::runtime_error(std::string("cannot replace /") + name + " in " + tmp);
+          write(root);
         }
         file.flush();
         file.close(); // every object closed: the copy is complete on disk before it replaces `path`
       },
       true);
+}
+
+} // namespace
+
+void CampaignFile::store_worst_case(const std::string& path, const WorstCaseSearch& search) {
+  replace_group(path, kWorstCase, [&](H5Group& root) { write_worst_case_group(root, search); });
 }
 
 // --- /requirements (src/requirements/README.md) -------------------------------------------
@@ -626,21 +635,7 @@ bool CampaignFile::has_requirements() const {
 
 void CampaignFile::store_requirements(const std::string& path, const RequirementResults& results) {
   if (results.list.empty()) return;
-  write_file_atomically(
-      path,
-      [&](const std::string& tmp) {
-        std::filesystem::copy_file(path, tmp, std::filesystem::copy_options::overwrite_existing);
-        H5File file = H5File::open(tmp, H5File::Access::kReadWrite);
-        {
-          H5Group root = file.root();
-          if (root.contains(kRequirements) && H5Ldelete(root.id(), kRequirements, H5P_DEFAULT) < 0)
-            throw std::runtime_error("cannot replace /requirements in " + tmp);
-          write_requirements_group(root, results);
-        }
-        file.flush();
-        file.close();
-      },
-      true);
+  replace_group(path, kRequirements, [&](H5Group& root) { write_requirements_group(root, results); });
 }
 
 } // namespace bipedmc
