@@ -278,7 +278,10 @@ TEST_F(FaultInjection, DesignRerunWritesTheUninterruptedStudyAfterAnySignalAtAny
     if (fs::exists(out)) {
       EXPECT_EQ(slurp(out), expected);
     }
-    const Outcome r = run(args);
+    // The rerun replaces what the struck run may have published in full (--force).
+    Args rerun = args;
+    rerun.push_back("--force");
+    const Outcome r = run(rerun);
     ASSERT_EQ(r.exit_code, 0) << r.all();
     EXPECT_EQ(slurp(out), expected);
     RecordProperty(std::string("design_") + signal_name(sig), std::to_string(delay) + " s");

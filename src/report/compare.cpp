@@ -20,13 +20,6 @@
 
 namespace bipedmc {
 
-std::uint64_t SplitMix64::next() {
-  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
 namespace {
 constexpr double kKsExactLimit = 1e6; ///< n m up to which ks_two_sample uses the exact p-value
 } // namespace

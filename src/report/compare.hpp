@@ -41,6 +41,7 @@
 #include <nlohmann/json.hpp>
 
 #include "exec/errors.hpp"
+#include "uq/splitmix64.hpp"
 
 namespace bipedmc {
 
@@ -69,18 +70,6 @@ struct CompareOptions {
 class CampaignIncomplete : public RefusalError {
 public:
   using RefusalError::RefusalError;
-};
-
-/// SplitMix64 (Steele, Lea, Flood 2014): the bootstrap's deterministic generator.
-class SplitMix64 {
-public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next();
-  /// Uniform on [0, 1): (next() >> 11) * 2^-53.
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-
-private:
-  std::uint64_t state_;
 };
 
 struct KsResult {

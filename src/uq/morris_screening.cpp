@@ -1,4 +1,5 @@
 #include "uq/morris_screening.hpp"
+#include "uq/splitmix64.hpp"
 
 #include <cmath>
 #include <numeric>
@@ -6,22 +7,7 @@
 
 namespace bipedmc::sensitivity {
 
-namespace {
-
-/// SplitMix64 (Steele, Lea, Flood 2014).
-struct SplitMix {
-  std::uint64_t state;
-  std::uint64_t next() {
-    std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  /// Uniform integer in [0, k), k small (the bias of the multiply is below 2^-50).
-  int below(int k) { return static_cast<int>((static_cast<double>(next() >> 11) * 0x1.0p-53) * k); }
-};
-
-} // namespace
+namespace {} // namespace
 
 MorrisDesign morris_design(int r, int d, int levels, std::uint64_t seed) {
   if (r < 2 || d < 1 || levels < 2 || levels % 2 != 0)
@@ -29,7 +15,7 @@ MorrisDesign morris_design(int r, int d, int levels, std::uint64_t seed) {
   MorrisDesign m;
   m.r = r, m.d = d, m.levels = levels;
   const double delta = levels / (2.0 * (levels - 1));
-  SplitMix rng{seed};
+  SplitMix64 rng(seed);
   std::vector<double> x(static_cast<size_t>(d));
   std::vector<int> perm(static_cast<size_t>(d));
   for (int t = 0; t < r; ++t) {

@@ -1,4 +1,5 @@
 #include "uq/sampling.hpp"
+#include "uq/splitmix64.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -40,23 +41,14 @@ template <class Vec> void get(const std::array<double, kNumSampled>& v, int offs
     x[k] = v[static_cast<std::size_t>(offset + k)];
 }
 
-/// SplitMix64 (Steele, Lea, Flood 2014): one step of the Weyl sequence and its finalizer.
-/// A bijection of the 64-bit integers with good avalanche.
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-
 /// 64 random bits as a pure function of (seed, domain, a, b).
 std::uint64_t hash_bits(std::uint64_t seed, std::uint64_t domain, std::uint64_t a, std::uint64_t b) {
   return splitmix64(splitmix64(splitmix64(seed ^ splitmix64(domain)) ^ a) ^ b);
 }
 
-/// The top 53 bits as a double in [0, 1): exact, platform independent.
+/// The top 53 bits as a double in [0, 1) (uq/splitmix64.hpp).
 double to_unit(std::uint64_t x) {
-  return static_cast<double>(x >> 11) * 0x1.0p-53;
+  return unit_double(x);
 }
 
 std::uint64_t low_mask(int bits) {

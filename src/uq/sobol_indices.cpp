@@ -1,4 +1,5 @@
 #include "uq/sobol_indices.hpp"
+#include "uq/splitmix64.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,18 +14,6 @@ namespace bipedmc::sensitivity {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-/// SplitMix64 (Steele, Lea, Flood 2014): the bootstrap's generator.
-struct SplitMix {
-  std::uint64_t state;
-  std::uint64_t next() {
-    std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-};
 
 /// Empirical quantile of sorted values, order statistic ceil(p n) (as stats::quantile).
 double order_quantile(const std::vector<double>& sorted, double p) {
@@ -113,7 +102,7 @@ SobolIndices sobol_indices(const std::vector<double>& values, long n, int d, int
   estimate(values, n, d, rows, r.mean, r.variance, r.first.data(), r.total.data());
   std::vector<std::vector<double>> bs(static_cast<size_t>(d)), bt(static_cast<size_t>(d));
   std::vector<double> s(static_cast<size_t>(d)), t(static_cast<size_t>(d));
-  SplitMix rng{seed};
+  SplitMix64 rng(seed); // the bootstrap's generator
   for (int b = 0; b < resamples; ++b) {
     for (long& j : rows)
       j = std::min(n - 1, static_cast<long>(rng.uniform() * static_cast<double>(n)));

@@ -1,4 +1,5 @@
 #include "uq/subset_simulation.hpp"
+#include "uq/splitmix64.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,16 +16,10 @@ constexpr double kPi = 3.14159265358979323846;
 class Stream {
 public:
   Stream(std::uint64_t seed, std::uint64_t level, std::uint64_t chain)
-      : state_(seed ^ (0xD1B54A32D192ED03ULL * (level + 1)) ^ (0x8CB92BA72F3D8DD7ULL * (chain + 1))) {
-    next(), next(); // decorrelate nearby keys
+      : rng_(seed ^ (0xD1B54A32D192ED03ULL * (level + 1)) ^ (0x8CB92BA72F3D8DD7ULL * (chain + 1))) {
+    rng_.next(), rng_.next(); // decorrelate nearby keys
   }
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+  double uniform() { return rng_.uniform(); }
   double normal() {
     if (has_spare_) {
       has_spare_ = false;
@@ -38,7 +33,7 @@ public:
   }
 
 private:
-  std::uint64_t state_;
+  SplitMix64 rng_;
   double spare_ = 0.0;
   bool has_spare_ = false;
 };
