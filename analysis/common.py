@@ -354,14 +354,18 @@ def midranks(values: np.ndarray) -> np.ndarray:
     x = np.asarray(values, dtype=float).reshape(-1)
     order = np.argsort(x, kind="mergesort")
     xs = x[order]
+    if x.size == 0:
+        return np.empty(0)
+    # runs of equal values: run r spans sorted positions first[r] ... last[r] (0-based), and
+    # every member gets the mean of the 1-based positions, (first + 1 + last + 1) / 2
+    new_run = np.empty(x.size, dtype=bool)
+    new_run[0] = True
+    np.not_equal(xs[1:], xs[:-1], out=new_run[1:])
+    first = np.flatnonzero(new_run)
+    last = np.append(first[1:], x.size) - 1
+    run = np.cumsum(new_run) - 1
     ranks = np.empty(x.size, dtype=float)
-    start = 0
-    while start < x.size:
-        stop = start + 1
-        while stop < x.size and xs[stop] == xs[start]:
-            stop += 1
-        ranks[order[start:stop]] = 0.5 * (start + 1 + stop)  # mean of start+1 ... stop
-        start = stop
+    ranks[order] = 0.5 * (first[run] + last[run] + 2)
     return ranks
 
 

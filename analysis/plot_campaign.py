@@ -461,7 +461,12 @@ def sensitivities(d: dict, metrics: list, used: np.ndarray, report: dict | None)
                            and np.isfinite(rho_local[p])]
             if common_keys:
                 diff = max(abs(rho_rep[p] - rho_local[p]) for p in common_keys)
-        ranked = sorted((p for p in rho if np.isfinite(rho[p])), key=lambda p: -abs(rho[p]))
+        # ranked as the report ranks (src/report/robustness_report.cpp): by |PRCC|, by |rho| where
+        # the PRCC is not finite, so that the figure and the report's table agree
+        def strength(p):
+            v = prc.get(p, float("nan"))
+            return abs(v) if np.isfinite(v) else abs(rho[p])
+        ranked = sorted((p for p in rho if np.isfinite(rho[p])), key=lambda p: -strength(p))
         out.append(dict(
             key=m["key"], label=m["label"], n=n,
             spearman_source="report" if rho_rep else "computed",
@@ -519,7 +524,8 @@ def fig_sensitivity(d: dict, sens: list, out: str, dpi: int) -> str:
                Line2D([], [], color="k", marker="D", mfc="white", ls="none", label="PRCC"),
                Patch(color="0.85", label="|ρ| < 1.96/√(n−1) (noise level)")]
     ax.legend(handles=handles, loc="upper left", fontsize=10, frameon=False)
-    text = ["Top %d parameters by |ρ|: the" % TOP_PARAMS,
+    text = ["Top %d parameters by |PRCC| (the" % TOP_PARAMS,
+            "report's ranking): the",
             "relative errors E, φ → (1 + E) φ, of",
             "  m mass     I inertia",
             "  l length   d CoM offset",

@@ -61,7 +61,7 @@ TEST_F(ReportTest, TheStoredSearchIsThreadIndependentAndReportedAsIfRunNow) {
   ASSERT_EQ(stored.objectives.size(), 5u);
   EXPECT_EQ(stored.starts, 1);
   EXPECT_EQ(stored.budget, 80);
-  EXPECT_EQ(stored.method, "nlopt DIRECT-L + BOBYQA");
+  EXPECT_EQ(stored.method, "nlopt DIRECT-L + BOBYQA from the worst start, BOBYQA from the others");
   ASSERT_EQ(stored.corners.size(), 16u);
   for (size_t k = 0; k < stored.objectives.size(); ++k) {
     const WorstCaseObjective& o = stored.objectives[k];
@@ -93,6 +93,42 @@ TEST_F(ReportTest, TheStoredSearchIsThreadIndependentAndReportedAsIfRunNow) {
   EXPECT_EQ(j["worst_case_search"]["tracking_ratio"]["runs"][0]["evaluations"],
             stored.objectives[0].runs[0].evaluations);
   EXPECT_EQ(j["worst_case_corners"].size(), 16u);
+
+  // The header: the box and gains of the study, the boundary-layer bound 2 eps / (e Lambda)
+  // they promise, every metric defined, the actuator of the peak torque named.
+  const ControllerConfig& c = d.study.controller;
+  for (int i = 0; i < kNumCoords; ++i)
+    EXPECT_DOUBLE_EQ(j["study"]["boundary_layer_bound"][static_cast<size_t>(i)].get<double>(),
+                     2.0 * c.epsilon[i] / (std::exp(1.0) * c.Lambda[i]));
+  EXPECT_EQ(j["study"]["box"]["m"][2].get<double>(), d.study.uncertainty.bound.m[2]);
+  EXPECT_EQ(j["study"]["gains"]["Lambda"][0].get<double>(), c.Lambda[0]);
+  const nlohmann::json& peak = j["metrics"]["peak_tau"];
+  const long worst = peak["worst_sample"]["index"].get<long>();
+  int argmax = 0;
+  for (int a = 1; a < kNumActuators; ++a)
+    if (d.at(kPeakTau, worst, a) > d.at(kPeakTau, worst, argmax)) argmax = a;
+  EXPECT_EQ(peak["worst_column"], kActuatorNames[static_cast<size_t>(argmax)]);
+  EXPECT_EQ(peak["worst"].get<double>(), d.at(kPeakTau, worst, argmax));
+  EXPECT_FALSE(j["metrics"]["mu_required"]["definition"].get<std::string>().empty());
+  const std::string md = report_markdown(analyze(d, {}));
+  const size_t verdict = md.find("No verdict"), tested = md.find("## What was tested"),
+               outcomes = md.find("## Outcomes"), metrics = md.find("## Headline metrics");
+  EXPECT_LT(verdict, tested) << md;
+  EXPECT_LT(tested, outcomes) << md;
+  EXPECT_LT(outcomes, metrics) << md;
+  EXPECT_NE(md.find("| max_abs_e_y_h | µm | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| max_abs_e_theta_3 | mrad | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| min_normal_force | N | "), std::string::npos) << md;
+  EXPECT_NE(md.find("sample | median [CI] | q10 [CI] | q1 [CI] |"), std::string::npos) << md;
+  EXPECT_NE(md.find(" (" + std::string(kActuatorNames[static_cast<size_t>(argmax)]) + ") | "),
+            std::string::npos)
+      << md;
+  for (const Headline& h : kHeadlines) {
+    std::string cell; // the definition as a Markdown cell: '|' escaped
+    for (const char ch : std::string(h.definition))
+      cell += ch == '|' ? std::string("\\|") : std::string(1, ch);
+    EXPECT_NE(md.find("| " + std::string(h.name) + " | " + cell + " |"), std::string::npos) << h.name;
+  }
 
   // The command writes the same and reads only (no simulation: well under a second here).
   const auto start = std::chrono::steady_clock::now();

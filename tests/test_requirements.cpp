@@ -263,6 +263,37 @@ TEST_F(RequirementsCli, RequirementsWithoutAYieldKeepTheOldExitStatusAndAYieldNe
   EXPECT_NE(bad.err.find("requirements.yield"), std::string::npos) << bad.err;
 }
 
+TEST_F(RequirementsCli, MergeOfShardsStoresTheRequirementsAndExitsWithTheVerdictAsTheCampaign) {
+  // 0 of 20 samples meet mu <= 0.01: fail at yield 0.9, as the unsharded campaign says (20
+  // samples: three blocks of 8, so that each shard alone is incomplete).
+  std::string text = paper_text();
+  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
+           {"mu_available", "0.01"}, {"yield", "0.9"}, {"confidence", "0.95"}})
+    text = with_key(text, "requirements", k, v);
+  const std::string study = study_file("req_merge", text);
+  std::vector<std::string> merge = {"merge", path("merged.h5")};
+  for (const char* shard : {"0/2", "1/2"}) {
+    const std::string out = path(std::string("shard") + shard[0] + ".h5");
+    const Outcome o =
+        run({"campaign", study, "--samples", "20", "--quiet", "--no-search", "--shard", shard, "--out", out});
+    EXPECT_EQ(o.exit_code, 0) << o.all(); // a shard is not complete: no verdict yet
+    EXPECT_EQ(o.out.find("verdict"), std::string::npos) << o.out;
+    merge.push_back(out);
+  }
+  merge.push_back("--no-search");
+  const Outcome m = run(merge);
+  EXPECT_EQ(m.exit_code, 1) << m.all();
+  EXPECT_NE(m.out.find("verdict         fail"), std::string::npos) << m.out;
+  H5File f = H5File::open(path("merged.h5"), H5File::Access::kReadOnly);
+  EXPECT_EQ(f.root().open_group("requirements").read_string_attribute("verdict"), "fail");
+  const Outcome whole =
+      run({"campaign", study, "--samples", "20", "--quiet", "--no-search", "--out", path("whole.h5")});
+  EXPECT_EQ(whole.exit_code, 1) << whole.all();
+  const H5Dataset merged = f.root().open_dataset("requirements/pass");
+  H5File g = H5File::open(path("whole.h5"), H5File::Access::kReadOnly);
+  EXPECT_EQ(merged.read_ints().values, g.root().open_dataset("requirements/pass").read_ints().values);
+}
+
 TEST_F(RequirementsCli, AStudyWithoutRequirementsStoresNone) {
   const Outcome o = campaign("none", {});
   EXPECT_EQ(o.exit_code, 0) << o.all();

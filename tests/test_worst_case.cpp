@@ -95,6 +95,35 @@ TEST(NloptMaximise, TheGlobalPhaseFindsTheHigherOfTwoPeaks) {
   EXPECT_EQ(kept, (std::vector<double>{0.1, 0.1}));
 }
 
+TEST(NloptMaximise, WithoutTheGlobalPhaseTheLocalSearchStaysOnThePeakOfItsStart) {
+  // The two bumps above: BOBYQA alone from the lower peak climbs it and never sees the other
+  // (the other starts of an objective); the first call is the start itself, where DIRECT-L's
+  // first is the centre of the box.
+  const auto bump = [](double x, double y, double cx, double cy) {
+    return std::exp(-((x - cx) * (x - cx) + (y - cy) * (y - cy)) / 0.02);
+  };
+  std::vector<std::vector<double>> calls;
+  const auto f = [&](const std::vector<double>& x) {
+    calls.push_back(x);
+    return bump(x[0], x[1], -0.3, -0.3) + 2.0 * bump(x[0], x[1], 0.25, 0.3);
+  };
+  const std::vector<double> start = {-0.25, -0.28};
+  double best = -std::numeric_limits<double>::infinity();
+  int evaluations = 0;
+  const std::vector<double> local = nlopt_maximise(
+      f, {-0.4, -0.4}, {0.4, 0.4}, start, 200, best, evaluations, [] { return false; }, false);
+  ASSERT_FALSE(calls.empty());
+  EXPECT_EQ(calls.front(), start);
+  EXPECT_NEAR(best, 1.0, 1e-6);
+  EXPECT_NEAR(local[0], -0.3, 1e-3);
+  EXPECT_NEAR(local[1], -0.3, 1e-3);
+  calls.clear();
+  best = -std::numeric_limits<double>::infinity();
+  nlopt_maximise(f, {-0.4, -0.4}, {0.4, 0.4}, start, 200, best, evaluations);
+  EXPECT_EQ(calls.front(), (std::vector<double>{0.0, 0.0}));
+  EXPECT_NEAR(best, 2.0, 1e-4);
+}
+
 class WorstCaseCorners : public CampaignTest {};
 
 TEST_F(WorstCaseCorners, ACornerThatIsTheKnownWorstIsInTheStoredWorstCase) {

@@ -27,15 +27,6 @@ constexpr char kStatus[] = "samples/status";
 constexpr char kMessage[] = "samples/message";
 constexpr char kWorstCase[] = "worst_case";
 
-std::vector<std::string> column_names(const MetricInfo& m) {
-  const std::string set = m.column_set;
-  if (set == "coords") return {kCoordNames.begin(), kCoordNames.end()};
-  if (set == "actuators") return {kActuatorNames.begin(), kActuatorNames.end()};
-  if (set == "links") return {kLinkNames.begin(), kLinkNames.end()};
-  if (set == "feet") return {"rear", "front"};
-  return {};
-}
-
 std::vector<std::string> status_names() {
   std::vector<std::string> names;
   for (int c = 0; c < kNumSimStatus; ++c)
@@ -163,7 +154,7 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
                                             std::numeric_limits<double>::quiet_NaN());
     d.write_string_attribute("units", m.units);
     d.write_string_attribute("description", m.description);
-    if (m.cols > 1) d.write_strings_attribute("columns", column_names(m));
+    if (m.cols > 1) d.write_strings_attribute("columns", column_names(m.column_set));
   }
 
   // Every sample's perturbation, block by block (memory flat in N).
@@ -386,7 +377,7 @@ void write_point_metrics(H5Group& g, const std::vector<const SampleMetrics*>& ro
     H5Dataset d = m.cols == 1 ? metrics.write_dataset(m.name, buf.data(), n)
                               : metrics.write_dataset(m.name, buf.data(), n, static_cast<hsize_t>(m.cols));
     d.write_string_attribute("units", m.units);
-    if (m.cols > 1) d.write_strings_attribute("columns", column_names(m));
+    if (m.cols > 1) d.write_strings_attribute("columns", column_names(m.column_set));
   }
 }
 

@@ -31,12 +31,34 @@ void Progress::finish(long done, long failed) {
   print(done, failed, true);
 }
 
+void Progress::tick(bool failed) {
+  const std::lock_guard<std::mutex> lock(tick_mutex_);
+  ++ticked_;
+  ticked_failed_ += failed ? 1 : 0;
+  update(ticked_, ticked_failed_);
+}
+
+void Progress::finish_ticks() {
+  const std::lock_guard<std::mutex> lock(tick_mutex_);
+  finish(ticked_, ticked_failed_);
+}
+
 void Progress::print(long done, long failed, bool final) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double rate = elapsed > 0.0 ? static_cast<double>(done) / elapsed : 0.0;
   const double eta = rate > 0.0 ? static_cast<double>(total_ - done) / rate : 0.0;
   const double frac = total_ > 0 ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
   char line[256];
+  if (total_ < 0) {
+    std::snprintf(line, sizeof line, "%ld %s, %.1f %s/s, %ld failed, elapsed %.0f s", done, unit_, rate,
+                  unit_, failed, elapsed);
+    if (tty_)
+      std::fprintf(out_, "\r%s\033[K%s", line, final ? "\n" : "");
+    else
+      std::fprintf(out_, "progress: %s\n", line);
+    std::fflush(out_);
+    return;
+  }
   std::snprintf(line, sizeof line, "%ld/%ld %s (%.1f%%), %.1f %s/s, %ld failed, elapsed %.0f s, ETA %.0f s",
                 done, total_, unit_, 100.0 * frac, rate, unit_, failed, elapsed, eta);
   if (tty_) {

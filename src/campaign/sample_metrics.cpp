@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace bipedmc {
 
@@ -114,6 +115,15 @@ void compute_metrics(const SimulationResult& r, SampleMetrics& out) {
     const double dmax = r.delta_D.col(k).cwiseAbs().maxCoeff();
     out.at(kDeltaDRatio, k) = eta > 0.0 ? dmax / eta : (dmax > 0.0 ? kInf : 0.0);
   }
+}
+
+std::vector<std::string> column_names(const char* column_set) {
+  const std::string set = column_set;
+  if (set == "coords") return {kCoordNames.begin(), kCoordNames.end()};
+  if (set == "actuators") return {kActuatorNames.begin(), kActuatorNames.end()};
+  if (set == "links") return {kLinkNames.begin(), kLinkNames.end()};
+  if (set == "feet") return {"rear", "front"};
+  return {};
 }
 
 } // namespace bipedmc

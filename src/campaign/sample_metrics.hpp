@@ -2,6 +2,8 @@
 #pragma once
 
 #include <array>
+#include <string>
+#include <vector>
 
 #include "sim/simulation_result.hpp"
 
@@ -45,6 +47,10 @@ enum Metric : int {
 inline constexpr int kNumMetricValues =
     3 + 3 + 3 + 1 + 1 + 2 + 6 + 6 + 3 + 5 + 3 + 3 + 3 + 3 + 3 + 3 + 1 + 1 + 1 + 1;
 extern const std::array<MetricInfo, kNumMetrics> kMetrics;
+
+/// The names of the columns of a column set ("coords": kCoordNames, "actuators": kActuatorNames,
+/// "links": kLinkNames, "feet": rear, front); empty for "" (a single column) and unknown sets.
+std::vector<std::string> column_names(const char* column_set);
 
 /// All metrics of one sample.  Values that do not exist for a failed sample are NaN, and the
 /// sample's status says why.

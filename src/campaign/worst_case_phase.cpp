@@ -7,6 +7,7 @@
 #include "campaign/campaign_data.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
+#include "campaign/progress.hpp"
 #include "campaign/sample_evaluation.hpp"
 #include "campaign/worst_case_search.hpp"
 #include "exec/parallel_for_samples.hpp"
@@ -34,7 +35,7 @@ SampleMetrics without_wall_time(SampleMetrics m) {
 
 } // namespace
 
-const char* const kSearchMethod = "nlopt DIRECT-L + BOBYQA";
+const char* const kSearchMethod = "nlopt DIRECT-L + BOBYQA from the worst start, BOBYQA from the others";
 
 std::vector<SearchObjectiveInfo> search_objectives(const CampaignStudy& study) {
   return {
@@ -60,7 +61,7 @@ std::vector<SearchObjectiveInfo> search_objectives(const CampaignStudy& study) {
   };
 }
 
-WorstCaseSearch search_worst_cases(const CampaignData& d, int threads) {
+WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool progress) {
   require_current_layout(d, "search it");
   const CampaignStudy& study = d.study;
   const Sampler sampler(study.campaign.design, study.uncertainty, d.n, d.id.seed);
@@ -88,6 +89,7 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads) {
     int corner;
     double value;
     std::array<double, kNumSampled> point;
+    bool global = false; ///< the objective's worst start: DIRECT-L then BOBYQA; the others BOBYQA
   };
   const std::vector<SearchObjectiveInfo> objectives = search_objectives(study);
   std::vector<Start> starts;
@@ -117,7 +119,10 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads) {
                      [](const Start& a, const Start& b) { return a.value > b.value; });
     const int n = std::min<int>(study.campaign.worst_case_starts, static_cast<int>(ranked.size()));
     // A complete sample is needed to search at all (as before the corners): no NaN stored.
-    if (!std::isnan(o.sampled_max)) starts.insert(starts.end(), ranked.begin(), ranked.begin() + n);
+    if (!std::isnan(o.sampled_max) && n > 0) {
+      ranked.front().global = true;
+      starts.insert(starts.end(), ranked.begin(), ranked.begin() + n);
+    }
     out.objectives.push_back(std::move(o));
   }
 
@@ -126,13 +131,16 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads) {
   // skips the others (the caller then stores nothing).
   std::vector<SearchResult> results(starts.size());
   const auto stop = [] { return g_stop_signal.load() != 0; };
+  Progress bar(static_cast<long>(starts.size()), progress, stderr, "search runs");
   parallel_for_samples(static_cast<long>(starts.size()), LoopSchedule{threads, 1}, [&](long q) {
     if (stop()) return;
     const Start& s = starts[static_cast<size_t>(q)];
     results[static_cast<size_t>(q)] =
         nlopt_worst_case_search(study, sampler, s.sample, s.point, s.value, objectives[s.objective].f,
-                                study.campaign.worst_case_evaluations, stop);
+                                study.campaign.worst_case_evaluations, stop, s.global);
+    bar.tick();
   });
+  if (!stop()) bar.finish_ticks();
   for (size_t q = 0; q < starts.size(); ++q) {
     const Start& s = starts[q];
     const SearchResult& r = results[q];
@@ -153,14 +161,14 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads) {
   return out;
 }
 
-WorstCaseSearch add_worst_case_search(const std::string& path, int threads) {
+WorstCaseSearch add_worst_case_search(const std::string& path, int threads, bool progress) {
   WorstCaseSearch search;
   {
     const CampaignData d = load_campaign(path);
     if (d.counts.done != d.n)
       throw CampaignRefused(path + " has " + std::to_string(d.n - d.counts.done) +
                             " pending samples: complete it (campaign --resume, merge) before the search");
-    search = search_worst_cases(d, threads);
+    search = search_worst_cases(d, threads, progress);
   }
   if (const int signal = g_stop_signal.load(); signal != 0) throw SearchInterrupted(signal);
   CampaignFile::store_worst_case(path, search);

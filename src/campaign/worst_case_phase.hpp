@@ -47,15 +47,17 @@ std::vector<SearchObjectiveInfo> search_objectives(const CampaignStudy& study);
 /// The search of a campaign: the 16 structured corners of the parameter box (all upper, all
 /// lower and the group corners of m, I, l, d) are evaluated; for each objective the complete
 /// samples and the corners are ranked by their value (largest first), and NLopt's DIRECT-L then
-/// BOBYQA (nlopt_worst_case_search) of budget worst_case_evaluations runs from each of the
-/// worst_case_starts worst.  Deterministic and independent of `threads` (0: all cores): the
+/// BOBYQA (nlopt_worst_case_search) of budget worst_case_evaluations runs from the worst, and
+/// BOBYQA alone from each of the other worst_case_starts - 1 worst (DIRECT-L is independent
+/// of the start: once per objective).  Deterministic and independent of `threads` (0: all cores): the
 /// runs are serial, spread over the threads.  Needs this version's metrics.  A stop request
-/// (g_stop_signal) ends it early (the caller stores nothing).
-WorstCaseSearch search_worst_cases(const CampaignData& d, int threads);
+/// (g_stop_signal) ends it early (the caller stores nothing).  `progress`: a progress line on
+/// stderr per finished run (src/campaign/progress.hpp).
+WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool progress = false);
 
 /// Loads the closed campaign file `path`, searches it and stores the result
 /// (CampaignFile::store_worst_case).  Throws CampaignRefused when a sample is still pending,
 /// SearchInterrupted (nothing stored) when a stop was requested during the search.
-WorstCaseSearch add_worst_case_search(const std::string& path, int threads);
+WorstCaseSearch add_worst_case_search(const std::string& path, int threads, bool progress = false);
 
 } // namespace bipedmc

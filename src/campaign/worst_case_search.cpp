@@ -165,16 +165,16 @@ void run_phase(nlopt_algorithm algorithm, MaximiseContext& c, const std::vector<
 std::vector<double> nlopt_maximise(const std::function<double(const std::vector<double>&)>& f,
                                    const std::vector<double>& lo, const std::vector<double>& hi,
                                    const std::vector<double>& x0, int budget, double& best_value,
-                                   int& evaluations, const std::function<bool()>& stop) {
+                                   int& evaluations, const std::function<bool()>& stop, bool global) {
   MaximiseContext c{&f, &stop};
   c.budget = budget;
   c.best = best_value; // the incumbent: x0 with its known value (-inf: unknown)
   c.best_x = x0;
   if (std::isfinite(best_value)) c.lowest = best_value;
   if (!lo.empty()) {
-    // Global: DIRECT-L divides the normalised box into hyper-rectangles, deterministic.
-    const int global = budget / 2;
-    run_phase(NLOPT_GN_DIRECT_L, c, lo, hi, x0, global);
+    // Global: DIRECT-L divides the normalised box into hyper-rectangles, deterministic (and
+    // independent of x0: a second global run of the same objective would repeat it).
+    if (global) run_phase(NLOPT_GN_DIRECT_L, c, lo, hi, x0, budget / 2);
     // Local: BOBYQA (quadratic models in a trust region, bounds respected) from the incumbent.
     run_phase(NLOPT_LN_BOBYQA, c, lo, hi, c.best_x, budget - c.evaluations);
   }
@@ -186,7 +186,7 @@ std::vector<double> nlopt_maximise(const std::function<double(const std::vector<
 SearchResult nlopt_worst_case_search(const CampaignStudy& study, const Sampler& sampler, long start_sample,
                                      const std::array<double, kNumSampled>& start, double start_value,
                                      const SearchObjective& objective, int budget,
-                                     const std::function<bool()>& stop) {
+                                     const std::function<bool()>& stop, bool global) {
   SearchResult r;
   r.start_sample = start_sample;
   r.start_value = start_value;
@@ -222,7 +222,8 @@ SearchResult nlopt_worst_case_search(const CampaignStudy& study, const Sampler& 
     return v;
   };
   double best_value = best_seen;
-  const std::vector<double> x = nlopt_maximise(f, lo, hi, x0, budget, best_value, r.evaluations, stop);
+  const std::vector<double> x =
+      nlopt_maximise(f, lo, hi, x0, budget, best_value, r.evaluations, stop, global);
   if (best_value > r.best_value || (std::isnan(r.best_value) && !std::isnan(best_value) &&
                                     best_value > -std::numeric_limits<double>::infinity())) {
     r.best_value = best_value;

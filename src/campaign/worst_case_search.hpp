@@ -51,11 +51,13 @@ SearchResult worst_case_search(const CampaignStudy& study, const Sampler& sample
 /// whole box for half of `budget` simulations, then BOBYQA (NLOPT_LN_BOBYQA, bounded, no
 /// derivatives) from the better of `start` and the global optimum for the rest.  A NaN
 /// objective (a failed simulation) is never the best; +inf ends the search (nothing is
-/// worse).  Serial and deterministic; `stop()` true ends it early.
+/// worse).  Serial and deterministic; `stop()` true ends it early.  `global` false: BOBYQA
+/// alone from `start` for the whole budget (the other starts of an objective, whose DIRECT-L
+/// phase would repeat the first's: DIRECT-L does not depend on the start).
 SearchResult nlopt_worst_case_search(
     const CampaignStudy& study, const Sampler& sampler, long start_sample,
     const std::array<double, kNumSampled>& start, double start_value, const SearchObjective& objective,
-    int budget, const std::function<bool()>& stop = [] { return false; });
+    int budget, const std::function<bool()>& stop = [] { return false; }, bool global = true);
 
 /// The same maximisation of an arbitrary function f over the box [lo, hi] (dimension
 /// lo.size()) from x0: what nlopt_worst_case_search does with the simulation (tests).  Returns
@@ -63,6 +65,6 @@ SearchResult nlopt_worst_case_search(
 std::vector<double> nlopt_maximise(
     const std::function<double(const std::vector<double>&)>& f, const std::vector<double>& lo,
     const std::vector<double>& hi, const std::vector<double>& x0, int budget, double& best_value,
-    int& evaluations, const std::function<bool()>& stop = [] { return false; });
+    int& evaluations, const std::function<bool()>& stop = [] { return false; }, bool global = true);
 
 } // namespace bipedmc

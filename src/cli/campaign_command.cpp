@@ -127,17 +127,13 @@ int run(const CampaignArgs& args) {
   const bool complete = !summary.interrupted && summary.done == summary.samples;
   int verdict = -1; // the yield verdict's status when the study gives a target
   if (complete && has_requirements(study.requirements)) {
-    try {
-      const RequirementResults r = add_requirement_results(opt.out);
-      std::cout << verdict_line(r) << "\n";
-      if (r.has_target) verdict = verdict_exit_status(r.verdict.verdict);
-    } catch (...) {
-      return mpi_agree_exit_code(report_error("cannot evaluate the requirements of " + opt.out + ": "));
-    }
+    if (const int failed = run_requirements_phase(opt.out, verdict); failed != kExitOk)
+      return mpi_agree_exit_code(failed);
   }
   int searched = kExitOk;
   if (complete && !args.no_search && !has_search(opt.out))
-    searched = run_search_phase(opt.out, opt.threads > 0 ? opt.threads : study.campaign.threads);
+    searched =
+        run_search_phase(opt.out, opt.threads > 0 ? opt.threads : study.campaign.threads, opt.progress);
   if (complete) print_boundary_layer_exits(opt.out);
   if (complete && searched == kExitOk) std::cout << "next            bipedmc report " << opt.out << "\n";
   // A verdict decides the status of a complete run (src/requirements/README.md): 0 pass,

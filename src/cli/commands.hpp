@@ -36,9 +36,15 @@ int report_error(const std::string& context = "");
 int report_run_error(const std::string& study_path);
 
 /// The worst-case search phase of the complete campaign file `file` (threads 0: all cores),
-/// stored in it; prints one line.  Returns 0, 2 (file not complete, not a campaign), 3, or
-/// 128 + signal when SIGINT / SIGTERM stopped it (nothing stored).
-int run_search_phase(const std::string& file, int threads);
+/// stored in it; prints one line (and, with `progress`, progress lines on stderr).  Returns 0, 2 (file not
+/// complete, not a campaign), 3, or 128 + signal when SIGINT / SIGTERM stopped it (nothing stored).
+int run_search_phase(const std::string& file, int threads, bool progress = true);
+
+/// The requirements phase of the complete campaign file `file`: when its study states
+/// [requirements], evaluates them on every sample, stores /requirements and prints the verdict
+/// line.  `verdict` receives the yield verdict's exit status (0 pass, 1 fail, 4 inconclusive) or
+/// -1 (no yield target).  Returns 0, or the status of the error it reported (2, 3).
+int run_requirements_phase(const std::string& file, int& verdict);
 
 /// Adds `simulate` to the app; the returned function runs it after parsing.
 std::function<int()> add_simulate_command(CLI::App& app);

@@ -36,7 +36,13 @@ int run(const MergeArgs& args) {
           << args.out << "`); no worst-case search until it is complete\n";
       return kExitRunFailed;
     }
-    return args.no_search ? kExitOk : run_search_phase(args.out, args.threads);
+    // As a campaign that completes: the requirements and their verdict, then the search; the
+    // verdict decides the status unless the search fails or is interrupted.
+    int verdict = -1;
+    if (const int failed = run_requirements_phase(args.out, verdict); failed != kExitOk) return failed;
+    const int searched = args.no_search ? kExitOk : run_search_phase(args.out, args.threads);
+    if (searched != kExitOk) return searched;
+    return verdict >= 0 ? verdict : kExitOk;
   } catch (...) {
     // 2 for inputs that do not merge (InputError, CampaignMismatch) or an existing output
     // without --force; 3 when the merged file cannot be written.

@@ -20,6 +20,7 @@
 #include <boost/math/distributions/normal.hpp>
 #include <nlohmann/json.hpp>
 
+#include "campaign/progress.hpp"
 #include "campaign/sample_evaluation.hpp"
 #include "cli/commands.hpp"
 #include "cli/integer_option.hpp"
@@ -40,6 +41,7 @@ struct RareArgs {
   double limit = std::numeric_limits<double>::quiet_NaN();
   uq::SubsetOptions options;
   int threads = 0;
+  bool quiet = false;
 };
 
 int run(const RareArgs& a) {
@@ -62,6 +64,7 @@ int run(const RareArgs& a) {
     const boost::math::normal_distribution<double> normal;
     const double sign = h->larger_is_worse ? 1.0 : -1.0;
     long failed_sims = 0;
+    Progress bar(-1, !a.quiet, stderr, "simulations"); // the number of levels is not known in advance
     const uq::BatchEvaluate evaluate = [&](const std::vector<double>& z, std::vector<double>& y) {
       const long m = static_cast<long>(z.size()) / d;
       y.assign(static_cast<size_t>(m), 0.0);
@@ -82,12 +85,14 @@ int run(const RareArgs& a) {
         const bool none = std::isnan(value);
         failed[static_cast<size_t>(i)] = none;
         y[static_cast<size_t>(i)] = none ? std::numeric_limits<double>::infinity() : value;
+        bar.tick(none);
       });
       for (char f : failed)
         failed_sims += f;
     };
     const auto start = std::chrono::steady_clock::now();
     const uq::SubsetResult r = uq::subset_simulation(d, sign * a.limit, evaluate, a.options);
+    bar.finish_ticks();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double mc = r.probability > 0.0 && r.cv > 0.0
                           ? (1.0 - r.probability) / (r.probability * r.cv * r.cv)
@@ -156,6 +161,7 @@ std::function<int()> add_rare_command(CLI::App& app) {
   add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
                      "OpenMP threads (default: the study's, 0 = all cores)");
   sub->add_option("--json", args->json, "Also write the result as JSON to FILE");
+  sub->add_flag("--quiet,-q", args->quiet, "No progress output");
   return [args] { return run(*args); };
 }
 

@@ -17,7 +17,7 @@
 
 namespace bipedmc::cli {
 
-int run_search_phase(const std::string& file, int threads) {
+int run_search_phase(const std::string& file, int threads, bool progress) {
   if (!std::filesystem::exists(file)) {
     std::cerr << "bipedmc: cannot search " << file << ": no such file\n";
     return kExitBadInput;
@@ -26,7 +26,7 @@ int run_search_phase(const std::string& file, int threads) {
   WorstCaseSearch search;
   try {
     const StopSignalGuard signals; // SIGINT / SIGTERM end the search after the start in flight
-    search = add_worst_case_search(file, threads);
+    search = add_worst_case_search(file, threads, progress);
   } catch (const SearchInterrupted& e) {
     std::cerr << "bipedmc: " << e.what() << " during the worst-case search of " << file
               << "; nothing of it was stored (the samples are kept): campaign --resume or bipedmc search "

@@ -23,6 +23,7 @@
 
 #include <Eigen/Dense>
 
+#include "campaign/progress.hpp"
 #include "campaign/sample_evaluation.hpp"
 #include "cli/commands.hpp"
 #include "cli/integer_option.hpp"
@@ -75,8 +76,9 @@ struct Box {
 
 /// Headline values of every point (row-major points x kNumHeadlines), NaN without a value.
 std::vector<double> evaluate_points(const StudyConfig& study, const Box& box, const std::vector<double>& unit,
-                                    int threads, long& failed) {
+                                    int threads, long& failed, bool progress) {
   const long n = static_cast<long>(unit.size()) / box.d();
+  Progress bar(n, progress, stderr, "simulations");
   std::vector<double> out(static_cast<size_t>(n) * kNumHeadlines, std::numeric_limits<double>::quiet_NaN());
   std::vector<char> ok(static_cast<size_t>(n), 0);
   parallel_for_samples(n, LoopSchedule{threads, 1}, [&](long i) {
@@ -87,7 +89,9 @@ std::vector<double> evaluate_points(const StudyConfig& study, const Box& box, co
     for (size_t h = 0; h < kHeadlines.size(); ++h)
       out[static_cast<size_t>(i) * kNumHeadlines + h] = headline_value(
           kHeadlines[h], &m.values[static_cast<size_t>(kMetrics[kHeadlines[h].metric].offset)]);
+    bar.tick(m.status != SimStatus::kOk);
   });
+  bar.finish_ticks();
   failed = static_cast<long>(std::count(ok.begin(), ok.end(), 0));
   return out;
 }
@@ -330,14 +334,14 @@ int run(const SensitivityArgs& a) {
       std::cerr << "sensitivity: " << base.evaluations() << " Saltelli simulations (N = " << base.n
                 << ", d = " << d << ") on " << threads << " threads\n";
     long failed = 0, morris_failed = 0;
-    const std::vector<double> values = evaluate_points(study, box, unit, threads, failed);
+    const std::vector<double> values = evaluate_points(study, box, unit, threads, failed, !a.quiet);
     std::unique_ptr<MorrisDesign> morris;
     std::vector<double> morris_values;
     if (a.morris > 0) {
       morris =
           std::make_unique<MorrisDesign>(sensitivity::morris_design(a.morris, d, 4, study.campaign.seed));
       if (!a.quiet) std::cerr << "sensitivity: " << morris->evaluations() << " Morris simulations\n";
-      morris_values = evaluate_points(study, box, morris->points, threads, morris_failed);
+      morris_values = evaluate_points(study, box, morris->points, threads, morris_failed, !a.quiet);
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::vector<MetricResult> results(kHeadlines.size());

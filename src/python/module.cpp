@@ -107,15 +107,6 @@ py::array_t<double> matrix_copy(const std::vector<double>& values, long rows, lo
   return a;
 }
 
-const char* const* column_names_of(const char* set, int& count) {
-  if (std::string(set) == "coords") return count = kNumCoords, kCoordNames.data();
-  if (std::string(set) == "actuators") return count = kNumActuators, kActuatorNames.data();
-  if (std::string(set) == "links") return count = kNumLinks, kLinkNames.data();
-  static const char* const kFeet[] = {"rear", "front"};
-  if (std::string(set) == "feet") return count = 2, kFeet;
-  return count = 0, nullptr;
-}
-
 // ---------------------------------------------------------------------------------------
 // Simulation
 
@@ -611,9 +602,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("metric_info", [] {
     py::list out;
     for (const MetricInfo& info : kMetrics) {
-      int count = 0;
-      const char* const* names = column_names_of(info.column_set, count);
-      std::vector<std::string> columns(names, names + count);
+      const std::vector<std::string> columns = column_names(info.column_set);
       out.append(py::make_tuple(info.name, info.cols, info.units, columns, info.description));
     }
     return out;

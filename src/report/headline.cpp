@@ -8,15 +8,27 @@
 namespace bipedmc {
 
 const std::array<Headline, kNumHeadlines> kHeadlines = {{
-    {"max_abs_e_x_h", "m", true, kMaxAbsE, Reduce::kColumn, kHipX, true},
-    {"max_abs_e_y_h", "m", true, kMaxAbsE, Reduce::kColumn, kHipY, true},
-    {"max_abs_e_theta_3", "rad", true, kMaxAbsE, Reduce::kColumn, kTrunk, true},
-    {"mu_required", "1", true, kMuRequired, Reduce::kColumn, 0, true},
-    {"min_normal_force", "N", false, kMinNormalForce, Reduce::kMin, 0, true},
-    {"peak_tau", "N m", true, kPeakTau, Reduce::kMax, 0, true},
-    {"torque_tv", "N m", true, kTorqueTv, Reduce::kSum, 0, true},
-    {"nu_realized", "1", true, kNuRealized, Reduce::kMax, 0, false},
-    {"alpha_margin", "1", false, kAlphaMargin, Reduce::kMin, 0, false},
+    {"max_abs_e_x_h", "m", true, kMaxAbsE, Reduce::kColumn, kHipX, true,
+     "largest |x_h - x_h,d| over the DSP: horizontal hip tracking error", "µm", 1e6},
+    {"max_abs_e_y_h", "m", true, kMaxAbsE, Reduce::kColumn, kHipY, true,
+     "largest |y_h - y_h,d| over the DSP: vertical hip tracking error", "µm", 1e6},
+    {"max_abs_e_theta_3", "rad", true, kMaxAbsE, Reduce::kColumn, kTrunk, true,
+     "largest |theta_3 - theta_3,d| over the DSP: torso angle tracking error", "mrad", 1e3},
+    {"mu_required", "1", true, kMuRequired, Reduce::kColumn, 0, true,
+     "friction coefficient the feet need: max over the DSP and both feet of |F_x| / F_y (inf: contact lost)",
+     "1", 1.0},
+    {"min_normal_force", "N", false, kMinNormalForce, Reduce::kMin, 0, true,
+     "smallest normal force F_y of either foot over the DSP (<= 0: the foot unloads)", "N", 1.0},
+    {"peak_tau", "N m", true, kPeakTau, Reduce::kMax, 0, true,
+     "largest |tau_j| over the DSP and the actuators (the actuator reaching it named)", "N m", 1.0},
+    {"torque_tv", "N m", true, kTorqueTv, Reduce::kSum, 0, true,
+     "total variation of the torques on the output grid, summed over the actuators (chattering)", "N m", 1.0},
+    {"nu_realized", "1", true, kNuRealized, Reduce::kMax, 0, false,
+     "largest nu_i of (20) with the true model along the trajectory (>= 1: the Lyapunov argument fails)", "1",
+     1.0},
+    {"alpha_margin", "1", false, kAlphaMargin, Reduce::kMin, 0, false,
+     "smallest alpha_i / alpha_required_i of (21) along the trajectory (< 1: the design does not hold)", "1",
+     1.0},
 }};
 
 double headline_value(const Headline& h, const double* row) {
@@ -28,6 +40,14 @@ double headline_value(const Headline& h, const double* row) {
         : h.reduce == Reduce::kMin ? std::min(v, row[c])
                                    : v + row[c];
   return v;
+}
+
+int headline_column(const Headline& h, const double* row) {
+  if (h.reduce != Reduce::kMax && h.reduce != Reduce::kMin) return -1;
+  const double v = headline_value(h, row);
+  for (int c = 0; c < kMetrics[h.metric].cols; ++c)
+    if (row[c] == v) return c;
+  return -1;
 }
 
 nlohmann::ordered_json json_number(double v) {

@@ -22,6 +22,12 @@ struct Headline {
   Reduce reduce;
   int col;       ///< for Reduce::kColumn
   bool compared; ///< part of `bipedmc compare`'s regression test (the Lyapunov ones are not)
+  /// One line saying what the number is (the report's definitions table).
+  const char* definition;
+  /// The engineering unit the Markdown report shows it in, and its factor from SI: value in
+  /// display units = display_scale * value in `units` (the JSON report stays in SI).
+  const char* display_units;
+  double display_scale;
 };
 
 inline constexpr int kNumHeadlines = 9;
@@ -29,6 +35,9 @@ extern const std::array<Headline, kNumHeadlines> kHeadlines;
 
 /// The headline value of one sample; `row` holds the kMetrics[h.metric].cols values of the sample.
 double headline_value(const Headline& h, const double* row);
+/// The column of `row` a kMax / kMin headline takes its value from (the first attaining it),
+/// -1 for kColumn and kSum headlines (and for a row of NaN).
+int headline_column(const Headline& h, const double* row);
 
 /// A JSON number, or "inf" / "-inf" / "nan" (JSON has no non-finite numbers).
 nlohmann::ordered_json json_number(double v);

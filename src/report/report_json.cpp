@@ -1,5 +1,9 @@
 #include "report/report_json.hpp"
 
+#include <cmath>
+
+#include "campaign/sample_metrics.hpp"
+
 namespace bipedmc {
 
 namespace {
@@ -27,9 +31,15 @@ json rate_json(const RateEstimate& p) {
 
 json headline_json(const HeadlineSummary& m) {
   const Headline& h = *m.headline;
-  json j = {{"units", h.units}, {"larger_is_worse", h.larger_is_worse}, {"n", m.n}};
+  json j = {
+      {"units", h.units}, {"larger_is_worse", h.larger_is_worse}, {"definition", h.definition}, {"n", m.n}};
   if (m.n == 0) return j;
   j["worst"] = num(m.worst);
+  if (m.worst_column >= 0) {
+    const std::vector<std::string> names = column_names(kMetrics[h.metric].column_set);
+    if (static_cast<size_t>(m.worst_column) < names.size())
+      j["worst_column"] = names[static_cast<size_t>(m.worst_column)];
+  }
   j["worst_sample"] = {{"index", m.worst_sample.index}, {"values", values_json(m.worst_sample.values)}};
   json q = json::array();
   for (const QuantileRow& e : m.quantiles)
@@ -89,6 +99,44 @@ json maybe(double v) {
   return json_number(v);
 }
 
+template <class V> json vec_json(const V& v) {
+  json out = json::array();
+  for (Eigen::Index k = 0; k < v.size(); ++k)
+    out.push_back(num(v[k]));
+  return out;
+}
+
+/// What the campaign tested: the box, the initial-state bounds, the gains and the
+/// boundary-layer bound they promise (SI units).
+json study_json(const RobustnessReport& r) {
+  const UncertaintyConfig& u = r.study.uncertainty;
+  const ControllerConfig& c = r.study.controller;
+  json gains = {{"Lambda", vec_json(c.Lambda)},
+                {"epsilon", vec_json(c.epsilon)},
+                {"sigma", vec_json(c.sigma)},
+                {"eta", vec_json(c.eta)},
+                {"k_min", c.k_min},
+                {"switching", to_string(c.switching)},
+                {"distribution", to_string(c.distribution)}};
+  if (c.alpha_from_epsilon)
+    gains["alpha"] = "designed per sample by (21), safety " + json_text(json_number(c.alpha_safety), 6);
+  else
+    gains["alpha"] = vec_json(c.alpha);
+  return {{"box",
+           {{"mode", to_string(u.mode)},
+            {"side", to_string(u.side)},
+            {"m", vec_json(u.bound.m)},
+            {"I", vec_json(u.bound.I)},
+            {"l", vec_json(u.bound.l)},
+            {"d", vec_json(u.bound.d)},
+            {"p_error", vec_json(u.p_error_bound)},
+            {"p_dot_error", vec_json(u.p_dot_error_bound)}}},
+          {"gains", gains},
+          {"boundary_layer_bound", vec_json(r.boundary_layer_bound)},
+          {"boundary_layer_bound_statement",
+           "2 eps_i / (e Lambda_i) [m, m, rad]: |s_i| <= eps_i keeps |e_i| within it"}};
+}
+
 json requirements_json(const RequirementResults& q) {
   json list = json::array();
   for (size_t k = 0; k < q.list.size(); ++k) {
@@ -130,6 +178,7 @@ json report_json(const RobustnessReport& r) {
   report["design"] = r.design;
   report["mode"] = r.mode;
   report["side"] = r.side;
+  report["study"] = study_json(r);
   report["samples"] = r.samples;
   report["done"] = r.done;
   report["complete_trajectories"] = r.complete_trajectories;

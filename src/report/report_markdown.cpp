@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "campaign/sample_metrics.hpp"
+
 namespace bipedmc {
 
 namespace {
@@ -31,6 +33,71 @@ std::string table_cell(const std::string& text) {
   for (const char c : text)
     out += c == '|' ? std::string("\\|") : std::string(1, c);
   return out;
+}
+
+/// A vector as "(a, b, c)" with `precision` significant digits, or "a on every link" style when
+/// all entries are equal (`all`: the words for "every entry").
+template <class V> std::string vec_text(const V& v, const char* all = nullptr, int precision = 4) {
+  bool equal = true;
+  for (Eigen::Index k = 1; k < v.size(); ++k)
+    equal = equal && v[k] == v[0];
+  if (equal && all != nullptr) return fmt(v[0], precision) + " " + all;
+  std::string out = "(";
+  for (Eigen::Index k = 0; k < v.size(); ++k)
+    out += (k ? ", " : "") + fmt(v[k], precision);
+  return out + ")";
+}
+
+/// A value of headline h in the report's engineering units (µm, mrad, N, N m).
+std::string shown(const Headline& h, double v, int precision = 4) {
+  return fmt(h.display_scale * v, precision);
+}
+
+/// Which actuator, foot or coordinate a multi-column headline's worst value is in.
+std::string worst_where(const HeadlineSummary& m) {
+  if (m.worst_column < 0) return "";
+  const std::vector<std::string> names = column_names(kMetrics[m.headline->metric].column_set);
+  if (static_cast<size_t>(m.worst_column) >= names.size()) return "";
+  return " (" + names[static_cast<size_t>(m.worst_column)] + ")";
+}
+
+/// The study the campaign tested: the box, the gains and the bound the gains promise.
+void study_markdown(std::ostringstream& md, const RobustnessReport& r) {
+  const CampaignStudy& st = r.study;
+  const UncertaintyConfig& u = st.uncertainty;
+  const ControllerConfig& c = st.controller;
+  const bool one_sided = u.side == BoundSide::kOneSided;
+  md << "## What was tested\n\n";
+  md << "- **Uncertainty box** (" << r.mode << ", " << r.side << ": each relative error in "
+     << (one_sided ? "[0, E], the paper's phi_hat = (1 + E) phi" : "[-E, +E]") << "; "
+     << (u.mode == UncertaintyMode::kModelError ? "the controller's model is off, the plant nominal"
+                                                : "the plant is off, the controller's model nominal")
+     << "): masses E = " << vec_text(u.bound.m, "on every link") << ", inertias "
+     << vec_text(u.bound.I, "on every link") << ", lengths " << vec_text(u.bound.l, "on every link")
+     << ", CoM offsets " << vec_text(u.bound.d, "on every link") << " (links rear shank, rear thigh, torso, "
+     << "front thigh, front shank).\n";
+  if (u.p_error_bound.isZero() && u.p_dot_error_bound.isZero())
+    md << "- **Initial state**: on the reference (no post-impact error sampled).\n";
+  else
+    md << "- **Initial state errors** (symmetric): p(0) - p_d(0) within +-(" << fmt(1e3 * u.p_error_bound[0])
+       << " mm, " << fmt(1e3 * u.p_error_bound[1]) << " mm, " << fmt(1e3 * u.p_error_bound[2])
+       << " mrad), p_dot(0) - p_dot_d(0) within +-(" << fmt(1e3 * u.p_dot_error_bound[0]) << " mm/s, "
+       << fmt(1e3 * u.p_dot_error_bound[1]) << " mm/s, " << fmt(1e3 * u.p_dot_error_bound[2])
+       << " mrad/s).\n";
+  md << "- **Sampling**: " << r.samples << " samples, " << r.design << " design, seed " << r.seed << ".\n";
+  md << "- **Gains**: Lambda = " << vec_text(c.Lambda) << " 1/s, epsilon = " << vec_text(c.epsilon)
+     << " (m/s, m/s, rad/s), sigma = " << vec_text(c.sigma)
+     << " (m/s^2, m/s^2, rad/s^2), eta = " << vec_text(c.eta) << " N m, alpha = ";
+  if (c.alpha_from_epsilon)
+    md << "designed per sample by (21) from epsilon with safety " << fmt(c.alpha_safety);
+  else
+    md << vec_text(c.alpha) << " (s/m, s/m, s/rad)";
+  md << ", K_min = " << fmt(c.k_min) << ", switching " << to_string(c.switching) << ", torque distribution "
+     << to_string(c.distribution) << ".\n";
+  md << "- **Boundary-layer bound** 2 eps_i / (e Lambda_i), the tracking error the gains promise while |s_i| "
+        "<= eps_i: x_h "
+     << fmt(1e6 * r.boundary_layer_bound[0]) << " µm, y_h " << fmt(1e6 * r.boundary_layer_bound[1])
+     << " µm, theta_3 " << fmt(1e3 * r.boundary_layer_bound[2]) << " mrad.\n\n";
 }
 
 /// The verdict and the yield of every requirement (only for a study with requirements).
@@ -72,8 +139,13 @@ std::string report_markdown(const RobustnessReport& r) {
   md << "Campaign `" << r.file << "`: " << r.samples << " samples (" << r.design << " design, seed " << r.seed
      << ", " << r.mode << ", " << r.side << " box), " << r.done << " done, " << r.complete_trajectories
      << " complete trajectories.\n\n";
-  if (!r.requirements.list.empty()) requirements_markdown(md, r.requirements);
-  md << "| status | samples |\n|---|---|\n";
+  if (!r.requirements.list.empty())
+    requirements_markdown(md, r.requirements);
+  else
+    md << "No verdict: the study states no `[requirements]` (src/requirements/README.md), so the report "
+          "describes the campaign without judging it.\n\n";
+  study_markdown(md, r);
+  md << "## Outcomes\n\n| status | samples |\n|---|---|\n";
   for (int c = 0; c < kNumSimStatus; ++c)
     md << "| " << to_string(static_cast<SimStatus>(c)) << " | " << r.status[static_cast<size_t>(c)] << " |\n";
   const RateEstimate& fr = r.failure_rate;
@@ -97,28 +169,44 @@ std::string report_markdown(const RobustnessReport& r) {
        << r.valid_for_design << ").\n\n";
   }
 
-  md << "## Headline metrics\n\n| metric | unit | worst | sample | q50 [CI] | q90 [CI] | q99 [CI] "
-        "|\n|---|---|---|---|---|---|---|\n";
-  for (const HeadlineSummary& m : r.metrics) {
-    if (m.n == 0) continue;
-    const Headline& h = *m.headline;
-    md << "| " << h.name << (h.larger_is_worse ? "" : " (low is bad)") << " | " << h.units << " | "
-       << fmt(m.worst) << " | " << m.worst_sample.index;
+  // Two tables, so that every column holds one quantile: the bad tail of a "larger is worse"
+  // metric is its 90 / 99 % quantile, of a "low is bad" one its 10 / 1 % quantile.
+  md << "## Headline metrics\n\n";
+  const auto quantile_cells = [&md](const HeadlineSummary& m) {
     for (const QuantileRow& q : m.quantiles) {
-      md << " | " << fmt(q.value);
+      const Headline& h = *m.headline;
+      md << " | " << shown(h, q.value);
       if (q.one_sided == "lower")
-        md << " [>= " << fmt(q.lo, 3) << "]+";
+        md << " [>= " << shown(h, q.lo, 3) << "]+";
       else if (q.one_sided == "upper")
-        md << " [<= " << fmt(q.hi, 3) << "]+";
+        md << " [<= " << shown(h, q.hi, 3) << "]+";
       else
-        md << " [" << fmt(q.lo, 3) << ", " << fmt(q.hi, 3) << "]" << (q.bounded ? "" : "*");
+        md << " [" << shown(h, q.lo, 3) << ", " << shown(h, q.hi, 3) << "]" << (q.bounded ? "" : "*");
     }
-    md << " |\n";
+  };
+  for (const bool larger_is_worse : {true, false}) {
+    md << (larger_is_worse
+               ? "Larger is worse:\n\n| metric | unit | worst | sample | median [CI] | q90 [CI] | "
+                 "q99 [CI] |\n"
+               : "\nLow is bad (the bad tail is the low quantiles):\n\n| metric | unit | worst | "
+                 "sample | median [CI] | q10 [CI] | q1 [CI] |\n")
+       << "|---|---|---|---|---|---|---|\n";
+    for (const HeadlineSummary& m : r.metrics) {
+      if (m.n == 0 || m.headline->larger_is_worse != larger_is_worse) continue;
+      const Headline& h = *m.headline;
+      md << "| " << h.name << " | " << h.display_units << " | " << shown(h, m.worst) << worst_where(m)
+         << " | " << m.worst_sample.index;
+      quantile_cells(m);
+      md << " |\n";
+    }
   }
-  md << "\nQuantiles of the bad tail (for \"low is bad\" metrics the 50/10/1 % quantiles); intervals are "
-        "distribution-free"
-        " order-statistic intervals at 95 %; + marks the one-sided bound N supports where it cannot give a "
-        "two-sided interval at that level (q99 needs N >= ~300), * an interval that reaches neither.\n\n";
+  md << "\nIntervals are distribution-free order-statistic intervals at 95 %; + marks the one-sided bound N "
+        "supports where it cannot give a two-sided interval at that level (q99 and q1 need N >= ~300), * an "
+        "interval that reaches neither.  Values in the units shown (the JSON report is in SI).\n\n";
+  md << "| metric | definition |\n|---|---|\n";
+  for (const Headline& h : kHeadlines)
+    md << "| " << h.name << " | " << table_cell(h.definition) << " |\n";
+  md << "\n";
 
   md << "## Lyapunov conditions (20)-(21) along the trajectories\n\n";
   const LyapunovSummary& ly = r.lyapunov;
@@ -154,8 +242,8 @@ std::string report_markdown(const RobustnessReport& r) {
      << " % (distribution = \"friction_optimal\" plans the split to meet it"
      << (fs.contact_lost > 0 ? "; samples that lost contact have no ratio" : "") << ")\n\n";
 
-  md << "## Sensitivity (partial rank correlation, top 5 per metric)\n\n| metric | most influential "
-        "parameters (PRCC) |\n|---|---|\n";
+  md << "## Sensitivity (partial rank correlation, top 5 per metric by |PRCC|, as in the figure of "
+        "analysis/plot_campaign.py)\n\n| metric | most influential parameters (PRCC) |\n|---|---|\n";
   for (size_t k = 0; k < r.sensitivity.size(); ++k) {
     const Sensitivity& s = r.sensitivity[k];
     if (!s.computed) continue;
@@ -187,10 +275,9 @@ std::string report_markdown(const RobustnessReport& r) {
     else
       md << "\nThe " << r.search.corners.size()
          << " structured corners (each group m, I, l, d at its lower - or upper + bound) are always "
-            "evaluated; then "
+            "evaluated; then the search over the parameter box ("
          << r.search.method
-         << " over the parameter box from the worst samples and corners of each objective "
-            "(src/campaign/README.md).\n";
+         << "), started from the worst samples and corners of each objective (src/campaign/README.md).\n";
   } else if (r.search_section == SearchSection::kNotStored) {
     md << "\n## Worst-case search\n\nNot in the campaign file (the campaign ran with --no-search, is not "
           "complete, or was written by an older bipedmc): `bipedmc search "

@@ -81,6 +81,7 @@ HeadlineSummary headline_summary(const CampaignData& d, const Headline& h, doubl
   if (values.empty()) return out;
   out.worst = worst_v;
   out.worst_sample = {worst, d.sample(worst)};
+  out.worst_column = headline_column(h, d.row(h.metric, worst));
   const std::vector<double> sorted = stats::sorted_finite_or_inf(values);
   for (double p : {0.5, 0.9, 0.99}) {
     const double pq = h.larger_is_worse ? p : 1.0 - p;
@@ -238,6 +239,10 @@ RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
   const SingleThreadedEigen one_thread;
   RobustnessReport r;
   r.file = d.path;
+  r.study = d.study;
+  for (int i = 0; i < kNumCoords; ++i)
+    r.boundary_layer_bound[i] =
+        2.0 * d.study.controller.epsilon[i] / (std::exp(1.0) * d.study.controller.Lambda[i]);
   r.study_name = d.study.name;
   r.study_hash = d.id.study_hash;
   r.seed = std::to_string(d.id.seed);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "campaign/worst_case_result.hpp"
+#include "config/campaign_study.hpp"
 #include "report/headline.hpp"
 #include "requirements/requirements.hpp"
 #include "sim/simulation_result.hpp"
@@ -53,9 +54,12 @@ struct QuantileRow {
 /// A headline metric over the complete samples with a value (NaN values dropped).
 struct HeadlineSummary {
   const Headline* headline = nullptr;
-  size_t n = 0;                       ///< complete samples with a value; 0: no worst, no quantiles
-  double worst = 0.0;                 ///< largest (smallest for low-is-bad)
-  SampleRef worst_sample;             ///< the first sample reaching it
+  size_t n = 0;           ///< complete samples with a value; 0: no worst, no quantiles
+  double worst = 0.0;     ///< largest (smallest for low-is-bad)
+  SampleRef worst_sample; ///< the first sample reaching it
+  /// The column of the metric the worst value is in (the actuator of peak_tau, the foot of
+  /// min_normal_force, the coordinate of nu and alpha margin); -1 for single-column headlines.
+  int worst_column = -1;
   std::vector<QuantileRow> quantiles; ///< of the bad tail: 50/90/99 % (50/10/1 % for low-is-bad)
 };
 
@@ -106,6 +110,13 @@ enum class SearchSection {
 
 struct RobustnessReport {
   std::string file;
+  /// The study the campaign ran (the report's header: the box, the gains, the requirements).
+  CampaignStudy study;
+  /// The boundary-layer bound 2 eps_i / (e Lambda_i) of each coordinate [m, m, rad]: with s =
+  /// e_dot + 2 Lambda e + Lambda^2 int e, E(p) = p / (p + Lambda)^2 S(p), whose impulse response
+  /// exp(-Lambda t) (1 - Lambda t) has L1 norm 2 / (e Lambda): |s_i| <= eps_i from t = 0 keeps
+  /// |e_i| <= 2 eps_i / (e Lambda_i) (src/campaign/README.md, "tracking_ratio").
+  Vec3 boundary_layer_bound = Vec3::Zero();
   std::string study_name, study_hash, seed, design, mode, side;
   long samples = 0, done = 0;
   size_t complete_trajectories = 0;

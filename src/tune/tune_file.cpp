@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "campaign/campaign_file.hpp"
+#include "campaign/sample_metrics.hpp"
 #include "exec/atomic_file.hpp"
 #include "io/hdf5_attribute_archive.hpp"
 #include "io/hdf5_file.hpp"
@@ -61,12 +62,6 @@ const PairMetric kPairMetrics[] = {
 
 #undef BIPEDMC_VEC_FIELD
 #undef BIPEDMC_SCALAR_FIELD
-
-std::vector<std::string> column_names(const std::string& set) {
-  if (set == "coords") return {kCoordNames.begin(), kCoordNames.end()};
-  if (set == "actuators") return {kActuatorNames.begin(), kActuatorNames.end()};
-  return {};
-}
 
 void check(herr_t status, const std::string& what) {
   if (status < 0) throw std::runtime_error("HDF5: cannot " + what);
