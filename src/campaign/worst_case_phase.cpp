@@ -140,7 +140,7 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool prog
                                 study.campaign.worst_case_evaluations, stop, s.global);
     bar.tick();
   });
-  if (!stop()) bar.finish_ticks();
+  if (!stop() && !starts.empty()) bar.finish_ticks(); // no runs (worst_case_starts = 0): no line
   for (size_t q = 0; q < starts.size(); ++q) {
     const Start& s = starts[q];
     const SearchResult& r = results[q];
