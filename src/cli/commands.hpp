@@ -61,6 +61,9 @@ std::function<int()> add_sensitivity_command(CLI::App& app);
 /// Adds `rare`.
 std::function<int()> add_rare_command(CLI::App& app);
 
+/// Adds `margin`.
+std::function<int()> add_margin_command(CLI::App& app);
+
 /// Adds `schema`.
 std::function<int()> add_schema_command(CLI::App& app);
 

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
       {"design", bipedmc::cli::add_design_command(app)},
       {"sensitivity", bipedmc::cli::add_sensitivity_command(app)},
       {"rare", bipedmc::cli::add_rare_command(app)},
+      {"margin", bipedmc::cli::add_margin_command(app)},
       {"schema", bipedmc::cli::add_schema_command(app)},
   };
   try {

@@ -10,6 +10,7 @@
 #include "config/campaign_study.hpp"
 #include "config/describe.hpp"
 #include "design/design_config.hpp"
+#include "margin/margin_config.hpp"
 #include "tune/tune_config.hpp"
 
 namespace bipedmc {
@@ -19,6 +20,7 @@ namespace bipedmc {
 struct StudyConfig : CampaignStudy {
   TuneConfig tune; ///< read by `bipedmc tune` only
   DesignConfig design;
+  MarginConfig margin; ///< read by `bipedmc margin` only
 };
 
 /// The sections of a study file, in the order of the file (source_path and source_text
@@ -47,6 +49,8 @@ template <class Archive> void describe(Archive& a, StudyConfig& s) {
   a.section("tune", "settings of `bipedmc tune` (src/tune/README.md)", [&](auto& t) { describe(t, s.tune); });
   a.section("design", "settings of `bipedmc design` (src/design/README.md)",
             [&](auto& t) { describe(t, s.design); });
+  a.section("margin", "settings of `bipedmc margin` (src/margin/README.md)",
+            [&](auto& t) { describe(t, s.margin); });
   a.check("integrator.dt_output <= reference.duration", [&s]() -> Problem {
     if (s.integrator.dt_output > s.reference.duration)
       return {"integrator.dt_output",

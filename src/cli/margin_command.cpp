@@ -1,0 +1,120 @@
+// bipedmc margin STUDY [--json FILE] [--markdown FILE] [--samples N] [--evaluations B] [--seed S]
+// [--threads K] [--only PHASES] [--force] [--quiet]: robustness margins of a study against its
+// [requirements] (src/margin/README.md): the largest scale k of the uncertainty box at which every
+// requirement holds at the worst case found (deterministic) and at which the yield target holds
+// (probabilistic), one-at-a-time margins of every parameter and group, and the same bisection over
+// the initial-state error.  Exit status 0 (k* >= 1), 1 (the study's own box fails at its worst
+// case, k*_det < 1), 2 bad input or no [requirements], 3 output not written, 128 + signal.
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "campaign/worst_case_phase.hpp"
+#include "cli/commands.hpp"
+#include "cli/integer_option.hpp"
+#include "cli/output_path.hpp"
+#include "exec/atomic_file.hpp"
+#include "exec/errors.hpp"
+#include "exec/stop_signal.hpp"
+#include "exec/thread_count.hpp"
+#include "margin/margin.hpp"
+
+namespace bipedmc::cli {
+
+namespace {
+
+struct MarginArgs {
+  std::string study, json, markdown, only;
+  long samples = 0;     ///< 0: [margin] samples
+  int evaluations = -1; ///< -1: [margin] evaluations
+  bool seed_given = false;
+  unsigned long long seed = 0;
+  int threads = 0;
+  bool force = false, quiet = false;
+};
+
+std::string default_path(const std::string& study, const char* suffix) {
+  return std::filesystem::path(study).stem().string() + suffix;
+}
+
+int run(const MarginArgs& a) {
+  StudyConfig study;
+  if (!load_study_or_report(a.study, study)) return kExitBadInput;
+  try {
+    const std::string json = a.json.empty() ? default_path(a.study, "_margin.json") : a.json;
+    const std::string md = a.markdown.empty() ? default_path(a.study, "_margin.md") : a.markdown;
+    check_output_path("--json", json, replace_if(a.force));
+    check_output_path("--markdown", md, replace_if(a.force));
+    MarginConfig c = study.margin;
+    if (a.samples > 0) c.samples = a.samples;
+    if (a.evaluations >= 0) c.evaluations = a.evaluations;
+    margin::MarginOptions o;
+    o.threads = thread_count(a.threads, study.campaign.threads);
+    o.seed = a.seed_given ? a.seed : study.campaign.seed;
+    o.progress = !a.quiet;
+    if (!a.only.empty()) {
+      o.parameters = o.oat = o.initial = false;
+      std::stringstream ss(a.only);
+      std::string p;
+      while (std::getline(ss, p, ',')) {
+        if (p == "parameters")
+          o.parameters = true;
+        else if (p == "oat")
+          o.oat = true;
+        else if (p == "initial")
+          o.initial = true;
+        else
+          throw UsageError("--only " + a.only + ": '" + p + "' is not one of parameters, oat, initial");
+      }
+    }
+    margin::MarginResult r;
+    {
+      const StopSignalGuard signals;
+      try {
+        r = margin::run_margins(study, c, o);
+      } catch (const SearchInterrupted& e) {
+        std::cerr << "bipedmc: " << e.what() << " during the margins of " << a.study << "; nothing written\n";
+        return 128 + e.signal();
+      }
+    }
+    write_text_file_atomically(json, margin::margin_json(study, c, r), true);
+    write_text_file_atomically(md, margin::margin_markdown(study, c, r), true);
+    std::cout << "margin          " << margin::headline_sentence(r) << "\n";
+    std::cout << "simulations     " << r.simulations << " in " << r.wall_time << " s on " << r.threads
+              << " threads\nwrote           " << json << "\nwrote           " << md << "\n";
+    const bool fails_own_box = !r.parameters.det_levels.empty() && r.parameters.det.k_pass < 1.0;
+    return fails_own_box ? kExitRunFailed : kExitOk;
+  } catch (...) {
+    return report_error();
+  }
+}
+
+} // namespace
+
+std::function<int()> add_margin_command(CLI::App& app) {
+  auto args = std::make_shared<MarginArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "margin", "Robustness margins: the largest scale of the uncertainty box (and of each parameter alone) "
+                "at which the [requirements] still hold");
+  sub->add_option("study", args->study, "Study file (TOML) with a [requirements] section")->required();
+  sub->add_option("--json", args->json, "Margin file (JSON; default: <study stem>_margin.json)");
+  sub->add_option("--markdown", args->markdown, "Markdown summary (default: <study stem>_margin.md)");
+  add_integer_option(sub, "--samples,-n", args->samples, 1L, 10000000L,
+                     "Samples per level of the probabilistic margins (default: margin.samples)");
+  add_integer_option(sub, "--evaluations", args->evaluations, 0, 1000000,
+                     "NLopt simulations per requirement and level (default: margin.evaluations)");
+  add_integer_option(sub, "--seed", args->seed, 0ULL, std::numeric_limits<unsigned long long>::max(),
+                     "Seed of the campaigns of every level (default: campaign.seed)",
+                     [args] { args->seed_given = true; });
+  add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
+                     "OpenMP threads (default: campaign.threads; 0 there: all cores)");
+  sub->add_option("--only", args->only,
+                  "Comma-separated phases: parameters (box scale), oat (one at a time), initial "
+                  "(initial-state axis); default all");
+  sub->add_flag("--force", args->force, "Replace an existing --json or --markdown file");
+  sub->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
+  return [args] { return run(*args); };
+}
+
+} // namespace bipedmc::cli

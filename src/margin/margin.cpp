@@ -1,0 +1,639 @@
+#include "margin/margin.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+#include "campaign/progress.hpp"
+#include "campaign/sample_evaluation.hpp"
+#include "campaign/worst_case_phase.hpp"
+#include "campaign/worst_case_search.hpp"
+#include "exec/errors.hpp"
+#include "exec/parallel_for_samples.hpp"
+#include "exec/stop_signal.hpp"
+
+namespace bipedmc::margin {
+
+// ---------------------------------------------------------------------------------------------
+// Bisection
+
+Bracket bisect_margin(const std::function<bool(double)>& passes, double k_start, double cap, double tolerance,
+                      double k_min) {
+  Bracket b;
+  b.cap = cap;
+  const auto eval = [&](double k) {
+    const bool p = passes(k);
+    b.steps.push_back({k, p});
+    if (p)
+      b.k_pass = std::max(b.k_pass, k);
+    else
+      b.k_fail = std::min(b.k_fail, k);
+    return p;
+  };
+  double k = std::min(k_start, cap);
+  if (eval(k)) {
+    // Expand: double until a failure or the cap passes.
+    while (k < cap) {
+      k = std::min(2.0 * k, cap);
+      if (!eval(k)) break;
+    }
+    if (b.k_fail == kInf) {
+      b.capped = true;
+      return b;
+    }
+  } else {
+    // Shrink: halve until a pass or below k_min.
+    while (true) {
+      k *= 0.5;
+      if (k < k_min) {
+        b.below_min = true;
+        return b;
+      }
+      if (eval(k)) break;
+    }
+  }
+  while (b.k_fail - b.k_pass > tolerance * b.k_fail)
+    eval(0.5 * (b.k_pass + b.k_fail));
+  return b;
+}
+
+Bracket bisect_bracket(const std::function<bool(double)>& passes, double k_pass, double k_fail, double cap,
+                       double tolerance) {
+  Bracket b;
+  b.cap = cap;
+  b.k_pass = k_pass;
+  b.k_fail = k_fail;
+  while (b.k_fail - b.k_pass > tolerance * b.k_fail) {
+    const double k = 0.5 * (b.k_pass + b.k_fail);
+    const bool p = passes(k);
+    b.steps.push_back({k, p});
+    (p ? b.k_pass : b.k_fail) = k;
+  }
+  return b;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Boxes
+
+namespace {
+
+std::array<Vec5*, 4> groups(RelativeErrors& e) {
+  return {&e.m, &e.I, &e.l, &e.d};
+}
+
+} // namespace
+
+double physical_cap(const UncertaintyConfig& u, double lower_cap) {
+  if (u.side == BoundSide::kOneSided) return kInf;
+  double emax = 0.0;
+  const auto b = sampled_bounds(u);
+  for (int i = 0; i < kNumSampledParams; ++i)
+    emax = std::max(emax, b[static_cast<size_t>(i)]);
+  return emax > 0.0 ? lower_cap / emax : kInf;
+}
+
+UncertaintyConfig scaled_parameter_box(const UncertaintyConfig& u, double k) {
+  UncertaintyConfig s = u;
+  for (Vec5* g : groups(s.bound))
+    *g *= k;
+  s.p_error_bound.setZero();
+  s.p_dot_error_bound.setZero();
+  return s;
+}
+
+bool study_has_initial_bounds(const UncertaintyConfig& u) {
+  return (u.p_error_bound.array() > 0.0).any() || (u.p_dot_error_bound.array() > 0.0).any();
+}
+
+UncertaintyConfig scaled_initial_box(const UncertaintyConfig& u, const MarginConfig& c, double k) {
+  UncertaintyConfig s = u;
+  for (Vec5* g : groups(s.bound))
+    g->setZero();
+  const bool own = study_has_initial_bounds(u);
+  s.p_error_bound = k * (own ? u.p_error_bound : c.p_error_unit);
+  s.p_dot_error_bound = k * (own ? u.p_dot_error_bound : c.p_dot_error_unit);
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Requirements at a point
+
+double requirement_value(const Requirement& q, const SampleMetrics& m) {
+  switch (q.kind) {
+  case RequirementKind::kTracking: return m.at(kMaxAbsE, q.index);
+  case RequirementKind::kMu: return m.at(kMuRequired);
+  case RequirementKind::kNormalForce: return std::min(m.at(kMinNormalForce, 0), m.at(kMinNormalForce, 1));
+  case RequirementKind::kPeakTau: return m.at(kPeakTau, q.index);
+  case RequirementKind::kNuBelowOne:
+    return std::max({m.at(kNuRealized, 0), m.at(kNuRealized, 1), m.at(kNuRealized, 2)});
+  case RequirementKind::kAlphaMargin:
+    return std::min({m.at(kAlphaMargin, 0), m.at(kAlphaMargin, 1), m.at(kAlphaMargin, 2)});
+  case RequirementKind::kContactKept: return std::numeric_limits<double>::quiet_NaN();
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+double violation(const Requirement& q, const SampleMetrics& m) {
+  if (m.status != SimStatus::kOk && m.status != SimStatus::kContactLost) return kInf;
+  if (q.kind == RequirementKind::kContactKept) {
+    if (m.status != SimStatus::kOk) return kInf;
+    const double f = std::min(m.at(kMinNormalForce, 0), m.at(kMinNormalForce, 1));
+    return std::isnan(f) ? kInf : -f;
+  }
+  const double v = requirement_value(q, m);
+  if (std::isnan(v)) return kInf;
+  switch (q.kind) {
+  case RequirementKind::kNormalForce: return q.limit - v;
+  case RequirementKind::kNuBelowOne: return v - 1.0;
+  case RequirementKind::kAlphaMargin: return 1.0 - v;
+  default: return v - q.limit;
+  }
+}
+
+PointCheck check_metrics(const std::vector<Requirement>& reqs, const SampleMetrics& m) {
+  PointCheck c;
+  c.metrics = m;
+  c.metrics.at(kWallTime) = 0.0; // a measurement: kept out so that results are bit-identical
+  c.met.resize(reqs.size());
+  c.all_met = true;
+  for (size_t r = 0; r < reqs.size(); ++r) {
+    c.met[r] = meets(reqs[r], m) ? 1 : 0;
+    if (!c.met[r] && c.all_met) {
+      c.all_met = false;
+      c.first_failed = static_cast<int>(r);
+    }
+  }
+  return c;
+}
+
+PointCheck check_point(const CampaignStudy& study, const UncertaintyConfig& box,
+                       const std::vector<Requirement>& reqs, const std::array<double, kNumSampled>& v) {
+  std::string message;
+  const SampleMetrics m = evaluate_sample(study, box, v, message);
+  PointCheck c = check_metrics(reqs, m);
+  c.point = v;
+  c.message = message;
+  return c;
+}
+
+namespace {
+
+std::string fmt(double x, int digits = 3) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+  return buf;
+}
+
+/// A coordinate's value in words: "m3 +92 %", "e_y_h +1.0 mm", "e_theta_3_dot -10 mrad/s".
+std::string coordinate_text(int i, double v) {
+  char buf[96];
+  if (i < kNumSampledParams) {
+    std::snprintf(buf, sizeof buf, "%s %+.0f %%", kSampledNames[static_cast<size_t>(i)], 100.0 * v);
+  } else {
+    const int j = i - kNumSampledParams;
+    const bool angle = j % 3 == 2;
+    const char* unit = j < 3 ? (angle ? "mrad" : "mm") : (angle ? "mrad/s" : "mm/s");
+    std::snprintf(buf, sizeof buf, "%s %+.3g %s", kSampledNames[static_cast<size_t>(i)], 1e3 * v, unit);
+  }
+  return buf;
+}
+
+} // namespace
+
+std::string largest_coordinates(const std::array<double, kNumSampled>& v,
+                                const std::array<double, kNumSampled>& scale, int n) {
+  // Items: a parameter group whose 5 links share one value counts once ("m +41 %"), every other
+  // coordinate alone; ranked by |v| / scale.
+  struct Item {
+    int first;
+    bool group;
+  };
+  static const char* kGroups[4] = {"m", "I", "l", "d"};
+  std::vector<Item> items;
+  for (int g = 0; g < 4; ++g) {
+    const auto first = static_cast<size_t>(g * kNumLinks);
+    bool same = v[first] != 0.0 && scale[first] > 0.0;
+    for (int j = 1; j < kNumLinks && same; ++j)
+      same = v[first + static_cast<size_t>(j)] == v[first] &&
+             scale[first + static_cast<size_t>(j)] == scale[first];
+    if (same) {
+      items.push_back({g * kNumLinks, true});
+      continue;
+    }
+    for (int j = 0; j < kNumLinks; ++j)
+      if (scale[first + static_cast<size_t>(j)] > 0.0 && v[first + static_cast<size_t>(j)] != 0.0)
+        items.push_back({g * kNumLinks + j, false});
+  }
+  for (int i = kNumSampledParams; i < kNumSampled; ++i)
+    if (scale[static_cast<size_t>(i)] > 0.0 && v[static_cast<size_t>(i)] != 0.0) items.push_back({i, false});
+  const auto key = [&](const Item& it) {
+    return std::abs(v[static_cast<size_t>(it.first)]) / scale[static_cast<size_t>(it.first)];
+  };
+  std::stable_sort(items.begin(), items.end(), [&](const Item& a, const Item& b) { return key(a) > key(b); });
+  std::string out;
+  for (int k = 0; k < std::min<int>(n, static_cast<int>(items.size())); ++k) {
+    const Item& it = items[static_cast<size_t>(k)];
+    std::string text = coordinate_text(it.first, v[static_cast<size_t>(it.first)]);
+    if (it.group)
+      text = std::string(kGroups[it.first / kNumLinks]) + " (all links)" + text.substr(text.find(' '));
+    out += (k == 0 ? " with " : ", ") + text;
+  }
+  return out;
+}
+
+std::string failure_mode(const std::vector<Requirement>& reqs, const PointCheck& c) {
+  if (c.all_met) return "meets every requirement";
+  const Requirement& q = reqs[static_cast<size_t>(c.first_failed)];
+  const SampleMetrics& m = c.metrics;
+  std::string s;
+  if (m.status != SimStatus::kOk && m.status != SimStatus::kContactLost) {
+    s = std::string("the DSP does not complete (") + to_string(m.status) +
+        (c.message.empty() ? "" : ": " + c.message) + ")";
+  } else {
+    const double v = requirement_value(q, m);
+    switch (q.kind) {
+    case RequirementKind::kTracking: {
+      const bool angle = q.index == 2;
+      s = std::string("tracking error too large: max|e_") + kCoordNames[static_cast<size_t>(q.index)] +
+          "| = " + fmt(1e3 * v) + (angle ? " mrad" : " mm") + " > " + fmt(1e3 * q.limit) +
+          (angle ? " mrad" : " mm");
+      break;
+    }
+    case RequirementKind::kMu:
+      s = "a foot slips: mu_required = " + fmt(v) + " > mu_available = " + fmt(q.limit);
+      break;
+    case RequirementKind::kNormalForce: {
+      const bool front = m.at(kMinNormalForce, 1) < m.at(kMinNormalForce, 0);
+      s = std::string(front ? "front" : "rear") + " foot unloads: min F_y = " + fmt(v) + " N < " +
+          fmt(q.limit) + " N";
+      break;
+    }
+    case RequirementKind::kPeakTau:
+      s = std::string(kActuatorNames[static_cast<size_t>(q.index)]) +
+          " torque too large: peak |tau| = " + fmt(v) + " N m > " + fmt(q.limit) + " N m";
+      break;
+    case RequirementKind::kNuBelowOne:
+      s = "the Lyapunov condition (20) fails: nu = " + fmt(v) + " >= 1";
+      break;
+    case RequirementKind::kAlphaMargin: s = "alpha below (21): alpha margin = " + fmt(v) + " < 1"; break;
+    case RequirementKind::kContactKept: {
+      const bool front = m.at(kMinNormalForce, 1) < m.at(kMinNormalForce, 0);
+      s = std::string(front ? "front" : "rear") + " foot loses contact: min F_y = " +
+          fmt(std::min(m.at(kMinNormalForce, 0), m.at(kMinNormalForce, 1))) + " N <= 0";
+      break;
+    }
+    }
+  }
+  std::array<double, kNumSampled> scale{};
+  for (int i = 0; i < kNumSampledParams; ++i)
+    scale[static_cast<size_t>(i)] = 1.0;
+  // Initial errors ranked against the unit direction 1 mm, 1 mm, 1 mrad, 1 cm/s, 1 cm/s, 10 mrad/s.
+  const std::array<double, 6> unit = {1e-3, 1e-3, 1e-3, 1e-2, 1e-2, 1e-2};
+  for (int j = 0; j < 6; ++j)
+    scale[static_cast<size_t>(kNumSampledParams + j)] = unit[static_cast<size_t>(j)];
+  return s + largest_coordinates(c.point, scale);
+}
+
+// ---------------------------------------------------------------------------------------------
+// One at a time
+
+std::string oat_item_name(int item) {
+  static const char* kGroups[4] = {"m", "I", "l", "d"};
+  if (item < kNumSampledParams) return kSampledNames[static_cast<size_t>(item)];
+  return std::string(kGroups[item - kNumSampledParams]) + " (all links)";
+}
+
+std::array<double, kNumSampled> oat_point(int item, double e) {
+  std::array<double, kNumSampled> v{};
+  if (item < kNumSampledParams) {
+    v[static_cast<size_t>(item)] = e;
+  } else {
+    const int g = item - kNumSampledParams;
+    for (int j = 0; j < kNumLinks; ++j)
+      v[static_cast<size_t>(g * kNumLinks + j)] = e;
+  }
+  return v;
+}
+
+std::vector<OatMargin>
+one_at_a_time(const std::function<PointCheck(const std::array<double, kNumSampled>&)>& check,
+              const std::vector<Requirement>& reqs, const UncertaintyConfig& u, const MarginConfig& c,
+              int threads, const std::function<void(long)>& tick) {
+  const auto bounds = sampled_bounds(u);
+  std::vector<OatMargin> out(2 * kNumOatItems);
+  const auto stop = [] { return g_stop_signal.load() != 0; };
+  const auto body = [&](long q) {
+    OatMargin& o = out[static_cast<size_t>(q)];
+    o.item = static_cast<int>(q / 2);
+    o.direction = q % 2 == 0 ? 1 : -1;
+    double start = 0.0;
+    if (o.item < kNumSampledParams) {
+      start = bounds[static_cast<size_t>(o.item)];
+    } else {
+      for (int j = 0; j < kNumLinks; ++j)
+        start = std::max(start, bounds[static_cast<size_t>((o.item - kNumSampledParams) * kNumLinks + j)]);
+    }
+    if (!(start > 0.0)) start = 0.1;
+    o.cap = o.direction > 0 ? c.oat_max : c.lower_cap;
+    o.start = std::min(start, o.cap);
+    std::map<double, PointCheck> seen;
+    o.bracket = bisect_margin(
+        [&](double e) {
+          if (stop()) throw SearchInterrupted(g_stop_signal.load());
+          PointCheck pc = check(oat_point(o.item, o.direction * e));
+          const bool p = pc.all_met;
+          seen.emplace(e, std::move(pc));
+          return p;
+        },
+        o.start, o.cap, c.tolerance);
+    if (o.bracket.k_fail < kInf) {
+      const PointCheck& f = seen.at(o.bracket.k_fail);
+      o.breaks = f.first_failed;
+      o.failure = failure_mode(reqs, f);
+    }
+  };
+  parallel_for_samples(static_cast<long>(out.size()), LoopSchedule{threads, 1}, body, NeverStop{},
+                       [&](long done) {
+                         if (tick) tick(done);
+                       });
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Levels
+
+namespace {
+
+struct Context {
+  const CampaignStudy& study;
+  const MarginConfig& c;
+  const MarginOptions& o;
+  const std::vector<Requirement>& reqs;
+  long& simulations;
+};
+
+void check_stop() {
+  if (const int s = g_stop_signal.load(); s != 0) throw SearchInterrupted(s);
+}
+
+/// The corners a deterministic level always evaluates: the 16 structured corners of the
+/// parameter box, or the 2^6 vertices of the initial-state box.
+std::vector<std::pair<std::string, std::array<double, kNumSampled>>>
+level_corners(const UncertaintyConfig& box, bool initial_axis) {
+  std::vector<std::pair<std::string, std::array<double, kNumSampled>>> out;
+  if (!initial_axis) {
+    for (int c = 0; c < kNumStructuredCorners; ++c)
+      out.emplace_back(corner_label(c), structured_corner(box, c));
+    return out;
+  }
+  const auto b = sampled_bounds(box);
+  for (int c = 0; c < 64; ++c) {
+    std::array<double, kNumSampled> v{};
+    std::string label;
+    for (int j = 0; j < 6; ++j) {
+      const bool up = (c >> j) & 1;
+      v[static_cast<size_t>(kNumSampledParams + j)] =
+          (up ? 1.0 : -1.0) * b[static_cast<size_t>(kNumSampledParams + j)];
+      label += up ? '+' : '-';
+    }
+    out.emplace_back(label, v);
+  }
+  return out;
+}
+
+DeterministicLevel deterministic_level(const Context& x, const UncertaintyConfig& box, bool initial_axis,
+                                       double k) {
+  DeterministicLevel L;
+  L.k = k;
+  const auto corners = level_corners(box, initial_axis);
+  const int R = static_cast<int>(x.reqs.size());
+  const long total = static_cast<long>(corners.size()) + static_cast<long>(R) * x.c.evaluations;
+  Progress progress(total, x.o.progress, stderr, "simulations");
+  std::vector<PointCheck> cc(corners.size());
+  parallel_for_samples(
+      static_cast<long>(corners.size()), LoopSchedule{x.o.threads, 1},
+      [&](long i) {
+        cc[static_cast<size_t>(i)] =
+            check_point(x.study, box, x.reqs, corners[static_cast<size_t>(i)].second);
+      },
+      [] { return g_stop_signal.load() != 0; }, [&](long done) { progress.update(done, 0); });
+  check_stop();
+  L.evaluations = static_cast<int>(corners.size());
+  for (size_t i = 0; i < cc.size(); ++i) {
+    if (!cc[i].all_met) {
+      L.pass = false;
+      L.found_by = "corner " + corners[i].first;
+      L.worst = cc[i];
+      L.worst_requirement = cc[i].first_failed;
+      x.simulations += L.evaluations;
+      progress.finish(L.evaluations, 1);
+      return L;
+    }
+  }
+  // The search per requirement, from the corner of its largest violation.
+  std::vector<int> coords;
+  std::vector<double> lo, hi;
+  const auto b = sampled_bounds(box);
+  for (int i = initial_axis ? kNumSampledParams : 0; i < (initial_axis ? kNumSampled : kNumSampledParams);
+       ++i) {
+    const double e = b[static_cast<size_t>(i)];
+    if (!(e > 0.0)) continue;
+    coords.push_back(i);
+    lo.push_back(!initial_axis && box.side == BoundSide::kOneSided ? 0.0 : -e);
+    hi.push_back(e);
+  }
+  struct Run {
+    int evaluations = 0;
+    bool failed = false;
+    PointCheck failure;
+    double best = -kInf;
+  };
+  std::vector<Run> runs(static_cast<size_t>(R));
+  if (x.c.evaluations > 0 && !coords.empty()) {
+    std::atomic<long> spent{0};
+    parallel_for_samples(
+        R, LoopSchedule{x.o.threads, 1},
+        [&](long r) {
+          const Requirement& q = x.reqs[static_cast<size_t>(r)];
+          Run& run = runs[static_cast<size_t>(r)];
+          size_t start = 0;
+          double start_value = -kInf;
+          for (size_t i = 0; i < cc.size(); ++i) {
+            const double v = violation(q, cc[i].metrics);
+            if (v > start_value) start_value = v, start = i;
+          }
+          const auto point = [&](const std::vector<double>& xv) {
+            std::array<double, kNumSampled> v{};
+            for (size_t j = 0; j < coords.size(); ++j)
+              v[static_cast<size_t>(coords[j])] = xv[j];
+            return v;
+          };
+          std::vector<double> x0;
+          for (int i : coords)
+            x0.push_back(corners[start].second[static_cast<size_t>(i)]);
+          const auto f = [&](const std::vector<double>& xv) {
+            PointCheck pc = check_point(x.study, box, x.reqs, point(xv));
+            ++spent;
+            const double v = violation(q, pc.metrics);
+            if (!pc.all_met && !run.failed) {
+              run.failed = true;
+              run.failure = std::move(pc);
+            }
+            return v;
+          };
+          double best = start_value;
+          nlopt_maximise(f, lo, hi, x0, x.c.evaluations, best, run.evaluations,
+                         [&run] { return run.failed || g_stop_signal.load() != 0; });
+          run.best = best;
+        },
+        [] { return g_stop_signal.load() != 0; },
+        [&](long) { progress.update(static_cast<long>(corners.size()) + spent.load(), 0); });
+    check_stop();
+  }
+  for (int r = 0; r < R; ++r) {
+    const Run& run = runs[static_cast<size_t>(r)];
+    L.evaluations += run.evaluations;
+    if (run.failed && L.pass) {
+      L.pass = false;
+      L.found_by = "search of " + x.reqs[static_cast<size_t>(r)].name;
+      L.worst = run.failure;
+      L.worst_requirement = run.failure.first_failed;
+    }
+  }
+  x.simulations += L.evaluations;
+  progress.finish(L.evaluations, L.pass ? 0 : 1);
+  return L;
+}
+
+ProbabilisticLevel probabilistic_level(const Context& x, const UncertaintyConfig& box, double k) {
+  ProbabilisticLevel L;
+  L.k = k;
+  const long n = x.c.samples;
+  const Sampler sampler(x.study.campaign.design, box, n, x.o.seed);
+  std::vector<PointCheck> rows(static_cast<size_t>(n));
+  Progress progress(n, x.o.progress, stderr, "samples");
+  std::atomic<long> failed{0};
+  const long ran = parallel_for_samples(
+      n, LoopSchedule{x.o.threads, 1},
+      [&](long i) {
+        rows[static_cast<size_t>(i)] = check_point(x.study, box, x.reqs, sampler.sample(i));
+        if (!rows[static_cast<size_t>(i)].all_met) ++failed;
+      },
+      [] { return g_stop_signal.load() != 0; }, [&](long done) { progress.update(done, failed.load()); });
+  check_stop();
+  progress.finish(ran, failed.load());
+  x.simulations += n;
+  L.met.assign(x.reqs.size(), 0);
+  long all = 0;
+  for (const PointCheck& p : rows) {
+    ++L.status[static_cast<size_t>(p.metrics.status)];
+    for (size_t r = 0; r < x.reqs.size(); ++r)
+      L.met[r] += p.met[r];
+    all += p.all_met;
+  }
+  L.verdict = decide_yield(all, n, x.study.requirements.yield, x.study.requirements.confidence);
+  return L;
+}
+
+void margin_axis(const Context& x, AxisMargin& a, bool initial_axis) {
+  const auto box_at = [&](double k) {
+    return initial_axis ? scaled_initial_box(x.study.uncertainty, x.c, k)
+                        : scaled_parameter_box(x.study.uncertainty, k);
+  };
+  a.axis = initial_axis ? "initial_state" : "parameters";
+  a.unit_box = box_at(1.0);
+  const double phys = initial_axis ? kInf : physical_cap(x.study.uncertainty, x.c.lower_cap);
+  a.cap = std::min(x.c.k_max, phys);
+  a.cap_reason = phys < x.c.k_max ? "a lower bound -k E reaches -" + fmt(x.c.lower_cap) +
+                                        " (a relative error <= -1 is unphysical)"
+                                  : "k_max of [margin]";
+  const char* name = initial_axis ? "initial state" : "parameters";
+  if (x.o.deterministic) {
+    a.det = bisect_margin(
+        [&](double k) {
+          if (x.o.progress)
+            std::fprintf(stderr, "margin: %s, deterministic, k = %s\n", name, fmt(k, 5).c_str());
+          DeterministicLevel L = deterministic_level(x, box_at(k), initial_axis, k);
+          const bool p = L.pass;
+          a.det_levels.push_back(std::move(L));
+          return p;
+        },
+        1.0, a.cap, x.c.tolerance);
+    for (const DeterministicLevel& L : a.det_levels)
+      if (!L.pass && L.k == a.det.k_fail) a.det_fail = L;
+  }
+  if (x.o.probabilistic && x.study.requirements.yield > 0.0) {
+    a.has_prob = true;
+    std::map<double, ProbabilisticLevel> levels;
+    const auto level = [&](double k) -> const ProbabilisticLevel& {
+      auto it = levels.find(k);
+      if (it == levels.end()) {
+        if (x.o.progress)
+          std::fprintf(stderr, "margin: %s, probabilistic, k = %s\n", name, fmt(k, 5).c_str());
+        it = levels.emplace(k, probabilistic_level(x, box_at(k), k)).first;
+      }
+      return it->second;
+    };
+    a.prob_pass = bisect_margin([&](double k) { return level(k).verdict.verdict == Verdict::kPass; }, 1.0,
+                                a.cap, x.c.tolerance);
+    // The second bisection starts from what the first one knows: the largest level that did not
+    // fail and the smallest failing level above it (no new level where the answer is known).
+    const auto not_fail = [&](double k) { return level(k).verdict.verdict != Verdict::kFail; };
+    double lo = 0.0, hi = kInf;
+    for (const auto& [k, L] : levels)
+      if (L.verdict.verdict != Verdict::kFail) lo = std::max(lo, k);
+    for (const auto& [k, L] : levels)
+      if (L.verdict.verdict == Verdict::kFail && k > lo) hi = std::min(hi, k);
+    if (lo > 0.0 && hi < kInf)
+      a.prob_not_fail = bisect_bracket(not_fail, lo, hi, a.cap, x.c.tolerance);
+    else
+      a.prob_not_fail = bisect_margin(not_fail, lo > 0.0 ? lo : 1.0, a.cap, x.c.tolerance);
+    for (auto& [k, L] : levels)
+      a.prob_levels.push_back(L);
+  }
+}
+
+} // namespace
+
+MarginResult run_margins(const CampaignStudy& study, const MarginConfig& c, const MarginOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  MarginResult r;
+  r.requirements = requirement_list(study.requirements, study.controller);
+  if (r.requirements.empty())
+    throw RefusalError("margin: " + study.source_path +
+                       " has no [requirements]: a margin is the distance to a requirement (add the section, "
+                       "src/requirements/README.md)");
+  r.threads = o.threads;
+  r.seed = o.seed;
+  r.samples = c.samples;
+  r.initial_from_study = study_has_initial_bounds(study.uncertainty);
+  Context x{study, c, o, r.requirements, r.simulations};
+  r.nominal = check_point(study, scaled_parameter_box(study.uncertainty, 0.0), r.requirements, {});
+  ++r.simulations;
+  if (o.progress)
+    std::fprintf(stderr, "margin: nominal plant %s\n", failure_mode(r.requirements, r.nominal).c_str());
+  if (o.parameters) margin_axis(x, r.parameters, false);
+  if (o.oat) {
+    if (o.progress) std::fprintf(stderr, "margin: one-at-a-time, %d bisections\n", 2 * kNumOatItems);
+    Progress progress(2 * kNumOatItems, o.progress, stderr, "bisections");
+    const UncertaintyConfig nominal_box = scaled_parameter_box(study.uncertainty, 0.0);
+    std::atomic<long> sims{0};
+    r.oat = one_at_a_time(
+        [&](const std::array<double, kNumSampled>& v) {
+          ++sims;
+          return check_point(study, nominal_box, r.requirements, v);
+        },
+        r.requirements, study.uncertainty, c, o.threads, [&](long done) { progress.update(done, 0); });
+    progress.finish(2 * kNumOatItems, 0);
+    r.simulations += sims.load();
+  }
+  if (o.initial) margin_axis(x, r.initial, true);
+  r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+} // namespace bipedmc::margin

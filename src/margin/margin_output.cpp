@@ -1,0 +1,278 @@
+// The margin result as JSON (margin file) and as a markdown summary (src/margin/README.md).
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "margin/margin.hpp"
+
+namespace bipedmc::margin {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+/// +inf (no failure up to the cap) and NaN are written as null.
+Json num(double x) {
+  return std::isfinite(x) ? Json(x) : Json(nullptr);
+}
+
+std::string fmt(double x, int digits = 3) {
+  if (x == kInf) return "inf";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+  return buf;
+}
+
+Json point_json(const std::array<double, kNumSampled>& v) {
+  Json j = Json::object();
+  for (int i = 0; i < kNumSampled; ++i)
+    j[kSampledNames[static_cast<size_t>(i)]] = v[static_cast<size_t>(i)];
+  return j;
+}
+
+Json check_json(const std::vector<Requirement>& reqs, const PointCheck& c) {
+  Json met = Json::object();
+  Json values = Json::object();
+  for (size_t r = 0; r < reqs.size(); ++r) {
+    met[reqs[r].name] = c.met.empty() ? false : static_cast<bool>(c.met[r]);
+    values[reqs[r].name] = num(requirement_value(reqs[r], c.metrics));
+  }
+  return {{"status", to_string(c.metrics.status)},
+          {"all_met", c.all_met},
+          {"first_failed",
+           c.first_failed >= 0 ? Json(reqs[static_cast<size_t>(c.first_failed)].name) : Json(nullptr)},
+          {"failure_mode", failure_mode(reqs, c)},
+          {"met", met},
+          {"values", values},
+          {"point", point_json(c.point)}};
+}
+
+Json bracket_json(const Bracket& b) {
+  Json steps = Json::array();
+  for (const BisectionStep& s : b.steps)
+    steps.push_back({{"k", s.k}, {"pass", s.pass}});
+  return {{"k_pass", b.k_pass}, {"k_fail", num(b.k_fail)},  {"cap", num(b.cap)},
+          {"capped", b.capped}, {"below_min", b.below_min}, {"steps", steps}};
+}
+
+Json box_json(const UncertaintyConfig& u) {
+  const auto b = sampled_bounds(u);
+  Json j = Json::object();
+  for (int i = 0; i < kNumSampled; ++i)
+    j[kSampledNames[static_cast<size_t>(i)]] = b[static_cast<size_t>(i)];
+  return {{"side", to_string(u.side)}, {"bounds", j}};
+}
+
+Json axis_json(const std::vector<Requirement>& reqs, const AxisMargin& a) {
+  Json j = {{"axis", a.axis},
+            {"unit_box", box_json(a.unit_box)},
+            {"cap", num(a.cap)},
+            {"cap_reason", a.cap_reason}};
+  Json det = {{"bracket", bracket_json(a.det)}};
+  Json levels = Json::array();
+  for (const DeterministicLevel& L : a.det_levels) {
+    Json l = {{"k", L.k}, {"pass", L.pass}, {"evaluations", L.evaluations}};
+    if (!L.pass) l["found_by"] = L.found_by, l["worst"] = check_json(reqs, L.worst);
+    levels.push_back(l);
+  }
+  det["levels"] = levels;
+  det["k_star"] = a.det.k_pass;
+  if (!a.det_fail.pass) {
+    det["binding_requirement"] = reqs[static_cast<size_t>(a.det_fail.worst_requirement)].name;
+    det["failure"] = check_json(reqs, a.det_fail.worst);
+    det["found_by"] = a.det_fail.found_by;
+  }
+  j["deterministic"] = det;
+  if (a.has_prob) {
+    Json pl = Json::array();
+    for (const ProbabilisticLevel& L : a.prob_levels) {
+      Json met = Json::object();
+      for (size_t r = 0; r < reqs.size(); ++r)
+        met[reqs[r].name] = L.met[r];
+      Json st = Json::object();
+      for (int s = 0; s < kNumSimStatus; ++s)
+        st[to_string(static_cast<SimStatus>(s))] = L.status[static_cast<size_t>(s)];
+      pl.push_back({{"k", L.k},
+                    {"all_met", L.verdict.k},
+                    {"n", L.verdict.n},
+                    {"yield", L.verdict.estimate},
+                    {"interval", {L.verdict.lo, L.verdict.hi}},
+                    {"verdict", to_string(L.verdict.verdict)},
+                    {"met", met},
+                    {"status", st}});
+    }
+    j["probabilistic"] = {{"k_star", a.prob_pass.k_pass},
+                          {"k_fail", num(a.prob_not_fail.k_fail)},
+                          {"inconclusive_from", num(a.prob_pass.k_fail)},
+                          {"pass_bracket", bracket_json(a.prob_pass)},
+                          {"not_fail_bracket", bracket_json(a.prob_not_fail)},
+                          {"levels", pl}};
+  }
+  return j;
+}
+
+std::string det_text(const std::vector<Requirement>& reqs, const AxisMargin& a) {
+  std::ostringstream s;
+  if (a.det.below_min) {
+    s << "fails already at k = " << fmt(a.det.steps.back().k * 2.0);
+  } else if (a.det.capped) {
+    s << "k* >= " << fmt(a.det.k_pass) << " (no failure up to the cap: " << a.cap_reason << ")";
+  } else {
+    s << "k* = " << fmt(a.det.k_pass) << " (fails at " << fmt(a.det.k_fail) << ")";
+  }
+  if (!a.det_fail.pass)
+    s << "; binding: `" << reqs[static_cast<size_t>(a.det_fail.worst_requirement)].name << "`, "
+      << failure_mode(reqs, a.det_fail.worst) << " (" << a.det_fail.found_by << ")";
+  return s.str();
+}
+
+std::string prob_text(const AxisMargin& a) {
+  if (!a.has_prob) return "not computed (no yield in [requirements])";
+  std::ostringstream s;
+  if (a.prob_pass.capped)
+    s << "pass up to the cap k = " << fmt(a.cap);
+  else if (a.prob_pass.below_min)
+    s << "no pass down to k = 1/1024";
+  else
+    s << "k*_prob = " << fmt(a.prob_pass.k_pass) << " (last pass)";
+  if (!a.prob_pass.capped && a.prob_not_fail.k_fail < kInf) {
+    if (a.prob_pass.k_fail < a.prob_not_fail.k_fail)
+      s << ", inconclusive from " << fmt(a.prob_pass.k_fail) << ", fail from " << fmt(a.prob_not_fail.k_fail);
+    else
+      s << ", fail from " << fmt(a.prob_not_fail.k_fail);
+  } else if (!a.prob_pass.capped) {
+    s << ", inconclusive from " << fmt(a.prob_pass.k_fail) << " up to the cap";
+  }
+  return s.str();
+}
+
+} // namespace
+
+std::string headline_sentence(const MarginResult& r) {
+  const AxisMargin& a = r.parameters;
+  std::ostringstream s;
+  if (a.det_levels.empty()) return "the deterministic margin was not computed";
+  if (a.det.below_min) {
+    s << "the controller fails even at k = 1/1024 of the study's box";
+  } else if (a.det.capped) {
+    s << "the controller tolerates k* >= " << fmt(a.det.k_pass)
+      << " x the study's box (no failure found up to the cap, " << a.cap_reason << ")";
+  } else {
+    s << "the controller tolerates k* = " << fmt(a.det.k_pass)
+      << " x the study's box (worst case of corners + "
+      << "DIRECT-L/BOBYQA); the first failure is at k = " << fmt(a.det.k_fail) << ": "
+      << failure_mode(r.requirements, a.det_fail.worst);
+  }
+  return s.str();
+}
+
+std::string margin_json(const CampaignStudy& study, const MarginConfig& c, const MarginResult& r) {
+  Json reqs = Json::array();
+  for (const Requirement& q : r.requirements)
+    reqs.push_back(
+        {{"name", q.name}, {"condition", q.condition}, {"limit", num(q.limit)}, {"units", q.units}});
+  Json oat = Json::array();
+  for (const OatMargin& o : r.oat) {
+    oat.push_back(
+        {{"item", oat_item_name(o.item)},
+         {"direction", o.direction},
+         {"start", o.start},
+         {"cap", o.cap},
+         {"margin", o.direction * o.bracket.k_pass},
+         {"fails_at", o.bracket.k_fail < kInf ? Json(o.direction * o.bracket.k_fail) : Json(nullptr)},
+         {"capped", o.bracket.capped},
+         {"below_min", o.bracket.below_min},
+         {"breaks", o.breaks >= 0 ? Json(r.requirements[static_cast<size_t>(o.breaks)].name) : Json(nullptr)},
+         {"failure_mode", o.failure},
+         {"evaluations", o.bracket.steps.size()}});
+  }
+  Json cfg = {{"samples", c.samples},
+              {"tolerance", c.tolerance},
+              {"k_max", c.k_max},
+              {"evaluations", c.evaluations},
+              {"oat_max", c.oat_max},
+              {"lower_cap", c.lower_cap},
+              {"p_error_unit", {c.p_error_unit[0], c.p_error_unit[1], c.p_error_unit[2]}},
+              {"p_dot_error_unit", {c.p_dot_error_unit[0], c.p_dot_error_unit[1], c.p_dot_error_unit[2]}}};
+  Json j = {
+      {"study", study.source_path},
+      {"name", study.name},
+      {"headline", headline_sentence(r)},
+      {"margin", cfg},
+      {"seed", std::to_string(r.seed)},
+      {"design", to_string(study.campaign.design)},
+      {"requirements", reqs},
+      {"yield_target", study.requirements.yield > 0.0 ? Json(study.requirements.yield) : Json(nullptr)},
+      {"confidence", study.requirements.yield > 0.0 ? Json(study.requirements.confidence) : Json(nullptr)},
+      {"nominal", check_json(r.requirements, r.nominal)},
+      {"parameters", axis_json(r.requirements, r.parameters)},
+      {"one_at_a_time", oat},
+      {"initial_state", axis_json(r.requirements, r.initial)},
+      {"initial_state_from_study", r.initial_from_study},
+      {"simulations", r.simulations},
+      {"threads", r.threads},
+      {"wall_time_s", r.wall_time}};
+  return j.dump(2) + "\n";
+}
+
+std::string margin_markdown(const CampaignStudy& study, const MarginConfig& c, const MarginResult& r) {
+  std::ostringstream md;
+  md << "# Robustness margins of `" << study.source_path << "`\n\n";
+  md << "**" << headline_sentence(r) << ".**\n\n";
+  md << "Requirements: ";
+  for (size_t i = 0; i < r.requirements.size(); ++i)
+    md << (i ? "; " : "") << r.requirements[i].condition;
+  if (study.requirements.yield > 0.0)
+    md << "; yield >= " << fmt(study.requirements.yield) << " at "
+       << fmt(100.0 * study.requirements.confidence) << " % (Clopper-Pearson)";
+  md << ".  Nominal plant: " << failure_mode(r.requirements, r.nominal) << ".\n\n";
+  md << "Box scale k multiplies every bound of the study's `[uncertainty]` (side "
+     << to_string(study.uncertainty.side) << "); bisection to a relative " << fmt(c.tolerance) << "; "
+     << c.evaluations << " NLopt simulations per requirement and level after the corners; " << c.samples
+     << " samples per level (design " << to_string(study.campaign.design) << ", seed " << r.seed
+     << ", the same at every k).\n\n";
+  md << "| axis | deterministic (worst case) | probabilistic (yield) |\n|---|---|---|\n";
+  md << "| parameters (cap " << fmt(r.parameters.cap) << ") | " << det_text(r.requirements, r.parameters)
+     << " | " << prob_text(r.parameters) << " |\n";
+  if (!r.initial.det_levels.empty() || r.initial.has_prob) {
+    md << "| initial state (cap " << fmt(r.initial.cap) << ", k = 1: "
+       << (r.initial_from_study ? "the study's p_error, p_dot_error"
+                                : "1 mm, 1 mm, 1 mrad, 1 cm/s, 1 cm/s, 10 mrad/s")
+       << ") | " << det_text(r.requirements, r.initial) << " | " << prob_text(r.initial) << " |\n";
+  }
+  for (const AxisMargin* a : {&r.parameters, &r.initial}) {
+    if (!a->has_prob) continue;
+    md << "\n## Yield against k (" << a->axis
+       << ")\n\n| k | all met | yield | CP interval | verdict |\n|---|---|---|---|---|\n";
+    for (const ProbabilisticLevel& L : a->prob_levels)
+      md << "| " << fmt(L.k, 4) << " | " << L.verdict.k << " / " << L.verdict.n << " | "
+         << fmt(L.verdict.estimate, 4) << " | [" << fmt(L.verdict.lo, 4) << ", " << fmt(L.verdict.hi, 4)
+         << "] | " << to_string(L.verdict.verdict) << " |\n";
+  }
+  if (!r.oat.empty()) {
+    md << "\n## One at a time (others nominal; relative error before a requirement breaks)\n\n"
+       << "| parameter | down | breaks | up | breaks |\n|---|---|---|---|---|\n";
+    for (int item = 0; item < kNumOatItems; ++item) {
+      const OatMargin& up = r.oat[static_cast<size_t>(2 * item)];
+      const OatMargin& dn = r.oat[static_cast<size_t>(2 * item + 1)];
+      const auto cell = [&](const OatMargin& o) {
+        std::string s = o.bracket.capped
+                            ? (o.direction > 0 ? ">= +" : "<= -") + fmt(100.0 * o.cap) + " %"
+                            : (o.direction > 0 ? "+" : "-") + fmt(100.0 * o.bracket.k_pass) + " %";
+        return s;
+      };
+      const auto brk = [&](const OatMargin& o) {
+        return o.breaks >= 0 ? r.requirements[static_cast<size_t>(o.breaks)].name : std::string("-");
+      };
+      md << "| " << oat_item_name(item) << " | " << cell(dn) << " | " << brk(dn) << " | " << cell(up) << " | "
+         << brk(up) << " |\n";
+    }
+  }
+  md << "\n"
+     << r.simulations << " simulations, " << fmt(r.wall_time) << " s on " << r.threads << " threads.\n";
+  return md.str();
+}
+
+} // namespace bipedmc::margin

@@ -1,0 +1,280 @@
+// Robustness margins (src/margin/README.md): the bisection on a synthetic limit with a known
+// margin, the cap where a scaled lower bound reaches -1, one-at-a-time margins of a synthetic
+// limit function with known per-parameter limits, the failure mode in words, and a small real
+// `bipedmc margin` run (exit statuses, the same margin file on 1 and 2 threads).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "margin/margin.hpp"
+
+namespace bipedmc::margin {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(MarginBisection, FindsAKnownMarginToTheTolerance) {
+  for (const double k_true : {1.37, 0.3, 5.01, 1.0}) {
+    const double tol = 0.01;
+    int calls = 0;
+    const Bracket b = bisect_margin(
+        [&](double k) {
+          ++calls;
+          return k <= k_true;
+        },
+        1.0, 8.0, tol);
+    EXPECT_FALSE(b.capped);
+    EXPECT_FALSE(b.below_min);
+    EXPECT_LE(b.k_pass, k_true) << k_true;
+    EXPECT_GT(b.k_fail, k_true) << k_true;
+    EXPECT_LE(b.k_fail - b.k_pass, tol * b.k_fail) << k_true;
+    EXPECT_EQ(calls, static_cast<int>(b.steps.size()));
+    // Bracketing by doubling or halving (at most 4 steps here), then about log2(1/tol) = 7.
+    EXPECT_LE(calls, 4 + 8) << k_true;
+  }
+}
+
+TEST(MarginBisection, ReportsTheCapAndAFailureBelowTheSmallestScale) {
+  const Bracket capped = bisect_margin([](double) { return true; }, 1.0, 2.475, 0.01);
+  EXPECT_TRUE(capped.capped);
+  EXPECT_EQ(capped.k_pass, 2.475);
+  EXPECT_EQ(capped.k_fail, kInf);
+  ASSERT_EQ(capped.steps.size(), 3u); // 1, 2, the cap
+  EXPECT_EQ(capped.steps.back().k, 2.475);
+  const Bracket never = bisect_margin([](double) { return false; }, 1.0, 8.0, 0.01, 1.0 / 16.0);
+  EXPECT_TRUE(never.below_min);
+  EXPECT_EQ(never.k_pass, 0.0);
+  EXPECT_EQ(never.k_fail, 1.0 / 16.0);
+  // A start above the cap starts at the cap.
+  const Bracket high = bisect_margin([](double k) { return k <= 0.5; }, 4.0, 1.0, 0.01);
+  EXPECT_EQ(high.steps.front().k, 1.0);
+  EXPECT_LE(high.k_pass, 0.5);
+  EXPECT_GT(high.k_fail, 0.5);
+}
+
+TEST(MarginBox, CapsTheScaleWhereALowerBoundWouldReachMinusOne) {
+  UncertaintyConfig u; // symmetric, m and I 0.4, l and d 0.1
+  u.bound.I(2) = 0.5;  // the largest bound sets the cap
+  const double cap = physical_cap(u, 0.99);
+  EXPECT_DOUBLE_EQ(cap, 0.99 / 0.5);
+  const UncertaintyConfig s = scaled_parameter_box(u, cap);
+  const auto b = sampled_bounds(s);
+  double lowest = 0.0;
+  for (int i = 0; i < kNumSampledParams; ++i)
+    lowest = std::min(lowest, -b[static_cast<size_t>(i)]);
+  EXPECT_NEAR(lowest, -0.99, 1e-15);
+  EXPECT_GT(lowest, -1.0);
+  EXPECT_DOUBLE_EQ(b[0], 0.4 * cap);
+  // A one-sided box never reaches -1: its lower bounds stay 0.
+  u.side = BoundSide::kOneSided;
+  EXPECT_EQ(physical_cap(u, 0.99), kInf);
+  // The initial-state axis: the study's bounds, or the unit direction, times k; parameters 0.
+  MarginConfig c;
+  const UncertaintyConfig init = scaled_initial_box(u, c, 3.0);
+  EXPECT_EQ(init.bound.m.norm(), 0.0);
+  EXPECT_DOUBLE_EQ(init.p_error_bound(1), 3e-3);
+  EXPECT_DOUBLE_EQ(init.p_dot_error_bound(2), 3e-2);
+  u.p_error_bound = Vec3(2e-3, 0, 0);
+  EXPECT_DOUBLE_EQ(scaled_initial_box(u, c, 3.0).p_error_bound(0), 6e-3);
+  EXPECT_EQ(scaled_initial_box(u, c, 3.0).p_dot_error_bound.norm(), 0.0);
+  EXPECT_EQ(scaled_parameter_box(u, 2.0).p_error_bound.norm(), 0.0);
+}
+
+/// A synthetic limit function: coordinate j of the 20 passes within [-lo_j, hi_j].
+struct SyntheticLimits {
+  std::array<double, kNumSampledParams> lo{}, hi{};
+  PointCheck operator()(const std::array<double, kNumSampled>& v) const {
+    PointCheck c;
+    c.point = v;
+    c.met = {1};
+    c.all_met = true;
+    for (int j = 0; j < kNumSampledParams; ++j) {
+      const double x = v[static_cast<size_t>(j)];
+      if (x > hi[static_cast<size_t>(j)] || x < -lo[static_cast<size_t>(j)]) c.all_met = false;
+    }
+    if (!c.all_met) c.met = {0}, c.first_failed = 0;
+    return c;
+  }
+};
+
+TEST(MarginOneAtATime, FindsKnownPerParameterLimitsAndGroups) {
+  SyntheticLimits f;
+  for (int j = 0; j < kNumSampledParams; ++j) {
+    f.hi[static_cast<size_t>(j)] = 0.05 + 0.23 * j; // 0.05 .. 4.42, the last ones above oat_max = 2
+    f.lo[static_cast<size_t>(j)] = 0.02 + 0.05 * j; // 0.02 .. 0.97, the last above lower_cap = 0.9
+  }
+  Requirement q;
+  q.kind = RequirementKind::kMu;
+  q.name = "mu_required";
+  q.limit = 0.4;
+  const std::vector<Requirement> reqs{q};
+  UncertaintyConfig u;
+  MarginConfig c;
+  c.oat_max = 2.0;
+  c.lower_cap = 0.9;
+  c.tolerance = 0.005;
+  for (int threads : {1, 2}) {
+    const std::vector<OatMargin> oat = one_at_a_time(f, reqs, u, c, threads);
+    ASSERT_EQ(oat.size(), static_cast<size_t>(2 * kNumOatItems));
+    for (const OatMargin& o : oat) {
+      double limit = 0.0;
+      if (o.item < kNumSampledParams) {
+        limit = o.direction > 0 ? f.hi[static_cast<size_t>(o.item)] : f.lo[static_cast<size_t>(o.item)];
+      } else {
+        limit = kInf; // a group breaks at its weakest link
+        for (int j = 0; j < kNumLinks; ++j) {
+          const auto i = static_cast<size_t>((o.item - kNumSampledParams) * kNumLinks + j);
+          limit = std::min(limit, o.direction > 0 ? f.hi[i] : f.lo[i]);
+        }
+      }
+      const std::string what = oat_item_name(o.item) + (o.direction > 0 ? " up" : " down");
+      const double cap = o.direction > 0 ? c.oat_max : c.lower_cap;
+      if (limit >= cap) {
+        EXPECT_TRUE(o.bracket.capped) << what;
+        EXPECT_EQ(o.bracket.k_pass, cap) << what;
+        EXPECT_EQ(o.breaks, -1) << what;
+      } else {
+        EXPECT_LE(o.bracket.k_pass, limit) << what;
+        EXPECT_GT(o.bracket.k_fail, limit) << what;
+        EXPECT_LE(o.bracket.k_fail - o.bracket.k_pass, c.tolerance * o.bracket.k_fail) << what;
+        EXPECT_EQ(o.breaks, 0) << what;
+      }
+    }
+  }
+  EXPECT_EQ(oat_item_name(0), "m1");
+  EXPECT_EQ(oat_item_name(kNumSampledParams + 2), "l (all links)");
+  const auto g = oat_point(kNumSampledParams + 3, -0.2);
+  EXPECT_EQ(g[15], -0.2);
+  EXPECT_EQ(g[19], -0.2);
+  EXPECT_EQ(g[14], 0.0);
+}
+
+TEST(MarginFailureMode, NamesTheRequirementTheFootAndTheLargestCoordinates) {
+  Requirement q;
+  q.kind = RequirementKind::kNormalForce;
+  q.name = "min_normal_force";
+  q.limit = 5.0;
+  const std::vector<Requirement> reqs{q};
+  SampleMetrics m;
+  m.values.fill(0.0);
+  m.at(kMinNormalForce, 0) = 200.0;
+  m.at(kMinNormalForce, 1) = -3.2;
+  PointCheck c = check_metrics(reqs, m);
+  ASSERT_FALSE(c.all_met);
+  c.point[2] = 0.92;  // m3
+  c.point[10] = -0.1; // l1
+  c.point[5] = 0.05;  // I1
+  c.point[0] = 0.01;  // m1: the fourth largest, left out
+  EXPECT_EQ(failure_mode(reqs, c),
+            "front foot unloads: min F_y = -3.2 N < 5 N with m3 +92 %, l1 -10 %, I1 +5 %");
+  EXPECT_GT(violation(q, m), 0.0);
+  m.at(kMinNormalForce, 1) = 5.0; // the bound included
+  EXPECT_TRUE(check_metrics(reqs, m).all_met);
+  EXPECT_EQ(violation(q, m), 0.0);
+  m.status = SimStatus::kIntegrationFailed; // no complete DSP: never a pass
+  EXPECT_EQ(violation(q, m), kInf);
+  EXPECT_FALSE(check_metrics(reqs, m).all_met);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The command on a small real study
+
+class MarginCommand : public ::testing::Test {
+protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("bipedmc_margin_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  static std::string slurp(const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  int run(const std::string& args, std::string* err = nullptr) const {
+    const std::string cmd =
+        std::string(BIPEDMC_BINARY) + " " + args + " > " + path("out.txt") + " 2> " + path("err.txt");
+    const int status = std::system(cmd.c_str());
+    if (err) *err = slurp(path("err.txt"));
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  /// The paper's study with cheap margin settings and the given [requirements] text.
+  std::string study(const std::string& requirements) const {
+    std::string text = slurp(std::string(BIPEDMC_SOURCE_DIR) + "/studies/paper.toml");
+    text += requirements;
+    text += "\n[margin]\nsamples = 6\ntolerance = 0.25\nk_max = 2\nevaluations = 3\noat_max = 1\n";
+    const std::string p = path("study.toml");
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+  fs::path dir_;
+};
+
+TEST_F(MarginCommand, RefusesAStudyWithoutRequirements) {
+  std::string err;
+  EXPECT_EQ(run("margin " + study("") + " --json " + path("m.json") + " --markdown " + path("m.md"), &err),
+            2);
+  EXPECT_NE(err.find("[requirements]"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(path("m.json")));
+}
+
+TEST_F(MarginCommand, GivesTheSameMarginsOnOneAndTwoThreadsAndRefusesToOverwrite) {
+  // mu <= 0.4 holds over the paper's box (k = 1) and breaks by k = 2 (mu 0.33 at the k = 1 corner).
+  const std::string s = study("\n[requirements]\nmu_available = 0.34\ncontact_kept = true\nyield = 0.5\n"
+                              "confidence = 0.9\n");
+  std::string err;
+  const std::string common = "margin " + s + " --only parameters,oat";
+  ASSERT_EQ(run(common + " -j 1 --json " + path("a.json") + " --markdown " + path("a.md"), &err), 0) << err;
+  EXPECT_NE(err.find("margin: parameters, deterministic, k = 1"), std::string::npos) << err;
+  ASSERT_EQ(run(common + " -j 2 -q --json " + path("b.json") + " --markdown " + path("b.md"), &err), 0)
+      << err;
+  EXPECT_TRUE(err.empty()) << err;
+  auto a = nlohmann::json::parse(slurp(path("a.json")));
+  auto b = nlohmann::json::parse(slurp(path("b.json")));
+  EXPECT_EQ(a["threads"], 1);
+  EXPECT_EQ(b["threads"], 2);
+  for (auto* j : {&a, &b})
+    j->erase("threads"), j->erase("wall_time_s");
+  EXPECT_EQ(a.dump(), b.dump());
+  // Known answers of this box: k = 1 passes at its worst case, the margin lies in (1, 2).
+  const auto& det = a["parameters"]["deterministic"];
+  EXPECT_GE(det["k_star"].get<double>(), 1.0);
+  EXPECT_LT(det["k_star"].get<double>(), 2.0);
+  EXPECT_EQ(det["binding_requirement"], "mu_required");
+  EXPECT_EQ(a["one_at_a_time"].size(), 48u);
+  EXPECT_EQ(a["parameters"]["probabilistic"]["levels"][0]["n"], 6);
+  // The same outputs again: refused without --force (exit 2, nothing changed), replaced with it.
+  EXPECT_EQ(run(common + " -q --json " + path("a.json") + " --markdown " + path("c.md"), &err), 2);
+  EXPECT_NE(err.find("--force"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(path("c.md")));
+}
+
+TEST_F(MarginCommand, ExitsOneWhenTheStudysOwnBoxFails) {
+  // mu <= 0.2 fails at the paper's corners (0.33): k*_det < 1.
+  const std::string s = study("\n[requirements]\nmu_available = 0.2\n");
+  std::string err;
+  EXPECT_EQ(
+      run("margin " + s + " --only parameters -q --json " + path("m.json") + " --markdown " + path("m.md"),
+          &err),
+      1)
+      << err;
+  const auto j = nlohmann::json::parse(slurp(path("m.json")));
+  EXPECT_LT(j["parameters"]["deterministic"]["k_star"].get<double>(), 1.0);
+  EXPECT_FALSE(j["parameters"].contains("probabilistic")); // no yield: no probabilistic margin
+}
+
+} // namespace
+} // namespace bipedmc::margin
