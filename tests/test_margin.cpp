@@ -255,6 +255,7 @@ TEST_F(MarginCommand, GivesTheSameMarginsOnOneAndTwoThreadsAndRefusesToOverwrite
   EXPECT_LT(det["k_star"].get<double>(), 2.0);
   EXPECT_EQ(det["binding_requirement"], "mu_required");
   EXPECT_EQ(a["one_at_a_time"].size(), 48u);
+  EXPECT_TRUE(a["initial_state"].is_null()); // --only: the initial-state axis did not run
   EXPECT_EQ(a["parameters"]["probabilistic"]["levels"][0]["n"], 6);
   // The same outputs again: refused without --force (exit 2, nothing changed), replaced with it.
   EXPECT_EQ(run(common + " -q --json " + path("a.json") + " --markdown " + path("c.md"), &err), 2);

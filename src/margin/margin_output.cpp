@@ -113,6 +113,11 @@ Json axis_json(const std::vector<Requirement>& reqs, const AxisMargin& a) {
   return j;
 }
 
+/// Whether the phase of an axis ran (null in the file otherwise).
+bool ran(const AxisMargin& a) {
+  return !a.det_levels.empty() || a.has_prob;
+}
+
 std::string det_text(const std::vector<Requirement>& reqs, const AxisMargin& a) {
   std::ostringstream s;
   if (a.det.below_min) {
@@ -207,9 +212,9 @@ std::string margin_json(const CampaignStudy& study, const MarginConfig& c, const
       {"yield_target", study.requirements.yield > 0.0 ? Json(study.requirements.yield) : Json(nullptr)},
       {"confidence", study.requirements.yield > 0.0 ? Json(study.requirements.confidence) : Json(nullptr)},
       {"nominal", check_json(r.requirements, r.nominal)},
-      {"parameters", axis_json(r.requirements, r.parameters)},
+      {"parameters", ran(r.parameters) ? axis_json(r.requirements, r.parameters) : Json(nullptr)},
       {"one_at_a_time", oat},
-      {"initial_state", axis_json(r.requirements, r.initial)},
+      {"initial_state", ran(r.initial) ? axis_json(r.requirements, r.initial) : Json(nullptr)},
       {"initial_state_from_study", r.initial_from_study},
       {"simulations", r.simulations},
       {"threads", r.threads},
@@ -234,13 +239,34 @@ std::string margin_markdown(const CampaignStudy& study, const MarginConfig& c, c
      << " samples per level (design " << to_string(study.campaign.design) << ", seed " << r.seed
      << ", the same at every k).\n\n";
   md << "| axis | deterministic (worst case) | probabilistic (yield) |\n|---|---|---|\n";
-  md << "| parameters (cap " << fmt(r.parameters.cap) << ") | " << det_text(r.requirements, r.parameters)
-     << " | " << prob_text(r.parameters) << " |\n";
-  if (!r.initial.det_levels.empty() || r.initial.has_prob) {
+  if (ran(r.parameters))
+    md << "| parameters (cap " << fmt(r.parameters.cap) << ") | " << det_text(r.requirements, r.parameters)
+       << " | " << prob_text(r.parameters) << " |\n";
+  if (ran(r.initial)) {
     md << "| initial state (cap " << fmt(r.initial.cap) << ", k = 1: "
        << (r.initial_from_study ? "the study's p_error, p_dot_error"
                                 : "1 mm, 1 mm, 1 mrad, 1 cm/s, 1 cm/s, 10 mrad/s")
        << ") | " << det_text(r.requirements, r.initial) << " | " << prob_text(r.initial) << " |\n";
+  }
+  for (const AxisMargin* a : {&r.parameters, &r.initial}) {
+    if (a->det_fail.pass) continue;
+    const bool init = a == &r.initial;
+    md << "\n## Worst point of the first failure (" << a->axis << ", k = " << fmt(a->det.k_fail, 4) << ", "
+       << a->det_fail.found_by << ")\n\n"
+       << failure_mode(r.requirements, a->det_fail.worst) << ".\n\n";
+    const int first = init ? kNumSampledParams : 0, last = init ? kNumSampled : kNumSampledParams;
+    md << "|";
+    for (int i = first; i < last; ++i)
+      md << " " << kSampledNames[static_cast<size_t>(i)] << " |";
+    md << "\n|";
+    for (int i = first; i < last; ++i)
+      md << "---|";
+    md << "\n|";
+    for (int i = first; i < last; ++i) {
+      const double v = a->det_fail.worst.point[static_cast<size_t>(i)];
+      md << " " << (init ? fmt(1e3 * v, 3) : fmt(100.0 * v, 3) + " %") << " |";
+    }
+    md << "\n" << (init ? "\n(mm, mrad, mm/s, mrad/s)\n" : "");
   }
   for (const AxisMargin* a : {&r.parameters, &r.initial}) {
     if (!a->has_prob) continue;

@@ -260,6 +260,24 @@ class DesignSection:
     keep_sigma: bool
     """Keep [controller].sigma and only check nu_i < 1.  Type: boolean."""
 
+class MarginSection:
+    samples: int
+    """Campaign samples per box scale k of the probabilistic margins.  Type: integer.  Range: in [1, 1e+07]."""
+    tolerance: float
+    """Relative width of the final bracket of every bisection on k.  Type: number.  Unit: 1.  Range: in [0.0001, 0.5]."""
+    k_max: float
+    """Largest box scale k tried.  Type: number.  Unit: 1.  Range: in [1, 1000]."""
+    evaluations: int
+    """NLopt simulations per requirement and level of the deterministic margins.  Type: integer.  Range: in [0, 1e+06]."""
+    oat_max: float
+    """Largest relative error of a one-at-a-time margin (5: +500 %).  Type: number.  Unit: 1.  Range: in [0.01, 100]."""
+    lower_cap: float
+    """A scaled lower bound stops at -lower_cap (a relative error <= -1 is unphysical).  Type: number.  Unit: 1.  Range: in (0, 0.999999]."""
+    p_error_unit: _Vec
+    """Initial-state axis at k = 1 when [uncertainty] gives no p_error.  Type: vec3.  Unit: m, m, rad.  Range: in [0, 1] (each)."""
+    p_dot_error_unit: _Vec
+    """Initial-state axis at k = 1 when [uncertainty] gives no p_dot_error.  Type: vec3.  Unit: m/s, m/s, rad/s.  Range: in [0, 10] (each)."""
+
 class Study:
     def __init__(self, source: Union[None, _Path, Dict[str, Any]] = ..., *, name: Optional[str] = ...) -> None: ...
     @classmethod
@@ -292,6 +310,7 @@ class Study:
     requirements: RequirementsSection
     tune: TuneSection
     design: DesignSection
+    margin: MarginSection
 
 class Simulation:
     study: Study
