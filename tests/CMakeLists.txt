@@ -37,7 +37,7 @@ add_subdirectory(bench)
 # Study-file fuzzer (tests/tools/fuzz_studies.py): BIPEDMC_FUZZ_SECONDS of mutants of
 # studies/*.toml through simulate and a tiny campaign, seed printed; failing mutants saved in the
 # build tree.  Every class of failure fails the test (NaN stored, timeout, crash, status outside
-# {0, 1, 2}, a tmp file left, an existing file changed).
+# {0, 1, 2, 4}, a tmp file left, an existing file changed).
 set(BIPEDMC_FUZZ_SECONDS 40 CACHE STRING "Seconds of mutants the fuzz_studies test runs")
 add_test(NAME fuzz_studies
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/fuzz_studies.py

@@ -121,13 +121,17 @@ bool ran(const AxisMargin& a) {
 std::string det_text(const std::vector<Requirement>& reqs, const AxisMargin& a) {
   std::ostringstream s;
   if (a.det.below_min) {
-    s << "fails already at k = " << fmt(a.det.steps.back().k * 2.0);
+    s << "fails already at k = " << fmt(a.det.k_fail);
   } else if (a.det.capped) {
     s << "k* >= " << fmt(a.det.k_pass) << " (no failure up to the cap: " << a.cap_reason << ")";
   } else {
     s << "k* = " << fmt(a.det.k_pass) << " (fails at " << fmt(a.det.k_fail) << ")";
   }
-  if (!a.det_fail.pass)
+  const SimStatus st = a.det_fail.worst.metrics.status;
+  if (!a.det_fail.pass && st != SimStatus::kOk && st != SimStatus::kContactLost)
+    s << "; binding: no complete DSP (status " << to_string(st) << "), "
+      << failure_mode(reqs, a.det_fail.worst) << " (" << a.det_fail.found_by << ")";
+  else if (!a.det_fail.pass)
     s << "; binding: `" << reqs[static_cast<size_t>(a.det_fail.worst_requirement)].name << "`, "
       << failure_mode(reqs, a.det_fail.worst) << " (" << a.det_fail.found_by << ")";
   return s.str();

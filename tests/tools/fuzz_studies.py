@@ -7,7 +7,8 @@ array, inline table); change a number's magnitude (x 10^k, |k| <= 300, sign, zer
 lengthen or shorten an array; truncate the text; overwrite or insert random bytes (NUL,
 invalid UTF-8, control characters).  For every mutant it asserts:
 
-  * exit status in {0, 1, 2}, no signal (crash), no timeout;
+  * exit status in {0, 1, 2, 4} (4: a campaign whose [requirements] yield is inconclusive), no
+    signal (crash), no timeout;
   * no NaN in any floating-point dataset of a simulation file; in a campaign file none in the
     perturbations, and none in the metrics of a sample whose status is ok;
   * no temporary file ("<out>.tmp...") left in the output directory;
@@ -238,7 +239,7 @@ def run_mutant(args, index, bases, work):
     if rc is not None:
         if rc < 0:
             failures.append(("crash", f"killed by signal {-rc} ({signal.Signals(-rc).name})"))
-        elif rc not in (0, 1, 2):
+        elif rc not in (0, 1, 2, 4):
             failures.append((f"exit {rc}", stderr.strip().splitlines()[-1] if stderr.strip() else ""))
         elif rc == 2:
             errors = [line for line in stderr.splitlines() if line.strip() and "note:" not in line]
