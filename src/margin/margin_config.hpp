@@ -12,7 +12,10 @@ struct MarginConfig {
   long samples = 200;      ///< campaign samples per level of the probabilistic margins
   double tolerance = 0.01; ///< bisection ends when k_fail - k_pass <= tolerance * k_fail
   double k_max = 8.0;      ///< largest box scale tried (the bracket's cap)
-  int evaluations = 40;    ///< NLopt simulations per requirement and level of the worst-case search
+  /// NLopt simulations per requirement and level of the worst-case search: by default the
+  /// campaign search's budget per objective (3 starts x 200), which finds mu = 0.47 in the
+  /// paper's box where 40 find nothing above 0.4 (results/margin_paper/README.md).
+  int evaluations = 600;
   double oat_max = 5.0;    ///< largest relative error of a one-at-a-time margin (5: +500 %)
   double lower_cap = 0.99; ///< a relative error is never below -lower_cap (-1 is unphysical)
   /// Unit direction of the initial-state axis when the study gives no initial error bounds:
