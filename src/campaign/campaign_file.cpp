@@ -57,6 +57,19 @@ void write_study_groups(H5Group& root, const CampaignStudy& study) {
   write_vec(unc, "d", b.d.data(), 5);
   write_vec(unc, "p_error", study.uncertainty.p_error_bound.data(), 3);
   write_vec(unc, "p_dot_error", study.uncertainty.p_dot_error_bound.data(), 3);
+  // The distribution inside the box (src/uq/README.md): distribution_<g> are attributes; the
+  // parameters a distribution uses are datasets, the others not written (the default file
+  // has the datasets it had before distributions existed).
+  const UncertaintyConfig& u = study.uncertainty;
+  static const char* const kGroups[4] = {"m", "I", "l", "d"};
+  for (int g = 0; g < 4; ++g) {
+    const GroupDistribution& dist = u.group_distribution(g);
+    if (dist.kind == uq::MarginalKind::kTruncatedNormal)
+      write_vec(unc, ("sd_" + std::string(kGroups[g])).c_str(), dist.sd.data(), 5);
+    if (dist.kind == uq::MarginalKind::kTriangular)
+      write_vec(unc, ("mode_" + std::string(kGroups[g])).c_str(), dist.mode.data(), 5);
+  }
+  if (!u.correlation_m_I.isZero(0.0)) write_vec(unc, "correlation_m_I", u.correlation_m_I.data(), 5);
 
   // alpha as the study gives it; per sample, the alpha actually used is /metrics/alpha.
   write_configuration(root, study, study.controller, nullptr);

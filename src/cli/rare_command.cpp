@@ -3,9 +3,12 @@
 // uncertainty box, by subset simulation (src/uq/subset_simulation.hpp) when it is too small for
 // plain Monte Carlo.
 //
-// The box's d active coordinates are uniform; subset simulation works on standard normals z,
-// mapped exactly by u = Phi(z) and then into the box as the campaign's sampler does (E u
-// one-sided, E (2u - 1) symmetric).  Y = the metric (negated for low-is-bad metrics); a sample
+// Subset simulation works on d standard normals z (the box's active coordinates), mapped into
+// the box by Sampler::map_normal as the campaign's sampler maps its unit points: u = Phi(z)
+// (Phi(L z) for the parameters of a study with correlation_m_I, the Gaussian copula), then each
+// coordinate's marginal (E u one-sided, E (2u - 1) symmetric for the uniform default; the
+// quantile of a truncated normal or triangular marginal otherwise, src/uq/README.md).
+// Y = the metric (negated for low-is-bad metrics); a sample
 // without a value (failed simulation) counts as failed (Y = +inf).  Each batch of candidate
 // points is evaluated on the parallel loop writing slot i: the same result on any thread count.
 // Exit status 0, 2 bad input, 3 output not written.
@@ -17,7 +20,6 @@
 #include <memory>
 #include <sstream>
 
-#include <boost/math/distributions/normal.hpp>
 #include <nlohmann/json.hpp>
 
 #include "campaign/sample_evaluation.hpp"
@@ -53,13 +55,10 @@ int run(const RareArgs& a) {
     if (!std::isfinite(a.limit)) throw UsageError("--limit must be a finite number");
     const Sampler sampler(study.campaign.design, study.uncertainty, 1, study.campaign.seed);
     const std::vector<int> active = sampler.active_coordinates();
-    const auto bounds = sampler.bounds();
-    const bool one_sided = study.uncertainty.side == BoundSide::kOneSided;
     const int d = static_cast<int>(active.size());
     if (d < 1)
       throw UsageError("rare: the uncertainty box of " + a.study + " has no coordinate with a bound > 0");
     const int threads = thread_count(a.threads, study.campaign.threads);
-    const boost::math::normal_distribution<double> normal;
     const double sign = h->larger_is_worse ? 1.0 : -1.0;
     long failed_sims = 0;
     const uq::BatchEvaluate evaluate = [&](const std::vector<double>& z, std::vector<double>& y) {
@@ -67,14 +66,7 @@ int run(const RareArgs& a) {
       y.assign(static_cast<size_t>(m), 0.0);
       std::vector<char> failed(static_cast<size_t>(m), 0);
       parallel_for_samples(m, LoopSchedule{threads, 1}, [&](long i) {
-        std::array<double, kNumSampled> v{};
-        for (int j = 0; j < d; ++j) {
-          const auto c = static_cast<size_t>(active[static_cast<size_t>(j)]);
-          const double u = boost::math::cdf(normal, z[static_cast<size_t>(i * d + j)]);
-          v[c] = one_sided && active[static_cast<size_t>(j)] < kNumSampledParams
-                     ? bounds[c] * u
-                     : bounds[c] * (2.0 * u - 1.0);
-        }
+        const std::array<double, kNumSampled> v = sampler.map_normal(&z[static_cast<size_t>(i * d)]);
         std::string message;
         const SampleMetrics s = evaluate_sample(study, v, message);
         const double value =
@@ -99,7 +91,12 @@ int run(const RareArgs& a) {
         {"event", std::string(h->name) + (h->larger_is_worse ? " >= " : " <= ") + std::to_string(a.limit)},
         {"limit", a.limit},
         {"d", d},
-        {"method", "subset simulation (Au & Beck 2001), modified Metropolis, standard normal -> Phi -> box"},
+        {"distribution", distribution_summary(study.uncertainty)},
+        {"method",
+         sampler.uniform_independent()
+             ? "subset simulation (Au & Beck 2001), modified Metropolis, standard normal -> Phi -> box"
+             : "subset simulation (Au & Beck 2001), modified Metropolis, standard normal -> copula -> "
+               "marginals inside the box"},
         {"samples_per_level", a.options.n},
         {"p0", a.options.p0},
         {"seed", std::to_string(a.options.seed)},
@@ -117,7 +114,7 @@ int run(const RareArgs& a) {
         {"wall_time_s", wall}};
     std::ostringstream out;
     out << "rare event      " << j["event"].get<std::string>() << " over the box of " << study.source_path
-        << " (d = " << d << ")\n"
+        << " (d = " << d << "; " << distribution_summary(study.uncertainty) << ")\n"
         << "probability     " << r.probability << " (CV " << r.cv
         << (r.converged ? "" : ", NOT converged: a bound") << ")\nlevels          " << r.levels
         << ", thresholds";

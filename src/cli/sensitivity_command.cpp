@@ -6,7 +6,9 @@
 // (d + 2) simulations, d the number of coordinates with a bound > 0 (20 for the paper's box);
 // Morris screening (src/uq/morris_screening.hpp): R (d + 1) simulations; beside them the PRCC
 // of the 2N independent points of the Saltelli matrices A and B.  The unit points are mapped
-// into the box as the campaign's sampler does (E u one-sided, E (2u - 1) symmetric), every point
+// into the box as the campaign's sampler does (Sampler::map_unit: E u one-sided, E (2u - 1)
+// symmetric for the uniform default, each marginal's quantile otherwise; a study with a
+// correlation is refused, the indices being defined for independent inputs), every point
 // is one campaign sample (evaluate_sample) on the parallel loop, results in slots by index:
 // bit-identical for any thread count.  Written: an HDF5 file (points, values, indices) and a
 // Markdown report with the Sobol' ranking beside the PRCC ranking and their disagreements.
@@ -58,19 +60,13 @@ struct SensitivityArgs {
 
 /// The box coordinates the analysis varies and how a unit value maps into them.
 struct Box {
+  explicit Box(const Sampler& s) : sampler(s), active(s.active_coordinates()) {}
+  const Sampler& sampler;
   std::vector<int> active; ///< storage indices into kSampledNames
-  std::array<double, kNumSampled> bounds{};
-  bool one_sided = false;
   int d() const { return static_cast<int>(active.size()); }
-  std::array<double, kNumSampled> values(const double* u) const {
-    std::array<double, kNumSampled> v{};
-    for (size_t j = 0; j < active.size(); ++j) {
-      const auto c = static_cast<size_t>(active[j]);
-      const bool one = one_sided && active[j] < kNumSampledParams;
-      v[c] = one ? bounds[c] * u[j] : bounds[c] * (2.0 * u[j] - 1.0);
-    }
-    return v;
-  }
+  /// The campaign's map of a unit point: E (2u - 1) / E u for the uniform default, the
+  /// marginals' quantiles otherwise (independent: a correlated study is refused).
+  std::array<double, kNumSampled> values(const double* u) const { return sampler.map_unit(u); }
 };
 
 /// Headline values of every point (row-major points x kNumHeadlines), NaN without a value.
@@ -143,8 +139,9 @@ std::string report_markdown(const StudyConfig& study, const Box& box, const Sens
   const int d = box.d();
   md << "# Sensitivity of " << study.name << " (`" << study.source_path << "`)\n\n"
      << "Box: " << to_string(study.uncertainty.mode) << ", " << to_string(study.uncertainty.side)
-     << ", d = " << d << " active coordinates.  Sobol' indices by Saltelli's design, N = " << base.n
-     << ": N (d + 2) = " << base.evaluations() << " simulations; ";
+     << ", d = " << d << " active coordinates, " << distribution_summary(study.uncertainty)
+     << ".  Sobol' indices by Saltelli's design, N = " << base.n << ": N (d + 2) = " << base.evaluations()
+     << " simulations; ";
   if (morris)
     md << "Morris screening, R = " << morris->r << " trajectories on " << morris->levels
        << " levels: R (d + 1) = " << morris->evaluations() << " simulations; ";
@@ -152,8 +149,11 @@ std::string report_markdown(const StudyConfig& study, const Box& box, const Sens
      << " evaluations without a value; " << fixed(wall, 1) << " s.\n\n"
      << "S = first-order index (Saltelli 2010), ST = total index (Jansen 1999), "
      << 100 * results[0].sobol.level << " % percentile-bootstrap intervals (" << a.bootstrap
-     << " resamples of the N rows); mu* of Morris in the metric's unit per full range of the coordinate.  "
-        "Rankings by ST and by |PRCC|; they disagree where a coordinate is non-monotone (ST >= "
+     << " resamples of the N rows); mu* of Morris in the metric's unit per full range of the coordinate"
+     << (box.sampler.uniform_independent() ? ""
+                                           : " (of its probability: Morris moves u, mapped by the marginal)")
+     << ".  "
+     << "Rankings by ST and by |PRCC|; they disagree where a coordinate is non-monotone (ST >= "
      << kInfluential << ", |PRCC| < " << kMonotone << ") or interacts (ST - S > " << kInteraction
      << " with ST's lower bound), the two ways a rank-regression measure misses variance.\n\n";
   for (size_t h = 0; h < kHeadlines.size(); ++h) {
@@ -310,11 +310,14 @@ int run(const SensitivityArgs& a) {
   try {
     for (const std::string& p : {out, report})
       if (!a.force && std::filesystem::exists(p)) throw OutputExists(p);
-    Box box;
     const Sampler sampler(study.campaign.design, study.uncertainty, 1, study.campaign.seed);
-    box.active = sampler.active_coordinates();
-    box.bounds = sampler.bounds();
-    box.one_sided = study.uncertainty.side == BoundSide::kOneSided;
+    // Saltelli's estimators and the Morris design assume independent inputs: with dependent
+    // ones the variance decomposition is not unique (src/uq/README.md, "Distributions").
+    if (sampler.correlated())
+      throw RefusalError("sensitivity: " + a.study +
+                         ": uncertainty.correlation_m_I is nonzero; Sobol' indices and Morris effects are "
+                         "defined for independent inputs: set it to 0 for this command");
+    const Box box(sampler);
     const int d = box.d();
     if (d < 1)
       throw UsageError("sensitivity: the uncertainty box of " + a.study +

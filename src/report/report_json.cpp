@@ -130,6 +130,7 @@ json report_json(const RobustnessReport& r) {
   report["design"] = r.design;
   report["mode"] = r.mode;
   report["side"] = r.side;
+  report["distribution"] = r.distribution;
   report["samples"] = r.samples;
   report["done"] = r.done;
   report["complete_trajectories"] = r.complete_trajectories;

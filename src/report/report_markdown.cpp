@@ -70,8 +70,9 @@ std::string report_markdown(const RobustnessReport& r) {
   std::ostringstream md;
   md << "# Robustness report: " << r.study_name << "\n\n";
   md << "Campaign `" << r.file << "`: " << r.samples << " samples (" << r.design << " design, seed " << r.seed
-     << ", " << r.mode << ", " << r.side << " box), " << r.done << " done, " << r.complete_trajectories
-     << " complete trajectories.\n\n";
+     << ", " << r.mode << ", " << r.side << " box"
+     << (r.distribution == "uniform, independent" ? "" : ", " + r.distribution) << "), " << r.done
+     << " done, " << r.complete_trajectories << " complete trajectories.\n\n";
   if (!r.requirements.list.empty()) requirements_markdown(md, r.requirements);
   md << "| status | samples |\n|---|---|\n";
   for (int c = 0; c < kNumSimStatus; ++c)

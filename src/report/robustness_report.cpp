@@ -244,6 +244,7 @@ RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
   r.design = d.id.design;
   r.mode = to_string(d.study.uncertainty.mode);
   r.side = to_string(d.study.uncertainty.side);
+  r.distribution = distribution_summary(d.study.uncertainty);
   r.samples = d.n;
   r.done = d.counts.done;
   r.complete_trajectories = d.complete.size();

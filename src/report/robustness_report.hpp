@@ -107,6 +107,7 @@ enum class SearchSection {
 struct RobustnessReport {
   std::string file;
   std::string study_name, study_hash, seed, design, mode, side;
+  std::string distribution; ///< inside the box: distribution_summary (uq/sampling.hpp)
   long samples = 0, done = 0;
   size_t complete_trajectories = 0;
   std::array<long, kNumSimStatus> status{};

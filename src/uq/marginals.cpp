@@ -100,12 +100,7 @@ MarginalKind marginal_kind_from_string(const std::string& s) {
 }
 
 const char* to_string(MarginalKind k) {
-  switch (k) {
-  case MarginalKind::kUniform: return "uniform";
-  case MarginalKind::kTruncatedNormal: return "truncated_normal";
-  case MarginalKind::kTriangular: return "triangular";
-  }
-  return "uniform";
+  return choice_name(kMarginalKindChoices, k);
 }
 
 } // namespace bipedmc::uq

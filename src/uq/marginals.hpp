@@ -20,9 +20,15 @@
 
 #include <string>
 
+#include "config/describe.hpp"
+
 namespace bipedmc::uq {
 
 enum class MarginalKind { kUniform, kTruncatedNormal, kTriangular };
+inline constexpr Choices<MarginalKind, 3> kMarginalKindChoices = {
+    {{"uniform", MarginalKind::kUniform},
+     {"truncated_normal", MarginalKind::kTruncatedNormal},
+     {"triangular", MarginalKind::kTriangular}}};
 
 struct Marginal {
   MarginalKind kind = MarginalKind::kUniform;

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/Cholesky>
+#include <boost/math/distributions/normal.hpp>
 #include <boost/random/sobol.hpp>
 
 namespace bipedmc {
@@ -138,6 +140,85 @@ std::array<double, kNumSampled> sampled_bounds(const UncertaintyConfig& u) {
   return v;
 }
 
+uq::Marginal parameter_marginal(const UncertaintyConfig& u, int c) {
+  if (c < 0 || c >= kNumSampledParams) throw std::out_of_range("parameter_marginal: coordinate out of range");
+  const int g = c / 5, k = c % 5;
+  const double e = sampled_bounds(u)[static_cast<std::size_t>(c)];
+  const GroupDistribution& d = u.group_distribution(g);
+  uq::Marginal m;
+  m.kind = d.kind;
+  m.lo = u.side == BoundSide::kOneSided ? 0.0 : -e;
+  m.hi = e;
+  m.mean = 0.0;       // the nominal value
+  m.sd = d.sd[k] * e; // > 0 when e > 0 (sd_g > 0 by the reader's range)
+  m.mode = d.mode[k] * e;
+  if (e == 0.0) m.sd = 1.0; // an inactive coordinate: the constant 0, any valid sd
+  return m;
+}
+
+namespace {
+
+/// "0.5" when the 5 entries agree, else "[0.5, 0.4, ...]".
+std::string vec5_text(const Vec5& v) {
+  if ((v.array() == v[0]).all()) return format_number(v[0]);
+  std::string s = "[";
+  for (int k = 0; k < 5; ++k)
+    s += (k ? ", " : "") + format_number(v[k]);
+  return s + "]";
+}
+
+} // namespace
+
+std::string distribution_summary(const UncertaintyConfig& u) {
+  static const char* const kGroups[4] = {"m", "I", "l", "d"};
+  std::string s;
+  for (int g = 0; g < 4; ++g) {
+    const GroupDistribution& d = u.group_distribution(g);
+    if (d.kind == uq::MarginalKind::kUniform) continue;
+    s += (s.empty() ? "" : ", ") + std::string(kGroups[g]) + " " + uq::to_string(d.kind) + " (" +
+         (d.kind == uq::MarginalKind::kTruncatedNormal ? "sd " + vec5_text(d.sd)
+                                                       : "mode " + vec5_text(d.mode)) +
+         " E)";
+  }
+  int uniform_groups = 0;
+  for (int g = 0; g < 4; ++g)
+    uniform_groups += u.group_distribution(g).kind == uq::MarginalKind::kUniform ? 1 : 0;
+  s = s.empty() ? "uniform" : uniform_groups > 0 ? s + ", others uniform" : s;
+  if (!u.correlation_m_I.isZero(0.0))
+    s += "; m-I correlation " + vec5_text(u.correlation_m_I);
+  else
+    s += ", independent";
+  return s;
+}
+
+ParameterCorrelation parameter_correlation(const UncertaintyConfig& u) {
+  ParameterCorrelation r = ParameterCorrelation::Identity();
+  for (int k = 0; k < 5; ++k) {
+    r(kOffsetM + k, kOffsetI + k) = u.correlation_m_I[k];
+    r(kOffsetI + k, kOffsetM + k) = u.correlation_m_I[k];
+  }
+  return r;
+}
+
+Problem distribution_problem(const UncertaintyConfig& u) {
+  static const char* const kModeKeys[4] = {"mode_m", "mode_I", "mode_l", "mode_d"};
+  if (u.side == BoundSide::kOneSided)
+    for (int g = 0; g < 4; ++g) {
+      const GroupDistribution& d = u.group_distribution(g);
+      if (d.kind != uq::MarginalKind::kTriangular) continue;
+      for (int k = 0; k < 5; ++k)
+        if (d.mode[k] < 0.0)
+          return {kModeKeys[g],
+                  element_label(k, 5) +
+                      "must be in [0, 1] with side = \"one_sided\" (the errors lie in [0, E]), got " +
+                      format_number(d.mode[k])};
+    }
+  const Eigen::LLT<Eigen::Matrix<double, kNumSampledParams, kNumSampledParams>> llt(parameter_correlation(u));
+  if (llt.info() != Eigen::Success)
+    return {"correlation_m_I", "the correlation matrix is not positive definite"};
+  return {};
+}
+
 RelativeErrors relative_errors_of(const std::array<double, kNumSampled>& v) {
   RelativeErrors e;
   get(v, kOffsetM, e.m);
@@ -163,6 +244,37 @@ Sampler::Sampler(SamplingDesign design, const UncertaintyConfig& u, long n, std:
       throw std::invalid_argument(std::string("sampling: bound of ") +
                                   kSampledNames[static_cast<std::size_t>(c)] + " must be finite and >= 0");
     if (b > 0.0) active_.push_back(c);
+  }
+  // The distribution: marginals of the active parameters, the copula over active pairs only (an
+  // inactive coordinate is the constant 0, and its correlation would shrink its partner's
+  // normal score: L z with a zero z is not standard normal).
+  const Problem problem = distribution_problem(u);
+  if (!problem.message.empty())
+    throw std::invalid_argument("sampling: " + problem.key + ": " + problem.message);
+  ParameterCorrelation r = parameter_correlation(u);
+  for (int c = 0; c < kNumSampledParams; ++c) {
+    const auto sc = static_cast<std::size_t>(c);
+    if (bounds_[sc] == 0.0) {
+      for (int j = 0; j < kNumSampledParams; ++j)
+        if (j != c) r(c, j) = r(j, c) = 0.0;
+      continue;
+    }
+    marginal_[sc] = parameter_marginal(u, c);
+    try {
+      marginal_[sc].validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("sampling: ") + kSampledNames[sc] + ": " + e.what());
+    }
+    non_uniform_[sc] = marginal_[sc].kind != uq::MarginalKind::kUniform;
+    non_uniform_count_ += non_uniform_[sc] ? 1 : 0;
+  }
+  correlated_ = !(r - ParameterCorrelation::Identity()).isZero(0.0);
+  if (correlated_) {
+    const Eigen::LLT<Eigen::Matrix<double, kNumSampledParams, kNumSampledParams>> llt(r);
+    if (llt.info() != Eigen::Success)
+      throw std::invalid_argument(
+          "sampling: correlation_m_I: the correlation matrix is not positive definite");
+    cholesky_ = llt.matrixL();
   }
   const int k = active_dimensions();
   const auto un = static_cast<std::uint64_t>(n);
@@ -237,16 +349,69 @@ void Sampler::unit_point(long i, double* out) const {
   }
 }
 
+std::array<double, kNumSampled> Sampler::storage_unit(const double* u, bool copula) const {
+  std::array<double, kNumSampled> unit{};
+  for (std::size_t j = 0; j < active_.size(); ++j)
+    unit[static_cast<std::size_t>(active_[j])] = u[j];
+  if (copula && correlated_) {
+    // z = Phi^-1(u) (u clamped to [2^-53, 1 - 2^-53]: z within +-8.2), w = L z, u' = Phi(w):
+    // normal scores with correlation L L^T = R (src/uq/copula.hpp).
+    const boost::math::normal_distribution<double> normal;
+    Eigen::Matrix<double, kNumSampledParams, 1> z = Eigen::Matrix<double, kNumSampledParams, 1>::Zero();
+    for (int c : active_)
+      if (c < kNumSampledParams)
+        z(c) = boost::math::quantile(
+            normal, std::clamp(unit[static_cast<std::size_t>(c)], 0x1.0p-53, 1.0 - 0x1.0p-53));
+    const Eigen::Matrix<double, kNumSampledParams, 1> w = cholesky_.triangularView<Eigen::Lower>() * z;
+    for (int c : active_)
+      if (c < kNumSampledParams) unit[static_cast<std::size_t>(c)] = boost::math::cdf(normal, w(c));
+  }
+  return unit;
+}
+
+std::array<double, kNumSampled> Sampler::values_of(const std::array<double, kNumSampled>& unit) const {
+  std::array<double, kNumSampled> v{};
+  for (int ci : active_) {
+    const auto c = static_cast<std::size_t>(ci);
+    if (ci < kNumSampledParams && non_uniform_[c]) {
+      v[c] = marginal_[c].quantile(unit[c]);
+      continue;
+    }
+    const bool one_sided = side_ == BoundSide::kOneSided && ci < kNumSampledParams;
+    v[c] = one_sided ? bounds_[c] * unit[c] : bounds_[c] * (2.0 * unit[c] - 1.0);
+  }
+  return v;
+}
+
+std::array<double, kNumSampled> Sampler::map_unit(const double* u) const {
+  return values_of(storage_unit(u, true));
+}
+
+std::array<double, kNumSampled> Sampler::map_normal(const double* z) const {
+  const boost::math::normal_distribution<double> normal;
+  std::array<double, kNumSampled> unit{};
+  Eigen::Matrix<double, kNumSampledParams, 1> zp = Eigen::Matrix<double, kNumSampledParams, 1>::Zero();
+  for (std::size_t j = 0; j < active_.size(); ++j) {
+    const int c = active_[j];
+    if (correlated_ && c < kNumSampledParams)
+      zp(c) = z[j];
+    else
+      unit[static_cast<std::size_t>(c)] = boost::math::cdf(normal, z[j]);
+  }
+  if (correlated_) {
+    const Eigen::Matrix<double, kNumSampledParams, 1> w = cholesky_.triangularView<Eigen::Lower>() * zp;
+    for (int c : active_)
+      if (c < kNumSampledParams) unit[static_cast<std::size_t>(c)] = boost::math::cdf(normal, w(c));
+  }
+  return values_of(unit);
+}
+
 std::array<double, kNumSampled> Sampler::sample(long i) const {
   std::array<double, kNumSampled> u{};
   unit_point(i, u.data());
-  std::array<double, kNumSampled> v{};
-  for (std::size_t j = 0; j < active_.size(); ++j) {
-    const auto c = static_cast<std::size_t>(active_[j]);
-    const bool one_sided = side_ == BoundSide::kOneSided && active_[j] < kNumSampledParams;
-    v[c] = one_sided ? bounds_[c] * u[j] : bounds_[c] * (2.0 * u[j] - 1.0);
-  }
-  return v;
+  // Corners are the box's vertices, not draws of the distribution: no copula (which would
+  // pull them inside), and every marginal maps 0 and 1 to its bounds.
+  return values_of(storage_unit(u.data(), design_ != SamplingDesign::kCorners));
 }
 
 long required_samples(double epsilon, double delta) {

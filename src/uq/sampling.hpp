@@ -9,10 +9,14 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "model/biped_params.hpp"
+#include <Eigen/Core>
+
 #include "sim/initial_state_config.hpp"
+#include "uq/marginals.hpp"
 #include "uq/uncertainty_config.hpp"
 
 namespace bipedmc {
@@ -31,6 +35,21 @@ extern const std::array<const char*, kNumSampled> kSampledNames;
 /// the 20 parameters, the absolute bound for the 6 initial errors.  A coordinate is ACTIVE
 /// when its bound is > 0.
 std::array<double, kNumSampled> sampled_bounds(const UncertaintyConfig& u);
+
+/// Marginal of parameter coordinate c in [0, 20) (src/uq/README.md, "Distributions"): support
+/// [-E, E] (symmetric) or [0, E] (one-sided), truncated normal N(0, (sd E)^2) or triangular
+/// with mode (mode E), sd and mode from the coordinate's group and link.
+uq::Marginal parameter_marginal(const UncertaintyConfig& u, int c);
+
+/// One line naming the distribution inside the box: "uniform, independent" for the default,
+/// else the non-uniform groups with their parameters and the correlation, e.g.
+/// "m truncated_normal (sd 0.5 E), I truncated_normal (sd 0.5 E), others uniform; m-I correlation 0.8".
+std::string distribution_summary(const UncertaintyConfig& u);
+
+/// Normal-scores correlation matrix R of the 20 parameter coordinates: unit diagonal,
+/// R(m_k, I_k) = correlation_m_I[k], zero elsewhere.
+using ParameterCorrelation = Eigen::Matrix<double, kNumSampledParams, kNumSampledParams, Eigen::DontAlign>;
+ParameterCorrelation parameter_correlation(const UncertaintyConfig& u);
 
 /// Immutable, thread-safe sampler over the active coordinates (in storage order).
 /// Throws std::invalid_argument for N < 1, a negative or non-finite bound, or a Latin
@@ -55,10 +74,25 @@ public:
   /// the other designs are defined for every i >= 0 (corners wrap, see README).
   void unit_point(long i, double* out) const;
 
-  /// The 26 sampled values of sample i, inactive coordinates exactly 0: E (2u - 1) in
-  /// [-E, E] (symmetric) or E u in [0, E] (one-sided, the 20 parameters only; initial
-  /// errors are always symmetric).  Corners map to the box's vertices.
+  /// The 26 sampled values of sample i, inactive coordinates exactly 0: map_unit of
+  /// unit_point(i).  Corners skip the copula and map to the box's vertices whatever the
+  /// marginals (every marginal's quantile of 0 and 1 is its bound).
   std::array<double, kNumSampled> sample(long i) const;
+
+  /// The 26 values of a unit point u[0..k) over the active coordinates: the Gaussian copula of
+  /// correlation_m_I when one is given (u -> Phi^-1 -> L z -> Phi, src/uq/copula.hpp), then each
+  /// coordinate's marginal quantile.  A uniform coordinate maps as E (2u - 1) in [-E, E]
+  /// (symmetric) or E u in [0, E] (one-sided, the 20 parameters only; initial errors are
+  /// always symmetric and uniform): with the default distribution the values are those of the
+  /// independent uniform box, bit for bit.
+  std::array<double, kNumSampled> map_unit(const double* u) const;
+  /// The same from standard normal scores z[0..k) (subset simulation): u = Phi(L z) for the
+  /// correlated parameters, Phi(z) for the others, then the marginals.
+  std::array<double, kNumSampled> map_normal(const double* z) const;
+  /// True when the study gives a nonzero correlation between two active coordinates.
+  bool correlated() const { return correlated_; }
+  /// True when every active coordinate is uniform and none is correlated (the paper's box).
+  bool uniform_independent() const { return !correlated_ && non_uniform_count_ == 0; }
 
 private:
   struct SobolTable; // the Boost.Random engine, kept out of this header
@@ -67,6 +101,10 @@ private:
   void latin_hypercube_point(std::uint64_t i, double* out) const;
   void sobol_point(std::uint64_t i, double* out) const;
   void corner_point(std::uint64_t i, double* out) const;
+  /// Values from unit values per storage coordinate (after the copula).
+  std::array<double, kNumSampled> values_of(const std::array<double, kNumSampled>& unit) const;
+  /// Unit values per storage coordinate of the active unit point u, through the copula if asked.
+  std::array<double, kNumSampled> storage_unit(const double* u, bool copula) const;
 
   SamplingDesign design_;
   BoundSide side_;
@@ -74,6 +112,14 @@ private:
   std::uint64_t seed_;
   std::array<double, kNumSampled> bounds_{};
   std::vector<int> active_;
+
+  // Distribution: marginals of the 20 parameters (used where non_uniform_), the lower
+  // Cholesky factor of the parameter correlation (active coordinates only) when correlated_.
+  std::array<uq::Marginal, kNumSampledParams> marginal_{};
+  std::array<bool, kNumSampledParams> non_uniform_{};
+  int non_uniform_count_ = 0;
+  bool correlated_ = false;
+  ParameterCorrelation cholesky_ = ParameterCorrelation::Identity();
 
   // Latin hypercube: width of the Feistel domain 2^bits >= N and round keys per dimension.
   int perm_bits_ = 0;
