@@ -385,5 +385,14 @@ TEST_F(CampaignTest, ABadDistributionExitsTwoNamingFileAndKey) {
   EXPECT_FALSE(fs::exists(path("x.h5")));
 }
 
+TEST_F(CampaignTest, SensitivityRefusesACorrelatedStudyBeforeAnySimulation) {
+  // Saltelli's estimators assume independent inputs (src/uq/README.md, "Who reads the distribution").
+  const std::string study = study_file("correlated", distributed_study_text());
+  const Outcome o = run({"sensitivity", study, "--samples", "4", "--quiet", "--out", path("s.h5")});
+  EXPECT_EQ(o.exit_code, 2) << o.all();
+  EXPECT_NE(o.err.find("correlation_m_I"), std::string::npos) << o.all();
+  EXPECT_FALSE(fs::exists(path("s.h5")));
+}
+
 } // namespace
 } // namespace bipedmc
