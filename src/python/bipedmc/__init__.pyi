@@ -159,6 +159,32 @@ class UncertaintySection:
     """Symmetric bounds of the initial error p(0) - p_d(0).  Type: vec3.  Unit: m, m, rad.  Range: in [0, 1] (each)."""
     p_dot_error: _Vec
     """Symmetric bounds of the initial error p_dot(0) - p_dot_d(0).  Type: vec3.  Unit: m/s, m/s, rad/s.  Range: in [0, 10] (each)."""
+    distribution_m: str
+    """Marginal of the group's errors inside their bounds (src/uq/README.md, "Distributions").  Type: string.  Range: one of 'uniform', 'truncated_normal', 'triangular'."""
+    sd_m: _Vec
+    """Truncated_normal: sd of the normal centred on the nominal value, as a fraction of the bound E.  Type: vec5.  Unit: 1.  Range: in (0, 10] (each)."""
+    mode_m: _Vec
+    """Triangular: most likely error as a fraction of the bound E ([0, 1] when one_sided).  Type: vec5.  Unit: 1.  Range: in [-1, 1] (each)."""
+    distribution_I: str
+    """Marginal of the group's errors inside their bounds (src/uq/README.md, "Distributions").  Type: string.  Range: one of 'uniform', 'truncated_normal', 'triangular'."""
+    sd_I: _Vec
+    """Truncated_normal: sd of the normal centred on the nominal value, as a fraction of the bound E.  Type: vec5.  Unit: 1.  Range: in (0, 10] (each)."""
+    mode_I: _Vec
+    """Triangular: most likely error as a fraction of the bound E ([0, 1] when one_sided).  Type: vec5.  Unit: 1.  Range: in [-1, 1] (each)."""
+    distribution_l: str
+    """Marginal of the group's errors inside their bounds (src/uq/README.md, "Distributions").  Type: string.  Range: one of 'uniform', 'truncated_normal', 'triangular'."""
+    sd_l: _Vec
+    """Truncated_normal: sd of the normal centred on the nominal value, as a fraction of the bound E.  Type: vec5.  Unit: 1.  Range: in (0, 10] (each)."""
+    mode_l: _Vec
+    """Triangular: most likely error as a fraction of the bound E ([0, 1] when one_sided).  Type: vec5.  Unit: 1.  Range: in [-1, 1] (each)."""
+    distribution_d: str
+    """Marginal of the group's errors inside their bounds (src/uq/README.md, "Distributions").  Type: string.  Range: one of 'uniform', 'truncated_normal', 'triangular'."""
+    sd_d: _Vec
+    """Truncated_normal: sd of the normal centred on the nominal value, as a fraction of the bound E.  Type: vec5.  Unit: 1.  Range: in (0, 10] (each)."""
+    mode_d: _Vec
+    """Triangular: most likely error as a fraction of the bound E ([0, 1] when one_sided).  Type: vec5.  Unit: 1.  Range: in [-1, 1] (each)."""
+    correlation_m_I: _Vec
+    """Normal-scores (Gaussian copula) correlation of the mass and inertia errors of each link.  Type: vec5.  Unit: 1.  Range: in (-1, 1) (each)."""
 
 class CampaignSection:
     samples: int
