@@ -197,7 +197,11 @@ INSTANTIATE_TEST_SUITE_P(Designs, DistributionStatistics,
                          ::testing::Combine(::testing::Values(SamplingDesign::kRandom,
                                                               SamplingDesign::kLatinHypercube,
                                                               SamplingDesign::kSobol),
-                                            ::testing::Values(BoundSide::kSymmetric, BoundSide::kOneSided)));
+                                            ::testing::Values(BoundSide::kSymmetric, BoundSide::kOneSided)),
+                         [](const auto& info) {
+                           return std::string(to_string(std::get<0>(info.param))) + "_" +
+                                  to_string(std::get<1>(info.param));
+                         });
 
 TEST(DistributionSampling, LatinHypercubeKeepsOnePointPerEqualProbabilityStratum) {
   // Without a correlation the marginals map each coordinate monotonically: the j-th smallest
@@ -364,9 +368,11 @@ TEST_F(CampaignTest, DistributedCampaignIsTheSameFileOnOneAndTwoThreads) {
   const std::string study =
       study_file("distributed", with_key(distributed_study_text(), "campaign", "design", "\"lhs\""));
   const std::string one = path("t1.h5"), two = path("t2.h5");
-  const Outcome r1 = run({"campaign", study, "--samples", "12", "--quiet", "--threads", "1", "--out", one});
+  const Outcome r1 =
+      run({"campaign", study, "--samples", "12", "--quiet", "--no-search", "--threads", "1", "--out", one});
   ASSERT_EQ(r1.exit_code, 0) << r1.all();
-  const Outcome r2 = run({"campaign", study, "--samples", "12", "--quiet", "--threads", "2", "--out", two});
+  const Outcome r2 =
+      run({"campaign", study, "--samples", "12", "--quiet", "--no-search", "--threads", "2", "--out", two});
   ASSERT_EQ(r2.exit_code, 0) << r2.all();
   expect_same_campaign(one, two);
   const auto data = read_datasets(one);
