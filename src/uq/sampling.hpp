@@ -1,8 +1,9 @@
 // Sampling of a campaign's uncertainty box (src/campaign/README.md, "Sampling").
 //
 // A sample's perturbation is a pure function of (design, active coordinates and their
-// bounds, the distribution inside them (src/uq/README.md), N, seed, sample index i): bit-identical for any thread count, shard split or
-// resume, and across runs and platforms.  No generator state is shared or advanced:
+// bounds, the distribution inside them (src/uq/README.md), N, seed, sample index i):
+// bit-identical for any thread count, shard split or resume, and across runs (and, for the
+// default uniform distribution, platforms).  No generator state is shared or advanced:
 // every value is computed from 64 hashed bits converted as (x >> 11) * 2^-53.
 #pragma once
 
