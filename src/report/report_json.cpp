@@ -178,6 +178,7 @@ json report_json(const RobustnessReport& r) {
   report["design"] = r.design;
   report["mode"] = r.mode;
   report["side"] = r.side;
+  report["distribution"] = r.distribution;
   report["study"] = study_json(r);
   report["samples"] = r.samples;
   report["done"] = r.done;

@@ -75,7 +75,7 @@ void study_markdown(std::ostringstream& md, const RobustnessReport& r) {
      << "): masses E = " << vec_text(u.bound.m, "on every link") << ", inertias "
      << vec_text(u.bound.I, "on every link") << ", lengths " << vec_text(u.bound.l, "on every link")
      << ", CoM offsets " << vec_text(u.bound.d, "on every link") << " (links rear shank, rear thigh, torso, "
-     << "front thigh, front shank).\n";
+     << "front thigh, front shank); inside it: " << r.distribution << " (src/uq/README.md).\n";
   if (u.p_error_bound.isZero() && u.p_dot_error_bound.isZero())
     md << "- **Initial state**: on the reference (no post-impact error sampled).\n";
   else
@@ -137,8 +137,9 @@ std::string report_markdown(const RobustnessReport& r) {
   std::ostringstream md;
   md << "# Robustness report: " << r.study_name << "\n\n";
   md << "Campaign `" << r.file << "`: " << r.samples << " samples (" << r.design << " design, seed " << r.seed
-     << ", " << r.mode << ", " << r.side << " box), " << r.done << " done, " << r.complete_trajectories
-     << " complete trajectories.\n\n";
+     << ", " << r.mode << ", " << r.side << " box"
+     << (r.distribution == "uniform, independent" ? "" : ", " + r.distribution) << "), " << r.done
+     << " done, " << r.complete_trajectories << " complete trajectories.\n\n";
   if (!r.requirements.list.empty())
     requirements_markdown(md, r.requirements);
   else

@@ -118,6 +118,7 @@ struct RobustnessReport {
   /// |e_i| <= 2 eps_i / (e Lambda_i) (src/campaign/README.md, "tracking_ratio").
   Vec3 boundary_layer_bound = Vec3::Zero();
   std::string study_name, study_hash, seed, design, mode, side;
+  std::string distribution; ///< inside the box: distribution_summary (uq/sampling.hpp)
   long samples = 0, done = 0;
   size_t complete_trajectories = 0;
   std::array<long, kNumSimStatus> status{};
