@@ -46,7 +46,7 @@ from matplotlib.lines import Line2D
 MU_DEFAULT = 0.4  # used when /campaign has no mu_limit
 USED_STATUS = (0, 4)  # ok, contact_lost
 DEFAULT_CODES = (
-    "ok", "unreachable", "singular", "integration_failed", "contact_lost", "design_infeasible", "numerical"
+    "ok", "unreachable", "singular", "integration_failed", "contact_lost", "design_infeasible", "numerical", "slip"
 )
 DEFAULT_PARAMS = tuple("%s%d" % (g, i) for g in ("m", "I", "l", "d") for i in range(1, 6))
 TOP_PARAMS = 10

@@ -21,6 +21,7 @@
 #include "io/hdf5_file.hpp"
 #include "io/simulation_writer.hpp"
 #include "io/study_file.hpp"
+#include "sim/implementation_metrics.hpp"
 #include "sim/simulate.hpp"
 #include "uq/sampling.hpp"
 
@@ -54,7 +55,29 @@ std::string boundary_layer_exits(const SimulationResult& r) {
   return out.str();
 }
 
-void print_summary(const SimulationResult& r, const std::string& out) {
+/// The [implementation] effects of a non-ideal run and the metrics they make relevant.
+void print_implementation_summary(const SimulationResult& r, const ImplementationConfig& impl) {
+  std::cout << "implementation  ";
+  if (impl.sampled()) {
+    std::cout << "control " << impl.control_rate << " Hz (zero-order hold), delay " << impl.delay
+              << " periods";
+  } else {
+    std::cout << "continuous-time law";
+  }
+  if (impl.actuator_lag > 0.0) std::cout << ", actuator lag " << impl.actuator_lag << " s";
+  if (impl.rate_limit > 0.0) std::cout << ", rate limit " << impl.rate_limit << " N m/s";
+  if (impl.ground_mu > 0.0) std::cout << ", ground mu " << impl.ground_mu;
+  if (impl.joint_friction()) std::cout << ", joint friction";
+  std::cout << "\n";
+  std::cout << "torque TV [Nm]  " << torque_total_variation(r).transpose()
+            << "  (total variation on the output grid, rear ankle .. front ankle)\n";
+  if (impl.limited()) {
+    std::cout << "torque limits   active at " << 100.0 * torque_limit_active_fraction(r, impl.torque_limit)
+              << " % of the output times\n";
+  }
+}
+
+void print_summary(const SimulationResult& r, const std::string& out, const ImplementationConfig& impl) {
   std::cout << std::setprecision(4);
   const std::string exits = boundary_layer_exits(r);
   std::cout << "status          " << to_string(r.status) << (r.message.empty() ? "" : ": " + r.message)
@@ -77,6 +100,7 @@ void print_summary(const SimulationResult& r, const std::string& out) {
               << ")\n";
     std::cout << "min normal [N]  rear " << r.grf_rear.col(1).minCoeff() << ", front "
               << r.grf_front.col(1).minCoeff() << "\n";
+    if (!impl.ideal()) print_implementation_summary(r, impl);
   }
   std::cout << "alpha           " << r.controller.alpha.transpose() << " (nu of (20): " << r.nu.transpose()
             << ")\n";
@@ -160,7 +184,7 @@ int run_replay(const SimulateOptions& opt) {
   }
   std::cout << "replay          " << what << " of " << opt.from << " (N = " << d.n << ", seed " << d.id.seed
             << ", study hash " << d.id.study_hash << ")\n";
-  print_summary(result, out);
+  print_summary(result, out, study.implementation);
   return result.status == SimStatus::kOk ? kExitOk : kExitRunFailed;
 }
 
@@ -226,7 +250,7 @@ int run_simulate(const SimulateOptions& opt) {
   } catch (...) {
     return report_error("cannot write " + out + ": ");
   }
-  print_summary(result, out);
+  print_summary(result, out, study.implementation);
   return result.status == SimStatus::kOk ? kExitOk : kExitRunFailed;
 }
 

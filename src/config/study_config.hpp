@@ -39,6 +39,11 @@ template <class Archive> void describe(Archive& a, StudyConfig& s) {
   a.section("initial", "initial state error of `bipedmc simulate`", [&](auto& t) { describe(t, s.initial); });
   a.section("integrator", "odeint stepper, tolerances, output grid",
             [&](auto& t) { describe(t, s.integrator); });
+  a.section(
+      "implementation",
+      "the controller as it runs on a robot: sampled-data control, actuators, friction (all off: ideal; "
+      "src/sim/implementation.md)",
+      [&](auto& t) { describe(t, s.implementation); });
   a.section("uncertainty", "the uncertainty box a campaign samples",
             [&](auto& t) { describe(t, s.uncertainty); });
   a.section("campaign", "Monte Carlo campaign settings", [&](auto& t) { describe(t, s.campaign); });
@@ -54,15 +59,36 @@ template <class Archive> void describe(Archive& a, StudyConfig& s) {
                   format_number(s.integrator.dt_output)};
     return {};
   });
-  a.check("switching = \"sign\" only with the fixed-step stepper", [&s]() -> Problem {
+  a.check("switching = \"sign\" only with the fixed-step stepper or sampled-data control", [&s]() -> Problem {
     // The discontinuous sign(s) makes an error-controlled stepper shrink its step at every
     // crossing of s = 0 (about 10^6 steps per sample, then a failure): a trap, not a result.
-    if (s.controller.switching == Switching::kSign && s.integrator.stepper != "rk4")
+    // Under sampled-data control the torque is constant between control instants: the
+    // discontinuity is met only at the instants, where the integration restarts anyway.
+    if (s.controller.switching == Switching::kSign && s.integrator.stepper != "rk4" &&
+        !s.implementation.sampled())
       return {
           "controller.switching",
           "\"sign\" with the error-controlled stepper \"" + s.integrator.stepper +
               "\" chases the discontinuity at s = 0 (about 10^6 steps per sample): use integrator.stepper = "
-              "\"rk4\" (fixed step dt_fixed) or switching = \"tanh\""};
+              "\"rk4\" (fixed step dt_fixed), implementation.control_rate > 0 (sampled-data control) or "
+              "switching = \"tanh\""};
+    return {};
+  });
+  a.check("implementation.control_rate: one control period <= reference.duration", [&s]() -> Problem {
+    const ImplementationConfig& c = s.implementation;
+    if (c.sampled() && c.period() > s.reference.duration)
+      return {"implementation.control_rate",
+              "gives a control period 1 / " + format_number(c.control_rate) +
+                  " s longer than reference.duration = " + format_number(s.reference.duration) + " s"};
+    return {};
+  });
+  a.check("implementation: delay, actuator_lag, rate_limit need control_rate > 0", [&s]() -> Problem {
+    const ImplementationConfig& c = s.implementation;
+    if (c.sampled()) return {};
+    const std::string why = "needs sampled-data control (implementation.control_rate > 0), got ";
+    if (c.delay != 0.0) return {"implementation.delay", why + format_number(c.delay)};
+    if (c.actuator_lag != 0.0) return {"implementation.actuator_lag", why + format_number(c.actuator_lag)};
+    if (c.rate_limit != 0.0) return {"implementation.rate_limit", why + format_number(c.rate_limit)};
     return {};
   });
   a.check("output rows <= integrator.max_output_rows", [&s]() -> Problem {

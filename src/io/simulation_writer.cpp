@@ -243,6 +243,24 @@ void write_initial(H5Group& root, const InitialStateConfig& initial) {
                          "p_dot(0) - p_dot_d(0)"}});
 }
 
+/// /implementation, only when an effect is on (an ideal run's file is as before): the scalar
+/// settings as attributes, the per-actuator ones as datasets, and where a slip began.
+void write_implementation(H5Group& root, const ImplementationConfig& c, const SimulationResult& result) {
+  H5Group group = root.create_group("implementation");
+  write_setting_attributes(group, c); // control_rate, delay, actuator_lag, rate_limit, ground_mu, ...
+  write_vectors(group, {{"torque_limit", "N m", Columns::kActuators, c.torque_limit.data(),
+                         "|tau| limit per actuator, 0 = unlimited"},
+                        {"joint_viscous", "N m s/rad", Columns::kActuators, c.joint_viscous.data(),
+                         "plant-only viscous joint friction"},
+                        {"joint_coulomb", "N m", Columns::kActuators, c.joint_coulomb.data(),
+                         "plant-only Coulomb joint friction"}});
+  if (result.status == SimStatus::kSlip) {
+    group.write_double_attribute("slip_time", result.slip_time);
+    group.write_int_attribute("slip_foot", result.slip_foot);
+    group.write_double_attribute("slip_ratio", result.slip_ratio);
+  }
+}
+
 } // namespace
 
 void write_simulation(H5Group& root, const CampaignStudy& study, const SimulationResult& result) {
@@ -250,6 +268,7 @@ void write_simulation(H5Group& root, const CampaignStudy& study, const Simulatio
   write_root_attributes(root, study, result);
   write_params(root, study, result);
   write_configuration(root, study, result.controller, &result.nu);
+  if (!study.implementation.ideal()) write_implementation(root, study.implementation, result);
   write_trajectory(root, result);
 }
 

@@ -31,8 +31,10 @@ BipedRecorder::BipedRecorder(const ClosedLoop& loop, LoopWorkspace& ws, Simulati
 }
 
 void BipedRecorder::truncate() const {
-  SimulationResult& r = r_;
-  const int n = rows_;
+  truncate_rows(r_, rows_);
+}
+
+void truncate_rows(SimulationResult& r, int n) {
   r.t.conservativeResize(n);
   for (Series* s : {&r.theta, &r.theta_dot, &r.theta_ddot, &r.T, &r.tau, &r.p, &r.p_dot, &r.p_ref,
                     &r.p_dot_ref, &r.e, &r.s, &r.lambda, &r.grf_rear, &r.grf_front, &r.delta_D, &r.C_delta_D,
@@ -52,15 +54,16 @@ void BipedRecorder::operator()(const State& x, double t, int k) {
   // theta_ddot from (9), the front foot's force lambda from (12b) and the rear foot's from the
   // whole-body momentum balance F_rear + lambda + M g_vec = M a_com.
   const Vec5 theta_ddot = joint_acceleration(ws.plant, s.theta_dot, s.p_ddot);
-  const Vec2 lambda = constraint_force(ws.plant, s.p_dot, s.control.T);
+  const Vec2 lambda = constraint_force(ws.plant, s.p_dot, s.T_plant);
   const Vec2 a_com = com_acceleration(plant, s.theta, s.theta_dot, theta_ddot);
   const Vec2 rear = rear_ground_reaction(plant, a_com, lambda);
   r.t[k] = t;
   r.theta.row(k) = s.theta.transpose();
   r.theta_dot.row(k) = s.theta_dot.transpose();
   r.theta_ddot.row(k) = theta_ddot.transpose();
-  r.T.row(k) = s.control.T.transpose();
-  r.tau.row(k) = actuator_from_generalized(s.control.T).transpose();
+  // The actuators' torque (the held, saturated, lagged one under sampled-data control).
+  r.T.row(k) = s.T_act.transpose();
+  r.tau.row(k) = (s.has_tau_act ? s.tau_act : actuator_from_generalized(s.T_act)).transpose();
   r.p.row(k) = s.p.transpose();
   r.p_dot.row(k) = s.p_dot.transpose();
   r.p_ref.row(k) = s.ref.p.transpose();

@@ -36,4 +36,7 @@ private:
   int rows_ = 0;
 };
 
+/// Cuts every series of `r` to its first n rows.
+void truncate_rows(SimulationResult& r, int n);
+
 } // namespace bipedmc

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/actuation.hpp"
+
 namespace bipedmc {
 
 namespace {
@@ -22,7 +24,7 @@ void throw_non_finite(const char* quantity, double t) {
   throw SimulationFailure(SimStatus::kNumerical, msg.str());
 }
 
-void ClosedLoop::evaluate(const State& x, double t, LoopWorkspace& ws) const {
+void ClosedLoop::configuration(const State& x, double t, LoopWorkspace& ws) const {
   LoopSnapshot& s = ws.snap;
   // A non-finite value ends the sample as `numerical` where it first appears (a stage state
   // of the stepper, the torque, the acceleration), never as a NaN carried into the outputs.
@@ -43,24 +45,64 @@ void ClosedLoop::evaluate(const State& x, double t, LoopWorkspace& ws) const {
   const Mat35 R = task_jacobian(plant_.params, trig);
   const Mat25 J = constraint_jacobian(plant_.params, trig);
   s.theta_dot = joint_velocity(R, J, s.p_dot);
-
   s.ref = reference_.at(t);
+}
+
+void ClosedLoop::control(const State& x, double t, LoopWorkspace& ws) const {
+  configuration(x, t, ws);
+  LoopSnapshot& s = ws.snap;
   const ControllerInput in{s.theta, s.theta_dot, s.p, s.p_dot, block(x, kStateEint), s.ref};
   controller_.compute(in, ws.controller, s.control);
   if (!s.control.T.allFinite()) throw_non_finite("controller torque T", t);
+}
+
+void ClosedLoop::evaluate(const State& x, double t, LoopWorkspace& ws, bool with_controller) const {
+  LoopSnapshot& s = ws.snap;
+  if (with_controller || ws.hold == nullptr) {
+    control(x, t, ws);
+  } else {
+    configuration(x, t, ws);
+  }
+  const ImplementationConfig* impl = implementation_;
+  s.has_tau_act = ws.hold != nullptr || (impl != nullptr && impl->limited());
+  if (ws.hold != nullptr) {
+    s.tau_act = ws.hold->output(t);
+    s.T_act = generalized_from_actuator(s.tau_act);
+  } else if (s.has_tau_act) {
+    s.tau_act = saturate(actuator_from_generalized(s.control.T), impl->torque_limit);
+    s.T_act = generalized_from_actuator(s.tau_act);
+  } else {
+    s.T_act = s.control.T;
+  }
+  s.T_plant = s.T_act;
+  if (impl != nullptr && impl->joint_friction()) s.T_plant += joint_friction_torque(*impl, s.theta_dot);
 
   evaluate_reduced_dynamics(plant_, s.theta, s.theta_dot, ws.plant);
-  s.p_ddot = reduced_acceleration(ws.plant, s.p_dot, s.control.T);
+  s.p_ddot = reduced_acceleration(ws.plant, s.p_dot, s.T_plant);
   if (!s.p_ddot.allFinite()) throw_non_finite("plant acceleration p_ddot", t);
 }
 
+Vec5 joint_friction_torque(const ImplementationConfig& c, const Vec5& theta_dot) {
+  // q_dot = A theta_dot (model/actuation.hpp): q_ra = -th1, q_rk = th1 - th2, q_rh = th2 - th3,
+  // q_fh = th4 - th3, q_fk = th5 - th4, q_fa = -th5; the passive rear ankle has friction too.
+  const Vec5& w = theta_dot;
+  const Vec6 q_dot = (Vec6() << -w[0], w[0] - w[1], w[1] - w[2], w[3] - w[2], w[4] - w[3], -w[4]).finished();
+  Vec6 tau;
+  for (int i = 0; i < kNumActuators; ++i)
+    tau[i] = -c.joint_viscous[i] * q_dot[i] - c.joint_coulomb[i] * std::tanh(q_dot[i] / c.coulomb_width);
+  return generalized_from_actuator(tau);
+}
+
 void ClosedLoop::rhs(const State& x, State& dxdt, double t, LoopWorkspace& ws) const {
-  evaluate(x, t, ws);
+  // Under sampled-data control the integral of e is a discrete controller state, updated at
+  // the control instants only (sim/simulate.cpp): constant in between.
+  const bool held = ws.hold != nullptr;
+  evaluate(x, t, ws, !held);
   const LoopSnapshot& s = ws.snap;
   for (int i = 0; i < kNumCoords; ++i) {
     dxdt[kStateP + i] = s.p_dot[i];
     dxdt[kStatePdot + i] = s.p_ddot[i];
-    dxdt[kStateEint + i] = s.control.e[i];
+    dxdt[kStateEint + i] = held ? 0.0 : s.control.e[i];
   }
 }
 

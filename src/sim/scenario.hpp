@@ -5,6 +5,7 @@
 #include "control/controller_config.hpp"
 #include "model/biped_params.hpp"
 #include "reference/reference_config.hpp"
+#include "sim/implementation_config.hpp"
 #include "sim/initial_state_config.hpp"
 #include "sim/integrator_config.hpp"
 #include "sim/perturbation_config.hpp"
@@ -20,6 +21,7 @@ struct Scenario {
   ReferenceConfig reference;
   InitialStateConfig initial;
   IntegratorConfig integrator;
+  ImplementationConfig implementation; ///< the controller as it runs on a robot (all off: ideal)
 };
 
 } // namespace bipedmc

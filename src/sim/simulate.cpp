@@ -7,9 +7,11 @@
 #include <string>
 
 #include "control/lyapunov_design.hpp"
+#include "model/actuation.hpp"
 #include "sim/biped_recorder.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/integrate_on_grid.hpp"
+#include "sim/integrate_sampled.hpp"
 
 namespace bipedmc {
 
@@ -22,6 +24,7 @@ const char* to_string(SimStatus status) {
   case SimStatus::kContactLost: return "contact_lost";
   case SimStatus::kDesignInfeasible: return "design_infeasible";
   case SimStatus::kNumerical: return "numerical";
+  case SimStatus::kSlip: return "slip";
   }
   return "unknown";
 }
@@ -30,8 +33,11 @@ SimulationSetup make_setup(const Scenario& study, UncertaintyMode mode, const Re
   const BipedParams varied = perturbed(study.robot, errors);
   const bool model_error = mode == UncertaintyMode::kModelError;
   SimulationSetup setup{make_model(model_error ? study.robot : varied),
-                        make_model(model_error ? varied : study.robot), study.controller, Vec3::Zero(),
-                        DspReference(study.reference)};
+                        make_model(model_error ? varied : study.robot),
+                        study.controller,
+                        Vec3::Zero(),
+                        DspReference(study.reference),
+                        study.implementation};
   // The estimated model must reach the reference only where alpha is designed from it, (21).
   const bool design = study.controller.alpha_from_epsilon;
   setup.nu = max_nu_along_reference(setup.estimate, study.controller, setup.reference, 101,
@@ -68,6 +74,80 @@ ode::StepperSettings stepper_settings(const IntegratorConfig& cfg) {
   return {stepper_of(cfg.stepper), cfg.abs_tol, cfg.rel_tol, cfg.dt_fixed, cfg.max_steps, nullptr};
 }
 
+/// Sampled-data control (src/sim/implementation.md): the control law at t_j = j h from the
+/// sampled state, its actuator command saturated, held and applied delay h later through the
+/// actuators' lag and rate limit; the integral of e a discrete state,
+///   e_int(t_0) = 0,  e_int(t_j) = e_int(t_{j-1}) + h e(t_j),
+/// constant between the instants.  Before the first delayed command arrives the actuators
+/// hold the command computed at t = 0 (the controller ran before the phase began).
+template <class Rhs>
+void simulate_sampled(const ClosedLoop& loop, const ImplementationConfig& impl, const Rhs& rhs,
+                      const State& x0, const ode::StepperSettings& settings, const ode::Grid& grid,
+                      BipedRecorder& recorder, LoopWorkspace& ws, ode::Stats& stats) {
+  const double h = impl.period();
+  ActuatorSegment segment;
+  segment.lag = impl.actuator_lag;
+  segment.rate = impl.rate_limit;
+  ws.hold = &segment;
+  // Commands computed and not yet applied: at most ceil(delay) + 1 <= 11.
+  constexpr long kPending = 12;
+  std::array<Vec6, kPending> pending{};
+  const auto on_control = [&](State& x, double t, long j) {
+    if (j > 0) {
+      const Vec3 e = Eigen::Map<const Vec3>(x.data() + kStateP) - loop.reference().at(t).p;
+      for (int i = 0; i < kNumCoords; ++i)
+        x[kStateEint + i] += h * e[i];
+    }
+    loop.control(x, t, ws);
+    const Vec6 command = saturate(actuator_from_generalized(ws.snap.control.T), impl.torque_limit);
+    pending[static_cast<std::size_t>(j % kPending)] = command;
+    if (j == 0) {
+      segment.command = command;
+      segment.start = command;
+      segment.t0 = 0.0;
+    }
+  };
+  const auto on_apply = [&](double t, long j) {
+    segment.start = segment.output(t);
+    segment.command = pending[static_cast<std::size_t>(j % kPending)];
+    segment.t0 = t;
+  };
+  try {
+    ode::integrate_sampled(rhs, x0, settings, grid, ode::SampledSchedule{h, impl.delay}, on_control, on_apply,
+                           recorder, stats);
+  } catch (...) {
+    ws.hold = nullptr;
+    throw;
+  }
+  ws.hold = nullptr;
+}
+
+/// Ends the sample at the first output row where a foot needs more friction than the ground
+/// has, |F_x| > mu F_y with F_y > 0 (a lost contact, F_y <= 0, is the status contact_lost):
+/// status slip, the series cut after that row.
+void check_slip(double mu, SimulationResult& r) {
+  for (int k = 0; k < r.t.size(); ++k) {
+    const Vec2 feet[2] = {r.grf_rear.row(k).transpose(), r.grf_front.row(k).transpose()};
+    for (int f = 0; f < 2; ++f) {
+      const Vec2& F = feet[f];
+      if (!(F.y() > 0.0)) return; // contact lost first: its own status
+      const double ratio = std::abs(F.x()) / F.y();
+      if (ratio > mu) {
+        std::ostringstream msg;
+        msg << "slip at the " << (f == 0 ? "rear" : "front") << " foot at t = " << r.t[k]
+            << " s: |F_x| / F_y = " << ratio << " > ground_mu = " << mu;
+        r.status = SimStatus::kSlip;
+        r.message = msg.str();
+        r.slip_time = r.t[k];
+        r.slip_foot = f;
+        r.slip_ratio = ratio;
+        truncate_rows(r, k + 1);
+        return;
+      }
+    }
+  }
+}
+
 } // namespace
 
 SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig& initial,
@@ -80,7 +160,8 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
   r.nu = setup.nu;
 
   const SlidingModeController controller(setup.estimate, setup.controller);
-  const ClosedLoop loop(setup.plant, controller, setup.reference);
+  const ImplementationConfig& impl = setup.implementation;
+  const ClosedLoop loop(setup.plant, controller, setup.reference, &impl);
   const ReferencePoint r0 = setup.reference.at(0.0);
   State x{};
   for (int i = 0; i < kNumCoords; ++i) {
@@ -95,9 +176,13 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
   LoopWorkspace ws;
   BipedRecorder recorder(loop, ws, r, grid.n);
   ode::Stats stats;
+  const auto rhs = [&](const State& xs, State& dxdt, double t) { loop.rhs(xs, dxdt, t, ws); };
   try {
-    ode::integrate_on_grid([&](const State& xs, State& dxdt, double t) { loop.rhs(xs, dxdt, t, ws); }, x,
-                           settings, grid, recorder, stats);
+    if (impl.sampled()) {
+      simulate_sampled(loop, impl, rhs, x, settings, grid, recorder, ws, stats);
+    } else {
+      ode::integrate_on_grid(rhs, x, settings, grid, recorder, stats);
+    }
   } catch (const SimulationFailure& failure) {
     r.status = failure.status();
     r.message = failure.what();
@@ -109,6 +194,7 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
   r.rhs_evaluations = stats.rhs_evaluations;
   recorder.truncate();
 
+  if (r.status == SimStatus::kOk && impl.ground_mu > 0.0) check_slip(impl.ground_mu, r);
   if (r.status == SimStatus::kOk) {
     for (int k = 0; k < r.t.size(); ++k) {
       const double fy_min = std::min(r.grf_rear(k, 1), r.grf_front(k, 1));

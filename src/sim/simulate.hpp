@@ -6,6 +6,7 @@
 #include "control/sliding_mode_controller.hpp"
 #include "model/biped_model.hpp"
 #include "reference/dsp_reference.hpp"
+#include "sim/implementation_config.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation_result.hpp"
 
@@ -18,6 +19,7 @@ struct SimulationSetup {
   ControllerConfig controller; ///< with alpha resolved through (21) when the study asks
   Vec3 nu = Vec3::Zero();      ///< max nu_i of (20) along the reference (estimated model)
   DspReference reference;
+  ImplementationConfig implementation; ///< sampled-data control, actuators, friction (all off: ideal)
 };
 
 /// Applies `errors` to the plant or to the estimate according to `mode`.  Throws

@@ -1,6 +1,7 @@
 // Time series and outcome of one closed-loop DSP simulation.
 #pragma once
 
+#include <limits>
 #include <string>
 
 #include <Eigen/Core>
@@ -19,8 +20,9 @@ enum class SimStatus : int {
   kContactLost = 4,       ///< a normal force <= 0 at an output time (the run is still complete)
   kDesignInfeasible = 5,  ///< alpha from (21) impossible (nu_i >= 1) for this sample's estimate
   kNumerical = 6, ///< a non-finite value (overflow, 0/0) in the right-hand side or a recorded quantity
+  kSlip = 7,      ///< |F_x| > mu F_y at a foot, mu = implementation.ground_mu (the series end at that row)
 };
-inline constexpr int kNumSimStatus = 7;
+inline constexpr int kNumSimStatus = 8;
 const char* to_string(SimStatus status);
 
 /// Row-major N x k series, one row per output time; contiguous for HDF5.
@@ -62,6 +64,11 @@ struct SimulationResult {
   Series K_diag;         ///< N x 3, diagonal K_ii of K = C C_hat^- (the paper's K_min bounds it) [-]
   Series K_coupling;     ///< N x 3, sum_{j != i} |K_ij| ((|C_hat| eta)_j + sigma_j): the other rows'
                          ///< switching terms leaking into row i [m/s^2, rad/s^2]
+
+  // Status slip: where it began (NaN / -1 otherwise).
+  double slip_time = std::numeric_limits<double>::quiet_NaN();  ///< first output time with slip [s]
+  int slip_foot = -1;                                           ///< 0 rear, 1 front
+  double slip_ratio = std::numeric_limits<double>::quiet_NaN(); ///< |F_x| / F_y there [-]
 
   long steps = 0;           ///< accepted integrator steps
   long rhs_evaluations = 0; ///< right-hand-side evaluations

@@ -1,0 +1,121 @@
+#!/usr/bin/env python3
+"""The paper's case at several control rates (results/implementation/run.sh).
+
+Reads DIR/paper_<rate>hz.h5 (rate 0 = continuous time) written by `bipedmc simulate`, prints a
+Markdown table (max |e_i|, the boundary-layer tracking bound 2 eps_i / (e Lambda_i), the
+fraction of time s left its boundary layer, torque total variation, peak |tau|, mu required,
+realized nu of (20) and alpha margin of (21)) and draws the tracking errors and two actuator
+torques overlaid at every rate into PNG.
+
+Usage: plot_implementation.py DIR OUT.png
+"""
+import glob
+import math
+import os
+import re
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+MU_LIMIT = 0.4  # campaign.mu_limit of studies/paper.toml
+
+
+def load(path):
+    with h5py.File(path, "r") as f:
+        tr = f["trajectory"]
+        d = {k: tr[k][()] for k in ("t", "e", "s", "tau", "mu_required", "grf_rear", "grf_front",
+                                    "C_delta_D", "K_diag", "K_coupling", "switching_gain")}
+        d["status"] = f.attrs["status"]
+        d["message"] = f.attrs["message"]
+        d["Lambda"] = f["controller/Lambda"][()]
+        d["epsilon"] = f["controller/epsilon"][()]
+        d["alpha"] = f["controller/alpha"][()]
+        d["steps"] = int(f.attrs["steps"])
+    if isinstance(d["status"], bytes):
+        d["status"] = d["status"].decode()
+    return d
+
+
+def s_outside_fraction(s, eps):
+    """After the first entry into |s_i| <= eps_i, the fraction of rows outside (metric s_outside_fraction)."""
+    out = []
+    for i in range(3):
+        inside = np.abs(s[:, i]) <= eps[i]
+        if not inside.any():
+            out.append(1.0)
+            continue
+        entry = int(np.argmax(inside))
+        out.append(float(np.mean(np.abs(s[entry:, i]) > eps[i])))
+    return out
+
+
+def nu_realized(d):
+    push = np.abs(d["C_delta_D"]) + d["K_coupling"]
+    return np.max(push / (d["K_diag"] * d["switching_gain"]), axis=0)
+
+
+def main():
+    directory, png = sys.argv[1], sys.argv[2]
+    runs = []
+    for path in glob.glob(os.path.join(directory, "paper_*hz.h5")):
+        rate = int(re.search(r"paper_(\d+)hz", path).group(1))
+        runs.append((rate, load(path)))
+    # continuous last, rates ascending
+    runs.sort(key=lambda r: (r[0] == 0, r[0]))
+
+    print("| control rate | status | max abs e x_h, y_h [mm], theta_3 [mrad] | bound 2 eps/(e Lambda) held |"
+          " s outside layer [%] | torque TV sum [N m] | peak abs tau [N m] | mu required | nu realized (20) |"
+          " alpha margin (21) | paper's tracking and contact hold |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for rate, d in runs:
+        e_max = np.max(np.abs(d["e"]), axis=0)
+        bound = 2.0 * d["epsilon"] / (math.e * d["Lambda"])
+        outside = s_outside_fraction(d["s"], d["epsilon"])
+        tv = float(np.sum(np.abs(np.diff(d["tau"], axis=0))))
+        peak = float(np.max(np.abs(d["tau"])))
+        mu = float(np.max(d["mu_required"]))
+        nu = nu_realized(d)
+        alpha_req = np.where(nu < 1.0, np.arctanh(np.minimum(nu, 1 - 1e-16)) / d["epsilon"], np.inf)
+        margin = d["alpha"] / alpha_req
+        bound_ok = bool(np.all(e_max <= bound))
+        contact_ok = d["status"] == "ok" and mu <= MU_LIMIT
+        holds = bound_ok and max(outside) == 0.0 and contact_ok
+        name = "continuous" if rate == 0 else f"{rate} Hz"
+        status = d["status"] if d["status"] == "ok" else f"{d['status']} ({d['message']})"
+        print(f"| {name} | {status} | {1e3 * e_max[0]:.3g}, {1e3 * e_max[1]:.3g}, {1e3 * e_max[2]:.3g} |"
+              f" {'yes' if bound_ok else 'no'} | {', '.join(f'{100 * o:.3g}' for o in outside)} | {tv:.4g} |"
+              f" {peak:.4g} | {mu:.3g} | {', '.join(f'{v:.3g}' for v in nu)} |"
+              f" {', '.join(f'{m:.3g}' for m in margin)} | {'yes' if holds else 'no'} |")
+
+    fig, axes = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
+    labels = ["e x_h [mm]", "e y_h [mm]", "e theta_3 [mrad]"]
+    cmap = plt.get_cmap("viridis")
+    for n, (rate, d) in enumerate(runs):
+        name = "continuous" if rate == 0 else f"{rate / 1000:g} kHz"
+        color = "k" if rate == 0 else cmap(n / max(1, len(runs) - 1))
+        lw = 1.6 if rate == 0 else 0.9
+        for i in range(3):
+            axes[i, 0].plot(d["t"], 1e3 * d["e"][:, i], color=color, lw=lw, label=name)
+        for i, j in enumerate((1, 2, 5)):
+            axes[i, 1].step(d["t"], d["tau"][:, j], where="post", color=color, lw=lw, label=name)
+    for i in range(3):
+        axes[i, 0].set_ylabel(labels[i])
+        axes[i, 0].grid(alpha=0.3)
+        axes[i, 1].grid(alpha=0.3)
+    for i, name in enumerate(("tau rear knee [N m]", "tau rear hip [N m]", "tau front ankle [N m]")):
+        axes[i, 1].set_ylabel(name)
+    axes[2, 0].set_xlabel("t [s]")
+    axes[2, 1].set_xlabel("t [s]")
+    axes[0, 1].legend(fontsize=7, ncol=2)
+    fig.suptitle("Paper case under zero-order hold: tracking errors and actuator torques by control rate")
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,82 @@
+// Settings of the controller as it runs on a robot (issue #14): sampled-data control with a
+// zero-order hold and a computation delay, actuator limits and lag, the ground's friction,
+// and plant-only joint friction.  Every effect is off by default, and then a run is
+// bit-identical to the ideal continuous-time loop.  Units are SI (s, Hz, N m, rad).
+// The maths is in src/sim/implementation.md.
+#pragma once
+
+#include "config/describe.hpp"
+#include "model/types.hpp"
+
+namespace bipedmc {
+
+/// [implementation] of a study file.
+struct ImplementationConfig {
+  /// Control rate f_c [Hz]; 0 = the ideal continuous-time law (the paper's).  With f_c > 0 the
+  /// controller runs at t_j = j / f_c and its torque is held (zero-order hold) in between.
+  double control_rate = 0.0;
+  /// Computation delay in control periods (a fraction, whole periods, or both): the torque
+  /// computed from the measurement at t_j acts from t_j + delay / f_c on [periods].
+  double delay = 0.0;
+  /// Torque limit of each actuator, in kActuatorNames order (rear ankle first: passive, its
+  /// entry is not used and its torque stays exactly 0); 0 = unlimited [N m].
+  Vec6 torque_limit = Vec6::Zero();
+  /// First-order actuator lag: tau_dot = (tau_cmd - tau) / actuator_lag; 0 = none [s].
+  double actuator_lag = 0.0;
+  /// Largest |tau_dot| of every actuator; 0 = unlimited [N m/s].
+  double rate_limit = 0.0;
+  /// The ground's available friction coefficient; 0 = unlimited.  A foot with |F_x| > mu F_y
+  /// at an output time ends the sample with status `slip` [-].
+  double ground_mu = 0.0;
+  /// Plant-only viscous joint friction tau_f = -b q_dot per joint, kActuatorNames order
+  /// [N m s/rad]; the controller does not model it.
+  Vec6 joint_viscous = Vec6::Zero();
+  /// Plant-only Coulomb joint friction tau_f = -F_c tanh(q_dot / coulomb_width) [N m].
+  Vec6 joint_coulomb = Vec6::Zero();
+  /// Joint speed over which the Coulomb friction is smoothed (tanh) [rad/s].
+  double coulomb_width = 0.01;
+
+  bool sampled() const { return control_rate > 0.0; }
+  double period() const { return 1.0 / control_rate; }
+  bool limited() const { return (torque_limit.array() > 0.0).any(); }
+  bool actuator_dynamics() const { return actuator_lag > 0.0 || rate_limit > 0.0; }
+  bool joint_friction() const {
+    return (joint_viscous.array() != 0.0).any() || (joint_coulomb.array() != 0.0).any();
+  }
+  /// True when every effect is off: the run is the ideal continuous-time loop, bit for bit.
+  bool ideal() const {
+    return !sampled() && !limited() && !actuator_dynamics() && ground_mu == 0.0 && !joint_friction();
+  }
+};
+
+/// [implementation] of a study file.
+template <class Archive> void describe(Archive& a, ImplementationConfig& c) {
+  a.field("control_rate", c.control_rate,
+          {"Hz", "control rate f_c, zero-order hold in between; 0 = continuous-time law",
+           range::closed(0.0, 1e6)});
+  a.field(
+      "delay", c.delay,
+      {"periods", "computation delay in control periods (needs control_rate > 0)", range::closed(0.0, 10.0)});
+  a.field("torque_limit", c.torque_limit,
+          {"N m", "|tau| limit per actuator (rear ankle ... front ankle; rear ankle passive); 0 = unlimited",
+           range::closed(0.0, 1e5)});
+  a.field("actuator_lag", c.actuator_lag,
+          {"s", "first-order actuator time constant (needs control_rate > 0); 0 = none",
+           range::closed(0.0, 1.0)});
+  a.field("rate_limit", c.rate_limit,
+          {"N m/s", "largest |d tau/dt| per actuator (needs control_rate > 0); 0 = unlimited",
+           range::closed(0.0, 1e9)});
+  a.field("ground_mu", c.ground_mu,
+          {"1", "available ground friction; |F_x| > mu F_y at a foot ends the sample (slip); 0 = unlimited",
+           range::closed(0.0, 10.0)});
+  a.field("joint_viscous", c.joint_viscous,
+          {"N m s/rad", "plant-only viscous joint friction per joint (not modelled by the controller)",
+           range::closed(0.0, 1e4)});
+  a.field("joint_coulomb", c.joint_coulomb,
+          {"N m", "plant-only Coulomb joint friction per joint, smoothed by tanh(q_dot / coulomb_width)",
+           range::closed(0.0, 1e4)});
+  a.field("coulomb_width", c.coulomb_width,
+          {"rad/s", "joint speed of the tanh smoothing of the Coulomb friction", range::closed(1e-9, 1e3)});
+}
+
+} // namespace bipedmc
