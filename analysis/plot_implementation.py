@@ -23,6 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 MU_LIMIT = 0.4  # campaign.mu_limit of studies/paper.toml
+FIGURE_RATES = (0, 500, 1000, 2000, 5000, 10000)
 
 
 def load(path):
@@ -92,17 +93,26 @@ def main():
               f" {peak:.4g} | {mu:.3g} | {', '.join(f'{v:.3g}' for v in nu)} |"
               f" {', '.join(f'{m:.3g}' for m in margin)} | {'yes' if holds else 'no'} |")
 
+    # The figure overlays the rates; the table has every rate run.
+    shown = [(rate, d) for rate, d in runs if rate in FIGURE_RATES]
     fig, axes = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
     labels = ["e x_h [mm]", "e y_h [mm]", "e theta_3 [mrad]"]
     cmap = plt.get_cmap("viridis")
-    for n, (rate, d) in enumerate(runs):
+    for n, (rate, d) in enumerate(shown):
         name = "continuous" if rate == 0 else f"{rate / 1000:g} kHz"
-        color = "k" if rate == 0 else cmap(n / max(1, len(runs) - 1))
+        color = "k" if rate == 0 else cmap(n / max(1, len(shown) - 1))
         lw = 1.6 if rate == 0 else 0.9
         for i in range(3):
             axes[i, 0].plot(d["t"], 1e3 * d["e"][:, i], color=color, lw=lw, label=name)
         for i, j in enumerate((1, 2, 5)):
             axes[i, 1].step(d["t"], d["tau"][:, j], where="post", color=color, lw=lw, label=name)
+    # Torque axes: the continuous range with room; 500 Hz and 1 kHz leave it (clipped, see the table).
+    cont = dict(runs).get(0)
+    for i, j in enumerate((1, 2, 5)):
+        if cont is not None:
+            lo, hi = cont["tau"][:, j].min(), cont["tau"][:, j].max()
+            pad = max(20.0, 0.5 * (hi - lo))
+            axes[i, 1].set_ylim(lo - pad, hi + pad)
     for i in range(3):
         axes[i, 0].set_ylabel(labels[i])
         axes[i, 0].grid(alpha=0.3)
