@@ -142,6 +142,26 @@ class IntegratorSection:
     max_output_rows: int
     """Largest number of output rows, reference.duration / dt_output + 1.  Type: integer.  Range: in [1, 1e+07]."""
 
+class ImplementationSection:
+    control_rate: float
+    """Control rate f_c, zero-order hold in between; 0 = continuous-time law.  Type: number.  Unit: Hz.  Range: in [0, 1e+06]."""
+    delay: float
+    """Computation delay in control periods (needs control_rate > 0).  Type: number.  Unit: periods.  Range: in [0, 10]."""
+    torque_limit: Any
+    """|tau| limit per actuator (rear ankle ... front ankle; rear ankle passive); 0 = unlimited.  Type: vec6.  Unit: N m.  Range: in [0, 100000] (each)."""
+    actuator_lag: float
+    """First-order actuator time constant (needs control_rate > 0); 0 = none.  Type: number.  Unit: s.  Range: in [0, 1]."""
+    rate_limit: float
+    """Largest |d tau/dt| per actuator (needs control_rate > 0); 0 = unlimited.  Type: number.  Unit: N m/s.  Range: in [0, 1e+09]."""
+    ground_mu: float
+    """Available ground friction; |F_x| > mu F_y at a foot ends the sample (slip); 0 = unlimited.  Type: number.  Unit: 1.  Range: in [0, 10]."""
+    joint_viscous: Any
+    """Plant-only viscous joint friction per joint (not modelled by the controller).  Type: vec6.  Unit: N m s/rad.  Range: in [0, 10000] (each)."""
+    joint_coulomb: Any
+    """Plant-only Coulomb joint friction per joint, smoothed by tanh(q_dot / coulomb_width).  Type: vec6.  Unit: N m.  Range: in [0, 10000] (each)."""
+    coulomb_width: float
+    """Joint speed of the tanh smoothing of the Coulomb friction.  Type: number.  Unit: rad/s.  Range: in [1e-09, 1000]."""
+
 class UncertaintySection:
     mode: str
     """Which side of the loop the sampled error is applied to.  Type: string.  Range: one of 'model_error', 'plant_variation'."""
@@ -287,6 +307,7 @@ class Study:
     reference: ReferenceSection
     initial: InitialSection
     integrator: IntegratorSection
+    implementation: ImplementationSection
     uncertainty: UncertaintySection
     campaign: CampaignSection
     requirements: RequirementsSection
