@@ -26,7 +26,7 @@ if [ -f "$src/analysis/plot_tune.py" ]; then
 fi
 if [ -f "$src/analysis/plot_margin.py" ]; then
   # A cheap margin study: the paper's margin study with 6 samples per level, a 25 % bracket.
-  sed 's/^samples = 200/samples = 6/; s/^tolerance = 0.01/tolerance = 0.25/; s/^evaluations = 40/evaluations = 2/;
+  sed 's/^samples = 200/samples = 6/; s/^tolerance = 0.01/tolerance = 0.25/; s/^evaluations = 600/evaluations = 2/;
        s/^oat_max = 5/oat_max = 1/; s/^k_max = 8/k_max = 2/' "$src/studies/paper_margin.toml" > "$work/pm.toml"
   "$bin" margin "$work/pm.toml" --only parameters,oat -q --json "$work/pm.json" --markdown "$work/pm.md" > /dev/null
   "$python" "$src/analysis/plot_margin.py" "$work/pm.json" --bin "$bin" --outdir "$work" --prefix pm > /dev/null

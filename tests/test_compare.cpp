@@ -365,6 +365,35 @@ TEST_F(CompareCli, LambdaOneLessOnTheSameSamplesIsPairedAndRegressed) {
   EXPECT_EQ(r.exit_code, 1) << r.all();
   EXPECT_EQ(nlohmann::json::parse(slurp(json_path))["metrics"]["max_abs_e_x_h"]["verdict"], "regressed");
   EXPECT_EQ(run({"compare", a, b, "--tolerance", "mu=2%"}).exit_code, 2);
+
+  // The same margin stated in the candidate's study ([compare] tolerance): the same verdict
+  // without an option, named in the output; the command line replaces the study's NAME.
+  const std::string s = campaign("lambda29_margin",
+                                 with_key(with_key(fast_paper_text(), "controller", "Lambda", "[29, 29, 29]"),
+                                          "compare", "tolerance", "\"all=20%\""));
+  const Outcome st = run({"compare", a, s, "--json", json_path, "--bootstrap", "500"});
+  EXPECT_EQ(st.exit_code, 0) << st.all();
+  const auto js = nlohmann::json::parse(slurp(json_path));
+  EXPECT_EQ(js["verdict"], "same");
+  EXPECT_EQ(js["metrics"]["max_abs_e_x_h"]["tolerance"], jt["metrics"]["max_abs_e_x_h"]["tolerance"]);
+  EXPECT_EQ(js["tolerances_from_study"]["all"], "all=20%");
+  EXPECT_NE(st.out.find("Margins from the candidate study's `[compare] tolerance`: all=20%"),
+            std::string::npos)
+      << st.out;
+  const Outcome over = run({"compare", a, s, "--json", json_path, "--bootstrap", "500", "--tolerance",
+                            "max_abs_e_x_h=" + std::to_string(q50 / 10.0)});
+  EXPECT_EQ(over.exit_code, 1) << over.all();
+  const auto jo = nlohmann::json::parse(slurp(json_path));
+  EXPECT_EQ(jo["metrics"]["max_abs_e_x_h"]["verdict"], "regressed");
+  EXPECT_EQ(jo["tolerances_from_study"]["all"], "all=20%"); // the study's "all" still covers the others
+  // A malformed list is refused when the study is read, naming the key.
+  const Outcome bad = run({"campaign",
+                           study_file("compare_bad", with_key(fast_paper_text(), "compare", "tolerance",
+                                                              "\"mu_required=2%, peak_tau\"")),
+                           "--samples", "4", "--quiet", "--out", path("bad.h5")});
+  EXPECT_EQ(bad.exit_code, 2) << bad.all();
+  EXPECT_NE(bad.err.find("compare.tolerance"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("'peak_tau': expected NAME=VALUE"), std::string::npos) << bad.err;
 }
 
 TEST_F(CompareCli, AnIncompleteCampaignIsRefusedOrFlagged) {

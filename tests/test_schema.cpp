@@ -68,6 +68,7 @@ TEST(Schema, EveryAcceptedKeyIsWrittenDocumentedAndCompared) {
   s.requirements.nu_below_one = s.requirements.alpha_margin = s.requirements.contact_kept = true;
   s.requirements.yield = 0.99;
   s.requirements.confidence = 0.95;
+  s.compare.tolerance = "mu_required=2%"; // [compare] is written only when given
   const std::string written = format_study_toml(s);
   const std::string schema = format_study_schema();
   std::set<std::string> compared;

@@ -102,6 +102,7 @@ StudyConfig awkward_study() {
   s.requirements.nu_below_one = s.requirements.alpha_margin = s.requirements.contact_kept = true;
   s.requirements.yield = 0.999999;
   s.requirements.confidence = 0.5;
+  s.compare.tolerance = "mu_required=2%, all=0.5"; // [compare] is written only when given
   return s;
 }
 

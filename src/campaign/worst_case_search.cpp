@@ -109,7 +109,7 @@ struct MaximiseContext {
   nlopt_opt opt = nullptr; ///< the optimiser running (for nlopt_force_stop)
   int evaluations = 0, budget = 0;
   double best = -std::numeric_limits<double>::infinity();
-  std::vector<double> best_x;
+  std::vector<double> best_x{};
   double lowest = std::numeric_limits<double>::infinity(); ///< the lowest finite value seen
   bool done = false;                                       ///< +inf reached, stop requested or budget spent
 };

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "campaign/campaign_config.hpp"
+#include "report/compare_config.hpp"
 #include "requirements/requirements_config.hpp"
 #include "sim/scenario.hpp"
 #include "uq/uncertainty_config.hpp"
@@ -18,6 +19,7 @@ struct CampaignStudy : Scenario {
   UncertaintyConfig uncertainty;
   CampaignConfig campaign;
   RequirementsConfig requirements; ///< what every sample must meet, the yield (none by default)
+  CompareConfig compare;           ///< equivalence margins of `compare` with this study as candidate
   std::string source_path;         ///< study file it was read from
   std::string source_text;         ///< the study file's text, stored in every output
 };

@@ -51,6 +51,8 @@ template <class Archive> void describe(Archive& a, StudyConfig& s) {
   a.section("campaign", "Monte Carlo campaign settings", [&](auto& t) { describe(t, s.campaign); });
   a.section("requirements", "what every sample must meet and the yield required (src/requirements/README.md)",
             [&](auto& t) { describe(t, s.requirements); });
+  a.section("compare", "equivalence margins of `bipedmc compare` (src/report/compare.hpp)",
+            [&](auto& t) { describe(t, s.compare); });
   a.section("tune", "settings of `bipedmc tune` (src/tune/README.md)", [&](auto& t) { describe(t, s.tune); });
   a.section("design", "settings of `bipedmc design` (src/design/README.md)",
             [&](auto& t) { describe(t, s.design); });

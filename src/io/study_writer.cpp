@@ -106,7 +106,10 @@ public:
     if ((b ? 1.0 : 0.0) == meta.not_given) return; // requirements.contact_kept = false: "not given"
     line(key, b ? "true" : "false");
   }
-  void field(const char* key, const std::string& text, const Meta&) { line(key, format_toml_string(text)); }
+  void field(const char* key, const std::string& text, const Meta& meta) {
+    if (text.empty() && meta.not_given == 0.0) return; // compare.tolerance = "": "not given"
+    line(key, format_toml_string(text));
+  }
   template <class Int, class = std::enable_if_t<std::is_integral_v<Int>>>
   void field(const char* key, Int n, const Meta&) {
     if constexpr (std::is_unsigned_v<Int> && sizeof(Int) >= sizeof(std::int64_t)) {

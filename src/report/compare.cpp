@@ -590,10 +590,9 @@ json side_json(const Campaign& c) {
 
 } // namespace
 
-std::pair<std::string, Tolerance> parse_tolerance(const std::string& spec) {
+std::pair<std::string, Tolerance> parse_tolerance(const std::string& spec, const std::string& origin) {
+  if (const std::string p = tolerance_item_problem(spec); !p.empty()) throw UsageError(origin + " " + p);
   const size_t eq = spec.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
-    throw UsageError("--tolerance " + spec + ": expected NAME=VALUE or NAME=VALUE%");
   const std::string name = spec.substr(0, eq);
   std::string value = spec.substr(eq + 1);
   if (!known_name(name)) {
@@ -602,7 +601,7 @@ std::pair<std::string, Tolerance> parse_tolerance(const std::string& spec) {
       names += std::string(", ") + h.name;
     for (const char* r : kRateNames)
       names += std::string(", ") + r;
-    throw UsageError("--tolerance " + spec + ": unknown metric " + name + " (one of " + names + ")");
+    throw UsageError(origin + " '" + spec + "': unknown metric " + name + " (one of " + names + ")");
   }
   Tolerance t;
   if (value.back() == '%') t.relative = true, value.pop_back();
@@ -613,7 +612,7 @@ std::pair<std::string, Tolerance> parse_tolerance(const std::string& spec) {
     used = 0;
   }
   if (used != value.size() || value.empty() || !std::isfinite(t.value) || t.value < 0.0)
-    throw UsageError("--tolerance " + spec + ": VALUE must be a finite number >= 0");
+    throw UsageError(origin + " '" + spec + "': VALUE must be a finite number >= 0");
   if (t.relative) t.value /= 100.0;
   const bool rate = name == kRateNames[0] || name == kRateNames[1];
   if (rate) t.relative = false; // a rate's margin is a change of the rate (percent = points)
@@ -621,13 +620,22 @@ std::pair<std::string, Tolerance> parse_tolerance(const std::string& spec) {
 }
 
 json compare_campaigns(const std::string& baseline, const std::string& candidate,
-                       const CompareOptions& options) {
-  if (!(options.alpha > 0.0 && options.alpha < 1.0)) throw std::invalid_argument("alpha must lie in (0, 1)");
-  if (options.bootstrap < 1) throw std::invalid_argument("bootstrap must be at least 1");
-  for (const auto& [name, t] : options.tolerances)
+                       const CompareOptions& command_line) {
+  if (!(command_line.alpha > 0.0 && command_line.alpha < 1.0))
+    throw std::invalid_argument("alpha must lie in (0, 1)");
+  if (command_line.bootstrap < 1) throw std::invalid_argument("bootstrap must be at least 1");
+  for (const auto& [name, t] : command_line.tolerances)
     if (!known_name(name)) throw std::invalid_argument("tolerance of an unknown metric: " + name);
   const CampaignData da = load_campaign(baseline), db = load_campaign(candidate);
   check_comparable(da, db);
+  // The candidate study's [compare] margins (src/report/compare_config.hpp) under those of the
+  // command line: emplace keeps a NAME the command line gave.
+  CompareOptions options = command_line;
+  json from_study = json::object();
+  for (const std::string& item : tolerance_items(db.study.compare.tolerance)) {
+    const auto [name, t] = parse_tolerance(item, candidate + ": compare.tolerance");
+    if (options.tolerances.emplace(name, t).second) from_study[name] = item;
+  }
   const Campaign a = summarize(da), b = summarize(db);
   json incomplete = json::array();
   for (const Campaign* c : {&a, &b}) {
@@ -698,6 +706,7 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
     fa << "; with a tolerance, also the one-sided bound at level 1 - alpha/" << kTests
        << " must clear the margin";
   out["false_alarm_rate"] = options.alpha;
+  out["tolerances_from_study"] = from_study; // the candidate study's [compare] margins that applied
   out["statement"] = fa.str();
   return out;
 }
@@ -808,6 +817,12 @@ std::string compare_markdown(const json& c) {
   }
   md << "\n**Verdict: " << c["verdict"].get<std::string>() << "** (" << c["statement"].get<std::string>()
      << ").\n";
+  if (c.contains("tolerances_from_study") && !c["tolerances_from_study"].empty()) {
+    md << "\nMargins from the candidate study's `[compare] tolerance`:";
+    for (const auto& [name, item] : c["tolerances_from_study"].items())
+      md << " " << item.get<std::string>();
+    md << " (the command line's --tolerance replaces a NAME).\n";
+  }
   return md.str();
 }
 

@@ -54,8 +54,9 @@ struct Tolerance {
 /// Parses "NAME=VALUE" or "NAME=VALUE%" (NAME a headline metric, failure_rate,
 /// mu_exceedance_rate or `all`; VALUE >= 0 in the metric's unit, or percent of the baseline's
 /// quantile; for a rate, the change of the rate, percent = percentage points).  Throws
-/// UsageError naming the problem.
-std::pair<std::string, Tolerance> parse_tolerance(const std::string& spec);
+/// UsageError naming the problem, after `origin` (the option, or the study file and key).
+std::pair<std::string, Tolerance> parse_tolerance(const std::string& spec,
+                                                  const std::string& origin = "--tolerance");
 
 struct CompareOptions {
   double alpha = 0.01;    ///< false-alarm rate of the verdict (family-wise, Bonferroni over the tests)
@@ -156,7 +157,10 @@ WilcoxonResult wilcoxon_signed_rank(const std::vector<double>& d);
 /// reason) when they do not sample the same uncertainty box: mode, side, bounds, sampling design
 /// or mu_limit differ (seeds and N may differ); CampaignIncomplete when a campaign has pending
 /// samples and options.allow_incomplete is false; std::invalid_argument for a tolerance of an
-/// unknown metric; other errors (missing file, not a campaign) as std::exception.
+/// unknown metric; other errors (missing file, not a campaign) as std::exception.  The
+/// candidate study's `[compare] tolerance` (compare_config.hpp) adds its margins under those of
+/// options.tolerances (JSON: tolerances_from_study); a bad item throws UsageError naming the
+/// candidate file and compare.tolerance.
 nlohmann::ordered_json compare_campaigns(const std::string& baseline, const std::string& candidate,
                                          const CompareOptions& options);
 

@@ -248,6 +248,10 @@ class RequirementsSection:
     confidence: float
     """Required P(every requirement met) and the level of its Clopper-Pearson interval (the verdict).  Type: number.  Unit: 1.  Range: in (0, 1); with yield or not at all."""
 
+class CompareSection:
+    tolerance: str
+    """Equivalence margins of `bipedmc compare` with this study's campaign as candidate: "NAME=VALUE[%], ..." (NAME a headline metric, failure_rate, mu_exceedance_rate or all; --tolerance overrides a NAME).  Type: string."""
+
 class TuneSection:
     design: str
     """Gain-box design: full factorial grid or Latin hypercube.  Type: string.  Range: one of 'grid', 'lhs'."""
@@ -355,6 +359,7 @@ class Study:
     uncertainty: UncertaintySection
     campaign: CampaignSection
     requirements: RequirementsSection
+    compare: CompareSection
     tune: TuneSection
     design: DesignSection
     margin: MarginSection
