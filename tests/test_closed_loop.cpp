@@ -110,8 +110,8 @@ TEST(ClosedLoop, UnreachableReferenceIsReportedNotNaN) {
   // Lift the hip above what the legs can span (l1 + l2 = 0.634 m) half-way through the DSP.
   st.reference.y_h.end = 0.70;
   st.controller.alpha_from_epsilon = false; // the design itself would refuse the reference
-  const SimulationSetup setup{make_model(st.robot), make_model(st.robot), st.controller, Vec3::Zero(),
-                              DspReference(st.reference), ImplementationConfig{}};
+  const SimulationSetup setup{make_model(st.robot), make_model(st.robot),       st.controller,
+                              Vec3::Zero(),         DspReference(st.reference), ImplementationConfig{}};
   const SimulationResult r = simulate(setup, st.initial, st.integrator);
   EXPECT_EQ(r.status, SimStatus::kUnreachable);
   EXPECT_NE(r.message.find("cannot reach"), std::string::npos) << r.message;
