@@ -170,6 +170,26 @@ void integrate_dense(Dense stepper, System system, const State& x0, ToState to_s
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
+/// Steps an error-controlled stepper from t to `target`, the last step shortened to land on
+/// it exactly (t = target on return); dt is the proposed step, carried from call to call.
+/// Every accepted step goes through in.accept_step (budget, finite state, cancel).
+template <class State, class Controlled, class System, class Loop>
+void step_to(Controlled& stepper, System& system, State& x, double& t, double& dt, double target, Loop& in) {
+  while (t < target) {
+    const bool last = dt >= target - t;
+    double h = last ? target - t : dt;
+    const double h_tried = h;
+    if (stepper.try_step(system, x, t, h) == odeint::success) {
+      if (last) t = target; // exactly on the target
+      in.accept_step(x, t, h_tried);
+      if (!last) dt = h;
+    } else {
+      dt = h;
+      if (!(dt > 1e-14)) fail("step size underflow", t);
+    }
+  }
+}
+
 /// Error-controlled stepper without dense output (Cash-Karp 5(4), Fehlberg 7(8)): the step
 /// is shortened to land on every output time.
 template <class State, class Controlled, class System, class Loop>
@@ -177,20 +197,7 @@ void integrate_controlled(Controlled stepper, System system, State x, Loop& in) 
   double t = 0.0, dt = std::min(1e-4, in.grid.dt);
   in.observe(x);
   while (!in.done()) {
-    const double tk = in.grid.time(in.k);
-    while (t < tk) {
-      const bool last = dt >= tk - t;
-      double h = last ? tk - t : dt;
-      const double h_tried = h;
-      if (stepper.try_step(system, x, t, h) == odeint::success) {
-        if (last) t = tk; // exactly on the grid
-        in.accept_step(x, t, h_tried);
-        if (!last) dt = h;
-      } else {
-        dt = h;
-        if (!(dt > 1e-14)) fail("step size underflow", t);
-      }
-    }
+    step_to(stepper, system, x, t, dt, in.grid.time(in.k), in);
     in.observe(x);
   }
 }

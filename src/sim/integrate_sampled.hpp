@@ -75,19 +75,7 @@ void integrate_sampled(System&& system, const State& x0, const StepperSettings& 
       // Integrate to the next event, landing on it exactly.
       const double target =
           std::min({schedule.control_time(j_control), schedule.apply_time(j_apply), grid.time(in.k)});
-      while (t < target) {
-        const bool last = dt >= target - t;
-        double h = last ? target - t : dt;
-        const double h_tried = h;
-        if (stepper.try_step(counted, x, t, h) == odeint::success) {
-          if (last) t = target; // exactly on the event
-          in.accept_step(x, t, h_tried);
-          if (!last) dt = h;
-        } else {
-          dt = h;
-          if (!(dt > 1e-14)) detail::fail("step size underflow", t);
-        }
-      }
+      detail::step_to(stepper, counted, x, t, dt, target, in); // lands exactly on the event
     }
   } catch (const odeint::odeint_error& e) {
     throw IntegrationFailure(std::string("the stepper gave up: ") + e.what());
