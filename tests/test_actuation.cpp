@@ -63,6 +63,8 @@ TEST_P(ActuationTest, PowerBalanceAtDspStates) {
     const ref::DspState s = ref::random_dsp_state(params, rng);
     for (const Vec5& thd : {s.theta_dot, rng.uniform5(-3.0, 3.0)}) {
       const Vec6 q_dot = joint_rates(s.theta, thd);
+      // The model's q_dot = A theta_dot (joint friction uses it) is the difference of q.
+      EXPECT_LE(ref::max_abs_diff(bipedmc::joint_rates(thd), q_dot), 1e-8) << thd.transpose();
       // Any tau, including a torque at the rear ankle.
       Vec6 tau;
       tau << rng.uniform(-50.0, 50.0), rng.uniform5(-50.0, 50.0);

@@ -12,6 +12,18 @@ Vec5 generalized_from_actuator(const Vec6& tau) {
   return T;
 }
 
+Vec6 joint_rates(const Vec5& theta_dot) {
+  const Vec5& w = theta_dot;
+  Vec6 q_dot;
+  q_dot[kRearAnkle] = -w[kRearShank];
+  q_dot[kRearKnee] = w[kRearShank] - w[kRearThigh];
+  q_dot[kRearHip] = w[kRearThigh] - w[kTorso];
+  q_dot[kFrontHip] = w[kFrontThigh] - w[kTorso];
+  q_dot[kFrontKnee] = w[kFrontShank] - w[kFrontThigh];
+  q_dot[kFrontAnkle] = -w[kFrontShank];
+  return q_dot;
+}
+
 Vec6 actuator_from_generalized(const Vec5& T) {
   Vec6 tau;
   tau[kRearAnkle] = 0.0; // passive

@@ -17,6 +17,8 @@ namespace bipedmc {
 
 /// T = A^T tau [N m].
 Vec5 generalized_from_actuator(const Vec6& tau);
+/// q_dot = A theta_dot: the joint rates of the six actuated (and passive) joints [rad/s].
+Vec6 joint_rates(const Vec5& theta_dot);
 /// tau with tau_ra = 0 exactly [N m]; inverse of generalized_from_actuator on that subspace.
 Vec6 actuator_from_generalized(const Vec5& T);
 

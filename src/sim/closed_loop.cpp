@@ -83,10 +83,8 @@ void ClosedLoop::evaluate(const State& x, double t, LoopWorkspace& ws, bool with
 }
 
 Vec5 joint_friction_torque(const ImplementationConfig& c, const Vec5& theta_dot) {
-  // q_dot = A theta_dot (model/actuation.hpp): q_ra = -th1, q_rk = th1 - th2, q_rh = th2 - th3,
-  // q_fh = th4 - th3, q_fk = th5 - th4, q_fa = -th5; the passive rear ankle has friction too.
-  const Vec5& w = theta_dot;
-  const Vec6 q_dot = (Vec6() << -w[0], w[0] - w[1], w[1] - w[2], w[3] - w[2], w[4] - w[3], -w[4]).finished();
+  // q_dot = A theta_dot (model/actuation.hpp); the passive rear ankle has friction too.
+  const Vec6 q_dot = joint_rates(theta_dot);
   Vec6 tau;
   for (int i = 0; i < kNumActuators; ++i)
     tau[i] = -c.joint_viscous[i] * q_dot[i] - c.joint_coulomb[i] * std::tanh(q_dot[i] / c.coulomb_width);
