@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "campaign/sample_metrics.hpp"
 #include "io/study_file.hpp"
 #include "sim/actuator.hpp"
 #include "sim/biped_recorder.hpp"
@@ -390,6 +391,70 @@ TEST(Implementation, TorqueMetricsKnownAnswers) {
   EXPECT_EQ(torque_limit_active_fraction(r, limit), 0.75);
   limit[1] = 2.0; // row 1 again: still 3 of 4
   EXPECT_EQ(torque_limit_active_fraction(r, limit), 0.75);
+}
+
+TEST(Implementation, ChatterFrequencyKnownAnswers) {
+  // A sine of f = 7 Hz on a fine grid: 2 reversals per period -> 7 Hz (within one reversal).
+  const int n = 10001;
+  const double T = 1.0;
+  Eigen::VectorXd t(n), x(n);
+  for (int k = 0; k < n; ++k) {
+    t[k] = T * k / (n - 1);
+    x[k] = 3.0 * std::sin(2.0 * M_PI * 7.0 * t[k] + 0.3);
+  }
+  EXPECT_NEAR(chatter_frequency(t, x), 7.0, 0.5 / T);
+  // Chattering at every instant of a 1 kHz grid: period 2 h -> f_c / 2 = 500 Hz (999 reversals
+  // over 1000 increments of 0.999 s).
+  const int m = 1000;
+  Eigen::VectorXd tc(m), xc(m);
+  for (int k = 0; k < m; ++k) {
+    tc[k] = 1e-3 * k;
+    xc[k] = 10.0 + (k % 2 == 0 ? 1.0 : -1.0);
+  }
+  EXPECT_DOUBLE_EQ(chatter_frequency(tc, xc), 998.0 / (2.0 * 0.999));
+  // Constant, monotone and rounding-level wiggles: no reversal.
+  EXPECT_EQ(chatter_frequency(tc, Eigen::VectorXd::Constant(m, 4.0)), 0.0);
+  Eigen::VectorXd ramp = tc;
+  for (int k = 0; k < m; ++k)
+    ramp[k] += (k % 2 ? 1e-15 : 0.0);
+  EXPECT_EQ(chatter_frequency(tc, 100.0 * ramp), 0.0);
+  // Held steps (zero increments between changes) do not reverse.
+  Eigen::VectorXd held(6);
+  held << 0, 0, 1, 1, 0, 0;
+  EXPECT_DOUBLE_EQ(chatter_frequency(tc.head(6), held), 1.0 / (2.0 * 0.005));
+}
+
+TEST(Implementation, LimitActiveMetricPerActuatorInCampaignRows) {
+  // Limits at 60 % of the ideal loop's peaks of three actuators: the metric row of compute_metrics
+  // is the per-actuator fraction of output rows at the limit, never above it, 0 where unlimited.
+  StudyConfig st = study("paper");
+  const SimulationResult ideal = simulate(st);
+  ASSERT_EQ(ideal.status, SimStatus::kOk) << ideal.message;
+  SampleMetrics ideal_m;
+  compute_metrics(ideal, ideal_m);
+  for (int j = 0; j < kNumActuators; ++j) {
+    EXPECT_EQ(ideal_m.at(kTorqueLimitActive, j), 0.0);
+    EXPECT_GE(ideal_m.at(kChatterFrequency, j), 0.0);
+  }
+  for (int j : {2, 3, 5})
+    st.implementation.torque_limit[j] = 0.6 * ideal.tau.col(j).cwiseAbs().maxCoeff();
+  const SimulationResult r = simulate(st);
+  SampleMetrics m;
+  compute_metrics(r, m);
+  ASSERT_TRUE(r.status == SimStatus::kOk || r.status == SimStatus::kContactLost) << r.message;
+  EXPECT_EQ(r.torque_limit, st.implementation.torque_limit);
+  for (int j = 0; j < kNumActuators; ++j) {
+    long at = 0;
+    for (int k = 0; k < r.tau.rows(); ++k)
+      at += std::abs(r.tau(k, j)) >= (1.0 - 1e-12) * r.torque_limit[j] && r.torque_limit[j] > 0.0;
+    EXPECT_EQ(m.at(kTorqueLimitActive, j), static_cast<double>(at) / static_cast<double>(r.tau.rows()));
+    if (r.torque_limit[j] > 0.0) {
+      EXPECT_GT(m.at(kTorqueLimitActive, j), 0.0) << "actuator " << j;
+      EXPECT_LE(m.at(kPeakTau, j), r.torque_limit[j]);
+    } else {
+      EXPECT_EQ(m.at(kTorqueLimitActive, j), 0.0);
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------

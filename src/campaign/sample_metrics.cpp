@@ -23,6 +23,11 @@ constexpr std::array<MetricInfo, kNumMetrics> make_table() {
        "min over the DSP of the normal force at the rear and front foot"},
       {"peak_tau", 6, 0, "N m", "actuators", "max over the DSP of |tau_j|"},
       {"torque_tv", 6, 0, "N m", "actuators", "total variation of tau_j on the output grid (chattering)"},
+      {"chatter_frequency", 6, 0, "Hz", "actuators",
+       "reversals of the direction of change of tau_j on the output grid / (2 x duration): its dominant "
+       "oscillation frequency, resolved up to 1/(2 dt_output)"},
+      {"torque_limit_active", 6, 0, "1", "actuators",
+       "fraction of output times with |tau_j| at its limit (implementation.torque_limit; 0 unlimited)"},
       {"k_min_realized", 3, 0, "1", "coords",
        "min over the DSP of K_ii, K = C C_hat^- (realized K_min of (20))"},
       {"delta_D_ratio", 5, 0, "1", "links", "max over the DSP of |Delta_D,k| / eta_k (> 1: eta too small)"},
@@ -53,6 +58,31 @@ constexpr std::array<MetricInfo, kNumMetrics> make_table() {
 } // namespace
 
 const std::array<MetricInfo, kNumMetrics> kMetrics = make_table();
+
+double chatter_frequency(const Eigen::VectorXd& t, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  const Eigen::Index n = x.size();
+  if (n < 3 || !(t[n - 1] > t[0])) return 0.0;
+  // Increments below the rounding level of the signal carry no direction.
+  const double floor = 1e-12 * std::max(1.0, x.cwiseAbs().maxCoeff());
+  int last = 0; // sign of the last increment above the floor
+  long reversals = 0;
+  for (Eigen::Index k = 1; k < n; ++k) {
+    const double d = x[k] - x[k - 1];
+    const int sign = d > floor ? 1 : (d < -floor ? -1 : 0);
+    if (sign == 0) continue;
+    reversals += last != 0 && sign != last ? 1 : 0;
+    last = sign;
+  }
+  return static_cast<double>(reversals) / (2.0 * (t[n - 1] - t[0]));
+}
+
+double limit_active_fraction(const Eigen::Ref<const Eigen::VectorXd>& x, double limit) {
+  if (!(limit > 0.0) || x.size() == 0) return 0.0;
+  long active = 0;
+  for (Eigen::Index k = 0; k < x.size(); ++k)
+    active += std::abs(x[k]) >= (1.0 - 1e-12) * limit ? 1 : 0;
+  return static_cast<double>(active) / static_cast<double>(x.size());
+}
 
 void compute_metrics(const SimulationResult& r, SampleMetrics& out) {
   out.status = r.status;
@@ -109,6 +139,8 @@ void compute_metrics(const SimulationResult& r, SampleMetrics& out) {
     out.at(kPeakTau, j) = r.tau.col(j).cwiseAbs().maxCoeff();
     out.at(kTorqueTv, j) =
         n > 1 ? (r.tau.col(j).tail(n - 1) - r.tau.col(j).head(n - 1)).cwiseAbs().sum() : 0.0;
+    out.at(kChatterFrequency, j) = chatter_frequency(r.t, r.tau.col(j));
+    out.at(kTorqueLimitActive, j) = limit_active_fraction(r.tau.col(j), r.torque_limit[j]);
   }
   for (int k = 0; k < kNumLinks; ++k) {
     const double eta = c.eta[k];

@@ -29,6 +29,8 @@ enum Metric : int {
   kMinNormalForce,
   kPeakTau,
   kTorqueTv,
+  kChatterFrequency,
+  kTorqueLimitActive,
   kKMinRealized,
   kDeltaDRatio,
   kNuRealized,
@@ -45,7 +47,7 @@ enum Metric : int {
 };
 
 inline constexpr int kNumMetricValues =
-    3 + 3 + 3 + 1 + 1 + 2 + 6 + 6 + 3 + 5 + 3 + 3 + 3 + 3 + 3 + 3 + 1 + 1 + 1 + 1;
+    3 + 3 + 3 + 1 + 1 + 2 + 6 + 6 + 6 + 6 + 3 + 5 + 3 + 3 + 3 + 3 + 3 + 3 + 1 + 1 + 1 + 1;
 extern const std::array<MetricInfo, kNumMetrics> kMetrics;
 
 /// The names of the columns of a column set ("coords": kCoordNames, "actuators": kActuatorNames,
@@ -60,6 +62,16 @@ struct SampleMetrics {
   double& at(Metric m, int col = 0) { return values[static_cast<size_t>(kMetrics[m].offset + col)]; }
   double at(Metric m, int col = 0) const { return values[static_cast<size_t>(kMetrics[m].offset + col)]; }
 };
+
+/// Dominant oscillation frequency of a sampled signal x(t_k) [Hz]: the number of reversals of the
+/// direction of change (increments below 1e-12 max|x| are skipped) over 2 (t_N - t_0).  A sine
+/// of frequency f sampled finely gives f (two reversals per period); a torque chattering at
+/// every control instant of rate f_c gives f_c / 2 when the grid contains every instant.  It
+/// resolves at most 1 / (2 dt) on a grid of step dt.  0 for fewer than 3 points.
+double chatter_frequency(const Eigen::VectorXd& t, const Eigen::Ref<const Eigen::VectorXd>& x);
+
+/// Fraction of the samples with |x_k| >= (1 - 1e-12) limit; 0 when limit <= 0 (unlimited).
+double limit_active_fraction(const Eigen::Ref<const Eigen::VectorXd>& x, double limit);
 
 /// Reduces a simulation to its metrics.  Tracking, contact and effort metrics need the
 /// complete DSP (status ok or contact_lost); otherwise they are NaN and failure_time is the

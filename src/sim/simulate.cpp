@@ -161,6 +161,7 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
 
   const SlidingModeController controller(setup.estimate, setup.controller);
   const ImplementationConfig& impl = setup.implementation;
+  r.torque_limit = impl.torque_limit;
   const ClosedLoop loop(setup.plant, controller, setup.reference, &impl);
   const ReferencePoint r0 = setup.reference.at(0.0);
   State x{};

@@ -36,6 +36,8 @@ struct SimulationResult {
   BipedParams estimate_params; ///< controller's model
   ControllerConfig controller; ///< gains actually used (alpha resolved through (21) if asked)
   Vec3 nu = Vec3::Zero();      ///< nu_i of (20) used for alpha (max over the reference), see docs
+  /// Torque limit of each actuator in force (implementation.torque_limit; 0 = unlimited) [N m].
+  Vec6 torque_limit = Vec6::Zero();
 
   // Uniform output grid, N rows (N = number of output times actually reached).
   Eigen::VectorXd t;            ///< [s]
