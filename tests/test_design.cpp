@@ -7,11 +7,14 @@
 #include <iterator>
 #include <string>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include "campaign/sample_metrics.hpp"
 #include "cli_test_util.hpp"
 #include "control/lyapunov_design.hpp"
 #include "design/gain_design.hpp"
+#include "design/sampled_data_bound.hpp"
 #include "io/study_file.hpp"
 #include "io/study_writer.hpp"
 #include "model/biped_model.hpp"
@@ -230,6 +233,100 @@ TEST(Design, KeepSigmaTooSmallIsRefusedNamingTheCoordinate) {
   EXPECT_TRUE(r.sigma_kept);
   for (int i = 0; i < kNumCoords; ++i)
     EXPECT_LT(r.nu[i], 0.2);
+}
+
+TEST(DesignSampledData, StabilityLimitIsWhereARootCrossesTheUnitCircle) {
+  // s_{j+1} = s_j - a s_{j-D}: companion matrix of z^{D+1} - z^D + a; spectral radius < 1 just
+  // below the limit, > 1 just above it.
+  EXPECT_DOUBLE_EQ(zoh_stability_limit(0.0), 2.0);
+  EXPECT_NEAR(zoh_stability_limit(1.0), 1.0, 1e-15);
+  EXPECT_NEAR(zoh_stability_limit(2.0), (std::sqrt(5.0) - 1.0) / 2.0, 1e-15);
+  EXPECT_EQ(zoh_stability_limit(0.5), zoh_stability_limit(1.0)); // a fraction counts as a period
+  for (int D = 0; D <= 5; ++D) {
+    const double lim = zoh_stability_limit(D);
+    for (double f : {0.999, 1.001}) {
+      const int n = D + 1;
+      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n); // state (s_j, s_{j-1}, ..., s_{j-D})
+      A(0, 0) += 1.0;
+      A(0, D) -= f * lim;
+      for (int k = 1; k < n; ++k)
+        A(k, k - 1) = 1.0;
+      const double rho = A.eigenvalues().cwiseAbs().maxCoeff();
+      if (f < 1.0)
+        EXPECT_LT(rho, 1.0) << "D = " << D;
+      else
+        EXPECT_GT(rho, 1.0) << "D = " << D;
+    }
+  }
+}
+
+TEST(DesignSampledData, RateBoundRefusalAndTheWiderBoundaryLayerItSuggests) {
+  StudyConfig study = paper_study();
+  const GainDesignResult r = design_gains(study, study.design, 2);
+  const SampledDataBound b = sampled_data_bound(r, r.controller, study.implementation);
+  EXPECT_FALSE(b.sampled);
+  EXPECT_TRUE(b.holds);
+  for (int i = 0; i < kNumCoords; ++i) {
+    const double K = std::max(r.worst_abs_K(i, i), r.k_min);
+    EXPECT_DOUBLE_EQ(b.lambda[i], K * r.alpha[i] * (r.C_eta[i] + r.sigma[i]));
+    EXPECT_DOUBLE_EQ(b.min_rate[i], b.lambda[i] / 2.0);
+  }
+  const double f_min = b.min_control_rate;
+  EXPECT_GT(f_min, 100.0);
+
+  // Above the bound: the same design, bit for bit (the rate does not enter the design).
+  study.implementation.control_rate = 2.0 * f_min;
+  const GainDesignResult fast = design_gains(study, study.design, 2);
+  expect_bitwise(fast.alpha, r.alpha, "alpha");
+  expect_bitwise(fast.sigma, r.sigma, "sigma");
+
+  // Below it: refused, naming the rate and the boundary layer that would do.
+  study.implementation.control_rate = 0.5 * f_min;
+  Vec3 eps_needed = Vec3::Zero();
+  try {
+    design_gains(study, study.design, 2);
+    FAIL() << "a design the sampled controller cannot follow was not refused";
+  } catch (const DesignRefused& e) {
+    EXPECT_EQ(e.kind(), DesignRefused::Kind::kSampledData);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("implementation.control_rate"), std::string::npos) << what;
+    EXPECT_NE(what.find("controller.epsilon"), std::string::npos) << what;
+    eps_needed = sampled_data_bound(r, r.controller, study.implementation).epsilon_needed;
+  }
+  // alpha of (21) scales as 1/epsilon and sigma does not depend on it: the suggested epsilon
+  // (a hair wider) is accepted at that rate.
+  study.controller.epsilon = 1.0001 * eps_needed;
+  const GainDesignResult wide = design_gains(study, study.design, 2);
+  expect_bitwise(wide.sigma, r.sigma, "sigma");
+  EXPECT_LE(sampled_data_bound(wide, wide.controller, study.implementation).min_control_rate,
+            study.implementation.control_rate);
+}
+
+TEST(DesignSampledData, TheBoundSeparatesStableFromUnstableSampledRuns) {
+  // The paper's case with the designed gains, simulated under zero-order hold at twice and at a
+  // third of the design's bound: the boundary layer holds at the first rate and is lost (or
+  // the sample fails) at the second.  The bound is an estimate; these factors leave room for it.
+  StudyConfig study = paper_study();
+  const GainDesignResult r = design_gains(study, study.design, 2);
+  const double f_min = sampled_data_bound(r, r.controller, study.implementation).min_control_rate;
+  study.controller = r.controller;
+  const auto run_at = [&](double rate) {
+    StudyConfig s = study;
+    s.implementation.control_rate = rate;
+    SampleMetrics m;
+    const SimulationResult res = simulate(s);
+    compute_metrics(res, m);
+    return m;
+  };
+  const SampleMetrics ok = run_at(2.0 * f_min);
+  ASSERT_EQ(ok.status, SimStatus::kOk);
+  for (int i = 0; i < kNumCoords; ++i)
+    EXPECT_EQ(ok.at(kSOutsideFraction, i), 0.0);
+  const SampleMetrics bad = run_at(f_min / 3.0);
+  bool lost = bad.status != SimStatus::kOk;
+  for (int i = 0; i < kNumCoords; ++i)
+    lost = lost || bad.at(kSOutsideFraction, i) > 0.0;
+  EXPECT_TRUE(lost) << "at a third of the bound the boundary layer still holds";
 }
 
 TEST(Design, UnreachableBoxIsRefusedWithThePointAndTime) {

@@ -15,6 +15,7 @@
 #include "cli/output_path.hpp"
 #include "control/lyapunov_design.hpp"
 #include "design/gain_design.hpp"
+#include "design/sampled_data_bound.hpp"
 #include "exec/atomic_file.hpp"
 #include "exec/errors.hpp"
 #include "io/study_file.hpp"
@@ -98,6 +99,15 @@ void print_table(const StudyConfig& study, const GainDesignResult& r, const Vec3
   for (int i = 0; i < kNumCoords; ++i)
     if (r.alpha_kept[static_cast<size_t>(i)])
       std::cout << "; nu = 0 for " << kCoordNames[static_cast<size_t>(i)] << ": alpha kept";
+  std::cout << "\n";
+  const SampledDataBound b = sampled_data_bound(r, r.controller, study.implementation);
+  std::cout << "fast modes [1/s]          " << row(b.lambda)
+            << "   K_ii,max alpha_i (|C_hat| eta + sigma)_i: the boundary layer's slope\n";
+  std::cout << "sampled-data control      needs f_c >= " << b.min_control_rate << " Hz (h lambda < "
+            << b.limit << ", zero-order hold"
+            << (study.implementation.delay > 0.0 ? " with the study's delay" : "")
+            << "; an estimate, src/design/README.md)";
+  if (b.sampled) std::cout << "; the study's " << study.implementation.control_rate << " Hz holds";
   std::cout << "\n\n";
 
   std::cout << "the study's own [controller]\n";
@@ -144,6 +154,13 @@ nlohmann::ordered_json to_json(const StudyConfig& study, const GainDesignResult&
   }
   j["worst_cases"] = worst;
   j["coupling"] = array(r.coupling);
+  const SampledDataBound b = sampled_data_bound(r, r.controller, study.implementation);
+  j["sampled_data"] = {{"lambda", array(b.lambda)},
+                       {"stability_limit", b.limit},
+                       {"min_rate_hz", array(b.min_rate)},
+                       {"min_control_rate_hz", b.min_control_rate},
+                       {"control_rate_hz", study.implementation.control_rate},
+                       {"delay_periods", study.implementation.delay}};
   const ControllerConfig& c = study.controller;
   j["study_controller"] = {{"eta", array(c.eta)},
                            {"k_min", c.k_min},

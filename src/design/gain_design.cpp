@@ -1,4 +1,5 @@
 #include "design/gain_design.hpp"
+#include "design/sampled_data_bound.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -456,7 +457,21 @@ Vec3 max_nu_over_samples(const CampaignStudy& study, const DesignConfig& design,
 
 GainDesignResult design_gains(const CampaignStudy& study, const DesignConfig& design, int threads) {
   threads = thread_count(threads);
-  return Designer(study, design, threads).run();
+  GainDesignResult r = Designer(study, design, threads).run();
+  // A design that holds in continuous time but whose boundary layer the study's sampled
+  // controller cannot follow is refused (src/design/README.md, "Sampled-data control").
+  const SampledDataBound b = sampled_data_bound(r, r.controller, study.implementation);
+  if (!b.holds) {
+    std::ostringstream msg;
+    msg << "at implementation.control_rate = " << study.implementation.control_rate << " Hz (delay "
+        << study.implementation.delay << " periods) the designed boundary layer is unstable under "
+        << "zero-order hold: h lambda_i must stay below " << b.limit << ", lambda = K_ii alpha_i ((|C_hat| "
+        << "eta)_i + sigma_i) = [" << b.lambda.transpose() << "] 1/s needs f_c >= " << b.min_control_rate
+        << " Hz; widen controller.epsilon to >= [" << b.epsilon_needed.transpose()
+        << "] (alpha of (21) scales as 1/epsilon) or raise implementation.control_rate";
+    throw DesignRefused(DesignRefused::Kind::kSampledData, msg.str());
+  }
+  return r;
 }
 
 } // namespace bipedmc

@@ -26,6 +26,7 @@ public:
     kNoKMin,      ///< some (C C_hat^-)_ii <= 0: no sigma satisfies (20)
     kInfeasible,  ///< keep_sigma: some nu_i >= 1 with the study's sigma
     kBadInput,    ///< the study's box cannot be sampled
+    kSampledData, ///< the study's control rate is below what the designed boundary layer needs
   };
   DesignRefused(Kind kind, const std::string& what) : RefusalError(what), kind_(kind) {}
   Kind kind() const { return kind_; }
