@@ -277,5 +277,72 @@ TEST_F(MarginCommand, ExitsOneWhenTheStudysOwnBoxFails) {
   EXPECT_FALSE(j["parameters"].contains("probabilistic")); // no yield: no probabilistic margin
 }
 
+TEST_F(MarginCommand, FindsTheMinimumControlRateAndTheLargestDelayOfTheBox) {
+  // The paper's box with mu <= 0.4 and contact kept: under zero-order hold its all-upper corner
+  // (the paper's case) needs about 2.05 kHz (results/implementation/README.md); the box needs at
+  // least that.  Unit 1 kHz (the study is continuous): k = 1 fails (contact lost), the bisection
+  // brackets f_min between two rates, and every corner passes at f_min and one fails just below.
+  const std::string s = study("\n[requirements]\nmu_available = 0.4\ncontact_kept = true\nyield = 0.5\n"
+                              "confidence = 0.9\n");
+  std::string err;
+  ASSERT_EQ(run("margin " + s + " --only control_rate -j 2 --evaluations 0 --json " + path("r.json") +
+                    " --markdown " + path("r.md"),
+                &err),
+            0)
+      << err; // a continuous-time study: exit 0 whatever the rate margin
+  EXPECT_NE(err.find("margin: control period, deterministic, k = 1"), std::string::npos) << err;
+  const auto j = nlohmann::json::parse(slurp(path("r.json")));
+  ASSERT_FALSE(j["control_period"].is_null());
+  EXPECT_TRUE(j["parameters"].is_null());
+  EXPECT_TRUE(j["delay"].is_null());
+  EXPECT_EQ(j["control_period"]["unit_rate_hz"].get<double>(), 1000.0);
+  const auto& det = j["control_period"]["deterministic"];
+  const double f_min = det["f_min_hz"].get<double>(), f_fail = det["f_fail_hz"].get<double>();
+  EXPECT_GE(f_min, 2000.0);
+  EXPECT_LE(f_min, 8000.0);
+  EXPECT_LT(f_fail, f_min);
+  EXPECT_GE(f_fail, 0.75 * f_min * (1.0 - 1e-12)); // tolerance 0.25 of [margin]
+  EXPECT_EQ(det["bracket"]["steps"][0]["k"].get<double>(), 1.0);
+  EXPECT_FALSE(det["bracket"]["steps"][0]["pass"].get<bool>());
+  EXPECT_NE(j["headline"].get<std::string>().find("f_min = "), std::string::npos) << j["headline"];
+  EXPECT_NE(slurp(path("r.md")).find("control rate"), std::string::npos);
+  // The probabilistic margin (yield 0.5) asks less than the worst case of the corners: its f_min
+  // is not above the deterministic one.
+  EXPECT_LE(j["control_period"]["probabilistic"]["f_min_hz"].get<double>(), f_min * (1.0 + 1e-12));
+
+  // At 5 kHz with a delay of 0.5 periods: the delay axis starts at the study's delay.
+  const std::string sd = study("\n[requirements]\nmu_available = 0.4\ncontact_kept = true\n"
+                               "[implementation]\ncontrol_rate = 5000\ndelay = 0.5\n");
+  ASSERT_EQ(run("margin " + sd + " --only delay -q --evaluations 0 --json " + path("d.json") +
+                    " --markdown " + path("d.md"),
+                &err),
+            0)
+      << err;
+  const auto d = nlohmann::json::parse(slurp(path("d.json")));
+  const auto& dd = d["delay"]["deterministic"];
+  EXPECT_EQ(dd["bracket"]["steps"][0]["k"].get<double>(), 0.5);
+  EXPECT_TRUE(dd["bracket"]["steps"][0]["pass"].get<bool>());
+  EXPECT_GE(dd["delay_max_periods"].get<double>(), 0.5);
+  EXPECT_LT(dd["delay_max_periods"].get<double>(), 10.0);
+  // A delay the box does not survive: exit 1 (the study's own implementation fails).
+  const double fails_at = dd["bracket"]["k_fail"].get<double>();
+  std::string late = slurp(sd);
+  late.replace(late.find("delay = 0.5"), 11, "delay = " + std::to_string(std::min(10.0, 1.5 * fails_at)));
+  std::ofstream(path("late.toml"), std::ios::binary) << late;
+  EXPECT_EQ(run("margin " + path("late.toml") + " --only delay -q --evaluations 0 --json " + path("e.json") +
+                    " --markdown " + path("e.md"),
+                &err),
+            1)
+      << err;
+  // A delay axis without a control rate is refused with the reason, nothing written.
+  const std::string continuous = study("\n[requirements]\nmu_available = 0.4\n"); // study() reuses its path
+  EXPECT_EQ(run("margin " + continuous + " --only delay -q --json " + path("f.json") + " --markdown " +
+                    path("f.md"),
+                &err),
+            2);
+  EXPECT_NE(err.find("implementation.control_rate"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(path("f.json")));
+}
+
 } // namespace
 } // namespace bipedmc::margin

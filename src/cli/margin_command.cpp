@@ -53,8 +53,10 @@ int run(const MarginArgs& a) {
     o.threads = thread_count(a.threads, study.campaign.threads);
     o.seed = a.seed_given ? a.seed : study.campaign.seed;
     o.progress = !a.quiet;
+    // The implementation axes run by default when the study's controller is sampled.
+    o.control_rate = o.delay = study.implementation.sampled();
     if (!a.only.empty()) {
-      o.parameters = o.oat = o.initial = false;
+      o.parameters = o.oat = o.initial = o.control_rate = o.delay = false;
       std::stringstream ss(a.only);
       std::string p;
       while (std::getline(ss, p, ',')) {
@@ -64,8 +66,13 @@ int run(const MarginArgs& a) {
           o.oat = true;
         else if (p == "initial")
           o.initial = true;
+        else if (p == "control_rate")
+          o.control_rate = true;
+        else if (p == "delay")
+          o.delay = true;
         else
-          throw UsageError("--only " + a.only + ": '" + p + "' is not one of parameters, oat, initial");
+          throw UsageError("--only " + a.only + ": '" + p +
+                           "' is not one of parameters, oat, initial, control_rate, delay");
       }
     }
     margin::MarginResult r;
@@ -84,7 +91,7 @@ int run(const MarginArgs& a) {
     std::cout << "simulations     " << r.simulations << " in " << r.wall_time << " s on " << r.threads
               << " threads\nwrote           " << json << "\nwrote           " << md << "\n";
     const bool fails_own_box = !r.parameters.det_levels.empty() && r.parameters.det.k_pass < 1.0;
-    return fails_own_box ? kExitRunFailed : kExitOk;
+    return fails_own_box || margin::fails_own_implementation(study, r) ? kExitRunFailed : kExitOk;
   } catch (...) {
     return report_error();
   }
@@ -111,7 +118,8 @@ std::function<int()> add_margin_command(CLI::App& app) {
                      "OpenMP threads (default: campaign.threads; 0 there: all cores)");
   sub->add_option("--only", args->only,
                   "Comma-separated phases: parameters (box scale), oat (one at a time), initial "
-                  "(initial-state axis); default all");
+                  "(initial-state axis), control_rate (minimum control rate), delay (largest delay); "
+                  "default all, the last two when implementation.control_rate > 0");
   sub->add_flag("--force", args->force, "Replace an existing --json or --markdown file");
   sub->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
   return [args] { return run(*args); };

@@ -539,30 +539,48 @@ ProbabilisticLevel probabilistic_level(const Context& x, const UncertaintyConfig
   return L;
 }
 
-void margin_axis(const Context& x, AxisMargin& a, bool initial_axis) {
-  const auto box_at = [&](double k) {
-    return initial_axis ? scaled_initial_box(x.study.uncertainty, x.c, k)
-                        : scaled_parameter_box(x.study.uncertainty, k);
+/// One axis: what k means and what a level at k evaluates.
+struct AxisSpec {
+  std::string axis; ///< stored name
+  const char* label;
+  std::function<UncertaintyConfig(double)> box_at;
+  std::function<void(CampaignStudy&, double)> apply; ///< the study at k (empty: the study itself)
+  bool initial_corners = false;                      ///< the 2^6 initial-state vertices as corners
+  double unit = 1.0;
+  double cap = kInf;
+  std::string cap_reason;
+  double k_start = 1.0;
+  double k_min = 1.0 / 1024.0;
+};
+
+void margin_axis(const Context& x, AxisMargin& a, const AxisSpec& spec) {
+  a.axis = spec.axis;
+  a.unit = spec.unit;
+  a.unit_box = spec.box_at(1.0);
+  a.cap = spec.cap;
+  a.cap_reason = spec.cap_reason;
+  // The study of level k: the implementation axes change the controller's rate or delay.
+  const auto with_study = [&](double k, const auto& body) {
+    if (!spec.apply) return body(x);
+    CampaignStudy s = x.study;
+    spec.apply(s, k);
+    const Context y{s, x.c, x.o, x.reqs, x.simulations};
+    return body(y);
   };
-  a.axis = initial_axis ? "initial_state" : "parameters";
-  a.unit_box = box_at(1.0);
-  const double phys = initial_axis ? kInf : physical_cap(x.study.uncertainty, x.c.lower_cap);
-  a.cap = std::min(x.c.k_max, phys);
-  a.cap_reason = phys < x.c.k_max ? "a lower bound -k E reaches -" + fmt(x.c.lower_cap) +
-                                        " (a relative error <= -1 is unphysical)"
-                                  : "k_max of [margin]";
-  const char* name = initial_axis ? "initial state" : "parameters";
+  const char* name = spec.label;
   if (x.o.deterministic) {
     a.det = bisect_margin(
         [&](double k) {
           if (x.o.progress)
             std::fprintf(stderr, "margin: %s, deterministic, k = %s\n", name, fmt(k, 5).c_str());
-          DeterministicLevel L = deterministic_level(x, box_at(k), initial_axis, k);
+          DeterministicLevel L = with_study(k, [&](const Context& y) {
+            return deterministic_level(y, spec.box_at(k), spec.initial_corners, k);
+          });
           const bool p = L.pass;
           a.det_levels.push_back(std::move(L));
           return p;
         },
-        1.0, a.cap, x.c.tolerance);
+        spec.k_start, a.cap, x.c.tolerance, spec.k_min);
     for (const DeterministicLevel& L : a.det_levels)
       if (!L.pass && L.k == a.det.k_fail) a.det_fail = L;
   }
@@ -574,12 +592,16 @@ void margin_axis(const Context& x, AxisMargin& a, bool initial_axis) {
       if (it == levels.end()) {
         if (x.o.progress)
           std::fprintf(stderr, "margin: %s, probabilistic, k = %s\n", name, fmt(k, 5).c_str());
-        it = levels.emplace(k, probabilistic_level(x, box_at(k), k)).first;
+        it = levels
+                 .emplace(k,
+                          with_study(
+                              k, [&](const Context& y) { return probabilistic_level(y, spec.box_at(k), k); }))
+                 .first;
       }
       return it->second;
     };
-    a.prob_pass = bisect_margin([&](double k) { return level(k).verdict.verdict == Verdict::kPass; }, 1.0,
-                                a.cap, x.c.tolerance);
+    a.prob_pass = bisect_margin([&](double k) { return level(k).verdict.verdict == Verdict::kPass; },
+                                spec.k_start, a.cap, x.c.tolerance, spec.k_min);
     // The second bisection starts from what the first one knows: the largest level that did not
     // fail and the smallest failing level above it (no new level where the answer is known).
     const auto not_fail = [&](double k) { return level(k).verdict.verdict != Verdict::kFail; };
@@ -591,13 +613,75 @@ void margin_axis(const Context& x, AxisMargin& a, bool initial_axis) {
     if (lo > 0.0 && hi < kInf)
       a.prob_not_fail = bisect_bracket(not_fail, lo, hi, a.cap, x.c.tolerance);
     else
-      a.prob_not_fail = bisect_margin(not_fail, lo > 0.0 ? lo : 1.0, a.cap, x.c.tolerance);
+      a.prob_not_fail =
+          bisect_margin(not_fail, lo > 0.0 ? lo : spec.k_start, a.cap, x.c.tolerance, spec.k_min);
     for (auto& [k, L] : levels)
       a.prob_levels.push_back(L);
   }
 }
 
+AxisSpec box_axis_spec(const Context& x, bool initial_axis) {
+  AxisSpec spec;
+  spec.axis = initial_axis ? "initial_state" : "parameters";
+  spec.label = initial_axis ? "initial state" : "parameters";
+  spec.box_at = [&x, initial_axis](double k) {
+    return initial_axis ? scaled_initial_box(x.study.uncertainty, x.c, k)
+                        : scaled_parameter_box(x.study.uncertainty, k);
+  };
+  spec.initial_corners = initial_axis;
+  const double phys = initial_axis ? kInf : physical_cap(x.study.uncertainty, x.c.lower_cap);
+  spec.cap = std::min(x.c.k_max, phys);
+  spec.cap_reason = phys < x.c.k_max ? "a lower bound -k E reaches -" + fmt(x.c.lower_cap) +
+                                           " (a relative error <= -1 is unphysical)"
+                                     : "k_max of [margin]";
+  return spec;
+}
+
+/// The implementation axes keep the study's own box (k = 1) and move the controller: the
+/// control period h = k h_1 (rate f_1 / k), or the delay = k periods at the study's rate.  The
+/// margin asks how slow or late the controller may be before a requirement breaks; the
+/// continuous-time law is the limit k -> 0 of the first axis, no delay that of the second.
+AxisSpec implementation_axis_spec(const Context& x, bool delay_axis) {
+  AxisSpec spec;
+  spec.box_at = [&x](double) { return x.study.uncertainty; };
+  spec.k_min = 1.0 / 64.0;
+  if (!delay_axis) {
+    const double f1 = control_rate_of_unit(x.study, x.c);
+    spec.axis = "control_period";
+    spec.label = "control period";
+    spec.unit = 1.0 / f1;
+    spec.apply = [f1](CampaignStudy& s, double k) { s.implementation.control_rate = f1 / k; };
+    spec.cap = control_period_cap(x.study, x.c);
+    spec.cap_reason =
+        spec.cap < x.c.k_max ? "a control period longer than reference.duration" : "k_max of [margin]";
+  } else {
+    spec.axis = "delay";
+    spec.label = "delay";
+    spec.unit = 1.0;
+    spec.apply = [](CampaignStudy& s, double k) { s.implementation.delay = k; };
+    spec.cap = 10.0;
+    spec.cap_reason = "implementation.delay <= 10 periods";
+    if (x.study.implementation.delay > 0.0) spec.k_start = x.study.implementation.delay;
+  }
+  return spec;
+}
+
 } // namespace
+
+double control_rate_of_unit(const CampaignStudy& study, const MarginConfig& c) {
+  return study.implementation.sampled() ? study.implementation.control_rate : c.control_rate_unit;
+}
+
+double control_period_cap(const CampaignStudy& study, const MarginConfig& c) {
+  return std::min(c.k_max, study.reference.duration * control_rate_of_unit(study, c));
+}
+
+bool fails_own_implementation(const CampaignStudy& study, const MarginResult& r) {
+  const bool rate = study.implementation.sampled() && !r.control_period.det_levels.empty() &&
+                    r.control_period.det.k_pass < 1.0;
+  const bool delay = !r.delay.det_levels.empty() && r.delay.det.k_pass < study.implementation.delay;
+  return rate || delay;
+}
 
 MarginResult run_margins(const CampaignStudy& study, const MarginConfig& c, const MarginOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -607,6 +691,9 @@ MarginResult run_margins(const CampaignStudy& study, const MarginConfig& c, cons
     throw RefusalError("margin: " + study.source_path +
                        " has no [requirements]: a margin is the distance to a requirement (add the section, "
                        "src/requirements/README.md)");
+  if (o.delay && !study.implementation.sampled())
+    throw RefusalError("margin: the delay axis of " + study.source_path +
+                       " needs implementation.control_rate > 0 (a delay is counted in control periods)");
   r.threads = o.threads;
   r.seed = o.seed;
   r.samples = c.samples;
@@ -616,7 +703,7 @@ MarginResult run_margins(const CampaignStudy& study, const MarginConfig& c, cons
   ++r.simulations;
   if (o.progress)
     std::fprintf(stderr, "margin: nominal plant %s\n", failure_mode(r.requirements, r.nominal).c_str());
-  if (o.parameters) margin_axis(x, r.parameters, false);
+  if (o.parameters) margin_axis(x, r.parameters, box_axis_spec(x, false));
   if (o.oat) {
     if (o.progress) std::fprintf(stderr, "margin: one-at-a-time, %d bisections\n", 2 * kNumOatItems);
     Progress progress(2 * kNumOatItems, o.progress, stderr, "bisections");
@@ -631,7 +718,9 @@ MarginResult run_margins(const CampaignStudy& study, const MarginConfig& c, cons
     progress.finish(2 * kNumOatItems, 0);
     r.simulations += sims.load();
   }
-  if (o.initial) margin_axis(x, r.initial, true);
+  if (o.initial) margin_axis(x, r.initial, box_axis_spec(x, true));
+  if (o.control_rate) margin_axis(x, r.control_period, implementation_axis_spec(x, false));
+  if (o.delay) margin_axis(x, r.delay, implementation_axis_spec(x, true));
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

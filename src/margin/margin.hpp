@@ -151,9 +151,13 @@ struct ProbabilisticLevel {
   std::array<long, kNumSimStatus> status{};
 };
 
-/// The margin along one axis (parameters or initial state).
+/// The margin along one axis: the parameter box, the initial state, or an implementation axis
+/// (the control period at the study's box, the computation delay at the study's rate and box).
 struct AxisMargin {
-  std::string axis;           ///< "parameters" or "initial_state"
+  std::string axis; ///< "parameters", "initial_state", "control_period" or "delay"
+  /// What k = 1 is: 1 for the box axes; the control period h_1 [s] of the control-period axis
+  /// (k = h / h_1), one control period [periods] of the delay axis (k = delay).
+  double unit = 1.0;
   UncertaintyConfig unit_box; ///< the box at k = 1
   double cap = kInf;
   std::string cap_reason;
@@ -173,6 +177,8 @@ struct MarginResult {
   PointCheck nominal;
   AxisMargin parameters;
   AxisMargin initial;
+  AxisMargin control_period; ///< minimum control rate f_1 / k* (implementation axis)
+  AxisMargin delay;          ///< largest computation delay k* periods (implementation axis)
   bool initial_from_study = false;
   std::vector<OatMargin> oat;
   long simulations = 0;
@@ -188,13 +194,26 @@ struct MarginOptions {
   unsigned long long seed = 0;
   bool progress = true;
   bool parameters = true, oat = true, initial = true; ///< the phases (axes) that run
-  bool deterministic = true, probabilistic = true;    ///< the kinds of margin on each axis
+  /// The implementation axes (src/margin/README.md): off unless asked (`--only`) or the study
+  /// runs a sampled controller (implementation.control_rate > 0; `bipedmc margin` sets them).
+  bool control_rate = false, delay = false;
+  bool deterministic = true, probabilistic = true; ///< the kinds of margin on each axis
 };
 
 /// Every margin of `study` (its [requirements] must state at least one requirement; the
 /// probabilistic margins need its yield).  Throws RefusalError otherwise.  A stop request
 /// (g_stop_signal) throws SearchInterrupted.
 MarginResult run_margins(const CampaignStudy& study, const MarginConfig& c, const MarginOptions& o);
+
+/// Control rate of k = 1 on the control-period axis: the study's implementation.control_rate, or
+/// [margin] control_rate_unit for a continuous-time study [Hz].
+double control_rate_of_unit(const CampaignStudy& study, const MarginConfig& c);
+/// Largest k of the control-period axis: min(k_max, duration f_1) (a period longer than the DSP
+/// is refused by the study reader).
+double control_period_cap(const CampaignStudy& study, const MarginConfig& c);
+/// Whether the study fails at its own implementation on an implementation axis: the control
+/// period axis with k* < 1 for a sampled study; the delay axis with k* below the study's delay.
+bool fails_own_implementation(const CampaignStudy& study, const MarginResult& r);
 
 /// The result as JSON text and as a markdown summary.
 std::string margin_json(const CampaignStudy& study, const MarginConfig& c, const MarginResult& r);

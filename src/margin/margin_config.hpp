@@ -22,6 +22,9 @@ struct MarginConfig {
   /// k = 1 is 1 mm, 1 mm, 1 mrad and 1 cm/s, 1 cm/s, 10 mrad/s.
   Vec3 p_error_unit{1e-3, 1e-3, 1e-3};
   Vec3 p_dot_error_unit{1e-2, 1e-2, 1e-2};
+  /// Control rate at k = 1 of the control-period axis when the study's implementation.control_rate
+  /// is 0 (the continuous-time law): k = h / h_1, h_1 = 1 / control_rate_unit [Hz].
+  double control_rate_unit = 1000.0;
 };
 
 /// [margin] of a study file.
@@ -45,6 +48,9 @@ template <class Archive> void describe(Archive& a, MarginConfig& c) {
   a.field("p_dot_error_unit", c.p_dot_error_unit,
           {"m/s, m/s, rad/s", "initial-state axis at k = 1 when [uncertainty] gives no p_dot_error",
            range::closed(0.0, 10.0)});
+  a.field("control_rate_unit", c.control_rate_unit,
+          {"Hz", "control rate at k = 1 of the control-period axis when implementation.control_rate is 0",
+           range::closed(1.0, 1e6)});
 }
 
 } // namespace bipedmc

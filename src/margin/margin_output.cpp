@@ -113,6 +113,54 @@ Json axis_json(const std::vector<Requirement>& reqs, const AxisMargin& a) {
   return j;
 }
 
+/// The control rate f_1 / k [Hz] of level k of the control-period axis (+inf at k = 0).
+double rate_of(const AxisMargin& a, double k) {
+  return k > 0.0 ? 1.0 / (k * a.unit) : kInf;
+}
+
+/// axis_json plus what k means on an implementation axis: the rates [Hz] of the control-period
+/// axis, the delays [periods] of the delay axis.
+Json implementation_axis_json(const std::vector<Requirement>& reqs, const AxisMargin& a) {
+  Json j = axis_json(reqs, a);
+  if (a.axis == "control_period") {
+    j["unit_period_s"] = a.unit;
+    j["unit_rate_hz"] = 1.0 / a.unit;
+    j["deterministic"]["f_min_hz"] = num(rate_of(a, a.det.k_pass));
+    j["deterministic"]["f_fail_hz"] = num(a.det.k_fail < kInf ? rate_of(a, a.det.k_fail) : 0.0);
+    if (a.has_prob) {
+      j["probabilistic"]["f_min_hz"] = num(rate_of(a, a.prob_pass.k_pass));
+      j["probabilistic"]["f_fail_hz"] =
+          num(a.prob_not_fail.k_fail < kInf ? rate_of(a, a.prob_not_fail.k_fail) : 0.0);
+    }
+  } else {
+    j["deterministic"]["delay_max_periods"] = a.det.k_pass;
+    if (a.has_prob) j["probabilistic"]["delay_max_periods"] = a.prob_pass.k_pass;
+  }
+  return j;
+}
+
+/// "f_min = 2050 Hz (fails at 2030 Hz)" / "delay <= 0.5 periods (fails at 0.52)" for a bracket.
+std::string implementation_text(const AxisMargin& a, const Bracket& b) {
+  std::ostringstream s;
+  if (a.axis == "control_period") {
+    if (b.below_min)
+      s << "fails even at " << fmt(rate_of(a, b.k_fail), 4) << " Hz";
+    else if (b.capped)
+      s << "holds down to " << fmt(rate_of(a, b.k_pass), 4) << " Hz (the cap: " << a.cap_reason << ")";
+    else
+      s << "f_min = " << fmt(rate_of(a, b.k_pass), 4) << " Hz (fails at " << fmt(rate_of(a, b.k_fail), 4)
+        << " Hz)";
+  } else {
+    if (b.below_min)
+      s << "fails even at a delay of " << fmt(b.k_fail, 3) << " periods";
+    else if (b.capped)
+      s << "delay >= " << fmt(b.k_pass, 3) << " periods (the cap: " << a.cap_reason << ")";
+    else
+      s << "delay_max = " << fmt(b.k_pass, 3) << " periods (fails at " << fmt(b.k_fail, 3) << ")";
+  }
+  return s.str();
+}
+
 /// Whether the phase of an axis ran (null in the file otherwise).
 bool ran(const AxisMargin& a) {
   return !a.det_levels.empty() || a.has_prob;
@@ -159,10 +207,11 @@ std::string prob_text(const AxisMargin& a) {
 
 } // namespace
 
-std::string headline_sentence(const MarginResult& r) {
+namespace {
+
+std::string parameter_sentence(const MarginResult& r) {
   const AxisMargin& a = r.parameters;
   std::ostringstream s;
-  if (a.det_levels.empty()) return "the deterministic margin was not computed";
   if (a.det.below_min) {
     s << "the controller fails even at k = 1/1024 of the study's box";
   } else if (a.det.capped) {
@@ -175,6 +224,27 @@ std::string headline_sentence(const MarginResult& r) {
       << failure_mode(r.requirements, a.det_fail.worst);
   }
   return s.str();
+}
+
+/// "over the study's box, the controller needs f_c >= 2050 Hz (at 2030 Hz: ...)".
+std::string implementation_sentence(const MarginResult& r, const AxisMargin& a) {
+  std::ostringstream s;
+  const bool rate = a.axis == "control_period";
+  s << "over the study's box (worst case), " << implementation_text(a, a.det);
+  if (!a.det_fail.pass)
+    s << "; at " << (rate ? fmt(rate_of(a, a.det.k_fail), 4) + " Hz" : fmt(a.det.k_fail, 3) + " periods")
+      << ": " << failure_mode(r.requirements, a.det_fail.worst);
+  return s.str();
+}
+
+} // namespace
+
+std::string headline_sentence(const MarginResult& r) {
+  std::string s;
+  if (!r.parameters.det_levels.empty()) s = parameter_sentence(r);
+  for (const AxisMargin* a : {&r.control_period, &r.delay})
+    if (!a->det_levels.empty()) s += (s.empty() ? "" : "; ") + implementation_sentence(r, *a);
+  return s.empty() ? "the deterministic margin was not computed" : s;
 }
 
 std::string margin_json(const CampaignStudy& study, const MarginConfig& c, const MarginResult& r) {
@@ -220,6 +290,9 @@ std::string margin_json(const CampaignStudy& study, const MarginConfig& c, const
       {"one_at_a_time", oat},
       {"initial_state", ran(r.initial) ? axis_json(r.requirements, r.initial) : Json(nullptr)},
       {"initial_state_from_study", r.initial_from_study},
+      {"control_period",
+       ran(r.control_period) ? implementation_axis_json(r.requirements, r.control_period) : Json(nullptr)},
+      {"delay", ran(r.delay) ? implementation_axis_json(r.requirements, r.delay) : Json(nullptr)},
       {"simulations", r.simulations},
       {"threads", r.threads},
       {"wall_time_s", r.wall_time}};
@@ -252,7 +325,21 @@ std::string margin_markdown(const CampaignStudy& study, const MarginConfig& c, c
                                 : "1 mm, 1 mm, 1 mrad, 1 cm/s, 1 cm/s, 10 mrad/s")
        << ") | " << det_text(r.requirements, r.initial) << " | " << prob_text(r.initial) << " |\n";
   }
-  for (const AxisMargin* a : {&r.parameters, &r.initial}) {
+  for (const AxisMargin* a : {&r.control_period, &r.delay}) {
+    if (!ran(*a)) continue;
+    const bool rate = a == &r.control_period;
+    md << "| "
+       << (rate ? "control rate (k = h / h_1, h_1 = 1 / " + fmt(1.0 / a->unit, 5) + " Hz)"
+                : "computation delay (k = periods at " + fmt(study.implementation.control_rate, 5) + " Hz)")
+       << ", study's box | "
+       << (a->det_levels.empty() ? std::string("not computed")
+                                 : implementation_text(*a, a->det) + "; " + det_text(r.requirements, *a))
+       << " | "
+       << (a->has_prob ? implementation_text(*a, a->prob_pass) + "; " + prob_text(*a)
+                       : std::string("not computed (no yield in [requirements])"))
+       << " |\n";
+  }
+  for (const AxisMargin* a : {&r.parameters, &r.initial, &r.control_period, &r.delay}) {
     if (a->det_fail.pass) continue;
     const bool init = a == &r.initial;
     md << "\n## Worst point of the first failure (" << a->axis << ", k = " << fmt(a->det.k_fail, 4) << ", "
@@ -272,7 +359,7 @@ std::string margin_markdown(const CampaignStudy& study, const MarginConfig& c, c
     }
     md << "\n" << (init ? "\n(mm, mrad, mm/s, mrad/s)\n" : "");
   }
-  for (const AxisMargin* a : {&r.parameters, &r.initial}) {
+  for (const AxisMargin* a : {&r.parameters, &r.initial, &r.control_period, &r.delay}) {
     if (!a->has_prob) continue;
     md << "\n## Yield against k (" << a->axis
        << ")\n\n| k | all met | yield | CP interval | verdict |\n|---|---|---|---|---|\n";
