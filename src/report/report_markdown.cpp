@@ -61,6 +61,31 @@ std::string worst_where(const HeadlineSummary& m) {
   return " (" + names[static_cast<size_t>(m.worst_column)] + ")";
 }
 
+/// "control at 1000 Hz with zero-order hold, delay 0.5 periods; torque limits ..." or "the ideal
+/// continuous-time law, exact measurements, unlimited torque" ([implementation], src/sim/implementation.md).
+std::string implementation_text(const ImplementationConfig& im) {
+  if (im.ideal())
+    return "the ideal continuous-time law, exact measurements, unlimited torque, no joint friction";
+  std::ostringstream s;
+  if (im.sampled())
+    s << "control at " << fmt(im.control_rate) << " Hz with zero-order hold, delay " << fmt(im.delay)
+      << " periods";
+  else
+    s << "continuous-time law";
+  if (im.limited()) {
+    s << "; torque limits";
+    for (int j = 1; j < kNumActuators; ++j)
+      s << (j > 1 ? ", " : " ") << kActuatorNames[static_cast<size_t>(j)] << " "
+        << (im.torque_limit[j] > 0.0 ? fmt(im.torque_limit[j]) + " N m" : std::string("unlimited"));
+  }
+  if (im.actuator_lag > 0.0) s << "; actuator lag " << fmt(1e3 * im.actuator_lag) << " ms";
+  if (im.rate_limit > 0.0) s << "; torque rate limit " << fmt(im.rate_limit) << " N m/s";
+  if (im.ground_mu > 0.0) s << "; ground friction mu = " << fmt(im.ground_mu) << " (slip ends a sample)";
+  if (im.joint_friction()) s << "; plant-only joint friction";
+  s << " (src/sim/implementation.md)";
+  return s.str();
+}
+
 /// The study the campaign tested: the box, the gains and the bound the gains promise.
 void study_markdown(std::ostringstream& md, const RobustnessReport& r) {
   const CampaignStudy& st = r.study;
@@ -94,6 +119,7 @@ void study_markdown(std::ostringstream& md, const RobustnessReport& r) {
     md << vec_text(c.alpha) << " (s/m, s/m, s/rad)";
   md << ", K_min = " << fmt(c.k_min) << ", switching " << to_string(c.switching) << ", torque distribution "
      << to_string(c.distribution) << ".\n";
+  md << "- **Implementation**: " << implementation_text(st.implementation) << ".\n";
   md << "- **Boundary-layer bound** 2 eps_i / (e Lambda_i), the tracking error the gains promise while |s_i| "
         "<= eps_i: x_h "
      << fmt(1e6 * r.boundary_layer_bound[0]) << " µm, y_h " << fmt(1e6 * r.boundary_layer_bound[1])
