@@ -310,6 +310,21 @@ TEST_F(MarginCommand, FindsTheMinimumControlRateAndTheLargestDelayOfTheBox) {
   // is not above the deterministic one.
   EXPECT_LE(j["control_period"]["probabilistic"]["f_min_hz"].get<double>(), f_min * (1.0 + 1e-12));
 
+  // A requirement the box breaks in continuous time (mu <= 0.2; its corners need 0.33): the
+  // continuous-time limit is checked first and no rate is bisected.
+  const std::string tight = study("\n[requirements]\nmu_available = 0.2\n");
+  ASSERT_EQ(run("margin " + tight + " --only control_rate -q --evaluations 0 --json " + path("t.json") +
+                    " --markdown " + path("t.md"),
+                &err),
+            0)
+      << err;
+  const auto t = nlohmann::json::parse(slurp(path("t.json")));
+  EXPECT_TRUE(t["control_period"]["deterministic"]["fails_in_continuous_time"].get<bool>());
+  EXPECT_EQ(t["control_period"]["deterministic"]["levels"].size(), 1u);
+  EXPECT_EQ(t["control_period"]["deterministic"]["binding_requirement"], "mu_required");
+  EXPECT_NE(t["headline"].get<std::string>().find("continuous-time law"), std::string::npos) << t["headline"];
+  EXPECT_FALSE(j["control_period"]["deterministic"]["fails_in_continuous_time"].get<bool>());
+
   // At 5 kHz with a delay of 0.5 periods: the delay axis starts at the study's delay.
   const std::string sd = study("\n[requirements]\nmu_available = 0.4\ncontact_kept = true\n"
                                "[implementation]\ncontrol_rate = 5000\ndelay = 0.5\n");

@@ -545,7 +545,9 @@ struct AxisSpec {
   const char* label;
   std::function<UncertaintyConfig(double)> box_at;
   std::function<void(CampaignStudy&, double)> apply; ///< the study at k (empty: the study itself)
-  bool initial_corners = false;                      ///< the 2^6 initial-state vertices as corners
+  /// The study in the limit k -> 0 (continuous-time law, no delay), checked first (empty: none).
+  std::function<void(CampaignStudy&)> limit;
+  bool initial_corners = false; ///< the 2^6 initial-state vertices as corners
   double unit = 1.0;
   double cap = kInf;
   std::string cap_reason;
@@ -568,7 +570,25 @@ void margin_axis(const Context& x, AxisMargin& a, const AxisSpec& spec) {
     return body(y);
   };
   const char* name = spec.label;
-  if (x.o.deterministic) {
+  if (x.o.deterministic && spec.limit) {
+    // If the box fails at its worst case even in the limit, no rate (delay) passes: say so
+    // instead of halving k down to k_min with a full search at every level.
+    if (x.o.progress) std::fprintf(stderr, "margin: %s, deterministic, limit k -> 0\n", name);
+    CampaignStudy s = x.study;
+    spec.limit(s);
+    const Context y{s, x.c, x.o, x.reqs, x.simulations};
+    DeterministicLevel L = deterministic_level(y, spec.box_at(1.0), spec.initial_corners, 0.0);
+    if (!L.pass) {
+      a.limit_fails = true;
+      a.det.k_pass = 0.0;
+      a.det.k_fail = 0.0;
+      a.det.cap = a.cap;
+      a.det.below_min = true;
+      a.det_fail = L;
+      a.det_levels.push_back(std::move(L));
+    }
+  }
+  if (x.o.deterministic && !a.limit_fails) {
     a.det = bisect_margin(
         [&](double k) {
           if (x.o.progress)
@@ -651,6 +671,12 @@ AxisSpec implementation_axis_spec(const Context& x, bool delay_axis) {
     spec.label = "control period";
     spec.unit = 1.0 / f1;
     spec.apply = [f1](CampaignStudy& s, double k) { s.implementation.control_rate = f1 / k; };
+    spec.limit = [](CampaignStudy& s) {
+      s.implementation.control_rate = 0.0; // the continuous-time law: no delay, lag or rate limit
+      s.implementation.delay = 0.0;
+      s.implementation.actuator_lag = 0.0;
+      s.implementation.rate_limit = 0.0;
+    };
     spec.cap = control_period_cap(x.study, x.c);
     spec.cap_reason =
         spec.cap < x.c.k_max ? "a control period longer than reference.duration" : "k_max of [margin]";
@@ -659,6 +685,7 @@ AxisSpec implementation_axis_spec(const Context& x, bool delay_axis) {
     spec.label = "delay";
     spec.unit = 1.0;
     spec.apply = [](CampaignStudy& s, double k) { s.implementation.delay = k; };
+    spec.limit = [](CampaignStudy& s) { s.implementation.delay = 0.0; };
     spec.cap = 10.0;
     spec.cap_reason = "implementation.delay <= 10 periods";
     if (x.study.implementation.delay > 0.0) spec.k_start = x.study.implementation.delay;

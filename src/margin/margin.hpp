@@ -162,6 +162,9 @@ struct AxisMargin {
   double cap = kInf;
   std::string cap_reason;
   // deterministic
+  /// Implementation axes: the limit k -> 0 (the continuous-time law, no delay) failed at its
+  /// worst case, so no rate or delay makes the box pass and no bisection ran (det_fail is it).
+  bool limit_fails = false;
   Bracket det;
   std::vector<DeterministicLevel> det_levels; ///< in evaluation order
   DeterministicLevel det_fail;                ///< the level at det.k_fail (when it failed)

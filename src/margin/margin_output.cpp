@@ -125,6 +125,7 @@ Json implementation_axis_json(const std::vector<Requirement>& reqs, const AxisMa
   if (a.axis == "control_period") {
     j["unit_period_s"] = a.unit;
     j["unit_rate_hz"] = 1.0 / a.unit;
+    j["deterministic"]["fails_in_continuous_time"] = a.limit_fails;
     j["deterministic"]["f_min_hz"] = num(rate_of(a, a.det.k_pass));
     j["deterministic"]["f_fail_hz"] = num(a.det.k_fail < kInf ? rate_of(a, a.det.k_fail) : 0.0);
     if (a.has_prob) {
@@ -134,6 +135,7 @@ Json implementation_axis_json(const std::vector<Requirement>& reqs, const AxisMa
     }
   } else {
     j["deterministic"]["delay_max_periods"] = a.det.k_pass;
+    j["deterministic"]["fails_without_delay"] = a.limit_fails;
     if (a.has_prob) j["probabilistic"]["delay_max_periods"] = a.prob_pass.k_pass;
   }
   return j;
@@ -142,6 +144,9 @@ Json implementation_axis_json(const std::vector<Requirement>& reqs, const AxisMa
 /// "f_min = 2050 Hz (fails at 2030 Hz)" / "delay <= 0.5 periods (fails at 0.52)" for a bracket.
 std::string implementation_text(const AxisMargin& a, const Bracket& b) {
   std::ostringstream s;
+  if (&b == &a.det && a.limit_fails)
+    return a.axis == "control_period" ? "fails already with the continuous-time law (no rate can pass)"
+                                      : "fails already without delay (no delay can pass)";
   if (a.axis == "control_period") {
     if (b.below_min)
       s << "fails even at " << fmt(rate_of(a, b.k_fail), 4) << " Hz";
@@ -168,7 +173,9 @@ bool ran(const AxisMargin& a) {
 
 std::string det_text(const std::vector<Requirement>& reqs, const AxisMargin& a) {
   std::ostringstream s;
-  if (a.det.below_min) {
+  if (a.limit_fails) {
+    s << "fails in the limit k -> 0";
+  } else if (a.det.below_min) {
     s << "fails already at k = " << fmt(a.det.k_fail);
   } else if (a.det.capped) {
     s << "k* >= " << fmt(a.det.k_pass) << " (no failure up to the cap: " << a.cap_reason << ")";
@@ -231,7 +238,9 @@ std::string implementation_sentence(const MarginResult& r, const AxisMargin& a) 
   std::ostringstream s;
   const bool rate = a.axis == "control_period";
   s << "over the study's box (worst case), " << implementation_text(a, a.det);
-  if (!a.det_fail.pass)
+  if (a.limit_fails)
+    s << ": " << failure_mode(r.requirements, a.det_fail.worst);
+  else if (!a.det_fail.pass)
     s << "; at " << (rate ? fmt(rate_of(a, a.det.k_fail), 4) + " Hz" : fmt(a.det.k_fail, 3) + " periods")
       << ": " << failure_mode(r.requirements, a.det_fail.worst);
   return s.str();
