@@ -60,11 +60,17 @@ Vec5 least_actuator_torque(const Mat5& P, const Eigen::Matrix<double, K, 5>& E,
 Vec5 distribute_torque(TorqueDistribution distribution, double min_load_share, const BipedModel& model,
                        const ReducedDynamics& rd, const Vec5& theta, const Vec5& theta_dot, const Vec3& p_dot,
                        const Vec3& p_ddot_cmd, DistributionInfo* info) {
-  // Motion rows (13): C T = C H + p_ddot_cmd - B p_dot.
-  const Vec3 f_motion = rd.C * rd.h + p_ddot_cmd - rd.B * p_dot;
-
   const Vec2 F = total_ground_force(model, rd, theta, theta_dot, p_ddot_cmd);
-  const FrontForceMap front = front_force_map(rd, p_dot);
+  return distribute_torque(distribution, min_load_share, rd.C, rd.h, Vec3(rd.B * p_dot), p_ddot_cmd, F,
+                           front_force_map(rd, p_dot), info);
+}
+
+Vec5 distribute_torque(TorqueDistribution distribution, double min_load_share, const Mat35& C, const Vec5& h,
+                       const Vec3& B_p_dot, const Vec3& p_ddot_cmd, const Vec2& F, const FrontForceMap& front,
+                       DistributionInfo* info) {
+  // Motion rows (13): C T = C H + p_ddot_cmd - B p_dot.
+  const Vec3 f_motion = C * h + p_ddot_cmd - B_p_dot;
+
   auto record = [&](const Vec5& T, bool clamped) {
     if (info != nullptr) {
       info->F_total = F;
@@ -75,21 +81,21 @@ Vec5 distribute_torque(TorqueDistribution distribution, double min_load_share, c
     return T;
   };
   if (distribution == TorqueDistribution::kPseudoInverse || !(F.y() > 0.0))
-    return record(Vec5(rd.h + pseudo_inverse_apply(rd.C, p_ddot_cmd - rd.B * p_dot)), false);
+    return record(Vec5(h + pseudo_inverse_apply(C, p_ddot_cmd - B_p_dot)), false);
 
   const Mat5 P = actuated_to_generalized();
   const double lo = min_load_share, hi = 1.0 - min_load_share;
   auto share_of = [&](const Vec5& T) { return (front.lambda_0.y() - front.G.row(1).dot(T)) / F.y(); };
 
   if (distribution == TorqueDistribution::kMinActuatorTorque) {
-    const Vec5 T = least_actuator_torque<3>(P, rd.C, f_motion);
+    const Vec5 T = least_actuator_torque<3>(P, C, f_motion);
     const double share = share_of(T);
     if (share >= lo && share <= hi) return record(T, false);
     // The one violated bound becomes active (a slab constraint on a convex QP): lambda_y = share F_y.
     const double target = share < lo ? lo : hi;
     Eigen::Matrix<double, 4, 5> E;
     Eigen::Matrix<double, 4, 1> f;
-    E.topRows<3>() = rd.C;
+    E.topRows<3>() = C;
     f.head<3>() = f_motion;
     E.row(3) = front.G.row(1);
     f[3] = front.lambda_0.y() - target * F.y();
@@ -99,7 +105,7 @@ Vec5 distribute_torque(TorqueDistribution distribution, double min_load_share, c
   // Friction-optimal: lambda parallel to F, lambda_x F_y - lambda_y F_x = 0, linear in T.
   Eigen::Matrix<double, 4, 5> E;
   Eigen::Matrix<double, 4, 1> f;
-  E.topRows<3>() = rd.C;
+  E.topRows<3>() = C;
   f.head<3>() = f_motion;
   E.row(3) = F.y() * front.G.row(0) - F.x() * front.G.row(1);
   f[3] = F.y() * front.lambda_0.x() - F.x() * front.lambda_0.y();
@@ -110,7 +116,7 @@ Vec5 distribute_torque(TorqueDistribution distribution, double min_load_share, c
   const double target = share < lo ? lo : hi;
   Mat5 E5;
   Vec5 f5;
-  E5.topRows<3>() = rd.C;
+  E5.topRows<3>() = C;
   f5.head<3>() = f_motion;
   E5.bottomRows<2>() = front.G;
   f5.tail<2>() = front.lambda_0 - target * F;

@@ -50,4 +50,12 @@ Vec5 distribute_torque(TorqueDistribution distribution, double min_load_share, c
                        const ReducedDynamics& rd, const Vec5& theta, const Vec5& theta_dot, const Vec3& p_dot,
                        const Vec3& p_ddot_cmd, DistributionInfo* info = nullptr);
 
+/// The same choice from the model's quantities at the state, already evaluated: C and H of
+/// (13), B p_dot, the total ground force F = total_ground_force(..) and the front force map.
+/// distribute_torque above is this with them taken from `rd`; the fused closed loop
+/// (sim/fused_closed_loop.hpp) computes them without forming B.
+Vec5 distribute_torque(TorqueDistribution distribution, double min_load_share, const Mat35& C, const Vec5& h,
+                       const Vec3& B_p_dot, const Vec3& p_ddot_cmd, const Vec2& F, const FrontForceMap& front,
+                       DistributionInfo* info = nullptr);
+
 } // namespace bipedmc

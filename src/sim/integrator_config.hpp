@@ -12,12 +12,21 @@ namespace bipedmc {
 inline constexpr Names<6> kStepperNames = {"dopri5",      "cash_karp", "fehlberg78",
                                            "rosenbrock4", "rk4",       "radau5"};
 
+/// Values of integrator.rhs.
+inline constexpr Names<2> kRhsNames = {"reference", "fused"};
+
 /// Odeint stepper and tolerances.
 struct IntegratorConfig {
   /// "dopri5" (Dormand-Prince 5(4), dense output), "cash_karp" (5(4)), "fehlberg78" (7(8)),
   /// "rosenbrock4" (stiff, dense output, finite-difference Jacobian), "rk4" (fixed step dt_fixed),
   /// "radau5" (Radau IIA order 5, stiffly accurate, dense output; src/sim/radau5.md)
   std::string stepper = "dopri5";
+  /// Right-hand side of the continuous-time loop: "reference" (ClosedLoop, the readable model
+  /// code) or "fused" (FusedClosedLoop, one pass sharing the trigonometry, the same derivative
+  /// to rounding; src/sim/fused_closed_loop.md).  The output rows come from the reference's
+  /// evaluation either way; sampled-data control, torque limits and joint friction always use
+  /// the reference.
+  std::string rhs = "reference";
   /// Default dopri5 at 1e-7: the cheapest choice of the work-precision study that keeps max|e|
   /// to 1e-6 relative and mu to 1e-5 absolute (results/work_precision.md).
   double abs_tol = 1e-7;    ///< absolute tolerance of the error-controlled stepper
@@ -43,6 +52,9 @@ template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
            {"", "stepper: dopri5, cash_karp (5(4)), fehlberg78 (7(8)), rosenbrock4 (stiff), rk4 (fixed step) "
                 "of odeint; "
                 "radau5 (Radau IIA-5, stiffly accurate)"});
+  a.choice("rhs", c.rhs, kRhsNames,
+           {"", "right-hand side: reference (the model code) or fused (one pass, same derivative to "
+                "rounding; src/sim/fused_closed_loop.md); output rows always from the reference"});
   a.field("abs_tol", c.abs_tol,
           {"1", "absolute tolerance of the error-controlled stepper", range::closed(1e-15, 1.0)});
   a.field("rel_tol", c.rel_tol, {"1", "relative tolerance", range::closed(1e-15, 1.0)});

@@ -10,6 +10,7 @@
 #include "model/actuation.hpp"
 #include "sim/biped_recorder.hpp"
 #include "sim/closed_loop.hpp"
+#include "sim/fused_closed_loop.hpp"
 #include "sim/integrate_on_grid.hpp"
 #include "sim/integrate_sampled.hpp"
 
@@ -180,6 +181,11 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
   try {
     if (impl.sampled()) {
       simulate_sampled(loop, impl, rhs, x, settings, grid, recorder, ws, stats);
+    } else if (integrator.rhs == "fused" && FusedClosedLoop::covers(loop)) {
+      // The same derivative in one pass (sim/fused_closed_loop.hpp); the rows are the recorder's.
+      const FusedClosedLoop fused(loop);
+      const auto fused_rhs = [&](const State& xs, State& dxdt, double t) { fused.rhs(xs, dxdt, t, ws); };
+      ode::integrate_on_grid(fused_rhs, x, settings, grid, recorder, stats);
     } else {
       ode::integrate_on_grid(rhs, x, settings, grid, recorder, stats);
     }

@@ -36,6 +36,7 @@
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
 #include "sim/closed_loop.hpp"
+#include "sim/fused_closed_loop.hpp"
 #include "sim/simulate.hpp"
 #include "uq/sampling.hpp"
 
@@ -219,6 +220,24 @@ void BM_ClosedLoopRhs(benchmark::State& state) {
 }
 BENCHMARK(BM_ClosedLoopRhs);
 
+/// The fused right-hand side (sim/fused_closed_loop.hpp) at the same state as
+/// BM_ClosedLoopRhs: the ratio of the two medians is what results/performance.md reports.
+void BM_FusedClosedLoopRhs(benchmark::State& state) {
+  const DspState& s = dsp_state();
+  const FusedClosedLoop fused(s.loop);
+  LoopWorkspace ws;
+  State dxdt{};
+  if (!fused.fused_rhs(s.x, dxdt, DspState::kTime)) throw std::runtime_error("fast path refused the state");
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    fused.rhs(s.x, dxdt, DspState::kTime, ws);
+    benchmark::DoNotOptimize(dxdt);
+    benchmark::ClobberMemory();
+  }
+  allocs.report(state);
+}
+BENCHMARK(BM_FusedClosedLoopRhs);
+
 void BM_ControllerCompute(benchmark::State& state) {
   const DspState& s = dsp_state();
   const ControllerInput in = s.controller_input();
@@ -288,6 +307,35 @@ BENCHMARK_CAPTURE(BM_SampleStepper, paper_radau5_1e11, "paper", "radau5", 1e-11)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SampleStepper, nominal_radau5_1e7, "nominal", "radau5", 1e-7)
     ->Unit(benchmark::kMillisecond);
+
+/// The study's sample with integrator.rhs = "fused" (BM_Sample with the fused right-hand side;
+/// the output rows and metrics are the reference's in both).
+void BM_SampleFused(benchmark::State& state, const char* name, const char* stepper, double tol) {
+  StudyConfig s = study(name);
+  s.integrator.rhs = "fused";
+  if (stepper != nullptr) {
+    s.integrator.stepper = stepper;
+    s.integrator.abs_tol = s.integrator.rel_tol = tol;
+  }
+  SimulationResult r;
+  SampleMetrics m;
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    r = simulate(s);
+    compute_metrics(r, m);
+    benchmark::DoNotOptimize(m);
+  }
+  allocs.report(state);
+  report_sample(state, r);
+}
+BENCHMARK_CAPTURE(BM_SampleFused, nominal, "nominal", nullptr, 0.0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleFused, paper, "paper", nullptr, 0.0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleFused, paper_friction_optimal, "paper_friction_optimal", nullptr, 0.0)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleFused, paper_min_actuator_torque, "paper_min_actuator_torque", nullptr, 0.0)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleFused, paper_radau5_1e9, "paper", "radau5", 1e-9)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleFused, paper_radau5_1e11, "paper", "radau5", 1e-11)->Unit(benchmark::kMillisecond);
 
 /// make_setup alone (the models and the design of alpha from (21)), paper case.
 void BM_MakeSetup(benchmark::State& state) {

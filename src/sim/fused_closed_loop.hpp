@@ -1,0 +1,66 @@
+// The closed loop's right-hand side fused into one pass (issue #13, item 2; the maths in
+// src/sim/fused_closed_loop.md): the plant (13) and the controller's model (14)-(18) at the
+// same angles share every sine and cosine, the inverse kinematics is algebraic (one sincos,
+// four square roots), the plant's acceleration comes from the Schur complement of the
+// constraint (12) without forming B and C, and the controller forms only C_hat and
+// B_hat p_dot.  ClosedLoop (sim/closed_loop.hpp) stays the reference implementation: the
+// output rows and metrics are always its evaluate(), and tests/test_fused_closed_loop.cpp
+// checks this path against its rhs().
+#pragma once
+
+#include "control/controller_config.hpp"
+#include "model/biped_model.hpp"
+#include "sim/closed_loop.hpp"
+
+namespace bipedmc {
+
+/// dx/dt of ClosedLoop::rhs for the ideal continuous-time loop (every [implementation]
+/// effect that acts on the right-hand side off), computed in one pass.  Immutable after
+/// construction (thread safe); it allocates nothing and needs no workspace of its own.
+/// Wherever the fast path does not apply -- a loop with torque limits, joint friction or
+/// sampled-data control, a state the inverse kinematics rejects (unreachable, straight
+/// knee), a non-finite state, torque or acceleration -- it evaluates the reference
+/// ClosedLoop::rhs instead, which returns its value or throws its own SimulationFailure:
+/// every failure keeps the reference's status and message.
+class FusedClosedLoop {
+public:
+  /// Built once per sample from the reference loop (which must outlive it).
+  explicit FusedClosedLoop(const ClosedLoop& reference);
+
+  /// True when the fused path covers `loop`: no implementation effect on the right-hand side
+  /// (torque limits, joint friction, sampled-data control); ground_mu acts on the output only.
+  static bool covers(const ClosedLoop& loop);
+
+  /// dx/dt for Odeint.  `ws` is used only by the reference path (fallback).
+  void rhs(const State& x, State& dxdt, double t, LoopWorkspace& ws) const;
+
+  /// The fast path alone: false (dxdt unspecified) where the reference must decide.
+  bool fused_rhs(const State& x, State& dxdt, double t) const;
+
+  const ClosedLoop& reference() const { return reference_; }
+
+private:
+  /// One side of the loop: the plant (true parameters) or the controller's estimate.
+  struct Side {
+    Vec5 l;            ///< link lengths [m]
+    Vec5 al;           ///< a_i l_i: the constraint Jacobian's lengths (a_3 = 0) [m]
+    Mat5 P;            ///< p_ij of (A1)-(A2) [kg m^2]
+    Vec5 gc;           ///< g_i of (A3) [N m]
+    double mass = 0.0; ///< total mass [kg]
+    double g = 9.81;   ///< [m/s^2]
+  };
+  static Side side_of(const BipedModel& model);
+
+  const ClosedLoop& reference_;
+  bool covered_;
+  Side plant_, hat_;
+  double L_;              ///< step length of the plant [m]
+  Vec3 Lambda_, Lambda2_; ///< Lambda and Lambda^2 of (14)-(15)
+  Vec3 alpha_, sigma_;    ///< (17)/(18)
+  Vec5 eta_;              ///< torque-space bound [N m]
+  Switching switching_;
+  TorqueDistribution distribution_;
+  double min_load_share_;
+};
+
+} // namespace bipedmc

@@ -1,0 +1,286 @@
+// The fused right-hand side (sim/fused_closed_loop.hpp) against the reference ClosedLoop::rhs:
+// the same derivative to 1e-10 relative on random states for every torque distribution, both
+// switching laws and both perturbation modes; a whole simulate with integrator.rhs = "fused"
+// gives the reference's metrics and status; every failure keeps the reference's status and
+// message.
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "campaign/sample_metrics.hpp"
+#include "control/lyapunov_design.hpp"
+#include "io/study_file.hpp"
+#include "sim/fused_closed_loop.hpp"
+#include "sim/simulate.hpp"
+
+namespace bipedmc {
+namespace {
+
+StudyConfig study(const std::string& name) {
+  return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml");
+}
+
+std::string scientific(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2e", v);
+  return buf;
+}
+
+/// max_i |a_i - b_i| over a block of three, divided by max_i |b_i| (exact zero: absolute).
+double block_error(const State& a, const State& b, int offset) {
+  double diff = 0.0, scale = 0.0;
+  for (int i = offset; i < offset + kNumCoords; ++i) {
+    diff = std::max(diff, std::abs(a[static_cast<size_t>(i)] - b[static_cast<size_t>(i)]));
+    scale = std::max(scale, std::abs(b[static_cast<size_t>(i)]));
+  }
+  return scale > 0.0 ? diff / scale : diff;
+}
+
+/// Signed relative errors uniform in the paper's box (m, I: 0.4; l, d: 0.1), both signs.
+RelativeErrors random_errors(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  RelativeErrors E;
+  for (int i = 0; i < kNumLinks; ++i) {
+    E.m[i] = 0.4 * u(rng);
+    E.I[i] = 0.4 * u(rng);
+    E.l[i] = 0.1 * u(rng);
+    E.d[i] = 0.1 * u(rng);
+  }
+  return E;
+}
+
+struct Counts {
+  int fused = 0;      ///< states the fast path evaluated
+  int refused = 0;    ///< states it left to the reference, which then threw
+  double worst = 0.0; ///< largest block error seen
+};
+
+/// `states` random states near the reference of one random setup; every state the fast path
+/// takes agrees with the reference to 1e-10 per block; every state it refuses the reference
+/// reports as a failure.
+void check_random_states(const StudyConfig& base, TorqueDistribution distribution, Switching switching,
+                         UncertaintyMode mode, std::mt19937_64& rng, int states, Counts& counts) {
+  StudyConfig st = base;
+  st.controller.distribution = distribution;
+  st.controller.switching = switching;
+  std::optional<SimulationSetup> setup;
+  for (int attempt = 0; attempt < 20 && !setup; ++attempt) {
+    try {
+      setup.emplace(make_setup(st, mode, random_errors(rng)));
+    } catch (const DesignError&) { // nu >= 1 for this estimate: draw again
+    }
+  }
+  ASSERT_TRUE(setup) << "no feasible design in 20 draws";
+  const SlidingModeController controller(setup->estimate, setup->controller);
+  const ClosedLoop loop(setup->plant, controller, setup->reference, &setup->implementation);
+  const FusedClosedLoop fused(loop);
+  ASSERT_TRUE(FusedClosedLoop::covers(loop));
+  LoopWorkspace ws;
+  std::uniform_real_distribution<double> u(-1.0, 1.0), time(0.0, setup->reference.duration());
+  std::uniform_real_distribution<double> log_scale(-5.0, 0.0);
+  for (int n = 0; n < states; ++n) {
+    const double t = time(rng);
+    const ReferencePoint ref = setup->reference.at(t);
+    // Deviations from 1e-5 to 1 times (2 cm, 2 cm, 0.05 rad), (0.2 m/s, 0.2 m/s, 0.5 rad/s),
+    // (1e-3 m s, 1e-3 m s, 3e-3 rad s): inside the boundary layer (tanh linear) and far out.
+    const double scale = std::pow(10.0, log_scale(rng));
+    const Vec3 dp(0.02, 0.02, 0.05), dv(0.2, 0.2, 0.5), di(1e-3, 1e-3, 3e-3);
+    State x{};
+    for (int i = 0; i < kNumCoords; ++i) {
+      x[static_cast<size_t>(kStateP + i)] = ref.p[i] + scale * dp[i] * u(rng);
+      x[static_cast<size_t>(kStatePdot + i)] = ref.p_dot[i] + scale * dv[i] * u(rng);
+      x[static_cast<size_t>(kStateEint + i)] = scale * di[i] * u(rng);
+    }
+    State want{}, got{};
+    bool reference_failed = false;
+    try {
+      loop.rhs(x, want, t, ws);
+    } catch (const SimulationFailure&) {
+      reference_failed = true;
+    }
+    if (!fused.fused_rhs(x, got, t)) {
+      EXPECT_TRUE(reference_failed) << "the fast path refused a state the reference evaluates, t = " << t;
+      ++counts.refused;
+      continue;
+    }
+    ASSERT_FALSE(reference_failed) << "the fast path evaluated a state the reference rejects, t = " << t;
+    ++counts.fused;
+    for (int block : {kStateP, kStatePdot, kStateEint}) {
+      const double err = block_error(got, want, block);
+      counts.worst = std::max(counts.worst, err);
+      EXPECT_LE(err, 1e-10) << to_string(distribution) << " " << to_string(switching) << " "
+                            << to_string(mode) << " block " << block << " t = " << t << " scale " << scale;
+    }
+    // rhs() is fused_rhs() where the fast path applies: the same numbers, bit for bit.
+    State via_rhs{};
+    fused.rhs(x, via_rhs, t, ws);
+    EXPECT_EQ(via_rhs, got);
+  }
+}
+
+TEST(FusedClosedLoop, EqualsReferenceOnRandomStatesForEveryDistributionAndSwitching) {
+  const StudyConfig base = study("paper");
+  std::mt19937_64 rng(20261215);
+  for (const auto& [name, distribution] : kTorqueDistributionChoices) {
+    for (Switching switching : {Switching::kTanh, Switching::kSign}) {
+      for (UncertaintyMode mode : {UncertaintyMode::kModelError, UncertaintyMode::kPlantVariation}) {
+        Counts counts;
+        for (int sample = 0; sample < 4; ++sample)
+          check_random_states(base, distribution, switching, mode, rng, 250, counts);
+        // The test is not empty: nearly every state takes the fast path.
+        EXPECT_GT(counts.fused, 950) << name;
+        RecordProperty(std::string(name) + "_" + to_string(switching) + "_" + to_string(mode) + "_worst",
+                       scientific(counts.worst));
+      }
+    }
+  }
+}
+
+/// The metrics of a sample with rhs = reference and rhs = fused: same status, every metric
+/// (steps, rhs evaluations and wall time aside) to 1e-8 relative.
+void expect_same_metrics(StudyConfig st) {
+  st.integrator.rhs = "reference";
+  const SimulationResult a = simulate(st);
+  st.integrator.rhs = "fused";
+  const SimulationResult b = simulate(st);
+  EXPECT_EQ(a.status, b.status) << a.message << " | " << b.message;
+  EXPECT_EQ(a.message, b.message);
+  ASSERT_EQ(a.t.size(), b.t.size());
+  SampleMetrics ma, mb;
+  compute_metrics(a, ma);
+  compute_metrics(b, mb);
+  EXPECT_EQ(ma.status, mb.status);
+  int compared = 0;
+  double worst = 0.0; // largest relative difference of a metric above 1e-6 in size
+  std::string worst_name;
+  for (int m = 0; m < kNumMetrics; ++m) {
+    if (m == kSteps || m == kRhsEvaluations || m == kWallTime) continue;
+    for (int c = 0; c < kMetrics[static_cast<size_t>(m)].cols; ++c) {
+      const double x = ma.at(static_cast<Metric>(m), c), y = mb.at(static_cast<Metric>(m), c);
+      if (std::isnan(x) || std::isnan(y)) {
+        EXPECT_EQ(std::isnan(x), std::isnan(y)) << kMetrics[static_cast<size_t>(m)].name << "[" << c << "]";
+        continue;
+      }
+      // 1e-8 relative, with a floor for metrics at rounding level (the nominal tracking error).
+      // alpha_margin = alpha / alpha_required is compared through its reciprocal: with an exact
+      // model (nominal) alpha_required is rounding noise and the margin 1e14 or so.
+      double xa = x, ya = y;
+      if (m == kAlphaMargin) {
+        xa = 1.0 / x;
+        ya = 1.0 / y;
+      }
+      EXPECT_NEAR(xa, ya, 1e-8 * std::abs(xa) + 1e-13)
+          << kMetrics[static_cast<size_t>(m)].name << "[" << c << "]";
+      if (std::abs(xa) > 1e-6 && std::abs(xa - ya) / std::abs(xa) > worst) {
+        worst = std::abs(xa - ya) / std::abs(xa);
+        worst_name = std::string(kMetrics[static_cast<size_t>(m)].name) + "[" + std::to_string(c) + "]";
+      }
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 20);
+  ::testing::Test::RecordProperty(st.name + "_" + to_string(st.perturbation.mode) + "_worst_metric",
+                                  scientific(worst) + " " + worst_name);
+}
+
+TEST(FusedClosedLoop, WholeSimulationGivesTheReferenceMetrics) {
+  for (const char* name : {"nominal", "paper", "paper_friction_optimal", "paper_min_actuator_torque"}) {
+    SCOPED_TRACE(name);
+    expect_same_metrics(study(name));
+  }
+  StudyConfig variation = study("paper");
+  variation.perturbation.mode = UncertaintyMode::kPlantVariation;
+  SCOPED_TRACE("paper, plant_variation");
+  expect_same_metrics(variation);
+}
+
+TEST(FusedClosedLoop, UnreachableStateFallsBackToTheReferenceStatus) {
+  const StudyConfig st = study("paper");
+  const SimulationSetup setup = make_setup(st, st.perturbation.mode, st.perturbation.errors);
+  const SlidingModeController controller(setup.estimate, setup.controller);
+  const ClosedLoop loop(setup.plant, controller, setup.reference);
+  const FusedClosedLoop fused(loop);
+  LoopWorkspace ws;
+  State x{}, dxdt{};
+  x[kStateP + kHipX] = 0.31;
+  x[kStateP + kHipY] = 0.70; // above l1 + l2 = 0.634 m
+  EXPECT_FALSE(fused.fused_rhs(x, dxdt, 0.0));
+  try {
+    fused.rhs(x, dxdt, 0.0, ws);
+    ADD_FAILURE() << "no failure";
+  } catch (const SimulationFailure& f) {
+    EXPECT_EQ(f.status(), SimStatus::kUnreachable) << f.what();
+  }
+  x[kStateP + kHipY] = 0.42;
+  x[kStatePdot + kHipX] = std::nan("");
+  try {
+    fused.rhs(x, dxdt, 0.0, ws);
+    ADD_FAILURE() << "no failure";
+  } catch (const SimulationFailure& f) {
+    EXPECT_EQ(f.status(), SimStatus::kNumerical) << f.what();
+    EXPECT_NE(std::string(f.what()).find("x_h_dot"), std::string::npos) << f.what();
+  }
+}
+
+TEST(FusedClosedLoop, UnreachableReferenceGivesTheReferenceStatusAndMessage) {
+  StudyConfig st = study("nominal");
+  st.reference.y_h.end = 0.70; // as ClosedLoop.UnreachableReferenceIsReportedNotNaN
+  st.controller.alpha_from_epsilon = false;
+  const SimulationSetup setup{make_model(st.robot), make_model(st.robot),       st.controller,
+                              Vec3::Zero(),         DspReference(st.reference), ImplementationConfig{}};
+  IntegratorConfig reference = st.integrator, fused = st.integrator;
+  fused.rhs = "fused";
+  const SimulationResult a = simulate(setup, st.initial, reference);
+  const SimulationResult b = simulate(setup, st.initial, fused);
+  EXPECT_EQ(a.status, SimStatus::kUnreachable);
+  EXPECT_EQ(b.status, a.status);
+  EXPECT_EQ(b.message, a.message);
+  EXPECT_EQ(b.t.size(), a.t.size());
+}
+
+TEST(FusedClosedLoop, StraightKneeGivesTheReferenceStatusAndMessage) {
+  StudyConfig st = study("nominal");
+  st.perturbation.mode = UncertaintyMode::kPlantVariation;
+  st.perturbation.errors.l.setConstant(-0.1); // as ClosedLoop.ShortPlantLegs...Singular
+  st.integrator.rhs = "reference";
+  const SimulationResult a = simulate(st);
+  st.integrator.rhs = "fused";
+  const SimulationResult b = simulate(st);
+  EXPECT_EQ(a.status, SimStatus::kSingular);
+  EXPECT_EQ(b.status, a.status);
+  EXPECT_EQ(b.message, a.message);
+  EXPECT_EQ(b.t.size(), a.t.size());
+}
+
+TEST(FusedClosedLoop, ImplementationEffectsOnTheRhsUseTheReference) {
+  const StudyConfig st = study("paper");
+  SimulationSetup setup = make_setup(st, st.perturbation.mode, st.perturbation.errors);
+  setup.implementation.torque_limit.setConstant(30.0);
+  const SlidingModeController controller(setup.estimate, setup.controller);
+  const ClosedLoop loop(setup.plant, controller, setup.reference, &setup.implementation);
+  EXPECT_FALSE(FusedClosedLoop::covers(loop));
+  const FusedClosedLoop fused(loop);
+  const ReferencePoint r = setup.reference.at(0.03);
+  State x{};
+  for (int i = 0; i < kNumCoords; ++i) {
+    x[static_cast<size_t>(kStateP + i)] = r.p[i] + 1e-3;
+    x[static_cast<size_t>(kStatePdot + i)] = r.p_dot[i];
+  }
+  LoopWorkspace ws;
+  State a{}, b{};
+  EXPECT_FALSE(fused.fused_rhs(x, b, 0.03));
+  loop.rhs(x, a, 0.03, ws);
+  fused.rhs(x, b, 0.03, ws);
+  EXPECT_EQ(a, b);
+  // ground_mu acts on the output rows only: the fast path still applies.
+  setup.implementation.torque_limit.setZero();
+  setup.implementation.ground_mu = 0.5;
+  EXPECT_TRUE(FusedClosedLoop::covers(loop));
+}
+
+} // namespace
+} // namespace bipedmc
