@@ -33,8 +33,8 @@ template <int N> struct Cholesky {
     }
     return true;
   }
-  /// x = A^-1 b: forward substitution with L, back substitution with L^T.
-  Eigen::Matrix<double, N, 1> solve(const Eigen::Matrix<double, N, 1>& b) const {
+  /// L^-1 b (forward substitution): with b-bar = L^-1 b, b^T A^-1 c = b-bar^T c-bar.
+  Eigen::Matrix<double, N, 1> forward(const Eigen::Matrix<double, N, 1>& b) const {
     Eigen::Matrix<double, N, 1> y;
     for (int i = 0; i < N; ++i) {
       double v = b[i];
@@ -42,6 +42,21 @@ template <int N> struct Cholesky {
         v -= L[i][k] * y[k];
       y[i] = v * inv_diag[i];
     }
+    return y;
+  }
+  /// L^-T y (back substitution).
+  Eigen::Matrix<double, N, 1> backward(Eigen::Matrix<double, N, 1> y) const {
+    for (int i = N - 1; i >= 0; --i) {
+      double v = y[i];
+      for (int k = i + 1; k < N; ++k)
+        v -= L[k][i] * y[k];
+      y[i] = v * inv_diag[i];
+    }
+    return y;
+  }
+  /// x = A^-1 b: forward substitution with L, back substitution with L^T.
+  Eigen::Matrix<double, N, 1> solve(const Eigen::Matrix<double, N, 1>& b) const {
+    Eigen::Matrix<double, N, 1> y = forward(b);
     for (int i = N - 1; i >= 0; --i) {
       double v = y[i];
       for (int k = i + 1; k < N; ++k)
@@ -230,28 +245,31 @@ bool FusedClosedLoop::fused_rhs(const State& x, State& dxdt, double t) const {
   const Vec5 hh = bias(m);
   Vec5 jx, jy;
   jacobian_rows(m, jx, jy);
-  // Y = D_hat^-1 J_hat^T and Z = D_hat^-1 R_hat^T (R_hat^T's trunk column is e_3).
-  const Vec5 Yx = Dh.solve(jx), Yy = Dh.solve(jy);
+  // With D_hat = L L^T, the forward substitutions Ybar = L^-1 J_hat^T (5x2) and
+  // Zbar = L^-1 R_hat^T (5x3; R_hat^T's trunk column is e_3) give every product of (11)
+  // without the back substitutions: S_c2 = J D^-1 J^T = Ybar^T Ybar, S_c1 = R D^-1 J^T =
+  // Zbar^T Ybar.  Then C_hat = R D^-1 - S_c1 S_c2^-1 J D^-1 of (13) is
+  //   C_hat^T = L^-T (Zbar - Ybar K^T),  K = S_c1 S_c2^-1 (3x2),
+  // three back substitutions.
   Vec5 rx = Vec5::Zero(), ry = Vec5::Zero(), e3 = Vec5::Zero();
   rx[0] = m.l[0] * tr.c[0];
   rx[1] = m.l[1] * tr.c[1];
   ry[0] = -m.l[0] * tr.s[0];
   ry[1] = -m.l[1] * tr.s[1];
   e3[2] = 1.0;
-  const Vec5 Zx = Dh.solve(rx), Zy = Dh.solve(ry), Zt = Dh.solve(e3);
-  // S_c2 = J D^-1 J^T (2x2 SPD) and S_c1 = R D^-1 J^T (3x2) of (11).
-  const Sym2 Sc2(jx.dot(Yx), jx.dot(Yy), jy.dot(Yy));
+  const Vec5 Yx = Dh.forward(jx), Yy = Dh.forward(jy);
+  const Vec5 Zx = Dh.forward(rx), Zy = Dh.forward(ry), Zt = Dh.forward(e3);
+  const Sym2 Sc2(Yx.dot(Yx), Yx.dot(Yy), Yy.dot(Yy));
   Eigen::Matrix<double, 3, 2> Sc1;
-  Sc1 << rx.dot(Yx), rx.dot(Yy), ry.dot(Yx), ry.dot(Yy), Yx[2], Yy[2];
-  // K = S_c1 S_c2^-1 (3x2), row by row (S_c2 symmetric).
+  Sc1 << Zx.dot(Yx), Zx.dot(Yy), Zy.dot(Yx), Zy.dot(Yy), Zt.dot(Yx), Zt.dot(Yy);
+  // K = S_c1 S_c2^-1, row by row (S_c2 symmetric).
   Eigen::Matrix<double, 3, 2> K;
   for (int i = 0; i < kNumCoords; ++i)
     K.row(i) = Sc2.solve(Sc1.row(i).transpose()).transpose();
-  // C_hat = S_b1 - S_c1 S_c2^-1 S_b2 = R D^-1 - K J D^-1 of (13): rows Z^T - K Y^T.
   Mat35 C;
-  C.row(0) = Zx.transpose() - K(0, 0) * Yx.transpose() - K(0, 1) * Yy.transpose();
-  C.row(1) = Zy.transpose() - K(1, 0) * Yx.transpose() - K(1, 1) * Yy.transpose();
-  C.row(2) = Zt.transpose() - K(2, 0) * Yx.transpose() - K(2, 1) * Yy.transpose();
+  C.row(0) = Dh.backward(Zx - K(0, 0) * Yx - K(0, 1) * Yy).transpose();
+  C.row(1) = Dh.backward(Zy - K(1, 0) * Yx - K(1, 1) * Yy).transpose();
+  C.row(2) = Dh.backward(Zt - K(2, 0) * Yx - K(2, 1) * Yy).transpose();
   // B_hat p_dot = Rdot_hat W_hat^-1 [p_dot; 0] - K Jdot_hat W_hat^-1 [p_dot; 0], the dotted
   // Jacobians (5), (7) at the measured theta_dot, W_hat^-1 of the estimate's lengths.
   const Vec5 wh = joint_velocity_of(m.l, tr, p_dot);
@@ -309,10 +327,13 @@ bool FusedClosedLoop::fused_rhs(const State& x, State& dxdt, double t) const {
       a_com[1] += scale * m.gc[i] * (-tr.s[i] * th_dd[i] - tr.c[i] * w2[i]);
     }
     const Vec2 F = m.mass * (a_com + Vec2(0.0, m.g));
+    // G = S_c2^-1 J D^-1 (its rows: back substitutions of Ybar's columns), and
+    // J D^-1 H = Ybar^T (L^-1 H).
+    const Vec5 Gx = Dh.backward(Yx), Gy = Dh.backward(Yy), hbar = Dh.forward(hh);
     FrontForceMap front;
     for (int i = 0; i < kNumLinks; ++i)
-      front.G.col(i) = Sc2.solve(Vec2(Yx[i], Yy[i]));
-    front.lambda_0 = -Sc2.solve(Jdot_wh - Vec2(Yx.dot(hh), Yy.dot(hh)));
+      front.G.col(i) = Sc2.solve(Vec2(Gx[i], Gy[i]));
+    front.lambda_0 = -Sc2.solve(Jdot_wh - Vec2(Yx.dot(hbar), Yy.dot(hbar)));
     T = distribute_torque(distribution_, min_load_share_, C, hh, Bp, p_cmd, F, front);
   }
   if (!T.allFinite()) return false;
@@ -326,15 +347,17 @@ bool FusedClosedLoop::fused_rhs(const State& x, State& dxdt, double t) const {
   const Vec5 h = bias(pl);
   Vec5 Jx, Jy;
   jacobian_rows(pl, Jx, Jy);
-  const Vec5 Px = D.solve(Jx), Py = D.solve(Jy), z = D.solve(T - h);
-  const Sym2 S(Jx.dot(Px), Jx.dot(Py), Jy.dot(Py));
+  // With D = L L^T and the forward substitutions Pbar = L^-1 J^T, zbar = L^-1 (T - H):
+  // S_c2 = Pbar^T Pbar, J z = Pbar^T zbar, and theta_ddot = L^-T (zbar + Pbar lambda).
+  const Vec5 Px = D.forward(Jx), Py = D.forward(Jy), zb = D.forward(T - h);
+  const Sym2 S(Px.dot(Px), Px.dot(Py), Py.dot(Py));
   double jdx = 0.0, jdy = 0.0; // Jdot theta_dot of (7)
   for (int i = 0; i < kNumLinks; ++i) {
     jdx -= pl.al[i] * tr.s[i] * w2[i];
     jdy -= pl.al[i] * tr.c[i] * w2[i];
   }
-  const Vec2 lambda = -S.solve(Vec2(jdx + Jx.dot(z), jdy + Jy.dot(z)));
-  const Vec5 th_dd = z + lambda[0] * Px + lambda[1] * Py;
+  const Vec2 lambda = -S.solve(Vec2(jdx + Px.dot(zb), jdy + Py.dot(zb)));
+  const Vec5 th_dd = D.backward(zb + lambda[0] * Px + lambda[1] * Py);
   Vec3 p_ddot;
   p_ddot[0] = l[0] * tr.c[0] * th_dd[0] + l[1] * tr.c[1] * th_dd[1] -
               (l[0] * tr.s[0] * w2[0] + l[1] * tr.s[1] * w2[1]);
