@@ -4,7 +4,9 @@
 // project's Radau IIA-5, all on the same ClosedLoop::rhs and output grid (101 rows).
 //
 //   bipedmc_sundials_compare [STUDY] [--reps N]
-//   bipedmc_sundials_compare [STUDY] --campaign N   (every metric on campaign samples 0..N-1)
+//   bipedmc_sundials_compare [STUDY] --campaign N [--rhs fused]
+//       (every metric on campaign samples 0..N-1; --rhs: the candidates' integrator.rhs, the
+//       dopri5 1e-12 reference always runs the reference right-hand side)
 //
 // For every method and tolerance (abs = rel = tol) it prints steps, right-hand sides (the
 // Jacobian's difference quotients included), the median wall time of N repetitions relative to
@@ -213,8 +215,8 @@ std::pair<double, std::string> worst_metric_error(const SampleMetrics& m, const 
 }
 
 /// Samples 0..n-1 of the study's campaign: dopri5 1e-12 against each candidate.
-int campaign_check(const StudyConfig& study, long n,
-                   const std::vector<std::pair<std::string, double>>& cands) {
+int campaign_check(const StudyConfig& study, long n, const std::vector<std::pair<std::string, double>>& cands,
+                   const std::string& rhs) {
   const Sampler sampler(study.campaign.design, study.uncertainty, std::max(n, study.campaign.samples),
                         study.campaign.seed);
   const auto with = [&](const std::string& stepper, double tol) {
@@ -223,7 +225,7 @@ int campaign_check(const StudyConfig& study, long n,
     s.integrator.abs_tol = s.integrator.rel_tol = tol;
     return s;
   };
-  const StudyConfig refc = with("dopri5", 1e-12);
+  const StudyConfig refc = with("dopri5", 1e-12); // reference right-hand side
   std::vector<SampleMetrics> ref(static_cast<size_t>(n));
 #pragma omp parallel for schedule(dynamic, 1)
   for (long i = 0; i < n; ++i) {
@@ -233,11 +235,13 @@ int campaign_check(const StudyConfig& study, long n,
   std::printf(
       "\ncampaign samples 0..%ld of %s (dopri5 1e-12 reference; metric error |a - b| / (|b| + 1e-8))\n\n",
       n - 1, study.source_path.c_str());
+  std::printf("candidates with integrator.rhs = %s\n\n", rhs.c_str());
   std::printf("| stepper | tol | status differs | worst metric error | metric (sample) | median | steps "
               "(mean) | rhs (mean) |\n");
   std::printf("|---|---:|---:|---:|---|---:|---:|---:|\n");
   for (const auto& [stepper, tol] : cands) {
-    const StudyConfig c = with(stepper, tol);
+    StudyConfig c = with(stepper, tol);
+    c.integrator.rhs = rhs;
     std::vector<SampleMetrics> m(static_cast<size_t>(n));
 #pragma omp parallel for schedule(dynamic, 1)
     for (long i = 0; i < n; ++i) {
@@ -284,10 +288,13 @@ int main(int argc, char** argv) {
   std::string path = std::string(BIPEDMC_SOURCE_DIR) + "/studies/paper.toml";
   int reps = 21;
   long campaign = 0;
+  std::string rhs = "reference";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--reps" && i + 1 < argc) {
       reps = std::max(1, std::stoi(argv[++i]));
+    } else if (a == "--rhs" && i + 1 < argc) {
+      rhs = argv[++i];
     } else if (a == "--campaign" && i + 1 < argc) {
       campaign = std::max(1L, std::stol(argv[++i]));
     } else {
@@ -297,7 +304,7 @@ int main(int argc, char** argv) {
   const StudyConfig study = load_study(path);
   if (campaign > 0) {
     return campaign_check(study, campaign,
-                          {{"dopri5", 1e-7}, {"radau5", 1e-9}, {"radau5", 1e-10}, {"radau5", 1e-11}});
+                          {{"dopri5", 1e-7}, {"radau5", 1e-9}, {"radau5", 1e-10}, {"radau5", 1e-11}}, rhs);
   }
   const LoopProblem p(study);
   const Run ref = run_odeint(p, ode::Stepper::kDopri5, 1e-12);
