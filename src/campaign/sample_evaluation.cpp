@@ -15,9 +15,11 @@ Scenario scenario_for_sample(const Scenario& scenario, const UncertaintyConfig& 
 }
 
 SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConfig& box,
-                                 const std::array<double, kNumSampled>& v, const std::atomic<int>* cancel) {
+                                 const std::array<double, kNumSampled>& v, const std::atomic<int>* cancel,
+                                 const SensingStream& stream) {
   try {
-    const SimulationSetup setup = make_setup(scenario, box.mode, relative_errors_of(v));
+    SimulationSetup setup = make_setup(scenario, box.mode, relative_errors_of(v));
+    setup.sensing_stream = stream;
     return simulate(setup, initial_error_of(v), scenario.integrator, cancel);
   } catch (const DesignError& e) {
     SimulationResult r;
@@ -30,8 +32,8 @@ SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConf
 
 SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,
                               const std::array<double, kNumSampled>& v, std::string& message,
-                              const std::atomic<int>* cancel) {
-  const SimulationResult r = simulate_sample(scenario, box, v, cancel);
+                              const std::atomic<int>* cancel, const SensingStream& stream) {
+  const SimulationResult r = simulate_sample(scenario, box, v, cancel, stream);
   SampleMetrics m;
   compute_metrics(r, m);
   message = r.message;

@@ -1,6 +1,7 @@
 // bipedmc simulate STUDY [--out FILE]: one closed-loop DSP simulation written to HDF5.
 // bipedmc simulate --from CAMPAIGN.h5 (--sample i | --worst NAME) [--out FILE]: the replay of a
 // campaign sample or of a stored worst point, with the study, seed and N of the file itself.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -156,7 +157,10 @@ int run_replay(const SimulateOptions& opt) {
     what = "worst " + opt.worst;
   }
   CampaignStudy study = d.study;
-  SimulationResult result = simulate_sample(study, v);
+  // The sensing noise of campaign sample i (a worst point is no sample: index 0).
+  SimulationResult result =
+      simulate_sample(study, study.uncertainty, v, nullptr,
+                      SensingStream{d.id.seed, static_cast<std::uint64_t>(std::max(opt.sample, 0L))});
   const Scenario replayed = scenario_for_sample(study, study.uncertainty, v);
   study.perturbation = replayed.perturbation; // the replay file records the sample's plant
   study.initial = replayed.initial;
@@ -231,12 +235,13 @@ int run_simulate(const SimulateOptions& opt) {
       const Sampler sampler(study.campaign.design, study.uncertainty, n,
                             opt.seed_given ? opt.seed : study.campaign.seed);
       const auto v = sampler.sample(opt.sample);
-      result = simulate_sample(study, v);
+      result = simulate_sample(study, study.uncertainty, v, nullptr,
+                               SensingStream{sampler.seed(), static_cast<std::uint64_t>(opt.sample)});
       const Scenario replayed = scenario_for_sample(study, study.uncertainty, v);
       study.perturbation = replayed.perturbation; // the replay file records the sample's plant
       study.initial = replayed.initial;
     } else {
-      result = simulate(study);
+      result = simulate(study, SensingStream{opt.seed_given ? opt.seed : study.campaign.seed, 0});
     }
   } catch (const DesignError&) {
     return report_error(opt.study + ": controller design: ");

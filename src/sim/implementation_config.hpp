@@ -5,10 +5,23 @@
 // The maths is in src/sim/implementation.md.
 #pragma once
 
+#include <string>
+
 #include "config/describe.hpp"
 #include "model/types.hpp"
 
 namespace bipedmc {
+
+/// How the controller obtains the link velocities under sensing (src/sim/implementation.md).
+enum class SensedVelocity {
+  kMeasured,   ///< true theta_dot plus noise_theta_dot (a velocity sensor)
+  kDifference, ///< backward difference of the measured angles between control instants
+};
+inline constexpr Choices<SensedVelocity, 2> kSensedVelocityChoices = {
+    {{"measured", SensedVelocity::kMeasured}, {"difference", SensedVelocity::kDifference}}};
+inline const char* to_string(SensedVelocity v) {
+  return choice_name(kSensedVelocityChoices, v);
+}
 
 /// [implementation] of a study file.
 struct ImplementationConfig {
@@ -35,6 +48,18 @@ struct ImplementationConfig {
   Vec6 joint_coulomb = Vec6::Zero();
   /// Joint speed over which the Coulomb friction is smoothed (tanh) [rad/s].
   double coulomb_width = 0.01;
+  /// Sensing (needs control_rate > 0), per absolute link angle theta_1..theta_5: encoder
+  /// counts per revolution, theta read as round((theta + n) / q) q, q = 2 pi / counts;
+  /// 0 = exact [counts/rev].
+  Vec5 encoder_counts = Vec5::Zero();
+  /// Standard deviation of the additive angle noise n per link, before the encoder [rad].
+  Vec5 noise_theta = Vec5::Zero();
+  /// Standard deviation of the additive velocity noise per link (velocity = measured) [rad/s].
+  Vec5 noise_theta_dot = Vec5::Zero();
+  /// Where the controller's theta_dot comes from.
+  SensedVelocity velocity = SensedVelocity::kMeasured;
+  /// First-order filter of the differenced velocity, time constant [s]; 0 = none.
+  double velocity_filter = 0.0;
 
   bool sampled() const { return control_rate > 0.0; }
   double period() const { return 1.0 / control_rate; }
@@ -43,11 +68,46 @@ struct ImplementationConfig {
   bool joint_friction() const {
     return (joint_viscous.array() != 0.0).any() || (joint_coulomb.array() != 0.0).any();
   }
+  /// True when the controller sees a measured state other than the true one (under sampling).
+  bool sensing() const {
+    return (encoder_counts.array() > 0.0).any() || (noise_theta.array() > 0.0).any() ||
+           (noise_theta_dot.array() > 0.0).any() || velocity == SensedVelocity::kDifference;
+  }
   /// True when every effect is off: the run is the ideal continuous-time loop, bit for bit.
   bool ideal() const {
     return !sampled() && !limited() && !actuator_dynamics() && ground_mu == 0.0 && !joint_friction();
   }
 };
+
+/// The sensing keys given where they have no meaning (key relative to [implementation]), or
+/// an empty message: every sensing key needs control_rate > 0, noise_theta_dot needs
+/// velocity = "measured", velocity_filter needs velocity = "difference".
+inline Problem sensing_problem(const ImplementationConfig& c) {
+  const auto vec = [](const Vec5& v) {
+    std::string s = "[";
+    for (int i = 0; i < 5; ++i)
+      s += (i ? ", " : "") + format_number(v[i]);
+    return s + "]";
+  };
+  if (!c.sampled()) {
+    const std::string why = "needs sampled-data control (implementation.control_rate > 0), got ";
+    if ((c.encoder_counts.array() != 0.0).any()) return {"encoder_counts", why + vec(c.encoder_counts)};
+    if ((c.noise_theta.array() != 0.0).any()) return {"noise_theta", why + vec(c.noise_theta)};
+    if ((c.noise_theta_dot.array() != 0.0).any()) return {"noise_theta_dot", why + vec(c.noise_theta_dot)};
+    if (c.velocity != SensedVelocity::kMeasured)
+      return {"velocity", why + "\"" + to_string(c.velocity) + "\""};
+    if (c.velocity_filter != 0.0) return {"velocity_filter", why + format_number(c.velocity_filter)};
+  }
+  if (c.velocity == SensedVelocity::kDifference && (c.noise_theta_dot.array() != 0.0).any())
+    return {"noise_theta_dot",
+            "applies to velocity = \"measured\" only (the differenced velocity carries the "
+            "angle noise), got " +
+                vec(c.noise_theta_dot)};
+  if (c.velocity == SensedVelocity::kMeasured && c.velocity_filter != 0.0)
+    return {"velocity_filter",
+            "applies to velocity = \"difference\" only, got " + format_number(c.velocity_filter)};
+  return {};
+}
 
 /// [implementation] of a study file.
 template <class Archive> void describe(Archive& a, ImplementationConfig& c) {
@@ -77,6 +137,30 @@ template <class Archive> void describe(Archive& a, ImplementationConfig& c) {
            range::closed(0.0, 1e4)});
   a.field("coulomb_width", c.coulomb_width,
           {"rad/s", "joint speed of the tanh smoothing of the Coulomb friction", range::closed(1e-9, 1e3)});
+  a.field("encoder_counts", c.encoder_counts,
+          {"counts/rev",
+           "encoder resolution per absolute link angle theta_1..theta_5, read to the nearest count (needs "
+           "control_rate > 0); 0 = exact",
+           range::closed(0.0, 1e12)});
+  a.field(
+      "noise_theta", c.noise_theta,
+      {"rad",
+       "sd of the additive noise on each measured link angle, before the encoder (needs control_rate > 0)",
+       range::closed(0.0, 1.0)});
+  a.field("noise_theta_dot", c.noise_theta_dot,
+          {"rad/s", "sd of the additive noise on each measured link velocity (velocity = \"measured\")",
+           range::closed(0.0, 100.0)});
+  a.choice("velocity", c.velocity, kSensedVelocityChoices,
+           {"",
+            "controller's theta_dot: measured (true + noise_theta_dot) or difference (backward difference of "
+            "the measured angles between control instants); difference needs control_rate > 0"});
+  a.field("velocity_filter", c.velocity_filter,
+          {"s",
+           "time constant of the first-order filter of the differenced velocity (velocity = \"difference\"); "
+           "0 = none",
+           range::closed(0.0, 1.0)});
+  a.check("sensing keys need control_rate > 0 and apply to their velocity mode",
+          [&c]() -> Problem { return sensing_problem(c); });
 }
 
 } // namespace bipedmc

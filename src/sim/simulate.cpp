@@ -8,6 +8,7 @@
 
 #include "control/lyapunov_design.hpp"
 #include "model/actuation.hpp"
+#include "model/kinematics.hpp"
 #include "sim/biped_recorder.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/integrate_on_grid.hpp"
@@ -37,7 +38,8 @@ SimulationSetup make_setup(const Scenario& study, UncertaintyMode mode, const Re
                         study.controller,
                         Vec3::Zero(),
                         DspReference(study.reference),
-                        study.implementation};
+                        study.implementation,
+                        SensingStream{}};
   // The estimated model must reach the reference only where alpha is designed from it, (21).
   const bool design = study.controller.alpha_from_epsilon;
   setup.nu = max_nu_along_reference(setup.estimate, study.controller, setup.reference, 101,
@@ -74,6 +76,32 @@ ode::StepperSettings stepper_settings(const IntegratorConfig& cfg) {
   return {stepper_of(cfg.stepper), cfg.abs_tol, cfg.rel_tol, cfg.dt_fixed, cfg.max_steps, nullptr};
 }
 
+/// The control law at control instant j from what the sensors measure (src/sim/implementation.md,
+/// "Sensing"): the true configuration by inverse kinematics (ws.snap), the sensors' theta_m and
+/// theta_dot_m, from them p_m = task_coordinates(theta_m) and p_dot_m = R(theta_m) theta_dot_m
+/// (the plant's geometry: the controller knows its own links), the discrete integral of
+/// e_m = p_m - p_d updated, and the law (14)-(18) evaluated at the measured state.  A channel
+/// without error keeps the true value bit for bit (p from the state when theta is exact).
+void control_from_measurement(const ClosedLoop& loop, Sensor& sensor, State& x, double t, long j, double h,
+                              LoopWorkspace& ws) {
+  loop.control(x, t, ws); // the true theta, theta_dot (and the checks of the state)
+  LoopSnapshot& s = ws.snap;
+  const Measurement m = sensor.measure(j, s.theta, s.theta_dot);
+  const BipedParams& geometry = loop.plant().params;
+  Vec3 p = s.p, p_dot = s.p_dot;
+  if (!m.theta_exact) p = task_coordinates(geometry, m.theta);
+  if (!m.theta_exact || !m.theta_dot_exact) p_dot = task_jacobian(geometry, m.theta) * m.theta_dot;
+  if (j > 0) {
+    const Vec3 e = p - s.ref.p;
+    for (int i = 0; i < kNumCoords; ++i)
+      x[kStateEint + i] += h * e[i];
+  }
+  const ControllerInput in{m.theta, m.theta_dot, p, p_dot, Eigen::Map<const Vec3>(x.data() + kStateEint),
+                           s.ref};
+  loop.controller().compute(in, ws.controller, s.control);
+  if (!s.control.T.allFinite()) throw_non_finite("controller torque T", t);
+}
+
 /// Sampled-data control (src/sim/implementation.md): the control law at t_j = j h from the
 /// sampled state, its actuator command saturated, held and applied delay h later through the
 /// actuators' lag and rate limit; the integral of e a discrete state,
@@ -81,9 +109,9 @@ ode::StepperSettings stepper_settings(const IntegratorConfig& cfg) {
 /// constant between the instants.  Before the first delayed command arrives the actuators
 /// hold the command computed at t = 0 (the controller ran before the phase began).
 template <class Rhs>
-void simulate_sampled(const ClosedLoop& loop, const ImplementationConfig& impl, const Rhs& rhs,
-                      const State& x0, const ode::StepperSettings& settings, const ode::Grid& grid,
-                      BipedRecorder& recorder, LoopWorkspace& ws, ode::Stats& stats) {
+void simulate_sampled(const ClosedLoop& loop, const ImplementationConfig& impl, const SensingStream& stream,
+                      const Rhs& rhs, const State& x0, const ode::StepperSettings& settings,
+                      const ode::Grid& grid, BipedRecorder& recorder, LoopWorkspace& ws, ode::Stats& stats) {
   const double h = impl.period();
   ActuatorSegment segment;
   segment.lag = impl.actuator_lag;
@@ -92,13 +120,19 @@ void simulate_sampled(const ClosedLoop& loop, const ImplementationConfig& impl, 
   // Commands computed and not yet applied: at most ceil(delay) + 1 <= 11.
   constexpr long kPending = 12;
   std::array<Vec6, kPending> pending{};
+  const bool sensing = impl.sensing();
+  Sensor sensor(impl, stream);
   const auto on_control = [&](State& x, double t, long j) {
-    if (j > 0) {
-      const Vec3 e = Eigen::Map<const Vec3>(x.data() + kStateP) - loop.reference().at(t).p;
-      for (int i = 0; i < kNumCoords; ++i)
-        x[kStateEint + i] += h * e[i];
+    if (sensing) {
+      control_from_measurement(loop, sensor, x, t, j, h, ws);
+    } else {
+      if (j > 0) {
+        const Vec3 e = Eigen::Map<const Vec3>(x.data() + kStateP) - loop.reference().at(t).p;
+        for (int i = 0; i < kNumCoords; ++i)
+          x[kStateEint + i] += h * e[i];
+      }
+      loop.control(x, t, ws);
     }
-    loop.control(x, t, ws);
     const Vec6 command = saturate(actuator_from_generalized(ws.snap.control.T), impl.torque_limit);
     pending[static_cast<std::size_t>(j % kPending)] = command;
     if (j == 0) {
@@ -179,7 +213,7 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
   const auto rhs = [&](const State& xs, State& dxdt, double t) { loop.rhs(xs, dxdt, t, ws); };
   try {
     if (impl.sampled()) {
-      simulate_sampled(loop, impl, rhs, x, settings, grid, recorder, ws, stats);
+      simulate_sampled(loop, impl, setup.sensing_stream, rhs, x, settings, grid, recorder, ws, stats);
     } else {
       ode::integrate_on_grid(rhs, x, settings, grid, recorder, stats);
     }
@@ -213,9 +247,9 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
   return r;
 }
 
-SimulationResult simulate(const Scenario& scenario) {
-  const SimulationSetup setup =
-      make_setup(scenario, scenario.perturbation.mode, scenario.perturbation.errors);
+SimulationResult simulate(const Scenario& scenario, const SensingStream& stream) {
+  SimulationSetup setup = make_setup(scenario, scenario.perturbation.mode, scenario.perturbation.errors);
+  setup.sensing_stream = stream;
   return simulate(setup, scenario.initial, scenario.integrator);
 }
 

@@ -8,6 +8,7 @@
 #include "reference/dsp_reference.hpp"
 #include "sim/implementation_config.hpp"
 #include "sim/scenario.hpp"
+#include "sim/sensor.hpp"
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {
@@ -20,14 +21,16 @@ struct SimulationSetup {
   Vec3 nu = Vec3::Zero();      ///< max nu_i of (20) along the reference (estimated model)
   DspReference reference;
   ImplementationConfig implementation; ///< sampled-data control, actuators, friction (all off: ideal)
+  SensingStream sensing_stream;        ///< key of the sensing noise: (seed, sample index)
 };
 
 /// Applies `errors` to the plant or to the estimate according to `mode`.  Throws
 /// DesignError when alpha must come from (21) and nu_i >= 1, or the reference is unreachable.
 SimulationSetup make_setup(const Scenario& scenario, UncertaintyMode mode, const RelativeErrors& errors);
 
-/// Simulates the scenario's own perturbation and initial state.
-SimulationResult simulate(const Scenario& scenario);
+/// Simulates the scenario's own perturbation and initial state; `stream` keys the sensing
+/// noise (a plain `bipedmc simulate`: the study's campaign.seed, sample 0).
+SimulationResult simulate(const Scenario& scenario, const SensingStream& stream = {});
 
 /// Simulates a given setup from a given initial error; never throws on a numerical
 /// failure: the result's status and message say what happened.  `cancel` (e.g.
