@@ -41,7 +41,8 @@ BlockResult compute_block(const CampaignStudy& study, const Sampler& sampler, lo
       [&](long j) {
         const auto k = static_cast<size_t>(todo[static_cast<size_t>(j)]);
         try {
-          r.rows[k] = evaluate_sample(study, study.uncertainty, sampler.sample(first + static_cast<long>(k)),
+          const long i = first + static_cast<long>(k);
+          r.rows[k] = evaluate_sample(study, study.uncertainty, sampler.sample(i), sampler.factor_values(i),
                                       r.messages[k], &g_stop_signal);
         } catch (const ode::Cancelled&) {
           ++cancelled; // stopped in flight: stays pending, computed again on resume

@@ -16,6 +16,14 @@ std::array<double, kNumSampled> CampaignData::sample(long i) const {
   return v;
 }
 
+FactorValues CampaignData::factor_values(long i) const {
+  FactorValues f = no_factors();
+  const size_t nf = factor_ids.size();
+  for (size_t j = 0; j < nf; ++j)
+    f[static_cast<size_t>(factor_ids[j])] = factors[static_cast<size_t>(i) * nf + j];
+  return f;
+}
+
 SampleMetrics CampaignData::sample_metrics(long i) const {
   SampleMetrics m;
   const std::int64_t s = status[static_cast<size_t>(i)];
@@ -40,6 +48,14 @@ CampaignData load_campaign(const std::string& path) {
   d.status = f.read_all_status();
   d.perturbation = f.read_perturbations(0, d.n);
   d.messages = f.read_messages(0, d.n);
+  for (const std::string& name : f.factor_names()) {
+    int id = -1;
+    for (int k = 0; k < kNumFactors; ++k)
+      if (name == kFactorInfo[static_cast<size_t>(k)].name) id = k;
+    if (id < 0) throw CampaignMismatch(path + ": unknown implementation factor '" + name + "'");
+    d.factor_ids.push_back(id);
+  }
+  d.factors = f.read_factors(0, d.n);
   for (int m = 0; m < kNumMetrics; ++m) {
     // Only datasets of this version's shape (a file of an older layout may differ).
     const std::string name = std::string("metrics/") + kMetrics[m].name;

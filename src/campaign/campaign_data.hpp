@@ -27,9 +27,13 @@ struct CampaignData {
   /// the uncertainty box, the gains, the search's starts and budget).
   CampaignStudy study;
   long n = 0;
-  std::vector<std::int64_t> status;                    ///< N codes, -1 pending
-  std::vector<std::string> messages;                   ///< N failure reasons
-  std::vector<double> perturbation;                    ///< N x kNumSampled, row major
+  std::vector<std::int64_t> status;  ///< N codes, -1 pending
+  std::vector<std::string> messages; ///< N failure reasons
+  std::vector<double> perturbation;  ///< N x kNumSampled, row major
+  /// Varied implementation factors (ImplementationFactor order) and their values, N x F row
+  /// major (/samples/implementation_factors; empty when the campaign varies none).
+  std::vector<int> factor_ids;
+  std::vector<double> factors;
   std::array<std::vector<double>, kNumMetrics> metric; ///< N x cols each; empty if not in the file
   std::optional<WorstCaseSearch> worst_case;           ///< /worst_case, when stored
   StatusCounts counts;                                 ///< of `status`
@@ -44,6 +48,8 @@ struct CampaignData {
   /// Row i of metric m (kMetrics[m].cols values).
   const double* row(Metric m, long i) const { return &metric[m][static_cast<size_t>(i * kMetrics[m].cols)]; }
   std::array<double, kNumSampled> sample(long i) const;
+  /// The implementation factors of sample i (NaN for those not varied).
+  FactorValues factor_values(long i) const;
   /// Every metric of sample i (status from the file; pending reads as ok).
   SampleMetrics sample_metrics(long i) const;
 };

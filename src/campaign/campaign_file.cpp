@@ -23,6 +23,7 @@ namespace {
 
 constexpr char kPerturbation[] = "samples/perturbation";
 constexpr char kInitialError[] = "samples/initial_error";
+constexpr char kFactors[] = "samples/implementation_factors";
 constexpr char kStatus[] = "samples/status";
 constexpr char kMessage[] = "samples/message";
 constexpr char kWorstCase[] = "worst_case";
@@ -155,6 +156,31 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
   init.write_strings_attribute("columns", {kSampledNames.begin() + kNumSampledParams, kSampledNames.end()});
   init.write_string_attribute("units", "m, m, rad, m/s, m/s, rad/s");
   init.write_string_attribute("description", "initial state error p(0) - p_d(0), p_dot(0) - p_dot_d(0)");
+  // The varied implementation factors (none: no dataset, the file is as before factors existed).
+  const std::vector<int>& varied = sampler.varied_factors();
+  const auto nf = static_cast<hsize_t>(varied.size());
+  std::optional<H5Dataset> factors;
+  if (nf > 0) {
+    const ImplementationUncertainty& fu = study.uncertainty.factors;
+    std::vector<std::string> names, units, spacing;
+    std::vector<double> lo, hi;
+    for (int f : varied) {
+      names.emplace_back(kFactorInfo[static_cast<size_t>(f)].name);
+      units.emplace_back(kFactorInfo[static_cast<size_t>(f)].unit);
+      spacing.emplace_back(fu.log_spaced(f) ? "log" : "linear");
+      lo.push_back(fu.range[static_cast<size_t>(f)].lo);
+      hi.push_back(fu.range[static_cast<size_t>(f)].hi);
+    }
+    factors.emplace(root.create_fixed_dataset(kFactors, N, nf, 0.0));
+    factors->write_strings_attribute("columns", names);
+    factors->write_strings_attribute("units", units);
+    factors->write_strings_attribute("spacing", spacing);
+    factors->write_doubles_attribute("lo", lo);
+    factors->write_doubles_attribute("hi", hi);
+    factors->write_string_attribute(
+        "description", "implementation factors of every sample ([implementation_uncertainty]): the value "
+                       "used in place of [implementation]'s; *_scale multiply its vector");
+  }
   H5Dataset status = root.create_fixed_dataset(kStatus, N, 0, kStatusPending);
   status.write_strings_attribute("codes", status_names());
   status.write_string_attribute("description", "-1 pending, otherwise index into the attribute codes");
@@ -172,17 +198,23 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
 
   // Every sample's perturbation, block by block (memory flat in N).
   const long block = 4096;
-  std::vector<double> p, e;
+  std::vector<double> p, e, fv;
   for (long first = 0; first < n; first += block) {
     check_stop();
     const long rows = std::min(block, n - first);
     p.assign(static_cast<size_t>(rows) * kNumSampledParams, 0.0);
     e.assign(static_cast<size_t>(rows) * (kNumSampled - kNumSampledParams), 0.0);
+    fv.assign(static_cast<size_t>(rows) * nf, 0.0);
     for (long r = 0; r < rows; ++r) {
       const auto v = sampler.sample(first + r);
       std::copy(v.begin(), v.begin() + kNumSampledParams, p.begin() + r * kNumSampledParams);
       std::copy(v.begin() + kNumSampledParams, v.end(), e.begin() + r * (kNumSampled - kNumSampledParams));
+      if (nf == 0) continue;
+      const FactorValues f = sampler.factor_values(first + r);
+      for (size_t j = 0; j < varied.size(); ++j)
+        fv[static_cast<size_t>(r) * nf + j] = f[static_cast<size_t>(varied[j])];
     }
+    if (factors) factors->write_rows(static_cast<hsize_t>(first), fv.data(), static_cast<hsize_t>(rows), nf);
     pert.write_rows(static_cast<hsize_t>(first), p.data(), static_cast<hsize_t>(rows), kNumSampledParams);
     init.write_rows(static_cast<hsize_t>(first), e.data(), static_cast<hsize_t>(rows),
                     kNumSampled - kNumSampledParams);
@@ -315,6 +347,22 @@ std::vector<double> CampaignFile::read_perturbations(long first, long count) con
               e.begin() + (r + 1) * (kNumSampled - kNumSampledParams),
               out.begin() + r * kNumSampled + kNumSampledParams);
   }
+  return out;
+}
+
+std::vector<std::string> CampaignFile::factor_names() const {
+  const H5Group root = file_.root();
+  if (!root.contains(kFactors)) return {};
+  return root.open_dataset(kFactors).read_strings_attribute("columns");
+}
+
+std::vector<double> CampaignFile::read_factors(long first, long count) const {
+  const std::vector<std::string> names = factor_names();
+  std::vector<double> out(static_cast<size_t>(count) * names.size());
+  if (names.empty()) return out;
+  file_.root().open_dataset(kFactors).read_rows(static_cast<hsize_t>(first), out.data(),
+                                                static_cast<hsize_t>(count),
+                                                static_cast<hsize_t>(names.size()));
   return out;
 }
 

@@ -80,6 +80,11 @@ public:
   std::vector<double> read_metric(const MetricInfo& m, long first, long count) const;
   std::vector<double> read_perturbations(long first, long count) const; ///< count x 26
   std::vector<std::string> read_messages(long first, long count) const;
+  /// Names of the stored implementation factors (/samples/implementation_factors columns), in
+  /// factor order; empty when the campaign varies none.
+  std::vector<std::string> factor_names() const;
+  /// Rows [first, first + count) of /samples/implementation_factors, count x factor_names().size().
+  std::vector<double> read_factors(long first, long count) const;
 
   /// Commits finished samples first..first+rows.size()-1 (consecutive): metrics, flush,
   /// status and messages, flush.

@@ -1,16 +1,29 @@
 #include "campaign/sample_evaluation.hpp"
 
+#include <cmath>
+
 #include "control/lyapunov_design.hpp"
 #include "sim/simulate.hpp"
 
 namespace bipedmc {
 
+namespace {
+
+bool any_factor(const FactorValues& f) {
+  for (double x : f)
+    if (!std::isnan(x)) return true;
+  return false;
+}
+
+} // namespace
+
 Scenario scenario_for_sample(const Scenario& scenario, const UncertaintyConfig& box,
-                             const std::array<double, kNumSampled>& v) {
+                             const std::array<double, kNumSampled>& v, const FactorValues& f) {
   Scenario s = scenario;
   s.perturbation.mode = box.mode;
   s.perturbation.errors = relative_errors_of(v);
   s.initial = initial_error_of(v);
+  s.implementation = with_factors(scenario.implementation, f);
   return s;
 }
 
@@ -28,10 +41,25 @@ SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConf
   }
 }
 
+SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConfig& box,
+                                 const std::array<double, kNumSampled>& v, const FactorValues& f,
+                                 const std::atomic<int>* cancel) {
+  if (!any_factor(f)) return simulate_sample(scenario, box, v, cancel);
+  Scenario s = scenario;
+  s.implementation = with_factors(scenario.implementation, f);
+  return simulate_sample(s, box, v, cancel);
+}
+
 SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,
                               const std::array<double, kNumSampled>& v, std::string& message,
                               const std::atomic<int>* cancel) {
-  const SimulationResult r = simulate_sample(scenario, box, v, cancel);
+  return evaluate_sample(scenario, box, v, no_factors(), message, cancel);
+}
+
+SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,
+                              const std::array<double, kNumSampled>& v, const FactorValues& f,
+                              std::string& message, const std::atomic<int>* cancel) {
+  const SimulationResult r = simulate_sample(scenario, box, v, f, cancel);
   SampleMetrics m;
   compute_metrics(r, m);
   message = r.message;

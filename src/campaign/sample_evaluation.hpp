@@ -1,4 +1,5 @@
-// One campaign sample as a pure function of (scenario, uncertainty box, sampled values).
+// One campaign sample as a pure function of (scenario, uncertainty box, sampled values and
+// implementation factors).
 #pragma once
 
 #include <atomic>
@@ -12,9 +13,10 @@
 namespace bipedmc {
 
 /// The scenario with sample values v applied: perturbation mode from the uncertainty box,
-/// errors and initial state error from the sampled values.
+/// errors and initial state error from the sampled values, and the implementation factors f
+/// (NaN entries keep the scenario's value; with_factors in uq/implementation_uncertainty_config.hpp).
 Scenario scenario_for_sample(const Scenario& scenario, const UncertaintyConfig& box,
-                             const std::array<double, kNumSampled>& v);
+                             const std::array<double, kNumSampled>& v, const FactorValues& f = no_factors());
 
 /// Simulates one sampled parameter set; never throws for a numerical or design failure
 /// (the result's status and message say what happened).  A nonzero `*cancel` during the
@@ -22,11 +24,19 @@ Scenario scenario_for_sample(const Scenario& scenario, const UncertaintyConfig& 
 SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConfig& box,
                                  const std::array<double, kNumSampled>& v,
                                  const std::atomic<int>* cancel = nullptr);
+/// The same with the sample's implementation factors f applied.
+SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConfig& box,
+                                 const std::array<double, kNumSampled>& v, const FactorValues& f,
+                                 const std::atomic<int>* cancel = nullptr);
 
 /// Metrics of sample values v; `message` receives the failure reason (empty when ok).
 SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,
                               const std::array<double, kNumSampled>& v, std::string& message,
                               const std::atomic<int>* cancel = nullptr);
+/// The same with the sample's implementation factors f applied.
+SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,
+                              const std::array<double, kNumSampled>& v, const FactorValues& f,
+                              std::string& message, const std::atomic<int>* cancel = nullptr);
 
 /// The same for a campaign study's own scenario and box.
 inline SimulationResult simulate_sample(const CampaignStudy& study,

@@ -135,8 +135,12 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool prog
   parallel_for_samples(static_cast<long>(starts.size()), LoopSchedule{threads, 1}, [&](long q) {
     if (stop()) return;
     const Start& s = starts[static_cast<size_t>(q)];
+    // The implementation factors stay at the start sample's values (a corner: the study's own).
+    CampaignStudy at_start = study;
+    if (s.sample >= 0)
+      at_start.implementation = with_factors(study.implementation, d.factor_values(s.sample));
     results[static_cast<size_t>(q)] =
-        nlopt_worst_case_search(study, sampler, s.sample, s.point, s.value, objectives[s.objective].f,
+        nlopt_worst_case_search(at_start, sampler, s.sample, s.point, s.value, objectives[s.objective].f,
                                 study.campaign.worst_case_evaluations, stop, s.global);
     bar.tick();
   });

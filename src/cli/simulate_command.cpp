@@ -126,6 +126,7 @@ int run_replay(const SimulateOptions& opt) {
     return report_error("cannot replay from " + opt.from + ": ");
   }
   std::array<double, kNumSampled> v{};
+  FactorValues factors = no_factors();
   std::string what;
   if (opt.sample >= 0) {
     if (opt.sample >= d.n) {
@@ -133,6 +134,7 @@ int run_replay(const SimulateOptions& opt) {
       return kExitBadInput;
     }
     v = d.sample(opt.sample);
+    factors = d.factor_values(opt.sample); // the stored values: the replay is the row, bit for bit
     what = "sample " + std::to_string(opt.sample);
   } else {
     const WorstCaseRun* best = nullptr;
@@ -153,13 +155,16 @@ int run_replay(const SimulateOptions& opt) {
       return kExitBadInput;
     }
     v = best->best;
+    // The search held the implementation factors at its start sample's (a corner: the study's).
+    if (best->start_sample >= 0) factors = d.factor_values(best->start_sample);
     what = "worst " + opt.worst;
   }
   CampaignStudy study = d.study;
-  SimulationResult result = simulate_sample(study, v);
-  const Scenario replayed = scenario_for_sample(study, study.uncertainty, v);
+  SimulationResult result = simulate_sample(study, study.uncertainty, v, factors);
+  const Scenario replayed = scenario_for_sample(study, study.uncertainty, v, factors);
   study.perturbation = replayed.perturbation; // the replay file records the sample's plant
   study.initial = replayed.initial;
+  study.implementation = replayed.implementation; // and its implementation factors
   const std::string out =
       opt.out.empty() ? std::filesystem::path(opt.from).stem().string() + "_replay.h5" : opt.out;
   try {
@@ -176,6 +181,16 @@ int run_replay(const SimulateOptions& opt) {
     root.write_string_attribute("replay_design", d.id.design);
     root.write_string_attribute("replay_study_hash", d.id.study_hash);
     root.write_doubles_attribute("replay_values", std::vector<double>(v.begin(), v.end()));
+    if (!d.factor_ids.empty()) { // the sample's implementation factors, as stored in the campaign
+      std::vector<std::string> names;
+      std::vector<double> values;
+      for (int id : d.factor_ids) {
+        names.emplace_back(kFactorInfo[static_cast<size_t>(id)].name);
+        values.push_back(factors[static_cast<size_t>(id)]);
+      }
+      root.write_strings_attribute("replay_factor_names", names);
+      root.write_doubles_attribute("replay_factor_values", values);
+    }
     f.flush();
   } catch (const OutputError&) {
     return report_error();
@@ -184,6 +199,11 @@ int run_replay(const SimulateOptions& opt) {
   }
   std::cout << "replay          " << what << " of " << opt.from << " (N = " << d.n << ", seed " << d.id.seed
             << ", study hash " << d.id.study_hash << ")\n";
+  for (int id : d.factor_ids)
+    if (!std::isnan(factors[static_cast<size_t>(id)]))
+      std::cout << "factor          " << kFactorInfo[static_cast<size_t>(id)].name << " = "
+                << format_number(factors[static_cast<size_t>(id)]) << " "
+                << kFactorInfo[static_cast<size_t>(id)].unit << "\n";
   print_summary(result, out, study.implementation);
   return result.status == SimStatus::kOk ? kExitOk : kExitRunFailed;
 }
@@ -231,10 +251,12 @@ int run_simulate(const SimulateOptions& opt) {
       const Sampler sampler(study.campaign.design, study.uncertainty, n,
                             opt.seed_given ? opt.seed : study.campaign.seed);
       const auto v = sampler.sample(opt.sample);
-      result = simulate_sample(study, v);
-      const Scenario replayed = scenario_for_sample(study, study.uncertainty, v);
+      const FactorValues factors = sampler.factor_values(opt.sample);
+      result = simulate_sample(study, study.uncertainty, v, factors);
+      const Scenario replayed = scenario_for_sample(study, study.uncertainty, v, factors);
       study.perturbation = replayed.perturbation; // the replay file records the sample's plant
       study.initial = replayed.initial;
+      study.implementation = replayed.implementation; // and its implementation factors
     } else {
       result = simulate(study);
     }

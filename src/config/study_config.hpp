@@ -48,6 +48,9 @@ template <class Archive> void describe(Archive& a, StudyConfig& s) {
       [&](auto& t) { describe(t, s.implementation); });
   a.section("uncertainty", "the uncertainty box a campaign samples",
             [&](auto& t) { describe(t, s.uncertainty); });
+  a.section("implementation_uncertainty",
+            "implementation factors a campaign samples beside the uncertainty box (src/campaign/README.md)",
+            [&](auto& t) { describe(t, s.uncertainty.factors); });
   a.section("campaign", "Monte Carlo campaign settings", [&](auto& t) { describe(t, s.campaign); });
   a.section("requirements", "what every sample must meet and the yield required (src/requirements/README.md)",
             [&](auto& t) { describe(t, s.requirements); });
@@ -96,6 +99,9 @@ template <class Archive> void describe(Archive& a, StudyConfig& s) {
     if (c.actuator_lag != 0.0) return {"implementation.actuator_lag", why + format_number(c.actuator_lag)};
     if (c.rate_limit != 0.0) return {"implementation.rate_limit", why + format_number(c.rate_limit)};
     return {};
+  });
+  a.check("implementation_uncertainty: ranges that vary something the study has", [&s]() -> Problem {
+    return implementation_factor_problem(s.uncertainty.factors, s.implementation, s.reference.duration);
   });
   a.check("output rows <= integrator.max_output_rows", [&s]() -> Problem {
     const double rows = output_row_count(s.reference.duration, s.integrator);

@@ -58,12 +58,12 @@ json sensitivity_json(const Sensitivity& s) {
   if (!s.computed) return j;
   json sp = json::object(), pr = json::object(), ranking = json::array();
   for (size_t c = 0; c < s.coords.size(); ++c) {
-    const char* name = kSampledNames[static_cast<size_t>(s.coords[c])];
+    const char* name = coordinate_name(s.coords[c]);
     sp[name] = num(s.spearman[c]);
     pr[name] = num(s.prcc[c]);
   }
   for (int c : s.ranking)
-    ranking.push_back(kSampledNames[static_cast<size_t>(c)]);
+    ranking.push_back(coordinate_name(c));
   j["spearman"] = sp;
   j["prcc"] = pr;
   j["ranking"] = ranking;

@@ -85,6 +85,21 @@ void study_markdown(std::ostringstream& md, const RobustnessReport& r) {
        << fmt(1e3 * u.p_dot_error_bound[1]) << " mm/s, " << fmt(1e3 * u.p_dot_error_bound[2])
        << " mrad/s).\n";
   md << "- **Sampling**: " << r.samples << " samples, " << r.design << " design, seed " << r.seed << ".\n";
+  if (u.factors.any()) {
+    // [implementation_uncertainty]: further dimensions of the same design (src/campaign/README.md).
+    md << "- **Implementation factors** (further dimensions of the design, per sample in place of "
+          "[implementation]'s value):";
+    const char* sep = " ";
+    for (int f = 0; f < kNumFactors; ++f) {
+      const FactorRange& fr = u.factors.range[static_cast<size_t>(f)];
+      if (!fr.varied()) continue;
+      md << sep << kFactorInfo[static_cast<size_t>(f)].name << " in [" << fmt(fr.lo) << ", " << fmt(fr.hi)
+         << "] " << kFactorInfo[static_cast<size_t>(f)].unit
+         << (u.factors.log_spaced(f) ? " (log-uniform)" : "");
+      sep = ", ";
+    }
+    md << ".\n";
+  }
   md << "- **Gains**: Lambda = " << vec_text(c.Lambda) << " 1/s, epsilon = " << vec_text(c.epsilon)
      << " (m/s, m/s, rad/s), sigma = " << vec_text(c.sigma)
      << " (m/s^2, m/s^2, rad/s^2), eta = " << vec_text(c.eta) << " N m, alpha = ";
@@ -253,7 +268,7 @@ std::string report_markdown(const RobustnessReport& r) {
     for (int c : s.ranking) {
       if (shown++ == 5) break;
       const auto at = static_cast<size_t>(std::find(s.coords.begin(), s.coords.end(), c) - s.coords.begin());
-      md << " " << kSampledNames[static_cast<size_t>(c)] << " (" << fmt(s.prcc[at], 2) << ")";
+      md << " " << coordinate_name(c) << " (" << fmt(s.prcc[at], 2) << ")";
     }
     md << " |\n";
   }

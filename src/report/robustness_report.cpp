@@ -105,6 +105,16 @@ struct CoordinateRanks {
   Eigen::MatrixXd ranks; ///< rows x coordinates
 };
 
+/// Sample i's value of coordinate c: a sampled coordinate (c < kNumSampled) or the
+/// implementation factor c - kNumSampled (coordinate_name).
+double coordinate_value(const CampaignData& d, long i, int c) {
+  if (c < kNumSampled) return d.perturbation[static_cast<size_t>(i * kNumSampled + c)];
+  const size_t nf = d.factor_ids.size();
+  const auto j = static_cast<size_t>(std::find(d.factor_ids.begin(), d.factor_ids.end(), c - kNumSampled) -
+                                     d.factor_ids.begin());
+  return d.factors[static_cast<size_t>(i) * nf + j];
+}
+
 /// Spearman's rho and the PRCC of headline h with every active coordinate (statistics.hpp),
 /// from the ranks: the same numbers as stats::spearman and stats::prcc on the values.
 Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vector<int>& coords,
@@ -123,7 +133,7 @@ Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vec
     std::vector<double> xc(rows.size());
     for (Eigen::Index c = 0; c < k; ++c) {
       for (size_t r = 0; r < rows.size(); ++r)
-        xc[r] = d.perturbation[static_cast<size_t>(rows[r] * kNumSampled + coords[static_cast<size_t>(c)])];
+        xc[r] = coordinate_value(d, rows[r], coords[static_cast<size_t>(c)]);
       cache.ranks.col(c) = rank_column(xc);
     }
   }
@@ -272,8 +282,10 @@ RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
   r.epsilon = r.worst_case_n > 0 ? stats::worst_case_epsilon(r.worst_case_n, options.delta) : kNaN;
   r.valid_for_design = d.id.design == "random" ? "yes (independent samples)"
                                                : "approximate: the bound assumes independent random samples";
-  const std::vector<int> coords =
+  std::vector<int> coords =
       Sampler(d.study.campaign.design, d.study.uncertainty, d.n, d.id.seed).active_coordinates();
+  for (int f : d.factor_ids) // the varied implementation factors rank beside the box's coordinates
+    coords.push_back(kNumSampled + f);
   CoordinateRanks ranks;
   for (size_t k = 0; k < kHeadlines.size(); ++k) {
     r.metrics[k] = headline_summary(d, kHeadlines[k], options.level);

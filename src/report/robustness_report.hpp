@@ -66,7 +66,7 @@ struct HeadlineSummary {
 /// Rank correlations of a headline with every active sampled coordinate.
 struct Sensitivity {
   bool computed = false;        ///< at least coordinates + 3 samples with a value
-  std::vector<int> coords;      ///< active coordinates (indices into kSampledNames)
+  std::vector<int> coords;      ///< active coordinates, then varied factors (coordinate_name)
   std::vector<double> spearman; ///< per coordinate
   std::vector<double> prcc;     ///< per coordinate
   std::vector<int> ranking;     ///< coordinates by decreasing |PRCC| (|rho| where PRCC is NaN)

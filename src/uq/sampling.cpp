@@ -18,6 +18,13 @@ const std::array<const char*, kNumSampled> kSampledNames = {
     "I5", "l1", "l2",    "l3",    "l4",        "l5",        "d1",        "d2",           "d3",
     "d4", "d5", "e_x_h", "e_y_h", "e_theta_3", "e_x_h_dot", "e_y_h_dot", "e_theta_3_dot"};
 
+const char* coordinate_name(int c) {
+  if (c >= 0 && c < kNumSampled) return kSampledNames[static_cast<std::size_t>(c)];
+  if (c >= kNumSampled && c < kNumSampled + kNumFactors)
+    return kFactorInfo[static_cast<std::size_t>(c - kNumSampled)].name;
+  return "unknown";
+}
+
 struct Sampler::SobolTable {
   explicit SobolTable(std::size_t dimension) : engine(dimension) {}
   boost::random::sobol engine; ///< never advanced: copied and seeked per point
@@ -245,6 +252,9 @@ Sampler::Sampler(SamplingDesign design, const UncertaintyConfig& u, long n, std:
                                   kSampledNames[static_cast<std::size_t>(c)] + " must be finite and >= 0");
     if (b > 0.0) active_.push_back(c);
   }
+  factor_config_ = u.factors;
+  for (int f = 0; f < kNumFactors; ++f)
+    if (u.factors.range[static_cast<std::size_t>(f)].varied()) factors_.push_back(f);
   // The distribution: marginals of the active parameters, the copula over active pairs only (an
   // inactive coordinate is the constant 0, and its correlation would shrink its partner's
   // normal score: L z with a zero z is not standard normal).
@@ -276,22 +286,22 @@ Sampler::Sampler(SamplingDesign design, const UncertaintyConfig& u, long n, std:
           "sampling: correlation_m_I: the correlation matrix is not positive definite");
     cholesky_ = llt.matrixL();
   }
-  const int k = active_dimensions();
+  const int k = active_dimensions() + factor_dimensions(); // the design's dimensions
   const auto un = static_cast<std::uint64_t>(n);
   switch (design) {
   case SamplingDesign::kRandom: break;
   case SamplingDesign::kLatinHypercube:
     if (un > (1ULL << 40)) throw std::invalid_argument("sampling: Latin hypercube needs N <= 2^40");
     perm_bits_ = ceil_log2(un);
-    for (int c : active_)
+    for (std::size_t j = 0; j < static_cast<std::size_t>(k); ++j)
       for (int r = 0; r < kFeistelRounds; ++r)
-        perm_keys_.push_back(hash_bits(seed, kDomainPermutation, static_cast<std::uint64_t>(c),
-                                       static_cast<std::uint64_t>(r)));
+        perm_keys_.push_back(
+            hash_bits(seed, kDomainPermutation, dimension_key(j), static_cast<std::uint64_t>(r)));
     break;
   case SamplingDesign::kSobol:
     if (k > 0) sobol_ = std::make_shared<const SobolTable>(static_cast<std::size_t>(k));
-    for (int c : active_)
-      shift_.push_back(seed == 0 ? 0 : hash_bits(seed, kDomainShift, static_cast<std::uint64_t>(c), 0));
+    for (std::size_t j = 0; j < static_cast<std::size_t>(k); ++j)
+      shift_.push_back(seed == 0 ? 0 : hash_bits(seed, kDomainShift, dimension_key(j), 0));
     break;
   case SamplingDesign::kCorners:
     if (k <= 30 && un >= (1ULL << k)) {
@@ -305,48 +315,94 @@ Sampler::Sampler(SamplingDesign design, const UncertaintyConfig& u, long n, std:
   }
 }
 
-void Sampler::random_point(std::uint64_t i, double* out) const {
-  for (std::size_t j = 0; j < active_.size(); ++j)
-    out[j] = to_unit(hash_bits(seed_, kDomainRandom, i, static_cast<std::uint64_t>(active_[j])));
-}
+namespace {
 
-void Sampler::latin_hypercube_point(std::uint64_t i, double* out) const {
-  const auto n = static_cast<std::uint64_t>(n_);
-  for (std::size_t j = 0; j < active_.size(); ++j) {
-    const std::uint64_t stratum = permute(i, n, perm_bits_, &perm_keys_[j * kFeistelRounds]);
-    const double u = to_unit(hash_bits(seed_, kDomainJitter, i, static_cast<std::uint64_t>(active_[j])));
-    out[j] = in_stratum(stratum, u, n_);
+/// Writes value x of design dimension j (j < k: active coordinate j, else factor j - k) to
+/// coords or factors, whichever is given.
+inline void put_dimension(std::size_t j, std::size_t k, double x, double* coords, double* factors) {
+  if (j < k) {
+    if (coords != nullptr) coords[j] = x;
+  } else if (factors != nullptr) {
+    factors[j - k] = x;
   }
 }
 
-void Sampler::sobol_point(std::uint64_t i, double* out) const {
-  if (!sobol_) return; // no active dimension
+} // namespace
+
+std::uint64_t Sampler::dimension_key(std::size_t j) const {
+  // Active coordinate c keys as c; factor f as kNumSampled + f: unrelated streams per dimension,
+  // and a coordinate's stream does not depend on which factors are varied.
+  return j < active_.size() ? static_cast<std::uint64_t>(active_[j])
+                            : static_cast<std::uint64_t>(kNumSampled + factors_[j - active_.size()]);
+}
+
+void Sampler::random_point(std::uint64_t i, double* coords, double* factors) const {
+  const std::size_t k = active_.size(), d = k + factors_.size();
+  for (std::size_t j = 0; j < d; ++j)
+    put_dimension(j, k, to_unit(hash_bits(seed_, kDomainRandom, i, dimension_key(j))), coords, factors);
+}
+
+void Sampler::latin_hypercube_point(std::uint64_t i, double* coords, double* factors) const {
+  const auto n = static_cast<std::uint64_t>(n_);
+  const std::size_t k = active_.size(), d = k + factors_.size();
+  for (std::size_t j = 0; j < d; ++j) {
+    if ((j < k ? coords : factors) == nullptr) continue;
+    const std::uint64_t stratum = permute(i, n, perm_bits_, &perm_keys_[j * kFeistelRounds]);
+    const double u = to_unit(hash_bits(seed_, kDomainJitter, i, dimension_key(j)));
+    put_dimension(j, k, in_stratum(stratum, u, n_), coords, factors);
+  }
+}
+
+void Sampler::sobol_point(std::uint64_t i, double* coords, double* factors) const {
+  if (!sobol_) return; // no dimension
   boost::random::sobol engine = sobol_->engine;
   engine.seed(i); // Boost 1.74: the next dimension() outputs are the library's i-th vector
-  for (std::size_t j = 0; j < active_.size(); ++j)
-    out[j] = to_unit(engine() ^ shift_[j]);
+  const std::size_t k = active_.size(), d = k + factors_.size();
+  for (std::size_t j = 0; j < d; ++j) {
+    const std::uint64_t x = engine(); // dimension j of the vector (drawn whether used or not)
+    put_dimension(j, k, to_unit(x ^ shift_[j]), coords, factors);
+  }
 }
 
-void Sampler::corner_point(std::uint64_t i, double* out) const {
+void Sampler::corner_point(std::uint64_t i, double* coords, double* factors) const {
   const std::uint64_t row = i & low_mask(oa_bits_);
+  const std::size_t k = active_.size();
   for (std::size_t j = 0; j < masks_.size(); ++j)
-    out[j] = (popcount(row & masks_[j]) & 1) ? 1.0 : 0.0;
+    put_dimension(j, k, (popcount(row & masks_[j]) & 1) ? 1.0 : 0.0, coords, factors);
 }
 
-void Sampler::unit_point(long i, double* out) const {
+void Sampler::design_point(long i, double* coords, double* factors) const {
   if (i < 0) throw std::out_of_range("sampling: negative sample index " + std::to_string(i));
   const auto ui = static_cast<std::uint64_t>(i);
   switch (design_) {
-  case SamplingDesign::kRandom: random_point(ui, out); break;
+  case SamplingDesign::kRandom: random_point(ui, coords, factors); break;
   case SamplingDesign::kLatinHypercube:
     if (i >= n_)
       throw std::out_of_range("sampling: Latin hypercube index " + std::to_string(i) +
                               " >= N = " + std::to_string(n_));
-    latin_hypercube_point(ui, out);
+    latin_hypercube_point(ui, coords, factors);
     break;
-  case SamplingDesign::kSobol: sobol_point(ui, out); break;
-  case SamplingDesign::kCorners: corner_point(ui, out); break;
+  case SamplingDesign::kSobol: sobol_point(ui, coords, factors); break;
+  case SamplingDesign::kCorners: corner_point(ui, coords, factors); break;
   }
+}
+
+void Sampler::factor_unit_point(long i, double* out) const {
+  design_point(i, nullptr, out);
+}
+
+FactorValues Sampler::factor_values(long i) const {
+  FactorValues v = no_factors();
+  if (factors_.empty()) return v;
+  std::array<double, kNumFactors> u{};
+  design_point(i, nullptr, u.data());
+  for (std::size_t j = 0; j < factors_.size(); ++j)
+    v[static_cast<std::size_t>(factors_[j])] = factor_config_.value(factors_[j], u[j]);
+  return v;
+}
+
+void Sampler::unit_point(long i, double* out) const {
+  design_point(i, out, nullptr);
 }
 
 std::array<double, kNumSampled> Sampler::storage_unit(const double* u, bool copula) const {

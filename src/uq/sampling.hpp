@@ -32,6 +32,10 @@ inline constexpr int kNumSampledParams = 20;
 /// e_y_h_dot, e_theta_3_dot (initial state error p(0) - p_d(0), p_dot(0) - p_dot_d(0)).
 extern const std::array<const char*, kNumSampled> kSampledNames;
 
+/// Name of coordinate c of the extended index space the report ranks: c < kNumSampled a
+/// sampled coordinate (kSampledNames), kNumSampled + f implementation factor f (kFactorInfo).
+const char* coordinate_name(int c);
+
 /// Bound of each of the 26 coordinates from an UncertaintyConfig: the relative bound E for
 /// the 20 parameters, the absolute bound for the 6 initial errors.  A coordinate is ACTIVE
 /// when its bound is > 0.
@@ -68,6 +72,17 @@ public:
   const std::vector<int>& active_coordinates() const { return active_; }
   /// The 26 bounds the sampler maps into (sampled_bounds of its config).
   const std::array<double, kNumSampled>& bounds() const { return bounds_; }
+  /// Varied implementation factors (u.factors, implementation_uncertainty_config.hpp), in
+  /// factor order: further dimensions of the same design after the k active coordinates
+  /// (keyed as coordinates kNumSampled + f, so adding factors changes no coordinate's values
+  /// for the random, lhs and sobol designs; corners: extra columns of the two-level array).
+  const std::vector<int>& varied_factors() const { return factors_; }
+  int factor_dimensions() const { return static_cast<int>(factors_.size()); }
+  /// Unit point of the factor dimensions of sample i, out[0..factor_dimensions()).
+  void factor_unit_point(long i, double* out) const;
+  /// Factor values of sample i (NaN for the factors not varied): the unit point mapped into
+  /// each range, linearly or log-uniformly; corners give exactly lo or hi.
+  FactorValues factor_values(long i) const;
 
   /// Unit point of sample i in [0,1)^k, k = active_dimensions(), written to out[0..k).
   /// Corners give exactly 0 or 1.  Pure function of (design, active set, N, seed, i).
@@ -98,10 +113,15 @@ public:
 private:
   struct SobolTable; // the Boost.Random engine, kept out of this header
 
-  void random_point(std::uint64_t i, double* out) const;
-  void latin_hypercube_point(std::uint64_t i, double* out) const;
-  void sobol_point(std::uint64_t i, double* out) const;
-  void corner_point(std::uint64_t i, double* out) const;
+  // Each writes the unit values of point i's active coordinates to coords[0..k) and of its
+  // factor dimensions to factors[0..F), skipping a null one.
+  void random_point(std::uint64_t i, double* coords, double* factors) const;
+  void latin_hypercube_point(std::uint64_t i, double* coords, double* factors) const;
+  void sobol_point(std::uint64_t i, double* coords, double* factors) const;
+  void corner_point(std::uint64_t i, double* coords, double* factors) const;
+  void design_point(long i, double* coords, double* factors) const;
+  /// Hash key of design dimension j: active coordinate c as c, factor f as kNumSampled + f.
+  std::uint64_t dimension_key(std::size_t j) const;
   /// Values from unit values per storage coordinate (after the copula).
   std::array<double, kNumSampled> values_of(const std::array<double, kNumSampled>& unit) const;
   /// Unit values per storage coordinate of the active unit point u, through the copula if asked.
@@ -113,6 +133,8 @@ private:
   std::uint64_t seed_;
   std::array<double, kNumSampled> bounds_{};
   std::vector<int> active_;
+  ImplementationUncertainty factor_config_;
+  std::vector<int> factors_; ///< varied factors, increasing
 
   // Distribution: marginals of the 20 parameters (used where non_uniform_), the lower
   // Cholesky factor of the parameter correlation (active coordinates only) when correlated_.

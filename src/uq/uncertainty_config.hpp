@@ -5,6 +5,7 @@
 #include "model/biped_params.hpp"
 #include "model/types.hpp"
 #include "sim/perturbation_config.hpp"
+#include "uq/implementation_uncertainty_config.hpp"
 #include "uq/marginals.hpp"
 
 namespace bipedmc {
@@ -56,6 +57,9 @@ struct UncertaintyConfig {
   GroupDistribution dist_m, dist_I, dist_l, dist_d;
   /// Gaussian-copula (normal-scores) correlation of m_k and I_k, per link k, in (-1, 1).
   Vec5 correlation_m_I = Vec5::Zero();
+  /// Implementation factors sampled beside the 26 coordinates ([implementation_uncertainty],
+  /// described by its own section; none varied by default).
+  ImplementationUncertainty factors;
 
   /// The distribution of group g = 0..3 (m, I, l, d).
   const GroupDistribution& group_distribution(int g) const {
