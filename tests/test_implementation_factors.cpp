@@ -346,6 +346,24 @@ INSTANTIATE_TEST_SUITE_P(Designs, FactorCampaign, ::testing::Values("lhs", "sobo
                            return std::string(info.param);
                          });
 
+TEST_F(CampaignTest, TwoMpiRanksWriteTheSingleProcessFactorFile) {
+#ifndef BIPEDMC_MPIEXEC
+  GTEST_SKIP() << "built without MPI";
+#else
+  // The workers draw the factors from their own sampler of the study (tests/test_mpi.cpp's mpirun).
+  const std::string study = study_file("factors_mpi", factor_text("lhs"));
+  const std::string one = path("one.h5"), mpi = path("mpi.h5");
+  ASSERT_LE(run({"campaign", study, "--samples", "12", "--threads", "1", "--quiet", "--out", one}).exit_code,
+            1);
+  const Args mpirun{BIPEDMC_MPIEXEC, "--allow-run-as-root", "--oversubscribe", "-n", "2"};
+  const Outcome o =
+      finish(bipedmc::start({"campaign", study, "--samples", "12", "--threads", "1", "--quiet", "--out", mpi},
+                            dir_ / "mpi_run", mpirun));
+  ASSERT_LE(o.exit_code, 1) << o.all();
+  expect_same_campaign(one, mpi);
+#endif
+}
+
 TEST_F(CampaignTest, ResumeOfAnInterruptedFactorCampaignGivesTheUninterruptedFile) {
   // The file made partial by hand (the last four samples set back to pending, as a run killed
   // there leaves them: their rows are written again) and resumed.
