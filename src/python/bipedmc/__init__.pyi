@@ -163,6 +163,16 @@ class ImplementationSection:
     """Plant-only Coulomb joint friction per joint, smoothed by tanh(q_dot / coulomb_width).  Type: vec6.  Unit: N m.  Range: in [0, 10000] (each)."""
     coulomb_width: float
     """Joint speed of the tanh smoothing of the Coulomb friction.  Type: number.  Unit: rad/s.  Range: in [1e-09, 1000]."""
+    encoder_counts: _Vec
+    """Encoder resolution per absolute link angle theta_1..theta_5, read to the nearest count (needs control_rate > 0); 0 = exact.  Type: vec5.  Unit: counts/rev.  Range: in [0, 1e+12] (each)."""
+    noise_theta: _Vec
+    """Sd of the additive noise on each measured link angle, before the encoder (needs control_rate > 0).  Type: vec5.  Unit: rad.  Range: in [0, 1] (each)."""
+    noise_theta_dot: _Vec
+    """Sd of the additive noise on each measured link velocity (velocity = "measured").  Type: vec5.  Unit: rad/s.  Range: in [0, 100] (each)."""
+    velocity: str
+    """Controller's theta_dot: measured (true + noise_theta_dot) or difference (backward difference of the measured angles between control instants); difference needs control_rate > 0.  Type: string.  Range: one of 'measured', 'difference'."""
+    velocity_filter: float
+    """Time constant of the first-order filter of the differenced velocity (velocity = "difference"); 0 = none.  Type: number.  Unit: s.  Range: in [0, 1]."""
 
 class UncertaintySection:
     mode: str
@@ -207,6 +217,24 @@ class UncertaintySection:
     """Triangular: most likely error as a fraction of the bound E ([0, 1] when one_sided).  Type: vec5.  Unit: 1.  Range: in [-1, 1] (each)."""
     correlation_m_I: _Vec
     """Normal-scores (Gaussian copula) correlation of the mass and inertia errors of each link.  Type: vec5.  Unit: 1.  Range: in (-1, 1) (each)."""
+
+class ImplementationUncertaintySection:
+    control_rate: Any
+    """Range of the control rate f_c sampled per sample (lo > 0); lo = hi: implementation's.  Type: number or [lo, hi].  Unit: Hz.  Range: in [0, 1e+06], lo <= hi."""
+    control_rate_spacing: str
+    """Control rate uniform in f_c (linear) or in ln f_c (log).  Type: string.  Range: one of 'linear', 'log'."""
+    delay: Any
+    """Range of the computation delay (needs sampled-data control); lo = hi: implementation's.  Type: number or [lo, hi].  Unit: periods.  Range: in [0, 10], lo <= hi."""
+    ground_mu: Any
+    """Range of the available ground friction (lo > 0); lo = hi: implementation's.  Type: number or [lo, hi].  Unit: 1.  Range: in [0, 10], lo <= hi."""
+    actuator_lag: Any
+    """Range of the actuator time constant (needs sampled-data control); lo = hi: implementation's.  Type: number or [lo, hi].  Unit: s.  Range: in [0, 1], lo <= hi."""
+    torque_limit_scale: Any
+    """Range of a factor on implementation.torque_limit (all actuators).  Type: number or [lo, hi].  Unit: 1.  Range: in (0, 100], lo <= hi."""
+    joint_viscous_scale: Any
+    """Range of a factor on implementation.joint_viscous (all joints).  Type: number or [lo, hi].  Unit: 1.  Range: in [0, 100], lo <= hi."""
+    joint_coulomb_scale: Any
+    """Range of a factor on implementation.joint_coulomb (all joints).  Type: number or [lo, hi].  Unit: 1.  Range: in [0, 100], lo <= hi."""
 
 class CampaignSection:
     samples: int
@@ -329,6 +357,8 @@ class MarginSection:
     """Initial-state axis at k = 1 when [uncertainty] gives no p_error.  Type: vec3.  Unit: m, m, rad.  Range: in [0, 1] (each)."""
     p_dot_error_unit: _Vec
     """Initial-state axis at k = 1 when [uncertainty] gives no p_dot_error.  Type: vec3.  Unit: m/s, m/s, rad/s.  Range: in [0, 10] (each)."""
+    control_rate_unit: float
+    """Control rate at k = 1 of the control-period axis when implementation.control_rate is 0.  Type: number.  Unit: Hz.  Range: in [1, 1e+06]."""
 
 class Study:
     def __init__(self, source: Union[None, _Path, Dict[str, Any]] = ..., *, name: Optional[str] = ...) -> None: ...
@@ -359,6 +389,7 @@ class Study:
     integrator: IntegratorSection
     implementation: ImplementationSection
     uncertainty: UncertaintySection
+    implementation_uncertainty: ImplementationUncertaintySection
     campaign: CampaignSection
     requirements: RequirementsSection
     compare: CompareSection
