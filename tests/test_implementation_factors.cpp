@@ -145,6 +145,17 @@ TEST(ImplementationFactorSampling, FactorsApplyToTheImplementation) {
   EXPECT_EQ(a.torque_limit[5], 25.0);
   EXPECT_EQ(a.torque_limit[0], 0.0); // the passive rear ankle stays unlimited (unused)
   EXPECT_EQ(a.delay, 0.0);
+  // Sensing factors: 2^bits counts on every link, both noise levels scaled.
+  c.noise_theta.setConstant(1e-4);
+  c.noise_theta_dot << 1, 2, 3, 4, 5;
+  f[kFactorEncoderBits] = 14.0;
+  f[kFactorNoiseScale] = 2.0;
+  const ImplementationConfig b = with_factors(c, f);
+  for (int k = 0; k < kNumLinks; ++k) {
+    EXPECT_EQ(b.encoder_counts[k], 16384.0);
+    EXPECT_EQ(b.noise_theta[k], 2e-4);
+    EXPECT_EQ(b.noise_theta_dot[k], 2.0 * (k + 1));
+  }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -171,6 +182,10 @@ TEST(ImplementationFactorStudy, BadRangesAreRefusedWithTheKeyNamed) {
       {"implementation_uncertainty", "joint_viscous_scale", "[0.5, 2]", "implementation.joint_viscous"},
       {"implementation_uncertainty", "joint_coulomb_scale", "[0.5, 2]", "implementation.joint_coulomb"},
       {"implementation_uncertainty", "control_rate_spacing", "\"cubic\"", "control_rate_spacing"},
+      {"implementation_uncertainty", "encoder_bits", "[12, 17]", "needs sampled-data control"},
+      {"implementation_uncertainty", "encoder_bits", "[12, 50]", "must be in [0, 48]"},
+      {"implementation_uncertainty", "noise_scale", "[0.5, 2]",
+       "noise_theta and noise_theta_dot, which is 0"},
   };
   for (const Case& c : cases) {
     const std::string text = with_key(base, c.section, c.key, c.value);
@@ -216,6 +231,14 @@ std::string factor_text(const std::string& design) {
   t = with_key(t, "implementation_uncertainty", "control_rate", "[2500, 5000]");
   t = with_key(t, "implementation_uncertainty", "delay", "[0, 0.3]");
   t = with_key(t, "implementation_uncertainty", "torque_limit_scale", "[0.8, 1.5]");
+  // Sensing factors too (fine enough that every sample ends ok): the noise of sample i comes
+  // from its own stream, so threads, shards, resume and replay must still agree bit for bit.
+  // (The sensing keys are checked against implementation.control_rate; every sample's rate is
+  // the factor's.)
+  t = with_key(t, "implementation", "control_rate", "5000");
+  t = with_key(t, "implementation", "noise_theta", "[1e-7, 1e-7, 1e-7, 1e-7, 1e-7]");
+  t = with_key(t, "implementation_uncertainty", "encoder_bits", "[22, 24]");
+  t = with_key(t, "implementation_uncertainty", "noise_scale", "[0.5, 2]");
   return t;
 }
 
@@ -263,15 +286,19 @@ TEST_P(FactorCampaign, ThreadsShardsMergeResumeAndReplayAgree) {
 
   // The factor columns: names, units, values in their ranges; the rate is what the samples ran.
   const CampaignData d = load_campaign(one);
-  ASSERT_EQ(d.factor_ids, (std::vector<int>{kFactorControlRate, kFactorDelay, kFactorTorqueLimitScale}));
+  ASSERT_EQ(d.factor_ids, (std::vector<int>{kFactorControlRate, kFactorDelay, kFactorTorqueLimitScale,
+                                            kFactorEncoderBits, kFactorNoiseScale}));
   {
     const H5File f = H5File::open(one);
     const H5Dataset set = f.root().open_dataset("samples/implementation_factors");
-    EXPECT_EQ(set.shape(), (std::vector<hsize_t>{static_cast<hsize_t>(n), 3}));
+    EXPECT_EQ(set.shape(), (std::vector<hsize_t>{static_cast<hsize_t>(n), 5}));
     EXPECT_EQ(set.read_strings_attribute("columns"),
-              (std::vector<std::string>{"control_rate", "delay", "torque_limit_scale"}));
-    EXPECT_EQ(set.read_strings_attribute("units"), (std::vector<std::string>{"Hz", "periods", "1"}));
-    EXPECT_EQ(set.read_strings_attribute("spacing"), (std::vector<std::string>{"log", "linear", "linear"}));
+              (std::vector<std::string>{"control_rate", "delay", "torque_limit_scale", "encoder_bits",
+                                        "noise_scale"}));
+    EXPECT_EQ(set.read_strings_attribute("units"),
+              (std::vector<std::string>{"Hz", "periods", "1", "bits", "1"}));
+    EXPECT_EQ(set.read_strings_attribute("spacing"),
+              (std::vector<std::string>{"log", "linear", "linear", "linear", "linear"}));
   }
   const Sampler sampler(d.study.campaign.design, d.study.uncertainty, d.n, d.id.seed);
   for (long i = 0; i < n; ++i) {
@@ -287,8 +314,9 @@ TEST_P(FactorCampaign, ThreadsShardsMergeResumeAndReplayAgree) {
     const SampleMetrics plain = evaluate_sample(d.study, d.study.uncertainty, d.sample(0), message);
     const SampleMetrics row = d.sample_metrics(0);
     EXPECT_NE(bits(plain.at(kMaxAbsE, 0)), bits(row.at(kMaxAbsE, 0))) << "the factors were not applied";
-    const SampleMetrics again =
-        evaluate_sample(d.study, d.study.uncertainty, d.sample(0), d.factor_values(0), message);
+    // With the sample's own sensing stream (campaign seed, sample 0): the noise of the row.
+    const SampleMetrics again = evaluate_sample(d.study, d.study.uncertainty, d.sample(0), d.factor_values(0),
+                                                message, nullptr, SensingStream{d.id.seed, 0});
     EXPECT_EQ(bits(again.at(kMaxAbsE, 0)), bits(row.at(kMaxAbsE, 0)));
   }
 
@@ -328,7 +356,7 @@ TEST_P(FactorCampaign, ThreadsShardsMergeResumeAndReplayAgree) {
     const H5File f = H5File::open(sim);
     const H5Group root = f.root();
     const std::vector<double> values = root.read_doubles_attribute("replay_factor_values");
-    ASSERT_EQ(values.size(), 3u);
+    ASSERT_EQ(values.size(), 5u);
     EXPECT_EQ(bits(values[0]), bits(d.factor_values(i)[kFactorControlRate]));
     const H5Array<double> e = root.read_doubles("trajectory/e");
     for (size_t col = 0; col < 3; ++col) {
@@ -403,12 +431,13 @@ TEST_F(CampaignTest, ReportListsTheFactorRangesAndRanksThem) {
   EXPECT_NE(text.find("**Implementation factors**"), std::string::npos) << text;
   EXPECT_NE(text.find("control_rate in [2500, 5000] Hz (log-uniform)"), std::string::npos) << text;
   EXPECT_NE(text.find("torque_limit_scale in [0.8, 1.5] 1"), std::string::npos) << text;
-  // The sensitivity ranks the factors beside the box's 20 coordinates (48 samples, PRCC needs 23 + 3).
+  // The sensitivity ranks the factors beside the box's 20 coordinates (48 samples, PRCC needs 25 + 3).
   const nlohmann::json j = nlohmann::json::parse(slurp(path("c.report.json")));
   const nlohmann::json& prcc = j.at("sensitivity").at("max_abs_e_x_h").at("prcc");
   EXPECT_TRUE(prcc.contains("control_rate")) << prcc.dump();
   EXPECT_TRUE(prcc.contains("torque_limit_scale")) << prcc.dump();
-  EXPECT_EQ(prcc.size(), 23u) << prcc.dump();
+  EXPECT_TRUE(prcc.contains("encoder_bits")) << prcc.dump();
+  EXPECT_EQ(prcc.size(), 25u) << prcc.dump();
 }
 
 } // namespace

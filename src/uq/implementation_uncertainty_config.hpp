@@ -25,6 +25,8 @@ enum ImplementationFactor {
   kFactorTorqueLimitScale,  ///< factor on implementation.torque_limit [1]
   kFactorJointViscousScale, ///< factor on implementation.joint_viscous [1]
   kFactorJointCoulombScale, ///< factor on implementation.joint_coulomb [1]
+  kFactorEncoderBits,       ///< every link's encoder at 2^bits counts per revolution [bits]
+  kFactorNoiseScale,        ///< factor on implementation.noise_theta and noise_theta_dot [1]
   kNumFactors
 };
 
@@ -39,7 +41,9 @@ inline constexpr std::array<FactorInfo, kNumFactors> kFactorInfo = {{{"control_r
                                                                      {"actuator_lag", "s"},
                                                                      {"torque_limit_scale", "1"},
                                                                      {"joint_viscous_scale", "1"},
-                                                                     {"joint_coulomb_scale", "1"}}};
+                                                                     {"joint_coulomb_scale", "1"},
+                                                                     {"encoder_bits", "bits"},
+                                                                     {"noise_scale", "1"}}};
 
 /// Spacing of a factor's values inside its range: uniform in the value or in its logarithm.
 inline constexpr Choices<bool, 2> kFactorSpacingChoices = {{{"linear", false}, {"log", true}}};
@@ -57,8 +61,15 @@ using FactorValues = std::array<double, kNumFactors>;
 /// [implementation_uncertainty] of a study file.
 struct ImplementationUncertainty {
   /// Ranges per factor; the defaults (values [0, 0], scales [1, 1]) vary nothing.
-  std::array<FactorRange, kNumFactors> range = {
-      {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}, {1.0, 1.0}, {1.0, 1.0}, {1.0, 1.0}}};
+  std::array<FactorRange, kNumFactors> range = {{{0.0, 0.0},
+                                                 {0.0, 0.0},
+                                                 {0.0, 0.0},
+                                                 {0.0, 0.0},
+                                                 {1.0, 1.0},
+                                                 {1.0, 1.0},
+                                                 {1.0, 1.0},
+                                                 {0.0, 0.0},
+                                                 {1.0, 1.0}}};
   bool control_rate_log = true; ///< the control rate log-uniform (true) or uniform
 
   bool any() const {
@@ -115,7 +126,7 @@ inline Problem implementation_factor_problem(const ImplementationUncertainty& u,
                                            format_number(duration) + " s"};
   }
   const bool sampled = c.sampled() || rate.varied();
-  for (int f : {kFactorDelay, kFactorActuatorLag})
+  for (int f : {kFactorDelay, kFactorActuatorLag, kFactorEncoderBits})
     if (u.range[static_cast<std::size_t>(f)].varied() && !sampled)
       return {key(f), "needs sampled-data control (implementation.control_rate > 0 or a varied "
                       "implementation_uncertainty.control_rate), got " +
@@ -128,7 +139,9 @@ inline Problem implementation_factor_problem(const ImplementationUncertainty& u,
     bool present;
     const char* base;
   };
-  const Scaled scaled[3] = {
+  const bool noisy = (c.noise_theta.array() != 0.0).any() || (c.noise_theta_dot.array() != 0.0).any();
+  const Scaled scaled[4] = {
+      {kFactorNoiseScale, noisy, "implementation.noise_theta and noise_theta_dot"},
       {kFactorTorqueLimitScale, c.limited(), "implementation.torque_limit"},
       {kFactorJointViscousScale, (c.joint_viscous.array() != 0.0).any(), "implementation.joint_viscous"},
       {kFactorJointCoulombScale, (c.joint_coulomb.array() != 0.0).any(), "implementation.joint_coulomb"}};
@@ -165,6 +178,12 @@ template <class Archive> void describe(Archive& a, ImplementationUncertainty& u)
        range::closed(0.0, 100.0));
   pair(kFactorJointCoulombScale, "range of a factor on implementation.joint_coulomb (all joints)",
        range::closed(0.0, 100.0));
+  pair(kFactorEncoderBits,
+       "range of the encoder resolution, 2^bits counts/rev on every link (needs sampled-data control); "
+       "uniform in bits = log-uniform in counts",
+       range::closed(0.0, 48.0));
+  pair(kFactorNoiseScale, "range of a factor on implementation.noise_theta and noise_theta_dot (all links)",
+       range::closed(0.0, 100.0));
 }
 
 /// The study's implementation with the factor values of one sample applied (NaN: kept).
@@ -177,6 +196,11 @@ inline ImplementationConfig with_factors(ImplementationConfig c, const FactorVal
   if (given(kFactorTorqueLimitScale)) c.torque_limit *= v[kFactorTorqueLimitScale];
   if (given(kFactorJointViscousScale)) c.joint_viscous *= v[kFactorJointViscousScale];
   if (given(kFactorJointCoulombScale)) c.joint_coulomb *= v[kFactorJointCoulombScale];
+  if (given(kFactorEncoderBits)) c.encoder_counts.setConstant(std::exp2(v[kFactorEncoderBits]));
+  if (given(kFactorNoiseScale)) {
+    c.noise_theta *= v[kFactorNoiseScale];
+    c.noise_theta_dot *= v[kFactorNoiseScale];
+  }
   return c;
 }
 
