@@ -117,11 +117,14 @@ TEST_F(DiskFull, ACampaignThatCannotFitIsRefusedBeforeAnyFileWithItsSizeAndTheFr
 }
 
 TEST(CampaignSize, TheEstimateBoundsTheFileFromAboveAndGrowsByOneRowPerSample) {
-  // One row of every per-sample dataset: 26 perturbation/initial values, status, message, metrics.
+  // One row of every per-sample dataset: 26 perturbation/initial values, status, message, metrics,
+  // and one value per varied implementation factor.
   std::uint64_t row = kNumSampled * 8 + 8 + kMessageWidth;
   for (const MetricInfo& m : kMetrics)
     row += 8u * static_cast<std::uint64_t>(m.cols);
   EXPECT_EQ(campaign_bytes_per_sample(), row);
+  EXPECT_EQ(campaign_bytes_per_sample(3), row + 24u);
+  EXPECT_EQ(estimate_campaign_bytes(1001, 2) - estimate_campaign_bytes(1, 2), 1000 * (row + 16u));
   EXPECT_EQ(estimate_campaign_bytes(1001) - estimate_campaign_bytes(1), 1000 * row);
   EXPECT_EQ(estimate_campaign_bytes(std::numeric_limits<long>::max()),
             std::numeric_limits<std::uint64_t>::max())
@@ -237,9 +240,9 @@ TEST_F(DiskFull, AStopSignalWhileALargeCampaignFileIsAllocatedRemovesIt) {
   std::string text = with_key(nominal_text(), "campaign", "design", "\"random\"");
   const std::string study = study_file("nominal_random", text);
   const std::string out = disk.path("c.h5");
-  // ~570 MB: allocating and filling it takes seconds; the signal comes as soon as the
+  // ~555 MB: allocating and filling it takes seconds; the signal comes as soon as the
   // temporary file exists.
-  const long n = 700000;
+  const long n = 610000;
   ASSERT_LT(estimate_campaign_bytes(n), 600ull << 20);
   for (int sig : {SIGTERM, SIGINT}) {
     SCOPED_TRACE("signal " + std::to_string(sig));

@@ -228,7 +228,8 @@ CampaignFile CampaignFile::create(const std::string& path, const CampaignStudy& 
   if (!overwrite && std::filesystem::exists(path)) {
     throw CampaignRefused(path + " exists: use --resume to complete it or --force to replace it");
   }
-  check_campaign_fits(path, id.samples); // before any file: refused (2) with the size and the free space
+  // Before any file: refused (2) with the size and the free space.
+  check_campaign_fits(path, id.samples, sampler.factor_dimensions());
   // Built under a temporary name and published once complete (write_file_atomically), so that
   // a crash while it is being created never leaves a half-made campaign file under `path`; the
   // handle stays open and the samples are then written in place, under `path`.

@@ -22,16 +22,19 @@ constexpr std::uint64_t kFixedBytes = 256 * 1024;
 
 } // namespace
 
-std::uint64_t campaign_bytes_per_sample() {
-  std::uint64_t bytes = kNumSampled * sizeof(double) + sizeof(std::int64_t) + kMessageWidth;
+std::uint64_t campaign_bytes_per_sample(int factor_columns) {
+  std::uint64_t bytes =
+      (static_cast<std::uint64_t>(kNumSampled) + static_cast<std::uint64_t>(factor_columns)) *
+          sizeof(double) +
+      sizeof(std::int64_t) + kMessageWidth;
   for (const MetricInfo& m : kMetrics)
     bytes += static_cast<std::uint64_t>(m.cols) * sizeof(double);
   return bytes;
 }
 
-std::uint64_t estimate_campaign_bytes(long samples) {
+std::uint64_t estimate_campaign_bytes(long samples, int factor_columns) {
   const std::uint64_t n = samples > 0 ? static_cast<std::uint64_t>(samples) : 0;
-  const std::uint64_t per = campaign_bytes_per_sample();
+  const std::uint64_t per = campaign_bytes_per_sample(factor_columns);
   const std::uint64_t max = std::numeric_limits<std::uint64_t>::max();
   if (n > (max - kFixedBytes) / per) return max;
   return kFixedBytes + n * per;
@@ -69,15 +72,16 @@ std::string format_bytes(std::uint64_t bytes) {
   return text;
 }
 
-void check_campaign_fits(const std::string& path, long samples) {
+void check_campaign_fits(const std::string& path, long samples, int factor_columns) {
   const std::optional<std::uint64_t> free = free_bytes_beside(path);
   if (!free) return; // the directory cannot be asked: creating the file will say why
-  const std::uint64_t need = estimate_campaign_bytes(samples);
+  const std::uint64_t need = estimate_campaign_bytes(samples, factor_columns);
   if (need <= *free) return;
-  throw CampaignTooLarge(
-      "cannot create " + path + ": a campaign of " + std::to_string(samples) + " samples needs about " +
-      format_bytes(need) + " (" + std::to_string(campaign_bytes_per_sample()) + " B per sample), and " +
-      directory_of(path) + " has " + format_bytes(*free) + " free: reduce --samples or write elsewhere");
+  throw CampaignTooLarge("cannot create " + path + ": a campaign of " + std::to_string(samples) +
+                         " samples needs about " + format_bytes(need) + " (" +
+                         std::to_string(campaign_bytes_per_sample(factor_columns)) + " B per sample), and " +
+                         directory_of(path) + " has " + format_bytes(*free) +
+                         " free: reduce --samples or write elsewhere");
 }
 
 } // namespace bipedmc

@@ -19,11 +19,12 @@
 
 namespace bipedmc {
 
-/// Bytes of one sample's rows over all per-sample datasets of a campaign file.
-std::uint64_t campaign_bytes_per_sample();
+/// Bytes of one sample's rows over all per-sample datasets of a campaign file with
+/// `factor_columns` implementation factor columns (the varied factors of the study).
+std::uint64_t campaign_bytes_per_sample(int factor_columns = 0);
 /// Upper estimate of the size of a campaign file of `samples` samples [bytes]; saturates at
 /// UINT64_MAX instead of overflowing.
-std::uint64_t estimate_campaign_bytes(long samples);
+std::uint64_t estimate_campaign_bytes(long samples, int factor_columns = 0);
 /// Bytes available to an unprivileged writer in the directory that would hold `path`
 /// (statvfs f_bavail x f_frsize); nullopt when it cannot be asked.
 std::optional<std::uint64_t> free_bytes_beside(const std::string& path);
@@ -36,7 +37,7 @@ class CampaignTooLarge : public RefusalError {
 public:
   using RefusalError::RefusalError;
 };
-void check_campaign_fits(const std::string& path, long samples);
+void check_campaign_fits(const std::string& path, long samples, int factor_columns = 0);
 
 /// A stop signal (SIGINT, SIGTERM) arrived while a campaign file was being created; the
 /// partial file has been removed.  Ends the command with 128 + signal.
