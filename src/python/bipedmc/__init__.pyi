@@ -235,6 +235,10 @@ class ImplementationUncertaintySection:
     """Range of a factor on implementation.joint_viscous (all joints).  Type: number or [lo, hi].  Unit: 1.  Range: in [0, 100], lo <= hi."""
     joint_coulomb_scale: Any
     """Range of a factor on implementation.joint_coulomb (all joints).  Type: number or [lo, hi].  Unit: 1.  Range: in [0, 100], lo <= hi."""
+    encoder_bits: Any
+    """Range of the encoder resolution, 2^bits counts/rev on every link (needs sampled-data control); uniform in bits = log-uniform in counts.  Type: number or [lo, hi].  Unit: bits.  Range: in [0, 48], lo <= hi."""
+    noise_scale: Any
+    """Range of a factor on implementation.noise_theta and noise_theta_dot (all links).  Type: number or [lo, hi].  Unit: 1.  Range: in [0, 100], lo <= hi."""
 
 class CampaignSection:
     samples: int
