@@ -60,7 +60,8 @@ SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig&
 
 SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,
                               const std::array<double, kNumSampled>& v, const FactorValues& f,
-                              std::string& message, const std::atomic<int>* cancel, const SensingStream& stream) {
+                              std::string& message, const std::atomic<int>* cancel,
+                              const SensingStream& stream) {
   const SimulationResult r = simulate_sample(scenario, box, v, f, cancel, stream);
   SampleMetrics m;
   compute_metrics(r, m);

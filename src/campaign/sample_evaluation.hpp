@@ -38,7 +38,8 @@ SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig&
 /// The same with the sample's implementation factors f applied.
 SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,
                               const std::array<double, kNumSampled>& v, const FactorValues& f,
-                              std::string& message, const std::atomic<int>* cancel = nullptr, const SensingStream& stream = {});
+                              std::string& message, const std::atomic<int>* cancel = nullptr,
+                              const SensingStream& stream = {});
 
 /// The same for a campaign study's own scenario and box; the sensing noise of sample
 /// `sample` of the study's campaign.seed (0: a point that is not a campaign sample).
