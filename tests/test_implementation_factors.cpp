@@ -431,6 +431,8 @@ TEST_F(CampaignTest, ReportListsTheFactorRangesAndRanksThem) {
   EXPECT_NE(text.find("**Implementation factors**"), std::string::npos) << text;
   EXPECT_NE(text.find("control_rate in [2500, 5000] Hz (log-uniform)"), std::string::npos) << text;
   EXPECT_NE(text.find("torque_limit_scale in [0.8, 1.5] 1"), std::string::npos) << text;
+  EXPECT_NE(text.find("except the implementation factors above, drawn per sample"), std::string::npos)
+      << text;
   // The sensitivity ranks the factors beside the box's 20 coordinates (48 samples, PRCC needs 25 + 3).
   const nlohmann::json j = nlohmann::json::parse(slurp(path("c.report.json")));
   const nlohmann::json& prcc = j.at("sensitivity").at("max_abs_e_x_h").at("prcc");

@@ -134,7 +134,8 @@ void study_markdown(std::ostringstream& md, const RobustnessReport& r) {
     md << vec_text(c.alpha) << " (s/m, s/m, s/rad)";
   md << ", K_min = " << fmt(c.k_min) << ", switching " << to_string(c.switching) << ", torque distribution "
      << to_string(c.distribution) << ".\n";
-  md << "- **Implementation**: " << implementation_text(st.implementation) << ".\n";
+  md << "- **Implementation**: " << implementation_text(st.implementation)
+     << (u.factors.any() ? ", except the implementation factors above, drawn per sample" : "") << ".\n";
   md << "- **Boundary-layer bound** 2 eps_i / (e Lambda_i), the tracking error the gains promise while |s_i| "
         "<= eps_i: x_h "
      << fmt(1e6 * r.boundary_layer_bound[0]) << " µm, y_h " << fmt(1e6 * r.boundary_layer_bound[1])
