@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include <Eigen/Dense>
@@ -108,22 +109,30 @@ TEST(Radau5, VanDerPolMu1e6MatchesTheTestSetReference) {
     d[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / 1e-6;
   };
   const State2 ref = {0.1706167732170483e1, -0.8928097010247975e0};
-  State2 end{};
-  Stats stats;
-  Radau5Counters c;
-  integrate_radau5(
-      vdp, State2{2.0, 0.0}, radau(1e-10, 1e-10), Grid{2, 2.0},
-      [&](const State2& y, double, int row) {
-        if (row == 1) end = y;
-      },
-      stats, &c);
-  // Measured: 3.2e-11 and 6.2e-11 relative in 2266 steps, 615 Jacobians.
-  EXPECT_LT(std::abs(end[0] - ref[0]) / std::abs(ref[0]), 1e-9) << end[0];
-  EXPECT_LT(std::abs(end[1] - ref[1]) / std::abs(ref[1]), 1e-9) << end[1];
-  // Stiff: an explicit method needs ~1e6 steps per unit of time; Radau some thousands, and
-  // the Jacobian is reused across steps.
-  EXPECT_LT(stats.steps, 5000);
-  EXPECT_LT(c.jacobians, stats.steps);
+  constexpr double kThet1e3 = radau5::kThet;
+  // RADAU5's own Jacobian rate (0.001) and the project's default for the biped (0.03,
+  // IntegratorConfig::jacobian_rate): both meet the reference.
+  for (double rate : {kThet1e3, 0.03}) {
+    SCOPED_TRACE(rate);
+    StepperSettings st = radau(1e-10, 1e-10);
+    st.jacobian_rate = rate;
+    State2 end{};
+    Stats stats;
+    Radau5Counters c;
+    integrate_radau5(
+        vdp, State2{2.0, 0.0}, st, Grid{2, 2.0},
+        [&](const State2& y, double, int row) {
+          if (row == 1) end = y;
+        },
+        stats, &c);
+    // Measured (0.001): 3.2e-11 and 6.2e-11 relative in 2266 steps, 615 Jacobians.
+    EXPECT_LT(std::abs(end[0] - ref[0]) / std::abs(ref[0]), 1e-9) << end[0];
+    EXPECT_LT(std::abs(end[1] - ref[1]) / std::abs(ref[1]), 1e-9) << end[1];
+    // Stiff: an explicit method needs ~1e6 steps per unit of time; Radau some thousands, and
+    // the Jacobian is reused across steps.
+    EXPECT_LT(stats.steps, 5000);
+    EXPECT_LT(c.jacobians, stats.steps);
+  }
 }
 
 // Robertson's chemical kinetics (problem ROBER of the Test Set) to t = 1e11.
@@ -167,6 +176,47 @@ TEST(Radau5, NewtonFailureIsANamedIntegrationFailure) {
                 what.rfind("step size underflow", 0) == 0)
         << what;
   }
+  EXPECT_EQ(rows, 3); // t = 0, 0.2, 0.4
+}
+
+TEST(Radau5, ARefusedNewtonIterateIsRetriedWithASmallerStep) {
+  // f refuses (throws) the state y > 1.05, which the solution y = (sin t + cos t)/2 + e^-t/2
+  // of forced_decay never reaches (max 1.0 at t = 0) but a Newton iterate may: here f
+  // refuses its 40th evaluation whatever the state, once.  The step is retried and the run
+  // ends as accurately as without the refusal.
+  int calls = 0;
+  const auto flaky = [&](const State1& x, State1& d, double t) {
+    if (++calls == 40) throw std::domain_error("refused iterate");
+    forced_decay(x, d, t);
+  };
+  double max_error = 0.0;
+  Stats stats;
+  Radau5Counters c;
+  integrate_radau5(
+      flaky, State1{1.0}, radau(1e-9, 1e-9), Grid{11, 0.5},
+      [&](const State1& x, double t, int) {
+        max_error = std::max(max_error, std::abs(x[0] - forced_decay_exact(t)));
+      },
+      stats, &c);
+  EXPECT_GT(calls, 40);
+  EXPECT_GE(c.unexpected, 1); // the refusal counted as a failed Newton iteration
+  EXPECT_LT(max_error, 100 * 1e-9);
+}
+
+TEST(Radau5, APersistentRefusalEndsWithTheRefusalItself) {
+  // f refuses every state past t = 0.5: the solution really leaves f's domain, so after
+  // kMaxUnexpected halvings the run ends with f's own exception (for the biped: its named
+  // status, e.g. singular at a straight knee), not with a generic integration failure.
+  const auto bounded = [](const State1& x, State1& d, double t) {
+    if (t > 0.5) throw std::domain_error("outside the domain");
+    d[0] = -x[0];
+  };
+  Stats stats;
+  int rows = 0;
+  EXPECT_THROW(integrate_on_grid(
+                   bounded, State1{1.0}, radau(1e-8, 1e-8), Grid{11, 0.2},
+                   [&](const State1&, double, int) { ++rows; }, stats),
+               std::domain_error);
   EXPECT_EQ(rows, 3); // t = 0, 0.2, 0.4
 }
 

@@ -20,20 +20,27 @@ struct IntegratorConfig {
   /// "dopri5" (Dormand-Prince 5(4), dense output), "cash_karp" (5(4)), "fehlberg78" (7(8)),
   /// "rosenbrock4" (stiff, dense output, finite-difference Jacobian), "rk4" (fixed step dt_fixed),
   /// "radau5" (Radau IIA order 5, stiffly accurate, dense output; src/sim/radau5.md)
-  std::string stepper = "dopri5";
+  /// Default radau5 with the fused right-hand side at 1e-10 and Jacobian rate 0.03: the fast
+  /// path of issue #13, every metric within 1e-4 of dopri5 at 1e-12 on 200 campaign samples of
+  /// paper.toml and paper_symmetric.toml (results/work_precision.md).  The committed studies
+  /// pin dopri5 at 1e-7, so that the committed results regenerate bit for bit.
+  std::string stepper = "radau5";
   /// Right-hand side of the continuous-time loop: "reference" (ClosedLoop, the readable model
   /// code) or "fused" (FusedClosedLoop, one pass sharing the trigonometry, the same derivative
   /// to rounding; src/sim/fused_closed_loop.md).  The output rows come from the reference's
   /// evaluation either way; sampled-data control, torque limits and joint friction always use
   /// the reference.
-  std::string rhs = "reference";
-  /// Default dopri5 at 1e-7: the cheapest choice of the work-precision study that keeps max|e|
-  /// to 1e-6 relative and mu to 1e-5 absolute (results/work_precision.md).
-  double abs_tol = 1e-7;    ///< absolute tolerance of the error-controlled stepper
-  double rel_tol = 1e-7;    ///< relative tolerance
+  std::string rhs = "fused";
+  /// (dopri5 needs 1e-7, the cheapest choice of the first work-precision study.)
+  double abs_tol = 1e-10;   ///< absolute tolerance of the error-controlled stepper
+  double rel_tol = 1e-10;   ///< relative tolerance
   double dt_output = 1e-3;  ///< uniform output grid [s]
   double dt_fixed = 1e-5;   ///< step of the fixed-step stepper [s]
   long max_steps = 2000000; ///< steps before the integration counts as failed
+  /// radau5 only: the Newton contraction rate above which the Jacobian is recomputed (RADAU5's
+  /// WORK(3), whose own default is 0.001); 0.03 keeps one Jacobian (9 right-hand sides) over
+  /// more steps: 25-35 % fewer evaluations at the same accuracy (results/work_precision.md).
+  double jacobian_rate = 0.03;
   /// Largest number of output rows; a row of a simulation holds 69 doubles (552 bytes), so the
   /// default bounds one trajectory to about 0.55 GB.
   long max_output_rows = 1000000;
@@ -62,6 +69,9 @@ template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
   a.field("dt_fixed", c.dt_fixed, {"s", "step of the fixed-step stepper (rk4)", range::closed(1e-9, 1.0)});
   a.field("max_steps", c.max_steps,
           {"", "steps before the integration counts as failed", range::closed(1.0, 1e12)});
+  a.field("jacobian_rate", c.jacobian_rate,
+          {"1", "radau5: Newton rate above which the Jacobian is recomputed (RADAU5's WORK(3))",
+           range::left_open(0.0, 0.5)});
   a.field("max_output_rows", c.max_output_rows,
           {"", "largest number of output rows, reference.duration / dt_output + 1", range::closed(1.0, 1e7)});
 }

@@ -21,6 +21,7 @@
 #include <cmath>
 #include <complex>
 #include <cstddef>
+#include <exception>
 #include <limits>
 #include <string>
 #include <tuple>
@@ -72,10 +73,10 @@ inline constexpr double kTi11 = 4.3255798900631553510, kTi12 = 0.339199251815809
                         kTi33 = -0.59603920482822492497;
 
 /// Fixed parameters of RADAU5 (its defaults).
-inline constexpr int kMaxNewton = 7;   ///< NIT
-inline constexpr double kThet = 1e-3;  ///< Jacobian kept while the Newton rate is below this
-inline constexpr double kSafe = 0.9;   ///< safety factor of the step-size choice
-inline constexpr double kFacl = 5.0;   ///< h_new >= h / 5
+inline constexpr int kMaxNewton = 7;  ///< NIT
+inline constexpr double kThet = 1e-3; ///< RADAU5's default: Jacobian kept while the Newton rate is below this
+inline constexpr double kSafe = 0.9;  ///< safety factor of the step-size choice
+inline constexpr double kFacl = 5.0;  ///< h_new >= h / 5
 inline constexpr double kFacr = 0.125; ///< h_new <= 8 h
 inline constexpr double kQuot1 = 1.0;  ///< step kept (LU reused) when h_new / h in [1, 1.2]
 inline constexpr double kQuot2 = 1.2;
@@ -86,9 +87,11 @@ inline constexpr int kMaxUnexpected = 10; ///< consecutive Newton failures befor
 /// GridLoop: observe, accept_step, done, grid, k).  `fail(what, t)` throws the driver's
 /// IntegrationFailure; it is called when the Newton iteration fails kMaxUnexpected times in a
 /// row or the step size underflows.  `f` may throw (the exception passes through).
+/// `thet` is RADAU5's WORK(3): the Jacobian (and, for a step-size ratio in [1, 1.2], its LU
+/// factors) is kept while the Newton contraction rate stays below it.
 template <int N, class State, class System, class Loop, class Fail>
 void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop& in, Fail&& fail,
-               Radau5Counters* counters) {
+               Radau5Counters* counters, double thet = kThet) {
   using Vec = Eigen::Matrix<double, N, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
   using CVec = Eigen::Matrix<std::complex<double>, N, 1>;
@@ -127,10 +130,11 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
 
   double t = 0.0;
   double h = std::min(1e-6, t_end);
-  double hold = h, hacc = h, erracc = 1e-2, faccon = 1.0, theta = kThet, thqold = 0.0;
+  double hold = h, hacc = h, erracc = 1e-2, faccon = 1.0, theta = thet, thqold = 0.0;
   bool first = true, reject = false, last = false, caljac = false, need_jac = true, need_lu = true;
   int unexpected = 0;
   long accepted = 0;
+  std::exception_ptr refused; ///< f's last refusal of a Newton iterate, since the last accepted step
   Vec y0, scal, z1, z2, z3, f1, f2, f3, cont0, cont1, cont2, cont3, ytmp, ftmp, err;
   eval(y, t, y0);
   for (int i = 0; i < N; ++i)
@@ -201,7 +205,7 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
     // Simplified Newton iteration.
     int newt = 0;
     faccon = std::pow(std::max(faccon, kUround), 0.8);
-    theta = kThet;
+    theta = thet;
     double dynold = 0.0;
     enum class Outcome { kConverged, kSlow, kFailed } outcome = Outcome::kConverged;
     for (;;) {
@@ -209,12 +213,23 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
         outcome = Outcome::kFailed;
         break;
       }
-      ytmp = y + z1;
-      eval(ytmp, t + kC1 * h, z1);
-      ytmp = y + z2;
-      eval(ytmp, t + kC2 * h, z2);
-      ytmp = y + z3;
-      eval(ytmp, t + h, z3);
+      // A Newton iterate is no state of the solution: where f refuses it (a throw: e.g. a
+      // straight knee or an unreachable point of the biped), the iteration has diverged and
+      // the step is retried with h / 2, as RADAU5 does when its FCN returns IERR < 0.  The
+      // refusal is kept and thrown if the step fails kMaxUnexpected times in a row, so that a
+      // solution which really leaves the domain ends with f's own named failure.
+      try {
+        ytmp = y + z1;
+        eval(ytmp, t + kC1 * h, z1);
+        ytmp = y + z2;
+        eval(ytmp, t + kC2 * h, z2);
+        ytmp = y + z3;
+        eval(ytmp, t + h, z3);
+      } catch (...) {
+        refused = std::current_exception();
+        outcome = Outcome::kFailed;
+        break;
+      }
       // (T⁻¹ ⊗ I) F, then the two systems.
       for (int i = 0; i < N; ++i) {
         const double a1 = z1[i], a2 = z2[i], a3 = z3[i];
@@ -279,13 +294,17 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
       if (outcome == Outcome::kFailed) {
         ++cnt.unexpected;
         if (++unexpected >= kMaxUnexpected) {
+          if (refused) std::rethrow_exception(refused);
           fail("Newton iteration of radau5 failed " + std::to_string(kMaxUnexpected) + " times in a row", t);
         }
         h *= 0.5;
       }
       reject = true;
       last = false;
-      if (!(h > 1e-14)) fail("step size underflow (" + std::to_string(h) + " s)", t);
+      if (!(h > 1e-14)) {
+        if (refused) std::rethrow_exception(refused);
+        fail("step size underflow (" + std::to_string(h) + " s)", t);
+      }
       need_lu = true;
       if (!caljac) need_jac = true;
       continue;
@@ -304,9 +323,14 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
     double errn = norm(err);
     if (errn >= 1.0 && (first || reject)) {
       ytmp = y + err;
-      eval(ytmp, t, f1);
-      err = lu1.solve(Vec(f1 + f2));
-      errn = norm(err);
+      try {
+        eval(ytmp, t, f1);
+        err = lu1.solve(Vec(f1 + f2));
+        errn = norm(err);
+      } catch (...) { // y + err is no state either: the step is rejected
+        refused = std::current_exception();
+        errn = 1e10;
+      }
     }
     if (!std::isfinite(errn)) errn = 1e10;
 
@@ -316,6 +340,7 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
     if (errn < 1.0) {
       // Accepted.
       unexpected = 0;
+      refused = nullptr;
       first = false;
       ++accepted;
       if (accepted > 1) {
@@ -365,13 +390,13 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
         last = true;
       } else {
         const double qt = hnew / h;
-        if (theta <= kThet && qt >= kQuot1 && qt <= kQuot2) {
+        if (theta <= thet && qt >= kQuot1 && qt <= kQuot2) {
           continue; // same step, same J and LU
         }
         h = hnew;
       }
       need_lu = true;
-      if (theta > kThet) need_jac = true;
+      if (theta > thet) need_jac = true;
     } else {
       // Rejected.
       reject = true;
@@ -382,7 +407,10 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
         h = hnew;
       }
       if (accepted >= 1) ++cnt.rejected;
-      if (!(h > 1e-14)) fail("step size underflow (" + std::to_string(h) + " s)", t);
+      if (!(h > 1e-14)) {
+        if (refused) std::rethrow_exception(refused);
+        fail("step size underflow (" + std::to_string(h) + " s)", t);
+      }
       need_lu = true;
       if (!caljac) need_jac = true;
     }

@@ -368,13 +368,46 @@ void BM_EvaluateSample(benchmark::State& state) {
 }
 BENCHMARK(BM_EvaluateSample)->Unit(benchmark::kMillisecond);
 
+/// The study's sample with the default integrator (IntegratorConfig{}: radau5, fused
+/// right-hand side, 1e-10, Jacobian rate 0.03 -- the fast path of issue #13), against the
+/// study's own pinned dopri5 1e-7 (BM_Sample) in the same run.
+StudyConfig with_default_integrator(StudyConfig s) {
+  const IntegratorConfig d;
+  s.integrator.stepper = d.stepper;
+  s.integrator.rhs = d.rhs;
+  s.integrator.abs_tol = d.abs_tol;
+  s.integrator.rel_tol = d.rel_tol;
+  s.integrator.jacobian_rate = d.jacobian_rate;
+  return s;
+}
+void BM_SampleDefault(benchmark::State& state, const char* name) {
+  const StudyConfig s = with_default_integrator(study(name));
+  SimulationResult r;
+  SampleMetrics m;
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    r = simulate(s);
+    compute_metrics(r, m);
+    benchmark::DoNotOptimize(m);
+  }
+  allocs.report(state);
+  report_sample(state, r);
+}
+BENCHMARK_CAPTURE(BM_SampleDefault, nominal, "nominal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleDefault, paper, "paper")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleDefault, paper_friction_optimal, "paper_friction_optimal")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleDefault, paper_min_actuator_torque, "paper_min_actuator_torque")
+    ->Unit(benchmark::kMillisecond);
+
 // ---------------------------------------------------------------------------------------
 // Campaign throughput: the paper study, 64 samples, into a fresh HDF5 file each time.
 
+/// range(1) = 1: the default integrator (the fast path) instead of the study's dopri5 1e-7.
 void BM_Campaign(benchmark::State& state) {
   constexpr long kSamples = 64;
-  const StudyConfig s = study("paper");
-  const TempFile file("campaign_" + std::to_string(state.range(0)));
+  const StudyConfig s = state.range(1) ? with_default_integrator(study("paper")) : study("paper");
+  const TempFile file("campaign_" + std::to_string(state.range(0)) + "_" + std::to_string(state.range(1)));
   CampaignOptions options;
   options.out = file.path();
   options.samples = kSamples;
@@ -393,9 +426,11 @@ void BM_Campaign(benchmark::State& state) {
   state.counters["failed"] = static_cast<double>(summary.failed());
 }
 BENCHMARK(BM_Campaign)
-    ->ArgName("threads")
-    ->Arg(1)
-    ->Arg(2)
+    ->ArgNames({"threads", "default_integrator"})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({1, 1})
+    ->Args({2, 1})
     ->Iterations(1)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);

@@ -7,6 +7,10 @@
 //   bipedmc_sundials_compare [STUDY] --campaign N [--rhs fused]
 //       (every metric on campaign samples 0..N-1; --rhs: the candidates' integrator.rhs, the
 //       dopri5 1e-12 reference always runs the reference right-hand side)
+//   bipedmc_sundials_compare --bar N STUDY... [--cand STEPPER:TOL[:RHS[:JACOBIAN_RATE]]]...
+//       (issue #13's accuracy bar: for each study, campaign samples 0..N-1 (N = 0: none) and
+//       the study's own simulation, every candidate against dopri5 1e-12; the worst relative
+//       error over the issue's metrics and over every metric, with the metric and sample)
 //
 // For every method and tolerance (abs = rel = tol) it prints steps, right-hand sides (the
 // Jacobian's difference quotients included), the median wall time of N repetitions relative to
@@ -20,6 +24,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <string>
 #include <vector>
@@ -38,6 +43,8 @@
 #include "sim/integrate_on_grid.hpp"
 #include "sim/simulate.hpp"
 #include "uq/sampling.hpp"
+
+#include "../metric_accuracy.hpp"
 
 namespace {
 
@@ -271,6 +278,101 @@ int campaign_check(const StudyConfig& study, long n, const std::vector<std::pair
   return 0;
 }
 
+struct Candidate {
+  std::string stepper;
+  double tol = 1e-7;
+  std::string rhs = "reference";
+  double jacobian_rate = 1e-3;
+  std::string label() const {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%s %.0e %s, J rate %g", stepper.c_str(), tol, rhs.c_str(), jacobian_rate);
+    return buf;
+  }
+};
+
+Candidate parse_candidate(const std::string& text) {
+  Candidate c;
+  std::vector<std::string> part;
+  size_t a = 0;
+  for (;;) {
+    const size_t b = text.find(':', a);
+    part.push_back(text.substr(a, b == std::string::npos ? std::string::npos : b - a));
+    if (b == std::string::npos) break;
+    a = b + 1;
+  }
+  c.stepper = part.at(0);
+  if (part.size() > 1) c.tol = std::stod(part[1]);
+  if (part.size() > 2) c.rhs = part[2];
+  if (part.size() > 3) c.jacobian_rate = std::stod(part[3]);
+  return c;
+}
+
+StudyConfig with_candidate(const StudyConfig& study, const Candidate& c) {
+  StudyConfig s = study;
+  s.integrator.stepper = c.stepper;
+  s.integrator.abs_tol = s.integrator.rel_tol = c.tol;
+  s.integrator.rhs = c.rhs;
+  s.integrator.jacobian_rate = c.jacobian_rate;
+  return s;
+}
+
+/// Issue #13's bar on each study: campaign samples 0..n-1 and the study's own simulation.
+int bar_check(const std::vector<std::string>& paths, long n, const std::vector<Candidate>& cands) {
+  std::printf(
+      "issue #13 accuracy bar: error |a - b| / max(|b|, floor of the metric) against dopri5 1e-12 (reference "
+      "rhs; floors in metric_floor, alpha_margin by its reciprocal);\n"
+      "'bar' = max|e|, mu_required, mu_com_bound, min_normal_force, peak_tau, nu_realized, alpha_margin,\n"
+      "k_min_realized; 'all' = every metric of compute_metrics (steps, rhs, wall time aside)\n\n");
+  std::printf(
+      "| study | candidate | status differs | worst, bar metrics | where | worst, all metrics | where | "
+      "steps (mean) | rhs (mean) |\n");
+  std::printf("|---|---|---:|---:|---|---:|---|---:|---:|\n");
+  for (const std::string& path : paths) {
+    const StudyConfig study = load_study(path);
+    const Sampler sampler(study.campaign.design, study.uncertainty, std::max(n, study.campaign.samples),
+                          study.campaign.seed);
+    const Candidate refc{"dopri5", 1e-12, "reference", 1e-3};
+    const auto run_all = [&](const Candidate& c) {
+      const StudyConfig s = with_candidate(study, c);
+      std::vector<SampleMetrics> m(static_cast<size_t>(n + 1));
+      compute_metrics(simulate(s), m[static_cast<size_t>(n)]); // the study's own case, last
+#pragma omp parallel for schedule(dynamic, 1)
+      for (long i = 0; i < n; ++i) {
+        std::string msg;
+        m[static_cast<size_t>(i)] = evaluate_sample(s, sampler.sample(i), msg);
+      }
+      return m;
+    };
+    const std::vector<SampleMetrics> ref = run_all(refc);
+    std::string name = path.substr(path.find_last_of('/') + 1);
+    for (const Candidate& c : cands) {
+      const std::vector<SampleMetrics> m = run_all(c);
+      long differ = 0;
+      double steps = 0.0, rhs = 0.0;
+      WorstError bar, all;
+      for (long i = 0; i <= n; ++i) {
+        const auto k = static_cast<size_t>(i);
+        if (m[k].status != ref[k].status) ++differ;
+        metric_errors(m[k], ref[k], i == n ? " (own case)" : " (" + std::to_string(i) + ")", bar, all);
+        steps += m[k].at(kSteps) / static_cast<double>(n + 1);
+        rhs += m[k].at(kRhsEvaluations) / static_cast<double>(n + 1);
+      }
+      if (std::getenv("BAR_VERBOSE")) {
+        const SampleMetrics &a = m[static_cast<size_t>(n)], &b = ref[static_cast<size_t>(n)];
+        for (Metric k : {kMaxAbsE, kNuRealized, kAlphaMargin, kAlphaRequired, kMaxAbsEDot})
+          for (int col = 0; col < kMetrics[k].cols; ++col)
+            std::printf("  own case %s[%d]: %.6e ref %.6e\n", kMetrics[k].name, col, a.at(k, col),
+                        b.at(k, col));
+      }
+      std::printf("| %s (%ld + 1) | %s | %ld | %.1e | %s | %.1e | %s | %.1f | %.1f |\n", name.c_str(), n,
+                  c.label().c_str(), differ, bar.value, bar.which.c_str(), all.value, all.which.c_str(),
+                  steps, rhs);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
 double median_time(int reps, const std::function<void()>& f) {
   std::vector<double> t;
   for (int i = 0; i < reps; ++i) {
@@ -289,9 +391,18 @@ int main(int argc, char** argv) {
   int reps = 21;
   long campaign = 0;
   std::string rhs = "reference";
+  long bar = -1;
+  std::vector<std::string> bar_paths;
+  std::vector<Candidate> bar_cands;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--reps" && i + 1 < argc) {
+    if (a == "--bar" && i + 1 < argc) {
+      bar = std::max(0L, std::stol(argv[++i]));
+    } else if (a == "--cand" && i + 1 < argc) {
+      bar_cands.push_back(parse_candidate(argv[++i]));
+    } else if (bar >= 0 && a.rfind("--", 0) != 0) {
+      bar_paths.push_back(a);
+    } else if (a == "--reps" && i + 1 < argc) {
       reps = std::max(1, std::stoi(argv[++i]));
     } else if (a == "--rhs" && i + 1 < argc) {
       rhs = argv[++i];
@@ -300,6 +411,16 @@ int main(int argc, char** argv) {
     } else {
       path = a;
     }
+  }
+  if (bar >= 0) {
+    if (bar_cands.empty()) {
+      for (const char* r : {"reference", "fused"})
+        bar_cands.push_back({"dopri5", 1e-7, r, 1e-3});
+      for (double tol : {1e-8, 1e-9, 1e-10, 1e-11})
+        for (double jr : {1e-3, 1e-2})
+          bar_cands.push_back({"radau5", tol, "fused", jr});
+    }
+    return bar_check(bar_paths, bar, bar_cands);
   }
   const StudyConfig study = load_study(path);
   if (campaign > 0) {
