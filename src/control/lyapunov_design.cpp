@@ -16,25 +16,31 @@ Vec3 sliding_condition_nu(const Mat35& C_hat, const ControllerConfig& config) {
   return nu;
 }
 
+bool nu_at_reference_point(const BipedModel& estimate, const ControllerConfig& config,
+                           const ReferencePoint& r, double t, Reach reach, ReducedDynamics& rd, Vec3& nu) {
+  const InverseKinematics ik = inverse_kinematics(estimate.params, r.p);
+  if (ik.status != KinematicStatus::kOk) {
+    if (reach == Reach::kSkipUnreachable) return false;
+    std::ostringstream msg;
+    msg << "reference at t = " << t << " s is not reachable by the estimated model: " << to_string(ik.status);
+    throw DesignError(DesignError::Kind::kUnreachable, msg.str());
+  }
+  const Vec5 theta_dot = joint_velocity(task_jacobian(estimate.params, ik.theta),
+                                        constraint_jacobian(estimate.params, ik.theta), r.p_dot);
+  evaluate_reduced_dynamics(estimate, ik.theta, theta_dot, rd);
+  nu = sliding_condition_nu(rd.C, config);
+  return true;
+}
+
 Vec3 max_nu_along_reference(const BipedModel& estimate, const ControllerConfig& config,
                             const DspReference& reference, int n_points, Reach reach) {
   Vec3 nu_max = Vec3::Zero();
   ReducedDynamics rd;
+  Vec3 nu;
   for (int k = 0; k < n_points; ++k) {
     const double t = reference.duration() * k / (n_points - 1);
-    const ReferencePoint r = reference.at(t);
-    const InverseKinematics ik = inverse_kinematics(estimate.params, r.p);
-    if (ik.status != KinematicStatus::kOk) {
-      if (reach == Reach::kSkipUnreachable) continue;
-      std::ostringstream msg;
-      msg << "reference at t = " << t
-          << " s is not reachable by the estimated model: " << to_string(ik.status);
-      throw DesignError(DesignError::Kind::kUnreachable, msg.str());
-    }
-    const Vec5 theta_dot = joint_velocity(task_jacobian(estimate.params, ik.theta),
-                                          constraint_jacobian(estimate.params, ik.theta), r.p_dot);
-    evaluate_reduced_dynamics(estimate, ik.theta, theta_dot, rd);
-    nu_max = nu_max.cwiseMax(sliding_condition_nu(rd.C, config));
+    if (nu_at_reference_point(estimate, config, reference.at(t), t, reach, rd, nu))
+      nu_max = nu_max.cwiseMax(nu);
   }
   return nu_max;
 }

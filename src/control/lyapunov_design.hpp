@@ -6,6 +6,7 @@
 #include "control/controller_config.hpp"
 #include "exec/errors.hpp"
 #include "model/biped_model.hpp"
+#include "model/constrained_dynamics.hpp"
 #include "reference/dsp_reference.hpp"
 
 namespace bipedmc {
@@ -24,6 +25,14 @@ enum class Reach { kRequired, kSkipUnreachable };
 Vec3 max_nu_along_reference(const BipedModel& estimate, const ControllerConfig& config,
                             const DspReference& reference, int n_points = 101,
                             Reach reach = Reach::kRequired);
+
+/// nu of (20) at one reference point r (at time t) by the reference path: the estimated
+/// model's inverse_kinematics, theta_dot from p_dot_d and C_hat of evaluate_reduced_dynamics
+/// (`rd` its workspace).  False when r is not reachable and `reach` is Reach::kSkipUnreachable;
+/// with Reach::kRequired that throws DesignError kUnreachable.  The step of
+/// max_nu_along_reference, shared with the fused design (sim/fused_model.hpp).
+bool nu_at_reference_point(const BipedModel& estimate, const ControllerConfig& config,
+                           const ReferencePoint& r, double t, Reach reach, ReducedDynamics& rd, Vec3& nu);
 
 /// alpha_i = safety / (2 eps_i) ln((1 + nu_i) / (1 - nu_i)), (21).  Throws DesignError when
 /// some nu_i >= 1: then no alpha satisfies (20) and sigma (or K_min) must grow.

@@ -11,6 +11,7 @@
 #include "control/controller_config.hpp"
 #include "model/biped_model.hpp"
 #include "sim/closed_loop.hpp"
+#include "sim/fused_model.hpp"
 
 namespace bipedmc {
 
@@ -41,15 +42,7 @@ public:
 
 private:
   /// One side of the loop: the plant (true parameters) or the controller's estimate.
-  struct Side {
-    Vec5 l;            ///< link lengths [m]
-    Vec5 al;           ///< a_i l_i: the constraint Jacobian's lengths (a_3 = 0) [m]
-    Mat5 P;            ///< p_ij of (A1)-(A2) [kg m^2]
-    Vec5 gc;           ///< g_i of (A3) [N m]
-    double mass = 0.0; ///< total mass [kg]
-    double g = 9.81;   ///< [m/s^2]
-  };
-  static Side side_of(const BipedModel& model);
+  using Side = fused::ModelSide;
 
   const ClosedLoop& reference_;
   bool covered_;

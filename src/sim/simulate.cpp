@@ -12,6 +12,7 @@
 #include "sim/biped_recorder.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/fused_closed_loop.hpp"
+#include "sim/fused_model.hpp"
 #include "sim/integrate_on_grid.hpp"
 #include "sim/integrate_sampled.hpp"
 
@@ -43,8 +44,12 @@ SimulationSetup make_setup(const Scenario& study, UncertaintyMode mode, const Re
                         SensingStream{}};
   // The estimated model must reach the reference only where alpha is designed from it, (21).
   const bool design = study.controller.alpha_from_epsilon;
-  setup.nu = max_nu_along_reference(setup.estimate, study.controller, setup.reference, 101,
-                                    design ? Reach::kRequired : Reach::kSkipUnreachable);
+  // rhs = "fused": C_hat of the fused model at the estimate's algebraic inverse kinematics
+  // (sim/fused_model.hpp), the same nu to rounding, the same reachability decisions and messages.
+  const Reach reach = design ? Reach::kRequired : Reach::kSkipUnreachable;
+  setup.nu = study.integrator.rhs == "fused"
+                 ? max_nu_along_reference_fused(setup.estimate, study.controller, setup.reference, 101, reach)
+                 : max_nu_along_reference(setup.estimate, study.controller, setup.reference, 101, reach);
   if (!setup.nu.allFinite()) {
     throw DesignError(DesignError::Kind::kInfeasible, "nu of (20) is not finite for this model (overflow)");
   }
