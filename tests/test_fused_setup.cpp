@@ -1,6 +1,7 @@
 // The fused design along the reference (max_nu_along_reference_fused, sim/fused_model.hpp) that
 // make_setup uses with integrator.rhs = "fused", against the reference max_nu_along_reference:
-// nu of (20) and alpha of (21) equal to 1e-12 relative on the studies and on random parameter
+// C_hat = (X^T D X)^-1 X^T equal to the reduced model's C of (13); nu of (20) and alpha of (21)
+// equal to 1e-12 relative on the studies and on random parameter
 // errors (both uncertainty modes, alpha designed and given); the same DesignError kind and
 // message, or the same skipped points, where the estimated model cannot reach the reference,
 // also at the reach boundary where the two inverse kinematics round differently; a whole
@@ -17,6 +18,7 @@
 #include "campaign/sample_metrics.hpp"
 #include "control/lyapunov_design.hpp"
 #include "io/study_file.hpp"
+#include "model/constrained_dynamics.hpp"
 #include "model/kinematics.hpp"
 #include "sim/fused_model.hpp"
 #include "sim/simulate.hpp"
@@ -95,6 +97,53 @@ int expect_same_setup(const StudyConfig& st, UncertaintyMode mode, const Relativ
     EXPECT_EQ(fus.setup->controller.alpha, ref.setup->controller.alpha);
   }
   return 0;
+}
+
+/// max_{i,j} |A_ij - B_ij| / max_{i,j} |B_ij|.
+double matrix_error(const Mat35& A, const Mat35& B) {
+  return (A - B).cwiseAbs().maxCoeff() / B.cwiseAbs().maxCoeff();
+}
+
+TEST(FusedSetup, TaskSpaceInputMatrixEqualsTheReducedModelsC) {
+  // C = (X^T D X)^-1 X^T (fused::task_space_input_matrix) against C of evaluate_reduced_dynamics
+  // (13) and fused::InputMatrix (the closed loop's) at the estimate's configuration of every
+  // reference point, for random estimates; C is a function of the angles alone, so theta_dot
+  // (random here) must not matter.
+  const StudyConfig st = study("paper");
+  const DspReference reference(st.reference);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal;
+  int compared = 0;
+  double worst = 0.0;
+  for (int n = 0; n < 10; ++n) {
+    const BipedModel estimate = make_model(perturbed(st.robot, random_errors(rng)));
+    const fused::ModelSide side = fused::side_of(estimate);
+    for (int k = 0; k <= 100; ++k) {
+      const Vec3 p = reference.at(reference.duration() * k / 100).p;
+      const InverseKinematics ik = inverse_kinematics(estimate.params, p);
+      fused::Trig tr;
+      const bool algebraic = fused::algebraic_ik(side.l, estimate.params.L, p, tr);
+      ASSERT_EQ(algebraic, ik.status == KinematicStatus::kOk);
+      if (!algebraic) continue;
+      Vec5 theta_dot;
+      for (int i = 0; i < kNumLinks; ++i)
+        theta_dot[i] = normal(rng);
+      ReducedDynamics rd;
+      evaluate_reduced_dynamics(estimate, ik.theta, theta_dot, rd);
+      Mat35 C;
+      ASSERT_TRUE(fused::task_space_input_matrix(side, tr, C));
+      fused::InputMatrix in;
+      ASSERT_TRUE(in.compute(side, tr));
+      EXPECT_LE(matrix_error(C, rd.C), 1e-12);
+      EXPECT_LE(matrix_error(in.C, rd.C), 1e-12);
+      worst = std::max(worst, matrix_error(C, rd.C));
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 900);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2e", worst);
+  RecordProperty("worst_relative_C", buf);
 }
 
 TEST(FusedSetup, StudiesGiveTheReferenceNuAndAlpha) {

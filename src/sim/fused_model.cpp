@@ -18,7 +18,7 @@ Vec3 max_nu_along_reference_fused(const BipedModel& estimate, const ControllerCo
   Vec3 nu_max = Vec3::Zero();
   ReducedDynamics rd; // the reference's workspace, for the points it decides
   fused::Trig tr;
-  fused::InputMatrix in;
+  Mat35 C;
   Vec3 nu;
   if (referred != nullptr) *referred = 0;
   for (int k = 0; k < n_points; ++k) {
@@ -26,8 +26,8 @@ Vec3 max_nu_along_reference_fused(const BipedModel& estimate, const ControllerCo
     const ReferencePoint r = reference.at(t);
     // C_hat of (13) at the estimate's configuration for p_d(t): the angles alone (nu of (20)
     // needs no theta_dot).
-    if (fused::algebraic_ik(m.l, L, r.p, tr, kReachMargin) && in.compute(m, tr)) {
-      nu = sliding_condition_nu(in.C, config);
+    if (fused::algebraic_ik(m.l, L, r.p, tr, kReachMargin) && fused::task_space_input_matrix(m, tr, C)) {
+      nu = sliding_condition_nu(C, config);
       if (nu.allFinite()) {
         nu_max = nu_max.cwiseMax(nu);
         continue;

@@ -257,11 +257,46 @@ struct InputMatrix {
   }
 };
 
+/// The same C of (13) in the task-space form used by the design along the reference
+/// (fused_closed_loop.md, "The setup"):
+///   C = (X^T D X)^-1 X^T,  X = W^-1 [I_3; 0] (5x3),
+/// X^T D X the inertia of the constrained robot in the task coordinates p and X^T the map of
+/// joint torques to task-space forces.  By the block structure of W = [R; J] (as in
+/// joint_velocity_of) the columns of X are (A^-1 e_k, 0, -F^-1 e_k) for k = 1, 2 and e_3, two
+/// 2x2 inverses of determinants l1 l2 sin(th1 - th2) and l4 l5 sin(th4 - th5); then one 3x3
+/// Cholesky factorisation and five 3x3 solves.  False when X^T D X is not (numerically)
+/// positive definite.  Equal to InputMatrix::C to rounding, with shorter dependency chains.
+inline bool task_space_input_matrix(const ModelSide& m, const Trig& tr, Mat35& C) {
+  const Vec5& l = m.l;
+  // A = [l1 c1, l2 c2; -l1 s1, -l2 s2], A^-1 = [-l2 s2, -l2 c2; l1 s1, l1 c1] / det A;
+  // -F^-1 = [l5 s5, l5 c5; -l4 s4, -l4 c4] / det F with F the front leg's block.
+  const double inv_det_a = 1.0 / (l[0] * l[1] * tr.sd[0][1]);
+  const double inv_det_f = 1.0 / (l[3] * l[4] * tr.sd[3][4]);
+  Eigen::Matrix<double, 5, 3> X = Eigen::Matrix<double, 5, 3>::Zero();
+  X(0, 0) = -l[1] * tr.s[1] * inv_det_a;
+  X(0, 1) = -l[1] * tr.c[1] * inv_det_a;
+  X(1, 0) = l[0] * tr.s[0] * inv_det_a;
+  X(1, 1) = l[0] * tr.c[0] * inv_det_a;
+  X(2, 2) = 1.0;
+  X(3, 0) = l[4] * tr.s[4] * inv_det_f;
+  X(3, 1) = l[4] * tr.c[4] * inv_det_f;
+  X(4, 0) = -l[3] * tr.s[3] * inv_det_f;
+  X(4, 1) = -l[3] * tr.c[3] * inv_det_f;
+  const Eigen::Matrix<double, 5, 3> DX = inertia(m, tr) * X;
+  const Mat3 M = X.transpose() * DX;
+  Cholesky<3> chol;
+  if (!chol.factor(M)) return false;
+  for (int j = 0; j < kNumLinks; ++j)
+    C.col(j) = chol.solve(X.row(j).transpose());
+  return true;
+}
+
 } // namespace fused
 
 /// max_nu_along_reference (control/lyapunov_design.hpp) with C_hat from the fused model: the
-/// estimate's algebraic inverse kinematics at each reference point and its C of (13), which
-/// depends on the angles alone (no joint velocities needed).  A point the algebraic inverse
+/// estimate's algebraic inverse kinematics at each reference point and its C of (13) in the
+/// task-space form (task_space_input_matrix), which depends on the angles alone (no joint
+/// velocities needed).  A point the algebraic inverse
 /// kinematics does not clearly accept (out of reach, a straight knee, or within a relative
 /// 1e-9 of either test), where D is not positive definite or nu comes out non-finite, is
 /// evaluated by the reference (nu_at_reference_point), which also decides reachability with

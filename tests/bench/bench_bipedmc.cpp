@@ -349,6 +349,20 @@ void BM_MakeSetup(benchmark::State& state) {
 }
 BENCHMARK(BM_MakeSetup)->Unit(benchmark::kMillisecond);
 
+/// make_setup with integrator.rhs = "fused": nu of (20) along the reference from the fused
+/// model's C_hat (sim/fused_model.hpp), same study and errors as BM_MakeSetup.
+void BM_MakeSetupFused(benchmark::State& state) {
+  StudyConfig s = study("paper");
+  s.integrator.rhs = "fused";
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    SimulationSetup setup = make_setup(s, s.perturbation.mode, s.perturbation.errors);
+    benchmark::DoNotOptimize(setup);
+  }
+  allocs.report(state);
+}
+BENCHMARK(BM_MakeSetupFused)->Unit(benchmark::kMillisecond);
+
 /// Sample 0 of the paper campaign (1000 samples, Latin hypercube): what a campaign worker does.
 void BM_EvaluateSample(benchmark::State& state) {
   const StudyConfig s = study("paper");
