@@ -141,6 +141,8 @@ class IntegratorSection:
     """Step of the fixed-step stepper (rk4).  Type: number.  Unit: s.  Range: in [1e-09, 1]."""
     max_steps: int
     """Steps before the integration counts as failed.  Type: integer.  Range: in [1, 1e+12]."""
+    jacobian_rate: float
+    """Radau5: Newton rate above which the Jacobian is recomputed (RADAU5's WORK(3)).  Type: number.  Unit: 1.  Range: in (0, 0.5]."""
     max_output_rows: int
     """Largest number of output rows, reference.duration / dt_output + 1.  Type: integer.  Range: in [1, 1e+07]."""
 
