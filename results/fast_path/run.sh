@@ -15,7 +15,8 @@ for s in paper paper_symmetric; do
   for v in pinned fast; do
     study=studies/$s.toml
     [ $v = fast ] && study=$D/${s}_fast.toml
-    $B campaign "$study" --samples 10000 --threads 2 --no-search --force --out "$T/${s}_$v.h5" \
+    # exit 1 when samples fail (paper_symmetric: an infeasible design for part of the box)
+    { $B campaign "$study" --samples 10000 --threads 2 --no-search --force --out "$T/${s}_$v.h5" 2>/dev/null || true; } \
       | grep -E 'samples/s' | sed "s|^|$s $v: |" >> "$D/times.txt"
   done
   # Paired (the same samples): any systematic shift, however small, is seen.
