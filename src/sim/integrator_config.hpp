@@ -25,11 +25,11 @@ struct IntegratorConfig {
   /// paper.toml and paper_symmetric.toml (results/work_precision.md).  The committed studies
   /// pin dopri5 at 1e-7, so that the committed results regenerate bit for bit.
   std::string stepper = "radau5";
-  /// Right-hand side of the continuous-time loop: "reference" (ClosedLoop, the readable model
-  /// code) or "fused" (FusedClosedLoop, one pass sharing the trigonometry, the same derivative
-  /// to rounding; src/sim/fused_closed_loop.md).  The output rows come from the reference's
-  /// evaluation either way; sampled-data control, torque limits and joint friction always use
-  /// the reference.
+  /// Right-hand side of the continuous-time loop: "fused" (FusedClosedLoop, one pass sharing
+  /// the trigonometry, the same derivative to rounding, and the design's nu of (20) from the
+  /// same model; src/sim/fused_closed_loop.md) or "reference" (ClosedLoop, the readable model
+  /// code).  The output rows come from the reference's evaluation either way; sampled-data
+  /// control, torque limits and joint friction always use the reference right-hand side.
   std::string rhs = "fused";
   /// (dopri5 needs 1e-7, the cheapest choice of the first work-precision study.)
   double abs_tol = 1e-10;   ///< absolute tolerance of the error-controlled stepper
@@ -60,8 +60,9 @@ template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
                 "of odeint; "
                 "radau5 (Radau IIA-5, stiffly accurate)"});
   a.choice("rhs", c.rhs, kRhsNames,
-           {"", "right-hand side: reference (the model code) or fused (one pass, same derivative to "
-                "rounding; src/sim/fused_closed_loop.md); output rows always from the reference"});
+           {"", "right-hand side: fused (one pass, same derivative to rounding; also the design's nu of (20); "
+                "src/sim/fused_closed_loop.md) or reference (the model code); output rows always from the "
+                "reference"});
   a.field("abs_tol", c.abs_tol,
           {"1", "absolute tolerance of the error-controlled stepper", range::closed(1e-15, 1.0)});
   a.field("rel_tol", c.rel_tol, {"1", "relative tolerance", range::closed(1e-15, 1.0)});
