@@ -41,10 +41,29 @@ find_package(toml11 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(NLopt REQUIRED)                   # the worst-case search (libnlopt-dev): NLopt::nlopt
 
-# Warnings and the version, for every target of the project.
+# Warnings, the version and the instruction set, for every target of the project.
 add_library(bipedmc_options INTERFACE)
 target_compile_options(bipedmc_options INTERFACE -Wall -Wextra -Wpedantic)
 target_compile_definitions(bipedmc_options INTERFACE BIPEDMC_VERSION="${PROJECT_VERSION}")
+
+# The instruction set, a build option and never -march=native, so that every node of a cluster
+# runs the same instructions and computes the same bits (README, "Instruction set").  Recorded
+# as the root attribute `isa` of every output file (src/exec/build_info.hpp); a campaign file is
+# resumed, and shards merged, only by builds of one instruction set.  x86-64-v3 (AVX2, FMA,
+# BMI2; Haswell and later) also lets GCC contract a*b+c into one fused multiply-add
+# (GCC defaults to -ffp-contract=fast for C++, -std=c++17 included): results differ from generic
+# at rounding level.
+set(BIPEDMC_ISA generic CACHE STRING "Instruction set of the build: generic (x86-64) or x86-64-v3")
+set_property(CACHE BIPEDMC_ISA PROPERTY STRINGS generic x86-64-v3)
+if(BIPEDMC_ISA STREQUAL "x86-64-v3")
+  target_compile_options(bipedmc_options INTERFACE -march=x86-64-v3)
+elseif(NOT BIPEDMC_ISA STREQUAL "generic")
+  message(FATAL_ERROR "BIPEDMC_ISA is '${BIPEDMC_ISA}': it must be generic or x86-64-v3 "
+                      "(-march=native is not offered: the nodes of a cluster must compute the same bits)")
+endif()
+target_compile_definitions(bipedmc_options INTERFACE BIPEDMC_ISA="${BIPEDMC_ISA}")
+message(STATUS "bipedmc: instruction set ${BIPEDMC_ISA}")
+
 target_include_directories(bipedmc_options INTERFACE ${PROJECT_SOURCE_DIR}/src)
 
 # One static library per layer, each linking only what it uses (README, "Architecture"):

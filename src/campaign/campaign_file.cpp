@@ -9,13 +9,11 @@
 
 #include "campaign/campaign_size.hpp"
 #include "exec/atomic_file.hpp"
+#include "exec/build_info.hpp"
 #include "exec/stop_signal.hpp"
+#include "io/build_attributes.hpp"
 #include "io/hdf5_attribute_archive.hpp"
 #include "io/simulation_writer.hpp"
-
-#ifndef BIPEDMC_VERSION
-#define BIPEDMC_VERSION "unknown"
-#endif
 
 namespace bipedmc {
 
@@ -89,6 +87,14 @@ void check_identity(const CampaignIdentity& have, const CampaignIdentity& want, 
     why << "the design differs (" << have.design << " in the file, " << want.design << " now)";
   else if (have.samples != want.samples)
     why << "the number of samples differs (" << have.samples << " in the file, " << want.samples << " now)";
+  else if (have.isa != want.isa) // the same campaign, computed by a build of another instruction set
+    throw CampaignMismatch(path +
+                           " was computed by a bipedmc built for another instruction set (root "
+                           "attribute isa: " +
+                           have.isa + " in the file, " + want.isa +
+                           " in this build): its samples would not be bit-identical; resume it with a "
+                           "BIPEDMC_ISA=" +
+                           have.isa + " build or run the campaign anew");
   else
     return;
   throw CampaignMismatch(path + " belongs to another campaign: " + why.str());
@@ -129,7 +135,10 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
   const long n = id.samples;
   H5Group root = file.root();
   root.write_string_attribute("tool", "bipedmc");
-  root.write_string_attribute("version", BIPEDMC_VERSION);
+  root.write_string_attribute("version", kBuildVersion);
+  // The instruction set of the build that computes (or, merged, computed) the samples: this
+  // build's for a new campaign, the shards' for a merge (exec/build_info.hpp).
+  root.write_string_attribute("isa", id.isa);
   root.write_string_attribute("kind", "campaign");
   root.write_string_attribute("metrics", metric_layout());
   root.write_string_attribute("study_name", study.name);
@@ -312,6 +321,7 @@ CampaignIdentity CampaignFile::identity() const {
   id.seed = std::stoull(root.read_string_attribute("seed"));
   id.design = root.read_string_attribute("design");
   id.samples = static_cast<long>(root.read_int_attribute("samples"));
+  id.isa = recorded_isa(root);
   return id;
 }
 

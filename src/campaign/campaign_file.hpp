@@ -15,6 +15,7 @@
 #include "campaign/sample_metrics.hpp"
 #include "campaign/worst_case_result.hpp"
 #include "config/campaign_study.hpp"
+#include "exec/build_info.hpp"
 #include "exec/errors.hpp"
 #include "io/hdf5_file.hpp"
 #include "requirements/requirements.hpp"
@@ -33,6 +34,9 @@ struct CampaignIdentity {
   std::uint64_t seed = 0;
   std::string design;
   long samples = 0;
+  /// Instruction set of the build that computes the samples (root attribute isa; "generic" for
+  /// a file written before it was recorded): another one changes results at rounding level.
+  std::string isa = kBuildIsa;
 };
 
 /// FNV-1a 64-bit hash of a text, as 16 hex digits.
@@ -61,8 +65,8 @@ public:
   /// (CampaignRefused) when the file exists and `overwrite` is false.
   static CampaignFile create(const std::string& path, const CampaignStudy& study, const Sampler& sampler,
                              const CampaignIdentity& id, const std::string& shard, bool overwrite);
-  /// Opens an existing campaign for writing; CampaignMismatch when its identity, its metric
-  /// layout or its shard ("k/K", "" for a whole campaign) differs.
+  /// Opens an existing campaign for writing; CampaignMismatch when its identity (the instruction
+  /// set included), its metric layout or its shard ("k/K", "" for a whole campaign) differs.
   static CampaignFile open_for_resume(const std::string& path, const CampaignIdentity& id,
                                       const std::string& shard);
   /// Opens read-only.

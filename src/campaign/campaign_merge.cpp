@@ -70,7 +70,15 @@ MergeSummary merge_campaigns(const std::string& out, const std::vector<std::stri
         other.samples != id.samples) {
       throw CampaignMismatch(inputs[k] + " and " + inputs.front() + " are not shards of the same campaign");
     }
+    if (other.isa != id.isa) {
+      throw CampaignMismatch(inputs[k] + " and " + inputs.front() +
+                             " were computed by builds for different instruction sets (root attribute isa: " +
+                             other.isa + " in " + inputs[k] + ", " + id.isa + " in " + inputs.front() +
+                             "): their samples are not bit-identical; merge shards of one build");
+    }
   }
+  // The merged file records the shards' instruction set (id.isa), whatever this build's: the
+  // merge computes nothing, and a resume of the merged file needs a build of theirs.
   H5Group root = files.front().file().root();
   const CampaignStudy study =
       parse_study(root.read_string_attribute("study_text"), root.read_string_attribute("study_path"));

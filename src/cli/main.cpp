@@ -6,13 +6,15 @@
 
 #include "campaign/mpi_campaign.hpp"
 #include "cli/commands.hpp"
+#include "exec/build_info.hpp"
 
 int main(int argc, char** argv) {
   // MPI only when started by an MPI launcher (mpirun, srun); finalised when main returns.
   const bipedmc::MpiSession mpi(argc, argv);
   CLI::App app{"bipedmc: closed-loop simulation and robustness campaigns of a five-link biped in the "
                "double support phase under sliding mode control"};
-  app.set_version_flag("--version", std::string("bipedmc ") + BIPEDMC_VERSION);
+  app.set_version_flag("--version", std::string("bipedmc ") + bipedmc::kBuildVersion + " (instruction set " +
+                                        bipedmc::kBuildIsa + ")");
   app.require_subcommand(1);
   // A command-line error is one line, like every other bad input (exit status 2).
   app.failure_message([](const CLI::App*, const CLI::Error& e) {

@@ -33,6 +33,7 @@
 #include "exec/errors.hpp"
 #include "exec/parallel_for_samples.hpp"
 #include "exec/thread_count.hpp"
+#include "io/build_attributes.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/study_file.hpp"
 #include "report/headline.hpp"
@@ -245,6 +246,7 @@ void write_h5(const std::string& path, const StudyConfig& study, const Box& box,
   {
     H5Group root = file.root();
     root.write_string_attribute("tool", "bipedmc");
+    write_build_attributes(root); // version, isa
     root.write_string_attribute("kind", "sensitivity");
     root.write_string_attribute("study_text", study.source_text);
     root.write_string_attribute("study_path", study.source_path);

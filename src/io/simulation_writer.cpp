@@ -6,12 +6,9 @@
 #include <vector>
 
 #include "exec/atomic_file.hpp"
+#include "io/build_attributes.hpp"
 #include "io/hdf5_attribute_archive.hpp"
 #include "io/hdf5_file.hpp"
-
-#ifndef BIPEDMC_VERSION
-#define BIPEDMC_VERSION "unknown"
-#endif
 
 namespace bipedmc {
 
@@ -181,7 +178,7 @@ void write_trajectory(H5Group& parent, const SimulationResult& result) {
 
 void write_root_attributes(H5Group& root, const CampaignStudy& study, const SimulationResult& result) {
   root.write_string_attribute("tool", "bipedmc");
-  root.write_string_attribute("version", BIPEDMC_VERSION);
+  write_build_attributes(root); // version, isa
   root.write_string_attribute("study_name", study.name);
   root.write_string_attribute("study_text", study.source_text);
   root.write_string_attribute("study_path", study.source_path);

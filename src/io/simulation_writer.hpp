@@ -5,9 +5,10 @@
 // and, when it has named columns/elements, a `columns` string-array attribute (kLinkNames,
 // kActuatorNames, kCoordNames, "x","y", or the quintic boundary names).  "1" = dimensionless.
 //
-//   /                    attributes tool="bipedmc", version, study_name, study_text (the
-//                        study file, UTF-8), study_path, L [m], g [m/s^2], status (string),
-//                        status_code (int), message, mode, steps, rhs_evaluations, wall_time [s]
+//   /                    attributes tool="bipedmc", version, isa (io/build_attributes.hpp),
+//                        study_name, study_text (the study file, UTF-8), study_path, L [m],
+//                        g [m/s^2], status (string), status_code (int), message, mode, steps,
+//                        rhs_evaluations, wall_time [s]
 //   /params/true/{m,I,l,d}            5 each: the plant (result.true_params)
 //   /params/estimate/{m,I,l,d}        5 each: the controller's model (result.estimate_params)
 //   /params/relative_error/{m,I,l,d}  5 each: study.perturbation.errors (signed)

@@ -31,6 +31,7 @@
 #include "config/study_equality.hpp"
 #include "control/lyapunov_design.hpp"
 #include "design/gain_design.hpp"
+#include "exec/build_info.hpp"
 #include "exec/errors.hpp"
 #include "exec/stop_signal.hpp"
 #include "exec/thread_count.hpp"
@@ -553,7 +554,8 @@ PYBIND11_MODULE(_core, m) {
   using namespace bipedmc;
   using namespace bipedmc::python;
   m.doc() = "bipedmc C++ engine (use the package bipedmc, not this module)";
-  m.attr("version") = BIPEDMC_VERSION;
+  m.attr("version") = kBuildVersion;
+  m.attr("isa") = kBuildIsa; // the instruction set of the build (BIPEDMC_ISA, exec/build_info.hpp)
 
   static py::exception<RefusalError> refused(m, "RefusedError", PyExc_RuntimeError);
   g_refused = refused.ptr();

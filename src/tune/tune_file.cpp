@@ -9,15 +9,13 @@
 #include "campaign/campaign_file.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "exec/atomic_file.hpp"
+#include "exec/build_info.hpp"
+#include "io/build_attributes.hpp"
 #include "io/hdf5_attribute_archive.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/simulation_writer.hpp"
 #include "model/biped_params.hpp"
 #include "sim/simulation_result.hpp"
-
-#ifndef BIPEDMC_VERSION
-#define BIPEDMC_VERSION "unknown"
-#endif
 
 namespace bipedmc {
 
@@ -288,7 +286,7 @@ void write_objectives(H5Group& root, const TuneSweep& s) {
 void write_file(H5File& file, const CampaignStudy& study, const TuneConfig& tune, const TuneSweep& s) {
   H5Group root = file.root();
   root.write_string_attribute("tool", "bipedmc");
-  root.write_string_attribute("version", BIPEDMC_VERSION);
+  write_build_attributes(root); // version, isa
   root.write_string_attribute("kind", "tune");
   root.write_string_attribute("study_name", study.name);
   root.write_string_attribute("study_text", study.source_text);
@@ -348,6 +346,15 @@ void read_tune_rows(const std::string& path, const CampaignStudy& study, TuneSwe
                 " in the file, " + std::to_string(sweep.samples) + " now)"
           : "";
   if (!why.empty()) throw CampaignMismatch(path + " belongs to another tune sweep: " + why);
+  const std::string isa = recorded_isa(root); // "generic" for a file written before it was recorded
+  if (isa != kBuildIsa)
+    throw CampaignMismatch(path +
+                           " was computed by a bipedmc built for another instruction set (root attribute "
+                           "isa: " +
+                           isa + " in the file, " + kBuildIsa +
+                           " in this build): its rows would not be bit-identical; resume it with a "
+                           "BIPEDMC_ISA=" +
+                           isa + " build or run the sweep anew");
   const H5Array<double> scale = root.read_doubles("gain_sets/scale");
   for (long g = 0; g < sweep.size(); ++g)
     for (int f = 0; f < kNumGainFactors; ++f)

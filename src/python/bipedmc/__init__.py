@@ -34,6 +34,9 @@ from . import _core
 from ._core import RefusedError
 
 __version__ = _core.version
+#: Instruction set of the engine's build: "generic" or "x86-64-v3" (CMake option BIPEDMC_ISA; the
+#: root attribute isa of every file it writes).
+isa: str = _core.isa
 __all__ = [
     "Study",
     "Simulation",

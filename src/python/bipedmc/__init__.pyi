@@ -5,6 +5,7 @@ from typing import Any, Dict, List, Optional, Union
 import numpy as np
 
 __version__: str
+isa: str
 SAMPLED_NAMES: List[str]
 STATUS_NAMES: List[str]
 

@@ -1,0 +1,14 @@
+"""bipedmc.isa: the engine's instruction set (CMake BIPEDMC_ISA), the one the CLI reports and the
+root attribute isa of the files the module writes."""
+import h5py
+
+import bipedmc
+
+
+def test_isa_is_the_cli_build_and_is_recorded(cli, paper_file, tmp_path):
+    assert bipedmc.isa in ("generic", "x86-64-v3")
+    assert f"(instruction set {bipedmc.isa})" in cli("--version").stdout
+    bipedmc.simulate(bipedmc.Study(paper_file)).write(tmp_path / "py.h5")
+    with h5py.File(tmp_path / "py.h5", "r") as f:
+        assert f.attrs["isa"] == bipedmc.isa
+        assert f.attrs["version"] == bipedmc.__version__
