@@ -9,10 +9,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <string>
+#include <vector>
 
 #include "campaign/campaign_block.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/progress.hpp"
+#include "exec/build_info.hpp"
 #include "exec/exit_status.hpp"
 #include "exec/thread_count.hpp"
 
@@ -21,6 +24,21 @@ namespace bipedmc {
 namespace {
 
 enum Tag : int { kTagRequest = 1, kTagAssign = 2, kTagResult = 3, kTagDone = 4 };
+
+/// Every rank's instruction set (exec/build_info.hpp) on rank 0, empty elsewhere (collective).  One
+/// mpirun may start different binaries (MPMD, "mpirun -n 1 a : -n 1 b"), and the samples of
+/// the one file must come from builds of one instruction set.
+std::vector<std::string> gather_isas(int rank, int size) {
+  constexpr int kWidth = 32;
+  char mine[kWidth] = {};
+  std::strncpy(mine, kBuildIsa, kWidth - 1);
+  std::vector<char> all(rank == 0 ? static_cast<size_t>(kWidth) * static_cast<size_t>(size) : 0);
+  MPI_Gather(mine, kWidth, MPI_CHAR, all.data(), kWidth, MPI_CHAR, 0, MPI_COMM_WORLD);
+  std::vector<std::string> isas;
+  for (size_t k = 0; k < all.size(); k += kWidth)
+    isas.emplace_back(&all[k]);
+  return isas;
+}
 
 bool launched_by_mpi() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "MPI_LOCALNRANKS"}) {
@@ -235,10 +253,18 @@ CampaignSummary run_campaign_mpi(const CampaignStudy& study, const CampaignOptio
   const int rank = MpiSession::rank(), size = MpiSession::size();
   StopSignalGuard signals;
   const long n = campaign_samples(study, options);
+  const std::vector<std::string> isas = gather_isas(rank, size);
   if (rank == 0) {
     std::unique_ptr<CampaignRun> run;
     int code = 0;
     try {
+      for (int r = 1; r < size; ++r)
+        if (isas[static_cast<size_t>(r)] != kBuildIsa)
+          throw CampaignRefused(
+              "rank " + std::to_string(r) + " runs a bipedmc built for another instruction set (isa: " +
+              isas[static_cast<size_t>(r)] + " on rank " + std::to_string(r) + ", " + kBuildIsa +
+              " on rank 0): the samples of one campaign file must come from builds of one "
+              "instruction set");
       run = std::make_unique<CampaignRun>(study, options);
     } catch (...) {
       // Every rank exits with the status rank 0 reports for the same exception.
