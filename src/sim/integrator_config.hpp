@@ -60,9 +60,10 @@ template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
                 "of odeint; "
                 "radau5 (Radau IIA-5, stiffly accurate)"});
   a.choice("rhs", c.rhs, kRhsNames,
-           {"", "right-hand side: fused (one pass, same derivative to rounding; also the design's nu of (20); "
-                "src/sim/fused_closed_loop.md) or reference (the model code); output rows always from the "
-                "reference"});
+           {"",
+            "right-hand side: fused (one pass, same derivative to rounding; also the design's nu of (20); "
+            "src/sim/fused_closed_loop.md) or reference (the model code); output rows always from the "
+            "reference"});
   a.field("abs_tol", c.abs_tol,
           {"1", "absolute tolerance of the error-controlled stepper", range::closed(1e-15, 1.0)});
   a.field("rel_tol", c.rel_tol, {"1", "relative tolerance", range::closed(1e-15, 1.0)});

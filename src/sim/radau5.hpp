@@ -86,7 +86,9 @@ inline constexpr int kMaxUnexpected = 10; ///< consecutive Newton failures befor
 /// The integration on [0, in.grid.time(n-1)], the rows observed through `in` (the driver's
 /// GridLoop: observe, accept_step, done, grid, k).  `fail(what, t)` throws the driver's
 /// IntegrationFailure; it is called when the Newton iteration fails kMaxUnexpected times in a
-/// row or the step size underflows.  `f` may throw (the exception passes through).
+/// row or the step size underflows.  `f` may throw: at an accepted state (f(t_n, y_n), the
+/// Jacobian's differences) the exception passes through; at a Newton iterate it counts as a
+/// diverged iteration (below, and src/sim/radau5.md, "Failures").
 /// `thet` is RADAU5's WORK(3): the Jacobian (and, for a step-size ratio in [1, 1.2], its LU
 /// factors) is kept while the Newton contraction rate stays below it.
 template <int N, class State, class System, class Loop, class Fail>
