@@ -1,6 +1,6 @@
-// Issue #13's accuracy bar, shared by tests/test_fast_path.cpp and the comparison tool
-// tests/bench/sundials_compare.cpp (results/work_precision.md, "The fast path"): the error of a
-// metric against a reference run (dopri5 at 1e-12) is
+// Issue #13's accuracy bar, shared by tests/test_fast_path.cpp, the comparison tool
+// tests/bench/sundials_compare.cpp and the benchmarks (results/work_precision.md, "The fast path"): the error
+// of a metric against a reference run (dopri5 at 1e-12) is
 //     |a - b| / max(|b|, floor of the metric),
 // so that a metric that vanishes in exact arithmetic (the nominal tracking error: e ≡ 0 with
 // the exact model, what is left is integration error) is compared absolutely, to the bar
@@ -14,8 +14,21 @@
 #include <string>
 
 #include "campaign/sample_metrics.hpp"
+#include "config/study_config.hpp"
 
 namespace bipedmc {
+
+/// The study with the default integrator (IntegratorConfig{}: the fast path), whatever it
+/// pins: stepper, right-hand side, tolerances and Jacobian rate.
+inline StudyConfig with_default_integrator(StudyConfig s) {
+  const IntegratorConfig d;
+  s.integrator.stepper = d.stepper;
+  s.integrator.rhs = d.rhs;
+  s.integrator.abs_tol = d.abs_tol;
+  s.integrator.rel_tol = d.rel_tol;
+  s.integrator.jacobian_rate = d.jacobian_rate;
+  return s;
+}
 
 /// The scale below which a metric is at the level of the integration error, in its unit.
 inline double metric_floor(Metric m) {

@@ -29,14 +29,8 @@ StudyConfig study(const std::string& name) {
 }
 
 /// The study with the default integrator (the committed studies pin dopri5 at 1e-7).
-StudyConfig fast(StudyConfig s) {
-  const IntegratorConfig d;
-  s.integrator.stepper = d.stepper;
-  s.integrator.rhs = d.rhs;
-  s.integrator.abs_tol = d.abs_tol;
-  s.integrator.rel_tol = d.rel_tol;
-  s.integrator.jacobian_rate = d.jacobian_rate;
-  return s;
+StudyConfig fast(const StudyConfig& s) {
+  return with_default_integrator(s);
 }
 
 /// The reference of the bar: dopri5 at 1e-12, reference right-hand side.

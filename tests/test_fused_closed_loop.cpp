@@ -17,6 +17,8 @@
 #include "sim/fused_closed_loop.hpp"
 #include "sim/simulate.hpp"
 
+#include "random_errors.hpp"
+
 namespace bipedmc {
 namespace {
 
@@ -40,18 +42,7 @@ double block_error(const State& a, const State& b, int offset) {
   return scale > 0.0 ? diff / scale : diff;
 }
 
-/// Signed relative errors uniform in the paper's box (m, I: 0.4; l, d: 0.1), both signs.
-RelativeErrors random_errors(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  RelativeErrors E;
-  for (int i = 0; i < kNumLinks; ++i) {
-    E.m[i] = 0.4 * u(rng);
-    E.I[i] = 0.4 * u(rng);
-    E.l[i] = 0.1 * u(rng);
-    E.d[i] = 0.1 * u(rng);
-  }
-  return E;
-}
+using test::random_errors;
 
 struct Counts {
   int fused = 0;      ///< states the fast path evaluated

@@ -23,6 +23,8 @@
 #include "sim/fused_model.hpp"
 #include "sim/simulate.hpp"
 
+#include "random_errors.hpp"
+
 namespace bipedmc {
 namespace {
 
@@ -30,18 +32,7 @@ StudyConfig study(const std::string& name) {
   return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml");
 }
 
-/// Signed relative errors uniform in the paper's box (m, I: 0.4; l, d: 0.1), both signs.
-RelativeErrors random_errors(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  RelativeErrors E;
-  for (int i = 0; i < kNumLinks; ++i) {
-    E.m[i] = 0.4 * u(rng);
-    E.I[i] = 0.4 * u(rng);
-    E.l[i] = 0.1 * u(rng);
-    E.d[i] = 0.1 * u(rng);
-  }
-  return E;
-}
+using test::random_errors;
 
 /// The largest relative difference seen by expect_relative (reported as a test property).
 double worst_relative = 0.0;

@@ -64,14 +64,7 @@ template <int N> struct Cholesky {
   }
   /// x = A^-1 b: forward substitution with L, back substitution with L^T.
   Eigen::Matrix<double, N, 1> solve(const Eigen::Matrix<double, N, 1>& b) const {
-    Eigen::Matrix<double, N, 1> y = forward(b);
-    for (int i = N - 1; i >= 0; --i) {
-      double v = y[i];
-      for (int k = i + 1; k < N; ++k)
-        v -= L[k][i] * y[k];
-      y[i] = v * inv_diag[i];
-    }
-    return y;
+    return backward(forward(b));
   }
 };
 

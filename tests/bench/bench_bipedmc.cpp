@@ -40,6 +40,8 @@
 #include "sim/simulate.hpp"
 #include "uq/sampling.hpp"
 
+#include "../metric_accuracy.hpp"
+
 // ---------------------------------------------------------------------------------------
 // Heap allocation counter.  glibc lets a program replace malloc, free, calloc and realloc;
 // these forward to glibc's own allocator (__libc_*), so memory from memalign and friends,
@@ -262,10 +264,9 @@ void report_sample(benchmark::State& state, const SimulationResult& r) {
   state.SetLabel(to_string(r.status));
 }
 
-/// The study's own perturbation (nominal: none; paper: +40 % m, I, +10 % l, d):
-/// make_setup (including nu of (20) along the reference), simulate, compute_metrics.
-void BM_Sample(benchmark::State& state, const char* name) {
-  const StudyConfig s = study(name);
+/// One sample of study `s` per iteration: make_setup (including nu of (20) along the
+/// reference), simulate, compute_metrics; allocations and the last run's counts reported.
+void run_sample(benchmark::State& state, const StudyConfig& s) {
   SimulationResult r;
   SampleMetrics m;
   const AllocationCounter allocs;
@@ -276,6 +277,13 @@ void BM_Sample(benchmark::State& state, const char* name) {
   }
   allocs.report(state);
   report_sample(state, r);
+}
+
+/// The study's own perturbation (nominal: none; paper: +40 % m, I, +10 % l, d):
+/// make_setup (including nu of (20) along the reference), simulate, compute_metrics.
+void BM_Sample(benchmark::State& state, const char* name) {
+  const StudyConfig s = study(name);
+  run_sample(state, s);
 }
 BENCHMARK_CAPTURE(BM_Sample, nominal, "nominal")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Sample, paper, "paper")->Unit(benchmark::kMillisecond);
@@ -290,16 +298,7 @@ void BM_SampleStepper(benchmark::State& state, const char* name, const char* ste
   StudyConfig s = study(name);
   s.integrator.stepper = stepper;
   s.integrator.abs_tol = s.integrator.rel_tol = tol;
-  SimulationResult r;
-  SampleMetrics m;
-  const AllocationCounter allocs;
-  for (auto _ : state) {
-    r = simulate(s);
-    compute_metrics(r, m);
-    benchmark::DoNotOptimize(m);
-  }
-  allocs.report(state);
-  report_sample(state, r);
+  run_sample(state, s);
 }
 BENCHMARK_CAPTURE(BM_SampleStepper, paper_radau5_1e7, "paper", "radau5", 1e-7)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SampleStepper, paper_radau5_1e9, "paper", "radau5", 1e-9)->Unit(benchmark::kMillisecond);
@@ -317,16 +316,7 @@ void BM_SampleFused(benchmark::State& state, const char* name, const char* stepp
     s.integrator.stepper = stepper;
     s.integrator.abs_tol = s.integrator.rel_tol = tol;
   }
-  SimulationResult r;
-  SampleMetrics m;
-  const AllocationCounter allocs;
-  for (auto _ : state) {
-    r = simulate(s);
-    compute_metrics(r, m);
-    benchmark::DoNotOptimize(m);
-  }
-  allocs.report(state);
-  report_sample(state, r);
+  run_sample(state, s);
 }
 BENCHMARK_CAPTURE(BM_SampleFused, nominal, "nominal", nullptr, 0.0)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SampleFused, paper, "paper", nullptr, 0.0)->Unit(benchmark::kMillisecond);
@@ -385,27 +375,9 @@ BENCHMARK(BM_EvaluateSample)->Unit(benchmark::kMillisecond);
 /// The study's sample with the default integrator (IntegratorConfig{}: radau5, fused
 /// right-hand side, 1e-10, Jacobian rate 0.03 -- the fast path of issue #13), against the
 /// study's own pinned dopri5 1e-7 (BM_Sample) in the same run.
-StudyConfig with_default_integrator(StudyConfig s) {
-  const IntegratorConfig d;
-  s.integrator.stepper = d.stepper;
-  s.integrator.rhs = d.rhs;
-  s.integrator.abs_tol = d.abs_tol;
-  s.integrator.rel_tol = d.rel_tol;
-  s.integrator.jacobian_rate = d.jacobian_rate;
-  return s;
-}
 void BM_SampleDefault(benchmark::State& state, const char* name) {
   const StudyConfig s = with_default_integrator(study(name));
-  SimulationResult r;
-  SampleMetrics m;
-  const AllocationCounter allocs;
-  for (auto _ : state) {
-    r = simulate(s);
-    compute_metrics(r, m);
-    benchmark::DoNotOptimize(m);
-  }
-  allocs.report(state);
-  report_sample(state, r);
+  run_sample(state, s);
 }
 BENCHMARK_CAPTURE(BM_SampleDefault, nominal, "nominal")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SampleDefault, paper, "paper")->Unit(benchmark::kMillisecond);
