@@ -64,7 +64,8 @@ TEST(FastPath, EveryMetricWithinTheBarOnTheStudies) {
     WorstError bar, all;
     metric_errors(m, ref, "", bar, all);
     EXPECT_LE(all.value, 1e-4) << all.which;
-    // The point of the fast path: a third of dopri5 1e-7's right-hand sides or fewer.
+    // The point of the fast path: fewer than half of dopri5 1e-7's right-hand sides (880-995
+    // against 2329-2857).
     const SampleMetrics d = metrics_of(study(name));
     EXPECT_LT(m.at(kRhsEvaluations), d.at(kRhsEvaluations) / 2.0);
   }
