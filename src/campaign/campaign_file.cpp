@@ -88,13 +88,7 @@ void check_identity(const CampaignIdentity& have, const CampaignIdentity& want, 
   else if (have.samples != want.samples)
     why << "the number of samples differs (" << have.samples << " in the file, " << want.samples << " now)";
   else if (have.isa != want.isa) // the same campaign, computed by a build of another instruction set
-    throw CampaignMismatch(path +
-                           " was computed by a bipedmc built for another instruction set (root "
-                           "attribute isa: " +
-                           have.isa + " in the file, " + want.isa +
-                           " in this build): its samples would not be bit-identical; resume it with a "
-                           "BIPEDMC_ISA=" +
-                           have.isa + " build or run the campaign anew");
+    throw CampaignMismatch(another_isa_reason(path, have.isa, want.isa, "samples", "campaign"));
   else
     return;
   throw CampaignMismatch(path + " belongs to another campaign: " + why.str());

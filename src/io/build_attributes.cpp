@@ -14,4 +14,14 @@ std::string recorded_isa(const H5Group& root) {
   return root.has_attribute("isa") ? root.read_string_attribute("isa") : std::string(kIsaOfUnrecordedFile);
 }
 
+std::string another_isa_reason(const std::string& path, const std::string& file_isa,
+                               const std::string& build_isa, const std::string& rows,
+                               const std::string& work) {
+  return path +
+         " was computed by a bipedmc built for another instruction set (root attribute isa: " + file_isa +
+         " in the file, " + build_isa + " in this build): its " + rows +
+         " would not be bit-identical; resume it with a BIPEDMC_ISA=" + file_isa + " build or run the " +
+         work + " anew";
+}
+
 } // namespace bipedmc

@@ -347,14 +347,7 @@ void read_tune_rows(const std::string& path, const CampaignStudy& study, TuneSwe
           : "";
   if (!why.empty()) throw CampaignMismatch(path + " belongs to another tune sweep: " + why);
   const std::string isa = recorded_isa(root); // "generic" for a file written before it was recorded
-  if (isa != kBuildIsa)
-    throw CampaignMismatch(path +
-                           " was computed by a bipedmc built for another instruction set (root attribute "
-                           "isa: " +
-                           isa + " in the file, " + kBuildIsa +
-                           " in this build): its rows would not be bit-identical; resume it with a "
-                           "BIPEDMC_ISA=" +
-                           isa + " build or run the sweep anew");
+  if (isa != kBuildIsa) throw CampaignMismatch(another_isa_reason(path, isa, kBuildIsa, "rows", "sweep"));
   const H5Array<double> scale = root.read_doubles("gain_sets/scale");
   for (long g = 0; g < sweep.size(); ++g)
     for (int f = 0; f < kNumGainFactors; ++f)
