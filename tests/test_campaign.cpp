@@ -9,6 +9,7 @@
 // changed), N small: one paper sample costs ~25-40 ms of one core.
 #include <nlohmann/json.hpp>
 
+#include "campaign/campaign_data.hpp"
 #include "campaign_test_util.hpp"
 
 namespace bipedmc {
@@ -640,6 +641,53 @@ std::uint64_t bits(double x) {
   std::uint64_t b;
   std::memcpy(&b, &x, sizeof b);
   return b;
+}
+
+TEST_F(CampaignTest, TheFileStreamedBlockByBlockIsTheFileReadWhole) {
+  // A campaign with every kind of row (ok, failed with a message, contact lost) read whole and
+  // read as a header plus blocks of 5 rows (the last one short): the same rows, statuses,
+  // messages, samples, metrics (bit for bit) and complete samples, and the same counts.
+  const long n = 24;
+  const std::string out = path("blocks.h5");
+  const Outcome o = run({"campaign", study_file("failing", failing_text()), "--samples", std::to_string(n),
+                         "--quiet", "--no-search", "--out", out});
+  ASSERT_EQ(o.exit_code, 1) << o.all();
+  const CampaignData whole = load_campaign(out), header = load_campaign_header(out);
+  EXPECT_EQ(header.rows(), 0);
+  EXPECT_EQ(header.n, n);
+  EXPECT_EQ(header.counts.done, whole.counts.done);
+  EXPECT_EQ(header.counts.counts, whole.counts.counts);
+  ASSERT_GT(whole.counts.failed(), 0) << "no failed sample: the messages were not tested";
+  long next = 0, blocks = 0;
+  std::vector<long> complete;
+  for_each_sample_block(
+      header,
+      [&](const CampaignData& b) {
+        ++blocks;
+        ASSERT_EQ(b.first, next);
+        ASSERT_EQ(b.rows(), std::min(5L, n - next));
+        for (long k = 0; k < b.rows(); ++k) {
+          const long i = b.first + k;
+          EXPECT_EQ(b.status[static_cast<size_t>(k)], whole.status[static_cast<size_t>(i)]);
+          EXPECT_EQ(b.messages[static_cast<size_t>(k)], whole.messages[static_cast<size_t>(i)]);
+          EXPECT_EQ(b.sample(k), whole.sample(i));
+          const SampleMetrics mb = b.sample_metrics(k), mw = whole.sample_metrics(i);
+          EXPECT_EQ(std::memcmp(mb.values.data(), mw.values.data(), sizeof(double) * mw.values.size()), 0)
+              << "sample " << i;
+        }
+        for (long k : b.complete)
+          complete.push_back(b.first + k);
+        next += b.rows();
+      },
+      5);
+  EXPECT_EQ(next, n);
+  EXPECT_EQ(blocks, 5);
+  EXPECT_EQ(complete, whole.complete);
+  // A whole file is visited as itself, in one block.
+  blocks = 0;
+  for_each_sample_block(
+      whole, [&](const CampaignData& b) { blocks += &b == &whole; }, 5);
+  EXPECT_EQ(blocks, 1);
 }
 
 TEST_F(CampaignTest, SimulateSampleReplaysTheCampaignSampleBitForBit) {

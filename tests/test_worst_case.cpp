@@ -160,5 +160,58 @@ TEST_F(WorstCaseCorners, ACornerThatIsTheKnownWorstIsInTheStoredWorstCase) {
   EXPECT_EQ(s.corners[peak->corner_best].point[2], 0.4);
 }
 
+TEST_F(WorstCaseCorners, EachObjectiveStartsFromItsBestSamplesAndCornersRankedTogether) {
+  // The search streams the samples and keeps each objective's best few; the starts must be
+  // those of ranking every complete sample and corner at once (largest first, samples before
+  // corners and each in index order for ties), recomputed here from the whole file.
+  std::string text = paper_text();
+  // 20 starts: more than the 16 corners, so that samples are among them.
+  text = with_key(text, "campaign", "worst_case_starts", "20");
+  text = with_key(text, "campaign", "worst_case_evaluations", "1");
+  const std::string out = path("starts.h5");
+  const Outcome o = run({"campaign", study_file("starts", text), "--samples", "30", "--quiet", "--out", out});
+  ASSERT_EQ(o.exit_code, 0) << o.all();
+  const CampaignData d = load_campaign(out);
+  ASSERT_TRUE(d.worst_case.has_value());
+  const WorstCaseSearch& s = *d.worst_case;
+  ASSERT_EQ(s.starts, 20);
+  const std::vector<SearchObjectiveInfo> objectives = search_objectives(d.study);
+  ASSERT_EQ(s.objectives.size(), objectives.size());
+  bool a_sample_start = false, a_later_start = false;
+  for (size_t k = 0; k < objectives.size(); ++k) {
+    SCOPED_TRACE(objectives[k].name);
+    struct Ranked {
+      double value;
+      long sample;
+      int corner;
+    };
+    std::vector<Ranked> all;
+    double sampled_max = std::numeric_limits<double>::quiet_NaN();
+    for (long i : d.complete) {
+      const double v = objectives[k].f(d.sample_metrics(i));
+      if (!std::isfinite(v)) continue;
+      all.push_back({v, i, -1});
+      sampled_max = std::isnan(sampled_max) ? v : std::max(sampled_max, v);
+    }
+    for (int c = 0; c < static_cast<int>(s.corners.size()); ++c) {
+      const double v = objectives[k].f(s.corners[static_cast<size_t>(c)].metrics);
+      if (std::isfinite(v)) all.push_back({v, -1, c});
+    }
+    std::stable_sort(all.begin(), all.end(),
+                     [](const Ranked& a, const Ranked& b) { return a.value > b.value; });
+    const WorstCaseObjective& obj = s.objectives[k];
+    EXPECT_EQ(obj.sampled_max, sampled_max);
+    ASSERT_EQ(obj.runs.size(), std::min<size_t>(20, all.size()));
+    for (size_t q = 0; q < obj.runs.size(); ++q) {
+      EXPECT_EQ(obj.runs[q].start_sample, all[q].sample) << "start " << q;
+      EXPECT_EQ(obj.runs[q].start_corner, all[q].corner) << "start " << q;
+      EXPECT_EQ(obj.runs[q].start_value, all[q].value) << "start " << q;
+      a_sample_start = a_sample_start || all[q].sample >= 0;
+      a_later_start = a_later_start || all[q].sample > 0;
+    }
+  }
+  EXPECT_TRUE(a_sample_start && a_later_start) << "no sample among the starts: the ranking was not tested";
+}
+
 } // namespace
 } // namespace bipedmc

@@ -34,10 +34,12 @@ SampleMetrics CampaignData::sample_metrics(long i) const {
   return m;
 }
 
-CampaignData load_campaign(const std::string& path) {
+namespace {
+
+/// Everything but the per-sample arrays (the counts left to the caller).
+CampaignData read_header(const CampaignFile& f, const std::string& path) {
   CampaignData d;
   d.path = path;
-  const CampaignFile f = CampaignFile::open_read(path);
   const H5Group root = f.file().root();
   d.metric_layout = root.has_attribute("metrics") ? root.read_string_attribute("metrics") : "";
   d.n = f.samples();
@@ -45,9 +47,6 @@ CampaignData load_campaign(const std::string& path) {
   d.study_text = root.read_string_attribute("study_text");
   d.study_path = root.read_string_attribute("study_path");
   d.study = parse_study(d.study_text, d.study_path);
-  d.status = f.read_all_status();
-  d.perturbation = f.read_perturbations(0, d.n);
-  d.messages = f.read_messages(0, d.n);
   for (const std::string& name : f.factor_names()) {
     int id = -1;
     for (int k = 0; k < kNumFactors; ++k)
@@ -55,22 +54,65 @@ CampaignData load_campaign(const std::string& path) {
     if (id < 0) throw CampaignMismatch(path + ": unknown implementation factor '" + name + "'");
     d.factor_ids.push_back(id);
   }
-  d.factors = f.read_factors(0, d.n);
+  if (f.has_worst_case()) d.worst_case = f.read_worst_case();
+  return d;
+}
+
+/// Fills d's per-sample arrays with rows [first, first + count) of f.
+void read_rows(const CampaignFile& f, CampaignData& d, long first, long count) {
+  const H5Group root = f.file().root();
+  d.first = first;
+  d.status = f.read_status(first, count);
+  d.perturbation = f.read_perturbations(first, count);
+  d.messages = f.read_messages(first, count);
+  d.factors = f.read_factors(first, count);
   for (int m = 0; m < kNumMetrics; ++m) {
     // Only datasets of this version's shape (a file of an older layout may differ).
     const std::string name = std::string("metrics/") + kMetrics[m].name;
+    d.metric[static_cast<size_t>(m)].clear();
     if (!root.contains(name)) continue;
     const std::vector<hsize_t> shape = root.open_dataset(name).shape();
     const auto n = static_cast<hsize_t>(d.n), cols = static_cast<hsize_t>(kMetrics[m].cols);
     if (shape == (cols == 1 ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, cols}))
-      d.metric[static_cast<size_t>(m)] = f.read_metric(kMetrics[m], 0, d.n);
+      d.metric[static_cast<size_t>(m)] = f.read_metric(kMetrics[m], first, count);
   }
-  if (f.has_worst_case()) d.worst_case = f.read_worst_case();
-  d.counts = StatusCounts::of(d.status);
-  for (long i = 0; i < d.n; ++i) {
+  d.complete.clear();
+  for (long i = 0; i < count; ++i) {
     if (complete_trajectory(d.status[static_cast<size_t>(i)])) d.complete.push_back(i);
   }
+}
+
+} // namespace
+
+CampaignData load_campaign(const std::string& path) {
+  const CampaignFile f = CampaignFile::open_read(path);
+  CampaignData d = read_header(f, path);
+  read_rows(f, d, 0, d.n);
+  d.counts = StatusCounts::of(d.status);
   return d;
+}
+
+CampaignData load_campaign_header(const std::string& path) {
+  const CampaignFile f = CampaignFile::open_read(path);
+  CampaignData d = read_header(f, path);
+  for (long first = 0; first < d.n; first += kSampleBlockRows)
+    d.counts.add(f.read_status(first, std::min(kSampleBlockRows, d.n - first)));
+  return d;
+}
+
+void for_each_sample_block(const CampaignData& d, const std::function<void(const CampaignData&)>& visit,
+                           long rows) {
+  if (d.first == 0 && d.rows() == d.n) {
+    visit(d);
+    return;
+  }
+  rows = std::max(rows, 1L);
+  const CampaignFile f = CampaignFile::open_read(d.path);
+  CampaignData block = d;
+  for (long first = 0; first < d.n; first += rows) {
+    read_rows(f, block, first, std::min(rows, d.n - first));
+    visit(block);
+  }
 }
 
 void require_current_layout(const CampaignData& d, const std::string& use) {

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,6 +18,9 @@
 
 namespace bipedmc {
 
+/// A campaign file read into memory: the whole file (load_campaign) or its header alone
+/// (load_campaign_header: every per-sample array empty) or a header with one block of rows
+/// (for_each_sample_block).  Row k of the per-sample arrays is sample first + k.
 struct CampaignData {
   std::string path;          ///< as given to load_campaign
   CampaignIdentity id;       ///< study hash, seed, design, N
@@ -26,18 +30,22 @@ struct CampaignData {
   /// study_text parsed: the single source of every study value the analysis uses (mu_limit,
   /// the uncertainty box, the gains, the search's starts and budget).
   CampaignStudy study;
-  long n = 0;
-  std::vector<std::int64_t> status;  ///< N codes, -1 pending
-  std::vector<std::string> messages; ///< N failure reasons
-  std::vector<double> perturbation;  ///< N x kNumSampled, row major
-  /// Varied implementation factors (ImplementationFactor order) and their values, N x F row
-  /// major (/samples/implementation_factors; empty when the campaign varies none).
+  long n = 0;                        ///< samples of the campaign
+  long first = 0;                    ///< sample index of row 0 of the per-sample arrays
+  std::vector<std::int64_t> status;  ///< one code per row, -1 pending
+  std::vector<std::string> messages; ///< one failure reason per row
+  std::vector<double> perturbation;  ///< rows x kNumSampled, row major
+  /// Varied implementation factors (ImplementationFactor order) and their values, rows x F
+  /// row major (/samples/implementation_factors; empty when the campaign varies none).
   std::vector<int> factor_ids;
   std::vector<double> factors;
-  std::array<std::vector<double>, kNumMetrics> metric; ///< N x cols each; empty if not in the file
+  std::array<std::vector<double>, kNumMetrics> metric; ///< rows x cols each; empty if not in the file
   std::optional<WorstCaseSearch> worst_case;           ///< /worst_case, when stored
-  StatusCounts counts;                                 ///< of `status`
-  std::vector<long> complete;                          ///< samples with a complete trajectory, increasing
+  StatusCounts counts;                                 ///< of every sample's status (the header's too)
+  std::vector<long> complete;                          ///< rows with a complete trajectory, increasing
+
+  /// Rows held in the per-sample arrays (n after load_campaign, 0 in a header).
+  long rows() const { return static_cast<long>(status.size()); }
 
   /// True when the file holds this version's metric datasets (report and search need them).
   bool current_layout() const;
@@ -45,7 +53,7 @@ struct CampaignData {
   double at(Metric m, long i, int col = 0) const {
     return metric[m][static_cast<size_t>(i * kMetrics[m].cols + col)];
   }
-  /// Row i of metric m (kMetrics[m].cols values).
+  /// Row i of metric m (kMetrics[m].cols values).  Here and below i is a row (sample first + i).
   const double* row(Metric m, long i) const { return &metric[m][static_cast<size_t>(i * kMetrics[m].cols)]; }
   std::array<double, kNumSampled> sample(long i) const;
   /// The implementation factors of sample i (NaN for those not varied).
@@ -57,8 +65,24 @@ struct CampaignData {
 /// Reads a campaign file: identity, study, every sample's status, message, sampled values and
 /// metrics, and the stored worst-case search.  Metric datasets the file lacks stay empty.
 /// Throws CampaignMismatch for a file that is not a campaign, StudyError when the stored study
-/// does not parse, std::runtime_error for HDF5 errors.
+/// does not parse, std::runtime_error for HDF5 errors.  Memory grows with N (about 1 kB a
+/// sample): what visits every sample once reads the header and streams the rows instead.
 CampaignData load_campaign(const std::string& path);
+
+/// The header of a campaign file: what load_campaign reads except the per-sample arrays (the
+/// status counts are counted block by block); memory does not depend on N.  Throws as
+/// load_campaign does.
+CampaignData load_campaign_header(const std::string& path);
+
+/// Rows per block of for_each_sample_block (about 10 MB of metrics).
+inline constexpr long kSampleBlockRows = 8192;
+
+/// Calls visit(block) for consecutive blocks of samples, in index order, covering [0, n): `d`
+/// itself when it holds every row (load_campaign), else blocks of at most `rows` samples read
+/// from d.path (d a header), each a copy of the header with its rows, so that memory does not
+/// grow with N.  Throws as load_campaign does.
+void for_each_sample_block(const CampaignData& d, const std::function<void(const CampaignData&)>& visit,
+                           long rows = kSampleBlockRows);
 
 /// Throws CampaignMismatch unless `d` has this version's metric layout; `use` says what needs
 /// it ("report on it").

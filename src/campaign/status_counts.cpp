@@ -6,12 +6,16 @@ namespace bipedmc {
 
 StatusCounts StatusCounts::of(const std::vector<std::int64_t>& status) {
   StatusCounts c;
+  c.add(status);
+  return c;
+}
+
+void StatusCounts::add(const std::vector<std::int64_t>& status) {
   for (std::int64_t s : status) {
     if (s == kStatusPending) continue;
-    ++c.done;
-    if (s >= 0 && s < kNumSimStatus) ++c.counts[static_cast<size_t>(s)];
+    ++done;
+    if (s >= 0 && s < kNumSimStatus) ++counts[static_cast<size_t>(s)];
   }
-  return c;
 }
 
 bool complete_trajectory(std::int64_t status) {

@@ -18,6 +18,8 @@ struct StatusCounts {
 
   /// Counts the status column of a campaign file (-1 pending, else a SimStatus code).
   static StatusCounts of(const std::vector<std::int64_t>& status);
+  /// Adds the counts of more status codes (a block of the column).
+  void add(const std::vector<std::int64_t>& status);
 };
 
 /// True for the statuses whose trajectory covers the whole DSP (ok, contact_lost): the samples

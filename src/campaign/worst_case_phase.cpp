@@ -83,29 +83,49 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool prog
 
   // Per objective: the samples and corners ranked by their value (largest first, samples
   // before corners, each in index order, for ties); the search starts from the best few.
+  // The samples are streamed block by block (for_each_sample_block): each objective keeps its
+  // best `starts` samples only, which are the samples among the best `starts` of samples and
+  // corners together, so the ranking is that of every sample without holding them all.
   struct Start {
     size_t objective;
     long sample;
     int corner;
     double value;
     std::array<double, kNumSampled> point;
-    bool global = false; ///< the objective's worst start: DIRECT-L then BOBYQA; the others BOBYQA
+    bool global = false;     ///< the objective's worst start: DIRECT-L then BOBYQA; the others BOBYQA
+    SampleMetrics metrics{}; ///< a sample start's metrics (wall time included, as stored)
+    FactorValues factors = no_factors(); ///< a sample start's implementation factors
   };
+  const auto by_value = [](const Start& a, const Start& b) { return a.value > b.value; };
   const std::vector<SearchObjectiveInfo> objectives = search_objectives(study);
+  const size_t keep = static_cast<size_t>(std::max(study.campaign.worst_case_starts, 0));
+  std::vector<std::vector<Start>> best(objectives.size()); // per objective, ranked, at most `keep`
+  std::vector<double> sampled_max(objectives.size(), std::numeric_limits<double>::quiet_NaN());
+  for_each_sample_block(d, [&](const CampaignData& block) {
+    for (long r : block.complete) {
+      const SampleMetrics m = block.sample_metrics(r);
+      for (size_t k = 0; k < objectives.size(); ++k) {
+        const double v = objectives[k].f(m);
+        if (!std::isfinite(v)) continue;
+        sampled_max[k] = std::isnan(sampled_max[k]) ? v : std::max(sampled_max[k], v);
+        std::vector<Start>& b = best[k];
+        if (b.size() == keep && (keep == 0 || !(v > b.back().value))) continue; // ties: earlier sample
+        Start s{k, block.first + r, -1, v, block.sample(r)};
+        s.metrics = m;
+        s.factors = block.factor_values(r);
+        b.insert(std::upper_bound(b.begin(), b.end(), s, by_value), s);
+        if (b.size() > keep) b.pop_back();
+      }
+    }
+  });
   std::vector<Start> starts;
   for (size_t k = 0; k < objectives.size(); ++k) {
     const SearchObjectiveInfo& obj = objectives[k];
-    std::vector<Start> ranked;
-    for (long i : d.complete) {
-      const double v = obj.f(d.sample_metrics(i));
-      if (std::isfinite(v)) ranked.push_back({k, i, -1, v, d.sample(i)});
-    }
+    std::vector<Start> ranked = std::move(best[k]);
     WorstCaseObjective o;
     o.name = obj.name;
     o.description = obj.description;
-    o.sampled_max = std::numeric_limits<double>::quiet_NaN();
-    for (const Start& s : ranked)
-      o.sampled_max = std::isnan(o.sampled_max) ? s.value : std::max(o.sampled_max, s.value);
+    o.sampled_max = sampled_max[k];
     for (int c = 0; c < kNumStructuredCorners; ++c) {
       const double v = obj.f(out.corners[static_cast<size_t>(c)].metrics);
       if (std::isnan(v)) continue;
@@ -115,8 +135,7 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool prog
     o.searched_max = o.sampled_max;
     if (!std::isnan(o.corner_max))
       o.searched_max = std::isnan(o.searched_max) ? o.corner_max : std::max(o.searched_max, o.corner_max);
-    std::stable_sort(ranked.begin(), ranked.end(),
-                     [](const Start& a, const Start& b) { return a.value > b.value; });
+    std::stable_sort(ranked.begin(), ranked.end(), by_value);
     const int n = std::min<int>(study.campaign.worst_case_starts, static_cast<int>(ranked.size()));
     // A complete sample is needed to search at all (as before the corners): no NaN stored.
     if (!std::isnan(o.sampled_max) && n > 0) {
@@ -137,8 +156,7 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool prog
     const Start& s = starts[static_cast<size_t>(q)];
     // The implementation factors stay at the start sample's values (a corner: the study's own).
     CampaignStudy at_start = study;
-    if (s.sample >= 0)
-      at_start.implementation = with_factors(study.implementation, d.factor_values(s.sample));
+    if (s.sample >= 0) at_start.implementation = with_factors(study.implementation, s.factors);
     results[static_cast<size_t>(q)] =
         nlopt_worst_case_search(at_start, sampler, s.sample, s.point, s.value, objectives[s.objective].f,
                                 study.campaign.worst_case_evaluations, stop, s.global);
@@ -158,7 +176,7 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool prog
     run.best = r.moved ? r.best : s.point;
     run.best_metrics = without_wall_time(r.moved         ? r.best_metrics
                                          : s.corner >= 0 ? out.corners[static_cast<size_t>(s.corner)].metrics
-                                                         : d.sample_metrics(s.sample));
+                                                         : s.metrics);
     o.runs.push_back(run);
     o.searched_max = std::max(o.searched_max, run.best_value);
   }
@@ -168,7 +186,7 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool prog
 WorstCaseSearch add_worst_case_search(const std::string& path, int threads, bool progress) {
   WorstCaseSearch search;
   {
-    const CampaignData d = load_campaign(path);
+    const CampaignData d = load_campaign_header(path); // the samples streamed: memory flat in N
     if (d.counts.done != d.n)
       throw CampaignRefused(path + " has " + std::to_string(d.n - d.counts.done) +
                             " pending samples: complete it (campaign --resume, merge) before the search");

@@ -52,10 +52,12 @@ std::vector<SearchObjectiveInfo> search_objectives(const CampaignStudy& study);
 /// of the start: once per objective).  Deterministic and independent of `threads` (0: all cores): the
 /// runs are serial, spread over the threads.  Needs this version's metrics.  A stop request
 /// (g_stop_signal) ends it early (the caller stores nothing).  `progress`: a progress line on
-/// stderr per finished run (src/campaign/progress.hpp).
+/// stderr per finished run (src/campaign/progress.hpp).  `d` is a whole campaign (load_campaign)
+/// or a header (load_campaign_header), whose samples are then read block by block: the result
+/// is the same, and memory does not grow with N.
 WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool progress = false);
 
-/// Loads the closed campaign file `path`, searches it and stores the result
+/// Reads the header of the closed campaign file `path`, searches it and stores the result
 /// (CampaignFile::store_worst_case).  Throws CampaignRefused when a sample is still pending,
 /// SearchInterrupted (nothing stored) when a stop was requested during the search.
 WorstCaseSearch add_worst_case_search(const std::string& path, int threads, bool progress = false);

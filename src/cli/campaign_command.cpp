@@ -58,18 +58,22 @@ void print_summary(const CampaignSummary& s, const std::string& out) {
 /// (metric s_outside_fraction > 0): the bound 2 epsilon/(e Lambda) does not cover them.
 void print_boundary_layer_exits(const std::string& path) {
   try {
-    const CampaignData d = load_campaign(path);
-    if (d.metric[kSOutsideFraction].empty()) return;
-    long left = 0;
-    for (long i : d.complete) {
-      bool any = false;
-      for (int c = 0; c < kNumCoords; ++c)
-        any = any || d.at(kSOutsideFraction, i, c) > 0.0;
-      left += any;
-    }
-    if (left > 0) {
+    long left = 0, complete = 0;
+    bool stored = true;
+    for_each_sample_block(load_campaign_header(path), [&](const CampaignData& d) {
+      stored = stored && !d.metric[kSOutsideFraction].empty();
+      if (!stored) return;
+      complete += static_cast<long>(d.complete.size());
+      for (long i : d.complete) {
+        bool any = false;
+        for (int c = 0; c < kNumCoords; ++c)
+          any = any || d.at(kSOutsideFraction, i, c) > 0.0;
+        left += any;
+      }
+    });
+    if (stored && left > 0) {
       std::cout
-          << "boundary layer  " << left << " of " << d.complete.size()
+          << "boundary layer  " << left << " of " << complete
           << " complete samples left |s_i| <= epsilon_i after first entering it (metric s_outside_fraction); "
              "the tracking bound 2 epsilon/(e Lambda) does not cover them\n";
     }

@@ -182,26 +182,29 @@ RequirementResults evaluate_requirements(const CampaignData& d) {
   require_current_layout(d, "evaluate its requirements");
   out.pass.assign(static_cast<size_t>(d.n) * r, -1);
   out.all.assign(static_cast<size_t>(d.n), -1);
-  for (long i = 0; i < d.n; ++i) {
-    if (d.status[static_cast<size_t>(i)] < 0) continue; // pending
-    ++out.done;
-    const SampleMetrics m = d.sample_metrics(i);
-    bool all = true;
-    for (size_t q = 0; q < r; ++q) {
-      const bool ok = meets(out.list[q], m);
-      out.pass[static_cast<size_t>(i) * r + q] = ok ? 1 : 0;
-      out.met[q] += ok ? 1 : 0;
-      all = all && ok;
+  for_each_sample_block(d, [&](const CampaignData& block) {
+    for (long k = 0; k < block.rows(); ++k) {
+      if (block.status[static_cast<size_t>(k)] < 0) continue; // pending
+      const auto i = static_cast<size_t>(block.first + k);
+      ++out.done;
+      const SampleMetrics m = block.sample_metrics(k);
+      bool all = true;
+      for (size_t q = 0; q < r; ++q) {
+        const bool ok = meets(out.list[q], m);
+        out.pass[i * r + q] = ok ? 1 : 0;
+        out.met[q] += ok ? 1 : 0;
+        all = all && ok;
+      }
+      out.all[i] = all ? 1 : 0;
+      out.all_met += all ? 1 : 0;
     }
-    out.all[static_cast<size_t>(i)] = all ? 1 : 0;
-    out.all_met += all ? 1 : 0;
-  }
+  });
   if (out.has_target) out.verdict = decide_yield(out.all_met, out.done, cfg.yield, cfg.confidence);
   return out;
 }
 
 RequirementResults add_requirement_results(const std::string& path) {
-  RequirementResults r = evaluate_requirements(load_campaign(path));
+  RequirementResults r = evaluate_requirements(load_campaign_header(path)); // samples streamed
   CampaignFile::store_requirements(path, r);
   return r;
 }

@@ -83,8 +83,9 @@ struct RequirementResults {
   YieldVerdict verdict;           ///< when has_target
 };
 
-/// Evaluates the study's requirements on every done sample of a loaded campaign (needs this
-/// version's metric layout).  Empty list when the study states none.
+/// Evaluates the study's requirements on every done sample of a campaign (needs this version's
+/// metric layout): a whole one (load_campaign) or a header (load_campaign_header), whose samples
+/// are then read block by block.  Empty list when the study states none.
 RequirementResults evaluate_requirements(const CampaignData& d);
 
 /// Loads the closed, complete campaign file `path`, evaluates its study's requirements and
