@@ -17,6 +17,7 @@
 #include "sim/fused_closed_loop.hpp"
 #include "sim/simulate.hpp"
 
+#include "fused_sample_check.hpp"
 #include "random_errors.hpp"
 
 namespace bipedmc {
@@ -131,51 +132,14 @@ TEST(FusedClosedLoop, EqualsReferenceOnRandomStatesForEveryDistributionAndSwitch
   }
 }
 
-/// The metrics of a sample with rhs = reference and rhs = fused: same status, every metric
-/// (steps, rhs evaluations and wall time aside) to 1e-8 relative.
-void expect_same_metrics(StudyConfig st) {
-  st.integrator.rhs = "reference";
-  const SimulationResult a = simulate(st);
-  st.integrator.rhs = "fused";
-  const SimulationResult b = simulate(st);
-  EXPECT_EQ(a.status, b.status) << a.message << " | " << b.message;
-  EXPECT_EQ(a.message, b.message);
-  ASSERT_EQ(a.t.size(), b.t.size());
-  SampleMetrics ma, mb;
-  compute_metrics(a, ma);
-  compute_metrics(b, mb);
-  EXPECT_EQ(ma.status, mb.status);
+/// A whole sample (tests/fused_sample_check.hpp), its worst metric recorded.
+void expect_same_metrics(const StudyConfig& st) {
   int compared = 0;
-  double worst = 0.0; // largest relative difference of a metric above 1e-6 in size
-  std::string worst_name;
-  for (int m = 0; m < kNumMetrics; ++m) {
-    if (m == kSteps || m == kRhsEvaluations || m == kWallTime) continue;
-    for (int c = 0; c < kMetrics[static_cast<size_t>(m)].cols; ++c) {
-      const double x = ma.at(static_cast<Metric>(m), c), y = mb.at(static_cast<Metric>(m), c);
-      if (std::isnan(x) || std::isnan(y)) {
-        EXPECT_EQ(std::isnan(x), std::isnan(y)) << kMetrics[static_cast<size_t>(m)].name << "[" << c << "]";
-        continue;
-      }
-      // 1e-8 relative, with a floor for metrics at rounding level (the nominal tracking error).
-      // alpha_margin = alpha / alpha_required is compared through its reciprocal: with an exact
-      // model (nominal) alpha_required is rounding noise and the margin 1e14 or so.
-      double xa = x, ya = y;
-      if (m == kAlphaMargin) {
-        xa = 1.0 / x;
-        ya = 1.0 / y;
-      }
-      EXPECT_NEAR(xa, ya, 1e-8 * std::abs(xa) + 1e-13)
-          << kMetrics[static_cast<size_t>(m)].name << "[" << c << "]";
-      if (std::abs(xa) > 1e-6 && std::abs(xa - ya) / std::abs(xa) > worst) {
-        worst = std::abs(xa - ya) / std::abs(xa);
-        worst_name = std::string(kMetrics[static_cast<size_t>(m)].name) + "[" + std::to_string(c) + "]";
-      }
-      ++compared;
-    }
-  }
+  test::WorstMetric worst;
+  test::expect_fused_sample_as_reference(st, compared, worst);
   EXPECT_GT(compared, 20);
   ::testing::Test::RecordProperty(st.name + "_" + to_string(st.perturbation.mode) + "_worst_metric",
-                                  scientific(worst) + " " + worst_name);
+                                  scientific(worst.relative) + " " + worst.name);
 }
 
 TEST(FusedClosedLoop, WholeSimulationGivesTheReferenceMetrics) {
@@ -222,7 +186,8 @@ TEST(FusedClosedLoop, UnreachableReferenceGivesTheReferenceStatusAndMessage) {
   st.reference.y_h.end = 0.70; // as ClosedLoop.UnreachableReferenceIsReportedNotNaN
   st.controller.alpha_from_epsilon = false;
   const SimulationSetup setup{make_model(st.robot), make_model(st.robot),       st.controller,
-                              Vec3::Zero(),         DspReference(st.reference), ImplementationConfig{}};
+                              Vec3::Zero(),         DspReference(st.reference), ImplementationConfig{},
+                              SensingStream{}};
   IntegratorConfig reference = st.integrator, fused = st.integrator;
   fused.rhs = "fused";
   const SimulationResult a = simulate(setup, st.initial, reference);

@@ -23,6 +23,7 @@
 #include "sim/fused_model.hpp"
 #include "sim/simulate.hpp"
 
+#include "fused_sample_check.hpp"
 #include "random_errors.hpp"
 
 namespace bipedmc {
@@ -248,45 +249,15 @@ TEST(FusedSetup, UnreachableReferenceGivesTheSameErrorOrTheSameSkippedPoints) {
   EXPECT_GT(partial.setup->nu.minCoeff(), 0.0);
 }
 
-/// A whole sample with rhs = fused (its setup and its right-hand side) against rhs = reference:
-/// the same status and message, alpha to 1e-12, every metric (steps, rhs evaluations and wall
-/// time aside) to 1e-8 relative (alpha_margin through its reciprocal, as in
-/// tests/test_fused_closed_loop.cpp).
-SimStatus expect_same_sample(StudyConfig st) {
-  st.integrator.rhs = "reference";
-  const SimulationResult a = simulate(st);
-  st.integrator.rhs = "fused";
-  const SimulationResult b = simulate(st);
-  EXPECT_EQ(a.status, b.status) << a.message << " | " << b.message;
-  EXPECT_EQ(a.message, b.message);
-  EXPECT_EQ(a.t.size(), b.t.size());
-  if (a.t.size() != b.t.size()) return a.status;
-  expect_relative(b.controller.alpha, a.controller.alpha, 1e-12, "alpha");
-  SampleMetrics ma, mb;
-  compute_metrics(a, ma);
-  compute_metrics(b, mb);
+/// A whole sample (tests/fused_sample_check.hpp); an ok one compares more than 20 metrics.
+SimStatus expect_same_sample(const StudyConfig& st) {
   int compared = 0;
-  for (int m = 0; m < kNumMetrics; ++m) {
-    if (m == kSteps || m == kRhsEvaluations || m == kWallTime) continue;
-    for (int c = 0; c < kMetrics[static_cast<size_t>(m)].cols; ++c) {
-      double x = ma.at(static_cast<Metric>(m), c), y = mb.at(static_cast<Metric>(m), c);
-      if (std::isnan(x) || std::isnan(y)) {
-        EXPECT_EQ(std::isnan(x), std::isnan(y)) << kMetrics[static_cast<size_t>(m)].name << "[" << c << "]";
-        continue;
-      }
-      if (m == kAlphaMargin) {
-        x = 1.0 / x;
-        y = 1.0 / y;
-      }
-      EXPECT_NEAR(x, y, 1e-8 * std::abs(x) + 1e-13)
-          << kMetrics[static_cast<size_t>(m)].name << "[" << c << "]";
-      ++compared;
-    }
-  }
-  if (a.status == SimStatus::kOk) {
+  test::WorstMetric worst;
+  const SimStatus status = test::expect_fused_sample_as_reference(st, compared, worst);
+  if (status == SimStatus::kOk) {
     EXPECT_GT(compared, 20);
   }
-  return a.status;
+  return status;
 }
 
 TEST(FusedSetup, WholeSimulationGivesTheReferenceStatusAndMetrics) {
