@@ -1,7 +1,7 @@
 # Google Benchmark suite (results/performance.md, "Benchmarks"); Debian's libbenchmark-dev.
 find_package(benchmark REQUIRED)
 
-add_executable(bipedmc_bench bench_bipedmc.cpp bench_small_lu.cpp)
+add_executable(bipedmc_bench bench_bipedmc.cpp)
 target_link_libraries(bipedmc_bench PRIVATE bipedmc_core benchmark::benchmark)
 target_compile_definitions(bipedmc_bench PRIVATE BIPEDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
