@@ -140,6 +140,34 @@ TEST_F(BuildIsaFiles, ResumeRefusesAFileOfAnotherInstructionSet) {
   EXPECT_EQ(done_of(status_of(file)), 8);
 }
 
+TEST_F(BuildIsaFiles, SearchRefusesAFileOfAnotherInstructionSet) {
+  // The search simulates corners and runs with this build: beside samples of another
+  // instruction set they would not be the campaign's own.
+  std::string text = paper_text();
+  text = with_key(text, "campaign", "worst_case_starts", "1");
+  text = with_key(text, "campaign", "worst_case_evaluations", "4");
+  const std::string study = study_file("isa_search", text);
+  const std::string file = path("other_isa_search.h5");
+  ASSERT_EQ(run({"campaign", study, "--samples", "8", "--quiet", "--no-search", "--out", file}).exit_code, 0);
+  set_isa(file, other_isa());
+  const std::string before = slurp(file);
+  const Outcome o = run({"search", file});
+  EXPECT_EQ(o.exit_code, 2) << o.all();
+  EXPECT_TRUE(contains(
+      o.err, file + " was computed by a bipedmc built for another instruction set (root attribute isa: " +
+                 other_isa() + " in the file, " + kBuildIsa +
+                 " in this build): its worst-case search would not be bit-identical; search it "
+                 "with a BIPEDMC_ISA=" +
+                 other_isa() + " build"))
+      << o.all();
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << "one line: " << o.err;
+  EXPECT_EQ(slurp(file), before) << "a refused search must not touch the file";
+  // With this build's instruction set the search runs and is stored.
+  set_isa(file, kBuildIsa);
+  EXPECT_EQ(run({"search", file}).exit_code, 0);
+  EXPECT_TRUE(CampaignFile::open_read(file).has_worst_case());
+}
+
 TEST_F(BuildIsaFiles, AFileWithoutTheAttributeResumesAsGeneric) {
   const std::string study = study_file("paper_b8", paper_text());
   const fs::path reference = CampaignTest::reference(study, 8);
@@ -193,13 +221,19 @@ TEST_F(BuildIsaFiles, MergeRefusesShardsOfTwoInstructionSetsAndKeepsTheShardsOne
   fs::remove(merged);
 
   // Shards of one instruction set merge whatever this build's: the merge computes nothing, and
-  // the merged file records theirs, so that this build then refuses to resume it.
+  // the merged file records theirs, so that this build then refuses to resume it -- and leaves
+  // its worst-case search, which it would compute, to a build of theirs (said on stdout).
   set_isa(a, other_isa());
   set_isa(b, other_isa());
   const Outcome same = run({"merge", merged, a, b});
   ASSERT_EQ(same.exit_code, 0) << same.all();
   EXPECT_EQ(isa_of(merged), other_isa());
   EXPECT_EQ(done_of(status_of(merged)), 16);
+  EXPECT_TRUE(contains(same.out, "search          not run: " + merged +
+                                     " was computed by a bipedmc built for "
+                                     "another instruction set"))
+      << same.all();
+  EXPECT_FALSE(CampaignFile::open_read(merged).has_worst_case());
   const Outcome resume = run({"campaign", study, "--samples", "16", "--quiet", "--out", merged, "--resume"});
   EXPECT_EQ(resume.exit_code, 2) << resume.all();
   EXPECT_TRUE(contains(resume.err, "root attribute isa: " + other_isa() + " in the file")) << resume.all();

@@ -12,6 +12,7 @@
 #include "campaign/worst_case_search.hpp"
 #include "exec/parallel_for_samples.hpp"
 #include "exec/thread_count.hpp"
+#include "io/build_attributes.hpp"
 
 namespace bipedmc {
 
@@ -187,6 +188,12 @@ WorstCaseSearch add_worst_case_search(const std::string& path, int threads, bool
   WorstCaseSearch search;
   {
     const CampaignData d = load_campaign_header(path); // the samples streamed: memory flat in N
+    // The corners and runs are simulated by this build: stored beside samples of another
+    // instruction set, the file would not be the one its campaign gives (a rounding-level
+    // difference, refused as campaign --resume refuses it).
+    if (d.id.isa != kBuildIsa)
+      throw CampaignMismatch(
+          another_isa_reason(path, d.id.isa, kBuildIsa, "worst-case search", "campaign", "search"));
     if (d.counts.done != d.n)
       throw CampaignRefused(path + " has " + std::to_string(d.n - d.counts.done) +
                             " pending samples: complete it (campaign --resume, merge) before the search");

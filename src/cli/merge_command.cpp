@@ -4,10 +4,12 @@
 #include <limits>
 #include <memory>
 
+#include "campaign/campaign_file.hpp"
 #include "campaign/campaign_merge.hpp"
 #include "cli/commands.hpp"
 #include "cli/integer_option.hpp"
 #include "cli/output_path.hpp"
+#include "io/build_attributes.hpp"
 
 namespace bipedmc::cli {
 
@@ -40,7 +42,15 @@ int run(const MergeArgs& args) {
     // verdict decides the status unless the search fails or is interrupted.
     int verdict = -1;
     if (const int failed = run_requirements_phase(args.out, verdict); failed != kExitOk) return failed;
-    const int searched = args.no_search ? kExitOk : run_search_phase(args.out, args.threads);
+    // Shards of another instruction set merge (the merge computes nothing), but their search
+    // would be this build's simulations: left to a build of theirs, said on stdout.
+    const std::string isa = CampaignFile::open_read(args.out).identity().isa;
+    const bool searchable = isa == kBuildIsa;
+    if (!args.no_search && !searchable)
+      std::cout << "search          not run: "
+                << another_isa_reason(args.out, isa, kBuildIsa, "worst-case search", "campaign", "search")
+                << "\n";
+    const int searched = args.no_search || !searchable ? kExitOk : run_search_phase(args.out, args.threads);
     if (searched != kExitOk) return searched;
     return verdict >= 0 ? verdict : kExitOk;
   } catch (...) {

@@ -15,13 +15,12 @@ std::string recorded_isa(const H5Group& root) {
 }
 
 std::string another_isa_reason(const std::string& path, const std::string& file_isa,
-                               const std::string& build_isa, const std::string& rows,
-                               const std::string& work) {
+                               const std::string& build_isa, const std::string& rows, const std::string& work,
+                               const std::string& verb) {
   return path +
          " was computed by a bipedmc built for another instruction set (root attribute isa: " + file_isa +
-         " in the file, " + build_isa + " in this build): its " + rows +
-         " would not be bit-identical; resume it with a BIPEDMC_ISA=" + file_isa + " build or run the " +
-         work + " anew";
+         " in the file, " + build_isa + " in this build): its " + rows + " would not be bit-identical; " +
+         verb + " it with a BIPEDMC_ISA=" + file_isa + " build or run the " + work + " anew";
 }
 
 } // namespace bipedmc

@@ -16,12 +16,13 @@ void write_build_attributes(H5Group& root);
 /// before the attribute existed).
 std::string recorded_isa(const H5Group& root);
 
-/// The reason a file of instruction set `file_isa` is not resumed by a build of `build_isa`:
+/// The reason a file of instruction set `file_isa` is not continued by a build of `build_isa`:
 /// "PATH was computed by a bipedmc built for another instruction set (root attribute isa: ...):
-/// its ROWS would not be bit-identical; resume it with a BIPEDMC_ISA=... build or run the WORK
-/// anew" (`rows`: "samples" or "rows"; `work`: "campaign" or "sweep").
+/// its ROWS would not be bit-identical; VERB it with a BIPEDMC_ISA=... build or run the WORK
+/// anew" (`rows`: "samples", "rows" or "worst-case search"; `verb`: "resume" or "search";
+/// `work`: "campaign" or "sweep").
 std::string another_isa_reason(const std::string& path, const std::string& file_isa,
-                               const std::string& build_isa, const std::string& rows,
-                               const std::string& work);
+                               const std::string& build_isa, const std::string& rows, const std::string& work,
+                               const std::string& verb = "resume");
 
 } // namespace bipedmc
