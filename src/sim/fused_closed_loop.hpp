@@ -38,9 +38,29 @@ public:
   /// The fast path alone: false (dxdt unspecified) where the reference must decide.
   bool fused_rhs(const State& x, State& dxdt, double t) const;
 
+  /// States fused_rhs_batch evaluates in one call (the lanes of sim/lanes.hpp).
+  static constexpr int kBatchLanes = 4;
+
+  /// fused_rhs on the n <= kBatchLanes states x[i] at the times t[i] at once, one state per
+  /// lane (fused_closed_loop_batch.cpp; fused_closed_loop.md, "6. Four states at once").  Bit
+  /// i of the result is set where fused_rhs(x[i], dxdt[i], t[i]) returns true, and then
+  /// dxdt[i] is its value bit for bit; elsewhere dxdt[i] is left as it was.
+  unsigned fused_rhs_batch(const State* x, State* dxdt, const double* t, int n) const;
+
+  /// rhs(x[i], dxdt[i], t[i], ws) for i = 0 .. n-1 (any n): the accepted lanes of
+  /// fused_rhs_batch, the others by the reference in increasing i, so that the first lane
+  /// the reference fails throws its SimulationFailure, as the loop of n calls of rhs would.
+  /// `attempted` (optional) receives the number of calls that loop would have made: n, or
+  /// i + 1 when lane i throws.
+  void rhs_batch(const State* x, State* dxdt, const double* t, int n, LoopWorkspace& ws,
+                 int* attempted = nullptr) const;
+
   const ClosedLoop& reference() const { return reference_; }
 
 private:
+  /// fused_rhs_batch on n <= lanes of the vector type V (sim/lanes.hpp) at once.
+  template <class V> unsigned fused_lanes(const State* x, State* dxdt, const double* t, int n) const;
+
   /// One side of the loop: the plant (true parameters) or the controller's estimate.
   using Side = fused::ModelSide;
 

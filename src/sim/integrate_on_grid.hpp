@@ -99,6 +99,20 @@ template <class State, class System> struct CountedSystem {
     ++stats.rhs_evaluations;
     f(x, dxdt, t);
   }
+  /// The system's batched evaluation (radau5::HasBatch), where it has one: counted as the
+  /// loop of calls it stands for would be counted.
+  template <class S = System>
+  auto batch(const State* x, State* dxdt, const double* t, int n, int& attempted) const
+      -> decltype(std::declval<S&>().batch(x, dxdt, t, n, attempted)) {
+    attempted = 0;
+    try {
+      f.batch(x, dxdt, t, n, attempted);
+    } catch (...) {
+      stats.rhs_evaluations += attempted;
+      throw;
+    }
+    stats.rhs_evaluations += attempted;
+  }
 };
 
 /// What every loop shares: the checks of an accepted step and the observer call at row k

@@ -25,6 +25,8 @@
 #include <limits>
 #include <string>
 #include <tuple>
+#include <type_traits>
+#include <utility>
 
 #include <Eigen/Dense>
 
@@ -83,6 +85,21 @@ inline constexpr double kQuot2 = 1.2;
 inline constexpr double kUround = 1e-16;  ///< rounding unit RADAU5 assumes
 inline constexpr int kMaxUnexpected = 10; ///< consecutive Newton failures before giving up
 
+/// True when `System` also evaluates several states at once: f.batch(xs, dxdts, ts, n,
+/// attempted) with xs, dxdts arrays of n <= kBatch states and ts their times, each dxdts[i]
+/// what f(xs[i], dxdts[i], ts[i]) gives, bit for bit, a throw the one the loop of n calls
+/// would throw first, and `attempted` the number of calls that loop would have made (n, or
+/// i + 1 when state i throws; for the count of evaluations) (FusedClosedLoop::rhs_batch).  integrate then
+/// hands f the three stages of a Newton iteration and the Jacobian's columns in batches; otherwise one by
+/// one.
+template <class System, class State, class = void> struct HasBatch : std::false_type {};
+template <class System, class State>
+struct HasBatch<System, State,
+                std::void_t<decltype(std::declval<System&>().batch(
+                    std::declval<const State*>(), std::declval<State*>(), std::declval<const double*>(), 0,
+                    std::declval<int&>()))>> : std::true_type {};
+inline constexpr int kBatch = 4; ///< states of one batch call
+
 /// The integration on [0, in.grid.time(n-1)], the rows observed through `in` (the driver's
 /// GridLoop: observe, accept_step, done, grid, k).  `fail(what, t)` throws the driver's
 /// IntegrationFailure; it is called when the Newton iteration fails kMaxUnexpected times in a
@@ -116,6 +133,13 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
       s[static_cast<std::size_t>(i)] = v[i];
     return s;
   };
+  const auto to_vec = [](const State& s) {
+    Vec v;
+    for (int i = 0; i < N; ++i)
+      v[i] = s[static_cast<std::size_t>(i)];
+    return v;
+  };
+  (void)to_vec;
 
   // Tolerances as RADAU5 transforms them.
   const double rtol = 0.1 * std::pow(rel_tol, 2.0 / 3.0);
@@ -154,13 +178,37 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
   for (;;) {
     if (need_jac) {
       // J e_j = (f(y + δ_j e_j) - f(y)) / δ_j,  δ_j = sqrt(u max(1e-5, |y_j|)).
-      for (int j = 0; j < N; ++j) {
-        const double ysafe = y[j];
-        const double delt = std::sqrt(kUround * std::max(1e-5, std::abs(ysafe)));
-        ytmp = y;
-        ytmp[j] = ysafe + delt;
-        eval(ytmp, t, ftmp);
-        J.col(j) = (ftmp - y0) / delt;
+      if constexpr (HasBatch<System, State>::value) {
+        // The same columns, kBatch differences per call of f.batch.
+        for (int j0 = 0; j0 < N; j0 += kBatch) {
+          const int n = std::min(kBatch, N - j0);
+          State xs[kBatch], ds[kBatch];
+          double ts[kBatch], delts[kBatch];
+          for (int b = 0; b < n; ++b) {
+            const int j = j0 + b;
+            const double ysafe = y[j];
+            delts[b] = std::sqrt(kUround * std::max(1e-5, std::abs(ysafe)));
+            ytmp = y;
+            ytmp[j] = ysafe + delts[b];
+            xs[b] = to_state(ytmp);
+            ts[b] = t;
+          }
+          int attempted = 0;
+          f.batch(xs, ds, ts, n, attempted);
+          for (int b = 0; b < n; ++b) {
+            ftmp = to_vec(ds[b]);
+            J.col(j0 + b) = (ftmp - y0) / delts[b];
+          }
+        }
+      } else {
+        for (int j = 0; j < N; ++j) {
+          const double ysafe = y[j];
+          const double delt = std::sqrt(kUround * std::max(1e-5, std::abs(ysafe)));
+          ytmp = y;
+          ytmp[j] = ysafe + delt;
+          eval(ytmp, t, ftmp);
+          J.col(j) = (ftmp - y0) / delt;
+        }
       }
       ++cnt.jacobians;
       caljac = true;
@@ -221,12 +269,29 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
       // refusal is kept and thrown if the step fails kMaxUnexpected times in a row, so that a
       // solution which really leaves the domain ends with f's own named failure.
       try {
-        ytmp = y + z1;
-        eval(ytmp, t + kC1 * h, z1);
-        ytmp = y + z2;
-        eval(ytmp, t + kC2 * h, z2);
-        ytmp = y + z3;
-        eval(ytmp, t + h, z3);
+        if constexpr (HasBatch<System, State>::value) {
+          // The three stages in one call of f.batch (the same values and the same first throw).
+          State xs[3], ds[3];
+          const double ts[3] = {t + kC1 * h, t + kC2 * h, t + h};
+          ytmp = y + z1;
+          xs[0] = to_state(ytmp);
+          ytmp = y + z2;
+          xs[1] = to_state(ytmp);
+          ytmp = y + z3;
+          xs[2] = to_state(ytmp);
+          int attempted = 0;
+          f.batch(xs, ds, ts, 3, attempted);
+          z1 = to_vec(ds[0]);
+          z2 = to_vec(ds[1]);
+          z3 = to_vec(ds[2]);
+        } else {
+          ytmp = y + z1;
+          eval(ytmp, t + kC1 * h, z1);
+          ytmp = y + z2;
+          eval(ytmp, t + kC2 * h, z2);
+          ytmp = y + z3;
+          eval(ytmp, t + h, z3);
+        }
       } catch (...) {
         refused = std::current_exception();
         outcome = Outcome::kFailed;

@@ -11,6 +11,7 @@
 #include "model/kinematics.hpp"
 #include "sim/biped_recorder.hpp"
 #include "sim/closed_loop.hpp"
+#include "sim/fused_batching.hpp"
 #include "sim/fused_closed_loop.hpp"
 #include "sim/fused_model.hpp"
 #include "sim/integrate_on_grid.hpp"
@@ -60,6 +61,17 @@ SimulationSetup make_setup(const Scenario& study, UncertaintyMode mode, const Re
 }
 
 namespace {
+
+/// The fused right-hand side as a system of integrate_on_grid with a batched evaluation
+/// (radau5::HasBatch): f(x, dxdt, t) is FusedClosedLoop::rhs, f.batch(..) its rhs_batch.
+struct FusedBatchSystem {
+  const FusedClosedLoop& fused;
+  LoopWorkspace& ws;
+  void operator()(const State& x, State& dxdt, double t) const { fused.rhs(x, dxdt, t, ws); }
+  void batch(const State* x, State* dxdt, const double* t, int n, int& attempted) const {
+    fused.rhs_batch(x, dxdt, t, n, ws, &attempted);
+  }
+};
 
 /// Rows of the uniform output grid (output_row_count); the study refuses more than
 /// integrator.max_output_rows, so the count fits an int.
@@ -225,8 +237,14 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
     } else if (integrator.rhs == "fused" && FusedClosedLoop::covers(loop)) {
       // The same derivative in one pass (sim/fused_closed_loop.hpp); the rows are the recorder's.
       const FusedClosedLoop fused(loop);
-      const auto fused_rhs = [&](const State& xs, State& dxdt, double t) { fused.rhs(xs, dxdt, t, ws); };
-      ode::integrate_on_grid(fused_rhs, x, settings, grid, recorder, stats);
+      if (fused_batching()) {
+        // radau5 hands it several states at once (FusedClosedLoop::rhs_batch): the same bits.
+        FusedBatchSystem system{fused, ws};
+        ode::integrate_on_grid(system, x, settings, grid, recorder, stats);
+      } else {
+        const auto fused_rhs = [&](const State& xs, State& dxdt, double t) { fused.rhs(xs, dxdt, t, ws); };
+        ode::integrate_on_grid(fused_rhs, x, settings, grid, recorder, stats);
+      }
     } else {
       ode::integrate_on_grid(rhs, x, settings, grid, recorder, stats);
     }

@@ -36,6 +36,7 @@
 #include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
 #include "sim/closed_loop.hpp"
+#include "sim/fused_batching.hpp"
 #include "sim/fused_closed_loop.hpp"
 #include "sim/simulate.hpp"
 #include "uq/sampling.hpp"
@@ -240,6 +241,58 @@ void BM_FusedClosedLoopRhs(benchmark::State& state) {
 }
 BENCHMARK(BM_FusedClosedLoopRhs);
 
+/// range(0) = n states near the DSP state of BM_FusedClosedLoopRhs (p off by 1e-4 i, t by
+/// 1e-4 i, as the stages of a Radau step), all on the fast path.
+struct NearbyStates {
+  State x[FusedClosedLoop::kBatchLanes], dxdt[FusedClosedLoop::kBatchLanes];
+  double t[FusedClosedLoop::kBatchLanes];
+  explicit NearbyStates(const DspState& s) {
+    for (int i = 0; i < FusedClosedLoop::kBatchLanes; ++i) {
+      x[i] = s.x;
+      for (int c = 0; c < kNumCoords; ++c)
+        x[i][static_cast<size_t>(kStateP + c)] += 1e-4 * i;
+      t[i] = DspState::kTime + 1e-4 * i;
+    }
+  }
+};
+
+/// n fused_rhs calls, one state after the other: the baseline of BM_FusedRhsBatch.
+void BM_FusedRhsScalar(benchmark::State& state) {
+  const DspState& s = dsp_state();
+  const FusedClosedLoop fused(s.loop);
+  NearbyStates v(s);
+  const int n = static_cast<int>(state.range(0));
+  for (int i = 0; i < n; ++i)
+    if (!fused.fused_rhs(v.x[i], v.dxdt[i], v.t[i])) throw std::runtime_error("fast path refused a state");
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    for (int i = 0; i < n; ++i)
+      fused.fused_rhs(v.x[i], v.dxdt[i], v.t[i]);
+    benchmark::DoNotOptimize(v.dxdt);
+    benchmark::ClobberMemory();
+  }
+  allocs.report(state);
+}
+BENCHMARK(BM_FusedRhsScalar)->Arg(1)->Arg(3)->Arg(4);
+
+/// The same n states in one fused_rhs_batch call (the lanes of sim/lanes.hpp).
+void BM_FusedRhsBatch(benchmark::State& state) {
+  const DspState& s = dsp_state();
+  const FusedClosedLoop fused(s.loop);
+  NearbyStates v(s);
+  const int n = static_cast<int>(state.range(0));
+  if (fused.fused_rhs_batch(v.x, v.dxdt, v.t, n) != (1u << n) - 1u)
+    throw std::runtime_error("fast path refused a state");
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    fused.fused_rhs_batch(v.x, v.dxdt, v.t, n);
+    benchmark::DoNotOptimize(v.dxdt);
+    benchmark::ClobberMemory();
+  }
+  allocs.report(state);
+}
+BENCHMARK(BM_FusedRhsBatch)->Arg(1)->Arg(3)->Arg(4);
+
 void BM_ControllerCompute(benchmark::State& state) {
   const DspState& s = dsp_state();
   const ControllerInput in = s.controller_input();
@@ -384,6 +437,21 @@ BENCHMARK_CAPTURE(BM_SampleDefault, paper, "paper")->Unit(benchmark::kMillisecon
 BENCHMARK_CAPTURE(BM_SampleDefault, paper_friction_optimal, "paper_friction_optimal")
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SampleDefault, paper_min_actuator_torque, "paper_min_actuator_torque")
+    ->Unit(benchmark::kMillisecond);
+
+/// BM_SampleDefault with radau5 evaluating the fused right-hand side one state at a time
+/// (set_fused_batching(false)): the baseline of the batches (the same sample, bit for bit).
+void BM_SampleDefaultScalar(benchmark::State& state, const char* name) {
+  const StudyConfig s = with_default_integrator(study(name));
+  set_fused_batching(false);
+  run_sample(state, s);
+  set_fused_batching(true);
+}
+BENCHMARK_CAPTURE(BM_SampleDefaultScalar, nominal, "nominal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleDefaultScalar, paper, "paper")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleDefaultScalar, paper_friction_optimal, "paper_friction_optimal")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleDefaultScalar, paper_min_actuator_torque, "paper_min_actuator_torque")
     ->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------------------------------

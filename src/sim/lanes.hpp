@@ -1,0 +1,114 @@
+// Lanes of double for the batched fused right-hand side (FusedClosedLoop::fused_rhs_batch,
+// src/sim/fused_closed_loop.md, "6. Several states at once"): D2 (two lanes, one SSE2
+// register) and D4 (four lanes, one AVX register), GCC's vector extensions
+// (__attribute__((vector_size(..)))).  +, -, *, / and the comparisons act lane by lane with the
+// IEEE rounding of the scalar operation, and an operation of a double with a vector is that
+// operation in every lane: a lane computes exactly what the scalar code computes from the same
+// operands in the same order.  The compiler maps D4 to two SSE2 registers where AVX is not
+// enabled (BIPEDMC_ISA = generic); sqrt uses the vector instruction (correctly rounded, as
+// std::sqrt), sin, cos and tanh are called lane by lane.
+#pragma once
+
+#include <cmath>
+#include <cstring>
+
+#include <immintrin.h>
+
+// The lanes are passed by value between inline functions of this library only: GCC's note that
+// a 32-byte vector is passed differently with and without AVX does not concern them.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace bipedmc::lanes {
+
+typedef double D2 __attribute__((vector_size(16)));    ///< two doubles
+typedef long long M2 __attribute__((vector_size(16))); ///< a comparison's lanes: -1 true, 0 false
+typedef double D4 __attribute__((vector_size(32)));    ///< four doubles
+typedef long long M4 __attribute__((vector_size(32)));
+
+/// Lanes and mask type of a vector type.
+template <class V> struct Traits;
+template <> struct Traits<D2> {
+  static constexpr int kLanes = 2;
+  using Mask = M2;
+};
+template <> struct Traits<D4> {
+  static constexpr int kLanes = 4;
+  using Mask = M4;
+};
+template <class V> using Mask = typename Traits<V>::Mask;
+
+inline constexpr long long kNoSign = 0x7fffffffffffffffLL; ///< every bit but the sign
+
+/// Every lane v.
+template <class V> inline V splat(double v) {
+  V r;
+  for (int i = 0; i < Traits<V>::kLanes; ++i)
+    r[i] = v;
+  return r;
+}
+/// The lanes v[0], .., v[kLanes - 1].
+template <class V> inline V load(const double* v) {
+  V r;
+  std::memcpy(&r, v, sizeof r);
+  return r;
+}
+template <class V> inline Mask<V> all_true() {
+  return Mask<V>{} == Mask<V>{};
+}
+
+/// m ? a : b lane by lane.
+template <class V> inline V select(Mask<V> m, V a, V b) {
+  return m ? a : b;
+}
+
+/// std::max(a, b) = (a < b) ? b : a lane by lane (the same choice for NaN and signed zeros).
+template <class V> inline V max(V a, V b) {
+  return select<V>(a < b, b, a);
+}
+
+/// |x|: the sign bit cleared, as std::abs does.
+template <class V> inline V abs(V x) {
+  return (V)((Mask<V>)x & kNoSign);
+}
+
+/// The vector square root (IEEE, correctly rounded: std::sqrt's value).
+inline D2 sqrt(D2 x) {
+  return _mm_sqrt_pd(x);
+}
+inline D4 sqrt(D4 x) {
+#if defined(__AVX__)
+  return _mm256_sqrt_pd(x);
+#else
+  const D2 lo = _mm_sqrt_pd(D2{x[0], x[1]}), hi = _mm_sqrt_pd(D2{x[2], x[3]});
+  return D4{lo[0], lo[1], hi[0], hi[1]};
+#endif
+}
+
+template <class V> inline V sin(V x) {
+  V r;
+  for (int i = 0; i < Traits<V>::kLanes; ++i)
+    r[i] = std::sin(x[i]);
+  return r;
+}
+template <class V> inline V cos(V x) {
+  V r;
+  for (int i = 0; i < Traits<V>::kLanes; ++i)
+    r[i] = std::cos(x[i]);
+  return r;
+}
+template <class V> inline V tanh(V x) {
+  V r;
+  for (int i = 0; i < Traits<V>::kLanes; ++i)
+    r[i] = std::tanh(x[i]);
+  return r;
+}
+
+/// Lanes where x is finite: x - x is 0 there and NaN for an infinity or a NaN.
+template <class V> inline Mask<V> finite(V x) {
+  return (x - x) == 0.0;
+}
+
+} // namespace bipedmc::lanes
+
+#pragma GCC diagnostic pop

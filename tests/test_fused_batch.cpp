@@ -1,0 +1,236 @@
+// The batched fused right-hand side (FusedClosedLoop::fused_rhs_batch, rhs_batch) against the
+// scalar fused_rhs and rhs: on random states of random setups, for every torque distribution
+// and both switching laws, with 1-4 lanes and accepted and rejected states mixed, every lane
+// is the scalar value bit for bit and rejected where the scalar rejects; rhs_batch throws the
+// failure of the lowest failing lane; a whole default-integrator sample (radau5 with the
+// batches) is the same sample, bit for bit, as without them.
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <optional>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "campaign/sample_metrics.hpp"
+#include "io/study_file.hpp"
+#include "sim/fused_batching.hpp"
+#include "sim/fused_closed_loop.hpp"
+#include "sim/simulate.hpp"
+
+#include "metric_accuracy.hpp"
+#include "random_errors.hpp"
+
+namespace bipedmc {
+namespace {
+
+StudyConfig study(const std::string& name) {
+  return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml");
+}
+
+bool same_bits(const State& a, const State& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(State)) == 0;
+}
+
+/// A state the fast path rejects, of one of four kinds: out of reach, a NaN, an infinity, a
+/// straight rear knee (hip at l1 + l2 times (1 - 1e-6) from the rear foot).
+State rejected_state(const State& near, int kind, const BipedModel& plant) {
+  State x = near;
+  switch (kind) {
+  case 0: x[kStateP + kHipY] = 0.70; break; // above l1 + l2
+  case 1: x[kStatePdot + kHipX] = std::numeric_limits<double>::quiet_NaN(); break;
+  case 2: x[kStateEint + kTrunk] = std::numeric_limits<double>::infinity(); break;
+  default: {
+    const double reach = (plant.params.l[0] + plant.params.l[1]) * (1.0 - 1e-6);
+    const double r = std::hypot(x[kStateP + kHipX], x[kStateP + kHipY]);
+    x[kStateP + kHipX] *= reach / r;
+    x[kStateP + kHipY] *= reach / r;
+  }
+  }
+  return x;
+}
+
+struct Counts {
+  long accepted = 0; ///< lanes the fast path took
+  long rejected = 0; ///< lanes it left to the reference
+  long batches = 0;
+};
+
+void check_batches(const StudyConfig& base, TorqueDistribution distribution, Switching switching,
+                   std::mt19937_64& rng, int batches, Counts& counts) {
+  StudyConfig st = base;
+  st.controller.distribution = distribution;
+  st.controller.switching = switching;
+  std::optional<SimulationSetup> setup;
+  for (int attempt = 0; attempt < 20 && !setup; ++attempt) {
+    try {
+      setup.emplace(make_setup(st, st.perturbation.mode, test::random_errors(rng)));
+    } catch (const DesignError&) { // nu >= 1 for this estimate: draw again
+    }
+  }
+  ASSERT_TRUE(setup) << "no feasible design in 20 draws";
+  const SlidingModeController controller(setup->estimate, setup->controller);
+  const ClosedLoop loop(setup->plant, controller, setup->reference, &setup->implementation);
+  const FusedClosedLoop fused(loop);
+  ASSERT_TRUE(FusedClosedLoop::covers(loop));
+  LoopWorkspace ws;
+  std::uniform_real_distribution<double> u(-1.0, 1.0), time(0.0, setup->reference.duration());
+  std::uniform_real_distribution<double> log_scale(-5.0, 0.0), unit(0.0, 1.0);
+  std::uniform_int_distribution<int> lanes(1, FusedClosedLoop::kBatchLanes), kind(0, 3);
+  const Vec3 dp(0.02, 0.02, 0.05), dv(0.2, 0.2, 0.5), di(1e-3, 1e-3, 3e-3);
+  for (int b = 0; b < batches; ++b) {
+    const int n = lanes(rng);
+    State x[FusedClosedLoop::kBatchLanes], got[FusedClosedLoop::kBatchLanes],
+        want[FusedClosedLoop::kBatchLanes];
+    double t[FusedClosedLoop::kBatchLanes];
+    for (int i = 0; i < n; ++i) {
+      // As tests/test_fused_closed_loop.cpp: deviations from 1e-5 to 1 times the scales.
+      t[i] = time(rng);
+      const ReferencePoint ref = setup->reference.at(t[i]);
+      const double scale = std::pow(10.0, log_scale(rng));
+      for (int c = 0; c < kNumCoords; ++c) {
+        x[i][static_cast<size_t>(kStateP + c)] = ref.p[c] + scale * dp[c] * u(rng);
+        x[i][static_cast<size_t>(kStatePdot + c)] = ref.p_dot[c] + scale * dv[c] * u(rng);
+        x[i][static_cast<size_t>(kStateEint + c)] = scale * di[c] * u(rng);
+      }
+      if (unit(rng) < 0.2) x[i] = rejected_state(x[i], kind(rng), setup->plant);
+      got[i].fill(-1.0);
+    }
+    const unsigned mask = fused.fused_rhs_batch(x, got, t, n);
+    EXPECT_EQ(mask >> n, 0u);
+    ++counts.batches;
+    for (int i = 0; i < n; ++i) {
+      const bool accepted = fused.fused_rhs(x[i], want[i], t[i]);
+      ASSERT_EQ(accepted, (mask >> i & 1u) != 0u) << "lane " << i << " of " << n << ", t = " << t[i];
+      if (accepted) {
+        ++counts.accepted;
+        EXPECT_TRUE(same_bits(got[i], want[i])) << "lane " << i << " of " << n << ", t = " << t[i];
+        for (size_t c = 0; c < got[i].size(); ++c)
+          EXPECT_EQ(got[i][c], want[i][c]) << "component " << c;
+      } else {
+        ++counts.rejected;
+      }
+    }
+    // rhs_batch: rhs lane by lane, the same values and the same first failure.
+    State a[FusedClosedLoop::kBatchLanes], r[FusedClosedLoop::kBatchLanes];
+    std::string scalar_failure, batch_failure;
+    int scalar_calls = 0, attempted = 0;
+    try {
+      for (int i = 0; i < n; ++i) {
+        ++scalar_calls;
+        fused.rhs(x[i], a[i], t[i], ws);
+      }
+    } catch (const SimulationFailure& f) {
+      scalar_failure = std::to_string(static_cast<int>(f.status())) + " " + f.what();
+    }
+    try {
+      fused.rhs_batch(x, r, t, n, ws, &attempted);
+    } catch (const SimulationFailure& f) {
+      batch_failure = std::to_string(static_cast<int>(f.status())) + " " + f.what();
+    }
+    EXPECT_EQ(batch_failure, scalar_failure);
+    EXPECT_EQ(attempted, scalar_calls);
+    for (int i = 0; i < scalar_calls - (scalar_failure.empty() ? 0 : 1); ++i)
+      EXPECT_TRUE(same_bits(a[i], r[i])) << "rhs_batch lane " << i << " of " << n;
+  }
+}
+
+TEST(FusedBatch, EveryLaneIsTheScalarFusedRhsBitForBit) {
+  const StudyConfig base = study("paper");
+  std::mt19937_64 rng(20261223);
+  for (const auto& [name, distribution] : kTorqueDistributionChoices) {
+    for (Switching switching : {Switching::kTanh, Switching::kSign}) {
+      SCOPED_TRACE(std::string(name) + " " + to_string(switching));
+      Counts counts;
+      for (int sample = 0; sample < 3; ++sample)
+        check_batches(base, distribution, switching, rng, 300, counts);
+      // Not empty: both kinds of lanes, every batch width.
+      EXPECT_GT(counts.accepted, 1000) << name;
+      EXPECT_GT(counts.rejected, 100) << name;
+    }
+  }
+}
+
+TEST(FusedBatch, RhsBatchThrowsTheLowestFailingLane) {
+  const StudyConfig st = study("paper");
+  const SimulationSetup setup = make_setup(st, st.perturbation.mode, st.perturbation.errors);
+  const SlidingModeController controller(setup.estimate, setup.controller);
+  const ClosedLoop loop(setup.plant, controller, setup.reference);
+  const FusedClosedLoop fused(loop);
+  const ReferencePoint r0 = setup.reference.at(0.1);
+  State ok{};
+  for (int i = 0; i < kNumCoords; ++i) {
+    ok[static_cast<size_t>(kStateP + i)] = r0.p[i];
+    ok[static_cast<size_t>(kStatePdot + i)] = r0.p_dot[i];
+  }
+  // Lane 1 unreachable, lane 2 NaN: the unreachable failure, after two calls.
+  const State x[4] = {ok, rejected_state(ok, 0, setup.plant), rejected_state(ok, 1, setup.plant), ok};
+  const double t[4] = {0.1, 0.1, 0.1, 0.1};
+  State d[4];
+  LoopWorkspace ws;
+  int attempted = 0;
+  try {
+    fused.rhs_batch(x, d, t, 4, ws, &attempted);
+    ADD_FAILURE() << "no failure";
+  } catch (const SimulationFailure& f) {
+    EXPECT_EQ(f.status(), SimStatus::kUnreachable) << f.what();
+  }
+  EXPECT_EQ(attempted, 2);
+  EXPECT_EQ(fused.fused_rhs_batch(x, d, t, 4), 0b1001u);
+}
+
+/// simulate with and without the batches: the same result, bit for bit (wall time aside).
+void expect_same_sample(const StudyConfig& st) {
+  set_fused_batching(false);
+  const SimulationResult a = simulate(st);
+  set_fused_batching(true);
+  const SimulationResult b = simulate(st);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.message, b.message);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.rhs_evaluations, b.rhs_evaluations);
+  ASSERT_EQ(a.t.size(), b.t.size());
+  if (a.status == SimStatus::kOk) {
+    EXPECT_GT(a.t.size(), 10);
+  }
+  const auto same = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), sizeof(double) * x.size()) == 0;
+  };
+  EXPECT_TRUE(same(a.t, b.t));
+  EXPECT_TRUE(same(a.p, b.p));
+  EXPECT_TRUE(same(a.p_dot, b.p_dot));
+  EXPECT_TRUE(same(a.e, b.e));
+  EXPECT_TRUE(same(a.T, b.T));
+  EXPECT_TRUE(same(a.grf_front, b.grf_front));
+  SampleMetrics ma, mb;
+  compute_metrics(a, ma);
+  compute_metrics(b, mb);
+  for (int m = 0; m < kNumMetrics; ++m) {
+    if (m == kWallTime) continue;
+    for (int c = 0; c < kMetrics[static_cast<size_t>(m)].cols; ++c) {
+      const double x = ma.at(static_cast<Metric>(m), c), y = mb.at(static_cast<Metric>(m), c);
+      EXPECT_EQ(std::memcmp(&x, &y, sizeof x), 0) << kMetrics[static_cast<size_t>(m)].name << "[" << c << "]";
+    }
+  }
+}
+
+TEST(FusedBatch, DefaultIntegratorSampleIsTheSameWithAndWithoutBatches) {
+  for (const char* name : {"nominal", "paper", "paper_friction_optimal", "paper_min_actuator_torque"}) {
+    SCOPED_TRACE(name);
+    expect_same_sample(with_default_integrator(study(name)));
+  }
+  SCOPED_TRACE("paper, plant_variation");
+  StudyConfig variation = with_default_integrator(study("paper"));
+  variation.perturbation.mode = UncertaintyMode::kPlantVariation;
+  expect_same_sample(variation);
+  // The sign law: radau5's Newton iteration fails at t = 0, the same failure both ways.
+  StudyConfig sign = with_default_integrator(study("paper"));
+  sign.controller.switching = Switching::kSign;
+  SCOPED_TRACE("paper, sign");
+  expect_same_sample(sign);
+  set_fused_batching(true);
+}
+
+} // namespace
+} // namespace bipedmc
