@@ -1,15 +1,12 @@
 // FusedClosedLoop::fused_rhs_batch and rhs_batch: fused_rhs (fused_closed_loop.cpp) on up to
-// four states at once, one state per lane of a vector of doubles V (sim/lanes.hpp: D2 with
-// SSE2, D4 with AVX; src/sim/fused_closed_loop.md, "6. Several states at once").  Every line
+// four states at once, one state per lane of a vector of doubles V (sim/lanes.hpp: D2, two
+// lanes; src/sim/fused_closed_loop.md, "6. Several states at once").  Every line
 // of fused_lanes is the scalar line of fused_rhs, fused_model.hpp or Eigen's fixed-size kernels
 // with double replaced by V: the same operands in the same order, so that a lane's derivative
 // is the scalar fused_rhs's bit for bit (tests/test_fused_batch.cpp).  Where the scalar code
 // returns false, the lanes clear their bit of `ok` and go on computing (a rejected lane's
 // values are never used, and nothing traps on a NaN).  Eigen's reductions are spelled out in
 // the order its kernels use for these sizes (dot5, row_dot5 below).
-// (As in sim/lanes.hpp: the lanes pass by value between this file's inline functions only.)
-#pragma GCC diagnostic ignored "-Wpsabi"
-
 #include <algorithm>
 #include <cstddef>
 
@@ -455,9 +452,16 @@ unsigned FusedClosedLoop::fused_rhs_batch(const State* x, State* dxdt, const dou
   n = std::min(n, kBatchLanes);
   // One state alone: the scalar code is cheaper than a vector of which one lane is used.
   if (n == 1) return fused_rhs(x[0], dxdt[0], t[0]) ? 1u : 0u;
-#if defined(__AVX__)
-  return fused_lanes<lanes::D4>(x, dxdt, t, n);
+#if defined(__FMA__)
+  // BIPEDMC_ISA = x86-64-v3: GCC contracts a*b + c into fused multiply-adds, in the scalar
+  // code (Eigen's AVX kernels included) at places the lanes do not reproduce (measured by
+  // tests/test_fused_batch.cpp): one state at a time, the same bits and no gain.
+  unsigned accepted = 0u;
+  for (int i = 0; i < n; ++i)
+    accepted |= fused_rhs(x[i], dxdt[i], t[i]) ? 1u << i : 0u;
+  return accepted;
 #else
+  // Pairs of lanes; of three states, the third alone.
   unsigned accepted = fused_lanes<lanes::D2>(x, dxdt, t, std::min(n, 2));
   if (n == 3) accepted |= fused_rhs(x[2], dxdt[2], t[2]) ? 4u : 0u;
   if (n == 4) accepted |= fused_lanes<lanes::D2>(x + 2, dxdt + 2, t + 2, 2) << 2;

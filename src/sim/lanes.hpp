@@ -1,12 +1,13 @@
 // Lanes of double for the batched fused right-hand side (FusedClosedLoop::fused_rhs_batch,
-// src/sim/fused_closed_loop.md, "6. Several states at once"): D2 (two lanes, one SSE2
-// register) and D4 (four lanes, one AVX register), GCC's vector extensions
-// (__attribute__((vector_size(..)))).  +, -, *, / and the comparisons act lane by lane with the
-// IEEE rounding of the scalar operation, and an operation of a double with a vector is that
-// operation in every lane: a lane computes exactly what the scalar code computes from the same
-// operands in the same order.  The compiler maps D4 to two SSE2 registers where AVX is not
-// enabled (BIPEDMC_ISA = generic); sqrt uses the vector instruction (correctly rounded, as
-// std::sqrt), sin, cos and tanh are called lane by lane.
+// src/sim/fused_closed_loop.md, "6. Several states at once"): D2, two lanes in one SSE2
+// register (GCC's vector extensions, __attribute__((vector_size(16)))).  +, -, *, / and the
+// comparisons act lane by lane with the IEEE rounding of the scalar operation, and an
+// operation of a double with a vector is that operation in every lane: a lane computes
+// exactly what the scalar code computes from the same operands in the same order.  sqrt is
+// the vector instruction (correctly rounded, as std::sqrt); sin, cos and tanh are called lane
+// by lane.  (A 32-byte D4 was measured too: with SSE2 it takes two registers per value and
+// costs more than two D2 calls; with AVX2 and FMA the scalar code's contractions are not the
+// lanes', fused_closed_loop.md.)  The code is templated on the vector type (Traits).
 #pragma once
 
 #include <cmath>
@@ -14,27 +15,16 @@
 
 #include <immintrin.h>
 
-// The lanes are passed by value between inline functions of this library only: GCC's note that
-// a 32-byte vector is passed differently with and without AVX does not concern them.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
-
 namespace bipedmc::lanes {
 
 typedef double D2 __attribute__((vector_size(16)));    ///< two doubles
 typedef long long M2 __attribute__((vector_size(16))); ///< a comparison's lanes: -1 true, 0 false
-typedef double D4 __attribute__((vector_size(32)));    ///< four doubles
-typedef long long M4 __attribute__((vector_size(32)));
 
 /// Lanes and mask type of a vector type.
 template <class V> struct Traits;
 template <> struct Traits<D2> {
   static constexpr int kLanes = 2;
   using Mask = M2;
-};
-template <> struct Traits<D4> {
-  static constexpr int kLanes = 4;
-  using Mask = M4;
 };
 template <class V> using Mask = typename Traits<V>::Mask;
 
@@ -76,14 +66,6 @@ template <class V> inline V abs(V x) {
 inline D2 sqrt(D2 x) {
   return _mm_sqrt_pd(x);
 }
-inline D4 sqrt(D4 x) {
-#if defined(__AVX__)
-  return _mm256_sqrt_pd(x);
-#else
-  const D2 lo = _mm_sqrt_pd(D2{x[0], x[1]}), hi = _mm_sqrt_pd(D2{x[2], x[3]});
-  return D4{lo[0], lo[1], hi[0], hi[1]};
-#endif
-}
 
 template <class V> inline V sin(V x) {
   V r;
@@ -110,5 +92,3 @@ template <class V> inline Mask<V> finite(V x) {
 }
 
 } // namespace bipedmc::lanes
-
-#pragma GCC diagnostic pop
