@@ -148,6 +148,9 @@ TEST(FusedBatch, EveryLaneIsTheScalarFusedRhsBitForBit) {
       // Not empty: both kinds of lanes, every batch width.
       EXPECT_GT(counts.accepted, 1000) << name;
       EXPECT_GT(counts.rejected, 100) << name;
+      RecordProperty(std::string(name) + "_" + to_string(switching) + "_lanes",
+                     std::to_string(counts.accepted) + " accepted, " + std::to_string(counts.rejected) +
+                         " rejected");
     }
   }
 }

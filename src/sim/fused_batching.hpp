@@ -1,6 +1,7 @@
 // The process-wide choice whether simulate hands Radau IIA-5 the batched fused right-hand side
 // (FusedClosedLoop::rhs_batch: the three stages of a Newton iteration and the Jacobian's
-// columns four states at a time; src/sim/fused_closed_loop.md, "6. Four states at once") or
+// columns up to four states at a time; src/sim/fused_closed_loop.md, "6. Several states at
+// once") or
 // the fused right-hand side one state at a time.  On by default.  The samples are the same
 // bits either way (tests/test_fused_batch.cpp); the switch exists for the benchmarks' baseline
 // (tests/bench/bench_bipedmc.cpp, BM_SampleDefaultScalar) and for that test.  Set it between

@@ -38,11 +38,11 @@ public:
   /// The fast path alone: false (dxdt unspecified) where the reference must decide.
   bool fused_rhs(const State& x, State& dxdt, double t) const;
 
-  /// States fused_rhs_batch evaluates in one call (the lanes of sim/lanes.hpp).
+  /// States fused_rhs_batch evaluates in one call (two pairs of lanes of sim/lanes.hpp).
   static constexpr int kBatchLanes = 4;
 
   /// fused_rhs on the n <= kBatchLanes states x[i] at the times t[i] at once, one state per
-  /// lane (fused_closed_loop_batch.cpp; fused_closed_loop.md, "6. Four states at once").  Bit
+  /// lane (fused_closed_loop_batch.cpp; fused_closed_loop.md, "6. Several states at once").  Bit
   /// i of the result is set where fused_rhs(x[i], dxdt[i], t[i]) returns true, and then
   /// dxdt[i] is its value bit for bit; elsewhere dxdt[i] is left as it was.
   unsigned fused_rhs_batch(const State* x, State* dxdt, const double* t, int n) const;
