@@ -89,9 +89,9 @@ inline constexpr int kMaxUnexpected = 10; ///< consecutive Newton failures befor
 /// attempted) with xs, dxdts arrays of n <= kBatch states and ts their times, each dxdts[i]
 /// what f(xs[i], dxdts[i], ts[i]) gives, bit for bit, a throw the one the loop of n calls
 /// would throw first, and `attempted` the number of calls that loop would have made (n, or
-/// i + 1 when state i throws; for the count of evaluations) (FusedClosedLoop::rhs_batch).  integrate then
-/// hands f the three stages of a Newton iteration and the Jacobian's columns in batches; otherwise one by
-/// one.
+/// i + 1 when state i throws: for a counting wrapper; FusedClosedLoop::rhs_batch).  integrate
+/// then hands f the three stages of a Newton iteration and the Jacobian's columns in batches
+/// (src/sim/radau5.md, "Batches"); otherwise one by one.
 template <class System, class State, class = void> struct HasBatch : std::false_type {};
 template <class System, class State>
 struct HasBatch<System, State,
