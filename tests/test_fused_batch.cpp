@@ -62,38 +62,23 @@ void check_batches(const StudyConfig& base, TorqueDistribution distribution, Swi
   StudyConfig st = base;
   st.controller.distribution = distribution;
   st.controller.switching = switching;
-  std::optional<SimulationSetup> setup;
-  for (int attempt = 0; attempt < 20 && !setup; ++attempt) {
-    try {
-      setup.emplace(make_setup(st, st.perturbation.mode, test::random_errors(rng)));
-    } catch (const DesignError&) { // nu >= 1 for this estimate: draw again
-    }
-  }
+  const std::optional<SimulationSetup> setup = test::feasible_random_setup(st, st.perturbation.mode, rng);
   ASSERT_TRUE(setup) << "no feasible design in 20 draws";
   const SlidingModeController controller(setup->estimate, setup->controller);
   const ClosedLoop loop(setup->plant, controller, setup->reference, &setup->implementation);
   const FusedClosedLoop fused(loop);
   ASSERT_TRUE(FusedClosedLoop::covers(loop));
   LoopWorkspace ws;
-  std::uniform_real_distribution<double> u(-1.0, 1.0), time(0.0, setup->reference.duration());
-  std::uniform_real_distribution<double> log_scale(-5.0, 0.0), unit(0.0, 1.0);
+  std::uniform_real_distribution<double> time(0.0, setup->reference.duration()), unit(0.0, 1.0);
   std::uniform_int_distribution<int> lanes(1, FusedClosedLoop::kBatchLanes), kind(0, 3);
-  const Vec3 dp(0.02, 0.02, 0.05), dv(0.2, 0.2, 0.5), di(1e-3, 1e-3, 3e-3);
   for (int b = 0; b < batches; ++b) {
     const int n = lanes(rng);
     State x[FusedClosedLoop::kBatchLanes], got[FusedClosedLoop::kBatchLanes],
         want[FusedClosedLoop::kBatchLanes];
     double t[FusedClosedLoop::kBatchLanes];
     for (int i = 0; i < n; ++i) {
-      // As tests/test_fused_closed_loop.cpp: deviations from 1e-5 to 1 times the scales.
       t[i] = time(rng);
-      const ReferencePoint ref = setup->reference.at(t[i]);
-      const double scale = std::pow(10.0, log_scale(rng));
-      for (int c = 0; c < kNumCoords; ++c) {
-        x[i][static_cast<size_t>(kStateP + c)] = ref.p[c] + scale * dp[c] * u(rng);
-        x[i][static_cast<size_t>(kStatePdot + c)] = ref.p_dot[c] + scale * dv[c] * u(rng);
-        x[i][static_cast<size_t>(kStateEint + c)] = scale * di[c] * u(rng);
-      }
+      x[i] = test::random_state_near(setup->reference.at(t[i]), rng);
       if (unit(rng) < 0.2) x[i] = rejected_state(x[i], kind(rng), setup->plant);
       got[i].fill(-1.0);
     }

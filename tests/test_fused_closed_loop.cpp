@@ -59,34 +59,17 @@ void check_random_states(const StudyConfig& base, TorqueDistribution distributio
   StudyConfig st = base;
   st.controller.distribution = distribution;
   st.controller.switching = switching;
-  std::optional<SimulationSetup> setup;
-  for (int attempt = 0; attempt < 20 && !setup; ++attempt) {
-    try {
-      setup.emplace(make_setup(st, mode, random_errors(rng)));
-    } catch (const DesignError&) { // nu >= 1 for this estimate: draw again
-    }
-  }
+  const std::optional<SimulationSetup> setup = test::feasible_random_setup(st, mode, rng);
   ASSERT_TRUE(setup) << "no feasible design in 20 draws";
   const SlidingModeController controller(setup->estimate, setup->controller);
   const ClosedLoop loop(setup->plant, controller, setup->reference, &setup->implementation);
   const FusedClosedLoop fused(loop);
   ASSERT_TRUE(FusedClosedLoop::covers(loop));
   LoopWorkspace ws;
-  std::uniform_real_distribution<double> u(-1.0, 1.0), time(0.0, setup->reference.duration());
-  std::uniform_real_distribution<double> log_scale(-5.0, 0.0);
+  std::uniform_real_distribution<double> time(0.0, setup->reference.duration());
   for (int n = 0; n < states; ++n) {
     const double t = time(rng);
-    const ReferencePoint ref = setup->reference.at(t);
-    // Deviations from 1e-5 to 1 times (2 cm, 2 cm, 0.05 rad), (0.2 m/s, 0.2 m/s, 0.5 rad/s),
-    // (1e-3 m s, 1e-3 m s, 3e-3 rad s): inside the boundary layer (tanh linear) and far out.
-    const double scale = std::pow(10.0, log_scale(rng));
-    const Vec3 dp(0.02, 0.02, 0.05), dv(0.2, 0.2, 0.5), di(1e-3, 1e-3, 3e-3);
-    State x{};
-    for (int i = 0; i < kNumCoords; ++i) {
-      x[static_cast<size_t>(kStateP + i)] = ref.p[i] + scale * dp[i] * u(rng);
-      x[static_cast<size_t>(kStatePdot + i)] = ref.p_dot[i] + scale * dv[i] * u(rng);
-      x[static_cast<size_t>(kStateEint + i)] = scale * di[i] * u(rng);
-    }
+    const State x = test::random_state_near(setup->reference.at(t), rng);
     State want{}, got{};
     bool reference_failed = false;
     try {
@@ -105,7 +88,7 @@ void check_random_states(const StudyConfig& base, TorqueDistribution distributio
       const double err = block_error(got, want, block);
       counts.worst = std::max(counts.worst, err);
       EXPECT_LE(err, 1e-10) << to_string(distribution) << " " << to_string(switching) << " "
-                            << to_string(mode) << " block " << block << " t = " << t << " scale " << scale;
+                            << to_string(mode) << " block " << block << " t = " << t;
     }
     // rhs() is fused_rhs() where the fast path applies: the same numbers, bit for bit.
     State via_rhs{};
