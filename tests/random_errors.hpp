@@ -8,6 +8,7 @@
 #include <random>
 
 #include "model/biped_params.hpp"
+#include "sim/closed_loop.hpp"
 #include "sim/simulate.hpp"
 
 namespace bipedmc::test {
