@@ -450,8 +450,6 @@ unsigned FusedClosedLoop::fused_lanes(const State* x, State* dxdt, const double*
 unsigned FusedClosedLoop::fused_rhs_batch(const State* x, State* dxdt, const double* t, int n) const {
   if (!covered_ || n <= 0) return 0u;
   n = std::min(n, kBatchLanes);
-  // One state alone: the scalar code is cheaper than a vector of which one lane is used.
-  if (n == 1) return fused_rhs(x[0], dxdt[0], t[0]) ? 1u : 0u;
 #if defined(__FMA__)
   // BIPEDMC_ISA = x86-64-v3: GCC contracts a*b + c into fused multiply-adds, in the scalar
   // code (Eigen's AVX kernels included) at places the lanes do not reproduce (measured by
@@ -461,10 +459,9 @@ unsigned FusedClosedLoop::fused_rhs_batch(const State* x, State* dxdt, const dou
     accepted |= fused_rhs(x[i], dxdt[i], t[i]) ? 1u << i : 0u;
   return accepted;
 #else
-  // Pairs of lanes; of three states, the third alone.
+  // Pairs of lanes; of three states, the third in a pair of its own (its second lane repeats it).
   unsigned accepted = fused_lanes<lanes::D2>(x, dxdt, t, std::min(n, 2));
-  if (n == 3) accepted |= fused_rhs(x[2], dxdt[2], t[2]) ? 4u : 0u;
-  if (n == 4) accepted |= fused_lanes<lanes::D2>(x + 2, dxdt + 2, t + 2, 2) << 2;
+  if (n > 2) accepted |= fused_lanes<lanes::D2>(x + 2, dxdt + 2, t + 2, n - 2) << 2;
   return accepted;
 #endif
 }

@@ -67,7 +67,12 @@ namespace {
 struct FusedBatchSystem {
   const FusedClosedLoop& fused;
   LoopWorkspace& ws;
-  void operator()(const State& x, State& dxdt, double t) const { fused.rhs(x, dxdt, t, ws); }
+  /// One state, as a batch of one: a pair of lanes with one used is still cheaper than the
+  /// scalar fused_rhs (results/performance.md, step 5), and the same bits.
+  void operator()(const State& x, State& dxdt, double t) const {
+    int attempted = 0;
+    fused.rhs_batch(&x, &dxdt, &t, 1, ws, &attempted);
+  }
   void batch(const State* x, State* dxdt, const double* t, int n, int& attempted) const {
     fused.rhs_batch(x, dxdt, t, n, ws, &attempted);
   }
