@@ -30,6 +30,16 @@ inline StudyConfig with_default_integrator(StudyConfig s) {
   return s;
 }
 
+/// The study with the integrator every study used before issue #13 (dopri5 at abs = rel =
+/// 1e-7, the reference right-hand side): the baseline "today's path" of the issue's speed
+/// targets, and the path the results committed before the fast path were computed with.
+inline StudyConfig with_previous_integrator(StudyConfig s) {
+  s.integrator.stepper = "dopri5";
+  s.integrator.rhs = "reference";
+  s.integrator.abs_tol = s.integrator.rel_tol = 1e-7;
+  return s;
+}
+
 /// The scale below which a metric is at the level of the integration error, in its unit.
 inline double metric_floor(Metric m) {
   switch (m) {

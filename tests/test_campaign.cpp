@@ -297,9 +297,17 @@ TEST_F(CampaignTest, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedFile) 
 
 class CampaignSignal : public CampaignTest, public ::testing::WithParamInterface<int> {};
 
+/// paper_study() on the slower integrator of the studies before issue #13 (dopri5, reference
+/// right-hand side, at paper_text's 1e-11: ~30 ms a sample), so that a signal 0.6 s after the
+/// start finds the 96 samples still running (the default path does them in ~0.1 s).
+std::string slow_paper_study() {
+  return study_file("paper_b8_dopri5", with_key(with_key(paper_text(), "integrator", "stepper", "\"dopri5\""),
+                                                "integrator", "rhs", "\"reference\""));
+}
+
 TEST_P(CampaignSignal, StopsWithTheFinishedSamplesKeptAndResumes) {
   const int sig = GetParam();
-  const std::string study = paper_study();
+  const std::string study = slow_paper_study();
   const long n = 96;
   const fs::path ref = reference(study, n);
   const std::string out = path("stopped.h5");

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "io/study_file.hpp"
+#include "metric_accuracy.hpp"
 #include "model/kinematics.hpp"
 #include "sim/dae_closed_loop.hpp"
 #include "sim/simulate.hpp"
@@ -15,8 +16,10 @@
 namespace bipedmc {
 namespace {
 
+/// The committed study on the integrator these tests were written for, dopri5 at 1e-7 with the
+/// reference right-hand side (the studies' own before issue #13; they now use the default).
 StudyConfig study(const std::string& name) {
-  return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml");
+  return with_previous_integrator(load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml"));
 }
 
 /// Total variation of every actuator torque over the output grid [N m], summed over actuators.

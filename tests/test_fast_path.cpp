@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "campaign/sample_evaluation.hpp"
@@ -24,11 +25,13 @@
 namespace bipedmc {
 namespace {
 
+/// The committed study on the integrator these tests were written for, dopri5 at 1e-7 with the
+/// reference right-hand side (the studies' own before issue #13; they now use the default).
 StudyConfig study(const std::string& name) {
-  return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml");
+  return with_previous_integrator(load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml"));
 }
 
-/// The study with the default integrator (the committed studies pin dopri5 at 1e-7).
+/// The study with the default integrator (what the committed studies use since issue #13).
 StudyConfig fast(const StudyConfig& s) {
   return with_default_integrator(s);
 }
@@ -51,8 +54,21 @@ TEST(FastPath, IsTheDefaultIntegrator) {
   const IntegratorConfig d;
   EXPECT_EQ(d.stepper, "radau5");
   EXPECT_EQ(d.rhs, "fused");
-  // The committed studies pin the integrator they were computed with.
-  EXPECT_EQ(study("paper").integrator.stepper, "dopri5");
+  // Every committed study runs on it: none pins another stepper, right-hand side or tolerance.
+  int n = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(BIPEDMC_SOURCE_DIR) + "/studies")) {
+    if (entry.path().extension() != ".toml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const IntegratorConfig i = load_study(entry.path().string()).integrator;
+    EXPECT_EQ(i.stepper, d.stepper);
+    EXPECT_EQ(i.rhs, d.rhs);
+    EXPECT_EQ(i.abs_tol, d.abs_tol);
+    EXPECT_EQ(i.rel_tol, d.rel_tol);
+    EXPECT_EQ(i.jacobian_rate, d.jacobian_rate);
+    ++n;
+  }
+  EXPECT_GE(n, 10);
 }
 
 TEST(FastPath, EveryMetricWithinTheBarOnTheStudies) {

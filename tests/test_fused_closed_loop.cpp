@@ -18,13 +18,16 @@
 #include "sim/simulate.hpp"
 
 #include "fused_sample_check.hpp"
+#include "metric_accuracy.hpp"
 #include "random_errors.hpp"
 
 namespace bipedmc {
 namespace {
 
+/// The committed study on the integrator these tests were written for, dopri5 at 1e-7 with the
+/// reference right-hand side (the studies' own before issue #13; they now use the default).
 StudyConfig study(const std::string& name) {
-  return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml");
+  return with_previous_integrator(load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml"));
 }
 
 std::string scientific(double v) {

@@ -15,6 +15,7 @@
 
 #include "campaign/sample_metrics.hpp"
 #include "io/study_file.hpp"
+#include "metric_accuracy.hpp"
 #include "sim/actuator.hpp"
 #include "sim/biped_recorder.hpp"
 #include "sim/closed_loop.hpp"
@@ -25,8 +26,10 @@
 namespace bipedmc {
 namespace {
 
+/// The committed study on the integrator these tests were written for, dopri5 at 1e-7 with the
+/// reference right-hand side (the studies' own before issue #13; they now use the default).
 StudyConfig study(const std::string& name) {
-  return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml");
+  return with_previous_integrator(load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml"));
 }
 
 void expect_same_series(const SimulationResult& a, const SimulationResult& b) {

@@ -22,8 +22,8 @@ struct IntegratorConfig {
   /// "radau5" (Radau IIA order 5, stiffly accurate, dense output; src/sim/radau5.md)
   /// Default radau5 with the fused right-hand side at 1e-10 and Jacobian rate 0.03: the fast
   /// path of issue #13, every metric within 1e-4 of dopri5 at 1e-12 on 200 campaign samples of
-  /// paper.toml and paper_symmetric.toml (results/work_precision.md).  The committed studies
-  /// pin dopri5 at 1e-7, so that the committed results regenerate bit for bit.
+  /// paper.toml and paper_symmetric.toml (results/work_precision.md).  Every committed study
+  /// uses it (their results were regenerated with it: results/fast_path/README.md).
   std::string stepper = "radau5";
   /// Right-hand side of the continuous-time loop: "fused" (FusedClosedLoop, one pass sharing
   /// the trigonometry, the same derivative to rounding, and the design's nu of (20) from the

@@ -94,8 +94,12 @@ private:
   long start_;
 };
 
+/// The committed study with the baseline integrator of issue #13's targets, dopri5 at 1e-7
+/// with the reference right-hand side (the studies' integrator before the fast path became
+/// theirs): every BM_* below that does not say otherwise measures that path, and
+/// BM_SampleDefault the study as committed (the default integrator).
 StudyConfig study(const char* name) {
-  return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml");
+  return with_previous_integrator(load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml"));
 }
 
 /// A unique file name in the temporary directory, removed (with its ".tmp") on destruction.

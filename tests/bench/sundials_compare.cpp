@@ -229,6 +229,7 @@ int campaign_check(const StudyConfig& study, long n, const std::vector<std::pair
   const auto with = [&](const std::string& stepper, double tol) {
     StudyConfig s = study;
     s.integrator.stepper = stepper;
+    s.integrator.rhs = "reference"; // the studies' default is the fused one since issue #13
     s.integrator.abs_tol = s.integrator.rel_tol = tol;
     return s;
   };
@@ -462,6 +463,7 @@ int main(int argc, char** argv) {
   const auto metrics_of = [&](const char* stepper, double tol) {
     StudyConfig s = study;
     s.integrator.stepper = stepper;
+    s.integrator.rhs = "reference"; // the studies' default is the fused one since issue #13
     s.integrator.abs_tol = s.integrator.rel_tol = tol;
     SampleMetrics m;
     compute_metrics(simulate(s), m);

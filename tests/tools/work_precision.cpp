@@ -122,6 +122,7 @@ Options parse(int argc, char** argv) {
 StudyConfig with_integrator(const StudyConfig& study, const std::string& stepper, double tol_or_dt) {
   StudyConfig s = study;
   s.integrator.stepper = stepper;
+  s.integrator.rhs = "reference"; // the diagram of the reference model (results/work_precision.md)
   if (stepper == "rk4") {
     s.integrator.dt_fixed = tol_or_dt;
   } else {
