@@ -54,13 +54,17 @@ TEST(FastPath, IsTheDefaultIntegrator) {
   const IntegratorConfig d;
   EXPECT_EQ(d.stepper, "radau5");
   EXPECT_EQ(d.rhs, "fused");
-  // Every committed study runs on it: none pins another stepper, right-hand side or tolerance.
+  // Every committed study of the continuous-time loop runs on it: none pins another stepper,
+  // right-hand side or tolerance.  (The sampled-data studies keep the integrator of their
+  // results: that mode integrates with Cash-Karp between control instants whatever the stepper.)
   int n = 0;
   for (const auto& entry :
        std::filesystem::directory_iterator(std::string(BIPEDMC_SOURCE_DIR) + "/studies")) {
     if (entry.path().extension() != ".toml") continue;
     SCOPED_TRACE(entry.path().string());
-    const IntegratorConfig i = load_study(entry.path().string()).integrator;
+    const StudyConfig s = load_study(entry.path().string());
+    if (s.implementation.sampled()) continue;
+    const IntegratorConfig& i = s.integrator;
     EXPECT_EQ(i.stepper, d.stepper);
     EXPECT_EQ(i.rhs, d.rhs);
     EXPECT_EQ(i.abs_tol, d.abs_tol);
@@ -68,7 +72,7 @@ TEST(FastPath, IsTheDefaultIntegrator) {
     EXPECT_EQ(i.jacobian_rate, d.jacobian_rate);
     ++n;
   }
-  EXPECT_GE(n, 10);
+  EXPECT_EQ(n, 8);
 }
 
 TEST(FastPath, EveryMetricWithinTheBarOnTheStudies) {

@@ -9,9 +9,16 @@ BIN=${1:-build}/bipedmc
 OUT=results/implementation
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
+# Sampled-data control integrates the plant with Cash-Karp from control instant to instant at
+# abs_tol, rel_tol, whatever `stepper` says: the fast path of issue #13 does not apply, so the
+# derived studies (rate 0, continuous time, too: one integrator for the whole sweep) keep the
+# integrator these results were computed with (dopri5 1e-7, the reference right-hand side,
+# also for the design's nu).
+PREVIOUS='/^# stepper, rhs, tolerances: the default/d
+/^\[integrator\]/a stepper = "dopri5"\nrhs = "reference"             # pinned with the stepper (default: the fast path, radau5 + fused)\nabs_tol = 1e-7                 # results/work_precision.md\nrel_tol = 1e-7'
 for rate in 0 500 1000 1500 2000 2050 2100 2150 2200 2400 2600 2800 3000 4000 5000 10000; do
   study=$WORK/paper_${rate}hz.toml
-  sed 's/^dt_output = .*/dt_output = 1e-4/' studies/paper.toml > "$study"
+  sed -e 's/^dt_output = .*/dt_output = 1e-4/' -e "$PREVIOUS" studies/paper.toml > "$study"
   printf '\n[implementation]\ncontrol_rate = %s\n' "$rate" >> "$study"
   "$BIN" simulate "$study" -o "$WORK/paper_${rate}hz.h5" > "$OUT/paper_${rate}hz.txt" || true
 done

@@ -13,9 +13,15 @@ OUT=results/implementation/sensing
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 mkdir -p "$OUT"
+# Sampled-data control integrates the plant with Cash-Karp from control instant to instant at
+# abs_tol, rel_tol, whatever `stepper` says: the fast path of issue #13 does not apply, so the
+# derived studies keep the integrator these results were computed with (dopri5 1e-7, the
+# reference right-hand side, also for the design's nu).
+PREVIOUS='/^# stepper, rhs, tolerances: the default/d
+/^\[integrator\]/a stepper = "dopri5"\nrhs = "reference"             # pinned with the stepper (default: the fast path, radau5 + fused)\nabs_tol = 1e-7                 # results/work_precision.md\nrel_tol = 1e-7'
 case_study() { # NAME RATE COUNTS VELOCITY FILTER
   local study=$OUT/$1.toml
-  sed -e 's/^dt_output = .*/dt_output = 1e-4/' -e "s/^name = .*/name = \"$1\"/" studies/paper.toml > "$study"
+  sed -e 's/^dt_output = .*/dt_output = 1e-4/' -e "s/^name = .*/name = \"$1\"/" -e "$PREVIOUS" studies/paper.toml > "$study"
   printf '\n[implementation]\ncontrol_rate = %s\n' "$2" >> "$study"
   if [ "$3" != 0 ]; then printf 'encoder_counts = %s\n' "$3" >> "$study"; fi
   if [ "$4" != measured ]; then printf 'velocity = "%s"\n' "$4" >> "$study"; fi
