@@ -251,6 +251,7 @@ namespace {
 StudyConfig paper_with(const std::string& stepper, double tol) {
   StudyConfig s = load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/paper.toml");
   s.integrator.stepper = stepper;
+  s.integrator.rhs = "reference"; // the readable model (the study's default is the fused one)
   s.integrator.abs_tol = s.integrator.rel_tol = tol;
   return s;
 }
