@@ -38,6 +38,8 @@
 #include "sim/closed_loop.hpp"
 #include "sim/fused_batching.hpp"
 #include "sim/fused_closed_loop.hpp"
+#include "sim/integrate_on_grid.hpp"
+#include "sim/radau5.hpp"
 #include "sim/simulate.hpp"
 #include "uq/sampling.hpp"
 
@@ -296,6 +298,69 @@ void BM_FusedRhsBatch(benchmark::State& state) {
   allocs.report(state);
 }
 BENCHMARK(BM_FusedRhsBatch)->Arg(1)->Arg(3)->Arg(4);
+
+/// The fused system of simulate's radau5 path with its calls counted by the number of states
+/// handed over at once (1: f(t_n, y_n), the error estimate, the Jacobian's ninth column; 3: the
+/// Newton stages; 4: Jacobian columns).
+struct CountingBatchSystem {
+  const FusedClosedLoop& fused;
+  LoopWorkspace& ws;
+  std::array<long, FusedClosedLoop::kBatchLanes + 1>& calls;
+  void operator()(const State& x, State& dxdt, double t) const {
+    int attempted = 0;
+    ++calls[1];
+    fused.rhs_batch(&x, &dxdt, &t, 1, ws, &attempted);
+  }
+  void batch(const State* x, State* dxdt, const double* t, int n, int& attempted) const {
+    ++calls[static_cast<std::size_t>(n)];
+    fused.rhs_batch(x, dxdt, t, n, ws, &attempted);
+  }
+};
+
+/// The paper sample's integration on the default integrator (radau5, fused, 1e-10), without the
+/// output rows, counting radau5's calls of the fused right-hand side by batch size, its Newton
+/// iterations and Jacobians: with the BM_FusedRhsBatch/n medians of the same run they bound what
+/// lockstep batching of four samples (issue #13, item 5) could still gain, by filling every lane
+/// (results/performance.md, step 6).
+void BM_RadauBatchSizes(benchmark::State& state) {
+  const StudyConfig s = with_default_integrator(study("paper"));
+  const SimulationSetup setup = make_setup(s, s.perturbation.mode, s.perturbation.errors);
+  const SlidingModeController controller(setup.estimate, setup.controller);
+  const ClosedLoop loop(setup.plant, controller, setup.reference);
+  const FusedClosedLoop fused(loop);
+  const ReferencePoint r0 = setup.reference.at(0.0);
+  State x0{};
+  for (int i = 0; i < kNumCoords; ++i) {
+    x0[kStateP + i] = r0.p[i];
+    x0[kStatePdot + i] = r0.p_dot[i];
+  }
+  ode::StepperSettings settings;
+  settings.stepper = ode::Stepper::kRadau5;
+  settings.abs_tol = s.integrator.abs_tol;
+  settings.rel_tol = s.integrator.rel_tol;
+  settings.jacobian_rate = s.integrator.jacobian_rate;
+  const ode::Grid grid{static_cast<int>(output_row_count(setup.reference.duration(), s.integrator)),
+                       s.integrator.dt_output};
+  LoopWorkspace ws;
+  std::array<long, FusedClosedLoop::kBatchLanes + 1> calls{};
+  ode::Stats stats;
+  ode::Radau5Counters counters;
+  for (auto _ : state) {
+    calls.fill(0);
+    stats = ode::Stats{};
+    counters = ode::Radau5Counters{};
+    CountingBatchSystem system{fused, ws, calls};
+    ode::integrate_radau5(
+        system, x0, settings, grid, [](const State&, double, int) {}, stats, &counters);
+  }
+  for (std::size_t n = 1; n < calls.size(); ++n)
+    state.counters["calls_" + std::to_string(n)] = static_cast<double>(calls[n]);
+  state.counters["rhs_evals"] = static_cast<double>(stats.rhs_evaluations);
+  state.counters["steps"] = static_cast<double>(stats.steps);
+  state.counters["newton"] = static_cast<double>(counters.newton_iterations);
+  state.counters["jacobians"] = static_cast<double>(counters.jacobians);
+}
+BENCHMARK(BM_RadauBatchSizes)->Unit(benchmark::kMillisecond);
 
 void BM_ControllerCompute(benchmark::State& state) {
   const DspState& s = dsp_state();
