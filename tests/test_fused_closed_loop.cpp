@@ -93,6 +93,13 @@ void check_random_states(const StudyConfig& base, TorqueDistribution distributio
       EXPECT_LE(err, 1e-10) << to_string(distribution) << " " << to_string(switching) << " "
                             << to_string(mode) << " block " << block << " t = " << t;
     }
+    // The tracking structure radau5 solves its stage systems with (FusedBatchSystem::
+    // kTrackingBlock, src/sim/radau5_stage_solver.hpp): p' = ṗ and (∫e)' = p - p_d(t), exactly.
+    const ReferencePoint ref = setup->reference.at(t);
+    for (int i = 0; i < kNumCoords; ++i) {
+      EXPECT_EQ(got[kStateP + i], x[kStatePdot + i]);
+      EXPECT_EQ(got[kStateEint + i], x[kStateP + i] - ref.p[i]);
+    }
     // rhs() is fused_rhs() where the fast path applies: the same numbers, bit for bit.
     State via_rhs{};
     fused.rhs(x, via_rhs, t, ws);

@@ -7,8 +7,11 @@
 
 #include <array>
 #include <cmath>
+#include <complex>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include <Eigen/Dense>
 
@@ -51,6 +54,61 @@ TEST(Radau5, TransformationDiagonalisesTheInverseButcherMatrix) {
   EXPECT_NEAR(A.row(1).sum(), kC2, 1e-15);
   EXPECT_NEAR(A.row(2).sum(), 1.0, 1e-15);
 }
+
+// The stage systems through the Schur complement of the tracking structure
+// (src/sim/radau5_stage_solver.hpp) against Eigen's LU of the whole matrices: random velocity
+// rows (A, B, C) of the closed loop's magnitudes (B ~ the boundary layer's -4e3 1/s, A ~ 2Λ B,
+// C ~ Λ² B), c = γ/h and (α + iβ)/h for steps from 1 µs to 4 ms.
+TEST(Radau5StageSolver, TrackingSchurComplementSolvesTheWholeSystem) {
+  constexpr int M = 3, N = 9;
+  using Mat = Eigen::Matrix<double, N, N>;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using CVec = Eigen::Matrix<std::complex<double>, N, 1>;
+  std::srand(20261223);
+  for (int trial = 0; trial < 20; ++trial) {
+    Mat J = Mat::Zero();
+    J.block<M, M>(0, M).setIdentity();     // q' = v
+    J.block<M, M>(2 * M, 0).setIdentity(); // w' = q - r(t)
+    J.block<M, M>(M, 0) = 2.4e5 * Eigen::Matrix3d::Random();
+    J.block<M, M>(M, M) = 4e3 * Eigen::Matrix3d::Random();
+    J.block<M, M>(M, 2 * M) = 3.6e6 * Eigen::Matrix3d::Random();
+    for (double h : {1e-6, 1e-4, 4e-3}) {
+      const double c1 = radau5::kU1 / h;
+      const std::complex<double> c2(radau5::kAlph / h, radau5::kBeta / h);
+      radau5::GeneralStageSolver<N> general;
+      radau5::TrackingStageSolver<N, M> tracking;
+      general.factorize(J, c1, c2);
+      tracking.factorize(J, c1, c2);
+      const Vec b = Vec::Random();
+      const CVec bc = CVec::Random();
+      const Vec x = tracking.solve_real(b), xg = general.solve_real(b);
+      const CVec xc = tracking.solve_complex(bc), xcg = general.solve_complex(bc);
+      // Backward error at rounding level (a solve of E x = b), and the general LU's answer.
+      const Mat e1 = c1 * Mat::Identity() - J;
+      Eigen::Matrix<std::complex<double>, N, N> e2 = -J.cast<std::complex<double>>();
+      e2.diagonal().array() += c2;
+      EXPECT_LT((e1 * x - b).norm() / (e1.norm() * x.norm() + b.norm()), 1e-15) << "h = " << h;
+      EXPECT_LT((e2 * xc - bc).norm() / (e2.norm() * xc.norm() + bc.norm()), 1e-15) << "h = " << h;
+      EXPECT_LT((x - xg).norm() / xg.norm(), 1e-11) << "h = " << h;
+      EXPECT_LT((xc - xcg).norm() / xcg.norm(), 1e-11) << "h = " << h;
+    }
+  }
+}
+
+struct Untracked {
+  void operator()(const State3&, State3&, double) const {}
+};
+struct Tracked {
+  static constexpr int kTrackingBlock = 1;
+  void operator()(const State3&, State3&, double) const {}
+};
+// A system declares the structure; the driver's counting wrapper passes it on.
+static_assert(radau5::TrackingBlock<Untracked>::value == 0);
+static_assert(radau5::TrackingBlock<Tracked>::value == 1);
+static_assert(radau5::TrackingBlock<detail::CountedSystem<State3, Tracked>>::value == 1);
+static_assert(radau5::TrackingBlock<detail::CountedSystem<State3, Untracked>>::value == 0);
+static_assert(std::is_same_v<radau5::StageSolverFor<3, Tracked>::type, radau5::TrackingStageSolver<3, 1>>);
+static_assert(std::is_same_v<radau5::StageSolverFor<3, Untracked>::type, radau5::GeneralStageSolver<3>>);
 
 // y' = -y + cos t, y(0) = 1: y = (sin t + cos t) / 2 + e^{-t} / 2.
 void forced_decay(const State1& x, State1& d, double t) {

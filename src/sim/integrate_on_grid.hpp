@@ -93,6 +93,8 @@ namespace odeint = boost::numeric::odeint;
 /// The user's system f(x, dxdt, t), counted.  Copies (Odeint takes systems by value) share
 /// the counter.
 template <class State, class System> struct CountedSystem {
+  /// The system's tracking structure, if it declares one (radau5::TrackingBlock).
+  static constexpr int kTrackingBlock = radau5::TrackingBlock<System>::value;
   System& f;
   Stats& stats;
   void operator()(const State& x, State& dxdt, double t) const {

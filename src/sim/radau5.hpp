@@ -30,6 +30,8 @@
 
 #include <Eigen/Dense>
 
+#include "sim/radau5_stage_solver.hpp"
+
 namespace bipedmc::ode {
 
 /// Counters of a Radau IIA-5 run (beyond Stats), for tests and measurements.
@@ -114,7 +116,6 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
   using Vec = Eigen::Matrix<double, N, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
   using CVec = Eigen::Matrix<std::complex<double>, N, 1>;
-  using CMat = Eigen::Matrix<std::complex<double>, N, N>;
   static_assert(std::tuple_size<State>::value == static_cast<std::size_t>(N), "state size");
   Radau5Counters local;
   Radau5Counters& cnt = counters ? *counters : local;
@@ -166,8 +167,8 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
   for (int i = 0; i < N; ++i)
     scal[i] = atol + rtol * std::abs(y[i]);
   Mat J;
-  Eigen::PartialPivLU<Mat> lu1;
-  Eigen::PartialPivLU<CMat> lu2;
+  // E1 = γ/h I - J and E2 = (α + iβ)/h I - J, factorized (src/sim/radau5_stage_solver.hpp).
+  typename StageSolverFor<N, System>::type stages;
   double fac1 = 0.0, alphn = 0.0, betan = 0.0;
   if (0.1 * std::abs(h) >= t_end - t) last = true;
   if (t + h >= t_end) {
@@ -219,11 +220,7 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
       fac1 = kU1 / h;
       alphn = kAlph / h;
       betan = kBeta / h;
-      const Mat e1 = fac1 * Mat::Identity() - J;
-      CMat e2 = -J.template cast<std::complex<double>>();
-      e2.diagonal().array() += std::complex<double>(alphn, betan);
-      lu1.compute(e1);
-      lu2.compute(e2);
+      stages.factorize(J, fac1, std::complex<double>(alphn, betan));
       ++cnt.decompositions;
       need_lu = false;
     }
@@ -307,11 +304,11 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
         z2[i] = b2 + s2 * alphn - s3 * betan;
         z3[i] = b3 + s3 * alphn + s2 * betan;
       }
-      z1 = lu1.solve(z1);
+      z1 = stages.solve_real(z1);
       CVec zc;
       for (int i = 0; i < N; ++i)
         zc[i] = std::complex<double>(z2[i], z3[i]);
-      zc = lu2.solve(zc);
+      zc = stages.solve_complex(zc);
       for (int i = 0; i < N; ++i) {
         z2[i] = zc[i].real();
         z3[i] = zc[i].imag();
@@ -380,7 +377,7 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
     // Error estimate: err = (γ/h - J)⁻¹ (f(y_n) + (d1 z1 + d2 z2 + d3 z3) / h).
     const double hee1 = kDd1 / h, hee2 = kDd2 / h, hee3 = kDd3 / h;
     f2 = hee1 * z1 + hee2 * z2 + hee3 * z3;
-    err = lu1.solve(Vec(f2 + y0));
+    err = stages.solve_real(Vec(f2 + y0));
     const auto norm = [&](const Vec& e) {
       double s = 0.0;
       for (int i = 0; i < N; ++i)
@@ -392,7 +389,7 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
       ytmp = y + err;
       try {
         eval(ytmp, t, f1);
-        err = lu1.solve(Vec(f1 + f2));
+        err = stages.solve_real(Vec(f1 + f2));
         errn = norm(err);
       } catch (...) { // y + err is no state either: the step is rejected
         refused = std::current_exception();

@@ -65,6 +65,9 @@ namespace {
 /// The fused right-hand side as a system of integrate_on_grid with a batched evaluation
 /// (radau5::HasBatch): f(x, dxdt, t) is FusedClosedLoop::rhs, f.batch(..) its rhs_batch.
 struct FusedBatchSystem {
+  /// The state is (p, ṗ, ∫e) with p' = ṗ and (∫e)' = p - p_d(t) exactly: radau5 solves its
+  /// stage systems through 3 x 3 Schur complements (src/sim/radau5_stage_solver.hpp).
+  static constexpr int kTrackingBlock = kNumCoords;
   const FusedClosedLoop& fused;
   LoopWorkspace& ws;
   /// One state, as a batch of one: a pair of lanes with one used is still cheaper than the
@@ -76,6 +79,15 @@ struct FusedBatchSystem {
   void batch(const State* x, State* dxdt, const double* t, int n, int& attempted) const {
     fused.rhs_batch(x, dxdt, t, n, ws, &attempted);
   }
+};
+
+/// The scalar fused right-hand side, for the baseline of the batches (set_fused_batching):
+/// the same tracking structure, so that both solve the same stage systems the same way.
+struct FusedScalarSystem {
+  static constexpr int kTrackingBlock = kNumCoords;
+  const FusedClosedLoop& fused;
+  LoopWorkspace& ws;
+  void operator()(const State& x, State& dxdt, double t) const { fused.rhs(x, dxdt, t, ws); }
 };
 
 /// Rows of the uniform output grid (output_row_count); the study refuses more than
@@ -247,8 +259,8 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
         FusedBatchSystem system{fused, ws};
         ode::integrate_on_grid(system, x, settings, grid, recorder, stats);
       } else {
-        const auto fused_rhs = [&](const State& xs, State& dxdt, double t) { fused.rhs(xs, dxdt, t, ws); };
-        ode::integrate_on_grid(fused_rhs, x, settings, grid, recorder, stats);
+        FusedScalarSystem system{fused, ws};
+        ode::integrate_on_grid(system, x, settings, grid, recorder, stats);
       }
     } else {
       ode::integrate_on_grid(rhs, x, settings, grid, recorder, stats);

@@ -301,8 +301,12 @@ BENCHMARK(BM_FusedRhsBatch)->Arg(1)->Arg(3)->Arg(4);
 
 /// The fused system of simulate's radau5 path with its calls counted by the number of states
 /// handed over at once (1: f(t_n, y_n), the error estimate, the Jacobian's ninth column; 3: the
-/// Newton stages; 4: Jacobian columns).
+/// Newton stages; 4: Jacobian columns), without the tracking structure: radau5 factorizes its
+/// 9 x 9 stage matrices (GeneralStageSolver, the solver before issue #13's step 6).
 struct CountingBatchSystem {
+  CountingBatchSystem(const FusedClosedLoop& f, LoopWorkspace& w,
+                      std::array<long, FusedClosedLoop::kBatchLanes + 1>& c)
+      : fused(f), ws(w), calls(c) {}
   const FusedClosedLoop& fused;
   LoopWorkspace& ws;
   std::array<long, FusedClosedLoop::kBatchLanes + 1>& calls;
@@ -317,12 +321,20 @@ struct CountingBatchSystem {
   }
 };
 
+/// The same with the tracking structure declared, as simulate's system: 3 x 3 Schur complements
+/// (TrackingStageSolver, src/sim/radau5_stage_solver.hpp).
+struct TrackedCountingBatchSystem : CountingBatchSystem {
+  using CountingBatchSystem::CountingBatchSystem;
+  static constexpr int kTrackingBlock = kNumCoords;
+};
+
 /// The paper sample's integration on the default integrator (radau5, fused, 1e-10), without the
 /// output rows, counting radau5's calls of the fused right-hand side by batch size, its Newton
-/// iterations and Jacobians: with the BM_FusedRhsBatch/n medians of the same run they bound what
-/// lockstep batching of four samples (issue #13, item 5) could still gain, by filling every lane
+/// iterations, Jacobians and factorizations: with the BM_FusedRhsBatch/n medians of the same run
+/// they bound what lockstep batching of four samples (issue #13, item 5) could still gain, by
+/// filling every lane; /general against /tracking is the stage solver's share
 /// (results/performance.md, step 6).
-void BM_RadauBatchSizes(benchmark::State& state) {
+template <class System> void BM_RadauIntegration(benchmark::State& state) {
   const StudyConfig s = with_default_integrator(study("paper"));
   const SimulationSetup setup = make_setup(s, s.perturbation.mode, s.perturbation.errors);
   const SlidingModeController controller(setup.estimate, setup.controller);
@@ -349,7 +361,7 @@ void BM_RadauBatchSizes(benchmark::State& state) {
     calls.fill(0);
     stats = ode::Stats{};
     counters = ode::Radau5Counters{};
-    CountingBatchSystem system{fused, ws, calls};
+    System system(fused, ws, calls);
     ode::integrate_radau5(
         system, x0, settings, grid, [](const State&, double, int) {}, stats, &counters);
   }
@@ -359,8 +371,14 @@ void BM_RadauBatchSizes(benchmark::State& state) {
   state.counters["steps"] = static_cast<double>(stats.steps);
   state.counters["newton"] = static_cast<double>(counters.newton_iterations);
   state.counters["jacobians"] = static_cast<double>(counters.jacobians);
+  state.counters["lu"] = static_cast<double>(counters.decompositions);
 }
-BENCHMARK(BM_RadauBatchSizes)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_RadauIntegration, CountingBatchSystem)
+    ->Name("BM_RadauIntegration/general")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_RadauIntegration, TrackedCountingBatchSystem)
+    ->Name("BM_RadauIntegration/tracking")
+    ->Unit(benchmark::kMillisecond);
 
 void BM_ControllerCompute(benchmark::State& state) {
   const DspState& s = dsp_state();
