@@ -19,6 +19,7 @@
 #include "sim/fused_closed_loop.hpp"
 #include "sim/simulate.hpp"
 
+#include "fused_loop.hpp"
 #include "metric_accuracy.hpp"
 #include "random_errors.hpp"
 
@@ -62,14 +63,14 @@ void check_batches(const StudyConfig& base, TorqueDistribution distribution, Swi
   StudyConfig st = base;
   st.controller.distribution = distribution;
   st.controller.switching = switching;
-  const std::optional<SimulationSetup> setup = test::feasible_random_setup(st, st.perturbation.mode, rng);
-  ASSERT_TRUE(setup) << "no feasible design in 20 draws";
-  const SlidingModeController controller(setup->estimate, setup->controller);
-  const ClosedLoop loop(setup->plant, controller, setup->reference, &setup->implementation);
-  const FusedClosedLoop fused(loop);
-  ASSERT_TRUE(FusedClosedLoop::covers(loop));
+  std::optional<SimulationSetup> found = test::feasible_random_setup(st, st.perturbation.mode, rng);
+  ASSERT_TRUE(found) << "no feasible design in 20 draws";
+  const test::FusedLoop built(std::move(*found));
+  const SimulationSetup& setup = built.setup;
+  const FusedClosedLoop& fused = built.fused;
+  ASSERT_TRUE(FusedClosedLoop::covers(built.loop));
   LoopWorkspace ws;
-  std::uniform_real_distribution<double> time(0.0, setup->reference.duration()), unit(0.0, 1.0);
+  std::uniform_real_distribution<double> time(0.0, setup.reference.duration()), unit(0.0, 1.0);
   std::uniform_int_distribution<int> lanes(1, FusedClosedLoop::kBatchLanes), kind(0, 3);
   for (int b = 0; b < batches; ++b) {
     const int n = lanes(rng);
@@ -78,8 +79,8 @@ void check_batches(const StudyConfig& base, TorqueDistribution distribution, Swi
     double t[FusedClosedLoop::kBatchLanes];
     for (int i = 0; i < n; ++i) {
       t[i] = time(rng);
-      x[i] = test::random_state_near(setup->reference.at(t[i]), rng);
-      if (unit(rng) < 0.2) x[i] = rejected_state(x[i], kind(rng), setup->plant);
+      x[i] = test::random_state_near(setup.reference.at(t[i]), rng);
+      if (unit(rng) < 0.2) x[i] = rejected_state(x[i], kind(rng), setup.plant);
       got[i].fill(-1.0);
     }
     const unsigned mask = fused.fused_rhs_batch(x, got, t, n);
@@ -142,16 +143,10 @@ TEST(FusedBatch, EveryLaneIsTheScalarFusedRhsBitForBit) {
 
 TEST(FusedBatch, RhsBatchThrowsTheLowestFailingLane) {
   const StudyConfig st = study("paper");
-  const SimulationSetup setup = make_setup(st, st.perturbation.mode, st.perturbation.errors);
-  const SlidingModeController controller(setup.estimate, setup.controller);
-  const ClosedLoop loop(setup.plant, controller, setup.reference);
-  const FusedClosedLoop fused(loop);
-  const ReferencePoint r0 = setup.reference.at(0.1);
-  State ok{};
-  for (int i = 0; i < kNumCoords; ++i) {
-    ok[static_cast<size_t>(kStateP + i)] = r0.p[i];
-    ok[static_cast<size_t>(kStatePdot + i)] = r0.p_dot[i];
-  }
+  const test::FusedLoop built(make_setup(st, st.perturbation.mode, st.perturbation.errors));
+  const SimulationSetup& setup = built.setup;
+  const FusedClosedLoop& fused = built.fused;
+  const State ok = test::on_reference(setup.reference.at(0.1));
   // Lane 1 unreachable, lane 2 NaN: the unreachable failure, after two calls.
   const State x[4] = {ok, rejected_state(ok, 0, setup.plant), rejected_state(ok, 1, setup.plant), ok};
   const double t[4] = {0.1, 0.1, 0.1, 0.1};

@@ -17,6 +17,7 @@
 #include "sim/fused_closed_loop.hpp"
 #include "sim/simulate.hpp"
 
+#include "fused_loop.hpp"
 #include "fused_sample_check.hpp"
 #include "metric_accuracy.hpp"
 #include "random_errors.hpp"
@@ -62,17 +63,18 @@ void check_random_states(const StudyConfig& base, TorqueDistribution distributio
   StudyConfig st = base;
   st.controller.distribution = distribution;
   st.controller.switching = switching;
-  const std::optional<SimulationSetup> setup = test::feasible_random_setup(st, mode, rng);
-  ASSERT_TRUE(setup) << "no feasible design in 20 draws";
-  const SlidingModeController controller(setup->estimate, setup->controller);
-  const ClosedLoop loop(setup->plant, controller, setup->reference, &setup->implementation);
-  const FusedClosedLoop fused(loop);
+  std::optional<SimulationSetup> found = test::feasible_random_setup(st, mode, rng);
+  ASSERT_TRUE(found) << "no feasible design in 20 draws";
+  const test::FusedLoop built(std::move(*found));
+  const SimulationSetup& setup = built.setup;
+  const ClosedLoop& loop = built.loop;
+  const FusedClosedLoop& fused = built.fused;
   ASSERT_TRUE(FusedClosedLoop::covers(loop));
   LoopWorkspace ws;
-  std::uniform_real_distribution<double> time(0.0, setup->reference.duration());
+  std::uniform_real_distribution<double> time(0.0, setup.reference.duration());
   for (int n = 0; n < states; ++n) {
     const double t = time(rng);
-    const State x = test::random_state_near(setup->reference.at(t), rng);
+    const State x = test::random_state_near(setup.reference.at(t), rng);
     State want{}, got{};
     bool reference_failed = false;
     try {
@@ -95,7 +97,7 @@ void check_random_states(const StudyConfig& base, TorqueDistribution distributio
     }
     // The tracking structure radau5 solves its stage systems with (FusedBatchSystem::
     // kTrackingBlock, src/sim/radau5_stage_solver.hpp): p' = ṗ and (∫e)' = p - p_d(t), exactly.
-    const ReferencePoint ref = setup->reference.at(t);
+    const ReferencePoint ref = setup.reference.at(t);
     for (int i = 0; i < kNumCoords; ++i) {
       EXPECT_EQ(got[kStateP + i], x[kStatePdot + i]);
       EXPECT_EQ(got[kStateEint + i], x[kStateP + i] - ref.p[i]);
@@ -148,10 +150,8 @@ TEST(FusedClosedLoop, WholeSimulationGivesTheReferenceMetrics) {
 
 TEST(FusedClosedLoop, UnreachableStateFallsBackToTheReferenceStatus) {
   const StudyConfig st = study("paper");
-  const SimulationSetup setup = make_setup(st, st.perturbation.mode, st.perturbation.errors);
-  const SlidingModeController controller(setup.estimate, setup.controller);
-  const ClosedLoop loop(setup.plant, controller, setup.reference);
-  const FusedClosedLoop fused(loop);
+  const test::FusedLoop built(make_setup(st, st.perturbation.mode, st.perturbation.errors));
+  const FusedClosedLoop& fused = built.fused;
   LoopWorkspace ws;
   State x{}, dxdt{};
   x[kStateP + kHipX] = 0.31;
@@ -209,16 +209,12 @@ TEST(FusedClosedLoop, ImplementationEffectsOnTheRhsUseTheReference) {
   const StudyConfig st = study("paper");
   SimulationSetup setup = make_setup(st, st.perturbation.mode, st.perturbation.errors);
   setup.implementation.torque_limit.setConstant(30.0);
+  // The loop is built here, not by test::FusedLoop: the test changes the setup's settings after.
   const SlidingModeController controller(setup.estimate, setup.controller);
   const ClosedLoop loop(setup.plant, controller, setup.reference, &setup.implementation);
   EXPECT_FALSE(FusedClosedLoop::covers(loop));
   const FusedClosedLoop fused(loop);
-  const ReferencePoint r = setup.reference.at(0.03);
-  State x{};
-  for (int i = 0; i < kNumCoords; ++i) {
-    x[static_cast<size_t>(kStateP + i)] = r.p[i] + 1e-3;
-    x[static_cast<size_t>(kStatePdot + i)] = r.p_dot[i];
-  }
+  const State x = test::on_reference(setup.reference.at(0.03), 1e-3);
   LoopWorkspace ws;
   State a{}, b{};
   EXPECT_FALSE(fused.fused_rhs(x, b, 0.03));

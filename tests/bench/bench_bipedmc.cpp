@@ -43,6 +43,7 @@
 #include "sim/simulate.hpp"
 #include "uq/sampling.hpp"
 
+#include "../fused_loop.hpp"
 #include "../metric_accuracy.hpp"
 
 // ---------------------------------------------------------------------------------------
@@ -336,16 +337,10 @@ struct TrackedCountingBatchSystem : CountingBatchSystem {
 /// (results/performance.md, step 6).
 template <class System> void BM_RadauIntegration(benchmark::State& state) {
   const StudyConfig s = with_default_integrator(study("paper"));
-  const SimulationSetup setup = make_setup(s, s.perturbation.mode, s.perturbation.errors);
-  const SlidingModeController controller(setup.estimate, setup.controller);
-  const ClosedLoop loop(setup.plant, controller, setup.reference);
-  const FusedClosedLoop fused(loop);
-  const ReferencePoint r0 = setup.reference.at(0.0);
-  State x0{};
-  for (int i = 0; i < kNumCoords; ++i) {
-    x0[kStateP + i] = r0.p[i];
-    x0[kStatePdot + i] = r0.p_dot[i];
-  }
+  const test::FusedLoop built(make_setup(s, s.perturbation.mode, s.perturbation.errors));
+  const SimulationSetup& setup = built.setup;
+  const FusedClosedLoop& fused = built.fused;
+  const State x0 = test::on_reference(setup.reference.at(0.0));
   ode::StepperSettings settings;
   settings.stepper = ode::Stepper::kRadau5;
   settings.abs_tol = s.integrator.abs_tol;
