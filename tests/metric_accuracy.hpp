@@ -19,7 +19,7 @@
 namespace bipedmc {
 
 /// The study with the default integrator (IntegratorConfig{}: the fast path), whatever it
-/// pins: stepper, right-hand side, tolerances and Jacobian rate.
+/// pins: stepper, right-hand side, tolerances, Jacobian rate and Newton tolerance.
 inline StudyConfig with_default_integrator(StudyConfig s) {
   const IntegratorConfig d;
   s.integrator.stepper = d.stepper;
@@ -27,6 +27,7 @@ inline StudyConfig with_default_integrator(StudyConfig s) {
   s.integrator.abs_tol = d.abs_tol;
   s.integrator.rel_tol = d.rel_tol;
   s.integrator.jacobian_rate = d.jacobian_rate;
+  s.integrator.newton_tolerance = d.newton_tolerance;
   return s;
 }
 

@@ -114,7 +114,8 @@ TEST(ClosedLoop, UnreachableReferenceIsReportedNotNaN) {
   st.reference.y_h.end = 0.70;
   st.controller.alpha_from_epsilon = false; // the design itself would refuse the reference
   const SimulationSetup setup{make_model(st.robot), make_model(st.robot),       st.controller,
-                              Vec3::Zero(),         DspReference(st.reference), ImplementationConfig{}};
+                              Vec3::Zero(),         DspReference(st.reference), ImplementationConfig{},
+                              SensingStream{}};
   const SimulationResult r = simulate(setup, st.initial, st.integrator);
   EXPECT_EQ(r.status, SimStatus::kUnreachable);
   EXPECT_NE(r.message.find("cannot reach"), std::string::npos) << r.message;

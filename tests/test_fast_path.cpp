@@ -70,6 +70,7 @@ TEST(FastPath, IsTheDefaultIntegrator) {
     EXPECT_EQ(i.abs_tol, d.abs_tol);
     EXPECT_EQ(i.rel_tol, d.rel_tol);
     EXPECT_EQ(i.jacobian_rate, d.jacobian_rate);
+    EXPECT_EQ(i.newton_tolerance, d.newton_tolerance);
     ++n;
   }
   EXPECT_EQ(n, 8);

@@ -193,6 +193,39 @@ TEST(Radau5, VanDerPolMu1e6MatchesTheTestSetReference) {
   }
 }
 
+TEST(Radau5, TheDefaultNewtonToleranceMeetsTheTestSetReferenceWithFewerIterations) {
+  // VDPOL as above, the project's defaults for the biped (IntegratorConfig: Jacobian rate 0.03,
+  // Newton tolerance 0.03) against RADAU5's own Newton tolerance (1.5e-4 at 1e-10).
+  const auto vdp = [](const State2& y, State2& d, double) {
+    d[0] = y[1];
+    d[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / 1e-6;
+  };
+  const State2 ref = {0.1706167732170483e1, -0.8928097010247975e0};
+  long iterations[2] = {0, 0};
+  int k = 0;
+  for (double newton : {radau5::kRadau5Fnewt, 0.03}) {
+    SCOPED_TRACE(newton);
+    StepperSettings st = radau(1e-10, 1e-10);
+    st.jacobian_rate = 0.03;
+    st.newton_tolerance = newton;
+    State2 end{};
+    Stats stats;
+    Radau5Counters c;
+    integrate_radau5(
+        vdp, State2{2.0, 0.0}, st, Grid{2, 2.0},
+        [&](const State2& y, double, int row) {
+          if (row == 1) end = y;
+        },
+        stats, &c);
+    EXPECT_LT(std::abs(end[0] - ref[0]) / std::abs(ref[0]), 1e-9) << end[0];
+    EXPECT_LT(std::abs(end[1] - ref[1]) / std::abs(ref[1]), 1e-9) << end[1];
+    iterations[k++] = c.newton_iterations;
+  }
+  EXPECT_LT(iterations[1], iterations[0]);
+  RecordProperty("newton_iterations_radau5_own_vs_0.03",
+                 std::to_string(iterations[0]) + " " + std::to_string(iterations[1]));
+}
+
 // Robertson's chemical kinetics (problem ROBER of the Test Set) to t = 1e11.
 TEST(Radau5, RobertsonMatchesTheTestSetReference) {
   const auto rober = [](const State3& y, State3& d, double) {

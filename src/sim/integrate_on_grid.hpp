@@ -40,7 +40,8 @@ struct StepperSettings {
   /// Stop request polled at every accepted step (a relaxed atomic load): nonzero throws
   /// Cancelled, so that a stop is answered within one step whatever the run's cost.
   const std::atomic<int>* cancel = nullptr;
-  double jacobian_rate = radau5::kThet; ///< radau5: Newton rate above which J is recomputed
+  double jacobian_rate = radau5::kThet;           ///< radau5: Newton rate above which J is recomputed
+  double newton_tolerance = radau5::kRadau5Fnewt; ///< radau5: Newton stopping tolerance (< 0: RADAU5's)
 };
 
 /// Uniform output grid t_k = k dt, k = 0 .. n-1.
@@ -313,7 +314,8 @@ void integrate_radau5(System&& system, const State& x0, const StepperSettings& s
                                                          observer};
   radau5::integrate<static_cast<int>(std::tuple_size<State>::value)>(
       counted, x0, settings.abs_tol, settings.rel_tol, in,
-      [](const std::string& what, double t) { detail::fail(what, t); }, counters, settings.jacobian_rate);
+      [](const std::string& what, double t) { detail::fail(what, t); }, counters, settings.jacobian_rate,
+      settings.newton_tolerance);
 }
 
 /// Integrates x' = f(x, t) from x0 at t = 0 and calls observer(x, t, row) at every grid time

@@ -20,10 +20,10 @@ struct IntegratorConfig {
   /// "dopri5" (Dormand-Prince 5(4), dense output), "cash_karp" (5(4)), "fehlberg78" (7(8)),
   /// "rosenbrock4" (stiff, dense output, finite-difference Jacobian), "rk4" (fixed step dt_fixed),
   /// "radau5" (Radau IIA order 5, stiffly accurate, dense output; src/sim/radau5.md)
-  /// Default radau5 with the fused right-hand side at 1e-10 and Jacobian rate 0.03: the fast
-  /// path of issue #13, every metric within 1e-4 of dopri5 at 1e-12 on 200 campaign samples of
-  /// paper.toml and paper_symmetric.toml (results/work_precision.md).  Every committed study
-  /// uses it (their results were regenerated with it: results/fast_path/README.md).
+  /// Default radau5 with the fused right-hand side at 1e-10, Jacobian rate 0.03 and Newton
+  /// tolerance 0.03: the fast path of issue #13, every metric within 1e-4 of dopri5 at 1e-12
+  /// on 200 campaign samples of paper.toml and paper_symmetric.toml (results/work_precision.md).  Every
+  /// committed study uses it (their results were regenerated with it: results/fast_path/README.md).
   std::string stepper = "radau5";
   /// Right-hand side of the continuous-time loop: "fused" (FusedClosedLoop, one pass sharing
   /// the trigonometry, the same derivative to rounding, and the design's nu of (20) from the
@@ -41,6 +41,11 @@ struct IntegratorConfig {
   /// WORK(3), whose own default is 0.001); 0.03 keeps one Jacobian (9 right-hand sides) over
   /// more steps: 25-35 % fewer evaluations at the same accuracy (results/work_precision.md).
   double jacobian_rate = 0.03;
+  /// radau5 only: the Newton iteration's stopping tolerance κ, relative to the step's error
+  /// tolerance (RADAU5's WORK(4), whose own default is min(0.03, rtol'^½) with rtol' = 0.1
+  /// rel_tol^(2/3): 1.5e-4 at 1e-10); 0.03 needs 38 % fewer Newton iterations on the paper
+  /// sample at the same accuracy (results/work_precision.md, "The Newton tolerance").
+  double newton_tolerance = 0.03;
   /// Largest number of output rows; a row of a simulation holds 69 doubles (552 bytes), so the
   /// default bounds one trajectory to about 0.55 GB.
   long max_output_rows = 1000000;
@@ -73,6 +78,9 @@ template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
           {"", "steps before the integration counts as failed", range::closed(1.0, 1e12)});
   a.field("jacobian_rate", c.jacobian_rate,
           {"1", "radau5: Newton rate above which the Jacobian is recomputed (RADAU5's WORK(3))",
+           range::left_open(0.0, 0.5)});
+  a.field("newton_tolerance", c.newton_tolerance,
+          {"1", "radau5: Newton stopping tolerance relative to the error tolerance (RADAU5's WORK(4))",
            range::left_open(0.0, 0.5)});
   a.field("max_output_rows", c.max_output_rows,
           {"", "largest number of output rows, reference.duration / dt_output + 1", range::closed(1.0, 1e7)});

@@ -79,8 +79,15 @@ inline constexpr double kTi11 = 4.3255798900631553510, kTi12 = 0.339199251815809
 /// Fixed parameters of RADAU5 (its defaults).
 inline constexpr int kMaxNewton = 7;  ///< NIT
 inline constexpr double kThet = 1e-3; ///< RADAU5's default: Jacobian kept while the Newton rate is below this
-inline constexpr double kSafe = 0.9;  ///< safety factor of the step-size choice
-inline constexpr double kFacl = 5.0;  ///< h_new >= h / 5
+/// A negative `newton_tol` of integrate: RADAU5's own stopping tolerance of the Newton iteration
+/// (its default WORK(4)), own_newton_tolerance(rel_tol).
+inline constexpr double kRadau5Fnewt = -1.0;
+/// RADAU5's default κ for a relative tolerance: min(0.03, rtol'^½), rtol' = 0.1 rel_tol^(2/3).
+inline double own_newton_tolerance(double rel_tol) {
+  return std::min(0.03, std::sqrt(0.1 * std::pow(rel_tol, 2.0 / 3.0)));
+}
+inline constexpr double kSafe = 0.9;   ///< safety factor of the step-size choice
+inline constexpr double kFacl = 5.0;   ///< h_new >= h / 5
 inline constexpr double kFacr = 0.125; ///< h_new <= 8 h
 inline constexpr double kQuot1 = 1.0;  ///< step kept (LU reused) when h_new / h in [1, 1.2]
 inline constexpr double kQuot2 = 1.2;
@@ -109,10 +116,12 @@ inline constexpr int kBatch = 4; ///< states of one batch call
 /// Jacobian's differences) the exception passes through; at a Newton iterate it counts as a
 /// diverged iteration (below, and src/sim/radau5.md, "Failures").
 /// `thet` is RADAU5's WORK(3): the Jacobian (and, for a step-size ratio in [1, 1.2], its LU
-/// factors) is kept while the Newton contraction rate stays below it.
+/// factors) is kept while the Newton contraction rate stays below it.  `newton_tol` is its
+/// WORK(4), κ: the iteration stops when θ/(1 - θ) ‖ΔW‖ <= max(10 u/rtol', κ) (the norm weighted
+/// by the tolerances); kRadau5Fnewt for RADAU5's own choice (src/sim/radau5.md).
 template <int N, class State, class System, class Loop, class Fail>
 void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop& in, Fail&& fail,
-               Radau5Counters* counters, double thet = kThet) {
+               Radau5Counters* counters, double thet = kThet, double newton_tol = kRadau5Fnewt) {
   using Vec = Eigen::Matrix<double, N, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
   using CVec = Eigen::Matrix<std::complex<double>, N, 1>;
@@ -145,7 +154,8 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
   // Tolerances as RADAU5 transforms them.
   const double rtol = 0.1 * std::pow(rel_tol, 2.0 / 3.0);
   const double atol = rtol * (abs_tol / rel_tol);
-  const double fnewt = std::max(10.0 * kUround / rtol, std::min(0.03, std::sqrt(rtol)));
+  const double fnewt =
+      std::max(10.0 * kUround / rtol, newton_tol < 0.0 ? own_newton_tolerance(rel_tol) : newton_tol);
   const double cfac = kSafe * (1 + 2 * kMaxNewton);
 
   const double t_end = in.grid.time(in.grid.n - 1);

@@ -108,8 +108,8 @@ ode::Stepper stepper_of(const std::string& name) {
 }
 
 ode::StepperSettings stepper_settings(const IntegratorConfig& cfg) {
-  return {stepper_of(cfg.stepper), cfg.abs_tol, cfg.rel_tol,      cfg.dt_fixed,
-          cfg.max_steps,           nullptr,     cfg.jacobian_rate};
+  return {stepper_of(cfg.stepper), cfg.abs_tol, cfg.rel_tol,       cfg.dt_fixed,
+          cfg.max_steps,           nullptr,     cfg.jacobian_rate, cfg.newton_tolerance};
 }
 
 /// The control law at control instant j from what the sensors measure (src/sim/implementation.md,

@@ -346,6 +346,7 @@ template <class System> void BM_RadauIntegration(benchmark::State& state) {
   settings.abs_tol = s.integrator.abs_tol;
   settings.rel_tol = s.integrator.rel_tol;
   settings.jacobian_rate = s.integrator.jacobian_rate;
+  settings.newton_tolerance = s.integrator.newton_tolerance;
   const ode::Grid grid{static_cast<int>(output_row_count(setup.reference.duration(), s.integrator)),
                        s.integrator.dt_output};
   LoopWorkspace ws;
@@ -520,6 +521,15 @@ BENCHMARK_CAPTURE(BM_SampleDefault, paper_friction_optimal, "paper_friction_opti
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SampleDefault, paper_min_actuator_torque, "paper_min_actuator_torque")
     ->Unit(benchmark::kMillisecond);
+
+/// BM_SampleDefault with RADAU5's own stopping tolerance of the Newton iteration instead of the
+/// default newton_tolerance (0.03): the baseline of that default (results/performance.md, step 6).
+void BM_SampleDefaultRadau5Newton(benchmark::State& state, const char* name) {
+  StudyConfig s = with_default_integrator(study(name));
+  s.integrator.newton_tolerance = ode::radau5::own_newton_tolerance(s.integrator.rel_tol);
+  run_sample(state, s);
+}
+BENCHMARK_CAPTURE(BM_SampleDefaultRadau5Newton, paper, "paper")->Unit(benchmark::kMillisecond);
 
 /// BM_SampleDefault with radau5 evaluating the fused right-hand side one state at a time
 /// (set_fused_batching(false)): the baseline of the batches (the same sample, bit for bit).

@@ -7,7 +7,7 @@
 //   bipedmc_sundials_compare [STUDY] --campaign N [--rhs fused]
 //       (every metric on campaign samples 0..N-1; --rhs: the candidates' integrator.rhs, the
 //       dopri5 1e-12 reference always runs the reference right-hand side)
-//   bipedmc_sundials_compare --bar N STUDY... [--cand STEPPER:TOL[:RHS[:JACOBIAN_RATE]]]...
+//   bipedmc_sundials_compare --bar N STUDY... [--cand STEPPER:TOL[:RHS[:JACOBIAN_RATE[:NEWTON_TOL]]]]...
 //       (issue #13's accuracy bar: for each study, campaign samples 0..N-1 (N = 0: none) and
 //       the study's own simulation, every candidate against dopri5 1e-12; the worst relative
 //       error over the issue's metrics and over every metric, with the metric and sample)
@@ -231,6 +231,7 @@ int campaign_check(const StudyConfig& study, long n, const std::vector<std::pair
     s.integrator.stepper = stepper;
     s.integrator.rhs = "reference"; // the studies' default is the fused one since issue #13
     s.integrator.abs_tol = s.integrator.rel_tol = tol;
+    s.integrator.newton_tolerance = ode::radau5::own_newton_tolerance(tol); // as these tables were made
     return s;
   };
   const StudyConfig refc = with("dopri5", 1e-12); // reference right-hand side
@@ -284,9 +285,15 @@ struct Candidate {
   double tol = 1e-7;
   std::string rhs = "reference";
   double jacobian_rate = 1e-3;
+  double newton_tolerance = -1.0; ///< radau5's κ; < 0: RADAU5's own, min(0.03, rtol'^½)
   std::string label() const {
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "%s %.0e %s, J rate %g", stepper.c_str(), tol, rhs.c_str(), jacobian_rate);
+    char buf[160];
+    if (newton_tolerance < 0.0)
+      std::snprintf(buf, sizeof buf, "%s %.0e %s, J rate %g", stepper.c_str(), tol, rhs.c_str(),
+                    jacobian_rate);
+    else
+      std::snprintf(buf, sizeof buf, "%s %.0e %s, J rate %g, Newton %g", stepper.c_str(), tol, rhs.c_str(),
+                    jacobian_rate, newton_tolerance);
     return buf;
   }
 };
@@ -305,6 +312,7 @@ Candidate parse_candidate(const std::string& text) {
   if (part.size() > 1) c.tol = std::stod(part[1]);
   if (part.size() > 2) c.rhs = part[2];
   if (part.size() > 3) c.jacobian_rate = std::stod(part[3]);
+  if (part.size() > 4) c.newton_tolerance = std::stod(part[4]);
   return c;
 }
 
@@ -314,6 +322,9 @@ StudyConfig with_candidate(const StudyConfig& study, const Candidate& c) {
   s.integrator.abs_tol = s.integrator.rel_tol = c.tol;
   s.integrator.rhs = c.rhs;
   s.integrator.jacobian_rate = c.jacobian_rate;
+  // RADAU5's own stopping tolerance of the Newton iteration unless the candidate names one.
+  s.integrator.newton_tolerance =
+      c.newton_tolerance < 0.0 ? ode::radau5::own_newton_tolerance(c.tol) : c.newton_tolerance;
   return s;
 }
 
@@ -465,6 +476,7 @@ int main(int argc, char** argv) {
     s.integrator.stepper = stepper;
     s.integrator.rhs = "reference"; // the studies' default is the fused one since issue #13
     s.integrator.abs_tol = s.integrator.rel_tol = tol;
+    s.integrator.newton_tolerance = ode::radau5::own_newton_tolerance(tol); // as these tables were made
     SampleMetrics m;
     compute_metrics(simulate(s), m);
     return m;

@@ -27,6 +27,7 @@
 #include "campaign/sample_metrics.hpp"
 #include "control/lyapunov_design.hpp"
 #include "io/study_file.hpp"
+#include "sim/radau5.hpp"
 #include "sim/simulate.hpp"
 #include "uq/sampling.hpp"
 
@@ -123,6 +124,8 @@ StudyConfig with_integrator(const StudyConfig& study, const std::string& stepper
   StudyConfig s = study;
   s.integrator.stepper = stepper;
   s.integrator.rhs = "reference"; // the diagram of the reference model (results/work_precision.md)
+  // radau5 as the diagram was made: RADAU5's own Newton tolerance for the point's tolerance.
+  s.integrator.newton_tolerance = ode::radau5::own_newton_tolerance(tol_or_dt);
   if (stepper == "rk4") {
     s.integrator.dt_fixed = tol_or_dt;
   } else {

@@ -144,6 +144,8 @@ class IntegratorSection:
     """Steps before the integration counts as failed.  Type: integer.  Range: in [1, 1e+12]."""
     jacobian_rate: float
     """Radau5: Newton rate above which the Jacobian is recomputed (RADAU5's WORK(3)).  Type: number.  Unit: 1.  Range: in (0, 0.5]."""
+    newton_tolerance: float
+    """Radau5: Newton stopping tolerance relative to the error tolerance (RADAU5's WORK(4)).  Type: number.  Unit: 1.  Range: in (0, 0.5]."""
     max_output_rows: int
     """Largest number of output rows, reference.duration / dt_output + 1.  Type: integer.  Range: in [1, 1e+07]."""
 
