@@ -644,12 +644,12 @@ TEST_F(TuneDir, ResumedEqualsUninterrupted) {
 }
 
 TEST_F(TuneDir, SigintKeepsAValidPartialFileThatResumeCompletes) {
-  // 9 gain sets x 512 samples (~2-4 s on 2 cores with the default integrator), interrupted
-  // after 0.4 s.
+  // 9 gain sets x 2048 samples (~5 s on 2 cores here with the default integrator, > 1 s on a
+  // machine 4x faster), interrupted after 0.4 s.
   const std::string study = study_file("sig.toml", tune_text("lambda_scale = [0.5, 2.0]\n"
                                                              "eta_scale = [0.8, 1.2]\n"
                                                              "gain_sets = 8\n"
-                                                             "samples = 512\n"));
+                                                             "samples = 2048\n"));
   const std::string out = path("sig.h5");
   const test::Child child =
       test::start({"tune", study, "--out", out, "--threads", "2", "--quiet"}, path("sig"));
@@ -666,11 +666,11 @@ TEST_F(TuneDir, SigintKeepsAValidPartialFileThatResumeCompletes) {
     const H5File f = H5File::open(out);
     EXPECT_EQ(f.root().read_int_attribute("complete"), 0);
     const H5Array<std::int64_t> st = f.root().read_ints("metrics/status");
-    ASSERT_EQ(st.values.size(), 4608u);
+    ASSERT_EQ(st.values.size(), 18432u);
     pending = std::count(st.values.begin(), st.values.end(), -1);
   }
   EXPECT_GT(pending, 0);
-  EXPECT_LT(pending, 4608);
+  EXPECT_LT(pending, 18432);
   std::string stdout_text;
   EXPECT_EQ(run("tune " + study + " --out " + out + " --threads 2 --quiet --resume", &stdout_text), 0);
   EXPECT_NE(stdout_text.find(std::to_string(pending) + " simulations by this run"), std::string::npos)

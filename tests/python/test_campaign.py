@@ -88,13 +88,14 @@ def test_threads_share_the_work_and_release_the_gil(paper_file):
     t = threading.Thread(target=python_thread)
     t.start()
     before = _thread_cpu()
-    bipedmc.campaign(study, samples=512, threads=2, progress=False)
+    bipedmc.campaign(study, samples=4096, threads=2, progress=False)
     after = _thread_cpu()
     stop.set()
     t.join()
     used = sorted((after[k] - before.get(k, 0.0) for k in after), reverse=True)
     total = sum(used)
-    # Two OpenMP threads each computed a good share of the 512 samples (~0.3 s) ...
+    # Two OpenMP threads each computed a good share of the 4096 samples (~1 s here, more
+    # than 0.05 s on a machine 4x faster) ...
     assert len(used) >= 2 and used[1] > 0.2 * total, f"CPU per thread {used}"
     # ... and Python ran meanwhile (about one tick per ms of the campaign).
     assert len(ticks) > 50, len(ticks)
@@ -135,19 +136,19 @@ def test_ctrl_c_raises_keyboard_interrupt_and_keeps_the_samples(paper_file, tmp_
     timer = threading.Timer(1.0, interrupt)
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        bipedmc.campaign(study, samples=20000, threads=2, out=out, progress=False)
+        bipedmc.campaign(study, samples=50000, threads=2, out=out, progress=False)
     latency = time.perf_counter() - sent[0]
     timer.join()
     assert latency < 1.0, f"KeyboardInterrupt {latency:.2f} s after SIGINT"
     kept = bipedmc.load(out)
-    assert 0 < kept.done < 20000
+    assert 0 < kept.done < 50000
     # Python's own SIGINT handler is back.
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     # In memory as well.
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        bipedmc.campaign(study, samples=20000, threads=2, progress=False)
+        bipedmc.campaign(study, samples=50000, threads=2, progress=False)
     timer.join()
 
 
