@@ -160,70 +160,66 @@ TEST(Radau5, DenseOutputGivesTheGridWithoutExtraSteps) {
 }
 
 // Van der Pol, Hairer & Wanner's scaling with eps = 1/mu^2 = 1e-6 (problem VDPOL of the Test
-// Set, y(0) = (2, 0), on [0, 2]):  y1' = y2,  y2' = ((1 - y1^2) y2 - y1) / eps.
-TEST(Radau5, VanDerPolMu1e6MatchesTheTestSetReference) {
+// Set, y(0) = (2, 0), on [0, 2]):  y1' = y2,  y2' = ((1 - y1^2) y2 - y1) / eps, integrated at
+// abs = rel = 1e-10 with the given Jacobian rate and Newton tolerance.
+struct VdpolRun {
+  State2 end{};
+  Stats stats;
+  Radau5Counters counters;
+};
+VdpolRun run_vdpol(double jacobian_rate, double newton_tolerance) {
   const auto vdp = [](const State2& y, State2& d, double) {
     d[0] = y[1];
     d[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / 1e-6;
   };
+  StepperSettings st = radau(1e-10, 1e-10);
+  st.jacobian_rate = jacobian_rate;
+  st.newton_tolerance = newton_tolerance;
+  VdpolRun r;
+  integrate_radau5(
+      vdp, State2{2.0, 0.0}, st, Grid{2, 2.0},
+      [&](const State2& y, double, int row) {
+        if (row == 1) r.end = y;
+      },
+      r.stats, &r.counters);
+  return r;
+}
+
+/// The Test Set's reference solution of VDPOL at t = 2, to 1e-9 relative.
+void expect_vdpol_reference(const State2& end) {
   const State2 ref = {0.1706167732170483e1, -0.8928097010247975e0};
+  EXPECT_LT(std::abs(end[0] - ref[0]) / std::abs(ref[0]), 1e-9) << end[0];
+  EXPECT_LT(std::abs(end[1] - ref[1]) / std::abs(ref[1]), 1e-9) << end[1];
+}
+
+TEST(Radau5, VanDerPolMu1e6MatchesTheTestSetReference) {
   constexpr double kThet1e3 = radau5::kThet;
   // RADAU5's own Jacobian rate (0.001) and the project's default for the biped (0.03,
-  // IntegratorConfig::jacobian_rate): both meet the reference.
+  // IntegratorConfig::jacobian_rate), both with RADAU5's own Newton tolerance: both meet the
+  // reference.
   for (double rate : {kThet1e3, 0.03}) {
     SCOPED_TRACE(rate);
-    StepperSettings st = radau(1e-10, 1e-10);
-    st.jacobian_rate = rate;
-    State2 end{};
-    Stats stats;
-    Radau5Counters c;
-    integrate_radau5(
-        vdp, State2{2.0, 0.0}, st, Grid{2, 2.0},
-        [&](const State2& y, double, int row) {
-          if (row == 1) end = y;
-        },
-        stats, &c);
+    const VdpolRun r = run_vdpol(rate, radau5::kRadau5Fnewt);
     // Measured (0.001): 3.2e-11 and 6.2e-11 relative in 2266 steps, 615 Jacobians.
-    EXPECT_LT(std::abs(end[0] - ref[0]) / std::abs(ref[0]), 1e-9) << end[0];
-    EXPECT_LT(std::abs(end[1] - ref[1]) / std::abs(ref[1]), 1e-9) << end[1];
+    expect_vdpol_reference(r.end);
     // Stiff: an explicit method needs ~1e6 steps per unit of time; Radau some thousands, and
     // the Jacobian is reused across steps.
-    EXPECT_LT(stats.steps, 5000);
-    EXPECT_LT(c.jacobians, stats.steps);
+    EXPECT_LT(r.stats.steps, 5000);
+    EXPECT_LT(r.counters.jacobians, r.stats.steps);
   }
 }
 
 TEST(Radau5, TheDefaultNewtonToleranceMeetsTheTestSetReferenceWithFewerIterations) {
-  // VDPOL as above, the project's defaults for the biped (IntegratorConfig: Jacobian rate 0.03,
-  // Newton tolerance 0.03) against RADAU5's own Newton tolerance (1.5e-4 at 1e-10).
-  const auto vdp = [](const State2& y, State2& d, double) {
-    d[0] = y[1];
-    d[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / 1e-6;
-  };
-  const State2 ref = {0.1706167732170483e1, -0.8928097010247975e0};
-  long iterations[2] = {0, 0};
-  int k = 0;
-  for (double newton : {radau5::kRadau5Fnewt, 0.03}) {
-    SCOPED_TRACE(newton);
-    StepperSettings st = radau(1e-10, 1e-10);
-    st.jacobian_rate = 0.03;
-    st.newton_tolerance = newton;
-    State2 end{};
-    Stats stats;
-    Radau5Counters c;
-    integrate_radau5(
-        vdp, State2{2.0, 0.0}, st, Grid{2, 2.0},
-        [&](const State2& y, double, int row) {
-          if (row == 1) end = y;
-        },
-        stats, &c);
-    EXPECT_LT(std::abs(end[0] - ref[0]) / std::abs(ref[0]), 1e-9) << end[0];
-    EXPECT_LT(std::abs(end[1] - ref[1]) / std::abs(ref[1]), 1e-9) << end[1];
-    iterations[k++] = c.newton_iterations;
-  }
-  EXPECT_LT(iterations[1], iterations[0]);
+  // The project's defaults for the biped (IntegratorConfig: Jacobian rate 0.03, Newton
+  // tolerance 0.03) against RADAU5's own Newton tolerance (1.5e-4 at 1e-10).
+  const VdpolRun own = run_vdpol(0.03, radau5::kRadau5Fnewt);
+  const VdpolRun project = run_vdpol(0.03, 0.03);
+  expect_vdpol_reference(own.end);
+  expect_vdpol_reference(project.end);
+  EXPECT_LT(project.counters.newton_iterations, own.counters.newton_iterations);
   RecordProperty("newton_iterations_radau5_own_vs_0.03",
-                 std::to_string(iterations[0]) + " " + std::to_string(iterations[1]));
+                 std::to_string(own.counters.newton_iterations) + " " +
+                     std::to_string(project.counters.newton_iterations));
 }
 
 // Robertson's chemical kinetics (problem ROBER of the Test Set) to t = 1e11.

@@ -107,11 +107,6 @@ ode::Stepper stepper_of(const std::string& name) {
   throw std::invalid_argument("unknown stepper '" + name + "'");
 }
 
-ode::StepperSettings stepper_settings(const IntegratorConfig& cfg) {
-  return {stepper_of(cfg.stepper), cfg.abs_tol, cfg.rel_tol,       cfg.dt_fixed,
-          cfg.max_steps,           nullptr,     cfg.jacobian_rate, cfg.newton_tolerance};
-}
-
 /// The control law at control instant j from what the sensors measure (src/sim/implementation.md,
 /// "Sensing"): the true configuration by inverse kinematics (ws.snap), the sensors' theta_m and
 /// theta_dot_m, from them p_m = task_coordinates(theta_m) and p_dot_m = R(theta_m) theta_dot_m
@@ -219,6 +214,11 @@ void check_slip(double mu, SimulationResult& r) {
 }
 
 } // namespace
+
+ode::StepperSettings stepper_settings(const IntegratorConfig& cfg) {
+  return {stepper_of(cfg.stepper), cfg.abs_tol, cfg.rel_tol,       cfg.dt_fixed,
+          cfg.max_steps,           nullptr,     cfg.jacobian_rate, cfg.newton_tolerance};
+}
 
 SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig& initial,
                           const IntegratorConfig& integrator, const std::atomic<int>* cancel) {

@@ -32,6 +32,14 @@ SimulationSetup make_setup(const Scenario& scenario, UncertaintyMode mode, const
 /// noise (a plain `bipedmc simulate`: the study's campaign.seed, sample 0).
 SimulationResult simulate(const Scenario& scenario, const SensingStream& stream = {});
 
+namespace ode {
+struct StepperSettings; // sim/integrate_on_grid.hpp
+}
+
+/// The driver's settings of the study's integrator (stepper, tolerances, step budget, radau5's
+/// Jacobian rate and Newton tolerance); no stop request.
+ode::StepperSettings stepper_settings(const IntegratorConfig& integrator);
+
 /// Simulates a given setup from a given initial error; never throws on a numerical
 /// failure: the result's status and message say what happened.  `cancel` (e.g.
 /// &g_stop_signal of exec/stop_signal.hpp), polled at every step, throws ode::Cancelled

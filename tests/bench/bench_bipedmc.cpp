@@ -341,12 +341,7 @@ template <class System> void BM_RadauIntegration(benchmark::State& state) {
   const SimulationSetup& setup = built.setup;
   const FusedClosedLoop& fused = built.fused;
   const State x0 = test::on_reference(setup.reference.at(0.0));
-  ode::StepperSettings settings;
-  settings.stepper = ode::Stepper::kRadau5;
-  settings.abs_tol = s.integrator.abs_tol;
-  settings.rel_tol = s.integrator.rel_tol;
-  settings.jacobian_rate = s.integrator.jacobian_rate;
-  settings.newton_tolerance = s.integrator.newton_tolerance;
+  const ode::StepperSettings settings = stepper_settings(s.integrator);
   const ode::Grid grid{static_cast<int>(output_row_count(setup.reference.duration(), s.integrator)),
                        s.integrator.dt_output};
   LoopWorkspace ws;
