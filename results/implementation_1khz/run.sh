@@ -12,7 +12,10 @@ trap 'rm -rf "$WORK"' EXIT
 # Sampled-data control integrates the plant with Cash-Karp from control instant to instant at
 # abs_tol, rel_tol, whatever `stepper` says: the fast path of issue #13 does not apply, so the
 # derived studies keep the integrator these results were computed with (dopri5 1e-7, the
-# reference right-hand side, also for the design's nu).
+# reference right-hand side, also for the design's nu).  The copies are those studies as they
+# were when the committed files were made from them (byte for byte but for comments), so the
+# numbers come out the same; the files then name the copies ($WORK/paper_margin.toml,
+# $WORK/paper.toml) where the committed ones name studies/paper_margin.toml, studies/paper.toml.
 PREVIOUS='/^# stepper, rhs, tolerances: the default/d
 /^\[integrator\]/a stepper = "dopri5"\nrhs = "reference"             # pinned with the stepper (default: the fast path, radau5 + fused)\nabs_tol = 1e-7                 # results/work_precision.md\nrel_tol = 1e-7'
 sed -e "$PREVIOUS" studies/paper_margin.toml > "$WORK/paper_margin.toml"
