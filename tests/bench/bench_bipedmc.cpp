@@ -504,8 +504,9 @@ void BM_EvaluateSample(benchmark::State& state) {
 BENCHMARK(BM_EvaluateSample)->Unit(benchmark::kMillisecond);
 
 /// The study's sample with the default integrator (IntegratorConfig{}: radau5, fused
-/// right-hand side, 1e-10, Jacobian rate 0.03 -- the fast path of issue #13), against the
-/// study's own pinned dopri5 1e-7 (BM_Sample) in the same run.
+/// right-hand side, 1e-10, Jacobian rate and Newton tolerance 0.03 -- the fast path of issue
+/// #13, what the committed studies use), against the baseline dopri5 1e-7 (BM_Sample) in the
+/// same run.
 void BM_SampleDefault(benchmark::State& state, const char* name) {
   const StudyConfig s = with_default_integrator(study(name));
   run_sample(state, s);
