@@ -8,10 +8,12 @@
 #include <array>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -305,6 +307,63 @@ TEST(Radau5, APersistentRefusalEndsWithTheRefusalItself) {
                    [&](const State1&, double, int) { ++rows; }, stats),
                std::domain_error);
   EXPECT_EQ(rows, 3); // t = 0, 0.2, 0.4
+}
+
+/// A scalar right-hand side with a batched evaluation (radau5::HasBatch) that is n calls of it
+/// in order, `attempted` as FusedClosedLoop::rhs_batch sets it.
+template <class F> struct Batched {
+  F f;
+  void operator()(const State1& x, State1& d, double t) const { f(x, d, t); }
+  void batch(const State1* x, State1* d, const double* t, int n, int& attempted) const {
+    for (int i = 0; i < n; ++i) {
+      attempted = i + 1;
+      f(x[i], d[i], t[i]);
+    }
+  }
+};
+
+TEST(Radau5, ABatchedSystemTakesTheSameStepsAndFailsTheSameWay) {
+  // With a batched evaluation, f(y_n) of an accepted step travels in the next call of f.batch
+  // (lane 0 before the Jacobian's first columns or the first Newton iteration's stages,
+  // radau5.md), so the evaluations come in the same order as the scalar system's.  f refuses
+  // its n-th evaluation, once, for every n up to 120: the batched and the scalar system give
+  // the same rows, the same counts and the same outcome -- a refused Newton iterate retried
+  // with a smaller step, or a refused f(y_n) or Jacobian column that ends the run with it.
+  int thrown = 0, retried = 0;
+  for (int n = 1; n <= 120; ++n) {
+    SCOPED_TRACE(n);
+    struct Run {
+      std::string what;
+      Stats stats;
+      std::vector<double> rows;
+    };
+    const auto run = [n](auto make_system) {
+      Run r;
+      int calls = 0;
+      const auto refusing = [&calls, n](const State1& x, State1& d, double t) {
+        if (++calls == n) throw std::domain_error("refused evaluation " + std::to_string(n));
+        forced_decay(x, d, t);
+      };
+      try {
+        integrate_on_grid(
+            make_system(refusing), State1{1.0}, radau(1e-9, 1e-9), Grid{11, 0.5},
+            [&](const State1& x, double, int) { r.rows.push_back(x[0]); }, r.stats);
+      } catch (const std::domain_error& e) {
+        r.what = e.what();
+      }
+      return r;
+    };
+    const Run scalar = run([](auto f) { return f; });
+    const Run batched = run([](auto f) { return Batched<decltype(f)>{f}; });
+    EXPECT_EQ(batched.what, scalar.what);
+    EXPECT_EQ(batched.rows, scalar.rows);
+    EXPECT_EQ(batched.stats.steps, scalar.stats.steps);
+    EXPECT_EQ(batched.stats.rhs_evaluations, scalar.stats.rhs_evaluations);
+    ++(scalar.what.empty() ? retried : thrown);
+  }
+  // Both outcomes occur: the test is not empty.
+  EXPECT_GT(thrown, 10);
+  EXPECT_GT(retried, 10);
 }
 
 TEST(Radau5, StepBudgetAndSingularityAreTheDriversFailures) {

@@ -173,7 +173,16 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
   long accepted = 0;
   std::exception_ptr refused; ///< f's last refusal of a Newton iterate, since the last accepted step
   Vec y0, scal, z1, z2, z3, f1, f2, f3, cont0, cont1, cont2, cont3, ytmp, ftmp, err;
-  eval(y, t, y0);
+  // y0 = f(t, y).  Only the next Jacobian (its base) and the next error estimate need it: a
+  // system with a batched evaluation takes it in the same call of f.batch as the Jacobian's
+  // first columns or the first Newton iteration's three stages (radau5.md, "f(y_n) in the next
+  // batch"): the same values, the same evaluations counted, the same first failure.
+  bool y0_pending = HasBatch<System, State>::value;
+  if (y0_pending) {
+    y0.setZero(); // set by the first call of f.batch, before any use
+  } else {
+    eval(y, t, y0);
+  }
   for (int i = 0; i < N; ++i)
     scal[i] = atol + rtol * std::abs(y[i]);
   Mat J;
@@ -190,13 +199,19 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
     if (need_jac) {
       // J e_j = (f(y + δ_j e_j) - f(y)) / δ_j,  δ_j = sqrt(u max(1e-5, |y_j|)).
       if constexpr (HasBatch<System, State>::value) {
-        // The same columns, kBatch differences per call of f.batch.
-        for (int j0 = 0; j0 < N; j0 += kBatch) {
+        // The same columns, kBatch differences per call of f.batch; a pending f(y) first
+        // (column "-1"), before the columns that subtract it.
+        for (int j0 = y0_pending ? -1 : 0; j0 < N; j0 += kBatch) {
           const int n = std::min(kBatch, N - j0);
           State xs[kBatch], ds[kBatch];
           double ts[kBatch], delts[kBatch];
           for (int b = 0; b < n; ++b) {
             const int j = j0 + b;
+            if (j < 0) {
+              xs[b] = to_state(y);
+              ts[b] = t;
+              continue;
+            }
             const double ysafe = y[j];
             delts[b] = std::sqrt(kUround * std::max(1e-5, std::abs(ysafe)));
             ytmp = y;
@@ -208,9 +223,14 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
           f.batch(xs, ds, ts, n, attempted);
           for (int b = 0; b < n; ++b) {
             ftmp = to_vec(ds[b]);
-            J.col(j0 + b) = (ftmp - y0) / delts[b];
+            if (j0 + b < 0) {
+              y0 = ftmp;
+            } else {
+              J.col(j0 + b) = (ftmp - y0) / delts[b];
+            }
           }
         }
+        y0_pending = false;
       } else {
         for (int j = 0; j < N; ++j) {
           const double ysafe = y[j];
@@ -275,22 +295,42 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
       // the step is retried with h / 2, as RADAU5 does when its FCN returns IERR < 0.  The
       // refusal is kept and thrown if the step fails kMaxUnexpected times in a row, so that a
       // solution which really leaves the domain ends with f's own named failure.
+      bool y0_failed = false; // f refused y itself: the sample's failure, not the iterate's
       try {
         if constexpr (HasBatch<System, State>::value) {
-          // The three stages in one call of f.batch (the same values and the same first throw).
-          State xs[3], ds[3];
-          const double ts[3] = {t + kC1 * h, t + kC2 * h, t + h};
+          // The three stages in one call of f.batch (the same values and the same first throw),
+          // after a pending f(y) in lane 0.
+          const int lead = y0_pending ? 1 : 0;
+          State xs[4], ds[4];
+          double ts[4] = {t, t, t, t};
+          if (lead != 0) xs[0] = to_state(y);
           ytmp = y + z1;
-          xs[0] = to_state(ytmp);
+          xs[lead] = to_state(ytmp);
+          ts[lead] = t + kC1 * h;
           ytmp = y + z2;
-          xs[1] = to_state(ytmp);
+          xs[lead + 1] = to_state(ytmp);
+          ts[lead + 1] = t + kC2 * h;
           ytmp = y + z3;
-          xs[2] = to_state(ytmp);
+          xs[lead + 2] = to_state(ytmp);
+          ts[lead + 2] = t + h;
           int attempted = 0;
-          f.batch(xs, ds, ts, 3, attempted);
-          z1 = to_vec(ds[0]);
-          z2 = to_vec(ds[1]);
-          z3 = to_vec(ds[2]);
+          try {
+            f.batch(xs, ds, ts, 3 + lead, attempted);
+          } catch (...) {
+            y0_failed = lead != 0 && attempted <= 1;
+            if (lead != 0 && !y0_failed) {
+              y0 = to_vec(ds[0]); // lane 0 was evaluated before the failing stage
+              y0_pending = false;
+            }
+            throw;
+          }
+          if (lead != 0) {
+            y0 = to_vec(ds[0]);
+            y0_pending = false;
+          }
+          z1 = to_vec(ds[lead]);
+          z2 = to_vec(ds[lead + 1]);
+          z3 = to_vec(ds[lead + 2]);
         } else {
           ytmp = y + z1;
           eval(ytmp, t + kC1 * h, z1);
@@ -300,6 +340,7 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
           eval(ytmp, t + h, z3);
         }
       } catch (...) {
+        if (y0_failed) throw; // as the evaluation of f(y) after the accepted step would have
         refused = std::current_exception();
         outcome = Outcome::kFailed;
         break;
@@ -455,7 +496,11 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
         scal[i] = atol + rtol * std::abs(y[i]);
       caljac = false;
       if (last || in.done()) return;
-      eval(y, t, y0);
+      if constexpr (HasBatch<System, State>::value) {
+        y0_pending = true;
+      } else {
+        eval(y, t, y0);
+      }
       hnew = std::min(std::abs(hnew), t_end - t);
       if (reject) hnew = std::min(hnew, h);
       reject = false;
