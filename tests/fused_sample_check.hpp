@@ -22,9 +22,10 @@ struct WorstMetric {
 /// Simulates `st` with rhs = reference and rhs = fused and expects the same status and message,
 /// the same output rows, alpha to 1e-12 relative and every metric (steps, rhs evaluations and
 /// wall time aside) to 1e-8 relative with a floor of 1e-13 for metrics at rounding level (the
-/// nominal tracking error).  alpha_margin = alpha / alpha_required is compared through its
-/// reciprocal: with an exact model (nominal) alpha_required is rounding noise and the margin
-/// 1e14 or so.  Returns the reference's status; `compared` counts the metrics compared.
+/// nominal tracking error).  With an exact model (nominal) alpha_required is rounding noise
+/// (1e-13 s/m, where a perturbed sample's is 1 to 100): it gets a floor of 1e-11, and
+/// alpha_margin = alpha / alpha_required, 1e14 or so, is compared through its reciprocal.  Returns the
+/// reference's status; `compared` counts the metrics compared.
 inline SimStatus expect_fused_sample_as_reference(StudyConfig st, int& compared, WorstMetric& worst) {
   st.integrator.rhs = "reference";
   const SimulationResult a = simulate(st);
@@ -56,7 +57,8 @@ inline SimStatus expect_fused_sample_as_reference(StudyConfig st, int& compared,
         x = 1.0 / x;
         y = 1.0 / y;
       }
-      EXPECT_NEAR(x, y, 1e-8 * std::abs(x) + 1e-13) << name;
+      const double floor = m == kAlphaRequired ? 1e-11 : 1e-13;
+      EXPECT_NEAR(x, y, 1e-8 * std::abs(x) + floor) << name;
       if (std::abs(x) > 1e-6 && std::abs(x - y) / std::abs(x) > worst.relative)
         worst = {std::abs(x - y) / std::abs(x), name};
       ++compared;

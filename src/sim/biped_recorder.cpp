@@ -48,33 +48,26 @@ void truncate_rows(SimulationResult& r, int n) {
 void BipedRecorder::operator()(const State& x, double t, int k) {
   loop_.evaluate(x, t, ws_);
   LoopWorkspace& ws = ws_;
-  SimulationResult& r = r_;
   const LoopSnapshot& s = ws.snap;
   const BipedModel& plant = loop_.plant();
+  RowValues v;
   // theta_ddot from (9), the front foot's force lambda from (12b) and the rear foot's from the
   // whole-body momentum balance F_rear + lambda + M g_vec = M a_com.
-  const Vec5 theta_ddot = joint_acceleration(ws.plant, s.theta_dot, s.p_ddot);
-  const Vec2 lambda = constraint_force(ws.plant, s.p_dot, s.T_plant);
-  const Vec2 a_com = com_acceleration(plant, s.theta, s.theta_dot, theta_ddot);
-  const Vec2 rear = rear_ground_reaction(plant, a_com, lambda);
-  r.t[k] = t;
-  r.theta.row(k) = s.theta.transpose();
-  r.theta_dot.row(k) = s.theta_dot.transpose();
-  r.theta_ddot.row(k) = theta_ddot.transpose();
+  v.theta_ddot = joint_acceleration(ws.plant, s.theta_dot, s.p_ddot);
+  v.lambda = constraint_force(ws.plant, s.p_dot, s.T_plant);
+  const Vec2 a_com = com_acceleration(plant, s.theta, s.theta_dot, v.theta_ddot);
+  v.rear = rear_ground_reaction(plant, a_com, v.lambda);
+  v.theta = s.theta;
+  v.theta_dot = s.theta_dot;
   // The actuators' torque (the held, saturated, lagged one under sampled-data control).
-  r.T.row(k) = s.T_act.transpose();
-  r.tau.row(k) = (s.has_tau_act ? s.tau_act : actuator_from_generalized(s.T_act)).transpose();
-  r.p.row(k) = s.p.transpose();
-  r.p_dot.row(k) = s.p_dot.transpose();
-  r.p_ref.row(k) = s.ref.p.transpose();
-  r.p_dot_ref.row(k) = s.ref.p_dot.transpose();
-  r.e.row(k) = s.control.e.transpose();
-  r.s.row(k) = s.control.s.transpose();
-  r.lambda.row(k) = lambda.transpose();
-  r.grf_front.row(k) = lambda.transpose();
-  r.grf_rear.row(k) = rear.transpose();
-  r.mu_required[k] = std::max(friction_ratio(rear), friction_ratio(lambda));
-  r.mu_com_bound[k] = friction_ratio(rear + lambda);
+  v.T = s.T_act;
+  v.tau = s.has_tau_act ? s.tau_act : actuator_from_generalized(s.T_act);
+  v.p = s.p;
+  v.p_dot = s.p_dot;
+  v.p_ref = s.ref.p;
+  v.p_dot_ref = s.ref.p_dot;
+  v.e = s.control.e;
+  v.s = s.control.s;
 
   // Lyapunov diagnostics: T* = C^-(u - B p_dot) + H with the true model, K = C C_hat^-.
   // A null-space torque (C_hat T_null = 0) is part of the uncertainty the plant sees:
@@ -82,19 +75,43 @@ void BipedRecorder::operator()(const State& x, double t, int k) {
   const Mat35& C = ws.plant.C;
   const Mat35& C_hat = ws.controller.model_hat.C;
   const Vec5 T_star = pseudo_inverse_apply(C, s.control.u - ws.plant.B * s.p_dot) + ws.plant.h;
-  const Vec5 delta_D = s.control.T_eq + s.control.T_null - T_star;
+  v.delta_D = s.control.T_eq + s.control.T_null - T_star;
   const Mat3 CCt_hat = C_hat * C_hat.transpose();
-  const Mat3 K = C * C_hat.transpose() * CCt_hat.llt().solve(Mat3::Identity());
-  r.delta_D.row(k) = delta_D.transpose();
-  r.C_delta_D.row(k) = (C * delta_D).transpose();
+  v.K = C * C_hat.transpose() * CCt_hat.llt().solve(Mat3::Identity());
+  v.C_delta_D = C * v.delta_D;
+  v.switching_gain = s.control.C_eta + loop_.controller().config().sigma;
+  store(v, t, k);
+}
+
+void BipedRecorder::store(const RowValues& v, double t, int k) {
+  SimulationResult& r = r_;
+  r.t[k] = t;
+  r.theta.row(k) = v.theta.transpose();
+  r.theta_dot.row(k) = v.theta_dot.transpose();
+  r.theta_ddot.row(k) = v.theta_ddot.transpose();
+  r.T.row(k) = v.T.transpose();
+  r.tau.row(k) = v.tau.transpose();
+  r.p.row(k) = v.p.transpose();
+  r.p_dot.row(k) = v.p_dot.transpose();
+  r.p_ref.row(k) = v.p_ref.transpose();
+  r.p_dot_ref.row(k) = v.p_dot_ref.transpose();
+  r.e.row(k) = v.e.transpose();
+  r.s.row(k) = v.s.transpose();
+  r.lambda.row(k) = v.lambda.transpose();
+  r.grf_front.row(k) = v.lambda.transpose();
+  r.grf_rear.row(k) = v.rear.transpose();
+  r.mu_required[k] = std::max(friction_ratio(v.rear), friction_ratio(v.lambda));
+  r.mu_com_bound[k] = friction_ratio(v.rear + v.lambda);
+  r.delta_D.row(k) = v.delta_D.transpose();
+  r.C_delta_D.row(k) = v.C_delta_D.transpose();
   // Switching gain (|C_hat| eta)_i + sigma_i of k_i; (20) assumes K diagonal >= K_min, so
   // K_ii and the gain the other rows leak into row i, sum_{j != i} |K_ij| gain_j, say how
   // far that assumption holds.
-  const Vec3 gain = s.control.C_eta + loop_.controller().config().sigma;
+  const Vec3& gain = v.switching_gain;
   r.switching_gain.row(k) = gain.transpose();
   for (int i = 0; i < kNumCoords; ++i) {
-    r.K_diag(k, i) = K(i, i);
-    r.K_coupling(k, i) = K.row(i).cwiseAbs().dot(gain.transpose()) - std::abs(K(i, i)) * gain[i];
+    r.K_diag(k, i) = v.K(i, i);
+    r.K_coupling(k, i) = v.K.row(i).cwiseAbs().dot(gain.transpose()) - std::abs(v.K(i, i)) * gain[i];
   }
   check_row_finite(k, t);
   rows_ = k + 1;

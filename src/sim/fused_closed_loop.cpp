@@ -37,6 +37,17 @@ void FusedClosedLoop::rhs(const State& x, State& dxdt, double t, LoopWorkspace& 
 }
 
 bool FusedClosedLoop::fused_rhs(const State& x, State& dxdt, double t) const {
+  FusedPoint pt;
+  if (!fused_point(x, t, pt)) return false;
+  for (int i = 0; i < kNumCoords; ++i) {
+    dxdt[kStateP + i] = x[kStatePdot + i];
+    dxdt[kStatePdot + i] = pt.p_ddot[i];
+    dxdt[kStateEint + i] = pt.e[i];
+  }
+  return true;
+}
+
+bool FusedClosedLoop::fused_point(const State& x, double t, FusedPoint& pt) const {
   if (!covered_) return false;
   for (double v : x) {
     if (!std::isfinite(v)) return false;
@@ -49,12 +60,12 @@ bool FusedClosedLoop::fused_rhs(const State& x, State& dxdt, double t) const {
   // --- Inverse kinematics, algebraic (fused_closed_loop.md, "Inverse kinematics"): the
   // reference's reachability and straight-knee tests (margin 0); a rejected state is the
   // reference's to report (statuses unreachable, singular).
-  Trig tr;
+  Trig& tr = pt.tr;
   if (!fused::algebraic_ik(l, L_, p, tr)) return false;
 
   // Joint rates of the plant (8) -- the measured theta_dot the controller also uses.
-  const Vec5 w = joint_velocity_of(l, tr, p_dot);
-  Vec5 w2;
+  const Vec5& w = pt.w = joint_velocity_of(l, tr, p_dot);
+  Vec5& w2 = pt.w2;
   for (int i = 0; i < kNumLinks; ++i)
     w2[i] = w[i] * w[i];
 
@@ -75,9 +86,9 @@ bool FusedClosedLoop::fused_rhs(const State& x, State& dxdt, double t) const {
   // and the forward substitutions Ybar = L^-1 J_hat^T, Zbar = L^-1 R_hat^T (fused::InputMatrix);
   // K = S_c1 S_c2^-1 (3x2).
   const Side& m = hat_;
-  fused::InputMatrix in;
+  fused::InputMatrix& in = pt.hat;
   if (!in.compute(m, tr)) return false;
-  const Vec5 hh = bias(m);
+  const Vec5& hh = pt.h_hat = bias(m);
   const Cholesky<5>& Dh = in.D;
   const Vec5 &Yx = in.Yx, &Yy = in.Yy;
   const Sym2& Sc2 = in.Sc2;
@@ -95,23 +106,23 @@ bool FusedClosedLoop::fused_rhs(const State& x, State& dxdt, double t) const {
     Jdot_wh[0] -= m.al[i] * tr.s[i] * w[i] * wh[i];
     Jdot_wh[1] -= m.al[i] * tr.c[i] * w[i] * wh[i];
   }
-  const Vec3 Bp = Vec3(Rdot_wh[0], Rdot_wh[1], 0.0) - K * Jdot_wh;
+  const Vec3& Bp = pt.B_p_dot_hat = Vec3(Rdot_wh[0], Rdot_wh[1], 0.0) - K * Jdot_wh;
 
   // Tracking errors, (14) and (15).
-  const ReferencePoint ref = reference_.reference().at(t);
-  const Vec3 e = p - ref.p;
+  const ReferencePoint& ref = pt.ref = reference_.reference().at(t);
+  const Vec3& e = pt.e = p - ref.p;
   const Vec3 e_dot = p_dot - ref.p_dot;
-  const Vec3 s = e_dot + 2.0 * Lambda_.cwiseProduct(e) + Lambda2_.cwiseProduct(e_int);
-  const Vec3 u = ref.p_ddot - 2.0 * Lambda_.cwiseProduct(e_dot) - Lambda2_.cwiseProduct(e);
+  const Vec3& s = pt.s = e_dot + 2.0 * Lambda_.cwiseProduct(e) + Lambda2_.cwiseProduct(e_int);
+  const Vec3& u = pt.u = ref.p_ddot - 2.0 * Lambda_.cwiseProduct(e_dot) - Lambda2_.cwiseProduct(e);
   // Switching term of (17)/(18): k_j = sw(alpha_j s_j) ((|C_hat| eta)_j + sigma_j).
-  const Vec3 C_eta = C.cwiseAbs() * eta_;
-  Vec3 k;
+  const Vec3& C_eta = pt.C_eta = C.cwiseAbs() * eta_;
+  Vec3& k = pt.k;
   for (int j = 0; j < kNumCoords; ++j) {
     const double sw = switching_ == Switching::kTanh ? std::tanh(alpha_[j] * s[j])
                                                      : (s[j] > 0.0 ? 1.0 : (s[j] < 0.0 ? -1.0 : 0.0));
     k[j] = sw * (C_eta[j] + sigma_[j]);
   }
-  Vec5 T;
+  Vec5& T = pt.T;
   if (distribution_ == TorqueDistribution::kPseudoInverse) {
     // (16)-(18): T = H_hat + C_hat^T (C_hat C_hat^T)^-1 (u - B_hat p_dot - k).
     Cholesky<3> G;
@@ -154,37 +165,31 @@ bool FusedClosedLoop::fused_rhs(const State& x, State& dxdt, double t) const {
   // --- Plant: p_ddot through the Schur complement of the constraint (fused_closed_loop.md). -
   //   z = D^-1 (T - H),  lambda = -S_c2^-1 (Jdot theta_dot + J z),  theta_ddot = z + D^-1 J^T lambda,
   //   p_ddot = R theta_ddot + Rdot theta_dot.
+  // With D = L L^T and the forward substitutions Pbar = L^-1 J^T, zbar = L^-1 (T - H)
+  // (fused::InputMatrix::factor): S_c2 = Pbar^T Pbar, J z = Pbar^T zbar, and
+  // theta_ddot = L^-T (zbar + Pbar lambda).
   const Side& pl = plant_;
-  Cholesky<5> D;
-  if (!D.factor(fused::inertia(pl, tr))) return false;
-  const Vec5 h = bias(pl);
-  Vec5 Jx, Jy;
-  fused::jacobian_rows(pl, tr, Jx, Jy);
-  // With D = L L^T and the forward substitutions Pbar = L^-1 J^T, zbar = L^-1 (T - H):
-  // S_c2 = Pbar^T Pbar, J z = Pbar^T zbar, and theta_ddot = L^-T (zbar + Pbar lambda).
-  const Vec5 Px = D.forward(Jx), Py = D.forward(Jy), zb = D.forward(T - h);
-  const Sym2 S(Px.dot(Px), Px.dot(Py), Py.dot(Py));
+  if (!pt.plant.factor(pl, tr)) return false;
+  const Cholesky<5>& D = pt.plant.D;
+  const Vec5& h = pt.h = bias(pl);
+  const Vec5 &Px = pt.plant.Yx, &Py = pt.plant.Yy;
+  const Vec5 zb = D.forward(T - h);
+  const Sym2& S = pt.plant.Sc2;
   double jdx = 0.0, jdy = 0.0; // Jdot theta_dot of (7)
   for (int i = 0; i < kNumLinks; ++i) {
     jdx -= pl.al[i] * tr.s[i] * w2[i];
     jdy -= pl.al[i] * tr.c[i] * w2[i];
   }
-  const Vec2 lambda = -S.solve(Vec2(jdx + Px.dot(zb), jdy + Py.dot(zb)));
-  const Vec5 th_dd = D.backward(zb + lambda[0] * Px + lambda[1] * Py);
-  Vec3 p_ddot;
+  pt.J_dot_w = Vec2(jdx, jdy);
+  const Vec2& lambda = pt.lambda = -S.solve(Vec2(jdx + Px.dot(zb), jdy + Py.dot(zb)));
+  const Vec5& th_dd = pt.theta_ddot = D.backward(zb + lambda[0] * Px + lambda[1] * Py);
+  Vec3& p_ddot = pt.p_ddot;
   p_ddot[0] = l[0] * tr.c[0] * th_dd[0] + l[1] * tr.c[1] * th_dd[1] -
               (l[0] * tr.s[0] * w2[0] + l[1] * tr.s[1] * w2[1]);
   p_ddot[1] = -l[0] * tr.s[0] * th_dd[0] - l[1] * tr.s[1] * th_dd[1] -
               (l[0] * tr.c[0] * w2[0] + l[1] * tr.c[1] * w2[1]);
   p_ddot[2] = th_dd[2];
-  if (!p_ddot.allFinite()) return false;
-
-  for (int i = 0; i < kNumCoords; ++i) {
-    dxdt[kStateP + i] = p_dot[i];
-    dxdt[kStatePdot + i] = p_ddot[i];
-    dxdt[kStateEint + i] = e[i];
-  }
-  return true;
+  return p_ddot.allFinite();
 }
 
 } // namespace bipedmc

@@ -3,9 +3,9 @@
 // same angles share every sine and cosine, the inverse kinematics is algebraic (one sincos,
 // four square roots), the plant's acceleration comes from the Schur complement of the
 // constraint (12) without forming B and C, and the controller forms only C_hat and
-// B_hat p_dot.  ClosedLoop (sim/closed_loop.hpp) stays the reference implementation: the
-// output rows and metrics are always its evaluate(), and tests/test_fused_closed_loop.cpp
-// checks this path against its rhs().
+// B_hat p_dot.  ClosedLoop (sim/closed_loop.hpp) stays the reference implementation:
+// tests/test_fused_closed_loop.cpp checks this path against its rhs(), and the output rows
+// of the fused path (sim/fused_recorder.hpp) against its evaluate().
 #pragma once
 
 #include "control/controller_config.hpp"
@@ -14,6 +14,26 @@
 #include "sim/fused_model.hpp"
 
 namespace bipedmc {
+
+/// What the fused evaluation at one state computes on its way to dx/dt, kept for the output
+/// rows (sim/fused_recorder.hpp): the shared trigonometry, the control law (14)-(18) and the
+/// plant's constrained acceleration (12)-(13).
+struct FusedPoint {
+  fused::Trig tr;           ///< sines and cosines of the link angles and their differences
+  Vec5 w, w2;               ///< theta_dot of (8) [rad/s] and its squares
+  ReferencePoint ref;       ///< the reference at t
+  Vec3 e, s, u, k, C_eta;   ///< ControllerOutput's e, s, u, k and C_eta of (14)-(18)
+  fused::InputMatrix hat;   ///< the estimate's C_hat of (13) with its factors
+  Vec5 h_hat;               ///< the estimate's H theta_dot + G [N m]
+  Vec3 B_p_dot_hat;         ///< B_hat p_dot [m/s^2, rad/s^2]
+  Vec5 T;                   ///< the controller's torque (17)/(18) [N m]
+  fused::InputMatrix plant; ///< the plant's D = L L^T, Ybar, S_c2 (factor only; finish for C)
+  Vec5 h;                   ///< the plant's H theta_dot + G [N m]
+  Vec2 J_dot_w;             ///< the plant's Jdot theta_dot of (7) [m/s^2]
+  Vec2 lambda;              ///< the front foot's ground force, the multiplier of (12) [N]
+  Vec5 theta_ddot;          ///< (9) [rad/s^2]
+  Vec3 p_ddot;              ///< (13) [m/s^2, rad/s^2]
+};
 
 /// dx/dt of ClosedLoop::rhs for the ideal continuous-time loop (every [implementation]
 /// effect that acts on the right-hand side off), computed in one pass.  Immutable after
@@ -38,6 +58,10 @@ public:
   /// The fast path alone: false (dxdt unspecified) where the reference must decide.
   bool fused_rhs(const State& x, State& dxdt, double t) const;
 
+  /// fused_rhs with everything it computes on the way: false (pt unspecified) where the
+  /// reference must decide; else dx/dt is (p_dot, pt.p_ddot, pt.e), fused_rhs's bit for bit.
+  bool fused_point(const State& x, double t, FusedPoint& pt) const;
+
   /// States fused_rhs_batch evaluates in one call (two pairs of lanes of sim/lanes.hpp).
   static constexpr int kBatchLanes = 4;
 
@@ -56,6 +80,8 @@ public:
                  int* attempted = nullptr) const;
 
   const ClosedLoop& reference() const { return reference_; }
+  /// The plant's constants (the output rows need its C, sim/fused_recorder.hpp).
+  const fused::ModelSide& plant_side() const { return plant_; }
 
 private:
   /// fused_rhs_batch on n <= lanes of the vector type V (sim/lanes.hpp) at once.

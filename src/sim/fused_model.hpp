@@ -168,6 +168,33 @@ inline bool algebraic_ik(const Vec5& l, double L, const Vec3& p, Trig& tr, doubl
   return !(std::abs(tr.sd[0][1]) < min_sine || std::abs(tr.sd[3][4]) < min_sine);
 }
 
+/// The link angles of the configuration p whose sines and cosines algebraic_ik put in `tr`
+/// (L the step length), on the reference inverse_kinematics' branches (model/kinematics.cpp):
+/// theta_1 = angle(hip) + beta and theta_4 = angle(foot - hip) - gamma, the knee angles beta,
+/// gamma in [0, pi] from the link directions u_i = (s_i, c_i) (fused_closed_loop.md, "2.
+/// Inverse kinematics": u_1 = cos beta e + sin beta n, u_4 = cos gamma e' - sin gamma n'),
+/// the thighs' (rear) and shanks' (front) angles of their directions, theta_3 = p_3.  Six
+/// atan2 calls; the same angles as the reference to rounding.
+inline Vec5 link_angles(const Trig& tr, double L, const Vec3& p) {
+  // atan2 of u = (sin, cos) measured from the upward vertical; links pointing down (centre
+  // pi) on (0, 2 pi], as the reference's vector_angle.
+  const auto angle = [](double x, double y, bool down) {
+    const double a = std::atan2(x, y);
+    return down && a < 0.0 ? a + 2.0 * M_PI : a;
+  };
+  const double xh = p[kHipX], yh = p[kHipY];
+  const double vx = L - xh, vy = -yh;
+  Vec5 theta;
+  // cos beta = u_1 . hip / r, sin beta = u_1 . n r / r with n r = (y_h, -x_h).
+  theta[0] = angle(xh, yh, false) + std::atan2(tr.s[0] * yh - tr.c[0] * xh, tr.s[0] * xh + tr.c[0] * yh);
+  theta[1] = angle(tr.s[1], tr.c[1], false);
+  theta[2] = p[kTrunk];
+  // cos gamma = u_4 . v / q, sin gamma = -u_4 . n' q / q with n' q = (v_y, -v_x).
+  theta[3] = angle(vx, vy, true) - std::atan2(tr.c[3] * vx - tr.s[3] * vy, tr.s[3] * vx + tr.c[3] * vy);
+  theta[4] = angle(tr.s[4], tr.c[4], true);
+  return theta;
+}
+
 /// theta_dot = W^-1 [v; 0] of (8) for the lengths l (a side's), W = [R; J]: the hip rows of R
 /// and the first two columns of J are the same 2x2 block A = [l1 c1, l2 c2; -l1 s1, -l2 s2], so
 ///   (th1_dot, th2_dot) = A^-1 v_12,  th3_dot = v_3,  (th4_dot, th5_dot) = -F^-1 v_12,
@@ -225,19 +252,31 @@ struct InputMatrix {
   Mat35 C;                       ///< C of (13)
   /// False when D is not (numerically) positive definite.
   bool compute(const ModelSide& m, const Trig& tr) {
+    if (!factor(m, tr)) return false;
+    finish(m, tr);
+    return true;
+  }
+  /// The first half of compute: D = L L^T, Ybar and S_c2 -- all that the plant's
+  /// acceleration needs (FusedClosedLoop::fused_point).  False when D is not (numerically)
+  /// positive definite.
+  bool factor(const ModelSide& m, const Trig& tr) {
     if (!D.factor(inertia(m, tr))) return false;
     Vec5 jx, jy;
     jacobian_rows(m, tr, jx, jy);
+    Yx = D.forward(jx);
+    Yy = D.forward(jy);
+    Sc2 = Sym2(Yx.dot(Yx), Yx.dot(Yy), Yy.dot(Yy));
+    return true;
+  }
+  /// The second half, after factor: K and C (the output rows need the plant's).
+  void finish(const ModelSide& m, const Trig& tr) {
     Vec5 rx = Vec5::Zero(), ry = Vec5::Zero(), e3 = Vec5::Zero();
     rx[0] = m.l[0] * tr.c[0];
     rx[1] = m.l[1] * tr.c[1];
     ry[0] = -m.l[0] * tr.s[0];
     ry[1] = -m.l[1] * tr.s[1];
     e3[2] = 1.0;
-    Yx = D.forward(jx);
-    Yy = D.forward(jy);
     const Vec5 Zx = D.forward(rx), Zy = D.forward(ry), Zt = D.forward(e3);
-    Sc2 = Sym2(Yx.dot(Yx), Yx.dot(Yy), Yy.dot(Yy));
     Eigen::Matrix<double, 3, 2> Sc1;
     Sc1 << Zx.dot(Yx), Zx.dot(Yy), Zy.dot(Yx), Zy.dot(Yy), Zt.dot(Yx), Zt.dot(Yy);
     // K = S_c1 S_c2^-1, row by row (S_c2 symmetric).
@@ -246,7 +285,6 @@ struct InputMatrix {
     C.row(0) = D.backward(Zx - K(0, 0) * Yx - K(0, 1) * Yy).transpose();
     C.row(1) = D.backward(Zy - K(1, 0) * Yx - K(1, 1) * Yy).transpose();
     C.row(2) = D.backward(Zt - K(2, 0) * Yx - K(2, 1) * Yy).transpose();
-    return true;
   }
 };
 

@@ -28,8 +28,9 @@ struct IntegratorConfig {
   /// Right-hand side of the continuous-time loop: "fused" (FusedClosedLoop, one pass sharing
   /// the trigonometry, the same derivative to rounding, and the design's nu of (20) from the
   /// same model; src/sim/fused_closed_loop.md) or "reference" (ClosedLoop, the readable model
-  /// code).  The output rows come from the reference's evaluation either way; sampled-data
-  /// control, torque limits and joint friction always use the reference right-hand side.
+  /// code).  "fused" also records the output rows from the same quantities (FusedRecorder,
+  /// fused_closed_loop.md section 7); sampled-data control, torque limits and joint friction
+  /// always use the reference right-hand side and rows.
   std::string rhs = "fused";
   /// (dopri5 needs 1e-7, the cheapest choice of the first work-precision study.)
   double abs_tol = 1e-10;   ///< absolute tolerance of the error-controlled stepper
@@ -67,8 +68,7 @@ template <class Archive> void describe(Archive& a, IntegratorConfig& c) {
   a.choice("rhs", c.rhs, kRhsNames,
            {"",
             "right-hand side: fused (one pass, same derivative to rounding; also the design's nu of (20); "
-            "src/sim/fused_closed_loop.md) or reference (the model code); output rows always from the "
-            "reference"});
+            "output rows from the same pass; src/sim/fused_closed_loop.md) or reference (the model code)"});
   a.field("abs_tol", c.abs_tol,
           {"1", "absolute tolerance of the error-controlled stepper", range::closed(1e-15, 1.0)});
   a.field("rel_tol", c.rel_tol, {"1", "relative tolerance", range::closed(1e-15, 1.0)});

@@ -14,6 +14,8 @@
 #include "sim/fused_batching.hpp"
 #include "sim/fused_closed_loop.hpp"
 #include "sim/fused_model.hpp"
+#include "sim/fused_recorder.hpp"
+#include "sim/fused_rows.hpp"
 #include "sim/integrate_on_grid.hpp"
 #include "sim/integrate_sampled.hpp"
 
@@ -252,15 +254,24 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
     if (impl.sampled()) {
       simulate_sampled(loop, impl, setup.sensing_stream, rhs, x, settings, grid, recorder, ws, stats);
     } else if (integrator.rhs == "fused" && FusedClosedLoop::covers(loop)) {
-      // The same derivative in one pass (sim/fused_closed_loop.hpp); the rows are the recorder's.
+      // The same derivative in one pass (sim/fused_closed_loop.hpp), and the output rows from
+      // the same quantities (sim/fused_recorder.hpp).
       const FusedClosedLoop fused(loop);
+      FusedRecorder fused_recorder(fused, recorder);
+      const auto integrate = [&](auto& system) {
+        if (fused_rows()) {
+          ode::integrate_on_grid(system, x, settings, grid, fused_recorder, stats);
+        } else {
+          ode::integrate_on_grid(system, x, settings, grid, recorder, stats);
+        }
+      };
       if (fused_batching()) {
         // radau5 hands it several states at once (FusedClosedLoop::rhs_batch): the same bits.
         FusedBatchSystem system{fused, ws};
-        ode::integrate_on_grid(system, x, settings, grid, recorder, stats);
+        integrate(system);
       } else {
         FusedScalarSystem system{fused, ws};
-        ode::integrate_on_grid(system, x, settings, grid, recorder, stats);
+        integrate(system);
       }
     } else {
       ode::integrate_on_grid(rhs, x, settings, grid, recorder, stats);

@@ -38,6 +38,8 @@
 #include "sim/closed_loop.hpp"
 #include "sim/fused_batching.hpp"
 #include "sim/fused_closed_loop.hpp"
+#include "sim/fused_recorder.hpp"
+#include "sim/fused_rows.hpp"
 #include "sim/integrate_on_grid.hpp"
 #include "sim/radau5.hpp"
 #include "sim/simulate.hpp"
@@ -535,6 +537,46 @@ void BM_SampleDefaultScalar(benchmark::State& state, const char* name) {
   run_sample(state, s);
   set_fused_batching(true);
 }
+/// BM_SampleDefault with the output rows recorded by the reference ClosedLoop::evaluate
+/// (set_fused_rows(false), the default before step 7 of results/performance.md): the baseline
+/// of the fused rows (the same trajectory, rows equal to rounding).
+void BM_SampleDefaultReferenceRows(benchmark::State& state, const char* name) {
+  const StudyConfig s = with_default_integrator(study(name));
+  set_fused_rows(false);
+  run_sample(state, s);
+  set_fused_rows(true);
+}
+BENCHMARK_CAPTURE(BM_SampleDefaultReferenceRows, nominal, "nominal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleDefaultReferenceRows, paper, "paper")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleDefaultReferenceRows, paper_friction_optimal, "paper_friction_optimal")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampleDefaultReferenceRows, paper_min_actuator_torque, "paper_min_actuator_torque")
+    ->Unit(benchmark::kMillisecond);
+
+/// One output row of the paper sample at a state near the reference: the reference recorder
+/// (ClosedLoop::evaluate and the diagnostics, /0) against the fused one (/1).
+void BM_RecorderRow(benchmark::State& state) {
+  const StudyConfig st = with_default_integrator(study("paper"));
+  const test::FusedLoop built(make_setup(st, st.perturbation.mode, st.perturbation.errors));
+  const double t = 0.05;
+  const State x = test::on_reference(built.setup.reference.at(t), 1e-3);
+  SimulationResult r;
+  LoopWorkspace ws;
+  BipedRecorder reference(built.loop, ws, r, 1);
+  FusedRecorder fused(built.fused, reference);
+  const AllocationCounter allocs;
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      reference(x, t, 0);
+    } else {
+      fused(x, t, 0);
+    }
+    benchmark::DoNotOptimize(r.delta_D.data());
+  }
+  allocs.report(state);
+}
+BENCHMARK(BM_RecorderRow)->Arg(0)->Arg(1);
+
 BENCHMARK_CAPTURE(BM_SampleDefaultScalar, nominal, "nominal")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SampleDefaultScalar, paper, "paper")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SampleDefaultScalar, paper_friction_optimal, "paper_friction_optimal")

@@ -131,7 +131,7 @@ class IntegratorSection:
     stepper: str
     """Stepper: dopri5, cash_karp (5(4)), fehlberg78 (7(8)), rosenbrock4 (stiff), rk4 (fixed step) of odeint; radau5 (Radau IIA-5, stiffly accurate).  Type: string.  Range: one of 'dopri5', 'cash_karp', 'fehlberg78', 'rosenbrock4', 'rk4', 'radau5'."""
     rhs: str
-    """Right-hand side: fused (one pass, same derivative to rounding; also the design's nu of (20); src/sim/fused_closed_loop.md) or reference (the model code); output rows always from the reference.  Type: string.  Range: one of 'reference', 'fused'."""
+    """Right-hand side: fused (one pass, same derivative to rounding; also the design's nu of (20); output rows from the same pass; src/sim/fused_closed_loop.md) or reference (the model code).  Type: string.  Range: one of 'reference', 'fused'."""
     abs_tol: float
     """Absolute tolerance of the error-controlled stepper.  Type: number.  Unit: 1.  Range: in [1e-15, 1]."""
     rel_tol: float
