@@ -40,6 +40,8 @@ find_package(CLI11 REQUIRED)
 find_package(toml11 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(NLopt REQUIRED)                   # the worst-case search (libnlopt-dev): NLopt::nlopt
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SLEEF REQUIRED IMPORTED_TARGET sleef) # vectorised tanh, sincos (libsleef-dev): sim/lanes.hpp
 
 # Warnings, the version and the instruction set, for every target of the project.
 add_library(bipedmc_options INTERFACE)
@@ -68,7 +70,7 @@ target_include_directories(bipedmc_options INTERFACE ${PROJECT_SOURCE_DIR}/src)
 
 # One static library per layer, each linking only what it uses (README, "Architecture"):
 #   bipedmc_model     model/, control/, reference/: the biped, the controller, the reference (Eigen)
-#   bipedmc_sim       sim/: closed loop and integration (Boost.Odeint)
+#   bipedmc_sim       sim/: closed loop and integration (Boost.Odeint, SLEEF)
 #   bipedmc_uq        uq/: sampling designs and statistics (Boost.Random, Boost.Math)
 #   bipedmc_exec      exec/: parallel sample loop, atomic files, typed errors, stop signal (OpenMP)
 #   bipedmc_io        io/, config/: study files (toml11) and HDF5 files
@@ -92,7 +94,8 @@ bipedmc_layer(bipedmc_model model control reference)
 target_link_libraries(bipedmc_model PUBLIC Eigen3::Eigen)
 
 bipedmc_layer(bipedmc_sim sim)
-target_link_libraries(bipedmc_sim PUBLIC bipedmc_model Boost::headers) # integrate_on_grid.hpp is a template
+target_link_libraries(bipedmc_sim PUBLIC bipedmc_model Boost::headers # integrate_on_grid.hpp is a template
+                                         PkgConfig::SLEEF)               # lanes.hpp is inline
 
 bipedmc_layer(bipedmc_uq uq)
 target_link_libraries(bipedmc_uq PUBLIC bipedmc_model PRIVATE Boost::headers)

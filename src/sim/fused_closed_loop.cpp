@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "control/torque_distribution.hpp"
+#include "sim/lanes.hpp"
 
 namespace bipedmc {
 
@@ -118,7 +119,7 @@ bool FusedClosedLoop::fused_point(const State& x, double t, FusedPoint& pt) cons
   const Vec3& C_eta = pt.C_eta = C.cwiseAbs() * eta_;
   Vec3& k = pt.k;
   for (int j = 0; j < kNumCoords; ++j) {
-    const double sw = switching_ == Switching::kTanh ? std::tanh(alpha_[j] * s[j])
+    const double sw = switching_ == Switching::kTanh ? lanes::tanh(alpha_[j] * s[j])
                                                      : (s[j] > 0.0 ? 1.0 : (s[j] < 0.0 ? -1.0 : 0.0));
     k[j] = sw * (C_eta[j] + sigma_[j]);
   }

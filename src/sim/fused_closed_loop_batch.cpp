@@ -130,8 +130,7 @@ template <class V> void algebraic_ik(const Vec5& l, double L, const V* p, Trig4<
   tr.c[3] = ky / l[3];
   tr.s[4] = (vx - kx) / l[4];
   tr.c[4] = (vy - ky) / l[4];
-  tr.s[2] = lanes::sin<V>(p[kTrunk]);
-  tr.c[2] = lanes::cos<V>(p[kTrunk]);
+  lanes::sincos(p[kTrunk], tr.s[2], tr.c[2]);
   tr.differences();
   const double min_sine = kMinKneeSine * hi;
   ok &= ~((lanes::abs<V>(tr.sd[0][1]) < min_sine) | (lanes::abs<V>(tr.sd[3][4]) < min_sine));
@@ -302,7 +301,7 @@ unsigned FusedClosedLoop::fused_lanes(const State* x, State* dxdt, const double*
     const V C_eta = row_dot5(j, q);
     V sw;
     if (switching_ == Switching::kTanh) {
-      sw = lanes::tanh<V>(alpha_[j] * s[j]);
+      sw = lanes::tanh(alpha_[j] * s[j]);
     } else {
       sw = lanes::select<V>(s[j] > 0.0, splat<V>(1.0),
                             lanes::select<V>(s[j] < 0.0, splat<V>(-1.0), splat<V>(0.0)));

@@ -12,6 +12,7 @@
 #include "model/biped_model.hpp"
 #include "model/kinematics.hpp"
 #include "reference/dsp_reference.hpp"
+#include "sim/lanes.hpp"
 
 namespace bipedmc {
 namespace fused {
@@ -158,9 +159,8 @@ inline bool algebraic_ik(const Vec5& l, double L, const Vec3& p, Trig& tr, doubl
   tr.c[3] = ky / l[3];
   tr.s[4] = (vx - kx) / l[4];
   tr.c[4] = (vy - ky) / l[4];
-  // The torso: the only trigonometric call of the evaluation.
-  tr.s[2] = std::sin(p[kTrunk]);
-  tr.c[2] = std::cos(p[kTrunk]);
+  // The torso: the only trigonometric call of the evaluation (SLEEF's, as the lanes').
+  lanes::sincos(p[kTrunk], tr.s[2], tr.c[2]);
   tr.differences();
   // det [R; J] = l1 l2 sin(th1 - th2) l4 l5 sin(th4 - th5): a (nearly) straight knee is the
   // reference's to report (status singular).

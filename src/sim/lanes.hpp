@@ -4,16 +4,17 @@
 // comparisons act lane by lane with the IEEE rounding of the scalar operation, and an
 // operation of a double with a vector is that operation in every lane: a lane computes
 // exactly what the scalar code computes from the same operands in the same order.  sqrt is
-// the vector instruction (correctly rounded, as std::sqrt); sin, cos and tanh are called lane
-// by lane.  (A 32-byte D4 was measured too: with SSE2 it takes two registers per value and
-// costs more than two D2 calls; with AVX2 and FMA the scalar code's contractions are not the
-// lanes', fused_closed_loop.md.)  The code is templated on the vector type (Traits).
+// the vector instruction (correctly rounded, as std::sqrt); tanh and sincos are SLEEF's, in
+// a scalar form with the lanes' bits (below).  (A 32-byte D4 was measured too: with SSE2 it takes two
+// registers per value and costs more than two D2 calls; with AVX2 and FMA the scalar code's contractions are
+// not the lanes', fused_closed_loop.md.)  The code is templated on the vector type (Traits).
 #pragma once
 
 #include <cmath>
 #include <cstring>
 
 #include <immintrin.h>
+#include <sleef.h>
 
 namespace bipedmc::lanes {
 
@@ -67,23 +68,31 @@ inline D2 sqrt(D2 x) {
   return _mm_sqrt_pd(x);
 }
 
-template <class V> inline V sin(V x) {
-  V r;
-  for (int i = 0; i < Traits<V>::kLanes; ++i)
-    r[i] = std::sin(x[i]);
-  return r;
+// tanh and sincos from SLEEF (libsleef-dev, https://sleef.org), its SSE2 variants with a
+// 3.5-ulp error bound: fixed code paths (not SLEEF's dispatchers, which pick an instruction set
+// at run time), so every lane is the same function of its operand on every x86-64 machine and
+// whatever the glibc.  The scalar forms put the operand in both lanes and keep lane 0: the
+// scalar fused code and the lanes compute the same bits.  2.4 and 4.2 times cheaper than
+// libm's tanh and sin + cos (results/performance.md, step 7), which the reference model code
+// keeps.
+
+/// tanh lane by lane (SLEEF's Sleef_tanhd2_u35sse2).
+inline D2 tanh(D2 x) {
+  return Sleef_tanhd2_u35sse2(x);
 }
-template <class V> inline V cos(V x) {
-  V r;
-  for (int i = 0; i < Traits<V>::kLanes; ++i)
-    r[i] = std::cos(x[i]);
-  return r;
+inline double tanh(double x) {
+  return _mm_cvtsd_f64(Sleef_tanhd2_u35sse2(_mm_set1_pd(x)));
 }
-template <class V> inline V tanh(V x) {
-  V r;
-  for (int i = 0; i < Traits<V>::kLanes; ++i)
-    r[i] = std::tanh(x[i]);
-  return r;
+/// sin and cos lane by lane (SLEEF's Sleef_sincosd2_u35sse2).
+inline void sincos(D2 x, D2& s, D2& c) {
+  const Sleef___m128d_2 r = Sleef_sincosd2_u35sse2(x);
+  s = r.x;
+  c = r.y;
+}
+inline void sincos(double x, double& s, double& c) {
+  const Sleef___m128d_2 r = Sleef_sincosd2_u35sse2(_mm_set1_pd(x));
+  s = _mm_cvtsd_f64(r.x);
+  c = _mm_cvtsd_f64(r.y);
 }
 
 /// Lanes where x is finite: x - x is 0 there and NaN for an infinity or a NaN.

@@ -19,9 +19,11 @@
 
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cstddef>
 #include <filesystem>
 #include <optional>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -41,6 +43,7 @@
 #include "sim/fused_recorder.hpp"
 #include "sim/fused_rows.hpp"
 #include "sim/integrate_on_grid.hpp"
+#include "sim/lanes.hpp"
 #include "sim/radau5.hpp"
 #include "sim/simulate.hpp"
 #include "uq/sampling.hpp"
@@ -576,6 +579,56 @@ void BM_RecorderRow(benchmark::State& state) {
   allocs.report(state);
 }
 BENCHMARK(BM_RecorderRow)->Arg(0)->Arg(1);
+
+/// 512 pairs of operands of the switching function tanh(alpha s) and of the torso's angle.
+std::vector<double> elementary_operands(double scale) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal(0.0, scale);
+  std::vector<double> v(1024);
+  for (double& x : v)
+    x = normal(rng);
+  return v;
+}
+
+/// tanh of a pair of doubles: libm lane by lane (/0, the lanes' function before step 7 and the
+/// reference model's) against SLEEF's SSE2 u35 (/1, lanes::tanh).  Time per 512 pairs.
+void BM_TanhPairs(benchmark::State& state) {
+  const std::vector<double> v = elementary_operands(2.0);
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < v.size(); i += 2) {
+      lanes::D2 r;
+      if (state.range(0) == 0) {
+        r[0] = std::tanh(v[i]);
+        r[1] = std::tanh(v[i + 1]);
+      } else {
+        r = lanes::tanh(lanes::D2{v[i], v[i + 1]});
+      }
+      benchmark::DoNotOptimize(r);
+    }
+  }
+}
+BENCHMARK(BM_TanhPairs)->Arg(0)->Arg(1);
+
+/// sin and cos of a pair: libm's sin and cos lane by lane (/0) against SLEEF's sincos (/1).
+void BM_SincosPairs(benchmark::State& state) {
+  const std::vector<double> v = elementary_operands(0.3);
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < v.size(); i += 2) {
+      lanes::D2 s, c;
+      if (state.range(0) == 0) {
+        s[0] = std::sin(v[i]);
+        s[1] = std::sin(v[i + 1]);
+        c[0] = std::cos(v[i]);
+        c[1] = std::cos(v[i + 1]);
+      } else {
+        lanes::sincos(lanes::D2{v[i], v[i + 1]}, s, c);
+      }
+      benchmark::DoNotOptimize(s);
+      benchmark::DoNotOptimize(c);
+    }
+  }
+}
+BENCHMARK(BM_SincosPairs)->Arg(0)->Arg(1);
 
 BENCHMARK_CAPTURE(BM_SampleDefaultScalar, nominal, "nominal")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SampleDefaultScalar, paper, "paper")->Unit(benchmark::kMillisecond);
