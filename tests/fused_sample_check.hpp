@@ -23,7 +23,7 @@ struct WorstMetric {
 /// the same output rows, alpha to 1e-12 relative and every metric (steps, rhs evaluations and
 /// wall time aside) to 1e-8 relative with a floor of 1e-13 for metrics at rounding level (the
 /// nominal tracking error).  With an exact model (nominal) alpha_required is rounding noise
-/// (1e-13 s/m, where a perturbed sample's is 1 to 100): it gets a floor of 1e-11, and
+/// (1e-13 s/m, where a perturbed sample's is 1 to 30): it gets a floor of 1e-11, and
 /// alpha_margin = alpha / alpha_required, 1e14 or so, is compared through its reciprocal.  Returns the
 /// reference's status; `compared` counts the metrics compared.
 inline SimStatus expect_fused_sample_as_reference(StudyConfig st, int& compared, WorstMetric& worst) {
