@@ -4,7 +4,6 @@
 // gives the reference's metrics and status; every failure keeps the reference's status and
 // message.
 #include <cmath>
-#include <cstdio>
 #include <optional>
 #include <random>
 #include <string>
@@ -19,6 +18,7 @@
 
 #include "fused_loop.hpp"
 #include "fused_sample_check.hpp"
+#include "loop_variants.hpp"
 #include "metric_accuracy.hpp"
 #include "random_errors.hpp"
 
@@ -29,12 +29,6 @@ namespace {
 /// reference right-hand side (the studies' own before issue #13; they now use the default).
 StudyConfig study(const std::string& name) {
   return with_previous_integrator(load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml"));
-}
-
-std::string scientific(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2e", v);
-  return buf;
 }
 
 /// max_i |a_i - b_i| over a block of three, divided by max_i |b_i| (exact zero: absolute).
@@ -112,19 +106,16 @@ void check_random_states(const StudyConfig& base, TorqueDistribution distributio
 TEST(FusedClosedLoop, EqualsReferenceOnRandomStatesForEveryDistributionAndSwitching) {
   const StudyConfig base = study("paper");
   std::mt19937_64 rng(20261215);
-  for (const auto& [name, distribution] : kTorqueDistributionChoices) {
-    for (Switching switching : {Switching::kTanh, Switching::kSign}) {
-      for (UncertaintyMode mode : {UncertaintyMode::kModelError, UncertaintyMode::kPlantVariation}) {
-        Counts counts;
-        for (int sample = 0; sample < 4; ++sample)
-          check_random_states(base, distribution, switching, mode, rng, 250, counts);
-        // The test is not empty: nearly every state takes the fast path.
-        EXPECT_GT(counts.fused, 950) << name;
-        RecordProperty(std::string(name) + "_" + to_string(switching) + "_" + to_string(mode) + "_worst",
-                       scientific(counts.worst));
-      }
-    }
-  }
+  test::for_each_loop_variant([&](const std::string& name, TorqueDistribution distribution,
+                                  Switching switching, UncertaintyMode mode) {
+    Counts counts;
+    for (int sample = 0; sample < 4; ++sample)
+      check_random_states(base, distribution, switching, mode, rng, 250, counts);
+    // The test is not empty: nearly every state takes the fast path.
+    EXPECT_GT(counts.fused, 950) << name;
+    RecordProperty(name + "_" + to_string(switching) + "_" + to_string(mode) + "_worst",
+                   test::scientific(counts.worst));
+  });
 }
 
 /// A whole sample (tests/fused_sample_check.hpp), its worst metric recorded.
@@ -134,7 +125,7 @@ void expect_same_metrics(const StudyConfig& st) {
   test::expect_fused_sample_as_reference(st, compared, worst);
   EXPECT_GT(compared, 20);
   ::testing::Test::RecordProperty(st.name + "_" + to_string(st.perturbation.mode) + "_worst_metric",
-                                  scientific(worst.relative) + " " + worst.name);
+                                  test::scientific(worst.relative) + " " + worst.name);
 }
 
 TEST(FusedClosedLoop, WholeSimulationGivesTheReferenceMetrics) {

@@ -4,7 +4,6 @@
 // samples with either recorder follow the same trajectory bit for bit and record the same rows
 // to rounding; a row the fused path refuses is the reference's, with its status and message.
 #include <cmath>
-#include <cstdio>
 #include <optional>
 #include <random>
 #include <string>
@@ -18,6 +17,7 @@
 #include "sim/simulate.hpp"
 
 #include "fused_loop.hpp"
+#include "loop_variants.hpp"
 #include "random_errors.hpp"
 
 namespace bipedmc {
@@ -81,66 +81,62 @@ void expect_same_row(const SimulationResult& a, const SimulationResult& b, int k
   }
 }
 
-std::string scientific(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2e", v);
-  return buf;
+/// 100 random states near the reference of one random setup: every row the fused recorder
+/// takes equals the reference recorder's (expect_same_row, 1e-10); every state it refuses the
+/// reference rejects.  Counts the fused rows into `seen`, the largest error into `worst`.
+void check_random_rows(StudyConfig st, TorqueDistribution distribution, Switching switching,
+                       UncertaintyMode mode, std::mt19937_64& rng, int& seen, double& worst) {
+  st.controller.distribution = distribution;
+  st.controller.switching = switching;
+  std::optional<SimulationSetup> found = test::feasible_random_setup(st, mode, rng);
+  ASSERT_TRUE(found) << "no feasible design in 20 draws";
+  const test::FusedLoop built(std::move(*found));
+  constexpr int kRows = 100;
+  SimulationResult a, b;
+  LoopWorkspace ws_a, ws_b;
+  BipedRecorder reference(built.loop, ws_a, a, kRows), stored(built.loop, ws_b, b, kRows);
+  const FusedRecorder fused(built.fused, stored);
+  std::uniform_real_distribution<double> time(0.0, built.setup.reference.duration());
+  for (int k = 0; k < kRows; ++k) {
+    const double t = time(rng);
+    const State x = test::random_state_near(built.setup.reference.at(t), rng);
+    bool reference_failed = false;
+    try {
+      reference(x, t, k);
+    } catch (const SimulationFailure&) {
+      reference_failed = true;
+    }
+    RowValues v;
+    if (!fused.fused_row(x, t, v)) {
+      EXPECT_TRUE(reference_failed) << "the fused row refused a state the reference records, t = " << t;
+      continue;
+    }
+    ASSERT_FALSE(reference_failed) << "the fused row took a state the reference rejects, t = " << t;
+    stored.store(v, t, k);
+    ++seen;
+    expect_same_row(a, b, k, 1e-10, worst);
+    // What the state gives directly is the same bits: p, p_dot, the reference, e.
+    EXPECT_EQ(b.p.row(k), a.p.row(k));
+    EXPECT_EQ(b.p_ref.row(k), a.p_ref.row(k));
+    EXPECT_EQ(b.e.row(k), a.e.row(k));
+  }
 }
 
 TEST(FusedRecorder, EqualsTheReferenceRowOnRandomStatesForEveryDistributionAndSwitching) {
   const StudyConfig base = study("paper");
   std::mt19937_64 rng(20261223);
-  for (const auto& [name, distribution] : kTorqueDistributionChoices) {
-    for (Switching switching : {Switching::kTanh, Switching::kSign}) {
-      for (UncertaintyMode mode : {UncertaintyMode::kModelError, UncertaintyMode::kPlantVariation}) {
-        SCOPED_TRACE(std::string(name) + " " + to_string(switching) + " " + to_string(mode));
-        int fused_rows_seen = 0;
-        double worst = 0.0;
-        for (int sample = 0; sample < 3; ++sample) {
-          StudyConfig st = base;
-          st.controller.distribution = distribution;
-          st.controller.switching = switching;
-          std::optional<SimulationSetup> found = test::feasible_random_setup(st, mode, rng);
-          ASSERT_TRUE(found) << "no feasible design in 20 draws";
-          const test::FusedLoop built(std::move(*found));
-          constexpr int kRows = 100;
-          SimulationResult a, b;
-          LoopWorkspace ws_a, ws_b;
-          BipedRecorder reference(built.loop, ws_a, a, kRows), stored(built.loop, ws_b, b, kRows);
-          const FusedRecorder fused(built.fused, stored);
-          std::uniform_real_distribution<double> time(0.0, built.setup.reference.duration());
-          for (int k = 0; k < kRows; ++k) {
-            const double t = time(rng);
-            const State x = test::random_state_near(built.setup.reference.at(t), rng);
-            bool reference_failed = false;
-            try {
-              reference(x, t, k);
-            } catch (const SimulationFailure&) {
-              reference_failed = true;
-            }
-            RowValues v;
-            if (!fused.fused_row(x, t, v)) {
-              EXPECT_TRUE(reference_failed)
-                  << "the fused row refused a state the reference records, t = " << t;
-              continue;
-            }
-            ASSERT_FALSE(reference_failed) << "the fused row took a state the reference rejects, t = " << t;
-            stored.store(v, t, k);
-            ++fused_rows_seen;
-            expect_same_row(a, b, k, 1e-10, worst);
-            // What the state gives directly is the same bits: p, p_dot, the reference, e.
-            EXPECT_EQ(b.p.row(k), a.p.row(k));
-            EXPECT_EQ(b.p_ref.row(k), a.p_ref.row(k));
-            EXPECT_EQ(b.e.row(k), a.e.row(k));
-          }
-        }
-        // The test is not empty: nearly every state takes the fused row.
-        EXPECT_GT(fused_rows_seen, 280);
-        RecordProperty(std::string(name) + "_" + to_string(switching) + "_" + to_string(mode) + "_worst",
-                       scientific(worst));
-      }
-    }
-  }
+  test::for_each_loop_variant([&](const std::string& name, TorqueDistribution distribution,
+                                  Switching switching, UncertaintyMode mode) {
+    const std::string variant = name + "_" + to_string(switching) + "_" + to_string(mode);
+    SCOPED_TRACE(variant);
+    int seen = 0;
+    double worst = 0.0;
+    for (int sample = 0; sample < 3; ++sample)
+      check_random_rows(base, distribution, switching, mode, rng, seen, worst);
+    // The test is not empty: nearly every state takes the fused row.
+    EXPECT_GT(seen, 280);
+    RecordProperty(variant + "_worst", test::scientific(worst));
+  });
 }
 
 /// simulate with the fused rows and with the reference rows (set_fused_rows).
@@ -173,7 +169,7 @@ TEST(FusedRecorder, WholeSamplesFollowTheSameTrajectoryAndRecordTheSameRows) {
     double worst = 0.0;
     for (int k = 0; k < a.t.size(); ++k)
       expect_same_row(a, b, k, 1e-10, worst);
-    RecordProperty(std::string(name) + "_worst", scientific(worst));
+    RecordProperty(std::string(name) + "_worst", test::scientific(worst));
   }
 }
 
