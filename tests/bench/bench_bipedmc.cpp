@@ -443,8 +443,8 @@ BENCHMARK_CAPTURE(BM_SampleStepper, paper_radau5_1e11, "paper", "radau5", 1e-11)
 BENCHMARK_CAPTURE(BM_SampleStepper, nominal_radau5_1e7, "nominal", "radau5", 1e-7)
     ->Unit(benchmark::kMillisecond);
 
-/// The study's sample with integrator.rhs = "fused" (BM_Sample with the fused right-hand side;
-/// the output rows and metrics are the reference's in both).
+/// The study's sample with integrator.rhs = "fused" (BM_Sample with the fused right-hand side
+/// and, since step 7 of results/performance.md, the fused output rows).
 void BM_SampleFused(benchmark::State& state, const char* name, const char* stepper, double tol) {
   StudyConfig s = study(name);
   s.integrator.rhs = "fused";
