@@ -5,7 +5,7 @@
 // the fused right-hand side one state at a time.  On by default.  The samples are the same
 // bits either way (tests/test_fused_batch.cpp); the switch exists for the benchmarks' baseline
 // (tests/bench/bench_bipedmc.cpp, BM_SampleDefaultScalar) and for that test.  Set it between
-// simulations, not during them.
+// simulations, not during them.  A BIPEDMC_ISA = x86-64-v3 build never batches (simulate.cpp).
 #pragma once
 
 namespace bipedmc {

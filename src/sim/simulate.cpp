@@ -265,7 +265,16 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
           ode::integrate_on_grid(system, x, settings, grid, recorder, stats);
         }
       };
-      if (fused_batching()) {
+#if defined(__FMA__)
+      // BIPEDMC_ISA = x86-64-v3: fused_rhs_batch is fused_rhs one state at a time there
+      // (fused_closed_loop_batch.cpp), so batches gain nothing, and GCC contracts a*b + c in the
+      // two instantiations of radau5 (with and without batches) at different places: the
+      // scalar system only, so that the switch does not change that build's results.
+      const bool batches = false;
+#else
+      const bool batches = fused_batching();
+#endif
+      if (batches) {
         // radau5 hands it several states at once (FusedClosedLoop::rhs_batch): the same bits.
         FusedBatchSystem system{fused, ws};
         integrate(system);
