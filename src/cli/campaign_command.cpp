@@ -14,6 +14,7 @@
 #include "cli/commands.hpp"
 #include "cli/integer_option.hpp"
 #include "cli/output_path.hpp"
+#include "exec/stop_signal.hpp"
 #include "io/study_file.hpp"
 #include "requirements/requirements.hpp"
 
@@ -94,6 +95,9 @@ bool has_search(const std::string& path) {
 int report(const CampaignSummary& summary, const std::string& out);
 
 int run(const CampaignArgs& args) {
+  // SIGINT / SIGTERM stop the run over all its phases, also between them and after them: a
+  // signal never kills it by its default action once the file exists (exec/stop_signal.hpp).
+  hold_stop_signals();
   StudyConfig study;
   if (!load_study_or_report(args.study, study)) return kExitBadInput;
   CampaignOptions opt = args.options;

@@ -15,6 +15,7 @@
 #include "cli/integer_option.hpp"
 #include "cli/output_path.hpp"
 #include "exec/atomic_file.hpp"
+#include "exec/stop_signal.hpp"
 #include "io/study_file.hpp"
 #include "io/study_writer.hpp"
 #include "tune/tune_sweep.hpp"
@@ -191,6 +192,9 @@ void write_recommended_study(const std::string& path, const StudyConfig& study, 
 }
 
 int run(const TuneArgs& args) {
+  // SIGINT / SIGTERM stop the sweep and are answered after it too: never the default action
+  // once its file exists (exec/stop_signal.hpp).
+  hold_stop_signals();
   StudyConfig study;
   TuneOptions opt = args.options;
   try {

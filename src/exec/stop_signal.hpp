@@ -18,7 +18,9 @@ inline bool stop_requested() {
 
 /// Routes SIGINT and SIGTERM to g_stop_signal (reset to 0) for its lifetime and restores
 /// the previous handlers on destruction.  Install it before any output file exists, so that a
-/// signal during the file's creation still stops the run cleanly.
+/// signal during the file's creation still stops the run cleanly.  Guards nest: only the
+/// outermost resets the flag and installs and restores the handlers (hold_stop_signals below
+/// makes every later guard an inner one).  Create guards on the main thread only.
 class StopSignalGuard {
 public:
   StopSignalGuard();
@@ -30,5 +32,14 @@ private:
   void (*old_int_)(int);
   void (*old_term_)(int);
 };
+
+/// Routes SIGINT and SIGTERM to g_stop_signal (reset to 0) for the rest of the process, for
+/// a command whose output file exists until it exits (campaign, tune): a signal between its
+/// phases (samples, requirements, search) is seen by the next one instead of lost, and none,
+/// not even during the process's own teardown after the command returned, kills it by the
+/// default action with its file written (the run exits 128 + sig, or 0 when the work was
+/// done).  The StopSignalGuards of the drivers are then inner ones.  For the command line's
+/// main thread only; never in the Python module, whose interpreter outlives the call.
+void hold_stop_signals();
 
 } // namespace bipedmc
