@@ -20,17 +20,14 @@ inline bool stop_requested() {
 /// the previous handlers on destruction.  Install it before any output file exists, so that a
 /// signal during the file's creation still stops the run cleanly.  Guards nest: only the
 /// outermost resets the flag and installs and restores the handlers (hold_stop_signals below
-/// makes every later guard an inner one).  Create guards on the main thread only.
+/// makes every later guard an inner one); the handlers the outermost found are restored when
+/// the last guard ends.
 class StopSignalGuard {
 public:
   StopSignalGuard();
   ~StopSignalGuard();
   StopSignalGuard(const StopSignalGuard&) = delete;
   StopSignalGuard& operator=(const StopSignalGuard&) = delete;
-
-private:
-  void (*old_int_)(int);
-  void (*old_term_)(int);
 };
 
 /// Routes SIGINT and SIGTERM to g_stop_signal (reset to 0) for the rest of the process, for
