@@ -145,13 +145,9 @@ bool FusedClosedLoop::fused_point(const State& x, double t, FusedPoint& pt) cons
     }
     const Vec5 th_dd =
         stacked_solve(m.l, tr, Vec3(p_cmd[0] - Rdot_w[0], p_cmd[1] - Rdot_w[1], p_cmd[2]), -Jdot_w);
-    const double scale = 1.0 / (m.mass * m.g);
-    Vec2 a_com(0.0, 0.0);
-    for (int i = 0; i < kNumLinks; ++i) {
-      a_com[0] += scale * m.gc[i] * (tr.c[i] * th_dd[i] - tr.s[i] * w2[i]);
-      a_com[1] += scale * m.gc[i] * (-tr.s[i] * th_dd[i] - tr.c[i] * w2[i]);
-    }
-    const Vec2 F = m.mass * (a_com + Vec2(0.0, m.g));
+    double a_com[2];
+    fused::com_acceleration(m, tr, th_dd, w2, a_com);
+    const Vec2 F = m.mass * (Vec2(a_com[0], a_com[1]) + Vec2(0.0, m.g));
     // G = S_c2^-1 J D^-1 (its rows: back substitutions of Ybar's columns), and
     // J D^-1 H = Ybar^T (L^-1 H).
     const Vec5 Gx = Dh.backward(Yx), Gy = Dh.backward(Yy), hbar = Dh.forward(hh);

@@ -236,6 +236,23 @@ inline void jacobian_rows(const ModelSide& sd, const Trig& tr, Vec5& jx, Vec5& j
   }
 }
 
+/// The centre of mass's acceleration of a side's link centres [m/s^2],
+///   a_com = sum_i g_i (c_i th_dd_i - s_i w2_i, -s_i th_dd_i - c_i w2_i) / (M g)
+/// (model/contact.hpp, com_acceleration, from the shared sines and cosines; g_i = m-weighted
+/// centre distances of (A3), w2_i = theta_dot_i^2), for the ground force of the torque
+/// distributions and the rear foot's momentum balance.  One code for the scalar fused path
+/// (V = double) and the lanes (V = lanes::D2, D4; `tr` a Trig or its lanes' twin): the same
+/// operations in the same order, so a lane is the scalar value bit for bit.
+template <class V, class Tr, class Vec>
+inline void com_acceleration(const ModelSide& sd, const Tr& tr, const Vec& th_dd, const Vec& w2, V (&a)[2]) {
+  const double scale = 1.0 / (sd.mass * sd.g);
+  a[0] = a[1] = V{};
+  for (int i = 0; i < kNumLinks; ++i) {
+    a[0] += scale * sd.gc[i] * (tr.c[i] * th_dd[i] - tr.s[i] * w2[i]);
+    a[1] += scale * sd.gc[i] * (-tr.s[i] * th_dd[i] - tr.c[i] * w2[i]);
+  }
+}
+
 /// The reduced model's input matrix C = R D^-1 - S_c1 S_c2^-1 J D^-1 of (13) at the angles of
 /// `tr` (a function of the angles alone: D, R and J are), with the intermediate products the
 /// controller reuses (fused_closed_loop.md, "The controller").  With D = L L^T, the forward

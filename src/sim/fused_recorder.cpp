@@ -35,13 +35,9 @@ bool FusedRecorder::fused_row(const State& x, double t, RowValues& v) const {
   // momentum balance F_rear + lambda + M g_vec = M a_com, a_com of the plant's link centres
   // (model/contact.hpp, com_acceleration, from the shared sines and cosines).
   v.lambda = pt.lambda;
-  const double scale = 1.0 / (pl.mass * pl.g);
-  Vec2 a_com(0.0, 0.0);
-  for (int i = 0; i < kNumLinks; ++i) {
-    a_com[0] += scale * pl.gc[i] * (tr.c[i] * pt.theta_ddot[i] - tr.s[i] * pt.w2[i]);
-    a_com[1] += scale * pl.gc[i] * (-tr.s[i] * pt.theta_ddot[i] - tr.c[i] * pt.w2[i]);
-  }
-  v.rear = pl.mass * (a_com + Vec2(0.0, pl.g)) - pt.lambda;
+  double a_com[2];
+  fused::com_acceleration(pl, tr, pt.theta_ddot, pt.w2, a_com);
+  v.rear = pl.mass * (Vec2(a_com[0], a_com[1]) + Vec2(0.0, pl.g)) - pt.lambda;
 
   // Lyapunov diagnostics (as BipedRecorder): T* = C^-(u - B p_dot) + H with the true model,
   // Delta_D = T_eq + T_null - T* = T + C_hat^- k - T* (T_null = T - (T_eq - C_hat^- k), zero
