@@ -39,6 +39,10 @@ std::string default_path(const std::string& study, const char* suffix) {
 }
 
 int run(const MarginArgs& a) {
+  // SIGINT / SIGTERM only set the stop flag from here until the process exits, as in campaign:
+  // a signal after the work (while the JSON and markdown are written, or in the teardown) no longer kills it
+  // by the default action; one during the work stops it with 128 + sig (exec/stop_signal.hpp).
+  hold_stop_signals();
   StudyConfig study;
   if (!load_study_or_report(a.study, study)) return kExitBadInput;
   try {

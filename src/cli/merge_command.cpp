@@ -9,6 +9,7 @@
 #include "cli/commands.hpp"
 #include "cli/integer_option.hpp"
 #include "cli/output_path.hpp"
+#include "exec/stop_signal.hpp"
 #include "io/build_attributes.hpp"
 
 namespace bipedmc::cli {
@@ -27,6 +28,11 @@ int run(const MergeArgs& args) {
   try {
     check_output_path("", args.out); // existing: --force, decided by merge_campaigns
     const MergeSummary s = merge_campaigns(args.out, args.inputs, args.force);
+    // The merged file is published (a signal during the merge ends it by the default action,
+    // the file written whole or not at all: exec/atomic_file.hpp): from here until the process exits SIGINT /
+    // SIGTERM only set the stop flag, as in campaign, so that one before the search stops the search (128 +
+    // sig) and one after it, or in the teardown, no longer kills the process (exec/stop_signal.hpp).
+    hold_stop_signals();
     std::cout << "merged          " << args.inputs.size() << " files into " << args.out << ": " << s.done
               << " of " << s.samples << " samples done\n";
     if (s.done != s.samples) {

@@ -13,6 +13,7 @@
 #include "campaign/worst_case_phase.hpp"
 #include "cli/commands.hpp"
 #include "cli/integer_option.hpp"
+#include "exec/stop_signal.hpp"
 #include "io/study_file.hpp"
 
 namespace bipedmc::cli {
@@ -72,7 +73,13 @@ std::function<int()> add_search_command(CLI::App& app) {
   sub->add_option("file", args->file, "Campaign file")->required();
   add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
                      "OpenMP threads (0 = all cores; the result does not depend on it)");
-  return [args] { return run_search_phase(args->file, args->threads); };
+  return [args] {
+    // SIGINT / SIGTERM only set the stop flag from here until the process exits, as in campaign:
+    // a signal after the work (while the search is stored, or in the teardown) no longer kills it by the
+    // default action; one during the work stops it with 128 + sig (exec/stop_signal.hpp).
+    hold_stop_signals();
+    return run_search_phase(args->file, args->threads);
+  };
 }
 
 } // namespace bipedmc::cli
