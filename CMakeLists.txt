@@ -96,6 +96,11 @@ target_link_libraries(bipedmc_model PUBLIC Eigen3::Eigen)
 bipedmc_layer(bipedmc_sim sim)
 target_link_libraries(bipedmc_sim PUBLIC bipedmc_model Boost::headers # integrate_on_grid.hpp is a template
                                          PkgConfig::SLEEF)               # lanes.hpp is inline
+# The lanes are IEEE operation by operation, whatever the optimiser sees: no a*b + c contracted
+# into a fused multiply-add (x86-64-v3), so that four lanes and two compute the same bits
+# (src/sim/fused_closed_loop.md, section 6).  No effect on generic code, which has no FMA.
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/sim/fused_closed_loop_batch.cpp PROPERTIES COMPILE_OPTIONS
+                                                                                            -ffp-contract=off)
 
 bipedmc_layer(bipedmc_uq uq)
 target_link_libraries(bipedmc_uq PUBLIC bipedmc_model PRIVATE Boost::headers)

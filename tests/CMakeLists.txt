@@ -26,6 +26,9 @@ foreach(test_source ${BIPEDMC_TEST_SOURCES})
   add_dependencies(${test_name} bipedmc)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
 endforeach()
+# Four lanes (sim/lanes.hpp's D4) tested in the generic build too: GCC's note that a 32-byte
+# vector is passed in memory without AVX concerns no ABI here (inline functions of one build).
+target_compile_options(test_lanes PRIVATE -Wno-psabi)
 
 # The Python analysis scripts on real output (Debian's /usr/bin/python3 with h5py, matplotlib).
 add_test(NAME analysis_smoke

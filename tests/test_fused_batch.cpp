@@ -3,7 +3,12 @@
 // and both switching laws, with 1-4 lanes and accepted and rejected states mixed, every lane
 // is the scalar value bit for bit and rejected where the scalar rejects; rhs_batch throws the
 // failure of the lowest failing lane; a whole default-integrator sample (radau5 with the
-// batches) is the same sample, bit for bit, as without them.
+// batches) is the same sample, bit for bit, as without them.  In a BIPEDMC_ISA = x86-64-v3
+// build (__AVX__) the lanes (four in one register for three or four states) are not contracted
+// and the scalar code is: there a lane equals the scalar value to rounding (kScalarTolerance)
+// and, bit for bit, the same state evaluated alone (a pair of lanes); the sample test does not
+// apply (fused_closed_loop.md, section 6).
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -32,6 +37,30 @@ StudyConfig study(const std::string& name) {
 
 bool same_bits(const State& a, const State& b) {
   return std::memcmp(a.data(), b.data(), sizeof(State)) == 0;
+}
+
+#if defined(__AVX__)
+constexpr bool kLanesAreScalarBits = false;
+#else
+constexpr bool kLanesAreScalarBits = true;
+#endif
+/// x86-64-v3: |lane - scalar| <= kScalarTolerance (1 + max |scalar|) component-wise.
+constexpr double kScalarTolerance = 1e-11;
+
+/// A lane and the scalar value: bit for bit, or (x86-64-v3) to rounding.
+::testing::AssertionResult lane_matches_scalar(const State& lane, const State& scalar) {
+  if (kLanesAreScalarBits) {
+    if (same_bits(lane, scalar)) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "not the scalar bits";
+  }
+  double scale = 1.0;
+  for (double v : scalar)
+    scale = std::max(scale, std::abs(v));
+  for (size_t c = 0; c < lane.size(); ++c)
+    if (!(std::abs(lane[c] - scalar[c]) <= kScalarTolerance * scale))
+      return ::testing::AssertionFailure()
+             << "component " << c << ": " << lane[c] << " against " << scalar[c];
+  return ::testing::AssertionSuccess();
 }
 
 /// A state the fast path rejects, of one of four kinds: out of reach, a NaN, an infinity, a
@@ -89,11 +118,14 @@ void check_batches(const StudyConfig& base, TorqueDistribution distribution, Swi
     for (int i = 0; i < n; ++i) {
       const bool accepted = fused.fused_rhs(x[i], want[i], t[i]);
       ASSERT_EQ(accepted, (mask >> i & 1u) != 0u) << "lane " << i << " of " << n << ", t = " << t[i];
+      // The same state alone (the first lane of a pair): the same acceptance and bits.
+      State alone;
+      ASSERT_EQ(fused.fused_rhs_batch(&x[i], &alone, &t[i], 1), mask >> i & 1u)
+          << "lane " << i << " of " << n;
       if (accepted) {
         ++counts.accepted;
-        EXPECT_TRUE(same_bits(got[i], want[i])) << "lane " << i << " of " << n << ", t = " << t[i];
-        for (size_t c = 0; c < got[i].size(); ++c)
-          EXPECT_EQ(got[i][c], want[i][c]) << "component " << c;
+        EXPECT_TRUE(same_bits(got[i], alone)) << "lane " << i << " of " << n << " alone, t = " << t[i];
+        EXPECT_TRUE(lane_matches_scalar(got[i], want[i])) << "lane " << i << " of " << n << ", t = " << t[i];
       } else {
         ++counts.rejected;
       }
@@ -118,7 +150,7 @@ void check_batches(const StudyConfig& base, TorqueDistribution distribution, Swi
     EXPECT_EQ(batch_failure, scalar_failure);
     EXPECT_EQ(attempted, scalar_calls);
     for (int i = 0; i < scalar_calls - (scalar_failure.empty() ? 0 : 1); ++i)
-      EXPECT_TRUE(same_bits(a[i], r[i])) << "rhs_batch lane " << i << " of " << n;
+      EXPECT_TRUE(lane_matches_scalar(r[i], a[i])) << "rhs_batch lane " << i << " of " << n;
   }
 }
 
@@ -199,6 +231,8 @@ void expect_same_sample(const StudyConfig& st) {
 }
 
 TEST(FusedBatch, DefaultIntegratorSampleIsTheSameWithAndWithoutBatches) {
+  if (!kLanesAreScalarBits)
+    GTEST_SKIP() << "x86-64-v3: the scalar fused system is contracted, the lanes are not";
   for (const char* name : {"nominal", "paper", "paper_friction_optimal", "paper_min_actuator_torque"}) {
     SCOPED_TRACE(name);
     expect_same_sample(with_default_integrator(study(name)));

@@ -2,7 +2,8 @@
 // SSE2 variants.  Each lane is the function of its own operand (the scalar form, which the
 // scalar fused code uses, is lane 0 of the same call: the same bits in every lane); within the
 // 3.5-ulp bound of SLEEF's u35 functions (measured here against glibc's libm, itself within an
-// ulp or so, so at most 5 ulp apart); the special values where libm's are.
+// ulp or so, so at most 5 ulp apart); the special values where libm's are.  Four lanes (D4, the
+// x86-64-v3 build's) are the pairs' bits.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -17,6 +18,7 @@ namespace bipedmc {
 namespace {
 
 using lanes::D2;
+using lanes::D4;
 
 /// Distance in units in the last place between two finite doubles of one sign.
 long long ulp_distance(double a, double b) {
@@ -87,6 +89,31 @@ TEST(Lanes, SpecialValuesAreLibms) {
   EXPECT_EQ(c, 1.0);
   lanes::sincos(std::nan(""), s, c);
   EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}
+
+TEST(Lanes, FourLanesAreThePairsBitForBit) {
+  std::mt19937_64 rng(20261225);
+  for (int n = 0; n < 100000; ++n) {
+    double v[4];
+    for (double& x : v)
+      x = n % 3 ? random_operand(rng) : std::uniform_real_distribution<double>(-8.0, 8.0)(rng);
+    if (n % 7 == 0) v[n % 4] = -v[n % 4] * v[n % 4]; // a negative operand of sqrt: NaN
+    const D4 x{v[0], v[1], v[2], v[3]};
+    const D4 t = lanes::tanh(x), r = lanes::sqrt(x);
+    D4 s, c;
+    lanes::sincos(x, s, c);
+    for (int i = 0; i < 4; ++i) {
+      double si, ci;
+      lanes::sincos(v[i], si, ci);
+      ASSERT_TRUE(same_bits(t[i], lanes::tanh(v[i]))) << v[i];
+      ASSERT_TRUE(same_bits(s[i], si) && same_bits(c[i], ci)) << v[i];
+      const D2 pair = lanes::sqrt(D2{v[i], v[i]});
+      ASSERT_TRUE(same_bits(r[i], pair[0])) << v[i];
+      if (v[i] >= 0.0) {
+        ASSERT_TRUE(same_bits(r[i], std::sqrt(v[i]))) << v[i];
+      }
+    }
+  }
 }
 
 } // namespace

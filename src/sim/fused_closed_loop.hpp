@@ -62,13 +62,16 @@ public:
   /// reference must decide; else dx/dt is (p_dot, pt.p_ddot, pt.e), fused_rhs's bit for bit.
   bool fused_point(const State& x, double t, FusedPoint& pt) const;
 
-  /// States fused_rhs_batch evaluates in one call (two pairs of lanes of sim/lanes.hpp).
+  /// States fused_rhs_batch evaluates in one call (two pairs of lanes of sim/lanes.hpp; four
+  /// lanes of one AVX register in the x86-64-v3 build).
   static constexpr int kBatchLanes = 4;
 
   /// fused_rhs on the n <= kBatchLanes states x[i] at the times t[i] at once, one state per
   /// lane (fused_closed_loop_batch.cpp; fused_closed_loop.md, "6. Several states at once").  Bit
   /// i of the result is set where fused_rhs(x[i], dxdt[i], t[i]) returns true, and then
-  /// dxdt[i] is its value bit for bit; elsewhere dxdt[i] is left as it was.
+  /// dxdt[i] is its value bit for bit (in the x86-64-v3 build, to rounding: there the scalar
+  /// code is contracted into fused multiply-adds and the lanes are not; a lane is then bit for
+  /// bit the same state evaluated alone); elsewhere dxdt[i] is left as it was.
   unsigned fused_rhs_batch(const State* x, State* dxdt, const double* t, int n) const;
 
   /// rhs(x[i], dxdt[i], t[i], ws) for i = 0 .. n-1 (any n): the accepted lanes of

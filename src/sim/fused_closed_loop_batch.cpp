@@ -345,12 +345,8 @@ unsigned FusedClosedLoop::fused_lanes(const State* x, State* dxdt, const double*
     const V b2[2] = {-Jdot_w[0], -Jdot_w[1]};
     V th_dd[5];
     stacked_solve(m.l, tr, a3, b2, th_dd);
-    const double scale = 1.0 / (hat_.mass * hat_.g);
-    V a_com[2] = {splat<V>(0.0), splat<V>(0.0)};
-    for (int i = 0; i < kNumLinks; ++i) {
-      a_com[0] += scale * hat_.gc[i] * (tr.c[i] * th_dd[i] - tr.s[i] * w2[i]);
-      a_com[1] += scale * hat_.gc[i] * (-tr.s[i] * th_dd[i] - tr.c[i] * w2[i]);
-    }
+    V a_com[2];
+    fused::com_acceleration(m, tr, th_dd, w2, a_com);
     const V F[2] = {hat_.mass * (a_com[0] + 0.0), hat_.mass * (a_com[1] + hat_.g)};
     V Gx[5], Gy[5], hbar[5];
     for (int i = 0; i < kNumLinks; ++i) {
@@ -449,14 +445,13 @@ unsigned FusedClosedLoop::fused_lanes(const State* x, State* dxdt, const double*
 unsigned FusedClosedLoop::fused_rhs_batch(const State* x, State* dxdt, const double* t, int n) const {
   if (!covered_ || n <= 0) return 0u;
   n = std::min(n, kBatchLanes);
-#if defined(__FMA__)
-  // BIPEDMC_ISA = x86-64-v3: GCC contracts a*b + c into fused multiply-adds, in the scalar
-  // code (Eigen's AVX kernels included) at places the lanes do not reproduce (measured by
-  // tests/test_fused_batch.cpp): one state at a time, the same bits and no gain.
-  unsigned accepted = 0u;
-  for (int i = 0; i < n; ++i)
-    accepted |= fused_rhs(x[i], dxdt[i], t[i]) ? 1u << i : 0u;
-  return accepted;
+#if defined(__AVX__)
+  // BIPEDMC_ISA = x86-64-v3: three or four states in one AVX register of four lanes, one or two
+  // in a pair.  This file is compiled with -ffp-contract=off (CMakeLists.txt), so D4 and D2
+  // lanes compute the same bits; the scalar fused_rhs there is contracted by the optimiser and
+  // differs from them at rounding level, so that build's radau5 takes every right-hand side
+  // from here (simulate.cpp; fused_closed_loop.md, section 6).
+  return n > 2 ? fused_lanes<lanes::D4>(x, dxdt, t, n) : fused_lanes<lanes::D2>(x, dxdt, t, n);
 #else
   // Pairs of lanes; of three states, the third in a pair of its own (its second lane repeats it).
   unsigned accepted = fused_lanes<lanes::D2>(x, dxdt, t, std::min(n, 2));

@@ -5,9 +5,12 @@
 // operation of a double with a vector is that operation in every lane: a lane computes
 // exactly what the scalar code computes from the same operands in the same order.  sqrt is
 // the vector instruction (correctly rounded, as std::sqrt); tanh and sincos are SLEEF's, in
-// a scalar form with the lanes' bits (below).  (A 32-byte D4 was measured too: with SSE2 it takes two
-// registers per value and costs more than two D2 calls; with AVX2 and FMA the scalar code's contractions are
-// not the lanes', fused_closed_loop.md.)  The code is templated on the vector type (Traits).
+// a scalar form with the lanes' bits (below).  D4, four lanes (vector_size(32)), is for the
+// BIPEDMC_ISA = x86-64-v3 build, where it is one AVX register; with SSE2 it takes two registers
+// per value and costs more than two D2 calls (results/performance.md, step 5), so the generic
+// build does not use it.  D4's sqrt, tanh and sincos are D2's on its two halves or the same IEEE
+// instruction, so a D4 lane is a D2 lane bit for bit when the code around them is not
+// contracted (fused_closed_loop.md, section 6).  The code is templated on the vector type (Traits).
 #pragma once
 
 #include <cmath>
@@ -20,12 +23,18 @@ namespace bipedmc::lanes {
 
 typedef double D2 __attribute__((vector_size(16)));    ///< two doubles
 typedef long long M2 __attribute__((vector_size(16))); ///< a comparison's lanes: -1 true, 0 false
+typedef double D4 __attribute__((vector_size(32)));    ///< four doubles
+typedef long long M4 __attribute__((vector_size(32))); ///< D4's comparison lanes
 
 /// Lanes and mask type of a vector type.
 template <class V> struct Traits;
 template <> struct Traits<D2> {
   static constexpr int kLanes = 2;
   using Mask = M2;
+};
+template <> struct Traits<D4> {
+  static constexpr int kLanes = 4;
+  using Mask = M4;
 };
 template <class V> using Mask = typename Traits<V>::Mask;
 
@@ -68,6 +77,31 @@ inline D2 sqrt(D2 x) {
   return _mm_sqrt_pd(x);
 }
 
+// Without AVX (the generic build, whose fused code does not use D4: tests only) GCC warns that a
+// 32-byte vector is passed in memory, an ABI note that does not concern inline functions.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+/// D4's lanes 0, 1 and 2, 3 as pairs, and back.
+inline D2 low(D4 x) {
+  return D2{x[0], x[1]};
+}
+inline D2 high(D4 x) {
+  return D2{x[2], x[3]};
+}
+inline D4 join(D2 lo, D2 hi) {
+  return D4{lo[0], lo[1], hi[0], hi[1]};
+}
+
+/// The vector square root of four lanes (IEEE, correctly rounded like D2's).
+inline D4 sqrt(D4 x) {
+#if defined(__AVX__)
+  return _mm256_sqrt_pd(x);
+#else
+  return join(sqrt(low(x)), sqrt(high(x)));
+#endif
+}
+
 // tanh and sincos from SLEEF (libsleef-dev, https://sleef.org), its SSE2 variants with a
 // 3.5-ulp error bound: fixed code paths (not SLEEF's dispatchers, which pick an instruction set
 // at run time), so every lane is the same function of its operand on every x86-64 machine and
@@ -94,6 +128,21 @@ inline void sincos(double x, double& s, double& c) {
   s = _mm_cvtsd_f64(r.x);
   c = _mm_cvtsd_f64(r.y);
 }
+
+/// D4's tanh and sincos: D2's on each half, the same bits as D2 lanes and as the scalar forms
+/// (SLEEF's AVX2 variants are other functions, with other roundings).
+inline D4 tanh(D4 x) {
+  return join(tanh(low(x)), tanh(high(x)));
+}
+inline void sincos(D4 x, D4& s, D4& c) {
+  D2 s0, c0, s1, c1;
+  sincos(low(x), s0, c0);
+  sincos(high(x), s1, c1);
+  s = join(s0, s1);
+  c = join(c0, c1);
+}
+
+#pragma GCC diagnostic pop
 
 /// Lanes where x is finite: x - x is 0 there and NaN for an infinity or a NaN.
 template <class V> inline Mask<V> finite(V x) {

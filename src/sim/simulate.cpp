@@ -265,17 +265,13 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
           ode::integrate_on_grid(system, x, settings, grid, recorder, stats);
         }
       };
-#if defined(__FMA__)
-      // BIPEDMC_ISA = x86-64-v3: fused_rhs_batch is fused_rhs one state at a time there
-      // (fused_closed_loop_batch.cpp), so batches gain nothing, and GCC contracts a*b + c in the
-      // two instantiations of radau5 (with and without batches) at different places: the
-      // scalar system only, so that the switch does not change that build's results.
-      const bool batches = false;
-#else
+      // (In the BIPEDMC_ISA = x86-64-v3 build the scalar system is contracted by the optimiser
+      // and differs from the lanes at rounding level: there the switch, a benchmark baseline,
+      // changes results in the last bits; fused_closed_loop.md, section 6.)
       const bool batches = fused_batching();
-#endif
       if (batches) {
-        // radau5 hands it several states at once (FusedClosedLoop::rhs_batch): the same bits.
+        // radau5 hands it several states at once (FusedClosedLoop::rhs_batch): the same bits
+        // (generic build).
         FusedBatchSystem system{fused, ws};
         integrate(system);
       } else {
