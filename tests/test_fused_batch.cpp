@@ -20,7 +20,7 @@
 
 #include "campaign/sample_metrics.hpp"
 #include "io/study_file.hpp"
-#include "sim/fused_batching.hpp"
+#include "sim/fast_path_switches.hpp"
 #include "sim/fused_closed_loop.hpp"
 #include "sim/simulate.hpp"
 

@@ -12,8 +12,8 @@
 
 #include "io/study_file.hpp"
 #include "sim/biped_recorder.hpp"
+#include "sim/fast_path_switches.hpp"
 #include "sim/fused_recorder.hpp"
-#include "sim/fused_rows.hpp"
 #include "sim/simulate.hpp"
 
 #include "fused_loop.hpp"

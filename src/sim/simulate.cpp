@@ -11,11 +11,10 @@
 #include "model/kinematics.hpp"
 #include "sim/biped_recorder.hpp"
 #include "sim/closed_loop.hpp"
-#include "sim/fused_batching.hpp"
+#include "sim/fast_path_switches.hpp"
 #include "sim/fused_closed_loop.hpp"
 #include "sim/fused_model.hpp"
 #include "sim/fused_recorder.hpp"
-#include "sim/fused_rows.hpp"
 #include "sim/integrate_on_grid.hpp"
 #include "sim/integrate_sampled.hpp"
 
