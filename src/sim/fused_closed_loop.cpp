@@ -126,10 +126,11 @@ bool FusedClosedLoop::fused_point(const State& x, double t, FusedPoint& pt) cons
   Vec5& T = pt.T;
   if (distribution_ == TorqueDistribution::kPseudoInverse) {
     // (16)-(18): T = H_hat + C_hat^T (C_hat C_hat^T)^-1 (u - B_hat p_dot - k).
-    Cholesky<3> G;
-    if (!G.factor(C * C.transpose())) return false;
+    Cholesky<3>& G = pt.G_hat;
+    if (!(pt.G_hat_factored = G.factor(C * C.transpose()))) return false;
     T = hh + C.transpose() * G.solve(u - Bp - k);
   } else {
+    pt.G_hat_factored = false;
     // The same motion u - k of the estimated model split by the distribution: the total
     // ground force F = M (a_com - g_vec) at theta_ddot_hat = W_hat^-1 ([u - k - Rdot theta_dot;
     // -Jdot theta_dot]) and the front force map lambda = lambda_0 - G T of (12b).

@@ -19,20 +19,22 @@ namespace bipedmc {
 /// rows (sim/fused_recorder.hpp): the shared trigonometry, the control law (14)-(18) and the
 /// plant's constrained acceleration (12)-(13).
 struct FusedPoint {
-  fused::Trig tr;           ///< sines and cosines of the link angles and their differences
-  Vec5 w, w2;               ///< theta_dot of (8) [rad/s] and its squares
-  ReferencePoint ref;       ///< the reference at t
-  Vec3 e, s, u, k, C_eta;   ///< ControllerOutput's e, s, u, k and C_eta of (14)-(18)
-  fused::InputMatrix hat;   ///< the estimate's C_hat of (13) with its factors
-  Vec5 h_hat;               ///< the estimate's H theta_dot + G [N m]
-  Vec3 B_p_dot_hat;         ///< B_hat p_dot [m/s^2, rad/s^2]
-  Vec5 T;                   ///< the controller's torque (17)/(18) [N m]
-  fused::InputMatrix plant; ///< the plant's D = L L^T, Ybar, S_c2 (factor only; finish for C)
-  Vec5 h;                   ///< the plant's H theta_dot + G [N m]
-  Vec2 J_dot_w;             ///< the plant's Jdot theta_dot of (7) [m/s^2]
-  Vec2 lambda;              ///< the front foot's ground force, the multiplier of (12) [N]
-  Vec5 theta_ddot;          ///< (9) [rad/s^2]
-  Vec3 p_ddot;              ///< (13) [m/s^2, rad/s^2]
+  fused::Trig tr;              ///< sines and cosines of the link angles and their differences
+  Vec5 w, w2;                  ///< theta_dot of (8) [rad/s] and its squares
+  ReferencePoint ref;          ///< the reference at t
+  Vec3 e, s, u, k, C_eta;      ///< ControllerOutput's e, s, u, k and C_eta of (14)-(18)
+  fused::InputMatrix hat;      ///< the estimate's C_hat of (13) with its factors
+  fused::Cholesky<3> G_hat;    ///< C_hat C_hat^T = L L^T of (16), if G_hat_factored
+  bool G_hat_factored = false; ///< the pseudo-inverse distribution factors it for T
+  Vec5 h_hat;                  ///< the estimate's H theta_dot + G [N m]
+  Vec3 B_p_dot_hat;            ///< B_hat p_dot [m/s^2, rad/s^2]
+  Vec5 T;                      ///< the controller's torque (17)/(18) [N m]
+  fused::InputMatrix plant;    ///< the plant's D = L L^T, Ybar, S_c2 (factor only; finish for C)
+  Vec5 h;                      ///< the plant's H theta_dot + G [N m]
+  Vec2 J_dot_w;                ///< the plant's Jdot theta_dot of (7) [m/s^2]
+  Vec2 lambda;                 ///< the front foot's ground force, the multiplier of (12) [N]
+  Vec5 theta_ddot;             ///< (9) [rad/s^2]
+  Vec3 p_ddot;                 ///< (13) [m/s^2, rad/s^2]
 };
 
 /// dx/dt of ClosedLoop::rhs for the ideal continuous-time loop (every [implementation]

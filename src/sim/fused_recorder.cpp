@@ -54,8 +54,11 @@ bool FusedRecorder::fused_row(const State& x, double t, RowValues& v) const {
     Rdot_w[1] -= pl.l[i] * tr.c[i] * pt.w2[i];
   }
   const Vec3 B_p_dot = Vec3(Rdot_w[0], Rdot_w[1], 0.0) - plant.K * pt.J_dot_w;
-  Cholesky<3> CCt, CCt_hat;
-  if (!CCt.factor(C * C.transpose()) || !CCt_hat.factor(C_hat * C_hat.transpose())) return false;
+  // C_hat C_hat^T's factor: the pseudo-inverse's own (fused_point), else factored here.
+  Cholesky<3> CCt, CCt_own;
+  if (!pt.G_hat_factored && !CCt_own.factor(C_hat * C_hat.transpose())) return false;
+  const Cholesky<3>& CCt_hat = pt.G_hat_factored ? pt.G_hat : CCt_own;
+  if (!CCt.factor(C * C.transpose())) return false;
   const Vec5 T_star = C.transpose() * CCt.solve(pt.u - B_p_dot) + pt.h;
   v.delta_D = pt.T + C_hat.transpose() * CCt_hat.solve(pt.k) - T_star;
   // K^T = (C_hat C_hat^T)^-1 C_hat C^T, column by column.
