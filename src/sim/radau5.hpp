@@ -143,13 +143,12 @@ void integrate(System& f, const State& x0, double abs_tol, double rel_tol, Loop&
       s[static_cast<std::size_t>(i)] = v[i];
     return s;
   };
-  const auto to_vec = [](const State& s) {
+  [[maybe_unused]] const auto to_vec = [](const State& s) { // batched systems only
     Vec v;
     for (int i = 0; i < N; ++i)
       v[i] = s[static_cast<std::size_t>(i)];
     return v;
   };
-  (void)to_vec;
 
   // Tolerances as RADAU5 transforms them.
   const double rtol = 0.1 * std::pow(rel_tol, 2.0 / 3.0);
