@@ -59,9 +59,12 @@ void print_summary(const CampaignSummary& s, const std::string& out) {
 /// (metric s_outside_fraction > 0): the bound 2 epsilon/(e Lambda) does not cover them.
 void print_boundary_layer_exits(const std::string& path) {
   try {
+    // A file of an older metric layout may lack the metric: no line, and no block read.
+    const CampaignData header = load_campaign_header(path);
+    if (!header.current_layout()) return;
     long left = 0, complete = 0;
     bool stored = true;
-    for_each_sample_block(load_campaign_header(path), [&](const CampaignData& d) {
+    for_each_sample_block(header, [&](const CampaignData& d) {
       stored = stored && !d.metric[kSOutsideFraction].empty();
       if (!stored) return;
       complete += static_cast<long>(d.complete.size());
