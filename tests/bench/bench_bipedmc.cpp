@@ -414,17 +414,21 @@ void run_sample(benchmark::State& state, const StudyConfig& s) {
   report_sample(state, r);
 }
 
+/// fn on the four studies of the sample benchmarks, one BENCHMARK_CAPTURE each (fn/nominal,
+/// fn/paper, fn/paper_friction_optimal, fn/paper_min_actuator_torque), in milliseconds.
+#define BIPEDMC_BENCHMARK_STUDIES(fn)                                                                        \
+  BENCHMARK_CAPTURE(fn, nominal, "nominal")->Unit(benchmark::kMillisecond);                                  \
+  BENCHMARK_CAPTURE(fn, paper, "paper")->Unit(benchmark::kMillisecond);                                      \
+  BENCHMARK_CAPTURE(fn, paper_friction_optimal, "paper_friction_optimal")->Unit(benchmark::kMillisecond);    \
+  BENCHMARK_CAPTURE(fn, paper_min_actuator_torque, "paper_min_actuator_torque")->Unit(benchmark::kMillisecond)
+
 /// The study's own perturbation (nominal: none; paper: +40 % m, I, +10 % l, d):
 /// make_setup (including nu of (20) along the reference), simulate, compute_metrics.
 void BM_Sample(benchmark::State& state, const char* name) {
   const StudyConfig s = study(name);
   run_sample(state, s);
 }
-BENCHMARK_CAPTURE(BM_Sample, nominal, "nominal")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Sample, paper, "paper")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Sample, paper_friction_optimal, "paper_friction_optimal")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Sample, paper_min_actuator_torque, "paper_min_actuator_torque")
-    ->Unit(benchmark::kMillisecond);
+BIPEDMC_BENCHMARK_STUDIES(BM_Sample);
 
 /// The same sample with another stepper and tolerance (abs = rel): the paper case with
 /// Radau IIA-5 against dopri5 at the study's 1e-7 (BM_Sample/paper) in the same run; the
@@ -515,12 +519,7 @@ void BM_SampleDefault(benchmark::State& state, const char* name) {
   const StudyConfig s = with_default_integrator(study(name));
   run_sample(state, s);
 }
-BENCHMARK_CAPTURE(BM_SampleDefault, nominal, "nominal")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampleDefault, paper, "paper")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampleDefault, paper_friction_optimal, "paper_friction_optimal")
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampleDefault, paper_min_actuator_torque, "paper_min_actuator_torque")
-    ->Unit(benchmark::kMillisecond);
+BIPEDMC_BENCHMARK_STUDIES(BM_SampleDefault);
 
 /// BM_SampleDefault with RADAU5's own stopping tolerance of the Newton iteration instead of the
 /// default newton_tolerance (0.03): the baseline of that default (results/performance.md, step 6).
@@ -548,12 +547,7 @@ void BM_SampleDefaultReferenceRows(benchmark::State& state, const char* name) {
   run_sample(state, s);
   set_fused_rows(true);
 }
-BENCHMARK_CAPTURE(BM_SampleDefaultReferenceRows, nominal, "nominal")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampleDefaultReferenceRows, paper, "paper")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampleDefaultReferenceRows, paper_friction_optimal, "paper_friction_optimal")
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampleDefaultReferenceRows, paper_min_actuator_torque, "paper_min_actuator_torque")
-    ->Unit(benchmark::kMillisecond);
+BIPEDMC_BENCHMARK_STUDIES(BM_SampleDefaultReferenceRows);
 
 /// One output row of the paper sample at a state near the reference: the reference recorder
 /// (ClosedLoop::evaluate and the diagnostics, /0) against the fused one (/1).
@@ -629,12 +623,7 @@ void BM_SincosPairs(benchmark::State& state) {
 }
 BENCHMARK(BM_SincosPairs)->Arg(0)->Arg(1);
 
-BENCHMARK_CAPTURE(BM_SampleDefaultScalar, nominal, "nominal")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampleDefaultScalar, paper, "paper")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampleDefaultScalar, paper_friction_optimal, "paper_friction_optimal")
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SampleDefaultScalar, paper_min_actuator_torque, "paper_min_actuator_torque")
-    ->Unit(benchmark::kMillisecond);
+BIPEDMC_BENCHMARK_STUDIES(BM_SampleDefaultScalar);
 
 // ---------------------------------------------------------------------------------------
 // Campaign throughput: the paper study, 64 samples, into a fresh HDF5 file each time.
