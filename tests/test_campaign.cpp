@@ -585,10 +585,12 @@ TEST_F(CampaignTest, FailingSamplesAreRecordedWithTheirReason) {
       EXPECT_TRUE(all_finite(m[kPeakTau], r, 6));
       EXPECT_TRUE(all_finite(m[kTorqueTv], r, 6));
       EXPECT_TRUE(all_nan(m[kFailureTime], r, 1));
-    } else if (s == SimStatus::kContactLost) { // a complete DSP: tracking metrics exist
+    } else if (is_contact_failure(s)) { // the rows up to the failure: values so far, and when
       EXPECT_FALSE(messages[r].empty());
       EXPECT_TRUE(all_finite(m[kMaxAbsE], r, 3));
       EXPECT_TRUE(all_finite(m[kPeakTau], r, 6));
+      ASSERT_TRUE(all_finite(m[kFailureTime], r, 1));
+      EXPECT_LE(m[kFailureTime][r], duration);
     } else {
       EXPECT_FALSE(messages[r].empty()) << "a failed sample needs its reason";
       EXPECT_TRUE(all_nan(m[kMaxAbsE], r, 3));
@@ -603,7 +605,8 @@ TEST_F(CampaignTest, FailingSamplesAreRecordedWithTheirReason) {
   }
   const long ok = counts[static_cast<size_t>(SimStatus::kOk)];
   const long failed = n - ok;
-  const long hard = failed - counts[static_cast<size_t>(SimStatus::kContactLost)];
+  const long hard = failed - counts[static_cast<size_t>(SimStatus::kContactLost)] -
+                    counts[static_cast<size_t>(SimStatus::kSlip)];
   ASSERT_GT(ok, 0) << "the study must keep some samples ok";
   ASSERT_GT(hard, 0) << "the study must make some samples fail";
   EXPECT_GT(counts[static_cast<size_t>(SimStatus::kUnreachable)] +
@@ -630,7 +633,7 @@ TEST_F(CampaignTest, FailingSamplesAreRecordedWithTheirReason) {
   // A failed sample replays to the same status and message.
   for (long i = 0; i < n; ++i) {
     const auto r = static_cast<size_t>(i);
-    if (status[r] == 0 || status[r] == static_cast<std::int64_t>(SimStatus::kContactLost)) continue;
+    if (status[r] == 0 || is_contact_failure(static_cast<SimStatus>(status[r]))) continue;
     const std::string sim = path("failed_sample.h5");
     const Outcome s =
         run({"simulate", study, "--sample", std::to_string(i), "--samples", std::to_string(n), "--out", sim});
@@ -667,7 +670,7 @@ TEST_F(CampaignTest, TheFileStreamedBlockByBlockIsTheFileReadWhole) {
   EXPECT_EQ(header.counts.counts, whole.counts.counts);
   ASSERT_GT(whole.counts.failed(), 0) << "no failed sample: the messages were not tested";
   long next = 0, blocks = 0;
-  std::vector<long> complete;
+  std::vector<long> ok_rows, failed_rows;
   for_each_sample_block(
       header,
       [&](const CampaignData& b) {
@@ -683,14 +686,17 @@ TEST_F(CampaignTest, TheFileStreamedBlockByBlockIsTheFileReadWhole) {
           EXPECT_EQ(std::memcmp(mb.values.data(), mw.values.data(), sizeof(double) * mw.values.size()), 0)
               << "sample " << i;
         }
-        for (long k : b.complete)
-          complete.push_back(b.first + k);
+        for (long k : b.ok_rows)
+          ok_rows.push_back(b.first + k);
+        for (long k : b.failed_rows)
+          failed_rows.push_back(b.first + k);
         next += b.rows();
       },
       5);
   EXPECT_EQ(next, n);
   EXPECT_EQ(blocks, 5);
-  EXPECT_EQ(complete, whole.complete);
+  EXPECT_EQ(ok_rows, whole.ok_rows);
+  EXPECT_EQ(failed_rows, whole.failed_rows);
   // A whole file is visited as itself, in one block.
   blocks = 0;
   for_each_sample_block(
@@ -823,9 +829,12 @@ TEST_F(CampaignTest, ReportOfACampaignWithoutCompleteTrajectoryStatesThatNothing
   ASSERT_EQ(c.exit_code, 1) << c.all();
   const Outcome r = run({"report", out, "--no-search"});
   ASSERT_EQ(r.exit_code, 0) << r.all();
-  EXPECT_NE(r.out.find("0 complete trajectories"), std::string::npos) << r.all();
-  EXPECT_NE(r.out.find("Fraction needing mu > 0.4: n/a (0/0"), std::string::npos) << r.all();
-  EXPECT_NE(r.out.find("worst realized nu: none"), std::string::npos) << r.all();
+  // Every sample failed in closed loop (the plant cannot reach, or straightens a knee): nothing
+  // ended ok, and each failure counts as a friction exceedance (censored, src/campaign/README.md).
+  EXPECT_NE(r.out.find("0 ended ok, 6 failed in closed loop"), std::string::npos) << r.all();
+  EXPECT_NE(r.out.find("Fraction needing mu > 0.4: 1 (6/6"), std::string::npos) << r.all();
+  EXPECT_NE(r.out.find("worst realized nu: n/a (no sample ended ok)"), std::string::npos) << r.all();
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.all();
   EXPECT_TRUE(fs::exists(path("all_fail.report.json")));
   EXPECT_TRUE(fs::exists(path("all_fail.report.md")));
 }

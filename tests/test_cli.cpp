@@ -35,14 +35,15 @@ TEST_F(CliTest, SimulateWritesTheFileAndSucceeds) {
 }
 
 TEST_F(CliTest, CampaignSaysWhenSamplesLeftTheBoundaryLayerAndOnlyThen) {
-  // The sampled-data loop (1 kHz) leaves |s_i| <= epsilon_i between control instants (and
-  // loses contact: exit 1, its samples recorded), the continuous-time paper loop does not: the
-  // campaign's diagnostic line for the first only.
+  // The sampled-data loop (1 kHz) leaves |s_i| <= epsilon_i between control instants before it
+  // loses contact (exit 1, its samples recorded; the line counts the rows up to the failure), the
+  // continuous-time paper loop does not: the campaign's diagnostic line for the first only.
   const std::string sampled = (dir_ / "sampled.h5").string(), ideal = (dir_ / "ideal.h5").string();
   const CliRun a =
       run("campaign " + study("paper_1khz") + " --samples 8 --no-search --quiet --out " + sampled);
   EXPECT_EQ(a.status, 1) << a.output;
-  EXPECT_NE(a.output.find("boundary layer  8 of 8 complete samples left"), std::string::npos) << a.output;
+  EXPECT_NE(a.output.find("boundary layer  2 of 8 samples left"), std::string::npos) << a.output;
+  EXPECT_NE(a.output.find("2 of them before they slipped or lost contact"), std::string::npos) << a.output;
   const CliRun b = run("campaign " + study("paper") + " --samples 8 --no-search --quiet --out " + ideal);
   EXPECT_EQ(b.status, 0) << b.output;
   EXPECT_EQ(b.output.find("boundary layer"), std::string::npos) << b.output;

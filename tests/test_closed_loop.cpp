@@ -148,7 +148,10 @@ TEST(ClosedLoop, TanhRemovesTheChatteringOfSign) {
     st->integrator.stepper = "rk4";
     st->integrator.dt_fixed = 1e-5;
   }
-  const SimulationResult a = simulate(smooth), b = simulate(sign);
+  // sgn lifts the rear foot within 1 ms; the chattering is that of the law on the model with the
+  // contact held, to the end of the DSP (AfterFailure::kHoldContact).
+  const SimulationResult a = simulate(smooth, {}, AfterFailure::kHoldContact),
+                         b = simulate(sign, {}, AfterFailure::kHoldContact);
   ASSERT_EQ(a.t.size(), 101) << a.message;
   ASSERT_EQ(b.t.size(), 101) << b.message;
   const double tv_tanh = torque_total_variation(a), tv_sign = torque_total_variation(b);

@@ -309,11 +309,14 @@ TEST(Implementation, SignSwitchingRunsUnderSampling) {
   st.implementation.control_rate = 5000.0;
   const SimulationResult smooth = simulate(st);
   st.controller.switching = Switching::kSign;
-  const SimulationResult r = simulate(st);
-  // The run completes (with the paper's gains sign chatters hard enough at 5 kHz to lift the
-  // rear foot: contact_lost, a complete run).
+  // With the paper's gains sign chatters hard enough at 5 kHz to lift the rear foot
+  // (contact_lost): the run ends there, and goes on to the end with the contact held.
+  const SimulationResult ended = simulate(st);
+  const SimulationResult r = simulate(st, {}, AfterFailure::kHoldContact);
   EXPECT_TRUE(r.status == SimStatus::kOk || r.status == SimStatus::kContactLost) << r.message;
   EXPECT_EQ(r.t.size(), 101);
+  EXPECT_EQ(ended.status, r.status);
+  EXPECT_EQ(ended.t.size(), r.failure_row >= 0 ? r.failure_row + 1 : 101);
   // 500 control periods: a handful of smooth steps each, never the 10^6 of a stepper
   // chasing the discontinuity.
   EXPECT_LT(r.steps, 20 * 500);

@@ -184,6 +184,43 @@ TEST(MarginFailureMode, NamesTheRequirementTheFootAndTheLargestCoordinates) {
   EXPECT_FALSE(check_metrics(reqs, m).all_met);
 }
 
+TEST(MarginFailureMode, ASlipBreaksTheFrictionRequirementAndIsNamedAsASlip) {
+  // Tracking first in the list, then mu: a sample that slipped with its tracking within the bound
+  // up to the slip breaks mu_required (src/requirements/README.md, "Failures"), and the table
+  // names the slip, not the first column.
+  Requirement e, mu;
+  e.kind = RequirementKind::kTracking;
+  e.index = 0;
+  e.name = "max_abs_e_x_h";
+  e.limit = 1e-4;
+  mu.kind = RequirementKind::kMu;
+  mu.name = "mu_required";
+  mu.limit = 0.4;
+  const std::vector<Requirement> reqs{e, mu};
+  SampleMetrics m;
+  m.values.fill(0.0);
+  m.status = SimStatus::kSlip;
+  m.at(kMaxAbsE, 0) = 5e-5;
+  m.at(kMuRequired, 0) = 0.41;
+  PointCheck c = check_metrics(reqs, m);
+  c.message = "slip at the front foot at t = 0.01 s: |F_x| / F_y = 0.41 > ground_mu = 0.4";
+  ASSERT_FALSE(c.all_met);
+  EXPECT_EQ(c.first_failed, 1);
+  EXPECT_EQ(c.met, (std::vector<char>{1, 0}));
+  EXPECT_EQ(failure_mode(reqs, c).rfind("a foot slips (status slip: slip at the front foot", 0), 0u)
+      << failure_mode(reqs, c);
+  EXPECT_EQ(violation(mu, m), kInf);
+  EXPECT_LT(violation(e, m), 0.0);
+  m.status = SimStatus::kContactLost; // a lost contact: the friction requirement too
+  EXPECT_EQ(violation(mu, m), kInf);
+  m.status = SimStatus::kDesignUnreachable;
+  EXPECT_EQ(check_metrics(reqs, m).first_failed, 0);
+  c = check_metrics(reqs, m);
+  EXPECT_EQ(failure_mode(reqs, c).rfind("the design of (20)-(21) gives no controller (design_unreachable", 0),
+            0u)
+      << failure_mode(reqs, c);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The command on a small real study
 

@@ -296,8 +296,8 @@ TEST_F(ReportTest, TheLoaderGivesReportAndCompareOneView) {
   const CampaignData d = load_campaign(a);
   EXPECT_EQ(d.n, 16);
   EXPECT_EQ(d.counts.done, 16);
-  EXPECT_EQ(static_cast<long>(d.complete.size()),
-            d.counts.ok() + d.counts.counts[static_cast<size_t>(SimStatus::kContactLost)]);
+  EXPECT_EQ(static_cast<long>(d.ok_rows.size()), d.counts.ok());
+  EXPECT_EQ(static_cast<long>(d.failed_rows.size()), d.counts.closed_loop_failures());
   EXPECT_TRUE(d.current_layout());
   // mu_limit has one source, the stored study; the file's /campaign attribute agrees with it.
   EXPECT_EQ(d.mu_limit(), d.study.campaign.mu_limit);
@@ -309,7 +309,7 @@ TEST_F(ReportTest, TheLoaderGivesReportAndCompareOneView) {
   const nlohmann::ordered_json c = compare_campaigns(a, a, {});
   EXPECT_EQ(c["rates"]["mu_exceedance_rate"]["mu_limit"], d.mu_limit());
   EXPECT_EQ(c["baseline"]["done"], d.counts.done);
-  EXPECT_EQ(c["baseline"]["complete_trajectories"], d.complete.size());
+  EXPECT_EQ(c["baseline"]["complete_trajectories"], d.ok_rows.size());
   EXPECT_EQ(c["rates"]["failure_rate"]["baseline"]["k"], r.failure_rate.k);
   EXPECT_EQ(c["rates"]["mu_exceedance_rate"]["baseline"]["k"], r.mu_exceedance_rate.k);
   EXPECT_EQ(c["verdict"], "same");

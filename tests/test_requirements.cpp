@@ -102,15 +102,27 @@ TEST(Requirements, EachRequirementPassesAndFailsWhereHandComputed) {
   m.at(kAlphaMargin, 1) = 0.99;
   EXPECT_EQ(verdicts(m), "11110001");
   m = good_sample();
-  m.status = SimStatus::kContactLost; // the metrics exist; only contact_kept fails
-  EXPECT_EQ(verdicts(m), "11111110");
   m.at(kMuRequired) = kNaN; // a NaN metric fails
-  EXPECT_EQ(verdicts(m), "11011110");
+  EXPECT_EQ(verdicts(m), "11011111");
+  // A failure breaks the requirements it belongs to, whatever the values up to it say: a lost
+  // contact the friction, normal-force and contact ones, a slip the friction one; the others are
+  // judged on the values up to the failure.
+  m = good_sample();
+  m.status = SimStatus::kContactLost;
+  EXPECT_EQ(verdicts(m), "11001110");
+  m.status = SimStatus::kSlip;
+  EXPECT_EQ(verdicts(m), "11011111");
+  m.at(kMaxAbsE, 0) = 2e-4; // broken before the slip: broken
+  EXPECT_EQ(verdicts(m), "01011111");
   for (SimStatus s : {SimStatus::kIntegrationFailed, SimStatus::kSingular, SimStatus::kUnreachable,
-                      SimStatus::kDesignInfeasible}) {
+                      SimStatus::kNumerical, SimStatus::kDesignInfeasible, SimStatus::kDesignUnreachable}) {
     m = good_sample();
-    m.status = s; // no complete DSP: nothing is met, whatever the values say
+    m.status = s; // no whole DSP and no failure to attribute, or no controller: nothing is met
     EXPECT_EQ(verdicts(m), "00000000") << to_string(s);
+  }
+  for (const Requirement& q : list) {
+    EXPECT_FALSE(breaks_by_failure(q, SimStatus::kOk)) << q.name;
+    EXPECT_EQ(breaks_by_failure(q, SimStatus::kSlip), q.kind == RequirementKind::kMu) << q.name;
   }
 }
 
@@ -163,14 +175,14 @@ CampaignData synthetic_campaign() {
   std::vector<SampleMetrics> rows(6, good_sample());
   rows[1].at(kMuRequired) = 0.31;           // mu fails
   rows[2].at(kMinNormalForce, 0) = 5.0;     // force fails
-  rows[3].status = SimStatus::kContactLost; // contact fails, mu too
+  rows[3].status = SimStatus::kContactLost; // contact fails, mu and the normal force too
   rows[3].at(kMuRequired) = kInf;
-  rows[4].status = SimStatus::kIntegrationFailed; // nothing met
+  rows[4].status = SimStatus::kSlip; // mu fails (its value up to the slip says nothing)
   d.status = {0,
               0,
               0,
               static_cast<std::int64_t>(SimStatus::kContactLost),
-              static_cast<std::int64_t>(SimStatus::kIntegrationFailed),
+              static_cast<std::int64_t>(SimStatus::kSlip),
               kStatusPending}; // 5 pending
   for (int m = 0; m < kNumMetrics; ++m) {
     for (long i = 0; i < d.n; ++i)
@@ -183,15 +195,18 @@ CampaignData synthetic_campaign() {
 
 TEST(Requirements, ASyntheticCampaignGivesTheHandComputedTable) {
   const RequirementResults r = evaluate_requirements(synthetic_campaign());
-  ASSERT_EQ(r.list.size(), 3u);                         // mu_required, min_normal_force, contact_kept
+  ASSERT_EQ(r.list.size(), 3u); // mu_required, min_normal_force, contact_kept
+  // The slip is attributed to friction alone, the lost contact to all three: the requirements'
+  // yields differ, and mu_required binds.
   EXPECT_EQ(r.pass, (std::vector<std::int64_t>{1, 1, 1, //
                                                0, 1, 1, //
                                                1, 0, 1, //
-                                               0, 1, 0, //
                                                0, 0, 0, //
+                                               0, 1, 1, //
                                                -1, -1, -1}));
   EXPECT_EQ(r.all, (std::vector<std::int64_t>{1, 0, 0, 0, 0, -1}));
-  EXPECT_EQ(r.met, (std::vector<long>{2, 3, 3}));
+  EXPECT_EQ(r.met, (std::vector<long>{2, 3, 4}));
+  EXPECT_EQ(r.design_failures, 0);
   EXPECT_EQ(r.done, 5);
   EXPECT_EQ(r.all_met, 1);
   ASSERT_TRUE(r.has_target);

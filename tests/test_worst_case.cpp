@@ -187,7 +187,8 @@ TEST_F(WorstCaseCorners, EachObjectiveStartsFromItsBestSamplesAndCornersRankedTo
     };
     std::vector<Ranked> all;
     double sampled_max = std::numeric_limits<double>::quiet_NaN();
-    for (long i : d.complete) {
+    ASSERT_TRUE(d.failed_rows.empty()) << "the ranking below is that of samples that ended ok";
+    for (long i : d.ok_rows) {
       const double v = objectives[k].f(d.sample_metrics(i));
       if (!std::isfinite(v)) continue;
       all.push_back({v, i, -1});

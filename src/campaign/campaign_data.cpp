@@ -76,10 +76,7 @@ void read_rows(const CampaignFile& f, CampaignData& d, long first, long count) {
     if (shape == (cols == 1 ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, cols}))
       d.metric[static_cast<size_t>(m)] = f.read_metric(kMetrics[m], first, count);
   }
-  d.complete.clear();
-  for (long i = 0; i < count; ++i) {
-    if (complete_trajectory(d.status[static_cast<size_t>(i)])) d.complete.push_back(i);
-  }
+  d.index_rows();
 }
 
 } // namespace
@@ -112,6 +109,19 @@ void for_each_sample_block(const CampaignData& d, const std::function<void(const
   for (long first = 0; first < d.n; first += rows) {
     read_rows(f, block, first, std::min(rows, d.n - first));
     visit(block);
+  }
+}
+
+void CampaignData::index_rows() {
+  ok_rows.clear();
+  failed_rows.clear();
+  for (long i = 0; i < rows(); ++i) {
+    const std::int64_t s = status[static_cast<size_t>(i)];
+    if (s < 0 || s >= kNumSimStatus) continue; // pending
+    if (s == static_cast<std::int64_t>(SimStatus::kOk))
+      ok_rows.push_back(i);
+    else if (is_closed_loop_failure(static_cast<SimStatus>(s)))
+      failed_rows.push_back(i);
   }
 }
 

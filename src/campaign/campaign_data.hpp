@@ -42,7 +42,15 @@ struct CampaignData {
   std::array<std::vector<double>, kNumMetrics> metric; ///< rows x cols each; empty if not in the file
   std::optional<WorstCaseSearch> worst_case;           ///< /worst_case, when stored
   StatusCounts counts;                                 ///< of every sample's status (the header's too)
-  std::vector<long> complete;                          ///< rows with a complete trajectory, increasing
+  /// Rows that ended ok: exact values of every metric, increasing (index_rows).
+  std::vector<long> ok_rows;
+  /// Rows that failed in closed loop (is_closed_loop_failure), increasing: censored observations,
+  /// which the statistics rank beyond every value of the ok rows (src/campaign/README.md,
+  /// "Failures").  Design failures (no controller) are in neither list.
+  std::vector<long> failed_rows;
+
+  /// Fills ok_rows and failed_rows from `status`.
+  void index_rows();
 
   /// Rows held in the per-sample arrays (n after load_campaign, 0 in a header).
   long rows() const { return static_cast<long>(status.size()); }

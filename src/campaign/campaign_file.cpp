@@ -26,11 +26,28 @@ constexpr char kStatus[] = "samples/status";
 constexpr char kMessage[] = "samples/message";
 constexpr char kWorstCase[] = "worst_case";
 
+/// A stored status code as a SimStatus; a code outside the table is a damaged file.
+SimStatus status_of_code(std::int64_t code, const std::string& where) {
+  if (code < 0 || code >= kNumSimStatus)
+    throw std::runtime_error(where + ": status code " + std::to_string(code) + " is not one of the " +
+                             std::to_string(kNumSimStatus) + " codes");
+  return static_cast<SimStatus>(code);
+}
+
 std::vector<std::string> status_names() {
   std::vector<std::string> names;
   for (int c = 0; c < kNumSimStatus; ++c)
     names.emplace_back(to_string(static_cast<SimStatus>(c)));
   return names;
+}
+
+/// The class of each code (failure_class: ok, design, closed_loop), so that a reader of the
+/// file applies the failure rules without a table of its own (src/campaign/README.md, "Failures").
+std::vector<std::string> status_classes() {
+  std::vector<std::string> classes;
+  for (int c = 0; c < kNumSimStatus; ++c)
+    classes.emplace_back(failure_class(static_cast<SimStatus>(c)));
+  return classes;
 }
 
 void write_vec(H5Group& g, const char* name, const double* data, hsize_t n) {
@@ -186,6 +203,7 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
   }
   H5Dataset status = root.create_fixed_dataset(kStatus, N, 0, kStatusPending);
   status.write_strings_attribute("codes", status_names());
+  status.write_strings_attribute("classes", status_classes());
   status.write_string_attribute("description", "-1 pending, otherwise index into the attribute codes");
   H5Dataset msg = root.create_fixed_strings(kMessage, N, kMessageWidth);
   msg.write_string_attribute("description", "reason of a failed sample (empty when ok)");
@@ -447,12 +465,34 @@ void write_point_metrics(H5Group& g, const std::vector<const SampleMetrics*>& ro
   }
 }
 
-/// /worst_case/<objective>/metrics/<name>: the runs' best points' metrics, laid out as /metrics.
+/// `g`/<prefix>status and <prefix>message: the points' statuses (codes as /samples/status) and
+/// failure reasons, beside their metrics.
+void write_point_status(H5Group& g, const std::string& prefix, const std::vector<std::int64_t>& status,
+                        const std::vector<std::string>& messages) {
+  const auto n = static_cast<hsize_t>(status.size());
+  H5Dataset st = g.write_dataset(prefix + "status", status.data(), n);
+  st.write_strings_attribute("codes", status_names());
+  st.write_strings_attribute("classes", status_classes());
+  st.write_string_attribute("description", "index into the attribute codes");
+  g.create_fixed_strings(prefix + "message", n, kMessageWidth).write_string_rows(0, messages);
+}
+
+/// /worst_case/<objective>/metrics/<name>: the runs' best points' metrics, laid out as /metrics,
+/// with their statuses and messages (best_status, best_message) and the starts' statuses.
 void write_run_metrics(H5Group& g, const std::vector<WorstCaseRun>& runs) {
   std::vector<const SampleMetrics*> rows;
-  for (const WorstCaseRun& r : runs)
+  std::vector<std::int64_t> status, start_status;
+  std::vector<std::string> messages;
+  for (const WorstCaseRun& r : runs) {
     rows.push_back(&r.best_metrics);
+    status.push_back(static_cast<std::int64_t>(r.best_metrics.status));
+    start_status.push_back(static_cast<std::int64_t>(r.start_status));
+    messages.push_back(r.best_message);
+  }
   write_point_metrics(g, rows);
+  write_point_status(g, "best_", status, messages);
+  g.write_dataset("start_status", start_status.data(), static_cast<hsize_t>(start_status.size()))
+      .write_strings_attribute("codes", status_names());
 }
 
 /// /worst_case/corners: the structured corners, their points and metrics.
@@ -461,18 +501,22 @@ void write_corners(H5Group& wc, const std::vector<WorstCaseCorner>& corners) {
   H5Group g = wc.create_group("corners");
   g.write_string_attribute("description", "structured corners of the parameter box: each group m, I, l, d at "
                                           "its lower (-) or upper (+) bound, initial error 0");
-  std::vector<std::string> labels;
+  std::vector<std::string> labels, messages;
   std::vector<double> points;
   std::vector<const SampleMetrics*> rows;
+  std::vector<std::int64_t> status;
   for (const WorstCaseCorner& c : corners) {
     labels.push_back(c.label);
     points.insert(points.end(), c.point.begin(), c.point.end());
     rows.push_back(&c.metrics);
+    status.push_back(static_cast<std::int64_t>(c.metrics.status));
+    messages.push_back(c.message);
   }
   g.write_strings_attribute("labels", labels);
   g.write_dataset("points", points.data(), static_cast<hsize_t>(corners.size()), kNumSampled)
       .write_strings_attribute("columns", {kSampledNames.begin(), kSampledNames.end()});
   write_point_metrics(g, rows);
+  write_point_status(g, "", status, messages);
 }
 
 void write_worst_case_group(H5Group& root, const WorstCaseSearch& search) {
@@ -484,6 +528,7 @@ void write_worst_case_group(H5Group& root, const WorstCaseSearch& search) {
   wc.write_string_attribute("method", search.method);
   write_corners(wc, search.corners);
   wc.write_int_attribute("starts", search.starts);
+  wc.write_int_attribute("held_evaluations", search.held_evaluations);
   wc.write_int_attribute("budget", search.budget);
   wc.write_string_attribute("metrics", metric_layout());
   std::vector<std::string> names;
@@ -495,12 +540,16 @@ void write_worst_case_group(H5Group& root, const WorstCaseSearch& search) {
     g.write_string_attribute("description", o.description);
     const auto n = static_cast<hsize_t>(o.runs.size());
     g.write_int_attribute("runs", static_cast<std::int64_t>(n));
+    g.write_int_attribute("sampled_failures", o.sampled_failures);
     if (!std::isnan(o.corner_max)) {
       g.write_double_attribute("corner_max", o.corner_max);
       g.write_int_attribute("corner_best", o.corner_best);
     }
-    if (std::isnan(o.sampled_max)) continue; // no complete sample: nothing searched, no NaN stored
-    const double summary[2] = {o.sampled_max, o.searched_max};
+    // No sample with a closed loop: nothing searched, no NaN stored.
+    if (std::isnan(o.sampled_max) && o.sampled_failures == 0) continue;
+    // A NaN sampled max (every sample failed) is stored as -inf: the largest of no value.
+    const double summary[2] = {
+        std::isnan(o.sampled_max) ? -std::numeric_limits<double>::infinity() : o.sampled_max, o.searched_max};
     g.write_dataset("summary", summary, 2)
         .write_strings_attribute("columns", {"sampled_max", "searched_max"});
     if (n == 0) continue;
@@ -547,6 +596,8 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
     }
   };
   if (wc.has_attribute("method")) search.method = wc.read_string_attribute("method");
+  if (wc.has_attribute("held_evaluations"))
+    search.held_evaluations = wc.read_int_attribute("held_evaluations");
   if (wc.contains("corners")) {
     const H5Group g = wc.open_group("corners");
     const std::vector<std::string> labels = g.read_strings_attribute("labels");
@@ -561,6 +612,15 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
       rows.push_back(&search.corners[c].metrics);
     }
     read_point_metrics(g, rows);
+    search.has_status = g.contains("status");
+    if (search.has_status) {
+      const std::vector<std::int64_t> status = g.read_ints("status").values;
+      const std::vector<std::string> messages = g.open_dataset("message").read_string_rows(0, labels.size());
+      for (size_t c = 0; c < labels.size(); ++c) {
+        search.corners[c].metrics.status = status_of_code(status.at(c), g.where() + "/status");
+        search.corners[c].message = messages.at(c);
+      }
+    }
   }
   for (const std::string& name : wc.read_strings_attribute("objectives")) {
     const H5Group g = wc.open_group(name);
@@ -568,13 +628,16 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
     o.name = name;
     o.description = g.read_string_attribute("description");
     o.sampled_max = o.searched_max = std::numeric_limits<double>::quiet_NaN();
+    if (g.has_attribute("sampled_failures")) o.sampled_failures = g.read_int_attribute("sampled_failures");
     if (g.has_attribute("corner_max")) {
       o.corner_max = g.read_double_attribute("corner_max");
       o.corner_best = static_cast<int>(g.read_int_attribute("corner_best"));
     }
     if (g.contains("summary")) {
       const std::vector<double> summary = g.read_doubles("summary").values;
-      o.sampled_max = summary.at(0);
+      o.sampled_max = std::isinf(summary.at(0)) && summary.at(0) < 0.0
+                          ? std::numeric_limits<double>::quiet_NaN()
+                          : summary.at(0);
       o.searched_max = summary.at(1);
     }
     const auto n = static_cast<size_t>(g.read_int_attribute("runs"));
@@ -607,6 +670,18 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
           for (int c = 0; c < cols; ++c)
             o.runs[r].best_metrics.at(static_cast<Metric>(m), c) =
                 v.at(r * static_cast<size_t>(cols) + static_cast<size_t>(c));
+      }
+      if (g.contains("best_status")) {
+        const std::vector<std::int64_t> status = g.read_ints("best_status").values,
+                                        start_status = g.read_ints("start_status").values;
+        const std::vector<std::string> messages = g.open_dataset("best_message").read_string_rows(0, n);
+        for (size_t r = 0; r < n; ++r) {
+          o.runs[r].best_metrics.status = status_of_code(status.at(r), g.where() + "/best_status");
+          o.runs[r].start_status = status_of_code(start_status.at(r), g.where() + "/start_status");
+          o.runs[r].best_message = messages.at(r);
+        }
+      } else {
+        search.has_status = false;
       }
     }
     search.objectives.push_back(std::move(o));

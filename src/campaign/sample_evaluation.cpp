@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "control/lyapunov_design.hpp"
+#include "sim/biped_recorder.hpp"
 #include "sim/simulate.hpp"
 
 namespace bipedmc {
@@ -29,15 +30,16 @@ Scenario scenario_for_sample(const Scenario& scenario, const UncertaintyConfig& 
 
 SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConfig& box,
                                  const std::array<double, kNumSampled>& v, const std::atomic<int>* cancel,
-                                 const SensingStream& stream) {
+                                 const SensingStream& stream, AfterFailure after) {
   try {
     SimulationSetup setup = make_setup(scenario, box.mode, relative_errors_of(v));
     setup.sensing_stream = stream;
-    return simulate(setup, initial_error_of(v), scenario.integrator, cancel);
+    return simulate(setup, initial_error_of(v), scenario.integrator, cancel, after);
   } catch (const DesignError& e) {
+    // The offline design of (20)-(21) has no answer for this estimate: a design failure.
     SimulationResult r;
-    r.status =
-        e.kind() == DesignError::Kind::kUnreachable ? SimStatus::kUnreachable : SimStatus::kDesignInfeasible;
+    r.status = e.kind() == DesignError::Kind::kUnreachable ? SimStatus::kDesignUnreachable
+                                                           : SimStatus::kDesignInfeasible;
     r.message = std::string("controller design: ") + e.what();
     return r;
   }
@@ -45,11 +47,30 @@ SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConf
 
 SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConfig& box,
                                  const std::array<double, kNumSampled>& v, const FactorValues& f,
-                                 const std::atomic<int>* cancel, const SensingStream& stream) {
-  if (!any_factor(f)) return simulate_sample(scenario, box, v, cancel, stream);
+                                 const std::atomic<int>* cancel, const SensingStream& stream,
+                                 AfterFailure after) {
+  if (!any_factor(f)) return simulate_sample(scenario, box, v, cancel, stream, after);
   Scenario s = scenario;
   s.implementation = with_factors(scenario.implementation, f);
-  return simulate_sample(s, box, v, cancel, stream);
+  return simulate_sample(s, box, v, cancel, stream, after);
+}
+
+PointEvaluation evaluate_point(const CampaignStudy& study, const std::array<double, kNumSampled>& v,
+                               std::uint64_t sample) {
+  SimulationResult r =
+      simulate_sample(study, study.uncertainty, v, nullptr, SensingStream{study.campaign.seed, sample},
+                      AfterFailure::kHoldContact);
+  PointEvaluation e;
+  compute_metrics(r, e.held);
+  e.message = r.message;
+  if (r.failure_row < 0) {
+    e.metrics = e.held;
+    return e;
+  }
+  // As the robot runs: the rows up to the failure (the same rows simulate gives with kEnd).
+  truncate_rows(r, static_cast<int>(r.failure_row) + 1);
+  compute_metrics(r, e.metrics);
+  return e;
 }
 
 SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,

@@ -43,7 +43,9 @@ constexpr std::array<MetricInfo, kNumMetrics> make_table() {
        "tanh slopes the controller used (from (21) if the study asks)"},
       {"nu_design", 3, 0, "1", "coords",
        "nu_i of (20) of the design, max along the reference (estimated model)"},
-      {"failure_time", 1, 0, "s", "", "last output time reached by a failed sample (NaN when ok)"},
+      {"failure_time", 1, 0, "s", "",
+       "time of a failed sample's failure: the output row showing its slip or lost contact, else the last "
+       "output time reached (NaN when ok)"},
       {"steps", 1, 0, "1", "", "accepted integrator steps"},
       {"rhs_evaluations", 1, 0, "1", "", "right-hand-side evaluations"},
       {"wall_time", 1, 0, "s", "", "wall time of the sample (the only non-reproducible value)"},
@@ -94,11 +96,15 @@ void compute_metrics(const SimulationResult& r, SampleMetrics& out) {
     out.at(kAlpha, i) = r.controller.alpha[i];
     out.at(kNuDesign, i) = r.nu[i];
   }
-  const bool complete = r.status == SimStatus::kOk || r.status == SimStatus::kContactLost;
-  if (!complete) {
-    out.at(kFailureTime) = r.t.size() > 0 ? r.t[r.t.size() - 1] : 0.0;
-    return;
+  if (r.status != SimStatus::kOk) {
+    out.at(kFailureTime) = r.failure_row >= 0 && r.failure_row < r.t.size() ? r.t[r.failure_row]
+                           : r.t.size() > 0                                 ? r.t[r.t.size() - 1]
+                                                                            : 0.0;
   }
+  // The rows the run recorded: the whole DSP (ok), or the rows up to the one showing a slip or a
+  // lost contact (censored values: what happened until the failure), or with the contact held.
+  const bool has_rows = r.status == SimStatus::kOk || is_contact_failure(r.status);
+  if (!has_rows || r.t.size() == 0) return;
   const Eigen::Index n = r.t.size();
   const ControllerConfig& c = r.controller;
   for (int i = 0; i < kNumCoords; ++i) {

@@ -73,9 +73,11 @@ double chatter_frequency(const Eigen::VectorXd& t, const Eigen::Ref<const Eigen:
 /// Fraction of the samples with |x_k| >= (1 - 1e-12) limit; 0 when limit <= 0 (unlimited).
 double limit_active_fraction(const Eigen::Ref<const Eigen::VectorXd>& x, double limit);
 
-/// Reduces a simulation to its metrics.  Tracking, contact and effort metrics need the
-/// complete DSP (status ok or contact_lost); otherwise they are NaN and failure_time is the
-/// last time reached.
+/// Reduces a simulation to its metrics.  Tracking, contact and effort metrics are those of the
+/// rows the run recorded: the whole DSP (status ok), or the rows up to the one showing a slip or
+/// a lost contact (is_contact_failure: censored values, known only as far as the run went; or the
+/// whole DSP of a run with the contact held); for the other failures they are NaN.
+/// failure_time is the time of the failure row, else the last time reached.
 void compute_metrics(const SimulationResult& r, SampleMetrics& out);
 
 } // namespace bipedmc

@@ -18,9 +18,4 @@ void StatusCounts::add(const std::vector<std::int64_t>& status) {
   }
 }
 
-bool complete_trajectory(std::int64_t status) {
-  return status == static_cast<std::int64_t>(SimStatus::kOk) ||
-         status == static_cast<std::int64_t>(SimStatus::kContactLost);
-}
-
 } // namespace bipedmc

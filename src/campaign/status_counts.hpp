@@ -15,15 +15,18 @@ struct StatusCounts {
   std::array<long, kNumSimStatus> counts{}; ///< per status code, over the done samples
   long ok() const { return counts[static_cast<size_t>(SimStatus::kOk)]; }
   long failed() const { return done - ok(); } ///< done samples that did not end ok
+  /// Done samples the offline design of (20)-(21) gave no controller (is_design_failure).
+  long design_failures() const {
+    return counts[static_cast<size_t>(SimStatus::kDesignInfeasible)] +
+           counts[static_cast<size_t>(SimStatus::kDesignUnreachable)];
+  }
+  long with_controller() const { return done - design_failures(); } ///< done samples with a controller
+  long closed_loop_failures() const { return failed() - design_failures(); }
 
   /// Counts the status column of a campaign file (-1 pending, else a SimStatus code).
   static StatusCounts of(const std::vector<std::int64_t>& status);
   /// Adds the counts of more status codes (a block of the column).
   void add(const std::vector<std::int64_t>& status);
 };
-
-/// True for the statuses whose trajectory covers the whole DSP (ok, contact_lost): the samples
-/// with tracking, contact and effort metrics.
-bool complete_trajectory(std::int64_t status);
 
 } // namespace bipedmc

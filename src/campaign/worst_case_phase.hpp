@@ -40,6 +40,13 @@ struct SearchObjectiveInfo {
   std::function<double(const SampleMetrics&)> f;
 };
 
+/// The value the search ranks a point by, from its metrics with the contact held
+/// (evaluate_point): the objective for a run that completed or failed at its contact (the
+/// uncensored value of the same motion), +inf for another closed-loop failure (a failure is
+/// worse than every value: it ends the run), NaN for a design failure (no controller: never
+/// the best, so the search stays where the design has an answer; the report counts those).
+double held_value(const SearchObjectiveInfo& objective, const SampleMetrics& held);
+
 /// The objectives, in report order: tracking_ratio, mu_required, normal_force_deficit (minus
 /// the smaller normal force), peak_tau (largest actuator), nu_realized (largest coordinate).
 std::vector<SearchObjectiveInfo> search_objectives(const CampaignStudy& study);

@@ -210,14 +210,17 @@ SearchResult nlopt_worst_case_search(const CampaignStudy& study, const Sampler& 
     return v;
   };
   SampleMetrics best_metrics;
+  std::string best_message;
   double best_seen = std::isnan(start_value) ? -std::numeric_limits<double>::infinity() : start_value;
+  // The objective sees the point with the contact held (its uncensored value); the best point is
+  // kept as the robot runs, with its status and message.
   const auto f = [&](const std::vector<double>& x) {
-    std::string message;
-    const SampleMetrics m = evaluate_sample(study, point(x), message);
-    const double v = objective(m);
+    const PointEvaluation e = evaluate_point(study, point(x));
+    const double v = objective(e.held);
     if (!std::isnan(v) && v > best_seen) {
       best_seen = v;
-      best_metrics = m;
+      best_metrics = e.metrics;
+      best_message = e.message;
     }
     return v;
   };
@@ -229,6 +232,7 @@ SearchResult nlopt_worst_case_search(const CampaignStudy& study, const Sampler& 
     r.best_value = best_value;
     r.best = point(x);
     r.best_metrics = best_metrics;
+    r.best_message = best_message;
     r.moved = true;
   }
   return r;

@@ -13,7 +13,7 @@
 
 namespace bipedmc {
 
-/// What the search maximises, from a sample's metrics (NaN: the candidate failed numerically).
+/// What the search maximises, from a point's metrics with the contact held (NaN: never the best).
 using SearchObjective = std::function<double(const SampleMetrics&)>;
 
 struct SearchResult {
@@ -23,7 +23,8 @@ struct SearchResult {
   std::array<double, kNumSampled> best{}; ///< sampled values of the best point
   int evaluations = 0;                    ///< simulations spent
   bool moved = false;                     ///< the search left the start (best != start)
-  SampleMetrics best_metrics;             ///< metrics of the best point when moved
+  SampleMetrics best_metrics;             ///< metrics of the best point when moved (as the robot runs)
+  std::string best_message;               ///< its failure reason (empty when ok)
 };
 
 /// Number of structured corners: the 2^4 group corners of (m, I, l, d).
@@ -49,9 +50,10 @@ SearchResult worst_case_search(const CampaignStudy& study, const Sampler& sample
 /// Global-then-local maximisation with NLopt over the active parameter coordinates (the
 /// initial state error of `start` kept): DIRECT-L (NLOPT_GN_DIRECT_L, deterministic) over the
 /// whole box for half of `budget` simulations, then BOBYQA (NLOPT_LN_BOBYQA, bounded, no
-/// derivatives) from the better of `start` and the global optimum for the rest.  A NaN
-/// objective (a failed simulation) is never the best; +inf ends the search (nothing is
-/// worse).  Serial and deterministic; `stop()` true ends it early.  `global` false: BOBYQA
+/// derivatives) from the better of `start` and the global optimum for the rest.  The objective
+/// takes each point's metrics with the contact held (evaluate_point); the best point keeps its
+/// metrics as the robot runs.  A NaN objective is never the best; +inf ends the search (nothing
+/// is worse).  Serial and deterministic; `stop()` true ends it early.  `global` false: BOBYQA
 /// alone from `start` for the whole budget (the other starts of an objective, whose DIRECT-L
 /// phase would repeat the first's: DIRECT-L does not depend on the start).
 SearchResult nlopt_worst_case_search(

@@ -55,31 +55,38 @@ void print_summary(const CampaignSummary& s, const std::string& out) {
   std::cout << "\n";
 }
 
-/// One line when complete samples left their boundary layer after the reaching phase
-/// (metric s_outside_fraction > 0): the bound 2 epsilon/(e Lambda) does not cover them.
+/// One line when samples left their boundary layer after the reaching phase (metric
+/// s_outside_fraction > 0): the bound 2 epsilon/(e Lambda) does not cover them.  Over the samples
+/// with a trajectory: those that ended ok, and those that slipped or lost contact, by their rows
+/// up to the failure (src/campaign/README.md, "Failures").
 void print_boundary_layer_exits(const std::string& path) {
   try {
     // A file of an older metric layout may lack the metric: no line, and no block read.
     const CampaignData header = load_campaign_header(path);
     if (!header.current_layout()) return;
-    long left = 0, complete = 0;
+    long left = 0, left_then_failed = 0, with_rows = 0;
     bool stored = true;
     for_each_sample_block(header, [&](const CampaignData& d) {
       stored = stored && !d.metric[kSOutsideFraction].empty();
       if (!stored) return;
-      complete += static_cast<long>(d.complete.size());
-      for (long i : d.complete) {
+      for (long i = 0; i < d.rows(); ++i) {
+        const std::int64_t s = d.status[static_cast<size_t>(i)];
+        const bool failed = s >= 0 && s < kNumSimStatus && is_contact_failure(static_cast<SimStatus>(s));
+        if (s != 0 && !failed) continue;
+        ++with_rows;
         bool any = false;
         for (int c = 0; c < kNumCoords; ++c)
           any = any || d.at(kSOutsideFraction, i, c) > 0.0;
         left += any;
+        left_then_failed += any && failed;
       }
     });
     if (stored && left > 0) {
-      std::cout
-          << "boundary layer  " << left << " of " << complete
-          << " complete samples left |s_i| <= epsilon_i after first entering it (metric s_outside_fraction); "
-             "the tracking bound 2 epsilon/(e Lambda) does not cover them\n";
+      std::cout << "boundary layer  " << left << " of " << with_rows
+                << " samples left |s_i| <= epsilon_i after first entering it (metric s_outside_fraction";
+      if (left_then_failed > 0)
+        std::cout << "; " << left_then_failed << " of them before they slipped or lost contact";
+      std::cout << "); the tracking bound 2 epsilon/(e Lambda) does not cover them\n";
     }
   } catch (const std::exception&) {
     // a diagnostic line only: the campaign's result and status do not depend on it

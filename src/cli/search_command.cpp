@@ -3,10 +3,12 @@
 // `merge` run the same phase when their file is complete (unless --no-search); this command
 // adds it to a file made without it (--no-search, an older bipedmc) or replaces it.
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
@@ -45,12 +47,24 @@ int run_search_phase(const std::string& file, int threads, bool progress) {
     return kExitIoError;
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  long evaluations = 0;
+  // Every simulation the phase ran: the corners, the samples that slipped or lost contact again
+  // with the contact held, and each run's.  A value that does not exist reads n/a, never nan.
+  long evaluations = static_cast<long>(search.corners.size()) + search.held_evaluations;
+  const auto value = [](double v) {
+    std::ostringstream t;
+    if (std::isnan(v))
+      t << "n/a";
+    else
+      t << std::setprecision(4) << v;
+    return t.str();
+  };
   std::cout << "worst case     ";
   for (const WorstCaseObjective& o : search.objectives) {
     for (const WorstCaseRun& r : o.runs)
       evaluations += r.evaluations;
-    std::cout << " " << o.name << " " << std::setprecision(4) << o.sampled_max << " -> " << o.searched_max;
+    std::cout << " " << o.name << " " << value(o.sampled_max);
+    if (o.sampled_failures > 0) std::cout << " (" << o.sampled_failures << " failed)";
+    std::cout << " -> " << value(o.searched_max);
   }
   std::cout << std::setprecision(6) << " (" << evaluations << " simulations in " << seconds
             << " s, stored in /worst_case)\n";

@@ -90,6 +90,9 @@ void print_summary(const SimulationResult& r, const std::string& out, const Impl
   std::cout << "samples         " << r.t.size() << " (t = 0 .. " << (r.t.size() ? r.t[r.t.size() - 1] : 0.0)
             << " s), " << r.steps << " steps, " << r.rhs_evaluations << " rhs evaluations, "
             << r.wall_time * 1e3 << " ms\n";
+  if (r.failure_row >= 0 && r.t.size() > 0)
+    std::cout << "failure         the series end at t = " << r.t[r.t.size() - 1]
+              << " s, the row showing the failure: the values below are up to it\n";
   if (r.t.size() > 0) {
     const Eigen::RowVectorXd emax = r.e.cwiseAbs().colwise().maxCoeff();
     const Eigen::RowVectorXd taumax = r.tau.cwiseAbs().colwise().maxCoeff();

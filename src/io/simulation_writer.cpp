@@ -187,6 +187,9 @@ void write_root_attributes(H5Group& root, const CampaignStudy& study, const Simu
   root.write_string_attribute("status", to_string(result.status));
   root.write_int_attribute("status_code", static_cast<int>(result.status));
   root.write_string_attribute("message", result.message);
+  if (result.failure_row >= 0 && result.t.size() > 0)
+    // The series end at the row showing a slip or a lost contact: nothing after the failure.
+    root.write_double_attribute("failure_time", result.t[result.t.size() - 1]);
   root.write_string_attribute("mode", to_string(study.perturbation.mode));
   root.write_int_attribute("steps", result.steps);
   root.write_int_attribute("rhs_evaluations", result.rhs_evaluations);

@@ -138,9 +138,11 @@ double requirement_value(const Requirement& q, const SampleMetrics& m) {
 }
 
 double violation(const Requirement& q, const SampleMetrics& m) {
-  if (m.status != SimStatus::kOk && m.status != SimStatus::kContactLost) return kInf;
+  // A failure breaks the requirements it belongs to (breaks_by_failure: a slip the friction one,
+  // a lost contact the force and contact ones, another failure all); the others are judged on
+  // the values up to the failure, as meets() does.
+  if (breaks_by_failure(q, m.status)) return kInf;
   if (q.kind == RequirementKind::kContactKept) {
-    if (m.status != SimStatus::kOk) return kInf;
     const double f = std::min(m.at(kMinNormalForce, 0), m.at(kMinNormalForce, 1));
     return std::isnan(f) ? kInf : -f;
   }
@@ -250,9 +252,17 @@ std::string failure_mode(const std::vector<Requirement>& reqs, const PointCheck&
   const Requirement& q = reqs[static_cast<size_t>(c.first_failed)];
   const SampleMetrics& m = c.metrics;
   std::string s;
-  if (m.status != SimStatus::kOk && m.status != SimStatus::kContactLost) {
-    s = std::string("the DSP does not complete (") + to_string(m.status) +
-        (c.message.empty() ? "" : ": " + c.message) + ")";
+  if (breaks_by_failure(q, m.status)) {
+    // The failure itself, named as what it is.
+    const std::string why = c.message.empty() ? "" : ": " + c.message;
+    if (m.status == SimStatus::kSlip)
+      s = "a foot slips (status slip" + why + ")";
+    else if (m.status == SimStatus::kContactLost)
+      s = "a foot loses contact (status contact_lost" + why + ")";
+    else if (is_design_failure(m.status))
+      s = std::string("the design of (20)-(21) gives no controller (") + to_string(m.status) + why + ")";
+    else
+      s = std::string("the DSP does not complete (") + to_string(m.status) + why + ")";
   } else {
     const double v = requirement_value(q, m);
     switch (q.kind) {

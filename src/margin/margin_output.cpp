@@ -40,6 +40,7 @@ Json check_json(const std::vector<Requirement>& reqs, const PointCheck& c) {
     values[reqs[r].name] = num(requirement_value(reqs[r], c.metrics));
   }
   return {{"status", to_string(c.metrics.status)},
+          {"message", c.message},
           {"all_met", c.all_met},
           {"first_failed",
            c.first_failed >= 0 ? Json(reqs[static_cast<size_t>(c.first_failed)].name) : Json(nullptr)},

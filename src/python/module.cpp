@@ -367,8 +367,7 @@ std::shared_ptr<CampaignHolder> campaign_in_memory(const StudyConfig& study, con
                                std::to_string(d.n) +
                                " samples (nothing kept: give out= to keep them in a file)");
   d.counts = StatusCounts::of(d.status);
-  for (long i = 0; i < d.n; ++i)
-    if (complete_trajectory(d.status[static_cast<size_t>(i)])) d.complete.push_back(i);
+  d.index_rows();
   return h;
 }
 
@@ -599,6 +598,12 @@ PYBIND11_MODULE(_core, m) {
     std::vector<std::string> out;
     for (int c = 0; c < kNumSimStatus; ++c)
       out.emplace_back(to_string(static_cast<SimStatus>(c)));
+    return out;
+  });
+  m.def("status_classes", [] {
+    std::vector<std::string> out;
+    for (int c = 0; c < kNumSimStatus; ++c)
+      out.emplace_back(failure_class(static_cast<SimStatus>(c)));
     return out;
   });
   m.def("metric_info", [] {

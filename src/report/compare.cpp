@@ -295,8 +295,10 @@ struct Campaign {
   CampaignIdentity id;
   long n = 0, done = 0, ok = 0, mu_exceed = 0, complete = 0;
   double mu_limit = 0.0;
-  std::vector<signed char> failed;           ///< -1 pending, else status != ok
-  std::vector<signed char> exceed;           ///< -1 without a complete trajectory, else mu > mu_limit
+  std::vector<signed char> failed; ///< -1 pending, else status != ok
+  /// -1 pending or without a controller (design failure), else mu > mu_limit: a closed-loop
+  /// failure counts as an exceedance (censored: a slip needed more than the ground has).
+  std::vector<signed char> exceed;
   std::vector<std::vector<double>> headline; ///< per headline, oriented (larger = worse); NaN if absent
   std::vector<double> perturbation;          ///< n x kNumSampled
 };
@@ -309,21 +311,27 @@ Campaign summarize(const CampaignData& d) {
   c.mu_limit = d.mu_limit();
   c.done = d.counts.done;
   c.ok = d.counts.ok();
-  c.complete = static_cast<long>(d.complete.size());
+  c.complete = static_cast<long>(d.ok_rows.size());
   c.perturbation = d.perturbation;
   c.failed.assign(static_cast<size_t>(d.n), -1);
   c.exceed.assign(static_cast<size_t>(d.n), -1);
   for (long i = 0; i < d.n; ++i)
     if (d.status[static_cast<size_t>(i)] >= 0)
       c.failed[static_cast<size_t>(i)] = d.status[static_cast<size_t>(i)] != static_cast<int>(SimStatus::kOk);
-  for (long i : d.complete) {
+  for (long i : d.ok_rows) {
     const bool e = d.at(kMuRequired, i) > c.mu_limit;
     c.exceed[static_cast<size_t>(i)] = e;
     c.mu_exceed += e;
   }
+  for (long i : d.failed_rows) {
+    c.exceed[static_cast<size_t>(i)] = 1;
+    ++c.mu_exceed;
+  }
+  // The headline tests compare the values of the samples that ended ok; the failures enter
+  // through the two rates.
   for (const Headline& h : kHeadlines) {
     std::vector<double> v(static_cast<size_t>(d.n), std::numeric_limits<double>::quiet_NaN());
-    for (long i : d.complete) {
+    for (long i : d.ok_rows) {
       const double x = headline_value(h, d.row(h.metric, i));
       if (!std::isnan(x)) v[static_cast<size_t>(i)] = h.larger_is_worse ? x : -x;
     }
@@ -729,9 +737,9 @@ std::string compare_markdown(const json& c) {
   std::ostringstream md;
   md << "# Campaign comparison\n\nBaseline `" << c["baseline"]["file"].get<std::string>() << "` (seed "
      << c["baseline"]["seed"].get<std::string>() << ", " << c["baseline"]["complete_trajectories"]
-     << " complete of " << c["baseline"]["done"] << " done), candidate `"
+     << " ended ok of " << c["baseline"]["done"] << " done), candidate `"
      << c["candidate"]["file"].get<std::string>() << "` (seed " << c["candidate"]["seed"].get<std::string>()
-     << ", " << c["candidate"]["complete_trajectories"] << " complete of " << c["candidate"]["done"]
+     << ", " << c["candidate"]["complete_trajectories"] << " ended ok of " << c["candidate"]["done"]
      << " done).\n\n"
      << (paired ? "**Paired**: " : "**Unpaired**: ") << c["pairing"].get<std::string>() << ".\n\n";
   if (c.contains("incomplete"))

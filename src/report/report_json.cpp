@@ -31,10 +31,16 @@ json rate_json(const RateEstimate& p) {
 
 json headline_json(const HeadlineSummary& m) {
   const Headline& h = *m.headline;
-  json j = {
-      {"units", h.units}, {"larger_is_worse", h.larger_is_worse}, {"definition", h.definition}, {"n", m.n}};
+  json j = {{"units", h.units},
+            {"larger_is_worse", h.larger_is_worse},
+            {"definition", h.definition},
+            {"n", m.n},
+            {"censored", m.censored}};
   if (m.n == 0) return j;
   j["worst"] = num(m.worst);
+  j["worst_status"] = to_string(m.worst_status);
+  j["worst_completed"] = num(m.worst_completed);
+  j["worst_completed_sample"] = m.worst_completed_sample.index;
   if (m.worst_column >= 0) {
     const std::vector<std::string> names = column_names(kMetrics[h.metric].column_set);
     if (static_cast<size_t>(m.worst_column) < names.size())
@@ -48,7 +54,9 @@ json headline_json(const HeadlineSummary& m) {
                  {"ci", {num(e.lo), num(e.hi)}},
                  {"coverage", e.coverage},
                  {"bounded", e.bounded},
-                 {"one_sided", e.one_sided}});
+                 {"one_sided", e.one_sided},
+                 // Among the failed samples: not identifiable, only beyond worst_completed.
+                 {"censored", m.censored > 0 && std::isinf(e.value) && (e.value > 0) == h.larger_is_worse}});
   j["quantiles"] = q;
   return j;
 }
@@ -78,13 +86,19 @@ json search_json(const WorstCaseSearch& search) {
       runs.push_back({{"start_sample", r.start_sample},
                       {"start_corner", r.start_corner},
                       {"start_value", num(r.start_value)},
+                      {"start_status", to_string(r.start_status)},
                       {"best_value", num(r.best_value)},
+                      {"best_status", to_string(r.best_metrics.status)},
+                      {"best_message", r.best_message},
                       {"evaluations", r.evaluations},
                       {"best_values", values_json(r.best)}});
-    out[o.name] = {{"description", o.description},
-                   {"sampled_max", num(o.sampled_max)},
-                   {"searched_max", num(o.searched_max)},
-                   {"runs", runs}};
+    out[o.name] = {
+        {"description", o.description},
+        {"sampled_max", num(o.sampled_max)},
+        {"sampled_failures", o.sampled_failures},
+        {"searched_max", num(o.searched_max)},
+        {"basis", "every point ranked with the contact held (its uncensored value); statuses as it runs"},
+        {"runs", runs}};
     if (o.corner_best >= 0) {
       out[o.name]["corner_max"] = num(o.corner_max);
       out[o.name]["corner_best"] = o.corner_best;
@@ -142,17 +156,26 @@ json requirements_json(const RequirementResults& q) {
   for (size_t k = 0; k < q.list.size(); ++k) {
     const Requirement& e = q.list[k];
     const long met = q.met[k];
-    json item = {
-        {"name", e.name},
-        {"condition", e.condition},
-        {"limit", num(e.limit)},
-        {"units", e.units},
-        {"met", met},
-        {"n", q.done},
-        {"rate", q.done > 0 ? num(static_cast<double>(met) / static_cast<double>(q.done)) : json("nan")}};
+    json item = {{"name", e.name},
+                 {"condition", e.condition},
+                 {"limit", num(e.limit)},
+                 {"units", e.units},
+                 {"met", met},
+                 {"n", q.done - q.design_failures},
+                 {"rate", q.done > q.design_failures ? num(static_cast<double>(met) /
+                                                           static_cast<double>(q.done - q.design_failures))
+                                                     : json("nan")}};
     list.push_back(item);
   }
-  json j = {{"requirements", list}, {"done", q.done}, {"all_met", q.all_met}};
+  json j = {{"requirements", list},
+            {"done", q.done},
+            {"design_failures", q.design_failures},
+            {"all_met", q.all_met},
+            {"attribution",
+             "a failed sample breaks the requirement its failure belongs to (slip: mu_required; "
+             "contact_lost: mu_required, min_normal_force, contact_kept; other closed-loop and "
+             "design failures: all) and is judged on the others by its values up to the "
+             "failure; each requirement's n excludes the design failures"}};
   if (!q.has_target) return j;
   const YieldVerdict& v = q.verdict;
   j["verdict"] = {
@@ -192,6 +215,8 @@ json report_json(const RobustnessReport& r) {
     failures.push_back({{"index", f.index}, {"status", to_string(f.status)}, {"message", f.message}});
   report["first_failures"] = failures;
   report["failure_rate"] = rate_json(r.failure_rate);
+  report["design_failure_rate"] = rate_json(r.design_failure_rate);
+  report["closed_loop_failure_rate"] = rate_json(r.closed_loop_failure_rate);
   report["mu_limit"] = r.mu_limit;
   report["mu_exceedance_rate"] = rate_json(r.mu_exceedance_rate);
   report["probabilistic_worst_case"] = {
@@ -214,6 +239,7 @@ json report_json(const RobustnessReport& r) {
   for (long i : ly.margin_held_but_left_layer)
     left_layer.push_back(i);
   report["lyapunov"] = {{"n", ly.n},
+                        {"failed", ly.failed},
                         {"nu_below_one", ly.nu_below_one},
                         {"alpha_margin_at_least_one", ly.alpha_margin_at_least_one},
                         {"k_min_realized", num(ly.k_min_realized)},
@@ -224,6 +250,9 @@ json report_json(const RobustnessReport& r) {
       {"distribution", fr.distribution},
       {"n", fr.n},
       {"contact_lost", fr.contact_lost},
+      {"slip", fr.slip},
+      {"failed", fr.failed},
+      {"mu_required_worst_completed", maybe(fr.mu_required_worst_completed)},
       {"mu_required_median", maybe(fr.mu_required_median)},
       {"mu_required_worst", maybe(fr.mu_required_worst)},
       {"mu_com_bound_median", maybe(fr.mu_com_bound_median)},
@@ -239,7 +268,11 @@ json report_json(const RobustnessReport& r) {
       report["worst_case_method"] = r.search.method;
       json corners = json::array();
       for (const WorstCaseCorner& c : r.search.corners)
-        corners.push_back({{"label", c.label}, {"values", values_json(c.point)}});
+        corners.push_back(
+            {{"label", c.label},
+             {"values", values_json(c.point)},
+             {"status", r.search.has_status ? json(to_string(c.metrics.status)) : json("not stored")},
+             {"message", c.message}});
       report["worst_case_corners"] = corners;
     }
   }

@@ -162,15 +162,56 @@ void requirements_markdown(std::ostringstream& md, const RequirementResults& q) 
   } else {
     md << "## Requirements\n\n";
   }
+  // Each requirement over the samples the design gave a controller; the design, and all of them
+  // together, over every done sample.
+  const long with_controller = q.done - q.design_failures;
+  const auto yield = [](long k, long n) {
+    return n > 0 ? fmt(static_cast<double>(k) / static_cast<double>(n)) : "n/a";
+  };
   md << "| requirement | condition | met | yield |\n|---|---|---|---|\n";
+  if (q.design_failures > 0)
+    md << "| design | the offline design of (20)-(21) gives a controller | " << with_controller << "/"
+       << q.done << " | " << yield(with_controller, q.done) << " |\n";
   for (size_t k = 0; k < q.list.size(); ++k)
     md << "| " << q.list[k].name << " | " << table_cell(q.list[k].condition) << " | " << q.met[k] << "/"
-       << q.done << " | "
-       << (q.done > 0 ? fmt(static_cast<double>(q.met[k]) / static_cast<double>(q.done)) : "nan") << " |\n";
-  md << "| all | every requirement | " << q.all_met << "/" << q.done << " | "
-     << (q.done > 0 ? fmt(static_cast<double>(q.all_met) / static_cast<double>(q.done)) : "nan") << " |\n\n";
-  md << "A sample meets a requirement when its metric is within the bound; a sample whose simulation did "
-        "not complete the DSP meets none.\n\n";
+       << with_controller << " | " << yield(q.met[k], with_controller) << " |\n";
+  md << "| all | every requirement" << (q.design_failures > 0 ? ", and a controller" : "") << " | "
+     << q.all_met << "/" << q.done << " | " << yield(q.all_met, q.done) << " |\n\n";
+  md << "A sample meets a requirement when its metric is within the bound.  A failed sample breaks the "
+        "requirement its failure belongs to: a slip the friction requirement (mu_required), a lost contact "
+        "the friction, normal-force and contact requirements, another closed-loop failure (kinematics, "
+        "integration, numerical) every requirement; the others it is judged on by its values up to the "
+        "failure (one it already broke is broken), so that the yields differ and the binding requirement "
+        "shows.  A failed sample never counts toward `all`.";
+  if (q.design_failures > 0)
+    md << "  The " << q.design_failures
+       << " samples the design gave no controller are counted by the `design` row, and each requirement's "
+          "yield is over the "
+       << with_controller << " samples with one.";
+  md << "\n\n";
+}
+
+/// A headline's worst value: the number, or the failures that rank beyond every value.
+std::string worst_cell(const HeadlineSummary& m) {
+  const Headline& h = *m.headline;
+  if (m.censored == 0)
+    return shown(h, m.worst) + worst_where(m) + " | " + std::to_string(m.worst_sample.index);
+  std::string cell = "failed (" + std::to_string(m.censored) + ")";
+  if (m.worst_completed_sample.index >= 0)
+    cell +=
+        "; ok: " + shown(h, m.worst_completed) + " (#" + std::to_string(m.worst_completed_sample.index) + ")";
+  return cell + " | " + std::to_string(m.worst_sample.index) + " (" + to_string(m.worst_status) + ")";
+}
+
+/// A quantile or interval end of a headline: a number, or "> v" / "< v" (v the worst value of
+/// the ok samples) where it falls among the censored samples.
+std::string quantile_text(const HeadlineSummary& m, double v, int precision) {
+  const Headline& h = *m.headline;
+  if (m.censored > 0 && std::isinf(v) && (v > 0) == h.larger_is_worse) {
+    if (std::isnan(m.worst_completed)) return "failed";
+    return (h.larger_is_worse ? "> " : "< ") + shown(h, m.worst_completed, precision);
+  }
+  return shown(h, v, precision);
 }
 
 } // namespace
@@ -181,34 +222,50 @@ std::string report_markdown(const RobustnessReport& r) {
   md << "Campaign `" << r.file << "`: " << r.samples << " samples (" << r.design << " design, seed " << r.seed
      << ", " << r.mode << ", " << r.side << " box"
      << (r.distribution == "uniform, independent" ? "" : ", " + r.distribution) << "), " << r.done
-     << " done, " << r.complete_trajectories << " complete trajectories.\n\n";
+     << " done: " << r.complete_trajectories << " ended ok, " << r.closed_loop_failure_rate.k
+     << " failed in closed loop, " << r.design_failure_rate.k << " had no controller (design).\n\n";
   if (!r.requirements.list.empty())
     requirements_markdown(md, r.requirements);
   else
     md << "No verdict: the study states no `[requirements]` (src/requirements/README.md), so the report "
           "describes the campaign without judging it.\n\n";
   study_markdown(md, r);
-  md << "## Outcomes\n\n| status | samples |\n|---|---|\n";
-  for (int c = 0; c < kNumSimStatus; ++c)
-    md << "| " << to_string(static_cast<SimStatus>(c)) << " | " << r.status[static_cast<size_t>(c)] << " |\n";
+  md << "## Outcomes\n\n| status | class | samples |\n|---|---|---|\n";
+  for (int c = 0; c < kNumSimStatus; ++c) {
+    const auto st = static_cast<SimStatus>(c);
+    md << "| " << to_string(st) << " | " << failure_class(st) << " | " << r.status[static_cast<size_t>(c)]
+       << " |\n";
+  }
+  const auto rate_text = [](const RateEstimate& e) {
+    return fmt(e.estimate) + " (" + std::to_string(e.k) + "/" + std::to_string(e.n) + ", " +
+           fmt(100 * e.level) + " % Clopper-Pearson interval [" + fmt(e.lo) + ", " + fmt(e.hi) + "])";
+  };
   const RateEstimate& fr = r.failure_rate;
   const RateEstimate& mr = r.mu_exceedance_rate;
-  md << "\nFailure rate " << fmt(fr.estimate) << " (" << fr.k << "/" << fr.n << ", " << 100 * fr.level
-     << " % Clopper-Pearson interval [" << fmt(fr.lo) << ", " << fmt(fr.hi) << "]).  ";
-  md << "Fraction needing mu > " << fmt(r.mu_limit) << ": " << fmt(mr.estimate) << " (" << mr.k << "/" << mr.n
-     << ", interval [" << fmt(mr.lo) << ", " << fmt(mr.hi) << "]).\n\n";
+  md << "\nFailure rate " << rate_text(fr) << ", of which:\n\n";
+  md << "- **design**: the offline design of (20)-(21) gives no controller for "
+     << rate_text(r.design_failure_rate)
+     << " of the box (design_infeasible: nu_i >= 1 in (20); design_unreachable: the estimated model cannot "
+        "reach the reference)"
+     << (r.design_failure_rate.k > 0 ? ", a finding about the design method, not the robot" : "") << ";\n";
+  md << "- **closed loop**: of the samples with a controller, " << rate_text(r.closed_loop_failure_rate)
+     << " failed as they ran (slip, contact_lost, kinematics, integration, numerical).\n\n";
+  md << "Fraction needing mu > " << fmt(r.mu_limit) << ": " << rate_text(mr)
+     << ", over the samples with a controller, every closed-loop failure counted as an exceedance (a slip "
+        "needed more friction than the ground has, a lost contact more than any; src/campaign/README.md, "
+        "\"Failures\").\n\n";
   if (r.worst_case_n == r.done) {
     md << "Probabilistic worst case: with confidence " << 1.0 - r.delta << ", a new parameter set exceeds a "
        << "sampled worst case with probability at most " << fmt(r.epsilon) << " (n = " << r.worst_case_n
        << "; " << r.valid_for_design << ").\n\n";
   } else {
-    // Over the complete samples only: the statement is conditional on completing the DSP; the
-    // samples that did not are the failure rate above, not exceedances of a finite worst case.
-    md << "Probabilistic worst case, conditional on completing the DSP: with confidence " << 1.0 - r.delta
-       << ", a new parameter set that completes it exceeds a sampled worst case of the complete samples with "
+    // Over the samples that ended ok only: the statement is conditional on ending ok; the
+    // samples that did not are the failure rates above, not exceedances of a finite worst case.
+    md << "Probabilistic worst case, conditional on ending ok: with confidence " << 1.0 - r.delta
+       << ", a new parameter set that ends ok exceeds the worst case of the samples that did with "
           "probability at most "
-       << fmt(r.epsilon) << " (n = " << r.worst_case_n << " complete of " << r.done << " done; the "
-       << r.done - r.worst_case_n << " that did not complete are counted by the failure rate above; "
+       << fmt(r.epsilon) << " (n = " << r.worst_case_n << " ok of " << r.done << " done; the "
+       << r.done - r.worst_case_n << " that failed are counted by the failure rates above; "
        << r.valid_for_design << ").\n\n";
   }
 
@@ -217,14 +274,14 @@ std::string report_markdown(const RobustnessReport& r) {
   md << "## Headline metrics\n\n";
   const auto quantile_cells = [&md](const HeadlineSummary& m) {
     for (const QuantileRow& q : m.quantiles) {
-      const Headline& h = *m.headline;
-      md << " | " << shown(h, q.value);
+      md << " | " << quantile_text(m, q.value, 4);
       if (q.one_sided == "lower")
-        md << " [>= " << shown(h, q.lo, 3) << "]+";
+        md << " [>= " << quantile_text(m, q.lo, 3) << "]+";
       else if (q.one_sided == "upper")
-        md << " [<= " << shown(h, q.hi, 3) << "]+";
+        md << " [<= " << quantile_text(m, q.hi, 3) << "]+";
       else
-        md << " [" << shown(h, q.lo, 3) << ", " << shown(h, q.hi, 3) << "]" << (q.bounded ? "" : "*");
+        md << " [" << quantile_text(m, q.lo, 3) << ", " << quantile_text(m, q.hi, 3) << "]"
+           << (q.bounded ? "" : "*");
     }
   };
   for (const bool larger_is_worse : {true, false}) {
@@ -237,15 +294,22 @@ std::string report_markdown(const RobustnessReport& r) {
     for (const HeadlineSummary& m : r.metrics) {
       if (m.n == 0 || m.headline->larger_is_worse != larger_is_worse) continue;
       const Headline& h = *m.headline;
-      md << "| " << h.name << " | " << h.display_units << " | " << shown(h, m.worst) << worst_where(m)
-         << " | " << m.worst_sample.index;
+      md << "| " << h.name << " | " << h.display_units << " | " << worst_cell(m);
       quantile_cells(m);
       md << " |\n";
     }
   }
   md << "\nIntervals are distribution-free order-statistic intervals at 95 %; + marks the one-sided bound N "
         "supports where it cannot give a two-sided interval at that level (q99 and q1 need N >= ~300), * an "
-        "interval that reaches neither.  Values in the units shown (the JSON report is in SI).\n\n";
+        "interval that reaches neither.  Values in the units shown (the JSON report is in SI).  Over the "
+        "samples "
+        "with a controller: a sample that failed in closed loop is a censored observation (its value is "
+        "known "
+        "only up to the failure, or a slip needed more friction than the ground has) and ranks beyond every "
+        "value of the samples that ended ok; the worst is then \"failed\", with the worst ok value beside "
+        "it, "
+        "and a quantile or interval end that falls among the failed samples is not identifiable: it reads "
+        "\"> v\" (\"< v\" for low-is-bad), v the worst ok value.\n\n";
   md << "| metric | definition |\n|---|---|\n";
   for (const Headline& h : kHeadlines)
     md << "| " << h.name << " | " << table_cell(h.definition) << " |\n";
@@ -253,13 +317,17 @@ std::string report_markdown(const RobustnessReport& r) {
 
   md << "## Lyapunov conditions (20)-(21) along the trajectories\n\n";
   const LyapunovSummary& ly = r.lyapunov;
-  md << "- samples with realized nu_i < 1 for all i: " << ly.nu_below_one << " of " << ly.n << "\n";
-  md << "- samples with alpha margin >= 1 for all i: " << ly.alpha_margin_at_least_one << " of " << ly.n
+  const std::string failed_note = ly.failed > 0 ? " (the " + std::to_string(ly.failed) +
+                                                      " that failed in closed loop count as not holding)"
+                                                : "";
+  md << "- samples with realized nu_i < 1 for all i: " << ly.nu_below_one << " of " << ly.n << failed_note
      << "\n";
+  md << "- samples with alpha margin >= 1 for all i: " << ly.alpha_margin_at_least_one << " of " << ly.n
+     << failed_note << "\n";
   const auto worst_of = [&r](const char* name) {
     const HeadlineSummary* m = find_metric(r, name);
-    if (m == nullptr || m->n == 0) return std::string("none (no complete trajectory)");
-    return fmt(m->worst) + " (sample " + std::to_string(m->worst_sample.index) + ")";
+    if (m == nullptr || std::isnan(m->worst_completed)) return std::string("n/a (no sample ended ok)");
+    return fmt(m->worst_completed) + " (sample " + std::to_string(m->worst_completed_sample.index) + ")";
   };
   md << "- worst realized nu: " << worst_of("nu_realized")
      << "; worst alpha margin: " << worst_of("alpha_margin") << "\n";
@@ -272,10 +340,21 @@ std::string report_markdown(const RobustnessReport& r) {
   const FrictionSummary& fs = r.friction;
   md << "## Friction\n\n";
   md << "- torque distribution: " << fs.distribution << "\n";
-  md << "- required mu: median " << fmt(fs.mu_required_median) << ", worst " << fmt(fs.mu_required_worst);
-  if (fs.contact_lost > 0)
-    md << " (" << fs.contact_lost << " of " << fs.n
-       << " complete samples lost contact: mu = inf, as in the headline)";
+  md << "- required mu: median "
+     << (std::isinf(fs.mu_required_median) ? std::string("failed") : fmt(fs.mu_required_median))
+     << ", worst ";
+  if (fs.failed == 0) {
+    md << fmt(fs.mu_required_worst);
+  } else {
+    md << "failed (" << fs.failed << " of " << fs.n << " samples with a controller";
+    if (fs.slip > 0)
+      md << "; " << fs.slip << " slipped: they needed more than ground_mu = " << fmt(fs.ground_mu);
+    if (fs.contact_lost > 0) md << "; " << fs.contact_lost << " lost contact: no mu holds a lifting foot";
+    if (fs.failed > fs.slip + fs.contact_lost)
+      md << "; " << fs.failed - fs.slip - fs.contact_lost << " failed otherwise";
+    md << "; ranked beyond every value, as in the headline), worst of the samples that ended ok "
+       << fmt(fs.mu_required_worst_completed);
+  }
   md << "\n";
   md << "- centre-of-mass lower bound |F_x|/F_y of the total ground force (no split between the feet needs "
         "less): median "
@@ -283,7 +362,8 @@ std::string report_markdown(const RobustnessReport& r) {
   md << "- required mu above that bound, per sample: median +" << fmt(100.0 * fs.excess_median, 3)
      << " %, worst +" << fmt(100.0 * fs.excess_worst, 3)
      << " % (distribution = \"friction_optimal\" plans the split to meet it"
-     << (fs.contact_lost > 0 ? "; samples that lost contact have no ratio" : "") << ")\n\n";
+     << (fs.failed > 0 ? "; over the samples that ended ok: a failed one has no whole-DSP ratio" : "")
+     << ")\n\n";
 
   md << "## Sensitivity (partial rank correlation, top 5 per metric by |PRCC|, as in the figure of "
         "analysis/plot_campaign.py)\n\n| metric | most influential parameters (PRCC) |\n|---|---|\n";
@@ -301,17 +381,30 @@ std::string report_markdown(const RobustnessReport& r) {
   }
   if (r.search_section == SearchSection::kStored) {
     md << "\n## Worst-case search\n\n| objective | sampled max | worst structured corner | after the search "
-          "| "
-          "evaluations |\n|---|---|---|---|---|\n";
+          "| best point's status | "
+          "evaluations |\n|---|---|---|---|---|---|\n";
     for (const WorstCaseObjective& o : r.search.objectives) {
       int evals = 0;
-      for (const WorstCaseRun& run : o.runs)
+      const WorstCaseRun* best = nullptr;
+      for (const WorstCaseRun& run : o.runs) {
         evals += run.evaluations;
+        if (best == nullptr || run.best_value > best->best_value) best = &run;
+      }
       std::string corner = "not evaluated";
-      if (o.corner_best >= 0 && static_cast<size_t>(o.corner_best) < r.search.corners.size())
-        corner = fmt(o.corner_max) + " (" + r.search.corners[static_cast<size_t>(o.corner_best)].label + ")";
-      md << "| " << o.name << " | " << fmt(o.sampled_max) << " | " << corner << " | " << fmt(o.searched_max)
-         << " | " << evals << " |\n";
+      if (o.corner_best >= 0 && static_cast<size_t>(o.corner_best) < r.search.corners.size()) {
+        const WorstCaseCorner& c = r.search.corners[static_cast<size_t>(o.corner_best)];
+        corner = fmt(o.corner_max) + " (" + c.label +
+                 (c.metrics.status != SimStatus::kOk ? ", " + std::string(to_string(c.metrics.status)) : "") +
+                 ")";
+      }
+      std::string sampled =
+          std::isnan(o.sampled_max) ? std::string("n/a (no sample has a value)") : fmt(o.sampled_max);
+      if (o.sampled_failures > 0) sampled += " (" + std::to_string(o.sampled_failures) + " failed)";
+      const std::string status = best == nullptr        ? std::string("n/a")
+                                 : !r.search.has_status ? std::string("not stored")
+                                                        : std::string(to_string(best->best_metrics.status));
+      md << "| " << o.name << " | " << sampled << " | " << corner << " | " << fmt(o.searched_max) << " | "
+         << status << " | " << evals << " |\n";
     }
     if (r.search.method == "compass")
       md << "\nA compass search over the parameter box from the worst samples (src/campaign/README.md).\n";
@@ -320,7 +413,13 @@ std::string report_markdown(const RobustnessReport& r) {
          << " structured corners (each group m, I, l, d at its lower - or upper + bound) are always "
             "evaluated; then the search over the parameter box ("
          << r.search.method
-         << "), started from the worst samples and corners of each objective (src/campaign/README.md).\n";
+         << "), started from the worst samples and corners of each objective (src/campaign/README.md).  It "
+            "ranks every point with the contact held: a slip or a lost contact does not end the motion it "
+            "sees, so that it climbs to the uncensored worst value (the motion is the same up to the "
+            "failure); "
+            "another closed-loop failure ranks beyond every value, and a point the design gives no "
+            "controller "
+            "is never the worst.  The best point's status is that of the robot as it runs.\n";
   } else if (r.search_section == SearchSection::kNotStored) {
     md << "\n## Worst-case search\n\nNot in the campaign file (the campaign ran with --no-search, is not "
           "complete, or was written by an older bipedmc): `bipedmc search "

@@ -65,23 +65,42 @@ void one_sided_bound(const std::vector<double>& sorted, double level, QuantileRo
   }
 }
 
+/// The value a censored sample (a closed-loop failure) takes in the ranks and quantiles of a
+/// headline: beyond every value, +inf for larger-is-worse, -inf for low-is-bad.
+double censored_value(const Headline& h) {
+  return h.larger_is_worse ? std::numeric_limits<double>::infinity()
+                           : -std::numeric_limits<double>::infinity();
+}
+
 HeadlineSummary headline_summary(const CampaignData& d, const Headline& h, double level) {
   HeadlineSummary out;
   out.headline = &h;
   std::vector<double> values;
   long worst = -1;
   double worst_v = kNaN;
-  for (long i : d.complete) {
+  for (long i : d.ok_rows) {
     const double v = value(d, h, i);
     if (std::isnan(v)) continue;
     values.push_back(v);
     if (worst < 0 || (h.larger_is_worse ? v > worst_v : v < worst_v)) worst = i, worst_v = v;
   }
+  out.worst_completed = worst_v;
+  if (worst >= 0) out.worst_completed_sample = {worst, d.sample(worst)};
+  out.censored = d.failed_rows.size();
+  for (size_t k = 0; k < out.censored; ++k)
+    values.push_back(censored_value(h));
   out.n = values.size();
   if (values.empty()) return out;
-  out.worst = worst_v;
-  out.worst_sample = {worst, d.sample(worst)};
-  out.worst_column = headline_column(h, d.row(h.metric, worst));
+  if (out.censored > 0) {
+    const long first = d.failed_rows.front();
+    out.worst = censored_value(h);
+    out.worst_sample = {first, d.sample(first)};
+    out.worst_status = static_cast<SimStatus>(d.status[static_cast<size_t>(first)]);
+  } else {
+    out.worst = worst_v;
+    out.worst_sample = out.worst_completed_sample;
+    out.worst_column = headline_column(h, d.row(h.metric, worst));
+  }
   const std::vector<double> sorted = stats::sorted_finite_or_inf(values);
   for (double p : {0.5, 0.9, 0.99}) {
     const double pq = h.larger_is_worse ? p : 1.0 - p;
@@ -120,10 +139,14 @@ double coordinate_value(const CampaignData& d, long i, int c) {
 Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vector<int>& coords,
                         CoordinateRanks& cache) {
   Sensitivity out;
+  // The ok samples with a value, and the closed-loop failures tied beyond every value (their
+  // mid-rank): a coordinate that drives samples into failure ranks as influential.
   std::vector<long> rows;
-  for (long i : d.complete) {
+  for (long i : d.ok_rows) {
     if (!std::isnan(value(d, h, i))) rows.push_back(i);
   }
+  const size_t ok_count = rows.size();
+  rows.insert(rows.end(), d.failed_rows.begin(), d.failed_rows.end());
   const auto k = static_cast<Eigen::Index>(coords.size());
   if (rows.size() < static_cast<size_t>(k) + 3) return out;
   const auto n = static_cast<Eigen::Index>(rows.size());
@@ -139,7 +162,7 @@ Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vec
   }
   std::vector<double> yv(rows.size());
   for (size_t r = 0; r < rows.size(); ++r)
-    yv[r] = value(d, h, rows[r]);
+    yv[r] = r < ok_count ? value(d, h, rows[r]) : censored_value(h);
   const Eigen::VectorXd ry = rank_column(yv);
   Eigen::MatrixXd R(n, k + 1);
   R.leftCols(k) = cache.ranks;
@@ -171,8 +194,11 @@ RateEstimate rate(long k, long n, double level) {
 
 LyapunovSummary lyapunov(const CampaignData& d) {
   LyapunovSummary out;
-  out.n = static_cast<long>(d.complete.size());
-  for (long i : d.complete) {
+  // Over the samples with a controller: a closed-loop failure is not a sample where (20)-(21)
+  // held, whatever its values up to the failure.
+  out.failed = static_cast<long>(d.failed_rows.size());
+  out.n = static_cast<long>(d.ok_rows.size()) + out.failed;
+  for (long i : d.ok_rows) {
     const bool nu_below = max_over(d, kNuRealized, i) < 1.0;
     const bool margin_held = min_over(d, kAlphaMargin, i) >= 1.0;
     out.nu_below_one += nu_below;
@@ -180,8 +206,8 @@ LyapunovSummary lyapunov(const CampaignData& d) {
     if (margin_held && max_over(d, kSOutsideFraction, i) > 0.0 && out.margin_held_but_left_layer.size() < 50)
       out.margin_held_but_left_layer.push_back(i);
   }
-  out.k_min_realized = d.complete.empty() ? kNaN : std::numeric_limits<double>::infinity();
-  for (long i : d.complete)
+  out.k_min_realized = d.ok_rows.empty() ? kNaN : std::numeric_limits<double>::infinity();
+  for (long i : d.ok_rows)
     out.k_min_realized = std::min(out.k_min_realized, min_over(d, kKMinRealized, i));
   out.k_min_design = d.study.controller.k_min;
   return out;
@@ -203,16 +229,24 @@ double worst(const std::vector<double>& v) {
 FrictionSummary friction(const CampaignData& d) {
   FrictionSummary out;
   std::vector<double> mu, bound, excess;
-  // One treatment of infinite values across the report: mu = +inf (contact lost) is a value,
-  // the worst one, as in the headline table; only a ratio of it is undefined.
-  for (long i : d.complete) {
+  for (long i : d.ok_rows) {
     const double m = d.at(kMuRequired, i), b = d.at(kMuComBound, i);
     if (std::isnan(m) || std::isnan(b)) continue;
     mu.push_back(m);
     bound.push_back(b);
-    out.contact_lost += std::isinf(m);
     if (std::isfinite(m) && std::isfinite(b) && b > 0.0) excess.push_back(m / b - 1.0);
   }
+  out.mu_required_worst_completed = worst(mu);
+  // A closed-loop failure needed more than the ground gives (slip), more than any mu (contact
+  // lost), or cannot say (another failure): ranked beyond every value, as in the headline.
+  for (long i : d.failed_rows) {
+    const auto s = static_cast<SimStatus>(d.status[static_cast<size_t>(i)]);
+    out.slip += s == SimStatus::kSlip;
+    out.contact_lost += s == SimStatus::kContactLost;
+    mu.push_back(std::numeric_limits<double>::infinity());
+  }
+  out.failed = d.failed_rows.size();
+  out.ground_mu = d.study.implementation.ground_mu;
   out.distribution = to_string(d.study.controller.distribution);
   out.n = mu.size();
   out.mu_required_median = median(mu);
@@ -262,22 +296,27 @@ RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
   r.distribution = distribution_summary(d.study.uncertainty);
   r.samples = d.n;
   r.done = d.counts.done;
-  r.complete_trajectories = d.complete.size();
+  r.complete_trajectories = d.ok_rows.size();
   r.status = d.counts.counts;
   for (long i = 0; i < d.n && r.first_failures.size() < 20; ++i) {
     const std::int64_t s = d.status[static_cast<size_t>(i)];
     if (s > 0) r.first_failures.push_back({i, static_cast<SimStatus>(s), d.messages[static_cast<size_t>(i)]});
   }
   r.failure_rate = rate(d.counts.failed(), d.counts.done, options.level);
+  r.design_failure_rate = rate(d.counts.design_failures(), d.counts.done, options.level);
+  r.closed_loop_failure_rate =
+      rate(d.counts.closed_loop_failures(), d.counts.with_controller(), options.level);
   r.requirements = evaluate_requirements(d);
   r.requirements.pass.clear(); // the per-sample table is the campaign file's (/requirements)
   r.requirements.all.clear();
-  long mu_exceed = 0;
-  for (long i : d.complete)
+  // Exceedances: the ok samples above the limit and every closed-loop failure (censored).
+  long mu_exceed = static_cast<long>(d.failed_rows.size());
+  for (long i : d.ok_rows)
     mu_exceed += d.at(kMuRequired, i) > d.mu_limit();
   r.mu_limit = d.mu_limit();
-  r.mu_exceedance_rate = rate(mu_exceed, static_cast<long>(d.complete.size()), options.level);
-  r.worst_case_n = static_cast<long>(d.complete.size());
+  r.mu_exceedance_rate =
+      rate(mu_exceed, static_cast<long>(d.ok_rows.size() + d.failed_rows.size()), options.level);
+  r.worst_case_n = static_cast<long>(d.ok_rows.size());
   r.delta = options.delta;
   r.epsilon = r.worst_case_n > 0 ? stats::worst_case_epsilon(r.worst_case_n, options.delta) : kNaN;
   r.valid_for_design = d.id.design == "random" ? "yes (independent samples)"

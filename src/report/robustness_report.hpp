@@ -51,16 +51,27 @@ struct QuantileRow {
   std::string one_sided;
 };
 
-/// A headline metric over the complete samples with a value (NaN values dropped).
+/// A headline metric over the samples with a controller (src/campaign/README.md, "Failures"):
+/// the values of the samples that ended ok, and the samples that failed in closed loop as
+/// censored observations, ranked beyond every value (+inf, or -inf for low-is-bad).  Design
+/// failures have no closed loop and are counted by the report's design yield instead.
 struct HeadlineSummary {
   const Headline* headline = nullptr;
-  size_t n = 0;           ///< complete samples with a value; 0: no worst, no quantiles
-  double worst = 0.0;     ///< largest (smallest for low-is-bad)
-  SampleRef worst_sample; ///< the first sample reaching it
+  size_t n = 0;           ///< observations: ok samples with a value and censored samples; 0: none
+  size_t censored = 0;    ///< of them, closed-loop failures
+  double worst = 0.0;     ///< largest (smallest for low-is-bad); +-inf when a sample failed
+  SampleRef worst_sample; ///< the first sample reaching it (a failed one when censored > 0)
+  SimStatus worst_status = SimStatus::kOk; ///< its status
+  /// The worst value of the samples that ended ok, and the first of them reaching it (NaN and
+  /// index -1 when none did): the bound a censored quantile is known to lie beyond.
+  double worst_completed = 0.0;
+  SampleRef worst_completed_sample;
   /// The column of the metric the worst value is in (the actuator of peak_tau, the foot of
   /// min_normal_force, the coordinate of nu and alpha margin); -1 for single-column headlines.
   int worst_column = -1;
-  std::vector<QuantileRow> quantiles; ///< of the bad tail: 50/90/99 % (50/10/1 % for low-is-bad)
+  /// Of the bad tail: 50/90/99 % (50/10/1 % for low-is-bad).  A quantile among the censored
+  /// samples is +-inf: not identifiable, only known to lie beyond worst_completed.
+  std::vector<QuantileRow> quantiles;
 };
 
 /// Rank correlations of a headline with every active sampled coordinate.
@@ -74,7 +85,8 @@ struct Sensitivity {
 
 /// Does the theory's promise, (20)-(21), hold in simulation?
 struct LyapunovSummary {
-  long n = 0;                         ///< complete samples
+  long n = 0;                         ///< samples with a controller (ok and closed-loop failures)
+  long failed = 0;                    ///< of them, failed in closed loop: counted as not holding
   long nu_below_one = 0;              ///< realized nu_i < 1 for every i
   long alpha_margin_at_least_one = 0; ///< alpha margin >= 1 for every i
   double k_min_realized = 0.0;        ///< min over the samples of the realized K_ii (NaN: none)
@@ -85,11 +97,15 @@ struct LyapunovSummary {
 /// The required friction against the centre-of-mass bound.
 struct FrictionSummary {
   std::string distribution;
-  size_t n = 0;            ///< complete samples (mu_required +inf where contact was lost)
-  size_t contact_lost = 0; ///< of them, with mu_required = +inf (a normal force <= 0)
-  /// Medians and worst values over the n samples, +inf counted as the worst value (the
-  /// headline's convention); NaN when there is no sample.  The excess is over the samples
-  /// with a finite mu_required and a positive mu_com_bound.
+  size_t n = 0;            ///< samples with a controller and a value: ok ones, and the failed (censored)
+  size_t contact_lost = 0; ///< of them, lost contact: no mu holds a lifting foot (censored, +inf)
+  size_t slip = 0;         ///< of them, slipped: needed more than ground_mu (censored, +inf)
+  size_t failed = 0;       ///< of them, every closed-loop failure (slip and contact_lost included)
+  double ground_mu = 0.0;  ///< implementation.ground_mu (0: unlimited)
+  /// Medians and worst values over the n samples, a failed sample ranked as +inf (beyond every
+  /// value); NaN when there is no sample.  worst_completed: over the ok samples.  The CoM bound
+  /// and the excess are over the ok samples (a failure's ratio is not known).
+  double mu_required_worst_completed = 0.0;
   double mu_required_median = 0.0, mu_required_worst = 0.0;
   double mu_com_bound_median = 0.0, mu_com_bound_worst = 0.0;
   double excess_median = 0.0, excess_worst = 0.0; ///< mu_required / mu_com_bound - 1
@@ -124,9 +140,13 @@ struct RobustnessReport {
   std::array<long, kNumSimStatus> status{};
   std::vector<FailedSample> first_failures; ///< the first 20 samples with status > 0
   RateEstimate failure_rate;                ///< done samples not ok
+  RateEstimate design_failure_rate;         ///< done samples the design gave no controller
+  RateEstimate closed_loop_failure_rate;    ///< samples with a controller that failed in closed loop
   double mu_limit = 0.0;
-  RateEstimate mu_exceedance_rate; ///< complete samples with mu_required > mu_limit
-  long worst_case_n = 0;           ///< complete samples of the probabilistic worst case
+  /// Samples with a controller that need mu > mu_limit: ok ones above it, and every closed-loop
+  /// failure (censored: a slip needed more than ground_mu, a lost contact more than any mu).
+  RateEstimate mu_exceedance_rate;
+  long worst_case_n = 0; ///< complete samples of the probabilistic worst case
   double delta = 0.0;
   double epsilon = 0.0; ///< 1 - delta^(1/n); NaN when n = 0
   std::string valid_for_design;

@@ -77,9 +77,26 @@ std::vector<Requirement> requirement_list(const RequirementsConfig& r, const Con
   return out;
 }
 
+bool breaks_by_failure(const Requirement& q, SimStatus status) {
+  switch (status) {
+  case SimStatus::kOk: return false;
+  // A slip: the feet needed more friction than the ground has.
+  case SimStatus::kSlip: return q.kind == RequirementKind::kMu;
+  // A lost contact: a foot pulled on the floor (F_y <= 0), which no friction holds.
+  case SimStatus::kContactLost:
+    return q.kind == RequirementKind::kNormalForce || q.kind == RequirementKind::kMu ||
+           q.kind == RequirementKind::kContactKept;
+  // No controller (design) or a run that did not reach its end for another reason: nothing is
+  // known to be met.
+  default: return true;
+  }
+}
+
 bool meets(const Requirement& q, const SampleMetrics& m) {
-  if (m.status != SimStatus::kOk && m.status != SimStatus::kContactLost) return false;
-  // Written so that a NaN metric fails: every comparison with NaN is false.
+  if (breaks_by_failure(q, m.status)) return false;
+  // Otherwise judged on the metric, for a slip or a lost contact of the rows up to the failure
+  // (the value so far: a requirement it already breaks is broken).  Written so that a NaN
+  // metric fails: every comparison with NaN is false.
   switch (q.kind) {
   case RequirementKind::kTracking: return m.at(kMaxAbsE, q.index) <= q.limit;
   case RequirementKind::kMu: return m.at(kMuRequired) <= q.limit;
@@ -94,7 +111,7 @@ bool meets(const Requirement& q, const SampleMetrics& m) {
     for (int i = 0; i < kNumCoords; ++i)
       if (!(m.at(kAlphaMargin, i) >= 1.0)) return false;
     return true;
-  case RequirementKind::kContactKept: return m.status == SimStatus::kOk;
+  case RequirementKind::kContactKept: return true; // a lost contact is a failure above
   }
   return false;
 }
@@ -188,7 +205,11 @@ RequirementResults evaluate_requirements(const CampaignData& d) {
       const auto i = static_cast<size_t>(block.first + k);
       ++out.done;
       const SampleMetrics m = block.sample_metrics(k);
-      bool all = true;
+      // A design failure has no controller: it meets nothing, and is counted apart so that each
+      // requirement's yield is that of the samples the design gave a controller.
+      if (is_design_failure(m.status)) ++out.design_failures;
+      // Met only by a sample that ended ok: a failure breaks at least the requirement it belongs to.
+      bool all = m.status == SimStatus::kOk;
       for (size_t q = 0; q < r; ++q) {
         const bool ok = meets(out.list[q], m);
         out.pass[i * r + q] = ok ? 1 : 0;
@@ -213,6 +234,8 @@ std::string verdict_line(const RequirementResults& r) {
   std::ostringstream out;
   out << "requirements    " << r.all_met << " of " << r.done << " samples meet all " << r.list.size()
       << " requirements";
+  if (r.design_failures > 0)
+    out << " (" << r.design_failures << " have no controller: the design of (20)-(21) failed for them)";
   if (!r.has_target) return out.str();
   const YieldVerdict& v = r.verdict;
   out << "\nverdict         " << to_string(v.verdict) << ": yield " << number(v.estimate, 4) << ", "

@@ -46,8 +46,15 @@ std::vector<Requirement> requirement_list(const RequirementsConfig& r, const Con
 /// The boundary-layer bound of the tracking error, 2 eps_i / (e Lambda_i) [m, m, rad].
 double boundary_layer_bound(const ControllerConfig& c, int i);
 
-/// Whether sample metrics `m` meet requirement `q`.  A sample without a complete DSP (status
-/// other than ok and contact_lost) meets none; a NaN metric fails.
+/// Whether a sample's failure breaks requirement `q` whatever its metrics (src/requirements/
+/// README.md, "Failures"): a slip breaks the friction requirement (mu_required), a lost contact
+/// the friction, normal-force and contact requirements, a design failure (no controller) or
+/// another closed-loop failure (kinematics, integration, numerical) every requirement; ok none.
+bool breaks_by_failure(const Requirement& q, SimStatus status);
+
+/// Whether sample metrics `m` meet requirement `q`: not when its failure breaks it
+/// (breaks_by_failure), else by its metric (for a slip or a lost contact the value up to the
+/// failure: a requirement already broken then is broken); a NaN metric fails.
 bool meets(const Requirement& q, const SampleMetrics& m);
 
 /// Outcome of the yield requirement.
@@ -78,6 +85,7 @@ struct RequirementResults {
   std::vector<std::int64_t> all;  ///< N: 1 every requirement met, 0 not, -1 pending
   std::vector<long> met;          ///< per requirement: done samples meeting it
   long done = 0;                  ///< samples not pending
+  long design_failures = 0;       ///< done samples the design gave no controller (is_design_failure)
   long all_met = 0;               ///< done samples meeting every requirement
   bool has_target = false;        ///< the study gives a yield (and so a verdict)
   YieldVerdict verdict;           ///< when has_target

@@ -30,6 +30,7 @@ const char* to_string(SimStatus status) {
   case SimStatus::kDesignInfeasible: return "design_infeasible";
   case SimStatus::kNumerical: return "numerical";
   case SimStatus::kSlip: return "slip";
+  case SimStatus::kDesignUnreachable: return "design_unreachable";
   }
   return "unknown";
 }
@@ -188,26 +189,38 @@ void simulate_sampled(const ClosedLoop& loop, const ImplementationConfig& impl, 
   ws.hold = nullptr;
 }
 
-/// Ends the sample at the first output row where a foot needs more friction than the ground
-/// has, |F_x| > mu F_y with F_y > 0 (a lost contact, F_y <= 0, is the status contact_lost):
-/// status slip, the series cut after that row.
-void check_slip(double mu, SimulationResult& r) {
+/// The first output row where the contact fails, as the robot runs on a ground of friction
+/// `mu` (0: unlimited): a foot with F_y <= 0 (status contact_lost) or, before that, a foot with
+/// |F_x| > mu F_y (status slip), rear foot first within a row.  Sets the status, the message,
+/// failure_row and, for a slip, where it began; leaves an ok run with no such row as it is.
+/// The rows after it are what the model computes with the contact held (a foot that pulls on
+/// the floor or does not slide): not the robot's motion.
+void check_contact(double mu, SimulationResult& r) {
   for (int k = 0; k < r.t.size(); ++k) {
     const Vec2 feet[2] = {r.grf_rear.row(k).transpose(), r.grf_front.row(k).transpose()};
     for (int f = 0; f < 2; ++f) {
       const Vec2& F = feet[f];
-      if (!(F.y() > 0.0)) return; // contact lost first: its own status
+      if (!(F.y() > 0.0)) {
+        const double fy_min = std::min(feet[0].y(), feet[1].y());
+        std::ostringstream msg;
+        msg << "normal force " << fy_min << " N <= 0 at the "
+            << (feet[0].y() <= feet[1].y() ? "rear" : "front") << " foot at t = " << r.t[k] << " s";
+        r.status = SimStatus::kContactLost;
+        r.message = msg.str();
+        r.failure_row = k;
+        return;
+      }
       const double ratio = std::abs(F.x()) / F.y();
-      if (ratio > mu) {
+      if (mu > 0.0 && ratio > mu) {
         std::ostringstream msg;
         msg << "slip at the " << (f == 0 ? "rear" : "front") << " foot at t = " << r.t[k]
             << " s: |F_x| / F_y = " << ratio << " > ground_mu = " << mu;
         r.status = SimStatus::kSlip;
         r.message = msg.str();
+        r.failure_row = k;
         r.slip_time = r.t[k];
         r.slip_foot = f;
         r.slip_ratio = ratio;
-        truncate_rows(r, k + 1);
         return;
       }
     }
@@ -222,7 +235,8 @@ ode::StepperSettings stepper_settings(const IntegratorConfig& cfg) {
 }
 
 SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig& initial,
-                          const IntegratorConfig& integrator, const std::atomic<int>* cancel) {
+                          const IntegratorConfig& integrator, const std::atomic<int>* cancel,
+                          AfterFailure after) {
   const auto start = std::chrono::steady_clock::now();
   SimulationResult r;
   r.true_params = setup.plant.params;
@@ -291,29 +305,19 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
   r.rhs_evaluations = stats.rhs_evaluations;
   recorder.truncate();
 
-  if (r.status == SimStatus::kOk && impl.ground_mu > 0.0) check_slip(impl.ground_mu, r);
-  if (r.status == SimStatus::kOk) {
-    for (int k = 0; k < r.t.size(); ++k) {
-      const double fy_min = std::min(r.grf_rear(k, 1), r.grf_front(k, 1));
-      if (!(fy_min > 0.0)) {
-        std::ostringstream msg;
-        msg << "normal force " << fy_min << " N <= 0 at the "
-            << (r.grf_rear(k, 1) <= r.grf_front(k, 1) ? "rear" : "front") << " foot at t = " << r.t[k]
-            << " s";
-        r.status = SimStatus::kContactLost;
-        r.message = msg.str();
-        break;
-      }
-    }
-  }
+  // A slip or a lost contact ends the series at the row that shows it (kEnd): nothing recorded
+  // comes from after the failure.
+  if (r.status == SimStatus::kOk) check_contact(impl.ground_mu, r);
+  if (r.failure_row >= 0 && after == AfterFailure::kEnd)
+    truncate_rows(r, static_cast<int>(r.failure_row) + 1);
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 
-SimulationResult simulate(const Scenario& scenario, const SensingStream& stream) {
+SimulationResult simulate(const Scenario& scenario, const SensingStream& stream, AfterFailure after) {
   SimulationSetup setup = make_setup(scenario, scenario.perturbation.mode, scenario.perturbation.errors);
   setup.sensing_stream = stream;
-  return simulate(setup, scenario.initial, scenario.integrator);
+  return simulate(setup, scenario.initial, scenario.integrator, nullptr, after);
 }
 
 } // namespace bipedmc

@@ -28,9 +28,20 @@ struct SimulationSetup {
 /// DesignError when alpha must come from (21) and nu_i >= 1, or the reference is unreachable.
 SimulationSetup make_setup(const Scenario& scenario, UncertaintyMode mode, const RelativeErrors& errors);
 
+/// What a simulation keeps after a contact failure (a slip, or a normal force <= 0).  The
+/// model holds the contact whatever the forces (ground_mu only checks them), so the motion up
+/// to the failure is the same either way.
+enum class AfterFailure {
+  kEnd,         ///< the series end at the first row where the contact fails (the robot as it runs)
+  kHoldContact, ///< the series go on to the end of the DSP as if the contact held (a foot that
+                ///< cannot slip nor lift): the uncensored values the worst-case search ranks by;
+                ///< SimulationResult::failure_row says where the real contact failed
+};
+
 /// Simulates the scenario's own perturbation and initial state; `stream` keys the sensing
-/// noise (a plain `bipedmc simulate`: the study's campaign.seed, sample 0).
-SimulationResult simulate(const Scenario& scenario, const SensingStream& stream = {});
+/// noise (a plain `bipedmc simulate`: the study's campaign.seed, sample 0); `after` as below.
+SimulationResult simulate(const Scenario& scenario, const SensingStream& stream = {},
+                          AfterFailure after = AfterFailure::kEnd);
 
 namespace ode {
 struct StepperSettings; // sim/integrate_on_grid.hpp
@@ -43,8 +54,11 @@ ode::StepperSettings stepper_settings(const IntegratorConfig& integrator);
 /// Simulates a given setup from a given initial error; never throws on a numerical
 /// failure: the result's status and message say what happened.  `cancel` (e.g.
 /// &g_stop_signal of exec/stop_signal.hpp), polled at every step, throws ode::Cancelled
-/// (sim/integrate_on_grid.hpp) once nonzero: a stopped run is no result.
+/// (sim/integrate_on_grid.hpp) once nonzero: a stopped run is no result.  A slip or a lost
+/// contact ends the series at the row that shows it (`after` = kEnd), so that nothing recorded
+/// comes from after the failure.
 SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig& initial,
-                          const IntegratorConfig& integrator, const std::atomic<int>* cancel = nullptr);
+                          const IntegratorConfig& integrator, const std::atomic<int>* cancel = nullptr,
+                          AfterFailure after = AfterFailure::kEnd);
 
 } // namespace bipedmc

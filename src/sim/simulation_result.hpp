@@ -11,7 +11,11 @@
 
 namespace bipedmc {
 
-/// Outcome of a simulation.  A failing run is reported with its reason, never as NaN.
+/// Outcome of a simulation.  A failing run is reported with its reason, never as NaN.  The
+/// statuses fall into two classes (src/campaign/README.md, "Failures"): design failures, where the
+/// offline design of (20)-(21) has no answer for the sample's estimated model and there is no
+/// controller to run (design_infeasible, design_unreachable), and closed-loop failures, where the
+/// controller ran and the robot or its simulation failed (the others but ok).
 enum class SimStatus : int {
   kOk = 0,
   kUnreachable = 1,       ///< inverse kinematics failed: a leg cannot span its distance
@@ -21,9 +25,32 @@ enum class SimStatus : int {
   kDesignInfeasible = 5,  ///< alpha from (21) impossible (nu_i >= 1) for this sample's estimate
   kNumerical = 6, ///< a non-finite value (overflow, 0/0) in the right-hand side or a recorded quantity
   kSlip = 7,      ///< |F_x| > mu F_y at a foot, mu = implementation.ground_mu (the series end at that row)
+  /// The estimated model cannot reach the reference (inverse kinematics) where alpha is designed
+  /// from it by (21): a design failure (a plant that cannot reach it is kUnreachable).
+  kDesignUnreachable = 8,
 };
-inline constexpr int kNumSimStatus = 8;
+inline constexpr int kNumSimStatus = 9;
 const char* to_string(SimStatus status);
+
+/// The offline design of (20)-(21) gave no controller for the sample (nothing was simulated).
+constexpr bool is_design_failure(SimStatus s) {
+  return s == SimStatus::kDesignInfeasible || s == SimStatus::kDesignUnreachable;
+}
+/// The controller ran and the closed loop failed: slip, contact lost, or a failure of the
+/// kinematics or the integration.
+constexpr bool is_closed_loop_failure(SimStatus s) {
+  return s != SimStatus::kOk && !is_design_failure(s);
+}
+/// A contact failure: the motion reached the first output row where the contact fails (a slip or
+/// a normal force <= 0), and the series end at that row.  Its metrics are those of the rows up to
+/// it; with AfterFailure::kHoldContact the same run goes on as if the contact held.
+constexpr bool is_contact_failure(SimStatus s) {
+  return s == SimStatus::kSlip || s == SimStatus::kContactLost;
+}
+/// The class of a status: "ok", "design" (is_design_failure) or "closed_loop" (is_closed_loop_failure).
+constexpr const char* failure_class(SimStatus s) {
+  return s == SimStatus::kOk ? "ok" : is_design_failure(s) ? "design" : "closed_loop";
+}
 
 /// Row-major N x k series, one row per output time; contiguous for HDF5.
 using Series = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -66,6 +93,10 @@ struct SimulationResult {
   Series K_diag;         ///< N x 3, diagonal K_ii of K = C C_hat^- (the paper's K_min bounds it) [-]
   Series K_coupling;     ///< N x 3, sum_{j != i} |K_ij| ((|C_hat| eta)_j + sigma_j): the other rows'
                          ///< switching terms leaking into row i [m/s^2, rad/s^2]
+
+  /// Row of the first output time where the contact fails (status slip or contact_lost; -1
+  /// otherwise): the series end there, and with AfterFailure::kHoldContact they go on past it.
+  long failure_row = -1;
 
   // Status slip: where it began (NaN / -1 otherwise).
   double slip_time = std::numeric_limits<double>::quiet_NaN();  ///< first output time with slip [s]

@@ -51,6 +51,18 @@ TuneRow tune_row_of(const SampleMetrics& m) {
     r.peak_tau[j] = m.at(kPeakTau, j);
     r.torque_tv[j] = m.at(kTorqueTv, j);
   }
+  // A closed-loop failure's values are censored (known only up to the failure, or not at all):
+  // NaN, which every objective counts as the worst value (worst_if_nan), so that a slip or a
+  // lost contact is never a good sample.
+  if (is_closed_loop_failure(m.status)) {
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    r.max_abs_e.setConstant(kNaN);
+    r.nu_realized.setConstant(kNaN);
+    r.alpha_margin.setConstant(kNaN);
+    r.mu_required = kNaN;
+    r.peak_tau.setConstant(kNaN);
+    r.torque_tv.setConstant(kNaN);
+  }
   return r;
 }
 
@@ -79,7 +91,8 @@ TuneObjectives compute_objectives(const std::vector<TuneRow>& rows, const Vec3& 
     o[kMuWorst] = std::max(o[kMuWorst], worst_if_nan(r.mu_required));
     o[kTauPeak] = std::max(o[kTauPeak], worst_entry(r.peak_tau));
     o[kChattering] = std::max(o[kChattering], worst_if_nan(r.torque_tv.sum()) /* NaN sum: a failed run */);
-    const bool infeasible = r.status == static_cast<std::int64_t>(SimStatus::kDesignInfeasible);
+    const bool infeasible =
+        r.status >= 0 && r.status < kNumSimStatus && is_design_failure(static_cast<SimStatus>(r.status));
     o[kNuDesignWorst] = std::max(o[kNuDesignWorst], infeasible ? kInf : worst_entry(r.nu_design));
     bool violated = infeasible;
     for (int i = 0; i < kNumCoords; ++i) {

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import bipedmc
-from conftest import same_h5
+from conftest import paper_text, same_h5
 
 SKIP = {"/metrics/wall_time"}
 
@@ -174,3 +174,28 @@ def test_refusals(paper_file, tmp_path):
         bipedmc.campaign(study, samples=8, out=out, progress=False)
     with pytest.raises(ValueError):
         bipedmc.simulate(study, sample=16)
+
+
+def test_failures_follow_the_reports_rules(tmp_path):
+    # The paper's box on a ground of friction 0.28: about 1 % of the samples slip at t = 0
+    # (src/campaign/README.md, "Failures").  The Campaign's values, exceedance and worst apply the
+    # report's rule: a closed-loop failure is censored, ranked beyond every value.
+    text = paper_text({"samples": "400", "mu_limit": "0.28", "worst_case_starts": "1",
+                       "worst_case_evaluations": "4"})
+    study = bipedmc.Study.from_toml(text + "\n[implementation]\nground_mu = 0.28\n")
+    c = bipedmc.campaign(study, progress=False, search=False)
+    assert bipedmc.STATUS_CLASSES[bipedmc.STATUS_NAMES.index("slip")] == "closed_loop"
+    assert bipedmc.STATUS_CLASSES[bipedmc.STATUS_NAMES.index("design_unreachable")] == "design"
+    slipped = np.flatnonzero(c.status == bipedmc.STATUS_NAMES.index("slip"))
+    assert slipped.size > 0
+    assert list(np.flatnonzero(c.censored)) == list(slipped)
+    v = c.values("mu_required")
+    assert np.all(np.isinf(v[slipped])) and np.all(np.isfinite(np.delete(v, slipped)))
+    k, n = c.exceedance("mu_required", 0.28)
+    r = bipedmc.report(c, search=False).json
+    assert (k, n) == (r["mu_exceedance_rate"]["k"], r["mu_exceedance_rate"]["n"])
+    assert k >= slipped.size and n == 400
+    assert c.worst("mu_required") == slipped[0] == r["metrics"]["mu_required"]["worst_sample"]["index"]
+    assert r["metrics"]["mu_required"]["censored"] == slipped.size
+    assert r["friction"]["slip"] == slipped.size
+    assert r["closed_loop_failure_rate"]["k"] == slipped.size and r["design_failure_rate"]["k"] == 0

@@ -49,9 +49,10 @@ def _rss_mb():
 
 
 def test_no_memory_growth_over_1000_simulations():
-    # A short DSP on a fine output grid: cheap to integrate, ~200 rows x 70 columns (~110 kB)
-    # per result, so a leaked result per call would add ~110 MB over 1000 calls.
-    study = bipedmc.Study({"reference": {"duration": 0.02}, "integrator": {"dt_output": 1e-4}})
+    # The nominal DSP on a 0.5 ms output grid: ~200 rows x 70 columns (~110 kB) per result, so a
+    # leaked result per call would add ~110 MB over 1000 calls.  (A 0.02 s DSP loses contact at
+    # once: its series end at the failure, 2 rows.)
+    study = bipedmc.Study({"integrator": {"dt_output": 5e-4}})
     for _ in range(100):
         sim = bipedmc.simulate(study)
         _ = sim.theta, sim.metrics
@@ -60,5 +61,5 @@ def test_no_memory_growth_over_1000_simulations():
         sim = bipedmc.simulate(study)
         _ = sim.theta, sim.series, sim.metrics
     growth = _rss_mb() - before
-    assert sim.t.shape == (201,)
+    assert sim.status == "ok" and sim.t.shape == (201,)
     assert growth < 10.0, f"resident memory grew by {growth:.1f} MB over 1000 simulate calls"

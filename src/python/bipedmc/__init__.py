@@ -61,6 +61,9 @@ __all__ = [
 SAMPLED_NAMES: List[str] = list(_core.sampled_names())
 #: Names of the sample statuses by code (0 = "ok").
 STATUS_NAMES: List[str] = list(_core.status_names())
+#: Class of each status code: "ok", "design" (the design of (20)-(21) gave no controller) or
+#: "closed_loop" (the controller ran and failed: a censored observation, src/campaign/README.md).
+STATUS_CLASSES: List[str] = list(_core.status_classes())
 
 _SECTIONS, _SETTINGS = _core.settings()
 _METRICS = _core.metric_info()  # (name, cols, units, column names, description)
@@ -487,10 +490,23 @@ class Campaign:
                     cols[n] = a[:, k]
         return pd.DataFrame(cols, index=pd.RangeIndex(self.samples, name="sample"))
 
-    def worst(self, metric: str = "max_abs_e", column: Optional[int] = None, low_is_bad: bool = False) -> int:
-        """Index of the sample with the largest value of a metric (smallest with low_is_bad),
-        over the samples whose value exists (NaN skipped); a multi-column metric is reduced by
-        its maximum over the columns unless ``column`` is given.  ValueError when none has one."""
+    @property
+    def failure_classes(self) -> List[str]:
+        """Class of each sample: "ok", "design", "closed_loop" (STATUS_CLASSES), "pending"."""
+        return ["pending" if s < 0 else STATUS_CLASSES[s] for s in self.status]
+
+    @property
+    def censored(self) -> _np.ndarray:
+        """True for the samples that failed in closed loop: their metrics are known only up to the
+        failure, and the statistics rank them beyond every value (the report's rule)."""
+        classes = _np.array(STATUS_CLASSES + ["pending"])
+        return classes[_np.where(self.status < 0, len(STATUS_CLASSES), self.status)] == "closed_loop"
+
+    def values(self, metric: str, column: Optional[int] = None, low_is_bad: bool = False) -> _np.ndarray:
+        """A metric as the report ranks it: the stored value of the samples that ended ok, +inf
+        (-inf with low_is_bad) for the samples that failed in closed loop (censored: beyond every
+        value), NaN for design failures and pending samples; a multi-column metric is reduced by
+        its worst column unless ``column`` is given."""
         a = self.metrics[metric]
         if a.ndim == 2:
             if column is not None:
@@ -500,6 +516,24 @@ class Campaign:
                 filled = _np.where(_np.isnan(a), fill, a)
                 reduced = filled.min(axis=1) if low_is_bad else filled.max(axis=1)
                 a = _np.where(_np.isnan(a).all(axis=1), _np.nan, reduced)
+        ok = self.status == 0
+        out = _np.where(ok, a, _np.nan)
+        return _np.where(self.censored, -_np.inf if low_is_bad else _np.inf, out)
+
+    def exceedance(self, metric: str, limit: float, column: Optional[int] = None, low_is_bad: bool = False) -> "tuple[int, int]":
+        """(k, n): of the n samples with a controller and a value, k beyond ``limit`` (above it;
+        below with low_is_bad), every closed-loop failure counted as beyond (the report's rule)."""
+        v = self.values(metric, column, low_is_bad)
+        has = ~_np.isnan(v)
+        beyond = (v < limit) if low_is_bad else (v > limit)
+        return int(_np.count_nonzero(beyond & has)), int(_np.count_nonzero(has))
+
+    def worst(self, metric: str = "max_abs_e", column: Optional[int] = None, low_is_bad: bool = False) -> int:
+        """Index of the sample with the largest value of a metric (smallest with low_is_bad) as
+        the report ranks it (``values``): the first sample that failed in closed loop when any
+        did, else the worst of those that ended ok; a multi-column metric is reduced by its
+        worst column unless ``column`` is given.  ValueError when none has a value."""
+        a = self.values(metric, column, low_is_bad)
         if _np.isnan(a).all():
             raise ValueError(f"no sample has a value of {metric}")
         return int(_np.nanargmin(a) if low_is_bad else _np.nanargmax(a))
