@@ -4,7 +4,12 @@
 Reading `bipedmc` HDF5 files (attributes, datasets with their units and column
 names), masking non-finite values (+inf friction ratios when a normal force is
 <= 0), output naming, JSON that never contains bare inf/NaN, and a plain-text
-table for stdout.  Plotting scripts import this module *before* pyplot so that
+table for stdout.  The statuses of a campaign and what they mean for a statistic
+(issue #27, src/campaign/README.md "Failures") are decided here and only here:
+`status_classes` (the `classes` attribute, or the fallback from the names for
+older files), `read_statuses`, `censored_values` (closed-loop failures ranked
+beyond every ok value, design failures and pending samples in no statistic),
+`exceedance`, `censored_quantile` ("> v") and `worst_of`.  Plotting scripts import this module *before* pyplot so that
 the non-interactive Agg backend is always selected.
 
 Interpreter: Debian's /usr/bin/python3 (python3-h5py, python3-numpy,
@@ -434,3 +439,227 @@ def milli(ds: "Dataset", column: int):
     if unit in ("m", "rad"):
         return values * 1e3, "m" + unit
     return values, unit  # already mm / mrad, or unknown: plot as stored
+
+
+# --------------------------------------------------------------------------
+# Sample statuses and failures (src/campaign/README.md, "Failures (issue #27)")
+# --------------------------------------------------------------------------
+
+#: Status names by code (src/sim/simulation_result.hpp), used when /samples/status has no `codes`.
+STATUS_NAMES = ("ok", "unreachable", "singular", "integration_failed", "contact_lost", "design_infeasible",
+                "numerical", "slip", "design_unreachable")
+#: The classes of a status: the sample ended ok, the offline design gave no controller (nothing
+#: was simulated), or the controller ran and the closed loop failed (a censored observation).
+FAILURE_CLASSES = ("ok", "design", "closed_loop")
+#: The design failures, by name: how a file without the `classes` attribute is classified.
+DESIGN_FAILURE_NAMES = ("design_infeasible", "design_unreachable")
+
+
+def status_classes(codes: Sequence[str], classes: Optional[Sequence[str]] = None, where: str = "") -> list:
+    """The class ("ok", "design" or "closed_loop") of every status code.
+
+    `classes` is the attribute `classes` of a status dataset (one entry per code); a file
+    written before issue #27 has none, and the classes then follow from the names: ok -> ok,
+    design_infeasible and design_unreachable -> design, every other status -> closed_loop.
+    This is the one place of the analysis scripts that decides what a status means."""
+    codes = [str(c) for c in codes]
+    if classes is None:
+        return ["ok" if c == "ok" else "design" if c in DESIGN_FAILURE_NAMES else "closed_loop" for c in codes]
+    if isinstance(classes, str):
+        classes = [c.strip() for c in classes.split(",")]
+    classes = [str(c) for c in classes]
+    prefix = (where + ": ") if where else ""
+    if len(classes) != len(codes):
+        raise AnalysisError("%sattribute `classes` has %d entries for %d status codes" % (prefix, len(classes), len(codes)))
+    bad = sorted(set(classes) - set(FAILURE_CLASSES))
+    if bad:
+        raise AnalysisError("%sattribute `classes` has unknown class(es) %s (expected %s)"
+                            % (prefix, ", ".join(bad), ", ".join(FAILURE_CLASSES)))
+    return classes
+
+
+@dataclass
+class Statuses:
+    """The status of every sample with the names and classes of the codes.
+
+    `status` is -1 for a pending sample, else an index into `codes`; `classes[c]` is the class
+    of code c (`status_classes`).  The masks split the samples into the ones that ended ok,
+    the closed-loop failures (censored observations: ranked beyond every ok value), the design
+    failures ("no controller": in no statistic) and the pending ones (in no statistic)."""
+
+    status: np.ndarray
+    codes: Sequence[str]
+    classes: Sequence[str]
+    classes_stored: bool = True  # False: derived from the names (a file older than issue #27)
+
+    def __post_init__(self) -> None:
+        self.status = np.asarray(self.status, dtype=int).reshape(-1)
+        self.codes = [str(c) for c in self.codes]
+        self.classes = [str(c) for c in self.classes]
+        bad = (self.status < -1) | (self.status >= len(self.codes))
+        if bad.any():
+            raise AnalysisError("status code %d is neither -1 (pending) nor one of the %d codes (%s)"
+                                % (int(self.status[bad][0]), len(self.codes), ", ".join(self.codes)))
+        lookup = np.array(list(self.classes) + ["pending"], dtype=object)
+        self.sample_class = lookup[np.where(self.status < 0, len(self.classes), self.status)]
+
+    @property
+    def n(self) -> int:
+        return int(self.status.size)
+
+    @property
+    def ok(self) -> np.ndarray:
+        return self.sample_class == "ok"
+
+    @property
+    def closed_loop(self) -> np.ndarray:
+        """The controller ran and failed (slip, contact_lost, ...): censored observations."""
+        return self.sample_class == "closed_loop"
+
+    @property
+    def design(self) -> np.ndarray:
+        """The design gave no controller: nothing was simulated."""
+        return self.sample_class == "design"
+
+    @property
+    def pending(self) -> np.ndarray:
+        return self.sample_class == "pending"
+
+    @property
+    def with_controller(self) -> np.ndarray:
+        """ok or a closed-loop failure: the samples every statistic is over."""
+        return self.ok | self.closed_loop
+
+    def name(self, code: int) -> str:
+        return "pending" if code == -1 else self.codes[code]
+
+    def counts(self) -> dict:
+        """{status name: count} in code order, then `pending` when any sample is."""
+        out = {name: int(np.count_nonzero(self.status == c)) for c, name in enumerate(self.codes)}
+        pending = int(np.count_nonzero(self.pending))
+        if pending:
+            out["pending"] = pending
+        return out
+
+    def class_counts(self) -> dict:
+        """{"ok", "closed_loop", "design", "pending", "with_controller", "done": count}."""
+        out = {k: int(np.count_nonzero(self.sample_class == k)) for k in FAILURE_CLASSES + ("pending",)}
+        out["with_controller"] = out["ok"] + out["closed_loop"]
+        out["done"] = self.n - out["pending"]
+        return out
+
+    def counts_of_class(self, klass: str) -> dict:
+        """{status name: count} of the codes of one class that some sample has."""
+        return {name: int(np.count_nonzero(self.status == c)) for c, name in enumerate(self.codes)
+                if self.classes[c] == klass and np.any(self.status == c)}
+
+    def first_failure(self) -> Optional[int]:
+        """Index of the first closed-loop failure (the report's worst sample when any failed)."""
+        idx = np.flatnonzero(self.closed_loop)
+        return int(idx[0]) if idx.size else None
+
+
+def read_statuses(f: "h5py.File", path: str = "/samples/status", default_codes: Sequence[str] = STATUS_NAMES) -> Statuses:
+    """The status dataset `path` with its attributes `codes` and `classes` (the classes derived
+    from the names when the file has none: `status_classes`)."""
+    if not has_dataset(f, path):
+        raise AnalysisError("%s: dataset %s is missing (not a `bipedmc campaign` file?)" % (f.filename, path))
+    dset = f[path]
+    codes = read_attr(dset, "codes", list(default_codes))
+    if isinstance(codes, str):
+        codes = [c.strip() for c in codes.split(",")]
+    stored = read_attr(dset, "classes")
+    classes = status_classes(codes, stored, where="%s: %s" % (f.filename, path))
+    try:
+        return Statuses(np.asarray(dset[()]).reshape(-1), codes, classes, classes_stored=stored is not None)
+    except AnalysisError as exc:
+        raise AnalysisError("%s: %s: %s" % (f.filename, path, exc)) from exc
+
+
+def censored_values(values: np.ndarray, st: Statuses, low_is_bad: bool = False) -> np.ndarray:
+    """A metric as the statistics rank it: the stored value of the samples that ended ok, +inf
+    (-inf when `low_is_bad`) for every closed-loop failure (censored: beyond every ok value,
+    whatever its stored value up to the failure), NaN for design failures and pending samples
+    (they enter no statistic).  An ok sample without a value (NaN) stays NaN."""
+    values = np.asarray(values, dtype=float).reshape(-1)
+    if values.size != st.n:
+        raise AnalysisError("%d values for %d samples" % (values.size, st.n))
+    out = np.where(st.ok, values, np.nan)
+    return np.where(st.closed_loop, -np.inf if low_is_bad else np.inf, out)
+
+
+def exceedance(ranked: np.ndarray, limit: float, low_is_bad: bool = False) -> tuple:
+    """(k, n): of the n samples with a value in `ranked` (`censored_values`: the samples with a
+    controller), k beyond `limit` (above it; below it with `low_is_bad`) -- every closed-loop
+    failure is one of them."""
+    ranked = np.asarray(ranked, dtype=float)
+    has = ~np.isnan(ranked)
+    beyond = (ranked < limit) if low_is_bad else (ranked > limit)
+    return int(np.count_nonzero(beyond & has)), int(np.count_nonzero(has))
+
+
+def order_statistic(values: np.ndarray, p: float) -> Optional[float]:
+    """Empirical p-quantile X_(r), r = ceil(p n) in [1, n] (as src/uq/statistics `quantile`),
+    NaN dropped, +-inf kept (they sort to the ends); None when no value is left."""
+    x = np.sort(np.asarray(values, dtype=float).reshape(-1))
+    x = x[~np.isnan(x)]
+    if x.size == 0:
+        return None
+    r = int(np.ceil(p * x.size * (1.0 - 4.0 * np.finfo(float).eps)))
+    return float(x[min(max(r, 1), x.size) - 1])
+
+
+@dataclass
+class Quantile:
+    """An order-statistic quantile of censored values.  When it falls among the censored samples
+    (+-inf) it is not identifiable: `censored` is True, `value` is +-inf and `bound` the worst
+    value that is known (the worst ok value), so the quantile reads "> bound" ("< bound")."""
+
+    p: float
+    value: Optional[float]
+    censored: bool = False
+    bound: Optional[float] = None
+
+    def text(self, digits: int = 4, scale: float = 1.0) -> str:
+        """'> v' / '< v' when censored ('failed' with no known value), else the number."""
+        if self.value is None:
+            return "-"
+        if self.censored:
+            if self.bound is None:
+                return "failed"
+            return "%s %s" % (">" if self.value > 0 else "<", fmt(self.bound * scale, digits))
+        return fmt(self.value * scale, digits)
+
+    def as_dict(self) -> dict:
+        return dict(p=self.p, value=self.value, censored=self.censored, bound=self.bound, text=self.text())
+
+
+def censored_quantile(ranked: np.ndarray, p: float) -> Quantile:
+    """The p-quantile (`order_statistic`) of `ranked` (`censored_values`); censored when it is
+    +-inf, bounded by the largest (smallest) finite value."""
+    q = order_statistic(ranked, p)
+    if q is None or math.isfinite(q):
+        return Quantile(p, q)
+    finite = np.asarray(ranked, dtype=float)
+    finite = finite[np.isfinite(finite)]
+    bound = None if finite.size == 0 else float(finite.max() if q > 0 else finite.min())
+    return Quantile(p, q, censored=True, bound=bound)
+
+
+def worst_of(ranked: np.ndarray, st: Statuses, low_is_bad: bool = False) -> dict:
+    """The worst sample as the report names it: with closed-loop failures, the first of them
+    (`worst` = +-inf, `worst_status` its status); else the worst ok value (first of ties).
+    Beside it the worst ok value and its sample (`worst_completed`, `worst_completed_sample`)
+    and the number of censored samples.  Values None when no sample has one."""
+    ranked = np.asarray(ranked, dtype=float)
+    okv = np.where(st.ok & np.isfinite(ranked), ranked, np.nan)
+    k_ok = None
+    if np.any(~np.isnan(okv)):
+        k_ok = int(np.nanargmin(okv) if low_is_bad else np.nanargmax(okv))
+    censored = int(np.count_nonzero(st.closed_loop))
+    k = st.first_failure() if censored else k_ok
+    return dict(
+        worst=None if k is None else float(ranked[k]), worst_sample=k,
+        worst_status=None if k is None else st.name(int(st.status[k])),
+        worst_completed=None if k_ok is None else float(ranked[k_ok]), worst_completed_sample=k_ok,
+        censored=censored)

@@ -13,15 +13,29 @@ Layout read (SI units, src/campaign/campaign_file.hpp), one row per sample:
   root attrs           study_name, design, seed, samples
   /campaign attr       mu_limit (default 0.4)
   /samples/status      N      -1 pending, else an index into its attribute `codes`
-                              (0 ok, ..., 4 contact_lost, ...)
+                              (0 ok, ..., 4 contact_lost, 5 design_infeasible, 7 slip, ...);
+                              attribute `classes`: the class of every code, "ok", "design" or
+                              "closed_loop" (a file without it: derived from the names,
+                              common.status_classes)
   /samples/perturbation N x 20 relative errors E (columns m1..m5, I1..I5, l1..l5, d1..d5)
   /metrics/max_abs_e   N x 3  max |e| of x_h [m], y_h [m], theta_3 [rad]
   /metrics/mu_required N      max |F_x|/F_y (+inf: contact lost)
   /metrics/min_normal_force N x 2  rear, front [N]
   /metrics/peak_tau    N x 6  max |tau_j| per actuator [N m]
   /metrics/nu_realized N x 3  realized nu of condition (20) (must be < 1)
-  /metrics/alpha_margin N x 3 alpha / alpha_required (>= 1: the alpha design holds)
-Only samples with status ok (0) or contact_lost (4) enter the figures.
+  /metrics/alpha_margin N x 3 alpha / alpha_required (>= 1: the design holds)
+
+Which samples enter (src/campaign/README.md, "Failures (issue #27)"): every statistic is over
+the samples with a controller, those that ended ok and the closed-loop failures (slip,
+contact_lost, unreachable, singular, integration_failed, numerical).  A closed-loop failure
+is a censored observation: whatever its metrics up to the failure, it ranks beyond every ok
+value (+inf, -inf for the low-is-bad min normal force and alpha margin).  The figures show the
+ok values and the failures as a separate mass "failed (N)" at the bad end; an ECDF of a
+larger-is-worse metric reaches 1 - failed/n at the worst ok value; P(mu <= mu_limit) counts
+every failure as an exceedance; a quantile that falls among the failures reads "> v" ("< v"),
+v the worst ok value; the worst sample is then the first failed one.  Design failures
+(design_infeasible, design_unreachable: "no controller", nothing simulated) and pending samples
+are counted apart and enter no statistic.
 """
 
 from __future__ import annotations
@@ -44,16 +58,14 @@ from matplotlib.patches import Patch
 from matplotlib.lines import Line2D
 
 MU_DEFAULT = 0.4  # used when /campaign has no mu_limit
-USED_STATUS = (0, 4)  # ok, contact_lost
-DEFAULT_CODES = (
-    "ok", "unreachable", "singular", "integration_failed", "contact_lost", "design_infeasible", "numerical", "slip"
-)
+DEFAULT_CODES = common.STATUS_NAMES  # used when /samples/status has no `codes`
 DEFAULT_PARAMS = tuple("%s%d" % (g, i) for g in ("m", "I", "l", "d") for i in range(1, 6))
 TOP_PARAMS = 10
-HEADROOM = 1.4  # histogram y axis = HEADROOM x the tallest bar: room for the notes
+HEADROOM = 1.4  # histogram y axis >= HEADROOM x the tallest bar: room for the notes
 
 OK_COLOR = "tab:blue"
-LOST_COLOR = "tab:orange"
+FAILED_COLOR = "tab:purple"  # the closed-loop failures (censored), a mass at the bad end
+FAILED_HATCH = "///"
 WORST_COLOR = "tab:red"
 LIMIT_COLOR = "tab:green"
 
@@ -67,17 +79,13 @@ def _pretty_unit(unit: str) -> str:
 
 
 def load(path: str) -> dict:
-    """Status, perturbations and the metrics of every sample (all N rows)."""
+    """Status (with the class of every code), perturbations and the metrics of every sample
+    (all N rows)."""
     with common.open_h5(path) as f:
-        if not common.has_dataset(f, "/samples/status"):
-            raise AnalysisError("%s: dataset /samples/status is missing (not a `bipedmc campaign` file?)" % path)
-        status = np.asarray(f["/samples/status"][()], dtype=int).reshape(-1)
-        n = status.size
+        st = common.read_statuses(f, "/samples/status", DEFAULT_CODES)
+        n = st.n
         if n == 0:
             raise AnalysisError("%s: /samples/status is empty (the campaign has no samples)" % path)
-        codes = common.read_attr(f["/samples/status"], "codes", list(DEFAULT_CODES))
-        if isinstance(codes, str):
-            codes = [c.strip() for c in codes.split(",")]
         mu_limit = MU_DEFAULT
         if "campaign" in f:
             mu_limit = float(common.read_attr(f["campaign"], "mu_limit", MU_DEFAULT))
@@ -106,8 +114,10 @@ def load(path: str) -> dict:
             "seed": common.read_attr(f, "seed"),
             "complete": common.read_attr(f, "complete"),
             "n": n,
-            "status": status,
-            "codes": [str(c) for c in codes],
+            "st": st,
+            "status": st.status,
+            "codes": list(st.codes),
+            "classes": list(st.classes),
             "mu_limit": mu_limit,
             "perturbation": pert.data,
             "params": params,
@@ -123,23 +133,42 @@ def load(path: str) -> dict:
 
 
 def status_name(d: dict, code: int) -> str:
-    if code == -1:
-        return "pending"
-    if 0 <= code < len(d["codes"]):
-        return d["codes"][code]
-    return "code %d" % code
+    return d["st"].name(int(code))
 
 
 def status_counts(d: dict) -> dict:
-    """{name: count} in code order: every code of the attribute, then pending/unknown ones."""
-    counts = {name: 0 for name in d["codes"]}
-    for code in np.unique(d["status"]):
-        counts[status_name(d, int(code))] = int(np.count_nonzero(d["status"] == code))
-    return counts
+    """{name: count} in code order: every code of the attribute, then pending."""
+    return d["st"].counts()
+
+
+def sample_accounting(d: dict) -> dict:
+    """The samples by class: ok, closed-loop failures (by status), design failures ("no
+    controller", by status), pending; and the rates of the report (failure_rate over the done
+    samples, design_failure_rate over the done ones, closed_loop_failure_rate over the ones
+    with a controller)."""
+    st = d["st"]
+    c = st.class_counts()
+    done, ctrl = c["done"], c["with_controller"]
+    return dict(
+        ok=c["ok"], closed_loop=c["closed_loop"], design=c["design"], pending=c["pending"],
+        with_controller=ctrl, done=done,
+        closed_loop_by_status=st.counts_of_class("closed_loop"),
+        design_by_status=st.counts_of_class("design"),
+        classes_source="file" if st.classes_stored else "derived from the names (no `classes` attribute)",
+        failure_rate=(c["closed_loop"] + c["design"]) / done if done else None,
+        design_failure_rate=c["design"] / done if done else None,
+        closed_loop_failure_rate=c["closed_loop"] / ctrl if ctrl else None,
+    )
+
+
+def _by_status_text(counts: dict) -> str:
+    return ", ".join("%s %d" % (k, v) for k, v in counts.items())
 
 
 def headline_metrics(d: dict) -> list:
-    """The seven scalar headline metrics: key, label, unit, values (all N), worst = 'max' | 'min'."""
+    """The seven scalar headline metrics: key, label, unit, values (all N, as stored),
+    worst = 'max' | 'min', and `ranked`: the values as the statistics rank them
+    (common.censored_values: ok as stored, closed-loop failures +-inf, the rest NaN)."""
     out = []
     e = d["max_abs_e"]
     sym = {"x_h": "x_h", "y_h": "y_h", "theta_3": r"\theta_3"}
@@ -160,6 +189,8 @@ def headline_metrics(d: dict) -> list:
     out.append(dict(key="peak_tau_max", dataset="max_j /metrics/peak_tau[j]", label=r"max$_j$ peak $|\tau_j|$",
                     unit=tau.unit() or "N m", values=tau_max, worst="max",
                     argmax_actuator=_argmax_rows(tau.data, tau.columns)))
+    for m in out:
+        m["ranked"] = common.censored_values(m["values"], d["st"], low_is_bad=m["worst"] == "min")
     return out
 
 
@@ -169,23 +200,6 @@ def _argmax_rows(data: np.ndarray, columns) -> list:
     for row in data:
         out.append(names[int(np.nanargmax(row))] if np.isfinite(row).any() else None)
     return out
-
-
-def order_quantile(values: np.ndarray, p: float):
-    """Empirical p-quantile X_(r), r = ceil(p n) (as the C++ report; +inf sorts last), or None."""
-    x = np.sort(np.asarray(values, dtype=float)[~np.isnan(values)])
-    if x.size == 0:
-        return None
-    r = int(np.ceil(p * x.size - 1e-9))
-    return float(x[min(max(r, 1), x.size) - 1])
-
-
-def worst_index(values: np.ndarray, used: np.ndarray, worst: str):
-    """Row index of the worst used value (+inf counts as the largest), or None."""
-    v = np.where(used & ~np.isnan(values), values, np.nan)
-    if not np.any(~np.isnan(v)):
-        return None
-    return int(np.nanargmax(v) if worst == "max" else np.nanargmin(v))
 
 
 # --------------------------------------------------------------------------
@@ -231,20 +245,86 @@ def _note(ax, text, color="black", loc="upper right"):
             bbox=dict(boxstyle="round", fc="white", ec="0.8", alpha=0.9))
 
 
-def _hist_ecdf(ax_h, ax_e, m: dict, d: dict, used: np.ndarray) -> dict:
-    """Stacked histogram (ok / contact_lost) and ECDF of one metric; returns its summary."""
-    values = m["values"]
-    status = d["status"]
-    sel = used & ~np.isnan(values)
-    v = values[sel]
-    finite = v[np.isfinite(v)]
-    n_inf = int(np.count_nonzero(~np.isfinite(v)))
+def _failure_span(edges: np.ndarray, log: bool, low_is_bad: bool) -> tuple:
+    """(a, b): the x range of the failure mass, half a bar beyond the bad end of the ok bins
+    (right for a larger-is-worse metric, left for a low-is-bad one); a bar of at least 1/10 of
+    the bins' span, so that it shows whatever the number of bins."""
+    e = np.log10(np.asarray(edges, dtype=float)) if log else np.asarray(edges, dtype=float)
+    span = float(e[-1] - e[0])
+    w = max(float(np.min(np.diff(e))) if e.size > 1 else 0.0, span / 10.0)
+    if not np.isfinite(w) or w <= 0.0:
+        w = max(abs(float(e[-1])) * 0.1, 1e-12)
+    gap = 0.5 * w
+    a, b = (e[0] - gap - w, e[0] - gap) if low_is_bad else (e[-1] + gap, e[-1] + gap + w)
+    return (10.0 ** a, 10.0 ** b) if log else (a, b)
+
+
+def _span_at(span: tuple, log: bool, frac: float) -> float:
+    """The point a fraction `frac` into the span (in log space on a log axis)."""
+    a, b = span
+    if log:
+        return float(10.0 ** (np.log10(a) + frac * (np.log10(b) - np.log10(a))))
+    return a + frac * (b - a)
+
+
+def _span_mid(span: tuple, log: bool) -> float:
+    return _span_at(span, log, 0.5)
+
+
+def _draw_failure_bar(ax, span: tuple, count: int, log: bool, low_is_bad: bool) -> None:
+    """The closed-loop failures as one hatched bar at `span` in a band of their own, labelled
+    "failed (N)" (upright above the bar, clear of the ok bins)."""
+    a, b = span
+    ax.axvspan(a, b, color=FAILED_COLOR, alpha=0.12, lw=0, zorder=0)
+    ax.bar(a, count, width=b - a, align="edge", color=FAILED_COLOR, alpha=0.85, hatch=FAILED_HATCH,
+           edgecolor="white", linewidth=0.5, zorder=3)
+    ax.annotate("failed (%d)" % count, xy=(_span_mid(span, log), count), xytext=(0, 3), textcoords="offset points",
+                ha="center", va="bottom", rotation=90, fontsize=7.5, color=FAILED_COLOR, fontweight="bold",
+                zorder=5)
+
+
+def _draw_failure_step(ax, span: tuple, log: bool, low_is_bad: bool, n_failed: int, n: int,
+                       x_ok: float | None) -> None:
+    """The ECDF's jump at the failures: from 1 - f/n to 1 beyond the worst ok value (larger is
+    worse), or from 0 to f/n before the smallest ok value (low is bad), in the failures' band;
+    `x_ok` is the ok value the curve joins (None when no sample ended ok)."""
+    a, b = span
+    # the jump on the inner part of the band, its label on the outer part
+    x = _span_at(span, log, 0.7 if low_is_bad else 0.3)
+    x_label = _span_at(span, log, 0.28 if low_is_bad else 0.72)
+    ax.axvspan(a, b, color=FAILED_COLOR, alpha=0.12, lw=0, zorder=0)
+    lo, hi = (0.0, n_failed / n) if low_is_bad else (1.0 - n_failed / n, 1.0)
+    if x_ok is not None:
+        level = hi if low_is_bad else lo
+        ax.plot([min(x, x_ok), max(x, x_ok)], [level, level], color="k", lw=1.0, ls=":")
+    ax.plot([x, x], [lo, hi], color=FAILED_COLOR, lw=3.0, solid_capstyle="butt", zorder=4)
+    ax.plot([x], [hi], "o", color=FAILED_COLOR, ms=3.5, zorder=4)
+    # the label runs up the band, clear of the curve
+    ax.text(x_label, 0.55 if low_is_bad else 0.45, "failed (%d): %.3g → %.3g" % (n_failed, lo, hi), rotation=90,
+            ha="center", va="center", fontsize=7.5, color=FAILED_COLOR, fontweight="bold", zorder=5)
+
+
+def _hist_ecdf(ax_h, ax_e, m: dict, d: dict) -> dict:
+    """Histogram of the ok values and ECDF of one metric, the closed-loop failures a mass at the
+    bad end of both (module docstring); returns its summary."""
+    st = d["st"]
+    ranked = m["ranked"]
+    low_is_bad = m["worst"] == "min"
+    has = ~np.isnan(ranked)  # the samples with a controller (and, when ok, a value)
+    v = ranked[has]
+    ok_sel = st.ok & has
+    ok_vals = ranked[ok_sel]
+    finite = ok_vals[np.isfinite(ok_vals)]
+    n_inf = int(ok_vals.size - finite.size)  # ok samples with a non-finite value (not a failure)
+    n_failed = int(np.count_nonzero(st.closed_loop))
+    failed_by = st.counts_of_class("closed_loop")
     is_mu = m["key"] == "mu_required"
     mu_limit = d["mu_limit"]
     unit = m["unit"]
     unit_txt = "" if _pretty_unit(unit) == "–" else " " + _pretty_unit(unit)
     xlabel = "%s [%s]" % (m["label"], _pretty_unit(unit))
-    k = worst_index(values, used, m["worst"])
+    w = common.worst_of(ranked, st, low_is_bad)
+    k_ok = w["worst_completed_sample"]
 
     for ax in (ax_h, ax_e):
         ax.grid(True, alpha=0.3)
@@ -252,84 +332,109 @@ def _hist_ecdf(ax_h, ax_e, m: dict, d: dict, used: np.ndarray) -> dict:
         ax.tick_params(labelsize=8)
     ax_h.set_ylabel("samples", fontsize=9)
     ax_e.set_ylabel("ECDF", fontsize=9)
+    ax_h.set_title(m["label"], fontsize=10)
+    ax_e.set_title(m["label"] + " — ECDF", fontsize=10)
 
     if v.size == 0:
         for ax in (ax_h, ax_e):
-            _note(ax, "no usable samples", color="darkred", loc="upper left")
-        return dict(key=m["key"], n=0)
+            _note(ax, "no sample with a controller", color="darkred", loc="upper left")
+        return dict(key=m["key"], dataset=m["dataset"], unit=unit, n=0, n_ok=0, censored=0)
 
     log = _log_scale(finite, mu_limit if is_mu else None)
     edges = _bins(np.concatenate([finite, [mu_limit]]) if is_mu and finite.size else finite, log)
-    ok_vals = values[sel & (status == 0) & np.isfinite(values)]
-    lost_vals = values[sel & (status == 4) & np.isfinite(values)]
-    counts_h, _, _ = ax_h.hist([ok_vals, lost_vals], bins=edges, stacked=True, color=[OK_COLOR, LOST_COLOR],
-                               edgecolor="white", linewidth=0.5)
-    ax_h.set_ylim(0.0, HEADROOM * max(1.0, float(np.max(counts_h[-1])) if np.size(counts_h) else 1.0))
+    counts_h, _, _ = ax_h.hist(finite, bins=edges, color=OK_COLOR, edgecolor="white", linewidth=0.5)
+    tallest = max(1.0, float(np.max(counts_h)) if np.size(counts_h) else 1.0, float(n_failed))
+    span = _failure_span(edges, log, low_is_bad)
+    if n_failed:
+        _draw_failure_bar(ax_h, span, n_failed, log, low_is_bad)
     if log:
         ax_h.set_xscale("log")
         ax_e.set_xscale("log")
 
-    xs, F = common.ecdf(v)
+    xs, F = common.ecdf(v)  # +-inf counted in n: the curve over the ok values ends at 1 - f/n
     fin = np.isfinite(xs)
     if fin.any():
         ax_e.step(xs[fin], F[fin], where="post", color="k", lw=1.4)
         ax_e.plot(xs[fin], F[fin], ".", color="k", ms=2.5)
+    if n_failed:
+        x_join = None if not fin.any() else float(xs[fin][0] if low_is_bad else xs[fin][-1])
+        _draw_failure_step(ax_e, span, log, low_is_bad, n_failed, v.size, x_join)
     ax_e.set_ylim(0.0, 1.04)
     ax_e.axhline(1.0, color="0.6", lw=0.8, zorder=0)
 
-    # worst value
     notes = []
-    if k is not None:
-        wv = float(values[k])
-        ties = int(np.count_nonzero(v == wv))
-        worst_txt = "worst = %s%s (sample #%d%s%s)" % (
-            fmt(wv, 4), "" if not np.isfinite(wv) else unit_txt, k,
-            ", %s" % m["argmax_actuator"][k] if m.get("argmax_actuator") and m["argmax_actuator"][k] else "",
-            ", first of %d" % ties if ties > 1 else "")
+    if n_failed:
+        first = w["worst_sample"]
+        notes.append("worst: failed (%d; first #%d, %s)" % (n_failed, first, w["worst_status"]))
+        notes.append("  %s" % _by_status_text(failed_by))
+    if k_ok is not None:
+        wv = float(ranked[k_ok])
+        ties = int(np.count_nonzero(ok_vals == wv))
+        notes.append("%s = %s%s (#%d%s%s)" % (
+            "worst ok" if n_failed else "worst", fmt(wv, 4), "" if not np.isfinite(wv) else unit_txt, k_ok,
+            ", %s" % m["argmax_actuator"][k_ok] if m.get("argmax_actuator") and m["argmax_actuator"][k_ok] else "",
+            ", first of %d" % ties if ties > 1 else ""))
         if np.isfinite(wv):
             for ax in (ax_h, ax_e):
                 ax.axvline(wv, color=WORST_COLOR, lw=1.4, ls="--")
-        notes.append(worst_txt)
+    exceed = None
     if is_mu:
         for ax in (ax_h, ax_e):
             ax.axvline(mu_limit, color=LIMIT_COLOR, lw=1.6, ls="-.")
-        n_over = int(np.count_nonzero(v > mu_limit))  # +inf included
-        notes.append(r"$\mu$_limit = %g: %d of %d exceed" % (mu_limit, n_over, v.size))
-        if n_inf:
-            notes.append("%d = inf (contact lost), not in the histogram" % n_inf)
-    elif n_inf:
-        notes.append("%d non-finite, not in the histogram" % n_inf)
-    if m["worst"] == "min" and finite.size and finite.min() <= 0:
-        ax_h.axvline(0.0, color="0.3", lw=1.0)
-        notes.append("%d with F_y ≤ 0" % int(np.count_nonzero(v <= 0)))
-    color = "darkred" if (n_inf or (is_mu and np.any(v > mu_limit))) else "black"
-    _note(ax_h, "\n".join(notes), color=color, loc=("upper left" if m["worst"] == "min" else "upper right"))
-    ecdf_note = "n = %d" % v.size
+        k_over, n_all = common.exceedance(ranked, mu_limit)
+        ok_over = int(np.count_nonzero(ok_vals > mu_limit))
+        within = int(np.count_nonzero(ok_vals <= mu_limit))
+        exceed = dict(limit=mu_limit, n=n_all, exceed=k_over, exceed_ok=ok_over, exceed_failed=k_over - ok_over,
+                      ok_at_or_below=within, p_at_or_below=within / n_all, p_exceed=k_over / n_all)
+        notes.append(r"$\mu$_limit = %g: %d of %d exceed" % (mu_limit, k_over, n_all))
+        if n_failed:
+            notes.append("  (%d ok above, %d failed)" % (ok_over, k_over - ok_over))
     if n_inf:
-        ecdf_note += "\nECDF ends at %.3g\n(inf samples)" % (finite.size / v.size)
+        notes.append("%d ok = inf, not in the histogram" % n_inf)
+    if low_is_bad and finite.size and finite.min() <= 0:
+        ax_h.axvline(0.0, color="0.3", lw=1.0)
+        notes.append("%d ok with F_y ≤ 0" % int(np.count_nonzero(finite <= 0)))
+    color = "darkred" if (n_failed or n_inf or (is_mu and exceed["exceed"])) else "black"
+    # the note sits on the side away from the failure bar; the axis leaves it room
+    _note(ax_h, "\n".join(notes), color=color, loc=("upper right" if low_is_bad else "upper left"))
+    ax_h.set_ylim(0.0, max(HEADROOM, 1.12 + 0.09 * len(notes)) * tallest)
+    ecdf_note = "n = %d with a controller" % v.size
+    if n_failed:
+        ecdf_note += "\n(%d ok + %d failed)" % (ok_vals.size, n_failed)
+        if low_is_bad:
+            ecdf_note += "\nECDF starts at %.4g (failed)" % (n_failed / v.size)
+        else:
+            ecdf_note += "\nECDF = %.4g at the worst ok\nvalue, 1 only past the failed" % (1.0 - n_failed / v.size)
     if is_mu:
-        ecdf_note += "\nP(μ ≤ %g) = %.3g" % (mu_limit, np.count_nonzero(v <= mu_limit) / v.size)
-    _note(ax_e, ecdf_note, loc="lower right")
-    ax_h.set_title(m["label"], fontsize=10)
-    ax_e.set_title(m["label"] + " — ECDF", fontsize=10)
+        ecdf_note += "\nP(μ ≤ %g) = %.4g" % (mu_limit, exceed["p_at_or_below"])
+    # the empty corner: the curve rises from the lower left, the failures' band is at the bad end
+    _note(ax_e, ecdf_note, loc=("upper left" if n_failed and not low_is_bad else "lower right"))
+    ax_e.set_xlim(ax_h.get_xlim())
 
-    return dict(
-        key=m["key"], dataset=m["dataset"], unit=unit, n=int(v.size), n_infinite=n_inf,
-        worst=None if k is None else float(values[k]), worst_kind=m["worst"], worst_sample=k,
-        worst_sample_status=None if k is None else status_name(d, int(status[k])),
-        worst_actuator=(m["argmax_actuator"][k] if (k is not None and m.get("argmax_actuator")) else None),
-        n_at_worst=None if k is None else int(np.count_nonzero(v == values[k])),
-        median=order_quantile(v, 0.5), p05=order_quantile(v, 0.05), p95=order_quantile(v, 0.95),
-        mean_finite=float(finite.mean()) if finite.size else None,
+    q = {name: common.censored_quantile(v, p) for name, p in (("p05", 0.05), ("median", 0.5), ("p95", 0.95))}
+    out = dict(
+        key=m["key"], dataset=m["dataset"], unit=unit, low_is_bad=low_is_bad, n=int(v.size), n_ok=int(ok_vals.size),
+        n_infinite=n_inf, censored=n_failed, failed_by_status=failed_by,
+        worst=w["worst"], worst_kind=m["worst"], worst_sample=w["worst_sample"],
+        worst_sample_status=w["worst_status"], worst_status=w["worst_status"],
+        worst_completed=w["worst_completed"], worst_completed_sample=k_ok,
+        worst_actuator=(m["argmax_actuator"][k_ok] if (k_ok is not None and m.get("argmax_actuator")) else None),
+        n_at_worst=(n_failed if n_failed else
+                    None if k_ok is None else int(np.count_nonzero(ok_vals == ranked[k_ok]))),
+        median=q["median"].as_dict(), p05=q["p05"].as_dict(), p95=q["p95"].as_dict(),
+        mean_ok=float(finite.mean()) if finite.size else None,
     )
+    if exceed is not None:
+        out["mu_limit"] = exceed
+    return out
 
 
-def fig_distributions(d: dict, metrics: list, used: np.ndarray, counts: dict, out: str, dpi: int) -> tuple:
+def fig_distributions(d: dict, metrics: list, out: str, dpi: int) -> tuple:
     fig, axes = plt.subplots(4, 4, figsize=(16.0, 14.0), layout="constrained")
     summaries = []
     for i, m in enumerate(metrics):
         r, c = divmod(i, 2)
-        summaries.append(_hist_ecdf(axes[r, 2 * c], axes[r, 2 * c + 1], m, d, used))
+        summaries.append(_hist_ecdf(axes[r, 2 * c], axes[r, 2 * c + 1], m, d))
 
     # last slot: the sample accounting and the legend, in one panel
     gs = axes[0, 0].get_gridspec()
@@ -337,25 +442,39 @@ def fig_distributions(d: dict, metrics: list, used: np.ndarray, counts: dict, ou
         ax.remove()
     ax = fig.add_subplot(gs[3, 2:])
     ax.axis("off")
-    n_used = int(np.count_nonzero(used))
-    lines = ["N = %d samples, %d used (status ok or contact_lost)" % (d["n"], n_used), "",
-             "status counts:"]
-    for name, count in counts.items():
-        mark = "" if name in ("ok", "contact_lost") else "   (excluded)"
-        lines.append("  %-20s %6d  %5.1f %%%s" % (name, count, 100.0 * count / d["n"], mark if count else ""))
+    acc = sample_accounting(d)
+    n = d["n"]
+
+    def row(name, count, indent=2, note=""):
+        return "%s%-*s %6d  %5.1f %%%s" % (" " * indent, 26 - indent, name, count, 100.0 * count / n, note)
+
+    lines = ["N = %d samples; statistics over the %d with a controller" % (n, acc["with_controller"]), "",
+             row("ok", acc["ok"]),
+             row("closed-loop failures", acc["closed_loop"], note="  censored: beyond every ok value")]
+    lines += [row(k, c, indent=4) for k, c in acc["closed_loop_by_status"].items()]
+    lines.append(row("no controller (design)", acc["design"], note="  in no statistic"))
+    lines += [row(k, c, indent=4) for k, c in acc["design_by_status"].items()]
+    if acc["pending"]:
+        lines.append(row("pending", acc["pending"], note="  in no statistic"))
     lines += ["", "design %s, seed %s, mode %s" % (d["design"], d["seed"], d["mode"]),
               "μ_limit = %g (/campaign attribute)" % d["mu_limit"]]
+    if not d["st"].classes_stored:
+        lines.append("status classes derived from the names (no `classes`)")
     if d.get("complete") in (0, False):
         lines.append("campaign file is NOT complete")
-    ax.text(0.0, 1.0, "\n".join(lines), transform=ax.transAxes, ha="left", va="top", fontsize=10,
+    ax.text(0.0, 1.0, "\n".join(lines), transform=ax.transAxes, ha="left", va="top", fontsize=9.5,
             family="monospace")
-    handles = [Patch(color=OK_COLOR, label="ok"), Patch(color=LOST_COLOR, label="contact_lost"),
-               Line2D([], [], color=WORST_COLOR, ls="--", label="worst sample"),
+    handles = [Patch(color=OK_COLOR, label="ok"),
+               Patch(facecolor=FAILED_COLOR, edgecolor="white", hatch=FAILED_HATCH, alpha=0.85,
+                     label="failed (%d), closed loop" % acc["closed_loop"]),
+               Line2D([], [], color=WORST_COLOR, ls="--", label="worst ok sample"),
                Line2D([], [], color=LIMIT_COLOR, ls="-.", label=r"$\mu$_limit"),
-               Line2D([], [], color="k", marker=".", label="ECDF (inf counted in n)")]
-    ax.legend(handles=handles, loc="upper right", fontsize=10, frameon=False)
-    fig.suptitle("%s — campaign: distributions of the headline metrics (%d of %d samples used)"
-                 % (d["study_name"], n_used, d["n"]), fontsize=13)
+               Line2D([], [], color="k", marker=".", label="ECDF (failures counted in n)")]
+    ax.legend(handles=handles, loc="lower right", fontsize=10, frameon=False)
+    fig.suptitle("%s — campaign: distributions of the headline metrics (%d of %d samples with a controller: "
+                 "%d ok, %d failed; %d without)"
+                 % (d["study_name"], acc["with_controller"], n, acc["ok"], acc["closed_loop"], acc["design"]),
+                 fontsize=13)
     return common.save_figure(fig, out, dpi), summaries
 
 
@@ -426,7 +545,12 @@ def _report_candidates(key: str) -> list:
     return [_norm_key(x) for x in c]
 
 
-def sensitivities(d: dict, metrics: list, used: np.ndarray, report: dict | None) -> list:
+def sensitivities(d: dict, metrics: list, report: dict | None) -> list:
+    """Spearman and PRCC of every headline metric with every varying parameter, over the samples
+    with a controller: the ok values, and the closed-loop failures tied at the bad end (their
+    `ranked` +-inf), so that a parameter that drives samples into failure ranks as influential
+    (the report's rule).  The report's values are used when it has them."""
+    used = d["st"].with_controller
     X = d["perturbation"]
     params = list(d["params"])
     Xu = X[used]
@@ -437,7 +561,7 @@ def sensitivities(d: dict, metrics: list, used: np.ndarray, report: dict | None)
 
     out = []
     for m in metrics:
-        y = m["values"][used]
+        y = m["ranked"][used]
         keep = ~np.isnan(y)
         n = int(np.count_nonzero(keep))
         rho_local = {params[j]: common.spearman(Xu[keep, j], y[keep]) for j in varying}
@@ -468,7 +592,7 @@ def sensitivities(d: dict, metrics: list, used: np.ndarray, report: dict | None)
             return abs(v) if np.isfinite(v) else abs(rho[p])
         ranked = sorted((p for p in rho if np.isfinite(rho[p])), key=lambda p: -strength(p))
         out.append(dict(
-            key=m["key"], label=m["label"], n=n,
+            key=m["key"], label=m["label"], n=n, censored=int(np.count_nonzero(np.isinf(y[keep]))),
             spearman_source="report" if rho_rep else "computed",
             prcc_source="report" if prcc_rep else "computed",
             skipped_constant=skipped, spearman=rho, prcc=prc,
@@ -488,7 +612,8 @@ def fig_sensitivity(d: dict, sens: list, out: str, dpi: int) -> str:
         ax.grid(True, axis="x", alpha=0.3)
         ax.tick_params(labelsize=8)
         src = "ρ %s, PRCC %s" % (s["spearman_source"], s["prcc_source"])
-        ax.set_title("%s\n(n = %d; %s)" % (s["label"], s["n"], src), fontsize=9.5)
+        ax.set_title("%s\n(n = %d%s; %s)" % (s["label"], s["n"], ", %d failed tied" % s["censored"]
+                                             if s.get("censored") else "", src), fontsize=9.5)
         if not top:
             _note(ax, "too few samples or no varying parameter", color="darkred", loc="upper left")
             ax.set_yticks([])
@@ -531,8 +656,9 @@ def fig_sensitivity(d: dict, sens: list, out: str, dpi: int) -> str:
             "  l length   d CoM offset",
             "of link 1 rear shank, 2 rear thigh,",
             "3 torso, 4 front thigh, 5 front shank.",
-            "Samples: status ok or contact_lost;",
-            "+inf (μ, contact lost) ranks largest."]
+            "Samples with a controller: ok, and",
+            "the closed-loop failures tied at the",
+            "bad end (censored: beyond every ok)."]
     if skipped:
         text += textwrap.wrap("Constant, skipped: %s" % ", ".join(skipped), width=38)
     ax.text(0.0, 0.5, "\n".join(text), transform=ax.transAxes, ha="left", va="top", fontsize=9,
@@ -546,62 +672,72 @@ def fig_sensitivity(d: dict, sens: list, out: str, dpi: int) -> str:
 # Figure 3: Lyapunov design
 # --------------------------------------------------------------------------
 
-def _ratio_panel(ax, values: np.ndarray, status: np.ndarray, used: np.ndarray, label: str,
-                 bad_if: str, zero_meaning: str | None = None) -> dict:
-    """Histogram of a ratio with a line at 1. bad_if = 'ge1' (nu) or 'lt1' (alpha margin)."""
-    sel = used & ~np.isnan(values)
-    v = values[sel]
+def _ratio_panel(ax, values: np.ndarray, st: common.Statuses, label: str, bad_if: str,
+                 zero_meaning: str | None = None) -> dict:
+    """Histogram of a ratio's ok values with a line at 1 and the closed-loop failures as a mass
+    at the bad end.  bad_if = 'ge1' (nu: larger is worse) or 'lt1' (alpha margin: low is bad);
+    the failures count as violations."""
+    low_is_bad = bad_if == "lt1"
+    ranked = common.censored_values(values, st, low_is_bad)
+    has = ~np.isnan(ranked)
+    v = ranked[has]
+    ok_vals = ranked[st.ok & has]
+    n_failed = int(np.count_nonzero(st.closed_loop))
     ax.grid(True, alpha=0.3)
     ax.tick_params(labelsize=8)
     ax.set_xlabel(label, fontsize=9)
     ax.set_ylabel("samples", fontsize=9)
     if v.size == 0:
-        _note(ax, "no usable samples", color="darkred", loc="upper left")
-        return dict(n=0)
-    pos = v[np.isfinite(v) & (v > 0)]
-    n_inf = int(np.count_nonzero(np.isinf(v)))
-    n_zero = int(np.count_nonzero(v == 0))
-    log = pos.size > 0 and np.all(v[np.isfinite(v)] >= 0) and \
-        max(pos.max(), 1.0) / min(pos.min(), 1.0) > 10.0
-    shown = pos if log else v[np.isfinite(v)]
+        _note(ax, "no sample with a controller", color="darkred", loc="upper left")
+        return dict(n=0, n_ok=0, censored=0)
+    fin = ok_vals[np.isfinite(ok_vals)]
+    pos = fin[fin > 0]
+    n_inf = int(ok_vals.size - fin.size)
+    n_zero = int(np.count_nonzero(fin == 0))
+    log = pos.size > 0 and np.all(fin >= 0) and max(pos.max(), 1.0) / min(pos.min(), 1.0) > 10.0
+    shown = pos if log else fin
     edges = _bins(np.concatenate([shown, [1.0]]) if shown.size else np.array([1.0]), log)
-    ok_vals = values[sel & (status == 0)]
-    lost_vals = values[sel & (status == 4)]
-    keep = (lambda a: a[np.isfinite(a) & (a > 0)]) if log else (lambda a: a[np.isfinite(a)])
-    counts_h, _, _ = ax.hist([keep(ok_vals), keep(lost_vals)], bins=edges, stacked=True,
-                             color=[OK_COLOR, LOST_COLOR], edgecolor="white", linewidth=0.5)
-    ax.set_ylim(0.0, HEADROOM * max(1.0, float(np.max(counts_h[-1])) if np.size(counts_h) else 1.0))
+    counts_h, _, _ = ax.hist(shown, bins=edges, color=OK_COLOR, edgecolor="white", linewidth=0.5)
+    tallest = max(1.0, float(np.max(counts_h)) if np.size(counts_h) else 1.0, float(n_failed))
+    if n_failed:
+        _draw_failure_bar(ax, _failure_span(edges, log, low_is_bad), n_failed, log, low_is_bad)
     if log:
         ax.set_xscale("log")
     ax.axvline(1.0, color=WORST_COLOR, lw=1.6, ls="-.")
     lo, hi = ax.get_xlim()
-    bad_side = (1.0, max(hi, 1.0)) if bad_if == "ge1" else (min(lo, 1.0), 1.0)
+    bad_side = (min(lo, 1.0), 1.0) if low_is_bad else (1.0, max(hi, 1.0))
     ax.axvspan(*bad_side, color=WORST_COLOR, alpha=0.07, lw=0, zorder=0)  # the violating side
     ax.set_xlim(lo, hi)
-    n_bad = int(np.count_nonzero(v >= 1.0) if bad_if == "ge1" else np.count_nonzero(v < 1.0))
-    worst_k = None
-    idx = np.where(sel)[0]
-    if bad_if == "ge1":
-        worst_k = int(idx[np.argmax(v)])
-        worst = float(np.max(v))
-    else:
-        worst_k = int(idx[np.argmin(v)])
-        worst = float(np.min(v))
-    ties = int(np.count_nonzero(v == worst))
-    notes = ["worst = %s (sample #%d%s)" % (fmt(worst, 4), worst_k, ", first of %d" % ties if ties > 1 else ""),
-             "%s 1: %d of %d" % ("≥" if bad_if == "ge1" else "<", n_bad, v.size)]
+    n_bad = int(np.count_nonzero(v < 1.0) if low_is_bad else np.count_nonzero(v >= 1.0))  # failures included
+    w = common.worst_of(ranked, st, low_is_bad)
+    notes = []
+    if n_failed:
+        notes.append("worst: failed (%d; first #%d, %s)" % (n_failed, w["worst_sample"], w["worst_status"]))
+    k_ok = w["worst_completed_sample"]
+    if k_ok is not None:
+        wv = w["worst_completed"]
+        ties = int(np.count_nonzero(ok_vals == wv))
+        notes.append("%s = %s (#%d%s)" % ("worst ok" if n_failed else "worst", fmt(wv, 4), k_ok,
+                                          ", first of %d" % ties if ties > 1 else ""))
+    notes.append("%s 1: %d of %d%s" % ("<" if low_is_bad else "≥", n_bad, v.size,
+                                       " (%d failed)" % n_failed if n_failed else ""))
     if n_inf:
-        notes.append("%d = inf, not in the histogram" % n_inf)
+        notes.append("%d ok = inf, not in the histogram" % n_inf)
     if n_zero and log:
         notes.append("%d = 0%s, not in the histogram" % (n_zero, (" (%s)" % zero_meaning) if zero_meaning else ""))
-    _note(ax, "\n".join(notes), color=("darkred" if n_bad else "black"), loc="upper right")
-    return dict(n=int(v.size), worst=worst, worst_sample=worst_k, n_violating=n_bad, n_infinite=n_inf,
-                n_zero=n_zero, median=order_quantile(v, 0.5))
+    _note(ax, "\n".join(notes), color=("darkred" if n_bad else "black"),
+          loc=("upper right" if low_is_bad else "upper left"))
+    ax.set_ylim(0.0, max(HEADROOM, 1.12 + 0.09 * len(notes)) * tallest)
+    return dict(n=int(v.size), n_ok=int(ok_vals.size), censored=n_failed, worst=w["worst"],
+                worst_sample=w["worst_sample"], worst_status=w["worst_status"],
+                worst_completed=w["worst_completed"], worst_completed_sample=k_ok, n_violating=n_bad,
+                n_infinite=n_inf, n_zero=n_zero, median=common.censored_quantile(v, 0.5).as_dict())
 
 
-def fig_lyapunov(d: dict, used: np.ndarray, out: str, dpi: int) -> tuple:
+def fig_lyapunov(d: dict, out: str, dpi: int) -> tuple:
     fig, axes = plt.subplots(2, 3, figsize=(15.0, 8.5), layout="constrained")
     sym = {"x_h": "x_h", "y_h": "y_h", "theta_3": r"\theta_3"}
+    st = d["st"]
     nu, am = d["nu_realized"], d["alpha_margin"]
     names = nu.columns if len(nu.columns) == 3 else common.COORD_NAMES
     summary = {"nu_realized": {}, "alpha_margin": {}}
@@ -609,18 +745,22 @@ def fig_lyapunov(d: dict, used: np.ndarray, out: str, dpi: int) -> tuple:
         s = sym.get(name, name)
         ax = axes[0, i]
         summary["nu_realized"][name] = _ratio_panel(
-            ax, nu.data[:, i], d["status"], used, r"realized $\nu_{%s}$ of (20) [–]" % s, "ge1")
+            ax, nu.data[:, i], st, r"realized $\nu_{%s}$ of (20) [–]" % s, "ge1")
         ax.set_title(r"$\nu_{%s}$ (must be < 1)" % s, fontsize=10)
         ax = axes[1, i]
         summary["alpha_margin"][name] = _ratio_panel(
-            ax, am.data[:, i], d["status"], used, r"$\alpha_{%s} / \alpha_{required}$ [–]" % s, "lt1",
+            ax, am.data[:, i], st, r"$\alpha_{%s} / \alpha_{required}$ [–]" % s, "lt1",
             zero_meaning="ν ≥ 1")
         ax.set_title(r"$\alpha$ margin of %s ($\geq$ 1: the design holds)" % ("$%s$" % s), fontsize=10)
-    handles = [Patch(color=OK_COLOR, label="ok"), Patch(color=LOST_COLOR, label="contact_lost"),
+    c = st.class_counts()
+    handles = [Patch(color=OK_COLOR, label="ok"),
+               Patch(facecolor=FAILED_COLOR, edgecolor="white", hatch=FAILED_HATCH, alpha=0.85,
+                     label="failed (%d), counted as violating" % c["closed_loop"]),
                Line2D([], [], color=WORST_COLOR, ls="-.", label="1")]
-    axes[0, 0].legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.9)
-    fig.suptitle("%s — campaign: Lyapunov design, sliding condition (20) and α of (21) (%d samples used)"
-                 % (d["study_name"], int(np.count_nonzero(used))), fontsize=12)
+    axes[0, 0].legend(handles=handles, loc="upper right", fontsize=8, framealpha=0.9)
+    fig.suptitle("%s — campaign: Lyapunov design, sliding condition (20) and α of (21) "
+                 "(%d samples with a controller: %d ok, %d failed; %d without)"
+                 % (d["study_name"], c["with_controller"], c["ok"], c["closed_loop"], c["design"]), fontsize=12)
     return common.save_figure(fig, out, dpi), summary
 
 
@@ -688,25 +828,31 @@ def fig_worst(d: dict, w: dict, dist_summaries: list, match: dict, out: str, dpi
             ax.plot(t_ms[k], values[k], "o", color="tab:orange", ms=5)
             notes.append("max |e| = %s %s at t = %.1f ms" % (fmt(abs(values[k]), 3), unit, t_ms[k]))
         s = by_key.get("max_abs_e_%s" % common.COORD_NAMES[i])
-        if s and s.get("worst") is not None and np.isfinite(s["worst"]):
+        wc = s.get("worst_completed") if s else None
+        if wc is not None and np.isfinite(wc):
             for sign in (1, -1):
-                ax.axhline(sign * s["worst"], color=WORST_COLOR, lw=1.0, ls="--")
-            notes.append("campaign worst ±%s %s (sample #%d, dashed)" % (fmt(s["worst"], 3), unit, s["worst_sample"]))
+                ax.axhline(sign * wc, color=WORST_COLOR, lw=1.0, ls="--")
+            notes.append("campaign worst %s±%s %s (sample #%d, dashed)"
+                         % ("ok " if s.get("censored") else "", fmt(wc, 3), unit, s["worst_completed_sample"]))
+        if s and s.get("censored"):
+            notes.append("%d failed" % s["censored"])
         ax.set_title(";  ".join(notes), fontsize=8.5, loc="left")
 
     ax = axes[3]
     mu = np.asarray(w["mu_required"], dtype=float)
-    ax.plot(t_ms, common.mask_nonfinite(mu), color="k", lw=1.8, label=r"$\mu_{required}$")
+    # a run that failed at once has a row or two: markers, or nothing would show
+    ax.plot(t_ms, common.mask_nonfinite(mu), color="k", lw=1.8, marker="o" if t_ms.size < 3 else None,
+            label=r"$\mu_{required}$")
     ax.axhline(d["mu_limit"], color=LIMIT_COLOR, lw=1.4, ls="-.", label=r"$\mu$_limit = %g" % d["mu_limit"])
     s = by_key.get("mu_required")
     bad = ~np.isfinite(mu)
     notes = []
-    if s and s.get("worst") is not None:
-        if np.isfinite(s["worst"]):
-            ax.axhline(s["worst"], color=WORST_COLOR, lw=1.0, ls="--",
-                       label="campaign worst (#%d)" % s["worst_sample"])
-        else:
-            notes.append("campaign worst = inf (#%d)" % s["worst_sample"])
+    wc = s.get("worst_completed") if s else None
+    if wc is not None and np.isfinite(wc):
+        ax.axhline(wc, color=WORST_COLOR, lw=1.0, ls="--",
+                   label="campaign worst %s(#%d)" % ("ok " if s.get("censored") else "", s["worst_completed_sample"]))
+    if s and s.get("censored"):
+        notes.append("campaign: %d failed (first #%d, %s)" % (s["censored"], s["worst_sample"], s["worst_status"]))
     if bad.any():
         dt = np.median(np.diff(t_ms)) if t_ms.size > 1 else 0.0
         for j, (a, b) in enumerate(common.true_runs(bad)):
@@ -715,7 +861,7 @@ def fig_worst(d: dict, w: dict, dist_summaries: list, match: dict, out: str, dpi
                             label=("contact lost (inf)" if (j == 0 and axx is ax) else None))
         notes.append("contact lost at %d output time(s)" % int(bad.sum()))
     mu_max = common.finite_max(mu)
-    ref = s["worst"] if (s and s.get("worst") is not None and np.isfinite(s["worst"])) else 0.0
+    ref = wc if (wc is not None and np.isfinite(wc)) else 0.0
     top = max(1.25 * d["mu_limit"], 1.15 * (mu_max or 0.0), 1.15 * ref)
     if top > 2.0:
         top = 2.0
@@ -740,24 +886,66 @@ def fig_worst(d: dict, w: dict, dist_summaries: list, match: dict, out: str, dpi
 # Summary
 # --------------------------------------------------------------------------
 
+def _q_text(q: dict | None) -> str:
+    """A quantile of the summary: its number, or "> v" / "< v" when it falls among the failures."""
+    if not q:
+        return "-"
+    return q.get("text", "-")
+
+
+def mu_limit_line(m: dict) -> str:
+    """The printed P(mu_required <= mu_limit): the ok samples at or below the limit over every
+    sample with a controller (each closed-loop failure an exceedance)."""
+    e = m["mu_limit"]
+    return ("P(mu_required <= %g) = %.4g  (%d ok at or below, of %d with a controller; %d exceed: "
+            "%d ok above, %d closed-loop failures)"
+            % (e["limit"], e["p_at_or_below"], e["ok_at_or_below"], e["n"], e["exceed"], e["exceed_ok"],
+               e["exceed_failed"]))
+
+
 def print_summary(s: dict) -> None:
-    print("%s  (%s): %d samples, %d used (ok + contact_lost), mu_limit = %g"
-          % (s["study_name"], os.path.basename(s["file"]), s["n_samples"], s["n_used"], s["mu_limit"]))
-    print("status: " + ", ".join("%s %d" % (k, v) for k, v in s["status_counts"].items()))
+    acc = s["samples"]
+    print("%s  (%s): %d samples, statistics over the %d with a controller, mu_limit = %g"
+          % (s["study_name"], os.path.basename(s["file"]), s["n_samples"], acc["with_controller"], s["mu_limit"]))
+    parts = ["ok %d" % acc["ok"],
+             "closed-loop failures %d%s" % (acc["closed_loop"], " (%s)" % _by_status_text(acc["closed_loop_by_status"])
+                                            if acc["closed_loop"] else ""),
+             "no controller %d%s" % (acc["design"], " (%s)" % _by_status_text(acc["design_by_status"])
+                                     if acc["design"] else "")]
+    if acc["pending"]:
+        parts.append("pending %d" % acc["pending"])
+    print("samples: " + ", ".join(parts))
+    rate = lambda r: "-" if r is None else "%.4g" % r  # noqa: E731
+    print("failure rate %s (%d of %d done): design %s (no controller, of the done), closed loop %s "
+          "(of the %d with a controller)"
+          % (rate(acc["failure_rate"]), acc["closed_loop"] + acc["design"], acc["done"],
+             rate(acc["design_failure_rate"]), rate(acc["closed_loop_failure_rate"]), acc["with_controller"]))
+    if acc["classes_source"] != "file":
+        print("note: status classes %s" % acc["classes_source"])
     rows = []
     for m in s["metrics"]:
         if not m.get("n"):
-            rows.append((m["key"], "-", "", "-", "", "-", "-"))
+            rows.append((m["key"], 0, 0, "-", m["unit"], "-", "", "-", "-", "-", "-"))
             continue
-        rows.append((m["key"], fmt(m["worst"]), m["unit"], m["worst_sample"], m["worst_sample_status"],
-                     fmt(m["median"]), fmt(m["p95"])))
+        worst_ok = "-" if m["worst_completed"] is None else \
+            "%s (#%d)" % (fmt(m["worst_completed"]), m["worst_completed_sample"])
+        rows.append((m["key"], m["n"], m["censored"], "failed" if m["censored"] else fmt(m["worst"]), m["unit"],
+                     m["worst_sample"], m["worst_status"], worst_ok,
+                     _q_text(m["p05"]), _q_text(m["median"]), _q_text(m["p95"])))
     for group, per in s["lyapunov"].items():
         for name, v in per.items():
             if v.get("n"):
-                rows.append(("%s_%s" % (group, name), fmt(v["worst"]), "-", v["worst_sample"],
+                worst_ok = "-" if v["worst_completed"] is None else \
+                    "%s (#%d)" % (fmt(v["worst_completed"]), v["worst_completed_sample"])
+                rows.append(("%s_%s" % (group, name), v["n"], v["censored"],
+                             "failed" if v["censored"] else fmt(v["worst"]), "-", v["worst_sample"],
                              "%d %s 1" % (v["n_violating"], ">=" if group == "nu_realized" else "<"),
-                             fmt(v["median"]), ""))
-    print(common.format_table(rows, header=("metric", "worst", "unit", "sample", "note", "median", "p95")))
+                             worst_ok, "", _q_text(v["median"]), ""))
+    print(common.format_table(rows, header=("metric", "n", "failed", "worst", "unit", "sample", "status/note",
+                                            "worst ok", "p05", "median", "p95")))
+    for m in s["metrics"]:
+        if m.get("mu_limit"):
+            print(mu_limit_line(m))
     for sens in s["sensitivity"]:
         if sens["top"]:
             t = sens["top"][0]
@@ -793,15 +981,15 @@ def main(argv=None) -> int:
         print("error: %s" % exc, file=sys.stderr)
         return 2
 
-    used = np.isin(d["status"], USED_STATUS)
     counts = status_counts(d)
+    acc = sample_accounting(d)
     metrics = headline_metrics(d)
     base = common.output_base(args.file, args.outdir, args.prefix)
 
-    fig1, dist_summaries = fig_distributions(d, metrics, used, counts, base + "_distributions.png", args.dpi)
-    sens = sensitivities(d, metrics, used, report)
+    fig1, dist_summaries = fig_distributions(d, metrics, base + "_distributions.png", args.dpi)
+    sens = sensitivities(d, metrics, report)
     fig2 = fig_sensitivity(d, sens, base + "_sensitivity.png", args.dpi)
-    fig3, lyap = fig_lyapunov(d, used, base + "_lyapunov.png", args.dpi)
+    fig3, lyap = fig_lyapunov(d, base + "_lyapunov.png", args.dpi)
     figures = [fig1, fig2, fig3]
     worst_info = None
     if w is not None:
@@ -815,9 +1003,13 @@ def main(argv=None) -> int:
         "design": d["design"],
         "seed": d["seed"],
         "n_samples": d["n"],
-        "n_used": int(np.count_nonzero(used)),
-        "used_status": [status_name(d, c) for c in USED_STATUS],
+        "n_used": acc["with_controller"],  # ok + closed-loop failures: every statistic is over them
+        "samples": acc,
+        "status_classes": dict(zip(d["codes"], d["classes"])),
         "status_counts": counts,
+        "failure_rate": acc["failure_rate"],
+        "design_failure_rate": acc["design_failure_rate"],
+        "closed_loop_failure_rate": acc["closed_loop_failure_rate"],
         "mu_limit": d["mu_limit"],
         "metrics": dist_summaries,
         "lyapunov": lyap,
@@ -830,7 +1022,8 @@ def main(argv=None) -> int:
         print("note: %s has no usable `sensitivity` entries; Spearman/PRCC computed here" % args.report)
     for s in sens:
         if s["max_abs_diff_report_vs_computed"] is not None and s["max_abs_diff_report_vs_computed"] > 1e-6:
-            print("note: report Spearman of %s differs from the one computed here (ok + contact_lost samples) "
+            print("note: report Spearman of %s differs from the one computed here (ok samples and closed-loop failures "
+                  "tied at the bad end) "
                   "by up to %.3g" % (s["key"], s["max_abs_diff_report_vs_computed"]))
     json_path = common.write_json(base + "_campaign_summary.json", summary)
 

@@ -5,7 +5,9 @@ Reads DIR/paper_<rate>hz.h5 (rate 0 = continuous time) written by `bipedmc simul
 Markdown table (max |e_i|, the boundary-layer tracking bound 2 eps_i / (e Lambda_i), the
 fraction of time s left its boundary layer, torque total variation, peak |tau|, mu required,
 realized nu of (20) and alpha margin of (21)) and draws the tracking errors and two actuator
-torques overlaid at every rate into PNG.
+torques overlaid at every rate into PNG.  A run that failed (slip, contact_lost, ...) ends at its
+failure: its numbers are those of the rows up to it (censored, src/campaign/README.md,
+"Failures"), marked "up to the failure", and it never "holds".
 
 Usage: plot_implementation.py DIR OUT.png
 """
@@ -88,8 +90,10 @@ def main():
         holds = bound_ok and max(outside) == 0.0 and contact_ok
         name = "continuous" if rate == 0 else f"{rate} Hz"
         status = d["status"] if d["status"] == "ok" else f"{d['status']} ({d['message']})"
+        # a failed run's values stop at its failure: a bound that held so far is not a bound that held
+        bound_txt = ("yes" if bound_ok else "no") + ("" if d["status"] == "ok" else " (up to the failure)")
         print(f"| {name} | {status} | {1e3 * e_max[0]:.3g}, {1e3 * e_max[1]:.3g}, {1e3 * e_max[2]:.3g} |"
-              f" {'yes' if bound_ok else 'no'} | {', '.join(f'{100 * o:.3g}' for o in outside)} | {tv:.4g} |"
+              f" {bound_txt} | {', '.join(f'{100 * o:.3g}' for o in outside)} | {tv:.4g} |"
               f" {peak:.4g} | {mu:.3g} | {', '.join(f'{v:.3g}' for v in nu)} |"
               f" {', '.join(f'{m:.3g}' for m in margin)} | {'yes' if holds else 'no'} |")
 
