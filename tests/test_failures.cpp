@@ -9,6 +9,8 @@
 #include <regex>
 #include <set>
 
+#include <nlohmann/json.hpp>
+
 #include "campaign_test_util.hpp"
 
 #include "campaign/campaign_data.hpp"
@@ -246,6 +248,33 @@ TEST_F(FailuresTest, DesignFailuresAreCountedApartAndASlipBreaksTheFrictionRequi
       << md;
   EXPECT_NE(md.find("gives no controller for"), std::string::npos);
   EXPECT_EQ(md.find("nan"), std::string::npos);
+}
+
+TEST_F(FailuresTest, CompareSaysNaWhereNoSampleEndedOkAndCountsTheFailuresInItsRates) {
+  // The paper's gains at 1 kHz lose contact on every sample; the tuned set of
+  // results/implementation_1khz keeps it: no metric has a pair, the failure rate falls (16 of 16
+  // discordant pairs: McNemar p = 2^-15 < 0.01 / 11).
+  const std::string src = BIPEDMC_SOURCE_DIR;
+  const std::string base = path("base.h5"), cand = path("cand.h5"), json = path("cmp.json");
+  ASSERT_EQ(run({"campaign", src + "/studies/paper_1khz.toml", "--samples", "16", "--quiet", "--no-search",
+                 "--out", base})
+                .exit_code,
+            1);
+  ASSERT_EQ(run({"campaign", src + "/results/implementation_1khz/paper_1khz_tuned.toml", "--samples", "16",
+                 "--quiet", "--no-search", "--out", cand})
+                .exit_code,
+            0);
+  const Outcome o = run({"compare", base, cand, "--json", json});
+  EXPECT_EQ(o.exit_code, 0) << o.all(); // improved
+  const nlohmann::json j = nlohmann::json::parse(slurp(json));
+  for (const auto& [name, m] : j["metrics"].items()) {
+    EXPECT_EQ(m["verdict"], "n/a") << name;
+    EXPECT_EQ(m["pairs"], 0) << name;
+  }
+  EXPECT_EQ(j["rates"]["failure_rate"]["baseline"]["k"], 16);
+  EXPECT_EQ(j["rates"]["mu_exceedance_rate"]["baseline"]["k"], 16) << "every failure is an exceedance";
+  EXPECT_EQ(j["verdict"], "improved");
+  EXPECT_EQ(o.out.find("| same |"), std::string::npos) << o.out;
 }
 
 } // namespace

@@ -228,6 +228,17 @@ TEST(Sensing, EncoderErrorIsAtMostHalfACount) {
   EXPECT_EQ(quantize_angle(0.5 * 2.0 * kPi / 8.0, 8.0), 2.0 * kPi / 8.0); // half a count: away from 0
 }
 
+TEST(Sensing, EncoderBitsAreThatManyPowersOfTwoOfCounts) {
+  // encoder_bits = 12 is encoder_counts = 4096 bit for bit (the study reads either, issue #29).
+  const std::string base =
+      std::string("[implementation]\ncontrol_rate = 1000.0\nvelocity = \"difference\"\n");
+  const StudyConfig counts = parse_study(base + "encoder_counts = 4096\n", "counts.toml");
+  const StudyConfig bits = parse_study(base + "encoder_bits = 12\n", "bits.toml");
+  EXPECT_EQ(bits.implementation.encoder_resolution(), counts.implementation.encoder_resolution());
+  EXPECT_EQ(bits.implementation.encoder_resolution(), Vec5::Constant(4096.0));
+  expect_same_series(simulate(counts), simulate(bits));
+}
+
 TEST(Sensing, FineEncodersConvergeToTheExactLoop) {
   // Quantization of the angles alone (velocity measured exactly): the motion's and torque's
   // deviation from the exact loop falls with the resolution, and vanishes for a huge one.

@@ -368,6 +368,18 @@ TEST_P(StudyFileBadInput, ErrorNamesFileAndKey) {
 const BadInput kBadInputs[] = {
     // unknown keys and sections
     {"UnknownKey", "[controller]\nLamda = 20\n", "controller.Lamda", "unknown key"},
+    // A misspelt key is reported as itself, with the closest allowed key, before the checks of
+    // its section: here the check that encoder_counts needs control_rate (issue #29).
+    {"MisspeltKeyBeforeTheSectionsChecks", "[implementation]\ncontol_rate = 1000\nencoder_counts = 4096\n",
+     "implementation.contol_rate", "unknown key (did you mean control_rate? allowed:"},
+    {"MisspeltKeySuggestion", "[controller]\nLamda = 20\n", "controller.Lamda", "did you mean Lambda?"},
+    {"EncoderCountsBelow256", "[implementation]\ncontrol_rate = 1000\nencoder_counts = 17\n",
+     "implementation.encoder_counts", "for a resolution in bits use encoder_bits = [17, 17, 17, 17, 17]"},
+    {"EncoderCountsAndBits",
+     "[implementation]\ncontrol_rate = 1000\nencoder_counts = 4096\nencoder_bits = 12\n",
+     "implementation.encoder_bits", "as encoder_counts or as encoder_bits, got both for theta_1"},
+    {"EncoderBitsNeedSampling", "[implementation]\nencoder_bits = 12\n", "implementation.encoder_bits",
+     "needs sampled-data control"},
     {"UnknownSection", "[controler]\nLambda = 20\n", "controler", "unknown section"},
     {"UnknownTopLevelKey", "name = \"x\"\n", "name", "unknown key"},
     {"UnknownQuinticKey", "[reference]\nx_h = { begin = 0.3 }\n", "reference.x_h.begin", "unknown key"},

@@ -197,7 +197,8 @@ std::function<int()> add_campaign_command(CLI::App& app) {
   sub->add_flag("--force", args->options.force, "Replace an existing campaign file");
   sub->add_option("--shard", args->shard,
                   "Compute only shard k of K (blocks b with b % K == k); merge with `bipedmc merge`");
-  sub->add_flag("--quiet,-q", args->quiet, "No progress output");
+  sub->add_flag("--quiet,-q", args->quiet,
+                "No progress output (the summary lines on stdout, the result, are still printed)");
   sub->add_flag("--no-search", args->no_search,
                 "Skip the worst-case search phase once the samples are done (bipedmc search adds it later)");
   return [args] { return run(*args); };

@@ -125,7 +125,8 @@ std::function<int()> add_margin_command(CLI::App& app) {
                   "(initial-state axis), control_rate (minimum control rate), delay (largest delay); "
                   "default all, the last two when implementation.control_rate > 0");
   sub->add_flag("--force", args->force, "Replace an existing --json or --markdown file");
-  sub->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
+  sub->add_flag("--quiet,-q", args->quiet,
+                "No progress on stderr (the summary lines on stdout, the result, are still printed)");
   return [args] { return run(*args); };
 }
 

@@ -158,7 +158,8 @@ std::function<int()> add_rare_command(CLI::App& app) {
   add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
                      "OpenMP threads (default: the study's, 0 = all cores)");
   sub->add_option("--json", args->json, "Also write the result as JSON to FILE");
-  sub->add_flag("--quiet,-q", args->quiet, "No progress output");
+  sub->add_flag("--quiet,-q", args->quiet,
+                "No progress output (the summary lines on stdout, the result, are still printed)");
   return [args] { return run(*args); };
 }
 

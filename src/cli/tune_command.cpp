@@ -268,7 +268,8 @@ std::function<int()> add_tune_command(CLI::App& app) {
   sub->add_flag("--resume", args->options.resume, "Complete an interrupted sweep file of the same study");
   sub->add_flag("--force", args->options.force,
                 "Replace an existing sweep file (and --json, --write-study files)");
-  sub->add_flag("--quiet,-q", args->quiet, "No progress output");
+  sub->add_flag("--quiet,-q", args->quiet,
+                "No progress output (the summary lines on stdout, the result, are still printed)");
   return [args] { return run(*args); };
 }
 

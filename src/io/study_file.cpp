@@ -123,13 +123,37 @@ public:
     return v != nullptr && v->is_table();
   }
 
-  /// Rejects the first key of the table that no read asked for.
+  /// Rejects the first key of the table that no read asked for, naming the closest allowed key
+  /// when one is near (a typo: at most 2 edits, or a third of the key's length).
   void finish() const {
     for (const auto& [key, value] : table_.as_table()) {
       if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
-      fail(key, std::string(value.is_table() ? "unknown section" : "unknown key") +
-                    " (allowed: " + join(known_) + ")");
+      std::string hint;
+      std::size_t best = std::max<std::size_t>(2, key.size() / 3) + 1;
+      for (const std::string& k : known_) {
+        const std::size_t d = edit_distance(key, k);
+        if (d < best) best = d, hint = "did you mean " + k + "? ";
+      }
+      fail(key, std::string(value.is_table() ? "unknown section" : "unknown key") + " (" + hint +
+                    "allowed: " + join(known_) + ")");
     }
+  }
+
+  /// Levenshtein distance: the fewest insertions, deletions and substitutions from a to b.
+  static std::size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j)
+      row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      std::size_t diagonal = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        diagonal = up;
+      }
+    }
+    return row[b.size()];
   }
 
   /// When the table has `key`, reads that sub-table with read_fields(reader, out) and
@@ -229,11 +253,11 @@ private:
 // --- The reading archive ------------------------------------------------------------------
 
 /// Reads the fields a describe() names from one table (config/describe.hpp).  Checks of a
-/// sub-table run once its fields are read, before its unknown keys are rejected; checks of the
-/// root run after the whole file is read.
+/// table run once its fields are read and its unknown keys rejected; checks of the root after
+/// the whole file is read.
 class ReadArchive {
 public:
-  ReadArchive(TableReader& table, bool root) : t_(table), root_(root) {}
+  explicit ReadArchive(TableReader& table) : t_(table) {}
 
   template <class T> void field(const char* key, T& value, const Meta& meta) {
     if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>)
@@ -324,27 +348,27 @@ public:
     }
   }
 
+  /// A sub-table: its fields, then its unknown keys, then its checks, so that a misspelt key is
+  /// reported as itself and never as the check of another key that it was meant to satisfy.
   template <class Fields> void section(const char* key, const char*, Fields&& fields) {
     int unused = 0;
     t_.section(
         key,
         [&](TableReader& sub, int&) {
-          ReadArchive archive(sub, false);
+          ReadArchive archive(sub);
           fields(archive);
+          archive.finish();
         },
         unused);
   }
 
+  /// A check of the table, run by finish() once every field is read and no key is unknown.
   template <class Check> void check(const char*, Check&& problem) {
-    if (root_) {
-      deferred_.emplace_back(std::forward<Check>(problem));
-      return;
-    }
-    run(problem());
+    deferred_.emplace_back(std::forward<Check>(problem));
   }
 
-  /// Rejects the unknown keys of the root table, then runs its checks.
-  void finish_root() {
+  /// Rejects the unknown keys of the table, then runs its checks.
+  void finish() {
     t_.finish();
     for (const auto& problem : deferred_)
       run(problem());
@@ -384,16 +408,15 @@ private:
   }
 
   TableReader& t_;
-  bool root_;
   std::vector<std::function<Problem()>> deferred_;
 };
 
 StudyConfig read_study(const Value& document, const std::string& file) {
   StudyConfig cfg;
   TableReader root(document, "", file);
-  ReadArchive archive(root, true);
+  ReadArchive archive(root);
   describe(archive, cfg);
-  archive.finish_root();
+  archive.finish();
   return cfg;
 }
 

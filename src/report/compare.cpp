@@ -15,6 +15,7 @@
 #include "campaign/campaign_file.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "report/headline.hpp"
+#include "requirements/requirements.hpp"
 #include "sim/simulation_result.hpp"
 #include "uq/statistics.hpp"
 
@@ -443,8 +444,9 @@ json metric_json(const Headline& h, const std::vector<double>& va, const std::ve
   else
     j["n_baseline"] = x.size(), j["n_candidate"] = y.size();
   if (x.empty() || y.empty()) {
-    j["verdict"] = "same";
-    j["note"] = paired ? "no sample complete in both" : "no complete sample on one side";
+    // Nothing to compare: no verdict (and none for the comparison: neither regressed nor improved).
+    j["verdict"] = "n/a";
+    j["note"] = paired ? "no sample ended ok in both" : "no sample ended ok on one side";
     return j;
   }
   double p = 1.0;
@@ -660,6 +662,19 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
   json out;
   out["baseline"] = side_json(a);
   out["candidate"] = side_json(b);
+  // Each campaign's own [requirements] verdict beside the statistics (src/requirements/README.md).
+  for (const auto& [side, d] : {std::pair<const char*, const CampaignData*>{"baseline", &da}, {"candidate", &db}}) {
+    if (!d->current_layout()) continue; // an older file: compare still reads it, without a verdict
+    const RequirementResults q = evaluate_requirements(*d);
+    if (q.list.empty()) continue;
+    json r = {{"all_met", q.all_met}, {"done", q.done}, {"design_failures", q.design_failures}};
+    if (q.has_target)
+      r["verdict"] = {{"verdict", to_string(q.verdict.verdict)},
+                      {"yield", num(q.verdict.estimate)},
+                      {"ci", {num(q.verdict.lo), num(q.verdict.hi)}},
+                      {"target", q.verdict.target}};
+    out[side]["requirements"] = r;
+  }
   out["design"] = a.id.design;
   out["paired"] = pair.paired;
   out["pairing"] = pair.why;
@@ -730,6 +745,21 @@ std::string with_unit(const json& v, const std::string& units) {
   return units == "1" ? fmt(v) : fmt(v) + " " + units;
 }
 
+/// A value of a headline metric in the report's engineering units (µm, mrad; headline.hpp's
+/// display_units and display_scale), as the robustness report shows it; the JSON stays in SI.
+struct DisplayUnit {
+  std::string units = "1";
+  double scale = 1.0;
+};
+DisplayUnit display_unit(const std::string& metric, const std::string& si_units) {
+  for (const Headline& h : kHeadlines)
+    if (metric == h.name) return {h.display_units, h.display_scale};
+  return {si_units, 1.0};
+}
+json scaled(const json& v, double scale) {
+  return v.is_number() ? json(v.get<double>() * scale) : v;
+}
+
 } // namespace
 
 std::string compare_markdown(const json& c) {
@@ -742,6 +772,17 @@ std::string compare_markdown(const json& c) {
      << ", " << c["candidate"]["complete_trajectories"] << " ended ok of " << c["candidate"]["done"]
      << " done).\n\n"
      << (paired ? "**Paired**: " : "**Unpaired**: ") << c["pairing"].get<std::string>() << ".\n\n";
+  for (const char* side : {"baseline", "candidate"}) {
+    if (!c[side].contains("requirements")) continue;
+    const json& r = c[side]["requirements"];
+    md << "Requirements of the " << side << "'s study: " << r["all_met"] << " of " << r["done"]
+       << " samples meet every requirement";
+    if (r.contains("verdict"))
+      md << ", verdict **" << r["verdict"]["verdict"].get<std::string>() << "** (yield " << fmt(r["verdict"]["yield"], 4)
+         << " in [" << fmt(r["verdict"]["ci"][0], 4) << ", " << fmt(r["verdict"]["ci"][1], 4) << "], target "
+         << fmt(r["verdict"]["target"], 4) << ")";
+    md << ".\n\n";
+  }
   if (c.contains("incomplete"))
     for (const json& w : c["incomplete"])
       md << "**Warning: incomplete campaign**: " << w.get<std::string>()
@@ -757,7 +798,9 @@ std::string compare_markdown(const json& c) {
      << (tolerance ? " tolerance |" : "") << " verdict |\n|---|---|---|---|---|---|---|---|---|"
      << (tolerance ? "---|" : "") << "\n";
   for (const auto& [name, m] : c["metrics"].items()) {
-    const std::string units = m["units"].get<std::string>();
+    const DisplayUnit du = display_unit(name, m["units"].get<std::string>());
+    const std::string& units = du.units;
+    const auto in_units = [&du](const json& v) { return scaled(v, du.scale); };
     md << "| " << name << " [" << units << "]" << (m["larger_is_worse"].get<bool>() ? "" : " (low is bad)")
        << " | ";
     if (paired)
@@ -772,7 +815,7 @@ std::string compare_markdown(const json& c) {
     if (paired) {
       const json& d = m["paired_differences"];
       md << fmt(100.0 * d["worse_fraction"].get<double>()) << " % / "
-         << fmt(100.0 * d["better_fraction"].get<double>()) << " % | " << with_unit(d["median"], units)
+         << fmt(100.0 * d["better_fraction"].get<double>()) << " % | " << with_unit(in_units(d["median"]), units)
          << " ("
          << (d["median_relative"].is_number() ? fmt(100.0 * d["median_relative"].get<double>()) + " %" : "-")
          << ") | " << fmt(m["test"]["p"]) << (m["test"]["significant"].get<bool>() ? "*" : "");
@@ -781,13 +824,13 @@ std::string compare_markdown(const json& c) {
          << (m["ks"]["significant"].get<bool>() ? "*" : "");
     }
     for (const json& q : m["quantile_shifts"])
-      md << " | " << with_unit(q["shift"], units) << " [" << fmt(q["ci"][0]) << ", " << fmt(q["ci"][1])
-         << "]";
-    md << " | " << with_unit(m["worst"]["change"], units) << " | ";
+      md << " | " << with_unit(in_units(q["shift"]), units) << " [" << fmt(in_units(q["ci"][0])) << ", "
+         << fmt(in_units(q["ci"][1])) << "]";
+    md << " | " << with_unit(in_units(m["worst"]["change"]), units) << " | ";
     if (tolerance) {
       if (m.contains("tolerance")) {
         const json& q50 = m["quantile_shifts"][0];
-        md << "±" << with_unit(q50["margin"], units)
+        md << "±" << with_unit(in_units(q50["margin"]), units)
            << " (q50): " << (m["tolerance"]["equivalent"].get<bool>() ? "equivalent" : "not shown within")
            << " | ";
       } else {
@@ -796,7 +839,7 @@ std::string compare_markdown(const json& c) {
     }
     md << m["verdict"].get<std::string>() << " |\n";
   }
-  md << "\nShifts and changes are candidate - baseline in the metric's unit, positive = worse (for "
+  md << "\nShifts and changes are candidate - baseline in the unit shown (the robustness report's: µm, mrad; the JSON is in SI), positive = worse (for "
         "low-is-bad metrics the 50/10/1 % quantiles, sign flipped); intervals: "
      << 100 * c["bootstrap"]["level"].get<double>() << " % percentile bootstrap ("
      << c["bootstrap"]["method"].get<std::string>() << "), " << c["bootstrap"]["resamples"]

@@ -399,7 +399,9 @@ std::string report_markdown(const RobustnessReport& r) {
       }
       std::string sampled =
           std::isnan(o.sampled_max) ? std::string("n/a (no sample has a value)") : fmt(o.sampled_max);
-      if (o.sampled_failures > 0) sampled += " (" + std::to_string(o.sampled_failures) + " failed)";
+      if (o.sampled_failures > 0)
+        sampled = std::isnan(o.sampled_max) ? "n/a (all " + std::to_string(o.sampled_failures) + " failed)"
+                                            : sampled + " (" + std::to_string(o.sampled_failures) + " failed)";
       const std::string status = best == nullptr        ? std::string("n/a")
                                  : !r.search.has_status ? std::string("not stored")
                                                         : std::string(to_string(best->best_metrics.status));

@@ -148,7 +148,8 @@ Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vec
   const size_t ok_count = rows.size();
   rows.insert(rows.end(), d.failed_rows.begin(), d.failed_rows.end());
   const auto k = static_cast<Eigen::Index>(coords.size());
-  if (rows.size() < static_cast<size_t>(k) + 3) return out;
+  // Every sample failed (all tied): no rank correlation exists.
+  if (ok_count == 0 || rows.size() < static_cast<size_t>(k) + 3) return out;
   const auto n = static_cast<Eigen::Index>(rows.size());
   if (cache.rows != rows) {
     cache.rows = rows;

@@ -5,6 +5,7 @@
 // The maths is in src/sim/implementation.md.
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include "config/describe.hpp"
@@ -52,6 +53,9 @@ struct ImplementationConfig {
   /// counts per revolution, theta read as round((theta + n) / q) q, q = 2 pi / counts;
   /// 0 = exact [counts/rev].
   Vec5 encoder_counts = Vec5::Zero();
+  /// The same resolution given in bits: 2^bits counts per revolution; 0 = not given (exclusive
+  /// with encoder_counts per link) [bits].
+  Vec5 encoder_bits = Vec5::Zero();
   /// Standard deviation of the additive angle noise n per link, before the encoder [rad].
   Vec5 noise_theta = Vec5::Zero();
   /// Standard deviation of the additive velocity noise per link (velocity = measured) [rad/s].
@@ -68,9 +72,16 @@ struct ImplementationConfig {
   bool joint_friction() const {
     return (joint_viscous.array() != 0.0).any() || (joint_coulomb.array() != 0.0).any();
   }
+  /// Counts per revolution of each link's encoder, from encoder_counts or encoder_bits (0 = exact).
+  Vec5 encoder_resolution() const {
+    Vec5 counts = encoder_counts;
+    for (int i = 0; i < 5; ++i)
+      if (encoder_bits[i] > 0.0) counts[i] = std::exp2(encoder_bits[i]);
+    return counts;
+  }
   /// True when the controller sees a measured state other than the true one (under sampling).
   bool sensing() const {
-    return (encoder_counts.array() > 0.0).any() || (noise_theta.array() > 0.0).any() ||
+    return (encoder_resolution().array() > 0.0).any() || (noise_theta.array() > 0.0).any() ||
            (noise_theta_dot.array() > 0.0).any() || velocity == SensedVelocity::kDifference;
   }
   /// True when every effect is off: the run is the ideal continuous-time loop, bit for bit.
@@ -78,6 +89,9 @@ struct ImplementationConfig {
     return !sampled() && !limited() && !actuator_dynamics() && ground_mu == 0.0 && !joint_friction();
   }
 };
+
+/// The least encoder resolution a study may state [counts/rev]: 2^8.
+inline constexpr double kMinEncoderCounts = 256.0;
 
 /// The sensing keys given where they have no meaning (key relative to [implementation]), or
 /// an empty message: every sensing key needs control_rate > 0, noise_theta_dot needs
@@ -92,11 +106,26 @@ inline Problem sensing_problem(const ImplementationConfig& c) {
   if (!c.sampled()) {
     const std::string why = "needs sampled-data control (implementation.control_rate > 0), got ";
     if ((c.encoder_counts.array() != 0.0).any()) return {"encoder_counts", why + vec(c.encoder_counts)};
+    if ((c.encoder_bits.array() != 0.0).any()) return {"encoder_bits", why + vec(c.encoder_bits)};
     if ((c.noise_theta.array() != 0.0).any()) return {"noise_theta", why + vec(c.noise_theta)};
     if ((c.noise_theta_dot.array() != 0.0).any()) return {"noise_theta_dot", why + vec(c.noise_theta_dot)};
     if (c.velocity != SensedVelocity::kMeasured)
       return {"velocity", why + "\"" + to_string(c.velocity) + "\""};
     if (c.velocity_filter != 0.0) return {"velocity_filter", why + format_number(c.velocity_filter)};
+  }
+  for (int i = 0; i < 5; ++i) {
+    if (c.encoder_counts[i] > 0.0 && c.encoder_bits[i] > 0.0)
+      return {"encoder_bits",
+              "give each link's resolution once, as encoder_counts or as encoder_bits, got both for "
+              "theta_" +
+                  std::to_string(i + 1)};
+    // Fewer than 2^8 counts (a step of more than 1.4 degrees) is no encoder a robot would use;
+    // most often the number of bits given as counts.
+    if (c.encoder_counts[i] > 0.0 && c.encoder_counts[i] < kMinEncoderCounts)
+      return {"encoder_counts", "below the plausible 256 counts per revolution (a step of " +
+                                    format_number(360.0 / c.encoder_counts[i]) + " degrees), got " +
+                                    vec(c.encoder_counts) +
+                                    "; for a resolution in bits use encoder_bits = " + vec(c.encoder_counts)};
   }
   if (c.velocity == SensedVelocity::kDifference && (c.noise_theta_dot.array() != 0.0).any())
     return {"noise_theta_dot",
@@ -140,8 +169,14 @@ template <class Archive> void describe(Archive& a, ImplementationConfig& c) {
   a.field("encoder_counts", c.encoder_counts,
           {"counts/rev",
            "encoder resolution per absolute link angle theta_1..theta_5, read to the nearest count (needs "
-           "control_rate > 0); 0 = exact",
+           "control_rate > 0; 0 or at least 256); 0 = exact",
            range::closed(0.0, 1e12)});
+  a.field(
+      "encoder_bits", c.encoder_bits,
+      {"bits",
+       "the same resolution in bits, 2^bits counts per revolution (exclusive with encoder_counts per link; "
+       "needs control_rate > 0); 0 = not given",
+       range::closed(0.0, 40.0)});
   a.field(
       "noise_theta", c.noise_theta,
       {"rad",

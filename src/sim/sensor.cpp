@@ -36,11 +36,12 @@ Measurement Sensor::measure(long j, const Vec5& theta, const Vec5& theta_dot) {
   const ImplementationConfig& c = config_;
   const auto instant = static_cast<std::uint64_t>(j);
   Measurement m;
-  m.theta_exact = !(c.encoder_counts.array() > 0.0).any() && !(c.noise_theta.array() > 0.0).any();
+  const Vec5 counts = c.encoder_resolution();
+  m.theta_exact = !(counts.array() > 0.0).any() && !(c.noise_theta.array() > 0.0).any();
   for (int i = 0; i < 5; ++i) {
     double x = theta[i];
     if (c.noise_theta[i] > 0.0) x += c.noise_theta[i] * sensing_normal(stream_, instant, kChannelTheta + i);
-    m.theta[i] = quantize_angle(x, c.encoder_counts[i]);
+    m.theta[i] = quantize_angle(x, counts[i]);
   }
   if (c.velocity == SensedVelocity::kMeasured) {
     m.theta_dot_exact = !(c.noise_theta_dot.array() > 0.0).any();

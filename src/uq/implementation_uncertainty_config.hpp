@@ -196,7 +196,10 @@ inline ImplementationConfig with_factors(ImplementationConfig c, const FactorVal
   if (given(kFactorTorqueLimitScale)) c.torque_limit *= v[kFactorTorqueLimitScale];
   if (given(kFactorJointViscousScale)) c.joint_viscous *= v[kFactorJointViscousScale];
   if (given(kFactorJointCoulombScale)) c.joint_coulomb *= v[kFactorJointCoulombScale];
-  if (given(kFactorEncoderBits)) c.encoder_counts.setConstant(std::exp2(v[kFactorEncoderBits]));
+  if (given(kFactorEncoderBits)) {
+    c.encoder_counts.setConstant(std::exp2(v[kFactorEncoderBits]));
+    c.encoder_bits.setZero();
+  }
   if (given(kFactorNoiseScale)) {
     c.noise_theta *= v[kFactorNoiseScale];
     c.noise_theta_dot *= v[kFactorNoiseScale];

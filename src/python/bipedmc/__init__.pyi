@@ -170,7 +170,9 @@ class ImplementationSection:
     coulomb_width: float
     """Joint speed of the tanh smoothing of the Coulomb friction.  Type: number.  Unit: rad/s.  Range: in [1e-09, 1000]."""
     encoder_counts: _Vec
-    """Encoder resolution per absolute link angle theta_1..theta_5, read to the nearest count (needs control_rate > 0); 0 = exact.  Type: vec5.  Unit: counts/rev.  Range: in [0, 1e+12] (each)."""
+    """Encoder resolution per absolute link angle theta_1..theta_5, read to the nearest count (needs control_rate > 0; 0 or at least 256); 0 = exact.  Type: vec5.  Unit: counts/rev.  Range: in [0, 1e+12] (each)."""
+    encoder_bits: _Vec
+    """The same resolution in bits, 2^bits counts per revolution (exclusive with encoder_counts per link; needs control_rate > 0); 0 = not given.  Type: vec5.  Unit: bits.  Range: in [0, 40] (each)."""
     noise_theta: _Vec
     """Sd of the additive noise on each measured link angle, before the encoder (needs control_rate > 0).  Type: vec5.  Unit: rad.  Range: in [0, 1] (each)."""
     noise_theta_dot: _Vec
