@@ -788,6 +788,9 @@ def load_worst(path: str) -> dict:
             init.append(common.read_dataset(f, p).data.reshape(-1) if common.has_dataset(f, p) else np.zeros(3))
         w["initial_error"] = np.concatenate(init)
         w["mode"] = common.read_attr(f, "mode")
+        # A replay (`bipedmc simulate --from F --sample i | --worst NAME`) says what it replays.
+        w["replay_point"] = common.read_attr(f, "replay_point", "")
+        w["replay_of"] = common.read_attr(f, "replay_of", "")
     return w
 
 
@@ -800,6 +803,12 @@ def match_sample(d: dict, w: dict) -> dict:
     if d["initial_error"] is not None and d["initial_error"].shape[1] == w["initial_error"].size:
         dist = np.maximum(dist, np.max(np.abs(d["initial_error"] - w["initial_error"][None, :]), axis=1))
     k = int(np.argmin(dist))
+    replay = str(w.get("replay_point") or "")
+    if replay.startswith("worst "):
+        objective = replay[len("worst "):]
+        return dict(sample=None, worst=objective, distance=float(dist[k]),
+                    note="the stored worst point of objective %s (bipedmc simulate --from %s --worst %s)"
+                         % (objective, os.path.basename(str(w.get("replay_of") or "FILE")), objective))
     same_mode = d["mode"] is None or w["mode"] is None or d["mode"] == w["mode"]
     if dist[k] <= 1e-6 and same_mode:
         return dict(sample=k, distance=float(dist[k]),

@@ -7,7 +7,9 @@ fraction of time s left its boundary layer, torque total variation, peak |tau|, 
 realized nu of (20) and alpha margin of (21)) and draws the tracking errors and two actuator
 torques overlaid at every rate into PNG.  A run that failed (slip, contact_lost, ...) ends at its
 failure: its numbers are those of the rows up to it (censored, src/campaign/README.md,
-"Failures"), marked "up to the failure", and it never "holds".
+"Failures"), marked "up to the failure", and it never "holds"; in the figure its curves end with
+an x at the failure time (the file's failure_time, the last row), the legend saying
+"x = failed (status)".
 
 Usage: plot_implementation.py DIR OUT.png
 """
@@ -39,9 +41,33 @@ def load(path):
         d["epsilon"] = f["controller/epsilon"][()]
         d["alpha"] = f["controller/alpha"][()]
         d["steps"] = int(f.attrs["steps"])
+        # the time of the row that shows the failure (simulate stores it for a failed run only)
+        d["failure_time"] = float(f.attrs["failure_time"]) if "failure_time" in f.attrs else math.nan
     if isinstance(d["status"], bytes):
         d["status"] = d["status"].decode()
     return d
+
+
+FAILURE_MARKER = dict(marker="x", markersize=9, markeredgewidth=2.0, linestyle="none", zorder=5)
+
+
+def failure_label(name, d):
+    """The legend entry of a run: its name, and for a failed run 'x = failed (status)'."""
+    return name if d["status"] == "ok" else f"{name}; x = failed ({d['status']})"
+
+
+def mark_failure(ax, d, y, color):
+    """An x at the end of a failed run's curve y (its failure row, at failure_time).  On an axis
+    whose limits are set and leave the value out, the x sits on the nearest edge (clip_on off)
+    so that the end of the run stays visible."""
+    if d["status"] == "ok" or len(y) == 0:
+        return
+    t = d["failure_time"] if math.isfinite(d["failure_time"]) else float(d["t"][-1])
+    v = float(y[-1])
+    if not ax.get_autoscaley_on():
+        lo, hi = ax.get_ylim()
+        v = min(max(v, lo), hi)
+    ax.plot([t], [v], color=color, clip_on=False, **FAILURE_MARKER)
 
 
 def s_outside_fraction(s, eps):
@@ -63,7 +89,16 @@ def nu_realized(d):
 
 
 def main():
-    directory, png = sys.argv[1], sys.argv[2]
+    import argparse
+
+    parser = argparse.ArgumentParser(
+        description="The paper's case at several control rates: a Markdown table on stdout and a figure.",
+        epilog="Reads DIR/paper_<rate>hz.h5 (rate 0 = continuous time) written by `bipedmc simulate` "
+        "(results/implementation/run.sh).")
+    parser.add_argument("directory", help="folder holding paper_<rate>hz.h5")
+    parser.add_argument("png", help="the figure to write")
+    args = parser.parse_args()
+    directory, png = args.directory, args.png
     runs = []
     for path in glob.glob(os.path.join(directory, "paper_*hz.h5")):
         rate = int(re.search(r"paper_(\d+)hz", path).group(1))
@@ -106,10 +141,11 @@ def main():
         name = "continuous" if rate == 0 else f"{rate / 1000:g} kHz"
         color = "k" if rate == 0 else cmap(n / max(1, len(shown) - 1))
         lw = 1.6 if rate == 0 else 0.9
+        label = failure_label(name, d)
         for i in range(3):
-            axes[i, 0].plot(d["t"], 1e3 * d["e"][:, i], color=color, lw=lw, label=name)
+            axes[i, 0].plot(d["t"], 1e3 * d["e"][:, i], color=color, lw=lw, label=label)
         for i, j in enumerate((1, 2, 5)):
-            axes[i, 1].step(d["t"], d["tau"][:, j], where="post", color=color, lw=lw, label=name)
+            axes[i, 1].step(d["t"], d["tau"][:, j], where="post", color=color, lw=lw, label=label)
     # Torque axes: the continuous range with room; 500 Hz and 1 kHz leave it (clipped, see the table).
     cont = dict(runs).get(0)
     for i, j in enumerate((1, 2, 5)):
@@ -117,6 +153,13 @@ def main():
             lo, hi = cont["tau"][:, j].min(), cont["tau"][:, j].max()
             pad = max(20.0, 0.5 * (hi - lo))
             axes[i, 1].set_ylim(lo - pad, hi + pad)
+    # A failed run's curves end with an x at its failure time (after the limits, to clamp to them).
+    for n, (rate, d) in enumerate(shown):
+        color = "k" if rate == 0 else cmap(n / max(1, len(shown) - 1))
+        for i in range(3):
+            mark_failure(axes[i, 0], d, 1e3 * d["e"][:, i], color)
+        for i, j in enumerate((1, 2, 5)):
+            mark_failure(axes[i, 1], d, d["tau"][:, j], color)
     for i in range(3):
         axes[i, 0].set_ylabel(labels[i])
         axes[i, 0].grid(alpha=0.3)
@@ -126,7 +169,9 @@ def main():
     axes[2, 0].set_xlabel("t [s]")
     axes[2, 1].set_xlabel("t [s]")
     axes[0, 1].legend(fontsize=7, ncol=2)
-    fig.suptitle("Paper case under zero-order hold: tracking errors and actuator torques by control rate")
+    fig.suptitle("Paper case under zero-order hold: tracking errors and actuator torques by control rate\n"
+                 "x = failed (status): the run ends at the output row that shows its failure"
+                 " (on the axis edge where that value is off the torque scale)")
     fig.tight_layout()
     fig.savefig(png, dpi=110)
 

@@ -58,6 +58,9 @@ def load(path: str) -> dict:
             "study_name": common.study_name(f),
             "status": common.read_attr(f, "status"),
             "message": common.read_attr(f, "message"),
+            # The ground the run was checked against ([implementation] ground_mu; 0 or absent: unlimited).
+            "ground_mu": float(common.read_attr(f["/implementation"], "ground_mu", 0.0))
+            if "/implementation" in f else 0.0,
             "L": common.read_attr(f, "L"),
             "t": t,
             "theta": common.read_dataset(f, "/trajectory/theta", ndim=2, ncols=5, nrows=n),
@@ -181,7 +184,7 @@ def fig3_torques(d: dict, out: str, dpi: int) -> str:
     return common.save_figure(fig, out, dpi)
 
 
-def fig4_grf(d: dict, out: str, dpi: int, mu_line: float) -> str:
+def fig4_grf(d: dict, out: str, dpi: int, mu_line: float, mu_label: str = "paper") -> str:
     t_ms = d["t"] * 1e3
     rear, front = d["grf_rear"].data, d["grf_front"].data
     unit = d["grf_rear"].unit() or "N"
@@ -211,7 +214,7 @@ def fig4_grf(d: dict, out: str, dpi: int, mu_line: float) -> str:
                label=r"front $|F_x|/F_y$")
     ax_mu.plot(t_ms, common.mask_nonfinite(mu), color="k", lw=2.2, alpha=0.55,
                label=r"$\mu_{required}$")
-    ax_mu.axhline(mu_line, color="tab:green", lw=1.4, ls="-.", label=r"$\mu$ = %g (paper)" % mu_line)
+    ax_mu.axhline(mu_line, color="tab:green", lw=1.4, ls="-.", label=r"$\mu$ = %g (%s)" % (mu_line, mu_label))
     ax_mu.set_ylabel("friction ratio [–]")
     ax_mu.set_xlabel("t [ms]")
     ax_mu.grid(True, alpha=0.3)
@@ -394,8 +397,9 @@ def main(argv=None) -> int:
     ap.add_argument("--prefix", metavar="NAME", help="output name prefix (default: the file's stem)")
     ap.add_argument("--every", type=int, default=None, metavar="K",
                     help="stick diagram: draw every K-th sample (default: about 11 frames)")
-    ap.add_argument("--mu", type=float, default=MU_PAPER,
-                    help="friction coefficient drawn in Fig. 4 (default: %(default)s, the paper's)")
+    ap.add_argument("--mu", type=float, default=None,
+                    help="friction coefficient drawn in Fig. 4 (default: the file's [implementation] ground_mu "
+                    "when it has one, else %g, the paper's)" % MU_PAPER)
     ap.add_argument("--dpi", type=int, default=150, help="PNG resolution (default: %(default)s)")
     args = ap.parse_args(argv)
 
@@ -406,16 +410,22 @@ def main(argv=None) -> int:
         return 2
 
     base = common.output_base(args.file, args.outdir, args.prefix)
+    if args.mu is not None:
+        mu_line, mu_label = args.mu, "--mu"
+    elif d["ground_mu"] > 0.0:
+        mu_line, mu_label = d["ground_mu"], "ground_mu"
+    else:
+        mu_line, mu_label = MU_PAPER, "paper"
     figures = [
         fig2_tracking(d, base + "_fig2_tracking.png", args.dpi),
         fig3_torques(d, base + "_fig3_torques.png", args.dpi),
-        fig4_grf(d, base + "_fig4_grf.png", args.dpi, args.mu),
+        fig4_grf(d, base + "_fig4_grf.png", args.dpi, mu_line, mu_label),
     ]
     fig5, closure = fig5_stick(d, base + "_fig5_stick.png", args.dpi, args.every)
     figures.append(fig5)
 
     summary = summarize(d, closure)
-    summary["mu_line"] = args.mu
+    summary["mu_line"] = mu_line
     summary["figures"] = figures
     json_path = common.write_json(base + "_summary.json", summary)
 

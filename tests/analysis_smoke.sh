@@ -34,6 +34,15 @@ if [ -f "$src/analysis/plot_margin.py" ]; then
     [ -s "$work/$f.png" ] || { echo "plot_margin.py wrote no $f.png"; exit 1; }
   done
 fi
+# Every script answers --help with its usage (exit 0), never a traceback (issue #29); the Python
+# module's example only where the module is built.
+for script in "$src"/analysis/*.py; do
+  case "$script" in
+  */example_python_campaign.py) [ -d "$(dirname "$bin")/python/bipedmc" ] || continue ;;
+  esac
+  PYTHONPATH="$(dirname "$bin")/python" "$python" "$script" --help > /dev/null 2>&1 ||
+    { echo "$script --help failed"; exit 1; }
+done
 n=0
 for png in "$work"/*.png; do
   [ -s "$png" ] || { echo "empty figure: $png"; exit 1; }

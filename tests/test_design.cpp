@@ -10,6 +10,8 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "campaign/sample_metrics.hpp"
 #include "cli_test_util.hpp"
 #include "control/lyapunov_design.hpp"
@@ -434,6 +436,19 @@ TEST_F(DesignCli, WritesTheStudyAndTheJsonAndPrintsTheTable) {
   EXPECT_FALSE(back.controller.alpha_from_epsilon);
   EXPECT_NE(read_text(json).find("\"worst_cases\""), std::string::npos);
   EXPECT_TRUE(test::temporaries_beside(out).empty());
+  // A coupling above 1 - nu voids the scalar argument of (20): said on stdout and in the JSON
+  // for exactly those rows (issue #29).
+  const nlohmann::json j = nlohmann::json::parse(read_text(json));
+  std::string voided;
+  for (int i = 0; i < 3; ++i)
+    if (j["design"]["nu"][i].get<double>() + j["coupling"][i].get<double>() >= 1.0)
+      voided += voided.empty() ? kCoordNames[static_cast<size_t>(i)]
+                               : std::string(", ") + kCoordNames[static_cast<size_t>(i)];
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(j["coupling_voids_20"][i].get<bool>(),
+              j["design"]["nu"][i].get<double>() + j["coupling"][i].get<double>() >= 1.0);
+  EXPECT_EQ(r.output.find("warning         nu + coupling >= 1 for ") != std::string::npos, !voided.empty())
+      << r.output;
 }
 
 TEST_F(DesignCli, BadStudyExitsTwoNamingTheKey) {

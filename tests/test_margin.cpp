@@ -314,6 +314,30 @@ TEST_F(MarginCommand, ExitsOneWhenTheStudysOwnBoxFails) {
   EXPECT_FALSE(j["parameters"].contains("probabilistic")); // no yield: no probabilistic margin
 }
 
+TEST_F(MarginCommand, StopsAtOnceWhenTheNominalRobotFails) {
+  // mu <= 0.1 fails for the nominal robot already (it needs 0.24): no scale of the box passes,
+  // and no bisection runs (issue #29: it used to halve k down to 1/1024 with a search at each).
+  const std::string s = study("\n[requirements]\nmu_available = 0.1\nyield = 0.5\nconfidence = 0.9\n");
+  std::string err;
+  EXPECT_EQ(run("margin " + s + " --only parameters,initial -q --json " + path("m.json") + " --markdown " +
+                    path("m.md"),
+                &err),
+            1)
+      << err;
+  const auto j = nlohmann::json::parse(slurp(path("m.json")));
+  for (const char* axis : {"parameters", "initial_state"}) {
+    const auto& det = j[axis]["deterministic"];
+    EXPECT_EQ(det["fails_at_nominal"], true) << axis;
+    EXPECT_EQ(det["k_star"], 0.0) << axis;
+    EXPECT_EQ(det["levels"].size(), 1u) << axis << ": only the nominal level";
+    EXPECT_EQ(det["binding_requirement"], "mu_required") << axis;
+    EXPECT_EQ(j[axis]["probabilistic"]["levels"].size(), 0u) << axis;
+  }
+  EXPECT_EQ(j["simulations"], 1) << "the nominal robot alone";
+  const std::string md = slurp(path("m.md"));
+  EXPECT_NE(md.find("the nominal robot already fails"), std::string::npos) << md;
+}
+
 TEST_F(MarginCommand, FindsTheMinimumControlRateAndTheLargestDelayOfTheBox) {
   // The paper's box with mu <= 0.4 and contact kept: under zero-order hold its all-upper corner
   // (the paper's case) needs about 2.05 kHz (results/implementation/README.md); the box needs at

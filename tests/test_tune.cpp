@@ -458,6 +458,16 @@ TEST(TuneObjectives, FromRowsWithFailuresAndViolations) {
   EXPECT_EQ(o[kNuDesignWorst], kInf); // the design_infeasible sample
   EXPECT_EQ(o[kLyapunovViolations], 2.0);
   EXPECT_EQ(o[kFailures], 1.0);
+  // A closed-loop failure (a slip) is a sample where (20)-(21) did not hold, and its values
+  // (censored: known only up to the slip) count as the worst, whatever they were.
+  SampleMetrics slipped;
+  slipped.values.fill(0.001);
+  slipped.status = SimStatus::kSlip;
+  rows[5] = tune_row_of(slipped);
+  EXPECT_TRUE(std::isnan(rows[5].mu_required));
+  o = compute_objectives(rows, Vec3::Constant(1e-3));
+  EXPECT_EQ(o[kLyapunovViolations], 3.0);
+  EXPECT_EQ(o[kFailures], 2.0);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -95,6 +95,24 @@ void print_table(const StudyConfig& study, const GainDesignResult& r, const Vec3
   std::cout << "nu of (20)                " << row(r.nu) << "\n";
   std::cout << "coupling neglected by (20)" << row(r.coupling)
             << "   sum_j!=i max|K_ij| g_j / (K_min g_i), g = |C_hat| eta + sigma\n";
+  // (20) takes K diagonal: the argument holds for row i only while nu_i + coupling_i < 1, since
+  // the other rows' switching terms can push s_i outward by up to coupling_i of its own term
+  // (src/design/README.md).
+  std::string voided;
+  for (int i = 0; i < kNumCoords; ++i) {
+    if (!(r.nu[i] + r.coupling[i] >= 1.0)) continue;
+    std::ostringstream row_text;
+    row_text << std::setprecision(3) << kCoordNames[static_cast<size_t>(i)] << " (" << r.nu[i] << " + "
+             << r.coupling[i] << ")";
+    voided += (voided.empty() ? "" : ", ") + row_text.str();
+  }
+  if (!voided.empty())
+    std::cout
+        << "warning         nu + coupling >= 1 for " << voided
+        << ": the coupling (20) neglects exceeds 1 - nu, so its scalar argument does not hold for these "
+           "rows (the other rows' switching terms can push s out of the boundary layer) and the designed "
+           "alpha is no guarantee there: lower nu_target, or check the design in a campaign "
+           "(nu_realized, alpha_margin)\n";
   std::cout << "alpha                     " << row(r.alpha) << "   = " << c.alpha_safety
             << " x (21) with epsilon = [" << c.epsilon.transpose() << "] [s/m, s/m, s/rad]";
   for (int i = 0; i < kNumCoords; ++i)
@@ -155,6 +173,12 @@ nlohmann::ordered_json to_json(const StudyConfig& study, const GainDesignResult&
   }
   j["worst_cases"] = worst;
   j["coupling"] = array(r.coupling);
+  {
+    nlohmann::ordered_json voids = nlohmann::ordered_json::array();
+    for (int i = 0; i < kNumCoords; ++i)
+      voids.push_back(r.nu[i] + r.coupling[i] >= 1.0);
+    j["coupling_voids_20"] = voids; // nu_i + coupling_i >= 1: the scalar argument of (20) fails for row i
+  }
   const SampledDataBound b = sampled_data_bound(r, r.controller, study.implementation);
   j["sampled_data"] = {{"lambda", array(b.lambda)},
                        {"stability_limit", b.limit},

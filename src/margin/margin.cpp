@@ -384,6 +384,7 @@ struct Context {
   const MarginOptions& o;
   const std::vector<Requirement>& reqs;
   long& simulations;
+  const PointCheck* nominal = nullptr; ///< the nominal robot's check (k = 0 of the box axes)
 };
 
 void check_stop() {
@@ -580,6 +581,35 @@ void margin_axis(const Context& x, AxisMargin& a, const AxisSpec& spec) {
     return body(y);
   };
   const char* name = spec.label;
+  // A box axis whose nominal robot (k = 0) already fails: no scale of the box passes, and no
+  // bisection runs (it would halve k down to k_min with a search at every level for nothing).
+  if (!spec.limit && !spec.apply && x.nominal != nullptr && !x.nominal->all_met) {
+    if (x.o.progress) std::fprintf(stderr, "margin: %s: the nominal robot fails, no scale passes\n", name);
+    a.limit_fails = true;
+    DeterministicLevel L;
+    L.k = 0.0;
+    L.pass = false;
+    L.evaluations = 0;
+    L.found_by = "the nominal robot (k = 0)";
+    L.worst = *x.nominal;
+    L.worst_requirement = x.nominal->first_failed;
+    a.det.k_pass = 0.0;
+    a.det.k_fail = 0.0;
+    a.det.cap = a.cap;
+    a.det.below_min = true;
+    a.det_fail = L;
+    if (x.o.deterministic) a.det_levels.push_back(std::move(L));
+    if (x.o.probabilistic && x.study.requirements.yield > 0.0) {
+      a.has_prob = true;
+      for (Bracket* b : {&a.prob_pass, &a.prob_not_fail}) {
+        b->k_pass = 0.0;
+        b->k_fail = 0.0;
+        b->cap = a.cap;
+        b->below_min = true;
+      }
+    }
+    return;
+  }
   if (x.o.deterministic && spec.limit) {
     // If the box fails at its worst case even in the limit, no rate (delay) passes: say so
     // instead of halving k down to k_min with a full search at every level.
@@ -735,9 +765,9 @@ MarginResult run_margins(const CampaignStudy& study, const MarginConfig& c, cons
   r.seed = o.seed;
   r.samples = c.samples;
   r.initial_from_study = study_has_initial_bounds(study.uncertainty);
-  Context x{study, c, o, r.requirements, r.simulations};
   r.nominal = check_point(study, scaled_parameter_box(study.uncertainty, 0.0), r.requirements, {});
   ++r.simulations;
+  Context x{study, c, o, r.requirements, r.simulations, &r.nominal};
   if (o.progress)
     std::fprintf(stderr, "margin: nominal plant %s\n", failure_mode(r.requirements, r.nominal).c_str());
   if (o.parameters) margin_axis(x, r.parameters, box_axis_spec(x, false));

@@ -80,6 +80,7 @@ Json axis_json(const std::vector<Requirement>& reqs, const AxisMargin& a) {
   }
   det["levels"] = levels;
   det["k_star"] = a.det.k_pass;
+  if (a.axis == "parameters" || a.axis == "initial_state") det["fails_at_nominal"] = a.limit_fails;
   if (!a.det_fail.pass) {
     det["binding_requirement"] = reqs[static_cast<size_t>(a.det_fail.worst_requirement)].name;
     det["failure"] = check_json(reqs, a.det_fail.worst);
@@ -174,7 +175,10 @@ bool ran(const AxisMargin& a) {
 
 std::string det_text(const std::vector<Requirement>& reqs, const AxisMargin& a) {
   std::ostringstream s;
-  if (a.limit_fails) {
+  const bool box_axis = a.axis == "parameters" || a.axis == "initial_state";
+  if (a.limit_fails && box_axis) {
+    s << "fails at k = 0: the nominal robot already fails, no scale of the box passes";
+  } else if (a.limit_fails) {
     s << "fails in the limit k -> 0";
   } else if (a.det.below_min) {
     s << "fails already at k = " << fmt(a.det.k_fail);
@@ -195,6 +199,8 @@ std::string det_text(const std::vector<Requirement>& reqs, const AxisMargin& a) 
 
 std::string prob_text(const AxisMargin& a) {
   if (!a.has_prob) return "not computed (no yield in [requirements])";
+  if (a.limit_fails && (a.axis == "parameters" || a.axis == "initial_state"))
+    return "not run: the nominal robot fails (no scale of the box passes)";
   std::ostringstream s;
   if (a.prob_pass.capped)
     s << "pass up to the cap k = " << fmt(a.cap);
@@ -220,7 +226,10 @@ namespace {
 std::string parameter_sentence(const MarginResult& r) {
   const AxisMargin& a = r.parameters;
   std::ostringstream s;
-  if (a.det.below_min) {
+  if (a.limit_fails) {
+    s << "the nominal robot (k = 0) already fails, so no scale of the study's box passes: "
+      << failure_mode(r.requirements, a.det_fail.worst);
+  } else if (a.det.below_min) {
     s << "the controller fails even at k = 1/1024 of the study's box";
   } else if (a.det.capped) {
     s << "the controller tolerates k* >= " << fmt(a.det.k_pass)

@@ -367,6 +367,14 @@ std::string report_markdown(const RobustnessReport& r) {
 
   md << "## Sensitivity (partial rank correlation, top 5 per metric by |PRCC|, as in the figure of "
         "analysis/plot_campaign.py)\n\n| metric | most influential parameters (PRCC) |\n|---|---|\n";
+  bool any_sensitivity = false;
+  for (const Sensitivity& s : r.sensitivity)
+    any_sensitivity = any_sensitivity || s.computed;
+  if (!any_sensitivity)
+    md << "| (none) | no rank correlation: "
+       << (r.complete_trajectories == 0 ? "no sample ended ok (every one failed or had no controller)"
+                                        : "too few samples with a value for the coordinates")
+       << " |\n";
   for (size_t k = 0; k < r.sensitivity.size(); ++k) {
     const Sensitivity& s = r.sensitivity[k];
     if (!s.computed) continue;
@@ -400,8 +408,9 @@ std::string report_markdown(const RobustnessReport& r) {
       std::string sampled =
           std::isnan(o.sampled_max) ? std::string("n/a (no sample has a value)") : fmt(o.sampled_max);
       if (o.sampled_failures > 0)
-        sampled = std::isnan(o.sampled_max) ? "n/a (all " + std::to_string(o.sampled_failures) + " failed)"
-                                            : sampled + " (" + std::to_string(o.sampled_failures) + " failed)";
+        sampled = std::isnan(o.sampled_max)
+                      ? "n/a (all " + std::to_string(o.sampled_failures) + " failed)"
+                      : sampled + " (" + std::to_string(o.sampled_failures) + " failed)";
       const std::string status = best == nullptr        ? std::string("n/a")
                                  : !r.search.has_status ? std::string("not stored")
                                                         : std::string(to_string(best->best_metrics.status));

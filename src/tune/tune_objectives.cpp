@@ -94,7 +94,10 @@ TuneObjectives compute_objectives(const std::vector<TuneRow>& rows, const Vec3& 
     const bool infeasible =
         r.status >= 0 && r.status < kNumSimStatus && is_design_failure(static_cast<SimStatus>(r.status));
     o[kNuDesignWorst] = std::max(o[kNuDesignWorst], infeasible ? kInf : worst_entry(r.nu_design));
-    bool violated = infeasible;
+    // A failure of the design or of the closed loop is a sample where (20)-(21) did not hold, as
+    // the report counts it (src/campaign/README.md, "Failures").
+    bool violated = infeasible || (r.status >= 0 && r.status < kNumSimStatus &&
+                                   is_closed_loop_failure(static_cast<SimStatus>(r.status)));
     for (int i = 0; i < kNumCoords; ++i) {
       const double nu = r.nu_realized[i];
       if (std::isfinite(nu)) o[kNuWorst] = std::max(o[kNuWorst], nu);
