@@ -4,7 +4,9 @@
 Reads DIR/<rate>k_<case>.h5 written by `bipedmc simulate`, prints a Markdown table (status,
 max |e_i| of the true motion, the fraction of time s left its boundary layer, torque total
 variation (chattering), peak |tau|, mu required, whether the paper's tracking and contact hold)
-and draws the tracking error of theta_3 and the rear hip torque of the 5 kHz differenced cases.
+and draws the tracking error of theta_3 and the rear hip torque of the 5 kHz differenced cases;
+a run that failed ends at its failure (the row that shows it), marked with an x at its failure
+time, the legend saying "x = failed (status)".
 
 Usage: sensing_table.py DIR OUT.png
 """
@@ -21,7 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "analysis"))
-from plot_implementation import MU_LIMIT, load, s_outside_fraction  # noqa: E402
+from plot_implementation import MU_LIMIT, failure_label, load, mark_failure, s_outside_fraction  # noqa: E402
 
 CASE = re.compile(r"(\d+)k_(exact|c(\d+)_(measured|difference)(?:_T([0-9e.-]+))?)\.h5$")
 
@@ -76,15 +78,19 @@ def main():
             name = ("exact angles" if bits == 0 else f"2^{bits} counts") + ", differenced velocity"
         color = "k" if velocity == "exact" else cmap(n / max(1, len(shown)))
         lw = 1.6 if velocity == "exact" else 0.8
-        axes[0].plot(d["t"], 1e3 * d["e"][:, 2], color=color, lw=lw, label=name)
-        axes[1].step(d["t"], d["tau"][:, 2], where="post", color=color, lw=lw, label=name)
+        label = failure_label(name, d)
+        axes[0].plot(d["t"], 1e3 * d["e"][:, 2], color=color, lw=lw, label=label)
+        axes[1].step(d["t"], d["tau"][:, 2], where="post", color=color, lw=lw, label=label)
+        mark_failure(axes[0], d, 1e3 * d["e"][:, 2], color)
+        mark_failure(axes[1], d, d["tau"][:, 2], color)
     axes[0].set_ylabel("e theta_3 [mrad]")
     axes[1].set_ylabel("tau rear hip [N m]")
     axes[1].set_xlabel("t [s]")
     for a in axes:
         a.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
-    fig.suptitle("Paper case at 5 kHz: encoder resolution with the velocity by backward difference")
+    fig.suptitle("Paper case at 5 kHz: encoder resolution with the velocity by backward difference\n"
+                 "x = failed (status): the run ends at the output row that shows its failure")
     fig.tight_layout()
     fig.savefig(png, dpi=110)
 

@@ -48,4 +48,4 @@ sed -e 's/^m = 0.4$/m = 0.36/; s/^I = 0.4$/I = 0.36/; s/^l = 0.1$/l = 0.09/; s/^
 "$BIN" margin "$WORK/paper_margin_09.toml" --only control_rate --threads 2 --force --quiet \
   --json "$OUT/paper09_rate_margin.json" --markdown "$OUT/paper09_rate_margin.md" > "$OUT/paper09_rate_margin.txt" || true
 # 5. The closed-form estimate of bipedmc design for the designed gains of the paper's box.
-"$BIN" design "$WORK/paper.toml" --json "$OUT/paper_design.json" > "$OUT/paper_design.txt"
+"$BIN" design "$WORK/paper.toml" --json "$OUT/paper_design.json" --force > "$OUT/paper_design.txt"
