@@ -663,7 +663,8 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
   out["baseline"] = side_json(a);
   out["candidate"] = side_json(b);
   // Each campaign's own [requirements] verdict beside the statistics (src/requirements/README.md).
-  for (const auto& [side, d] : {std::pair<const char*, const CampaignData*>{"baseline", &da}, {"candidate", &db}}) {
+  for (const auto& [side, d] :
+       {std::pair<const char*, const CampaignData*>{"baseline", &da}, {"candidate", &db}}) {
     if (!d->current_layout()) continue; // an older file: compare still reads it, without a verdict
     const RequirementResults q = evaluate_requirements(*d);
     if (q.list.empty()) continue;
@@ -778,9 +779,9 @@ std::string compare_markdown(const json& c) {
     md << "Requirements of the " << side << "'s study: " << r["all_met"] << " of " << r["done"]
        << " samples meet every requirement";
     if (r.contains("verdict"))
-      md << ", verdict **" << r["verdict"]["verdict"].get<std::string>() << "** (yield " << fmt(r["verdict"]["yield"], 4)
-         << " in [" << fmt(r["verdict"]["ci"][0], 4) << ", " << fmt(r["verdict"]["ci"][1], 4) << "], target "
-         << fmt(r["verdict"]["target"], 4) << ")";
+      md << ", verdict **" << r["verdict"]["verdict"].get<std::string>() << "** (yield "
+         << fmt(r["verdict"]["yield"], 4) << " in [" << fmt(r["verdict"]["ci"][0], 4) << ", "
+         << fmt(r["verdict"]["ci"][1], 4) << "], target " << fmt(r["verdict"]["target"], 4) << ")";
     md << ".\n\n";
   }
   if (c.contains("incomplete"))
@@ -815,8 +816,8 @@ std::string compare_markdown(const json& c) {
     if (paired) {
       const json& d = m["paired_differences"];
       md << fmt(100.0 * d["worse_fraction"].get<double>()) << " % / "
-         << fmt(100.0 * d["better_fraction"].get<double>()) << " % | " << with_unit(in_units(d["median"]), units)
-         << " ("
+         << fmt(100.0 * d["better_fraction"].get<double>()) << " % | "
+         << with_unit(in_units(d["median"]), units) << " ("
          << (d["median_relative"].is_number() ? fmt(100.0 * d["median_relative"].get<double>()) + " %" : "-")
          << ") | " << fmt(m["test"]["p"]) << (m["test"]["significant"].get<bool>() ? "*" : "");
     } else {
@@ -839,7 +840,8 @@ std::string compare_markdown(const json& c) {
     }
     md << m["verdict"].get<std::string>() << " |\n";
   }
-  md << "\nShifts and changes are candidate - baseline in the unit shown (the robustness report's: µm, mrad; the JSON is in SI), positive = worse (for "
+  md << "\nShifts and changes are candidate - baseline in the unit shown (the robustness report's: µm, mrad; "
+        "the JSON is in SI), positive = worse (for "
         "low-is-bad metrics the 50/10/1 % quantiles, sign flipped); intervals: "
      << 100 * c["bootstrap"]["level"].get<double>() << " % percentile bootstrap ("
      << c["bootstrap"]["method"].get<std::string>() << "), " << c["bootstrap"]["resamples"]
