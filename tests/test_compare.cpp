@@ -278,7 +278,8 @@ TEST_F(CompareCli, AnotherSeedIsTheSame) {
   EXPECT_TRUE(j["metrics"].contains("nu_realized"));
   EXPECT_TRUE(j["metrics"]["alpha_margin"].contains("ks"));
   EXPECT_EQ(j["tests"], 11);
-  EXPECT_NE(o.out.find("max_abs_e_x_h [µm]"), std::string::npos) << o.out; // the report's units beside the shifts
+  EXPECT_NE(o.out.find("max_abs_e_x_h [µm]"), std::string::npos)
+      << o.out; // the report's units beside the shifts
   // A campaign against itself: paired, every difference 0, p = 1, every shift 0.
   const Outcome self = run({"compare", a, a, "--json", json_path, "--bootstrap", "200"});
   EXPECT_EQ(self.exit_code, 0) << self.all();
