@@ -199,3 +199,22 @@ def test_failures_follow_the_reports_rules(tmp_path):
     assert r["metrics"]["mu_required"]["censored"] == slipped.size
     assert r["friction"]["slip"] == slipped.size
     assert r["closed_loop_failure_rate"]["k"] == slipped.size and r["design_failure_rate"]["k"] == 0
+
+
+def test_verdict_requirements_and_worst_case_are_the_reports(tmp_path):
+    # The Campaign's verdict, requirements and stored search are those of `bipedmc report` of the
+    # same file (issue #29); a wrong metric name is a KeyError naming the valid ones.
+    text = paper_text({"samples": "16", "worst_case_starts": "1", "worst_case_evaluations": "4"})
+    text += "\n[requirements]\nmu_available = 0.4\ncontact_kept = true\nyield = 0.5\nconfidence = 0.9\n"
+    c = bipedmc.campaign(bipedmc.Study.from_toml(text), out=tmp_path / "c.h5", progress=False)
+    r = bipedmc.report(tmp_path / "c.h5").json
+    assert c.verdict == r["requirements"]["verdict"]["verdict"] == "pass"
+    assert c.requirements["all_met"] == r["requirements"]["all_met"] == 16
+    assert set(c.worst_case) == set(r["worst_case_search"])
+    for name, w in c.worst_case.items():
+        assert w["searched_max"] == r["worst_case_search"][name]["searched_max"]
+        assert w["best"]["best_status"] == "ok"
+    with pytest.raises(KeyError, match="one of .*mu_required"):
+        c.worst("mu_requird")
+    with pytest.raises(ValueError, match="column 9 of peak_tau"):
+        c.values("peak_tau", column=9)

@@ -507,7 +507,11 @@ class Campaign:
         (-inf with low_is_bad) for the samples that failed in closed loop (censored: beyond every
         value), NaN for design failures and pending samples; a multi-column metric is reduced by
         its worst column unless ``column`` is given."""
+        if metric not in self.metrics:
+            raise KeyError(f"no metric {metric!r}: one of {', '.join(sorted(self.metrics))}")
         a = self.metrics[metric]
+        if a.ndim == 2 and column is not None and not 0 <= column < a.shape[1]:
+            raise ValueError(f"column {column} of {metric}: one of 0..{a.shape[1] - 1} ({self.metric_columns[metric]})")
         if a.ndim == 2:
             if column is not None:
                 a = a[:, column]
@@ -537,6 +541,40 @@ class Campaign:
         if _np.isnan(a).all():
             raise ValueError(f"no sample has a value of {metric}")
         return int(_np.nanargmin(a) if low_is_bad else _np.nanargmax(a))
+
+    def _report_json(self) -> Dict[str, Any]:
+        """The report of this campaign (``bipedmc report``), computed once."""
+        if getattr(self, "_report", None) is None:
+            self._report = report(self).json
+        return self._report
+
+    @property
+    def verdict(self) -> Optional[str]:
+        """The verdict of the study's [requirements] yield ("pass", "fail", "inconclusive"), as the
+        report states it; None when the study gives no yield target."""
+        r = self._report_json().get("requirements", {})
+        return r.get("verdict", {}).get("verdict")
+
+    @property
+    def requirements(self) -> Dict[str, Any]:
+        """The report's requirements section: each requirement's met / n / rate (failures
+        attributed to the requirement they break), done, design_failures, all_met and the
+        verdict; {} when the study states none."""
+        return self._report_json().get("requirements", {})
+
+    @property
+    def worst_case(self) -> Dict[str, Dict[str, Any]]:
+        """The stored worst-case search per objective (``/worst_case``, as the report reads it):
+        sampled_max, searched_max, sampled_failures and the best run (its best_values, the
+        nonzero sampled values by name, best_status, start_sample / start_corner); {} without a
+        stored search."""
+        out = {}
+        for name, o in self._report_json().get("worst_case_search", {}).items():
+            runs = o.get("runs", [])
+            best = max(runs, key=lambda r: float(r["best_value"])) if runs else None
+            out[name] = {k: o[k] for k in ("sampled_max", "searched_max", "sampled_failures") if k in o}
+            out[name]["best"] = best
+        return out
 
     def replay(self, i: int) -> Simulation:
         """Sample i's full time series (``bipedmc simulate --sample i``)."""
