@@ -663,3 +663,87 @@ def worst_of(ranked: np.ndarray, st: Statuses, low_is_bad: bool = False) -> dict
         worst_status=None if k is None else st.name(int(st.status[k])),
         worst_completed=None if k_ok is None else float(ranked[k_ok]), worst_completed_sample=k_ok,
         censored=censored)
+
+
+# --------------------------------------------------------------------------
+# Requirements of the study (src/requirements/README.md, "Stored and reported")
+# --------------------------------------------------------------------------
+
+@dataclass
+class Requirements:
+    """The stored `/requirements` of a complete campaign: one entry per requirement column of
+    `/requirements/pass` (N x R int64), from its attributes `columns` (names such as
+    max_abs_e_x_h, mu_required, min_normal_force, peak_tau_rear_knee, contact_kept),
+    `conditions`, `units` and `limits` (SI; NaN for contact_kept), the samples meeting each
+    (`/requirements/met`, when stored) and the group's attributes (done, all_met, verdict, ...)."""
+
+    names: tuple
+    conditions: tuple
+    units: tuple
+    limits: np.ndarray
+    rows: int
+    met: Optional[np.ndarray] = None
+    attrs: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def limit(self, name: str) -> float:
+        """The SI limit of requirement `name` (KeyError when the study does not state it)."""
+        if name not in self.names:
+            raise KeyError("no requirement %r (stored: %s)" % (name, ", ".join(self.names)))
+        return float(self.limits[self.names.index(name)])
+
+    def entries(self) -> list:
+        """One dict per requirement: name, condition, unit, limit (SI) and met (or None)."""
+        return [dict(name=n, condition=c, unit=u, limit=float(v),
+                     met=None if self.met is None else int(self.met[i]))
+                for i, (n, c, u, v) in enumerate(zip(self.names, self.conditions, self.units, self.limits))]
+
+
+def _as_list(value: Any) -> list:
+    """An attribute read by read_attr as a list (a 1-element array comes back as a scalar)."""
+    if value is None:
+        return []
+    return list(value) if isinstance(value, (list, tuple)) else [value]
+
+
+def read_requirements(f: "h5py.File", path: str = "/requirements") -> Optional[Requirements]:
+    """The study's requirements as `bipedmc campaign` stores them once the file is complete
+    (src/campaign/campaign_file.cpp, write_requirements_group), or None when the file has no
+    `path` (a study without [requirements], or a campaign not yet complete).  Raises
+    AnalysisError when the group is there but malformed (no `pass`, a missing attribute, or
+    attributes whose lengths differ from the columns of `pass`)."""
+    if path not in f:
+        return None
+    where = "%s: %s" % (f.filename, path)
+    if not isinstance(f[path], h5py.Group):
+        raise AnalysisError("%s is not a group" % where)
+    if not has_dataset(f, path + "/pass"):
+        raise AnalysisError("%s has no dataset pass (the per-sample pass/fail table)" % where)
+    ds = f[path + "/pass"]
+    if ds.ndim != 2:
+        raise AnalysisError("%s/pass has shape %s, expected N x R" % (where, ds.shape))
+    r = int(ds.shape[1])
+    lists = {}
+    for name in ("columns", "conditions", "units", "limits"):
+        if name not in ds.attrs:
+            raise AnalysisError("%s/pass has no attribute `%s`" % (where, name))
+        lists[name] = _as_list(read_attr(ds, name))
+        if len(lists[name]) != r:
+            raise AnalysisError("%s/pass attribute `%s` has %d entries for %d columns"
+                                % (where, name, len(lists[name]), r))
+    try:
+        limits = np.asarray([np.nan if v is None else float(v) for v in lists["limits"]], dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise AnalysisError("%s/pass attribute `limits` is not numeric: %s" % (where, exc)) from exc
+    met = None
+    if has_dataset(f, path + "/met"):
+        m = np.asarray(f[path + "/met"][()]).reshape(-1)
+        if m.size == r:
+            met = m.astype(np.int64)
+    attrs = {k: read_attr(f[path], k) for k in f[path].attrs if k != "description"}
+    return Requirements(names=tuple(str(x) for x in lists["columns"]),
+                        conditions=tuple(str(x) for x in lists["conditions"]),
+                        units=tuple(str(x) for x in lists["units"]), limits=limits,
+                        rows=int(ds.shape[0]), met=met, attrs=attrs)

@@ -24,6 +24,9 @@ Layout read (SI units, src/campaign/campaign_file.hpp), one row per sample:
   /metrics/peak_tau    N x 6  max |tau_j| per actuator [N m]
   /metrics/nu_realized N x 3  realized nu of condition (20) (must be < 1)
   /metrics/alpha_margin N x 3 alpha / alpha_required (>= 1: the design holds)
+  /requirements/pass   N x R  optional (a study with [requirements], once complete): its attributes
+                              `columns`, `conditions`, `units`, `limits` (SI) give the limits drawn
+                              on the distributions (common.read_requirements)
 
 Which samples enter (src/campaign/README.md, "Failures (issue #27)"): every statistic is over
 the samples with a controller, those that ended ok and the closed-loop failures (slip,
@@ -68,6 +71,9 @@ FAILED_COLOR = "tab:purple"  # the closed-loop failures (censored), a mass at th
 FAILED_HATCH = "///"
 WORST_COLOR = "tab:red"
 LIMIT_COLOR = "tab:green"
+REQ_COLOR = "darkorange"  # the study's requirement limits (/requirements/pass attribute `limits`)
+REQ_LS = (0, (1.2, 1.2))  # dotted: apart from the worst (dashed) and mu_limit (dash-dot)
+REQ_SPAN = 3.0  # a limit is drawn on the axis when within REQ_SPAN x the data's range of it
 
 
 # --------------------------------------------------------------------------
@@ -128,7 +134,12 @@ def load(path: str) -> dict:
             "peak_tau": metric("peak_tau", 6),
             "nu_realized": metric("nu_realized", 3),
             "alpha_margin": metric("alpha_margin", 3),
+            "requirements": common.read_requirements(f),  # None: the study states none
         }
+        req = d["requirements"]
+        if req is not None and req.rows != n:
+            raise AnalysisError("%s: /requirements/pass has %d rows, expected %d (rows of /samples/status)"
+                                % (path, req.rows, n))
     return d
 
 
@@ -191,6 +202,11 @@ def headline_metrics(d: dict) -> list:
                     argmax_actuator=_argmax_rows(tau.data, tau.columns)))
     for m in out:
         m["ranked"] = common.censored_values(m["values"], d["st"], low_is_bad=m["worst"] == "min")
+    if d.get("requirements") is not None:
+        lines, _ = requirement_lines(d, out)
+        for m in out:
+            if lines.get(m["key"]):
+                m["requirements"] = lines[m["key"]]
     return out
 
 
@@ -200,6 +216,251 @@ def _argmax_rows(data: np.ndarray, columns) -> list:
     for row in data:
         out.append(names[int(np.nanargmax(row))] if np.isfinite(row).any() else None)
     return out
+
+
+# --------------------------------------------------------------------------
+# Requirement limits (src/requirements/README.md): which panel shows which limit
+# --------------------------------------------------------------------------
+
+def _norm_unit(unit: str) -> str:
+    u = str(unit).strip().replace("·", " ")
+    return "1" if u in ("", "-", "–") else u
+
+
+def _unit_factor(unit: str, panel_unit: str) -> float | None:
+    """The factor that takes a value in `unit` (the requirement's, SI) to `panel_unit` (the
+    panel's: mm / mrad for the tracking errors, common.milli); None when they do not match."""
+    a, b = _norm_unit(unit), _norm_unit(panel_unit)
+    if a == b:
+        return 1.0
+    if a in ("m", "rad") and b == "m" + a:
+        return 1e3
+    if b in ("m", "rad") and a == "m" + b:
+        return 1e-3
+    return None
+
+
+def _actuator_text(names: list, all_names: list) -> str:
+    """The actuators of a peak-torque limit: "every actuator", "all but rear_ankle" or the list."""
+    missing = [a for a in all_names if a not in names]
+    if not missing:
+        return "every actuator"
+    if len(names) > 2 and len(missing) <= 2 and all(a in all_names for a in names):
+        return "all but " + ", ".join(missing)
+    return ", ".join(names)
+
+
+def requirement_lines(d: dict, metrics: list) -> tuple:
+    """The requirement limits of the file (common.read_requirements) mapped to the panels of
+    the distributions: ({panel key: [line]}, [one entry per requirement]).  A line holds the
+    limit in the panel's units (`value`, `unit`), in SI (`limit`, `si_unit`), the `relation`
+    ("<=", or ">=" for the normal force), the requirement names and for the peak torque its
+    actuators (one line per distinct limit, on the panel of max_j peak |tau_j|).  max_abs_e_<i>
+    goes to the panel of max |e_i| (m -> mm, rad -> mrad), mu_required to the mu panel,
+    min_normal_force to both foot panels.  nu_below_one and alpha_margin (the line at 1 of the
+    Lyapunov figure) and contact_kept (no limit) map to no distribution panel."""
+    req = d.get("requirements")
+    if req is None:
+        return {}, []
+    by_key = {m["key"]: m for m in metrics}
+    tau_cols = d["peak_tau"].columns
+    all_actuators = list(tau_cols) if len(tau_cols) == d["peak_tau"].data.shape[1] else list(common.ACTUATOR_NAMES)
+    lines, entries = {}, []
+    for e in req.entries():
+        name, limit, si_unit = e["name"], e["limit"], e["unit"]
+        relation = ">=" if name == "min_normal_force" else "<="
+        actuator = None
+        if name.startswith("max_abs_e_") or name == "mu_required":
+            keys = [name]
+        elif name == "min_normal_force":
+            keys = [k for k in by_key if k.startswith("min_normal_force_")]
+        elif name.startswith("peak_tau_"):
+            keys, actuator = ["peak_tau_max"], name[len("peak_tau_"):]
+        else:
+            keys = []
+        keys = [k for k in keys if k in by_key]
+        entry = dict(e, relation=relation, panels=[], value=None, panel_unit=None, note="")
+        entries.append(entry)
+        if not np.isfinite(limit):
+            entry["note"] = "no numeric limit"
+            continue
+        if not keys:
+            entry["note"] = {"nu_below_one": "the line at 1 of the Lyapunov figure",
+                             "alpha_margin": "the line at 1 of the Lyapunov figure"}.get(name, "no panel")
+            continue
+        for key in keys:
+            panel_unit = by_key[key]["unit"]
+            factor = _unit_factor(si_unit, panel_unit)
+            if factor is None:
+                entry["note"] = "unit %s does not match the panel's %s" % (si_unit or "-", panel_unit)
+                continue
+            value = limit * factor
+            entry["panels"].append(key)
+            entry["value"], entry["panel_unit"] = value, panel_unit
+            group = lines.setdefault(key, [])
+            same = next((ln for ln in group if ln["value"] == value and ln["relation"] == relation), None)
+            if same is None:
+                same = dict(value=value, unit=panel_unit, limit=limit, si_unit=si_unit, relation=relation,
+                            requirements=[], actuators=[])
+                group.append(same)
+            same["requirements"].append(name)
+            if actuator is not None:
+                same["actuators"].append(actuator)
+    for key, group in lines.items():
+        for ln in group:
+            sym = "≥" if ln["relation"] == ">=" else "≤"
+            unit = _pretty_unit(ln["unit"])
+            ln["label"] = "requirement %s %s%s" % (sym, fmt(ln["value"], 4), "" if unit == "–" else " " + unit)
+            if ln["actuators"]:
+                ln["detail"] = _actuator_text(ln["actuators"], all_actuators)
+            elif key.startswith("min_normal_force_"):
+                ln["detail"] = "both feet"
+            else:
+                ln["detail"] = ""
+    return lines, entries
+
+
+def _place_requirements(lines: list, ref: np.ndarray, log: bool) -> list:
+    """Copies of a panel's requirement lines with `on_axis`: True when the limit lies within
+    REQ_SPAN x the range of the values `ref` (in the axis' scale) of them, so that the bins still
+    show the distribution; else `side` ("low" / "high") says where it lies off the axis."""
+    ref = np.asarray(ref, dtype=float)
+    ref = ref[np.isfinite(ref) & (ref > 0)] if log else ref[np.isfinite(ref)]
+    out = []
+    for ln in lines:
+        ln = dict(ln)
+        v = ln["value"]
+        if ref.size == 0:
+            ln["on_axis"], ln["side"] = True, None
+        elif log and v <= 0:
+            ln["on_axis"], ln["side"] = False, "low"
+        else:
+            t = np.log10(ref) if log else ref
+            tv = float(np.log10(v) if log else v)
+            a, b = float(t.min()), float(t.max())
+            w = b - a
+            if w <= 0:
+                w = 0.3 if log else max(abs(b) * 0.1, 1e-12)
+            ln["on_axis"] = a - REQ_SPAN * w <= tv <= b + REQ_SPAN * w
+            ln["side"] = None if ln["on_axis"] else ("low" if tv < a else "high")
+        out.append(ln)
+    return out
+
+
+def _axes_x(ax, x: float) -> float:
+    """Where data x lies across the axes, 0 (left edge) ... 1 (right edge)."""
+    return float(ax.transAxes.inverted().transform(ax.transData.transform((x, 0.0)))[0])
+
+
+def _label_line(ax, x: float, text: str, color: str, right: bool, gap: float = 0.0) -> None:
+    """A label running up beside the vertical line at x, to its right or left, `gap` points
+    further out (for a second label beside the same line)."""
+    ax.annotate(text, xy=(x, 0.5), xycoords=("data", "axes fraction"),
+                xytext=((3 + gap) if right else -(3 + gap), 0), textcoords="offset points", rotation=90,
+                ha="left" if right else "right", va="center", fontsize=7, color=color, fontweight="bold",
+                zorder=6, annotation_clip=False,
+                bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.75))
+
+
+def _place_clear(ax, ann, rects: list) -> None:
+    """Move the label `ann` (va center, y in axes fraction) up or down to where it overlaps least
+    with the rectangles `rects` (x0, y0, x1, y1 in axes fraction: the bars) and the other texts
+    of the axes (notes, labels), near the middle when several places are free."""
+    try:
+        renderer = ax.figure.canvas.get_renderer()
+    except (AttributeError, RuntimeError):  # a backend without a renderer: leave it
+        return
+    inv = ax.transAxes.inverted()
+
+    def box(artist):
+        bb = artist.get_window_extent(renderer)
+        (x0, y0), (x1, y1) = inv.transform([[bb.x0, bb.y0], [bb.x1, bb.y1]])
+        return x0, y0, x1, y1
+
+    x0, y0, x1, y1 = box(ann)
+    h = y1 - y0
+    obstacles = list(rects) + [box(t) for t in ax.texts if t is not ann and t.get_visible() and t.get_text()]
+
+    def cost(y):
+        a0, a1, b0, b1 = x0 - 0.01, x1 + 0.01, y - 0.5 * h - 0.01, y + 0.5 * h + 0.01
+        return sum(max(0.0, min(a1, o[2]) - max(a0, o[0])) * max(0.0, min(b1, o[3]) - max(b0, o[1]))
+                   for o in obstacles)
+
+    candidates = np.arange(0.5 * h + 0.02, 0.97 - 0.5 * h, 0.01)
+    if candidates.size:
+        best = min(candidates, key=lambda y: (round(cost(y), 6), abs(y - 0.5)))
+        ann.xy = (ann.xy[0], float(best))
+
+
+def _draw_requirements(ax_h, ax_e, lines: list, low_is_bad: bool, mu_limit: float | None = None,
+                       failure_span: tuple | None = None, n_failed: int = 0, n: int = 1,
+                       bars: tuple | None = None) -> None:
+    """The requirement limits of a panel: a dotted line with its label beside it (beyond the
+    limit, or on the other side when the axis leaves no room there), or for a limit off the
+    axis an arrow label at that edge (inside the band of the `n_failed` of `n` failures,
+    `failure_span`, when there is one), clear of the histogram's `bars` (counts, edges).  On the mu panel
+    (`mu_limit` given) the line of mu_limit is named too: the labels on the outer sides of the
+    two lines, side by side when the lines coincide."""
+    xlim = ax_h.get_xlim()
+    used = {}  # label side -> points taken beside a line at x (coincident lines)
+
+    def place(x, text, color, prefer_right):
+        frac = _axes_x(ax_h, x)
+        need = 0.05 * (text.count("\n") + 1)
+        right = prefer_right
+        if right and 1.0 - frac < need:
+            right = False
+        elif not right and frac < need:
+            right = True
+        key = (right, round(frac, 3))
+        gap = used.get(key, 0.0)
+        _label_line(ax_h, x, text, color, right, gap)
+        used[key] = gap + 9.5 * (text.count("\n") + 1)
+
+    on_axis = [ln for ln in lines if ln["on_axis"]]
+    if mu_limit is not None and on_axis:
+        place(mu_limit, r"$\mu$_limit = %g" % mu_limit, LIMIT_COLOR,
+              prefer_right=mu_limit > max(ln["value"] for ln in on_axis))
+    # the histogram's bars (and the failures' bar): where a label off the axis should not go
+    rects = []
+    if bars is not None:
+        top = ax_h.get_ylim()[1]
+        counts, edges = bars
+        rects = [(_axes_x(ax_h, lo), 0.0, _axes_x(ax_h, hi), c / top)
+                 for c, lo, hi in zip(counts, edges[:-1], edges[1:]) if c > 0]
+        if failure_span is not None:
+            a, b = sorted((_axes_x(ax_h, failure_span[0]), _axes_x(ax_h, failure_span[1])))
+            rects.append((a, 0.0, b, n_failed / top))
+    for ln in sorted(lines, key=lambda ln: not ln["on_axis"]):  # the lines' labels first, then the others
+        text = ln["label"] + ("\n(%s)" % ln["detail"] if ln["detail"] else "")
+        if ln["on_axis"]:
+            for ax in (ax_h, ax_e):
+                ax.axvline(ln["value"], color=REQ_COLOR, lw=2.0, ls=REQ_LS, zorder=4)
+            right = ln["value"] >= mu_limit if mu_limit is not None else not low_is_bad
+            place(ln["value"], text, REQ_COLOR, prefer_right=right)
+        else:
+            high = ln["side"] == "high"
+            label = "%s\n%s" % (text, "off axis →" if high else "← off axis")
+            # at the edge, or at the inner edge of the failures' band when it is on that side
+            x = (1.0 if high else 0.0, "axes fraction")
+            if failure_span is not None and high != low_is_bad:
+                x = (failure_span[0] if high else failure_span[1], "data")
+            # the free parts: beside the histogram's tail (below its notes); below the ECDF's curve
+            # where it ends (above it where it starts), clear of the jump at the failures
+            f = n_failed / n if high != low_is_bad else 0.0  # the failures' jump is at this end
+            level = 1.0 - f if high else f
+            y_e = (0.3 if level > 0.5 else 0.5 * (1.0 + level)) if high else \
+                (0.75 if level < 0.6 else 0.5 * level)
+            for ax, y in ((ax_h, 0.55), (ax_e, y_e)):
+                ann = ax.annotate(label, xy=(x[0], y), xycoords=(x[1], "axes fraction"),
+                                  xytext=(-4 if high else 4, 0), textcoords="offset points",
+                                  ha="right" if high else "left", va="center", fontsize=7,
+                                  color=REQ_COLOR, fontweight="bold", zorder=6, annotation_clip=False,
+                                  bbox=dict(boxstyle="round,pad=0.2", fc="white", ec=REQ_COLOR, lw=0.8, alpha=0.9))
+                if ax is ax_h:
+                    _place_clear(ax_h, ann, rects)
+    ax_h.set_xlim(xlim)
+    ax_e.set_xlim(xlim)
 
 
 # --------------------------------------------------------------------------
@@ -341,7 +602,11 @@ def _hist_ecdf(ax_h, ax_e, m: dict, d: dict) -> dict:
         return dict(key=m["key"], dataset=m["dataset"], unit=unit, n=0, n_ok=0, censored=0)
 
     log = _log_scale(finite, mu_limit if is_mu else None)
-    edges = _bins(np.concatenate([finite, [mu_limit]]) if is_mu and finite.size else finite, log)
+    # the study's requirement limits: on the axis (and in the bins, as mu_limit) when near the values
+    reqs = _place_requirements(m.get("requirements") or [],
+                               np.concatenate([finite, [mu_limit]]) if is_mu else finite, log)
+    extra = ([mu_limit] if is_mu else []) + [ln["value"] for ln in reqs if ln["on_axis"]]
+    edges = _bins(np.concatenate([finite, extra]) if extra and finite.size else finite, log)
     counts_h, _, _ = ax_h.hist(finite, bins=edges, color=OK_COLOR, edgecolor="white", linewidth=0.5)
     tallest = max(1.0, float(np.max(counts_h)) if np.size(counts_h) else 1.0, float(n_failed))
     span = _failure_span(edges, log, low_is_bad)
@@ -398,6 +663,9 @@ def _hist_ecdf(ax_h, ax_e, m: dict, d: dict) -> dict:
     # the note sits on the side away from the failure bar; the axis leaves it room
     _note(ax_h, "\n".join(notes), color=color, loc=("upper right" if low_is_bad else "upper left"))
     ax_h.set_ylim(0.0, max(HEADROOM, 1.12 + 0.09 * len(notes)) * tallest)
+    if reqs:
+        _draw_requirements(ax_h, ax_e, reqs, low_is_bad, mu_limit if is_mu else None,
+                           span if n_failed else None, n_failed, v.size, (counts_h, edges))
     ecdf_note = "n = %d with a controller" % v.size
     if n_failed:
         ecdf_note += "\n(%d ok + %d failed)" % (ok_vals.size, n_failed)
@@ -426,6 +694,9 @@ def _hist_ecdf(ax_h, ax_e, m: dict, d: dict) -> dict:
     )
     if exceed is not None:
         out["mu_limit"] = exceed
+    if reqs:
+        out["requirements"] = [{k: ln[k] for k in ("requirements", "relation", "value", "unit", "limit", "si_unit",
+                                                   "actuators", "on_axis", "side")} for ln in reqs]
     return out
 
 
@@ -462,6 +733,10 @@ def fig_distributions(d: dict, metrics: list, out: str, dpi: int) -> tuple:
         lines.append("status classes derived from the names (no `classes`)")
     if d.get("complete") in (0, False):
         lines.append("campaign file is NOT complete")
+    req = d.get("requirements")
+    if req is not None:
+        verdict = req.attrs.get("verdict")
+        lines.append("requirements: %d in /requirements%s" % (len(req), ", verdict %s" % verdict if verdict else ""))
     ax.text(0.0, 1.0, "\n".join(lines), transform=ax.transAxes, ha="left", va="top", fontsize=9.5,
             family="monospace")
     handles = [Patch(color=OK_COLOR, label="ok"),
@@ -470,6 +745,8 @@ def fig_distributions(d: dict, metrics: list, out: str, dpi: int) -> tuple:
                Line2D([], [], color=WORST_COLOR, ls="--", label="worst ok sample"),
                Line2D([], [], color=LIMIT_COLOR, ls="-.", label=r"$\mu$_limit"),
                Line2D([], [], color="k", marker=".", label="ECDF (failures counted in n)")]
+    if any(m.get("requirements") for m in metrics):
+        handles.insert(4, Line2D([], [], color=REQ_COLOR, ls=REQ_LS, lw=2.0, label="requirement (limit)"))
     ax.legend(handles=handles, loc="lower right", fontsize=10, frameon=False)
     fig.suptitle("%s — campaign: distributions of the headline metrics (%d of %d samples with a controller: "
                  "%d ok, %d failed; %d without)"
@@ -912,6 +1189,50 @@ def mu_limit_line(m: dict) -> str:
                e["exceed_failed"]))
 
 
+def requirements_summary(d: dict, metrics: list, dist_summaries: list) -> dict | None:
+    """The study's requirement limits as read from /requirements (None when the file has none):
+    one entry per requirement (name, condition, SI limit and unit, the panels it is drawn on with
+    the limit in their units and those where it lies off the axis, the stored count of samples
+    meeting it) and the group's verdict."""
+    req = d.get("requirements")
+    if req is None:
+        return None
+    _, entries = requirement_lines(d, metrics)
+    drawn = {s["key"]: s.get("requirements") or [] for s in dist_summaries}
+    for e in entries:
+        e["off_axis"] = [k for k in e["panels"]
+                         if any(e["name"] in ln["requirements"] and not ln["on_axis"] for ln in drawn.get(k, []))]
+    done = req.attrs.get("done")
+    return dict(source="/requirements/pass attributes columns, conditions, units, limits",
+                n=len(req), done=done, all_met=req.attrs.get("all_met"),
+                **{k: req.attrs[k] for k in ("verdict", "yield", "yield_target", "confidence", "yield_interval",
+                                            "more_samples") if k in req.attrs},
+                entries=entries)
+
+
+def print_requirements(r: dict) -> None:
+    """The requirement limits of the file and where the figure draws them."""
+    head = "requirements (%d, %s)" % (r["n"], r["source"])
+    if r.get("verdict"):
+        head += ": verdict %s" % r["verdict"]
+        if r.get("yield") is not None and r.get("yield_target") is not None:
+            head += " (yield %.4g, target %g at confidence %g)" % (r["yield"], r["yield_target"], r["confidence"])
+    print(head)
+    rows = []
+    for e in r["entries"]:
+        drawn = "-"
+        if e["panels"]:
+            unit = "" if _pretty_unit(e["panel_unit"]) == "–" else " " + e["panel_unit"]
+            drawn = "%s %s%s on %s" % ("<=" if e["relation"] == "<=" else ">=", fmt(e["value"], 6), unit,
+                                       ", ".join(k + (" (off axis)" if k in e.get("off_axis", ()) else "")
+                                                 for k in e["panels"]))
+        elif e["note"]:
+            drawn = "not drawn: " + e["note"]
+        met = "-" if e["met"] is None or r.get("done") is None else "%d/%d" % (e["met"], r["done"])
+        rows.append((e["name"], e["condition"], fmt(e["limit"], 6), e["unit"] or "-", met, drawn))
+    print(common.format_table(rows, header=("requirement", "condition", "limit", "unit", "met", "figure")))
+
+
 def print_summary(s: dict) -> None:
     acc = s["samples"]
     print("%s  (%s): %d samples, statistics over the %d with a controller, mu_limit = %g"
@@ -955,6 +1276,8 @@ def print_summary(s: dict) -> None:
     for m in s["metrics"]:
         if m.get("mu_limit"):
             print(mu_limit_line(m))
+    if s.get("requirements"):
+        print_requirements(s["requirements"])
     for sens in s["sensitivity"]:
         if sens["top"]:
             t = sens["top"][0]
@@ -1027,6 +1350,9 @@ def main(argv=None) -> int:
         "worst_file": worst_info,
         "figures": figures,
     }
+    req_summary = requirements_summary(d, metrics, dist_summaries)
+    if req_summary is not None:  # a file without /requirements: the summary as before
+        summary["requirements"] = req_summary
     if report is not None and not any(s["spearman_source"] == "report" for s in sens):
         print("note: %s has no usable `sensitivity` entries; Spearman/PRCC computed here" % args.report)
     for s in sens:

@@ -337,3 +337,232 @@ def test_plot_distributions_counts_failures(tmp_path):
     assert p.returncode == 0, p.stderr
     assert "| pseudo_inverse | 8 | 5 (integration_failed 1, contact_lost 1, slip 3) | 1 |" in p.stdout
     assert (tmp_path / "dist.png").stat().st_size > 1000
+
+
+# --------------------------------------------------------------------------
+# plot_campaign.py: the study's requirement limits on the distributions (issue #29)
+# --------------------------------------------------------------------------
+
+# (name, condition, units, limit in SI) as src/requirements/requirements.cpp lists them, in its
+# order.  Against the synthetic ok values (x_h 0.1..0.7 mm, y_h 0.2..1.4 mm, mu 0.10..0.45, F_y
+# rear 293..299 N / front 53..59 N, peak tau 101..107 N m): x_h 0.5 mm, mu 0.4, the front foot's
+# 50 N and tau 105 N m lie on the axis; y_h 50 mm, the rear foot's 50 N and tau 150 N m off it.
+REQUIREMENTS = [
+    ("max_abs_e_x_h", "max|e_x_h| <= 0.0005 m", "m", 5e-4),
+    ("max_abs_e_y_h", "max|e_y_h| <= 0.05 m", "m", 0.05),
+    ("mu_required", "mu_required <= 0.4", "1", 0.4),
+    ("min_normal_force", "min normal force of both feet >= 50 N", "N", 50.0),
+    ("peak_tau_rear_knee", "peak |tau_rear_knee| <= 105 N m", "N m", 105.0),
+    ("peak_tau_rear_hip", "peak |tau_rear_hip| <= 150 N m", "N m", 150.0),
+    ("peak_tau_front_hip", "peak |tau_front_hip| <= 105 N m", "N m", 105.0),
+    ("peak_tau_front_knee", "peak |tau_front_knee| <= 150 N m", "N m", 150.0),
+    ("peak_tau_front_ankle", "peak |tau_front_ankle| <= 150 N m", "N m", 150.0),
+    ("nu_below_one", "realized nu_i < 1 of (20) for every i", "1", 1.0),
+    ("alpha_margin", "alpha_i / alpha_required_i >= 1 of (21) for every i", "1", 1.0),
+    ("contact_kept", "no foot loses contact during the DSP", "", float("nan")),
+]
+
+
+def add_requirements(path: pathlib.Path, reqs=REQUIREMENTS, verdict="fail") -> pathlib.Path:
+    """A /requirements group laid out as CampaignFile::store_requirements writes it
+    (src/campaign/campaign_file.cpp, write_requirements_group): pass N x R int64 with the string
+    attributes columns, conditions, units and the double attribute limits; all, met; the group's
+    done, all_met and the verdict attributes.  The pass/fail values are not what the C++ would
+    compute (the script only reads the limits)."""
+    strings = h5py.string_dtype()
+    with h5py.File(path, "a") as f:
+        n = f["samples/status"].shape[0]
+        status = f["samples/status"][()]
+        r = len(reqs)
+        table = np.where(status[:, None] == OK, 1, 0).astype(np.int64) * np.ones((1, r), dtype=np.int64)
+        table[status < 0] = -1
+        g = f.create_group("requirements")
+        g.attrs["description"] = "per-sample pass/fail of the study's [requirements] (src/requirements/README.md)"
+        ds = g.create_dataset("pass", data=table)
+        ds.attrs["columns"] = np.array([q[0] for q in reqs], dtype=strings)
+        ds.attrs["conditions"] = np.array([q[1] for q in reqs], dtype=strings)
+        ds.attrs["units"] = np.array([q[2] for q in reqs], dtype=strings)
+        ds.attrs["limits"] = np.array([q[3] for q in reqs], dtype=np.float64)
+        ds.attrs["description"] = "1 requirement met, 0 not met, -1 sample pending"
+        g.create_dataset("all", data=table.min(axis=1))
+        met = g.create_dataset("met", data=np.count_nonzero(table == 1, axis=0).astype(np.int64))
+        met.attrs["columns"] = np.array([q[0] for q in reqs], dtype=strings)
+        g.attrs["done"] = np.int64(np.count_nonzero(status >= 0))
+        g.attrs["all_met"] = np.int64(np.count_nonzero(table.min(axis=1) == 1))
+        g.attrs["yield_target"] = 0.95
+        g.attrs["confidence"] = 0.95
+        g.attrs["yield"] = 7 / 13
+        g.attrs["yield_interval"] = np.array([0.25, 0.81])
+        g.attrs["verdict"] = verdict
+        g.attrs["more_samples"] = np.int64(0)
+    assert n == N
+    return path
+
+
+@pytest.fixture
+def campaign_req(tmp_path):
+    return add_requirements(write_campaign(tmp_path / "req.h5"))
+
+
+def test_read_requirements_as_the_cpp_writes_them(campaign_req):
+    with common.open_h5(str(campaign_req)) as f:
+        req = common.read_requirements(f)
+    assert req.names == tuple(q[0] for q in REQUIREMENTS)
+    assert req.units == tuple(q[2] for q in REQUIREMENTS)
+    assert req.conditions[3] == "min normal force of both feet >= 50 N"
+    assert req.limits[:-1].tolist() == [q[3] for q in REQUIREMENTS[:-1]]  # exact, SI
+    assert np.isnan(req.limits[-1])  # contact_kept: no numeric limit
+    assert req.limit("max_abs_e_x_h") == 5e-4 and req.limit("min_normal_force") == 50.0
+    assert req.rows == N and req.met.tolist() == [7] * len(REQUIREMENTS)
+    assert req.attrs["verdict"] == "fail" and req.attrs["done"] == 13
+    with pytest.raises(KeyError, match="max_abs_e_theta_3"):
+        req.limit("max_abs_e_theta_3")
+
+
+def test_read_requirements_without_the_group_and_malformed(campaign, tmp_path):
+    with common.open_h5(str(campaign)) as f:
+        assert common.read_requirements(f) is None
+    # one requirement: h5py returns the 1-element attributes as arrays of one, read_attr as scalars
+    one = add_requirements(write_campaign(tmp_path / "one.h5"), reqs=[REQUIREMENTS[2]])
+    with common.open_h5(str(one)) as f:
+        req = common.read_requirements(f)
+    assert req.names == ("mu_required",) and req.limits.tolist() == [0.4]
+    bad = add_requirements(write_campaign(tmp_path / "bad_req.h5"))
+    with h5py.File(bad, "a") as f:
+        f["requirements/pass"].attrs["limits"] = np.array([1.0, 2.0])
+    with pytest.raises(common.AnalysisError, match="attribute `limits` has 2 entries for 12 columns"):
+        pc.load(str(bad))
+    p = subprocess.run([PYTHON, str(ANALYSIS / "plot_campaign.py"), str(bad), "--outdir", str(tmp_path)],
+                       capture_output=True, text=True, env=ENV)
+    assert p.returncode == 2 and "attribute `limits` has 2 entries" in p.stderr
+
+
+def _capture_figure(monkeypatch):
+    """fig_distributions' figure, kept open by replacing the save."""
+    figures = []
+
+    def keep(fig, path, dpi=150):
+        figures.append(fig)
+        fig.savefig(path, dpi=dpi)
+        return path
+
+    monkeypatch.setattr(pc.common, "save_figure", keep)
+    return figures
+
+
+def _requirement_lines_on(fig, title):
+    """x of the requirement lines (REQ_COLOR, vertical) on the panel titled `title`."""
+    import matplotlib.colors as mcolors
+
+    ax = next(a for a in fig.axes if a.get_title() == title)
+    return sorted(float(ln.get_xdata()[0]) for ln in ax.get_lines()
+                  if mcolors.same_color(ln.get_color(), pc.REQ_COLOR))
+
+
+def test_plot_campaign_maps_the_requirement_limits(campaign_req, tmp_path, monkeypatch):
+    figures = _capture_figure(monkeypatch)
+    d, metrics, s, png = run_figures(campaign_req, tmp_path)
+    assert pathlib.Path(png).stat().st_size > 1000
+    lines = {m["key"]: m.get("requirements") for m in metrics}
+    # tracking: m -> mm, the panel's units
+    (ex,) = lines["max_abs_e_x_h"]
+    assert (ex["value"], ex["unit"], ex["limit"], ex["si_unit"], ex["relation"]) == \
+        (pytest.approx(0.5, rel=1e-15), "mm", 5e-4, "m", "<=")
+    assert lines["max_abs_e_y_h"][0]["value"] == pytest.approx(50.0, rel=1e-15)
+    assert lines["max_abs_e_theta_3"] is None  # not stated
+    (mu,) = lines["mu_required"]
+    assert (mu["value"], mu["unit"], mu["requirements"]) == (0.4, "1", ["mu_required"])
+    # the normal force on both foot panels, low is bad
+    for foot in ("rear", "front"):
+        (fy,) = lines["min_normal_force_" + foot]
+        assert (fy["value"], fy["unit"], fy["relation"], fy["detail"]) == (50.0, "N", ">=", "both feet")
+    # peak torque: one line per distinct limit, with its actuators
+    tau = {ln["value"]: ln for ln in lines["peak_tau_max"]}
+    assert sorted(tau) == [105.0, 150.0]
+    assert tau[105.0]["actuators"] == ["rear_knee", "front_hip"]
+    assert tau[150.0]["actuators"] == ["rear_hip", "front_knee", "front_ankle"]
+    assert tau[150.0]["requirements"] == ["peak_tau_rear_hip", "peak_tau_front_knee", "peak_tau_front_ankle"]
+    assert tau[105.0]["detail"] == "rear_knee, front_hip"
+    # where they are drawn: on the axis near the values, else named at the edge
+    placed = {k: [(round(ln["value"], 9), ln["on_axis"], ln["side"]) for ln in v.get("requirements", [])]
+              for k, v in s.items()}
+    assert placed["max_abs_e_x_h"] == [(0.5, True, None)]
+    assert placed["max_abs_e_y_h"] == [(50.0, False, "high")]
+    assert placed["mu_required"] == [(0.4, True, None)]
+    assert placed["min_normal_force_front"] == [(50.0, True, None)]
+    assert placed["min_normal_force_rear"] == [(50.0, False, "low")]
+    assert placed["peak_tau_max"] == [(105.0, True, None), (150.0, False, "high")]
+    assert "requirements" not in s["max_abs_e_theta_3"]
+    # the lines in the figure, in the panel's units, on the histogram and the ECDF
+    (fig,) = figures
+    assert _requirement_lines_on(fig, r"max $|e_{x_h}|$") == [pytest.approx(0.5)]
+    assert _requirement_lines_on(fig, r"max $|e_{x_h}|$ — ECDF") == [pytest.approx(0.5)]
+    assert _requirement_lines_on(fig, r"$\mu_{required}$") == [0.4]
+    assert _requirement_lines_on(fig, r"min $F_y$ front foot") == [50.0]
+    assert _requirement_lines_on(fig, r"min $F_y$ rear foot") == []  # off the axis: a label at the edge
+    assert _requirement_lines_on(fig, r"max$_j$ peak $|\tau_j|$") == [105.0]
+    texts = [t.get_text() for a in fig.axes for t in a.texts]
+    assert any(t.startswith("requirement ≥ 50 N\n(both feet)\n← off axis") for t in texts)
+    assert any(t.startswith("requirement ≤ 150 N·m\n(rear_hip, front_knee, front_ankle)\noff axis →")
+               for t in texts)
+    assert any(t == r"$\mu$_limit = 0.4" for t in texts)  # both lines of the mu panel named
+    assert any(t == "requirement ≤ 0.4" for t in texts)
+    legend = [t.get_text() for a in fig.axes if a.get_legend() for t in a.get_legend().get_texts()]
+    assert "requirement (limit)" in legend
+    # the statistics do not change with the limits drawn
+    plain = run_figures(write_campaign(tmp_path / "plain.h5"), tmp_path)[2]
+    for key, summary in s.items():
+        assert {k: v for k, v in summary.items() if k != "requirements"} == plain[key]
+
+
+def test_plot_campaign_script_prints_the_requirements(campaign_req, tmp_path):
+    out = tmp_path / "out"
+    p = subprocess.run([PYTHON, str(ANALYSIS / "plot_campaign.py"), str(campaign_req), "--outdir", str(out),
+                        "--prefix", "req", "--dpi", "60"], capture_output=True, text=True, env=ENV, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    text = p.stdout
+    assert "requirements (12, /requirements/pass attributes columns, conditions, units, limits): verdict fail " \
+           "(yield 0.5385, target 0.95 at confidence 0.95)" in text
+    rows = {line.split()[0]: line for line in text.splitlines() if line.split() and line.split()[0] in
+            {q[0] for q in REQUIREMENTS}}
+    assert rows["max_abs_e_x_h"].endswith("<= 0.5 mm on max_abs_e_x_h")
+    assert rows["max_abs_e_y_h"].endswith("<= 50 mm on max_abs_e_y_h (off axis)")
+    assert rows["min_normal_force"].endswith(">= 50 N on min_normal_force_rear (off axis), min_normal_force_front")
+    assert rows["peak_tau_rear_hip"].endswith("<= 150 N m on peak_tau_max (off axis)")
+    assert "0.0005  m     7/13" in rows["max_abs_e_x_h"]
+    assert rows["nu_below_one"].endswith("not drawn: the line at 1 of the Lyapunov figure")
+    assert rows["contact_kept"].endswith("not drawn: no numeric limit")
+    assert (out / "req_distributions.png").stat().st_size > 1000
+    s = json.loads((out / "req_campaign_summary.json").read_text())
+    r = s["requirements"]
+    assert (r["n"], r["verdict"], r["done"]) == (12, "fail", 13)
+    e = {x["name"]: x for x in r["entries"]}
+    assert (e["max_abs_e_x_h"]["limit"], e["max_abs_e_x_h"]["unit"], e["max_abs_e_x_h"]["panel_unit"]) == \
+        (5e-4, "m", "mm")
+    assert e["max_abs_e_x_h"]["value"] == pytest.approx(0.5, rel=1e-15)
+    assert e["min_normal_force"]["panels"] == ["min_normal_force_rear", "min_normal_force_front"]
+    assert e["min_normal_force"]["off_axis"] == ["min_normal_force_rear"]
+    assert e["contact_kept"]["limit"] == "nan" and e["contact_kept"]["panels"] == []
+    m = {x["key"]: x for x in s["metrics"]}
+    assert [ln["value"] for ln in m["peak_tau_max"]["requirements"]] == [105.0, 150.0]
+
+
+def test_plot_campaign_without_requirements_draws_none(campaign, tmp_path, monkeypatch):
+    figures = _capture_figure(monkeypatch)
+    d, metrics, s, png = run_figures(campaign, tmp_path)
+    assert d["requirements"] is None
+    assert not any("requirements" in m for m in metrics) and not any("requirements" in v for v in s.values())
+    (fig,) = figures
+    for title in [a.get_title() for a in fig.axes if a.get_title()]:
+        assert _requirement_lines_on(fig, title) == []
+    texts = [t.get_text() for a in fig.axes for t in a.texts]
+    assert not any("requirement" in t for t in texts)
+    legend = [t.get_text() for a in fig.axes if a.get_legend() for t in a.get_legend().get_texts()]
+    assert "requirement (limit)" not in legend and r"$\mu$_limit" in legend
+    out = tmp_path / "out"
+    p = subprocess.run([PYTHON, str(ANALYSIS / "plot_campaign.py"), str(campaign), "--outdir", str(out),
+                        "--prefix", "plain", "--dpi", "60"], capture_output=True, text=True, env=ENV, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "requirement" not in p.stdout
+    assert "requirements" not in json.loads((out / "plain_campaign_summary.json").read_text())
+    assert (out / "plain_distributions.png").stat().st_size > 1000
