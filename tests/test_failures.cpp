@@ -3,6 +3,7 @@
 // the uncensored value, trajectories end at the failure, design failures are counted apart.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -14,6 +15,7 @@
 #include "campaign_test_util.hpp"
 
 #include "campaign/campaign_data.hpp"
+#include "campaign/campaign_file.hpp"
 #include "campaign/sample_evaluation.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/study_file.hpp"
@@ -275,6 +277,31 @@ TEST_F(FailuresTest, CompareSaysNaWhereNoSampleEndedOkAndCountsTheFailuresInItsR
   EXPECT_EQ(j["rates"]["mu_exceedance_rate"]["baseline"]["k"], 16) << "every failure is an exceedance";
   EXPECT_EQ(j["verdict"], "improved");
   EXPECT_EQ(o.out.find("| same |"), std::string::npos) << o.out;
+}
+
+TEST_F(FailuresTest, AStatusCodeOutsideTheTableIsRefusedNamingTheDatasetAndTheSample) {
+  // A damaged /samples/status (issue #31's byte-flip variant set a status to 63744) is refused by
+  // every reader with one line, never read as a class of its own.
+  const std::string out = path("damaged.h5");
+  ASSERT_EQ(
+      run({"campaign", study_file("paper8", slurp(fs::path(BIPEDMC_SOURCE_DIR) / "studies" / "paper.toml")),
+           "--samples", "8", "--quiet", "--no-search", "--out", out})
+          .exit_code,
+      0);
+  {
+    H5File f = H5File::open(out, H5File::Access::kReadWrite);
+    const std::int64_t bad = 63744;
+    f.root().open_dataset("samples/status").write_rows(3, &bad, 1, 1);
+    f.flush();
+  }
+  EXPECT_THROW(load_campaign(out), CampaignMismatch);
+  EXPECT_THROW(load_campaign_header(out), CampaignMismatch);
+  for (const char* command : {"report", "search"}) {
+    const Outcome o = run({command, out});
+    EXPECT_EQ(o.exit_code, 2) << command << "\n" << o.all();
+    EXPECT_NE(o.err.find("/samples/status: code 63744 of sample 3"), std::string::npos) << o.err;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+  }
 }
 
 } // namespace
