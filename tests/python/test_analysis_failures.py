@@ -243,11 +243,17 @@ def test_plot_campaign_sensitivity_ties_failures_at_the_bad_end(campaign):
     assert set(sens["mu_required"]["spearman"]) == {"m1", "I1", "l1"}  # the constant ones skipped
 
 
+def run_plot_campaign(path, out, prefix, cwd):
+    """plot_campaign.py on `path` into `out` (exit 0 asserted); the CompletedProcess."""
+    p = subprocess.run([PYTHON, str(ANALYSIS / "plot_campaign.py"), str(path), "--outdir", str(out),
+                        "--prefix", prefix, "--dpi", "60"], capture_output=True, text=True, env=ENV, cwd=cwd)
+    assert p.returncode == 0, p.stderr
+    return p
+
+
 def test_plot_campaign_script(campaign, tmp_path):
     out = tmp_path / "out"
-    p = subprocess.run([PYTHON, str(ANALYSIS / "plot_campaign.py"), str(campaign), "--outdir", str(out),
-                        "--prefix", "syn", "--dpi", "60"], capture_output=True, text=True, env=ENV, cwd=tmp_path)
-    assert p.returncode == 0, p.stderr
+    p = run_plot_campaign(campaign, out, "syn", tmp_path)
     text = p.stdout
     assert "P(mu_required <= 0.4) = 0.5  (6 ok at or below, of 12 with a controller; 6 exceed: 1 ok above, " \
            "5 closed-loop failures)" in text
@@ -517,9 +523,7 @@ def test_plot_campaign_maps_the_requirement_limits(campaign_req, tmp_path, monke
 
 def test_plot_campaign_script_prints_the_requirements(campaign_req, tmp_path):
     out = tmp_path / "out"
-    p = subprocess.run([PYTHON, str(ANALYSIS / "plot_campaign.py"), str(campaign_req), "--outdir", str(out),
-                        "--prefix", "req", "--dpi", "60"], capture_output=True, text=True, env=ENV, cwd=tmp_path)
-    assert p.returncode == 0, p.stderr
+    p = run_plot_campaign(campaign_req, out, "req", tmp_path)
     text = p.stdout
     assert "requirements (12, /requirements/pass attributes columns, conditions, units, limits): verdict fail " \
            "(yield 0.5385, target 0.95 at confidence 0.95)" in text
