@@ -132,11 +132,11 @@ void CampaignData::index_rows() {
   ok_rows.clear();
   failed_rows.clear();
   for (long i = 0; i < rows(); ++i) {
-    const std::int64_t s = status[static_cast<size_t>(i)];
-    if (s < 0 || s >= kNumSimStatus) continue; // pending
-    if (s == static_cast<std::int64_t>(SimStatus::kOk))
+    const std::optional<SimStatus> s = status_of(status[static_cast<size_t>(i)]);
+    if (!s) continue; // pending
+    if (*s == SimStatus::kOk)
       ok_rows.push_back(i);
-    else if (is_closed_loop_failure(static_cast<SimStatus>(s)))
+    else if (is_closed_loop_failure(*s))
       failed_rows.push_back(i);
   }
 }

@@ -4,11 +4,19 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {
+
+/// The status a stored code stands for: -1 (pending) and a code outside the table have none, so
+/// that no reader casts an unchecked value (the class tests of sim/simulation_result.hpp take it).
+inline std::optional<SimStatus> status_of(std::int64_t code) {
+  if (code < 0 || code >= kNumSimStatus) return std::nullopt;
+  return static_cast<SimStatus>(code);
+}
 
 struct StatusCounts {
   long done = 0;                            ///< samples whose status is not pending

@@ -126,9 +126,8 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool prog
     // The block's contact failures with the contact held, in parallel (pure functions of the sample).
     std::vector<long> held_rows;
     for (long r = 0; r < block.rows(); ++r) {
-      const std::int64_t code = block.status[static_cast<size_t>(r)];
-      if (code >= 0 && code < kNumSimStatus && is_contact_failure(static_cast<SimStatus>(code)))
-        held_rows.push_back(r);
+      const std::optional<SimStatus> status = status_of(block.status[static_cast<size_t>(r)]);
+      if (status && is_contact_failure(*status)) held_rows.push_back(r);
     }
     std::vector<SampleMetrics> held(held_rows.size());
     parallel_for_samples(static_cast<long>(held_rows.size()), LoopSchedule{threads, 1}, [&](long q) {
@@ -141,9 +140,9 @@ WorstCaseSearch search_worst_cases(const CampaignData& d, int threads, bool prog
     out.held_evaluations += static_cast<long>(held_rows.size());
     size_t next_held = 0;
     for (long r = 0; r < block.rows(); ++r) {
-      const std::int64_t code = block.status[static_cast<size_t>(r)];
-      if (code < 0 || code >= kNumSimStatus) continue; // pending (none in a complete file)
-      const auto status = static_cast<SimStatus>(code);
+      const std::optional<SimStatus> stored = status_of(block.status[static_cast<size_t>(r)]);
+      if (!stored) continue; // pending (none in a complete file)
+      const SimStatus status = *stored;
       if (is_design_failure(status)) continue;
       sampled_failures += is_closed_loop_failure(status) ? 1 : 0;
       const SampleMetrics m = block.sample_metrics(r);

@@ -70,9 +70,9 @@ void print_boundary_layer_exits(const std::string& path) {
       stored = stored && !d.metric[kSOutsideFraction].empty();
       if (!stored) return;
       for (long i = 0; i < d.rows(); ++i) {
-        const std::int64_t s = d.status[static_cast<size_t>(i)];
-        const bool failed = s >= 0 && s < kNumSimStatus && is_contact_failure(static_cast<SimStatus>(s));
-        if (s != 0 && !failed) continue;
+        const std::optional<SimStatus> s = status_of(d.status[static_cast<size_t>(i)]);
+        const bool failed = s && is_contact_failure(*s);
+        if (s != SimStatus::kOk && !failed) continue;
         ++with_rows;
         bool any = false;
         for (int c = 0; c < kNumCoords; ++c)

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "campaign/status_counts.hpp"
 #include "sim/simulation_result.hpp"
 #include "tune/tune_config.hpp"
 #include "uq/statistics.hpp"
@@ -91,13 +92,12 @@ TuneObjectives compute_objectives(const std::vector<TuneRow>& rows, const Vec3& 
     o[kMuWorst] = std::max(o[kMuWorst], worst_if_nan(r.mu_required));
     o[kTauPeak] = std::max(o[kTauPeak], worst_entry(r.peak_tau));
     o[kChattering] = std::max(o[kChattering], worst_if_nan(r.torque_tv.sum()) /* NaN sum: a failed run */);
-    const bool infeasible =
-        r.status >= 0 && r.status < kNumSimStatus && is_design_failure(static_cast<SimStatus>(r.status));
+    const std::optional<SimStatus> status = status_of(r.status);
+    const bool infeasible = status && is_design_failure(*status);
     o[kNuDesignWorst] = std::max(o[kNuDesignWorst], infeasible ? kInf : worst_entry(r.nu_design));
     // A failure of the design or of the closed loop is a sample where (20)-(21) did not hold, as
     // the report counts it (src/campaign/README.md, "Failures").
-    bool violated = infeasible || (r.status >= 0 && r.status < kNumSimStatus &&
-                                   is_closed_loop_failure(static_cast<SimStatus>(r.status)));
+    bool violated = infeasible || (status && is_closed_loop_failure(*status));
     for (int i = 0; i < kNumCoords; ++i) {
       const double nu = r.nu_realized[i];
       if (std::isfinite(nu)) o[kNuWorst] = std::max(o[kNuWorst], nu);
