@@ -78,6 +78,8 @@ target_include_directories(bipedmc_options INTERFACE ${PROJECT_SOURCE_DIR}/src)
 #   bipedmc_report    report/: campaign data, analysis, renderers, compare (nlohmann_json)
 #   bipedmc_design, bipedmc_tune: the commands built on campaigns
 #   bipedmc_margin    margin/: robustness margins (bisection on the box scale, one at a time)
+#   bipedmc_app       app/: the application's pipelines (campaign phases, replay), the one
+#                     definition the command line and the Python module call
 # Module configuration headers (*_config.hpp) are header-only, so every layer may name
 # the settings of the layers above it without linking them.
 function(bipedmc_layer name)
@@ -127,9 +129,12 @@ target_link_libraries(bipedmc_margin PUBLIC bipedmc_campaign PRIVATE OpenMP::Ope
 bipedmc_layer(bipedmc_report report)
 target_link_libraries(bipedmc_report PUBLIC bipedmc_campaign nlohmann_json::nlohmann_json)
 
+bipedmc_layer(bipedmc_app app)
+target_link_libraries(bipedmc_app PUBLIC bipedmc_report bipedmc_margin bipedmc_design bipedmc_tune bipedmc_campaign)
+
 # Everything, for the command line and the tests that exercise several layers.
 add_library(bipedmc_core INTERFACE)
-target_link_libraries(bipedmc_core INTERFACE bipedmc_report bipedmc_margin bipedmc_design bipedmc_tune bipedmc_campaign bipedmc_io
+target_link_libraries(bipedmc_core INTERFACE bipedmc_app bipedmc_report bipedmc_margin bipedmc_design bipedmc_tune bipedmc_campaign bipedmc_io
                                              nlohmann_json::nlohmann_json)
 
 # Optional: campaigns across MPI ranks (src/campaign/mpi_campaign.hpp).

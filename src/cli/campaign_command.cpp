@@ -16,7 +16,6 @@
 #include "cli/output_path.hpp"
 #include "exec/stop_signal.hpp"
 #include "io/study_file.hpp"
-#include "requirements/requirements.hpp"
 
 namespace bipedmc::cli {
 
@@ -93,15 +92,6 @@ void print_boundary_layer_exits(const std::string& path) {
   }
 }
 
-/// True when the campaign file at `path` holds a worst-case search.
-bool has_search(const std::string& path) {
-  try {
-    return CampaignFile::open_read(path).has_worst_case();
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
 int report(const CampaignSummary& summary, const std::string& out);
 
 int run(const CampaignArgs& args) {
@@ -144,14 +134,11 @@ int run(const CampaignArgs& args) {
   // complete without a search, e.g. killed during the search).
   const bool complete = !summary.interrupted && summary.done == summary.samples;
   int verdict = -1; // the yield verdict's status when the study gives a target
-  if (complete && has_requirements(study.requirements)) {
-    if (const int failed = run_requirements_phase(opt.out, verdict); failed != kExitOk)
-      return mpi_agree_exit_code(failed);
-  }
   int searched = kExitOk;
-  if (complete && !args.no_search && !has_search(opt.out))
+  if (complete)
     searched =
-        run_search_phase(opt.out, opt.threads > 0 ? opt.threads : study.campaign.threads, opt.progress);
+        run_campaign_phases(opt.out, !args.no_search, opt.threads > 0 ? opt.threads : study.campaign.threads,
+                            opt.progress, verdict);
   if (complete) print_boundary_layer_exits(opt.out);
   if (complete && searched == kExitOk) std::cout << "next            bipedmc report " << opt.out << "\n";
   // A verdict decides the status of a complete run (src/requirements/README.md): 0 pass,

@@ -10,6 +10,10 @@
 #include "config/study_config.hpp"
 #include "exec/exit_status.hpp"
 
+namespace bipedmc {
+struct SearchPhase;
+}
+
 namespace bipedmc::cli {
 
 // The exit statuses shared by every sub-command, and their mapping from exceptions, live in
@@ -40,11 +44,19 @@ int report_run_error(const std::string& study_path);
 /// complete, not a campaign), 3, or 128 + signal when SIGINT / SIGTERM stopped it (nothing stored).
 int run_search_phase(const std::string& file, int threads, bool progress = true);
 
-/// The requirements phase of the complete campaign file `file`: when its study states
-/// [requirements], evaluates them on every sample, stores /requirements and prints the verdict
-/// line.  `verdict` receives the yield verdict's exit status (0 pass, 1 fail, 4 inconclusive) or
-/// -1 (no yield target).  Returns 0, or the status of the error it reported (2, 3).
-int run_requirements_phase(const std::string& file, int& verdict);
+/// The search line of stdout: each objective's sampled and searched maximum, the simulations.
+void print_search_line(const SearchPhase& phase);
+
+/// Call inside `catch (...)` for an error of the search phase of `file`: prints it as one line
+/// (interrupted, not complete, study does not parse, failed) and returns its exit status.
+int report_phase_error(const std::string& file);
+
+/// The phases of the complete campaign file `file` (app/campaign_pipeline.hpp): the study's
+/// requirements (the verdict line printed once they are stored), then unless `search` is false
+/// or the file holds one, the search (its line printed).  `verdict` receives the yield verdict's
+/// exit status (0 pass, 1 fail, 4 inconclusive) or -1 (no yield target).  Returns 0, or the
+/// status of the error it reported (2, 3, 128 + signal).
+int run_campaign_phases(const std::string& file, bool search, int threads, bool progress, int& verdict);
 
 /// Adds `simulate` to the app; the returned function runs it after parsing.
 std::function<int()> add_simulate_command(CLI::App& app);

@@ -46,17 +46,17 @@ int run(const MergeArgs& args) {
     }
     // As a campaign that completes: the requirements and their verdict, then the search; the
     // verdict decides the status unless the search fails or is interrupted.
-    int verdict = -1;
-    if (const int failed = run_requirements_phase(args.out, verdict); failed != kExitOk) return failed;
     // Shards of another instruction set merge (the merge computes nothing), but their search
     // would be this build's simulations: left to a build of theirs, said on stdout.
     const std::string isa = CampaignFile::open_read(args.out).identity().isa;
     const bool searchable = isa == kBuildIsa;
+    int verdict = -1;
+    const int searched =
+        run_campaign_phases(args.out, !args.no_search && searchable, args.threads, true, verdict);
     if (!args.no_search && !searchable)
       std::cout << "search          not run: "
                 << another_isa_reason(args.out, isa, kBuildIsa, "worst-case search", "campaign", "search")
                 << "\n";
-    const int searched = args.no_search || !searchable ? kExitOk : run_search_phase(args.out, args.threads);
     if (searched != kExitOk) return searched;
     return verdict >= 0 ? verdict : kExitOk;
   } catch (...) {

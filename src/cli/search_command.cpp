@@ -2,7 +2,6 @@
 // (src/campaign/worst_case_phase.hpp), stored in the file as /worst_case.  `campaign` and
 // `merge` run the same phase when their file is complete (unless --no-search); this command
 // adds it to a file made without it (--no-search, an older bipedmc) or replaces it.
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -10,6 +9,7 @@
 #include <memory>
 #include <sstream>
 
+#include "app/campaign_pipeline.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
 #include "campaign/worst_case_phase.hpp"
@@ -20,16 +20,29 @@
 
 namespace bipedmc::cli {
 
-int run_search_phase(const std::string& file, int threads, bool progress) {
-  if (!std::filesystem::exists(file)) {
-    std::cerr << "bipedmc: cannot search " << file << ": no such file\n";
-    return kExitBadInput;
+void print_search_line(const SearchPhase& phase) {
+  // A value that does not exist reads n/a, never nan.
+  const auto value = [](double v) {
+    std::ostringstream t;
+    if (std::isnan(v))
+      t << "n/a";
+    else
+      t << std::setprecision(4) << v;
+    return t.str();
+  };
+  std::cout << "worst case     ";
+  for (const WorstCaseObjective& o : phase.search.objectives) {
+    std::cout << " " << o.name << " " << value(o.sampled_max);
+    if (o.sampled_failures > 0) std::cout << " (" << o.sampled_failures << " failed)";
+    std::cout << " -> " << value(o.searched_max);
   }
-  const auto start = std::chrono::steady_clock::now();
-  WorstCaseSearch search;
+  std::cout << std::setprecision(6) << " (" << phase.simulations() << " simulations in " << phase.seconds
+            << " s, stored in /worst_case)\n";
+}
+
+int report_phase_error(const std::string& file) {
   try {
-    const StopSignalGuard signals; // SIGINT / SIGTERM end the search after the start in flight
-    search = add_worst_case_search(file, threads, progress);
+    throw;
   } catch (const SearchInterrupted& e) {
     std::cerr << "bipedmc: " << e.what() << " during the worst-case search of " << file
               << "; nothing of it was stored (the samples are kept): campaign --resume or bipedmc search "
@@ -46,28 +59,18 @@ int run_search_phase(const std::string& file, int threads, bool progress) {
               << " failed (the file keeps its samples): " << e.what() << "\n";
     return kExitIoError;
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  // Every simulation the phase ran: the corners, the samples that slipped or lost contact again
-  // with the contact held, and each run's.  A value that does not exist reads n/a, never nan.
-  long evaluations = static_cast<long>(search.corners.size()) + search.held_evaluations;
-  const auto value = [](double v) {
-    std::ostringstream t;
-    if (std::isnan(v))
-      t << "n/a";
-    else
-      t << std::setprecision(4) << v;
-    return t.str();
-  };
-  std::cout << "worst case     ";
-  for (const WorstCaseObjective& o : search.objectives) {
-    for (const WorstCaseRun& r : o.runs)
-      evaluations += r.evaluations;
-    std::cout << " " << o.name << " " << value(o.sampled_max);
-    if (o.sampled_failures > 0) std::cout << " (" << o.sampled_failures << " failed)";
-    std::cout << " -> " << value(o.searched_max);
+}
+
+int run_search_phase(const std::string& file, int threads, bool progress) {
+  if (!std::filesystem::exists(file)) {
+    std::cerr << "bipedmc: cannot search " << file << ": no such file\n";
+    return kExitBadInput;
   }
-  std::cout << std::setprecision(6) << " (" << evaluations << " simulations in " << seconds
-            << " s, stored in /worst_case)\n";
+  try {
+    print_search_line(bipedmc::run_search_phase(file, threads, progress));
+  } catch (...) {
+    return report_phase_error(file);
+  }
   return kExitOk;
 }
 

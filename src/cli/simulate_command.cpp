@@ -8,23 +8,20 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 
+#include "app/replay.hpp"
 #include "campaign/campaign_data.hpp"
-#include "campaign/campaign_runner.hpp"
-#include "campaign/sample_evaluation.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "cli/commands.hpp"
 #include "cli/integer_option.hpp"
 #include "cli/output_path.hpp"
 #include "control/lyapunov_design.hpp"
 #include "exec/errors.hpp"
-#include "io/hdf5_file.hpp"
-#include "io/simulation_writer.hpp"
 #include "io/study_file.hpp"
 #include "sim/implementation_metrics.hpp"
 #include "sim/simulate.hpp"
-#include "uq/sampling.hpp"
 
 namespace bipedmc::cli {
 
@@ -111,8 +108,30 @@ void print_summary(const SimulationResult& r, const std::string& out, const Impl
   std::cout << "wrote           " << out << "\n";
 }
 
-/// The replay of a stored campaign sample or worst point: the study, seed and N from the file,
-/// the 26 sampled values read from it (so the replay is that row, bit for bit).
+/// Writes a replay and prints it (the factors of the point, then the simulation's summary).
+int write_and_print(const Replay& r, const std::string& out) {
+  try {
+    write_replay(out, r);
+  } catch (const OutputError&) {
+    return report_error(); // "cannot write <out>: <reason>" already
+  } catch (...) {
+    return report_error("cannot write " + out + ": ");
+  }
+  if (!r.from.empty()) {
+    std::cout << "replay          " << r.what << " of " << r.from << " (N = " << r.samples << ", seed "
+              << r.seed << ", study hash " << r.study_hash << ")\n";
+    for (int id : r.factor_ids)
+      if (!std::isnan(r.factors[static_cast<size_t>(id)]))
+        std::cout << "factor          " << kFactorInfo[static_cast<size_t>(id)].name << " = "
+                  << format_number(r.factors[static_cast<size_t>(id)]) << " "
+                  << kFactorInfo[static_cast<size_t>(id)].unit << "\n";
+  }
+  print_summary(r.result, out, r.study.implementation);
+  return r.result.status == SimStatus::kOk ? kExitOk : kExitRunFailed;
+}
+
+/// The replay of a stored campaign sample or worst point (app/replay.hpp): the study, seed and N
+/// from the file, the 26 sampled values read from it (so the replay is that row, bit for bit).
 int run_replay(const SimulateOptions& opt) {
   if (!opt.study.empty() || opt.samples > 0 || opt.seed_given) {
     std::cerr << "bipedmc: --from reads the study, --samples and --seed from the campaign file: give none of "
@@ -129,90 +148,14 @@ int run_replay(const SimulateOptions& opt) {
   } catch (...) {
     return report_error("cannot replay from " + opt.from + ": ");
   }
-  std::array<double, kNumSampled> v{};
-  FactorValues factors = no_factors();
-  std::string what;
-  if (opt.sample >= 0) {
-    if (opt.sample >= d.n) {
-      std::cerr << "bipedmc: --sample " << opt.sample << " is outside the campaign's " << d.n << " samples\n";
-      return kExitBadInput;
-    }
-    v = d.sample(opt.sample);
-    factors = d.factor_values(opt.sample); // the stored values: the replay is the row, bit for bit
-    what = "sample " + std::to_string(opt.sample);
-  } else {
-    const WorstCaseRun* best = nullptr;
-    std::string names;
-    if (d.worst_case) {
-      for (const WorstCaseObjective& o : d.worst_case->objectives) {
-        names += (names.empty() ? "" : ", ") + o.name;
-        if (o.name != opt.worst) continue;
-        for (const WorstCaseRun& r : o.runs)
-          if (best == nullptr || r.best_value > best->best_value) best = &r;
-      }
-    }
-    if (best == nullptr) {
-      std::cerr << "bipedmc: " << opt.from << " has no searched worst point '" << opt.worst << "'"
-                << (names.empty() ? std::string(" (no /worst_case: bipedmc search adds it)")
-                                  : " (stored: " + names + ")")
-                << "\n";
-      return kExitBadInput;
-    }
-    v = best->best;
-    // The search held the implementation factors at its start sample's (a corner: the study's).
-    if (best->start_sample >= 0) factors = d.factor_values(best->start_sample);
-    what = "worst " + opt.worst;
-  }
-  CampaignStudy study = d.study;
-  // The sensing noise of campaign sample i (a worst point is no sample: index 0).
-  SimulationResult result =
-      simulate_sample(study, study.uncertainty, v, factors, nullptr,
-                      SensingStream{d.id.seed, static_cast<std::uint64_t>(std::max(opt.sample, 0L))});
-  const Scenario replayed = scenario_for_sample(study, study.uncertainty, v, factors);
-  study.perturbation = replayed.perturbation; // the replay file records the sample's plant
-  study.initial = replayed.initial;
-  study.implementation = replayed.implementation; // and its implementation factors
-  const std::string out =
-      opt.out.empty() ? std::filesystem::path(opt.from).stem().string() + "_replay.h5" : opt.out;
+  Replay r;
   try {
-    write_simulation(out, study, result);
-    // Which campaign point this is (the file is complete before; these attributes are added).
-    H5File f = H5File::open(out, H5File::Access::kReadWrite);
-    H5Group root = f.root();
-    root.write_string_attribute("replay_of", opt.from);
-    root.write_string_attribute("replay_point", what);
-    root.write_int_attribute("replay_sample", opt.sample);
-    root.write_string_attribute("replay_worst", opt.worst);
-    root.write_int_attribute("replay_samples", d.n);
-    root.write_string_attribute("replay_seed", std::to_string(d.id.seed));
-    root.write_string_attribute("replay_design", d.id.design);
-    root.write_string_attribute("replay_study_hash", d.id.study_hash);
-    root.write_doubles_attribute("replay_values", std::vector<double>(v.begin(), v.end()));
-    if (!d.factor_ids.empty()) { // the sample's implementation factors, as stored in the campaign
-      std::vector<std::string> names;
-      std::vector<double> values;
-      for (int id : d.factor_ids) {
-        names.emplace_back(kFactorInfo[static_cast<size_t>(id)].name);
-        values.push_back(factors[static_cast<size_t>(id)]);
-      }
-      root.write_strings_attribute("replay_factor_names", names);
-      root.write_doubles_attribute("replay_factor_values", values);
-    }
-    f.flush();
-  } catch (const OutputError&) {
-    return report_error();
+    r = replay_point(d, ReplayRequest{opt.sample, opt.worst});
   } catch (...) {
-    return report_error("cannot write " + out + ": ");
+    return report_error("--from " + opt.from + ": ");
   }
-  std::cout << "replay          " << what << " of " << opt.from << " (N = " << d.n << ", seed " << d.id.seed
-            << ", study hash " << d.id.study_hash << ")\n";
-  for (int id : d.factor_ids)
-    if (!std::isnan(factors[static_cast<size_t>(id)]))
-      std::cout << "factor          " << kFactorInfo[static_cast<size_t>(id)].name << " = "
-                << format_number(factors[static_cast<size_t>(id)]) << " "
-                << kFactorInfo[static_cast<size_t>(id)].unit << "\n";
-  print_summary(result, out, study.implementation);
-  return result.status == SimStatus::kOk ? kExitOk : kExitRunFailed;
+  return write_and_print(r, opt.out.empty() ? std::filesystem::path(opt.from).stem().string() + "_replay.h5"
+                                            : opt.out);
 }
 
 int run_simulate(const SimulateOptions& opt) {
@@ -234,54 +177,24 @@ int run_simulate(const SimulateOptions& opt) {
   } catch (...) {
     return report_error();
   }
-  SimulationResult result;
+  Replay r;
   try {
     if (opt.sample >= 0) {
-      // Replay of campaign sample i: its 26 values are a pure function of (study, seed, N, i).
-      // LHS and the corners design depend on N: without --samples the study's N could silently
-      // replay another plant than the campaign's (the campaign may have run with --samples).
-      const SamplingDesign design = study.campaign.design;
-      if (opt.samples == 0 &&
-          (design == SamplingDesign::kLatinHypercube || design == SamplingDesign::kCorners)) {
-        std::cerr << "bipedmc: --sample with the " << to_string(design)
-                  << " design needs --samples N (its points depend on N): give the campaign's N, or replay "
-                     "from the file with --from CAMPAIGN.h5 --sample i\n";
-        return kExitBadInput;
-      }
-      CampaignOptions campaign;
-      campaign.samples = opt.samples;
-      const long n = campaign_samples(study, campaign);
-      if (opt.sample >= n) {
-        std::cerr << "bipedmc: --sample " << opt.sample << " is outside the campaign's " << n << " samples\n";
-        return kExitBadInput;
-      }
-      const Sampler sampler(study.campaign.design, study.uncertainty, n,
-                            opt.seed_given ? opt.seed : study.campaign.seed);
-      const auto v = sampler.sample(opt.sample);
-      const FactorValues factors = sampler.factor_values(opt.sample);
-      result = simulate_sample(study, study.uncertainty, v, factors, nullptr,
-                               SensingStream{sampler.seed(), static_cast<std::uint64_t>(opt.sample)});
-      const Scenario replayed = scenario_for_sample(study, study.uncertainty, v, factors);
-      study.perturbation = replayed.perturbation; // the replay file records the sample's plant
-      study.initial = replayed.initial;
-      study.implementation = replayed.implementation; // and its implementation factors
+      // Replay of campaign sample i of the study's campaign (N and seed from the options).
+      r = replay_study_sample(study, opt.sample, opt.samples,
+                              opt.seed_given ? std::optional<std::uint64_t>(opt.seed) : std::nullopt);
     } else {
-      result = simulate(study, SensingStream{opt.seed_given ? opt.seed : study.campaign.seed, 0});
+      r.study = study;
+      r.result = simulate(study, SensingStream{opt.seed_given ? opt.seed : study.campaign.seed, 0});
     }
   } catch (const DesignError&) {
     return report_error(opt.study + ": controller design: ");
+  } catch (const UsageError&) {
+    return report_error(opt.study + ": ");
   } catch (...) {
     return report_error();
   }
-  try {
-    write_simulation(out, study, result);
-  } catch (const OutputError&) {
-    return report_error(); // "cannot write <out>: <reason>" already
-  } catch (...) {
-    return report_error("cannot write " + out + ": ");
-  }
-  print_summary(result, out, study.implementation);
-  return result.status == SimStatus::kOk ? kExitOk : kExitRunFailed;
+  return write_and_print(r, out);
 }
 
 } // namespace

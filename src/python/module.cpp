@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "app/campaign_pipeline.hpp"
+#include "app/replay.hpp"
 #include "campaign/campaign_block.hpp"
 #include "campaign/campaign_data.hpp"
 #include "campaign/campaign_file.hpp"
@@ -168,8 +170,9 @@ const std::vector<SeriesInfo>& trajectory_series() {
 /// A simulation: the study it ran (for a replay, with the sample's perturbation and initial
 /// error) and its result.  Python's Simulation object holds one and views its arrays.
 struct SimulationHolder {
-  StudyConfig study;
-  SimulationResult result;
+  /// The study as it ran and its result; for a replay of a campaign point also where it came
+  /// from (app/replay.hpp), which write() stores as the CLI's replay attributes.
+  Replay run;
   bool has_metrics = true; ///< false for a file that lacks a series the metrics need
   SampleMetrics metrics;
 };
@@ -195,40 +198,46 @@ std::shared_ptr<SimulationHolder> run_simulation(const StudyConfig& study,
                                                  std::optional<long> sample, long samples,
                                                  std::optional<unsigned long long> seed) {
   if (perturbation && sample) throw py::value_error("simulate: give perturbation or sample, not both");
+  if (perturbation && perturbation->size() != static_cast<size_t>(kNumSampled))
+    throw py::value_error("simulate: perturbation must have " + std::to_string(kNumSampled) +
+                          " values (a row of the campaign's perturbation table), got " +
+                          std::to_string(perturbation->size()));
   auto h = std::make_shared<SimulationHolder>();
-  h->study = study;
-  std::optional<std::array<double, kNumSampled>> v;
-  if (perturbation) {
-    if (perturbation->size() != static_cast<size_t>(kNumSampled))
-      throw py::value_error("simulate: perturbation must have " + std::to_string(kNumSampled) +
-                            " values (a row of the campaign's perturbation table), got " +
-                            std::to_string(perturbation->size()));
-    v.emplace();
-    std::copy(perturbation->begin(), perturbation->end(), v->begin());
-  } else if (sample) {
-    // Replay of campaign sample i: its 26 values are a pure function of (study, seed, N, i),
-    // as `bipedmc simulate --sample i [--samples N] [--seed S]`.
-    CampaignOptions campaign;
-    campaign.samples = samples;
-    const long n = campaign_samples(study, campaign);
-    if (*sample < 0 || *sample >= n)
-      throw py::value_error("simulate: sample " + std::to_string(*sample) + " is outside the campaign's " +
-                            std::to_string(n) + " samples");
-    const Sampler sampler(study.campaign.design, study.uncertainty, n, seed ? *seed : study.campaign.seed);
-    v = sampler.sample(*sample);
-  }
   {
     py::gil_scoped_release release;
-    if (v) {
-      h->result = simulate_sample(h->study, *v);
-      const Scenario replayed = scenario_for_sample(h->study, h->study.uncertainty, *v);
-      h->study.perturbation = replayed.perturbation; // the file records the sample's plant
-      h->study.initial = replayed.initial;
+    if (sample) {
+      // Replay of campaign sample i, as `bipedmc simulate --sample i [--samples N] [--seed S]`:
+      // its values, implementation factors and sensing noise (app/replay.hpp).
+      h->run = replay_study_sample(study, *sample, samples,
+                                   seed ? std::optional<std::uint64_t>(*seed) : std::nullopt);
+    } else if (perturbation) {
+      std::array<double, kNumSampled> v{};
+      std::copy(perturbation->begin(), perturbation->end(), v.begin());
+      h->run.study = study;
+      h->run.values = v;
+      h->run.seed = seed ? *seed : study.campaign.seed;
+      h->run.result =
+          simulate_sample(study, study.uncertainty, v, no_factors(), nullptr, SensingStream{h->run.seed, 0});
+      const Scenario replayed = scenario_for_sample(study, study.uncertainty, v);
+      h->run.study.perturbation = replayed.perturbation; // the file records the sample's plant
+      h->run.study.initial = replayed.initial;
     } else {
-      h->result = simulate(h->study);
+      h->run.study = study;
+      h->run.result = simulate(study, SensingStream{seed ? *seed : study.campaign.seed, 0});
     }
-    compute_metrics(h->result, h->metrics);
+    compute_metrics(h->run.result, h->metrics);
   }
+  return h;
+}
+
+/// Campaign point `sample` or the stored worst point of objective `worst` of a campaign, as
+/// `bipedmc simulate --from FILE --sample i | --worst NAME` (app/replay.hpp).
+std::shared_ptr<SimulationHolder> replay_campaign_point(const CampaignData& d, long sample,
+                                                        const std::string& worst) {
+  auto h = std::make_shared<SimulationHolder>();
+  py::gil_scoped_release release;
+  h->run = replay_point(d, ReplayRequest{sample, worst});
+  compute_metrics(h->run.result, h->metrics);
   return h;
 }
 
@@ -237,13 +246,13 @@ std::shared_ptr<SimulationHolder> load_simulation(const std::string& path) {
   auto h = std::make_shared<SimulationHolder>();
   H5File f = H5File::open(path);
   const H5Group root = f.root();
-  h->study = parse_study(root.read_string_attribute("study_text"), path);
-  h->study.source_path = root.read_string_attribute("study_path");
-  h->result.status = static_cast<SimStatus>(root.read_int_attribute("status_code"));
-  h->result.message = root.read_string_attribute("message");
-  h->result.steps = root.read_int_attribute("steps");
-  h->result.rhs_evaluations = root.read_int_attribute("rhs_evaluations");
-  h->result.wall_time = root.read_double_attribute("wall_time");
+  h->run.study = parse_study(root.read_string_attribute("study_text"), path);
+  h->run.study.source_path = root.read_string_attribute("study_path");
+  h->run.result.status = static_cast<SimStatus>(root.read_int_attribute("status_code"));
+  h->run.result.message = root.read_string_attribute("message");
+  h->run.result.steps = root.read_int_attribute("steps");
+  h->run.result.rhs_evaluations = root.read_int_attribute("rhs_evaluations");
+  h->run.result.wall_time = root.read_double_attribute("wall_time");
   const H5Group trajectory = root.open_group("trajectory");
   for (const SeriesInfo& s : trajectory_series()) {
     if (!trajectory.contains(s.name)) {
@@ -253,20 +262,20 @@ std::shared_ptr<SimulationHolder> load_simulation(const std::string& path) {
     const H5Array<double> a = trajectory.read_doubles(s.name);
     const auto rows = static_cast<Eigen::Index>(a.shape.empty() ? 0 : a.shape[0]);
     const auto cols = static_cast<Eigen::Index>(a.shape.size() < 2 ? 1 : a.shape[1]);
-    double* out = s.resize(h->result, rows, cols);
+    double* out = s.resize(h->run.result, rows, cols);
     std::copy(a.values.begin(), a.values.end(), out);
   }
   // The gains the run used (alpha resolved through (21)) and nu of (20), as stored.
   const H5Group controller = root.open_group("controller");
-  h->result.controller = h->study.controller;
+  h->run.result.controller = h->run.study.controller;
   const auto read3 = [&](const char* name, Vec3& out) {
     const H5Array<double> a = controller.read_doubles(name);
     for (int i = 0; i < 3 && i < static_cast<int>(a.values.size()); ++i)
       out[i] = a.values[static_cast<size_t>(i)];
   };
-  read3("alpha", h->result.controller.alpha);
-  if (controller.contains("nu")) read3("nu", h->result.nu);
-  if (h->has_metrics) compute_metrics(h->result, h->metrics);
+  read3("alpha", h->run.result.controller.alpha);
+  if (controller.contains("nu")) read3("nu", h->run.result.nu);
+  if (h->has_metrics) compute_metrics(h->run.result, h->metrics);
   return h;
 }
 
@@ -331,9 +340,14 @@ std::shared_ptr<CampaignHolder> campaign_in_memory(const StudyConfig& study, con
   d.status.assign(static_cast<size_t>(d.n), kStatusPending);
   d.messages.assign(static_cast<size_t>(d.n), "");
   d.perturbation.resize(static_cast<size_t>(d.n * kNumSampled));
+  d.factor_ids = sampler->varied_factors(); // /samples/implementation_factors of the file
+  d.factors.reserve(static_cast<size_t>(d.n) * d.factor_ids.size());
   for (long i = 0; i < d.n; ++i) {
     const auto v = sampler->sample(i);
     std::copy(v.begin(), v.end(), d.perturbation.begin() + i * kNumSampled);
+    const FactorValues f = sampler->factor_values(i);
+    for (int id : d.factor_ids)
+      d.factors.push_back(f[static_cast<size_t>(id)]);
   }
   for (int m = 0; m < kNumMetrics; ++m)
     d.metric[static_cast<size_t>(m)].assign(static_cast<size_t>(d.n * kMetrics[static_cast<size_t>(m)].cols),
@@ -397,26 +411,21 @@ std::shared_ptr<CampaignHolder> campaign_to_file(const StudyConfig& study, const
                                        std::to_string(summary.samples) +
                                        " samples; every finished sample is kept in " + options.out +
                                        ", complete it with resume=True");
-  const bool complete = summary.done == summary.samples;
-  if (complete && search) {
-    bool stored = false;
-    {
-      const CampaignFile f = CampaignFile::open_read(options.out);
-      stored = f.has_worst_case();
-    }
-    if (!stored) {
-      int signal = 0;
-      stoppable([&] {
-        try {
-          add_worst_case_search(options.out, options.threads > 0 ? options.threads : study.campaign.threads);
-        } catch (const SearchInterrupted& e) {
-          signal = e.signal();
-        }
-        return 0;
-      });
-      raise_if_stopped(signal, "worst-case search of " + options.out +
-                                   " interrupted; nothing of it was stored (the samples are kept)");
-    }
+  // The phases of a complete file, as `bipedmc campaign` runs them (app/campaign_pipeline.hpp):
+  // the requirements stored, then the worst-case search unless search=False or stored already.
+  if (summary.done == summary.samples) {
+    int signal = 0;
+    stoppable([&] {
+      try {
+        run_campaign_phases(options.out, search,
+                            options.threads > 0 ? options.threads : study.campaign.threads, options.progress);
+      } catch (const SearchInterrupted& e) {
+        signal = e.signal();
+      }
+      return 0;
+    });
+    raise_if_stopped(signal, "worst-case search of " + options.out +
+                                 " interrupted; nothing of it was stored (the samples are kept)");
   }
   auto h = std::make_shared<CampaignHolder>();
   h->data = load_campaign(options.out);
@@ -448,6 +457,7 @@ py::dict campaign_arrays(const std::shared_ptr<CampaignHolder>& h) {
   std::copy(d.status.begin(), d.status.end(), status.mutable_data());
   out["status"] = status;
   out["perturbation"] = matrix_copy(d.perturbation, d.n, kNumSampled, true);
+  out["factors"] = matrix_copy(d.factors, d.n, static_cast<long>(d.factor_ids.size()), true);
   py::dict metrics;
   for (int m = 0; m < kNumMetrics; ++m) {
     const MetricInfo& info = kMetrics[static_cast<size_t>(m)];
@@ -637,18 +647,19 @@ PYBIND11_MODULE(_core, m) {
 
   // Simulation.
   py::class_<SimulationHolder, std::shared_ptr<SimulationHolder>>(m, "SimulationHolder")
-      .def_property_readonly("study", [](const SimulationHolder& h) { return h.study; })
-      .def_property_readonly("status", [](const SimulationHolder& h) { return to_string(h.result.status); })
+      .def_property_readonly("study", [](const SimulationHolder& h) { return h.run.study; })
+      .def_property_readonly("status",
+                             [](const SimulationHolder& h) { return to_string(h.run.result.status); })
       .def_property_readonly("status_code",
-                             [](const SimulationHolder& h) { return static_cast<int>(h.result.status); })
-      .def_property_readonly("message", [](const SimulationHolder& h) { return h.result.message; })
-      .def_property_readonly("steps", [](const SimulationHolder& h) { return h.result.steps; })
+                             [](const SimulationHolder& h) { return static_cast<int>(h.run.result.status); })
+      .def_property_readonly("message", [](const SimulationHolder& h) { return h.run.result.message; })
+      .def_property_readonly("steps", [](const SimulationHolder& h) { return h.run.result.steps; })
       .def_property_readonly("rhs_evaluations",
-                             [](const SimulationHolder& h) { return h.result.rhs_evaluations; })
-      .def_property_readonly("wall_time", [](const SimulationHolder& h) { return h.result.wall_time; })
+                             [](const SimulationHolder& h) { return h.run.result.rhs_evaluations; })
+      .def_property_readonly("wall_time", [](const SimulationHolder& h) { return h.run.result.wall_time; })
       .def_property_readonly("alpha",
-                             [](const SimulationHolder& h) { return vec(h.result.controller.alpha); })
-      .def_property_readonly("nu", [](const SimulationHolder& h) { return vec(h.result.nu); })
+                             [](const SimulationHolder& h) { return vec(h.run.result.controller.alpha); })
+      .def_property_readonly("nu", [](const SimulationHolder& h) { return vec(h.run.result.nu); })
       .def_property_readonly("metrics",
                              [](const SimulationHolder& h) -> py::object {
                                if (!h.has_metrics) return py::none();
@@ -659,13 +670,13 @@ PYBIND11_MODULE(_core, m) {
           [](py::object self) {
             const auto& h = self.cast<const SimulationHolder&>();
             py::dict out;
-            const Eigen::Index n = h.result.t.size();
+            const Eigen::Index n = h.run.result.t.size();
             for (const SeriesInfo& s : trajectory_series()) {
               const bool matrix = s.columns[0] != '\0';
-              const Eigen::Index cols = s.cols(h.result);
+              const Eigen::Index cols = s.cols(h.run.result);
               out[s.name] = n == 0 ? (matrix ? py::array_t<double>(std::vector<py::ssize_t>{0, 0})
                                              : py::array_t<double>(std::vector<py::ssize_t>{0}))
-                                   : view(s.data(h.result), n, cols, matrix, self);
+                                   : view(s.data(h.run.result), n, cols, matrix, self);
             }
             return out;
           },
@@ -674,7 +685,7 @@ PYBIND11_MODULE(_core, m) {
           "write",
           [](const SimulationHolder& h, const std::string& path) {
             py::gil_scoped_release release;
-            write_simulation(path, h.study, h.result);
+            write_replay(path, h.run); // a replay of a campaign point: with the CLI's replay attributes
           },
           py::arg("path"));
   m.def("simulate", &run_simulation, py::arg("study"), py::arg("perturbation") = py::none(),
@@ -704,6 +715,19 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("wall_time", [](const CampaignHolder& h) { return h.wall_time; })
       .def_property_readonly("has_worst_case",
                              [](const CampaignHolder& h) { return h.data.worst_case.has_value(); })
+      .def(
+          "replay",
+          [](const CampaignHolder& h, std::optional<long> sample, const std::string& worst) {
+            return replay_campaign_point(h.data, sample.value_or(-1), worst);
+          },
+          py::arg("sample") = py::none(), py::arg("worst") = "")
+      .def_property_readonly("factor_names",
+                             [](const CampaignHolder& h) {
+                               std::vector<std::string> out;
+                               for (int id : h.data.factor_ids)
+                                 out.emplace_back(kFactorInfo[static_cast<size_t>(id)].name);
+                               return out;
+                             })
       .def("arrays", &campaign_arrays)
       .def(
           "save",

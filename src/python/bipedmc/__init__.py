@@ -416,9 +416,12 @@ def simulate(
 ) -> Simulation:
     """Simulates the study's [perturbation] and [initial] error (``bipedmc simulate``).
 
-    perturbation: the 26 sampled values of a campaign sample (a row of Campaign.perturbation)
-    instead; sample: replay sample i of the study's campaign (``simulate --sample i``; give
-    ``samples`` and ``seed`` when the campaign was run with other values than the study's).
+    perturbation: these 26 sampled values instead (a row of Campaign.perturbation; no
+    implementation factors, the sensing noise of stream (seed, 0): Campaign.replay(i) is the
+    campaign's row); sample: replay sample i of the study's campaign (``simulate --sample i``:
+    its values, implementation factors and noise stream (seed, i); give ``samples`` and ``seed``
+    when the campaign was run with other values than the study's).  seed: the sensing noise's
+    (``--seed``; the study's by default).
     """
     p = None if perturbation is None else [float(x) for x in _np.asarray(perturbation, dtype=float).ravel()]
     return Simulation(_core.simulate(study._config, p, sample, samples, seed), study._name)
@@ -446,6 +449,10 @@ class Campaign:
         self.status: _np.ndarray = arrays["status"]
         #: N x 26 sampled values, columns SAMPLED_NAMES (relative errors, then initial errors)
         self.perturbation: _np.ndarray = arrays["perturbation"]
+        #: N x F implementation factors of [implementation_uncertainty], columns factor_names
+        #: (N x 0 when the campaign varies none)
+        self.factors: _np.ndarray = arrays["factors"]
+        self.factor_names: List[str] = list(holder.factor_names)
         #: per-sample metrics by name: N, or N x columns (metric_units / metric_columns)
         self.metrics: Dict[str, _np.ndarray] = arrays["metrics"]
         #: failure reason per sample ('' when ok)
@@ -576,9 +583,17 @@ class Campaign:
             out[name]["best"] = best
         return out
 
-    def replay(self, i: int) -> Simulation:
-        """Sample i's full time series (``bipedmc simulate --sample i``)."""
-        return simulate(self.study, perturbation=self.perturbation[i])
+    def replay(self, i: Optional[int] = None, *, worst: Optional[str] = None) -> Simulation:
+        """The full time series of sample i, or of the stored worst point of search objective
+        ``worst`` (e.g. "mu_required"): ``bipedmc simulate --from FILE --sample i | --worst NAME``,
+        the same engine call (src/app/replay.hpp).  A sample is its row bit for bit: its 26
+        values, its implementation factors and its sensing-noise stream (seed, i).  Its write()
+        stores the CLI's replay attributes for a campaign read from a file."""
+        if (i is None) == (worst is None):
+            raise ValueError("replay: give exactly one of a sample index i and worst=NAME")
+        if i is not None and not 0 <= int(i) < self.samples:
+            raise ValueError(f"replay: sample {i} is outside the campaign's {self.samples} samples")
+        return Simulation(self._h.replay(None if i is None else int(i), worst or ""), self.path or "<campaign>")
 
     def save(self, path: "str | _os.PathLike[str]", overwrite: bool = False) -> None:
         """Writes the campaign file ``bipedmc campaign`` writes for these samples (no worst-case

@@ -1,0 +1,135 @@
+"""The Python module and the command line run the same application pipelines (src/app/):
+a campaign file with its requirements, and a replay of a row or of a stored worst point, equal
+the CLI's bit for bit, on a study with requirements (studies/paper_margin.toml) and on one whose
+samples vary implementation factors and sense with noise (issue #32)."""
+import numpy as np
+import pytest
+
+import bipedmc
+from conftest import SOURCE, same_h5
+
+SKIP = {"/metrics/wall_time"}
+# A simulate file's wall time, and the path it was replayed from (the same file either way).
+SIM_SKIP = {"/@wall_time"}
+
+
+def _with_campaign(text: str, changes: dict) -> str:
+    """`text` with the [campaign] keys of `changes` set (replaced or added)."""
+    lines, section, seen = [], "", set()
+    for line in text.splitlines():
+        if line.startswith("["):
+            if section == "[campaign]":
+                lines += [f"{k} = {v}" for k, v in changes.items() if k not in seen]
+            section = line.strip()
+        key = line.split("=")[0].strip()
+        if section == "[campaign]" and key in changes:
+            line = f"{key} = {changes[key]}"
+            seen.add(key)
+        lines.append(line)
+    if section == "[campaign]":
+        lines += [f"{k} = {v}" for k, v in changes.items() if k not in seen]
+    return "\n".join(lines) + "\n"
+
+
+SMALL = {"samples": 12, "block": 6, "seed": 5, "worst_case_starts": 1, "worst_case_evaluations": 4}
+
+
+@pytest.fixture
+def margin_file(tmp_path):
+    """studies/paper_margin.toml (its [requirements] and yield target), 12 samples."""
+    p = tmp_path / "paper_margin_small.toml"
+    p.write_text(_with_campaign((SOURCE / "studies" / "paper_margin.toml").read_text(), SMALL))
+    return p
+
+
+@pytest.fixture
+def factors_file(tmp_path):
+    """The paper's case at 1 kHz with noisy sensors and, per sample, a delay, a noise scale and
+    a ground friction of [implementation_uncertainty]; LHS (its points depend on N)."""
+    text = (SOURCE / "studies" / "paper.toml").read_text()
+    text = _with_campaign(text, dict(SMALL, design='"lhs"'))
+    text += """
+[implementation]
+control_rate = 1000
+noise_theta = [2e-4, 2e-4, 2e-4, 2e-4, 2e-4]
+noise_theta_dot = [2e-3, 2e-3, 2e-3, 2e-3, 2e-3]
+
+[implementation_uncertainty]
+delay = [0, 1]
+noise_scale = [0.5, 2]
+ground_mu = [0.45, 1.0]
+"""
+    p = tmp_path / "factors_small.toml"
+    p.write_text(text)
+    return p
+
+
+def test_campaign_with_requirements_equals_the_cli_file(cli, margin_file, tmp_path):
+    p = cli("campaign", margin_file, "--out", tmp_path / "cli.h5", "--quiet", check=False)
+    assert p.returncode in (0, 1, 4), p.stderr  # the yield verdict decides the status
+    assert "verdict" in p.stdout
+    c = bipedmc.campaign(bipedmc.Study(margin_file), out=tmp_path / "py.h5", progress=False)
+    assert same_h5(tmp_path / "cli.h5", tmp_path / "py.h5", skip=SKIP) == []
+    import h5py
+
+    with h5py.File(tmp_path / "py.h5", "r") as f:
+        assert "requirements" in f and f["requirements/pass"].shape[0] == 12
+    assert c.verdict in ("pass", "fail", "inconclusive")
+
+
+def test_campaign_with_factors_and_noise_equals_the_cli_file(cli, factors_file, tmp_path):
+    cli("campaign", factors_file, "--out", tmp_path / "cli.h5", "--quiet", check=False)
+    c = bipedmc.campaign(bipedmc.Study(factors_file), out=tmp_path / "py.h5", progress=False)
+    assert same_h5(tmp_path / "cli.h5", tmp_path / "py.h5", skip=SKIP) == []
+    assert c.factor_names == ["delay", "ground_mu", "noise_scale"]
+    assert c.factors.shape == (12, 3)
+    # In memory: the same factors and rows.
+    m = bipedmc.campaign(bipedmc.Study(factors_file), progress=False)
+    assert m.factors.tobytes() == c.factors.tobytes()
+    assert m.metrics["mu_required"].tobytes() == c.metrics["mu_required"].tobytes()
+
+
+def _same_metrics(sim, campaign, i):
+    for name, a in campaign.metrics.items():
+        if name == "wall_time":
+            continue
+        assert np.asarray(sim.metrics[name]).tobytes() == np.asarray(a[i]).tobytes(), name
+
+
+def test_replay_of_a_row_is_the_row_and_the_cli_replay(cli, factors_file, tmp_path):
+    """A row's replay has its implementation factors and noise stream (seed, i): its metrics are
+    the campaign's row bit for bit, from the file, from memory, and from the study; its file is
+    the CLI's replay file."""
+    cfile = tmp_path / "c.h5"
+    c = bipedmc.campaign(bipedmc.Study(factors_file), out=cfile, progress=False)
+    m = bipedmc.campaign(bipedmc.Study(factors_file), progress=False)
+    study = bipedmc.Study(factors_file)
+    for i in (0, 7, 11):
+        r = c.replay(i)
+        _same_metrics(r, c, i)
+        _same_metrics(m.replay(i), c, i)
+        _same_metrics(bipedmc.simulate(study, sample=i, samples=12), c, i)
+        r.write(tmp_path / f"py_{i}.h5")
+        cli("simulate", "--from", cfile, "--sample", i, "--out", tmp_path / f"cli_{i}.h5", check=False)
+        assert same_h5(tmp_path / f"cli_{i}.h5", tmp_path / f"py_{i}.h5", skip=SIM_SKIP) == []
+    # The factors change the row: with the study's implementation (no factors), sample 7 differs.
+    plain = bipedmc.simulate(study, perturbation=c.perturbation[7])
+    assert plain.metrics["max_abs_e"].tobytes() != c.metrics["max_abs_e"][7].tobytes()
+
+
+def test_replay_of_a_worst_point_is_the_cli_replay(cli, margin_file, tmp_path):
+    cfile = tmp_path / "c.h5"
+    c = bipedmc.campaign(bipedmc.Study(margin_file), out=cfile, progress=False)
+    r = c.replay(worst="mu_required")
+    best = c.worst_case["mu_required"]["best"]
+    if r.status == "ok":  # a failure's stored value is the held one (the series end at the failure)
+        assert r.metrics["mu_required"] == float(best["best_value"])
+    r.write(tmp_path / "py.h5")
+    cli("simulate", "--from", cfile, "--worst", "mu_required", "--out", tmp_path / "cli.h5", check=False)
+    assert same_h5(tmp_path / "cli.h5", tmp_path / "py.h5", skip=SIM_SKIP) == []
+    with pytest.raises(ValueError, match="stored: tracking_ratio"):
+        c.replay(worst="nonsense")
+    with pytest.raises(ValueError, match="exactly one"):
+        c.replay(1, worst="mu_required")
+    with pytest.raises(ValueError, match="outside"):
+        c.replay(12)
