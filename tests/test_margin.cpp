@@ -14,7 +14,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "campaign/sample_evaluation.hpp"
+#include "io/study_file.hpp"
 #include "margin/margin.hpp"
+#include "requirements/requirements.hpp"
 
 namespace bipedmc::margin {
 namespace {
@@ -155,6 +158,30 @@ TEST(MarginOneAtATime, FindsKnownPerParameterLimitsAndGroups) {
   EXPECT_EQ(g[15], -0.2);
   EXPECT_EQ(g[19], -0.2);
   EXPECT_EQ(g[14], 0.0);
+}
+
+// One worst-case search (issue #32): the margin's level at k = 1 of studies/paper_margin.toml is
+// the campaign's search (corners, then DIRECT-L and BOBYQA with the contact held) run to its
+// budget, so it reaches the campaign's worst mu of the same box, 0.4707 (results/
+// worst_case_search.md), with the same 600 simulations; its first violation, where the margin's
+// own search used to stop, was 0.4278.  The stored worst point is its own metrics again.
+TEST(MarginLevel, ReachesTheCampaignsWorstCaseOfTheSameBox) {
+  const StudyConfig study = load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/paper_margin.toml");
+  MarginOptions o;
+  o.threads = 2;
+  o.progress = false;
+  const DeterministicLevel L = deterministic_level(study, study.margin, o, study.uncertainty, false, 1.0);
+  EXPECT_FALSE(L.pass);
+  EXPECT_EQ(L.found_by, "search of mu_required");
+  const double mu = L.worst.metrics.at(kMuRequired);
+  EXPECT_GT(mu, 0.4706) << "the level's search stops short of the campaign's worst case";
+  EXPECT_LT(mu, 0.4720);
+  // Each requirement's search to the end of its budget, or to NLopt's own convergence.
+  const int R = static_cast<int>(requirement_list(study.requirements, study.controller).size());
+  EXPECT_LE(L.evaluations, 16 + R * study.margin.evaluations);
+  EXPECT_GT(L.evaluations, 16 + R * study.margin.evaluations / 2);
+  const PointEvaluation again = evaluate_point(study, L.worst.point);
+  EXPECT_EQ(again.metrics.at(kMuRequired), mu);
 }
 
 TEST(MarginFailureMode, NamesTheRequirementTheFootAndTheLargestCoordinates) {

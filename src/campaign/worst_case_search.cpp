@@ -186,7 +186,8 @@ std::vector<double> nlopt_maximise(const std::function<double(const std::vector<
 SearchResult nlopt_worst_case_search(const CampaignStudy& study, const Sampler& sampler, long start_sample,
                                      const std::array<double, kNumSampled>& start, double start_value,
                                      const SearchObjective& objective, int budget,
-                                     const std::function<bool()>& stop, bool global) {
+                                     const std::function<bool()>& stop, bool global, SearchSpace space,
+                                     const PointObserver& seen) {
   SearchResult r;
   r.start_sample = start_sample;
   r.start_value = start_value;
@@ -194,11 +195,13 @@ SearchResult nlopt_worst_case_search(const CampaignStudy& study, const Sampler& 
   r.best = start;
   std::vector<int> coords;
   std::vector<double> lo, hi, x0;
+  const bool initial = space == SearchSpace::kInitialState;
   for (int c : sampler.active_coordinates()) {
-    if (c >= kNumSampledParams) continue;
+    if ((c >= kNumSampledParams) != initial) continue;
     const double b = sampler.bounds()[static_cast<size_t>(c)];
     coords.push_back(c);
-    lo.push_back(study.uncertainty.side == BoundSide::kOneSided ? 0.0 : -b);
+    // The initial-state box is symmetric whatever the parameter box's side.
+    lo.push_back(!initial && study.uncertainty.side == BoundSide::kOneSided ? 0.0 : -b);
     hi.push_back(b);
     x0.push_back(start[static_cast<size_t>(c)]);
   }
@@ -215,7 +218,9 @@ SearchResult nlopt_worst_case_search(const CampaignStudy& study, const Sampler& 
   // The objective sees the point with the contact held (its uncensored value); the best point is
   // kept as the robot runs, with its status and message.
   const auto f = [&](const std::vector<double>& x) {
-    const PointEvaluation e = evaluate_point(study, point(x));
+    const std::array<double, kNumSampled> v_point = point(x);
+    const PointEvaluation e = evaluate_point(study, v_point);
+    if (seen) seen(v_point, e);
     const double v = objective(e.held);
     if (!std::isnan(v) && v > best_seen) {
       best_seen = v;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "campaign/sample_evaluation.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "config/campaign_study.hpp"
 #include "uq/sampling.hpp"
@@ -56,10 +57,17 @@ SearchResult worst_case_search(const CampaignStudy& study, const Sampler& sample
 /// is worse).  Serial and deterministic; `stop()` true ends it early.  `global` false: BOBYQA
 /// alone from `start` for the whole budget (the other starts of an objective, whose DIRECT-L
 /// phase would repeat the first's: DIRECT-L does not depend on the start).
+/// `space`: the coordinates the search moves, the active parameters (the campaign's search) or
+/// the active initial-state errors (the margin's initial-state axis), the others kept at
+/// `start`'s.  `seen`, when given, is called with every point evaluated (the margin records its
+/// failures).
+enum class SearchSpace { kParameters, kInitialState };
+using PointObserver = std::function<void(const std::array<double, kNumSampled>&, const PointEvaluation&)>;
 SearchResult nlopt_worst_case_search(
     const CampaignStudy& study, const Sampler& sampler, long start_sample,
     const std::array<double, kNumSampled>& start, double start_value, const SearchObjective& objective,
-    int budget, const std::function<bool()>& stop = [] { return false; }, bool global = true);
+    int budget, const std::function<bool()>& stop = [] { return false; }, bool global = true,
+    SearchSpace space = SearchSpace::kParameters, const PointObserver& seen = nullptr);
 
 /// The same maximisation of an arbitrary function f over the box [lo, hi] (dimension
 /// lo.size()) from x0: what nlopt_worst_case_search does with the simulation (tests).  Returns

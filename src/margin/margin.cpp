@@ -156,6 +156,14 @@ double violation(const Requirement& q, const SampleMetrics& m) {
   }
 }
 
+double held_violation(const Requirement& q, const SampleMetrics& held) {
+  if (is_design_failure(held.status)) return std::numeric_limits<double>::quiet_NaN();
+  if (held.status != SimStatus::kOk && !is_contact_failure(held.status)) return kInf;
+  SampleMetrics m = held;
+  m.status = SimStatus::kOk; // the contact held: judged by the motion's values
+  return violation(q, m);
+}
+
 PointCheck check_metrics(const std::vector<Requirement>& reqs, const SampleMetrics& m) {
   PointCheck c;
   c.metrics = m;
@@ -420,101 +428,110 @@ DeterministicLevel deterministic_level(const Context& x, const UncertaintyConfig
                                        double k) {
   DeterministicLevel L;
   L.k = k;
+  // The level's study is the study with the box at k: the campaign's search (corners, then
+  // DIRECT-L and BOBYQA per requirement, ranked by the values with the contact held) runs on it
+  // as it runs on a campaign's box (one worst-case search: src/margin/README.md).
+  CampaignStudy level = x.study;
+  level.uncertainty = box;
+  const Sampler sampler(level.campaign.design, box, 1, level.campaign.seed); // the box's bounds
   const auto corners = level_corners(box, initial_axis);
   const int R = static_cast<int>(x.reqs.size());
   const long total = static_cast<long>(corners.size()) + static_cast<long>(R) * x.c.evaluations;
   Progress progress(total, x.o.progress, stderr, "simulations");
+  std::vector<PointEvaluation> ce(corners.size());
   std::vector<PointCheck> cc(corners.size());
   parallel_for_samples(
       static_cast<long>(corners.size()), LoopSchedule{x.o.threads, 1},
       [&](long i) {
-        cc[static_cast<size_t>(i)] =
-            check_point(x.study, box, x.reqs, corners[static_cast<size_t>(i)].second);
+        const size_t c = static_cast<size_t>(i);
+        ce[c] = evaluate_point(level, corners[c].second);
+        cc[c] = check_metrics(x.reqs, ce[c].metrics);
+        cc[c].point = corners[c].second;
+        cc[c].message = ce[c].message;
       },
       [] { return g_stop_signal.load() != 0; }, [&](long done) { progress.update(done, 0); });
   check_stop();
   L.evaluations = static_cast<int>(corners.size());
-  for (size_t i = 0; i < cc.size(); ++i) {
-    if (!cc[i].all_met) {
-      L.pass = false;
-      L.found_by = "corner " + corners[i].first;
-      L.worst = cc[i];
-      L.worst_requirement = cc[i].first_failed;
-      x.simulations += L.evaluations;
-      progress.finish(L.evaluations, 1);
-      return L;
-    }
-  }
-  // The search per requirement, from the corner of its largest violation.
-  std::vector<int> coords;
-  std::vector<double> lo, hi;
-  const auto b = sampled_bounds(box);
-  for (int i = initial_axis ? kNumSampledParams : 0; i < (initial_axis ? kNumSampled : kNumSampledParams);
-       ++i) {
-    const double e = b[static_cast<size_t>(i)];
-    if (!(e > 0.0)) continue;
-    coords.push_back(i);
-    lo.push_back(!initial_axis && box.side == BoundSide::kOneSided ? 0.0 : -e);
-    hi.push_back(e);
-  }
+  // Per requirement: the corner of its largest held violation, where its search starts.
   struct Run {
-    int evaluations = 0;
-    bool failed = false;
-    PointCheck failure;
-    double best = -kInf;
+    size_t start = 0;
+    double start_value = -kInf;
+    SearchResult search;
+    bool failed = false; ///< a point of the search fails a requirement (as the robot runs)
+    PointCheck failure;  ///< the first such point
   };
   std::vector<Run> runs(static_cast<size_t>(R));
-  if (x.c.evaluations > 0 && !coords.empty()) {
+  for (int r = 0; r < R; ++r) {
+    Run& run = runs[static_cast<size_t>(r)];
+    for (size_t i = 0; i < ce.size(); ++i) {
+      const double v = held_violation(x.reqs[static_cast<size_t>(r)], ce[i].held);
+      if (v > run.start_value) run.start_value = v, run.start = i;
+    }
+  }
+  if (x.c.evaluations > 0) {
     std::atomic<long> spent{0};
     parallel_for_samples(
         R, LoopSchedule{x.o.threads, 1},
         [&](long r) {
           const Requirement& q = x.reqs[static_cast<size_t>(r)];
           Run& run = runs[static_cast<size_t>(r)];
-          size_t start = 0;
-          double start_value = -kInf;
-          for (size_t i = 0; i < cc.size(); ++i) {
-            const double v = violation(q, cc[i].metrics);
-            if (v > start_value) start_value = v, start = i;
-          }
-          const auto point = [&](const std::vector<double>& xv) {
-            std::array<double, kNumSampled> v{};
-            for (size_t j = 0; j < coords.size(); ++j)
-              v[static_cast<size_t>(coords[j])] = xv[j];
-            return v;
-          };
-          std::vector<double> x0;
-          for (int i : coords)
-            x0.push_back(corners[start].second[static_cast<size_t>(i)]);
-          const auto f = [&](const std::vector<double>& xv) {
-            PointCheck pc = check_point(x.study, box, x.reqs, point(xv));
+          const PointObserver seen = [&](const std::array<double, kNumSampled>& v, const PointEvaluation& e) {
             ++spent;
-            const double v = violation(q, pc.metrics);
-            if (!pc.all_met && !run.failed) {
-              run.failed = true;
-              run.failure = std::move(pc);
-            }
-            return v;
+            if (run.failed) return;
+            PointCheck pc = check_metrics(x.reqs, e.metrics);
+            if (pc.all_met) return;
+            run.failed = true;
+            pc.point = v;
+            pc.message = e.message;
+            run.failure = std::move(pc);
           };
-          double best = start_value;
-          nlopt_maximise(f, lo, hi, x0, x.c.evaluations, best, run.evaluations,
-                         [&run] { return run.failed || g_stop_signal.load() != 0; });
-          run.best = best;
+          run.search = nlopt_worst_case_search(
+              level, sampler, -1, corners[run.start].second, run.start_value,
+              [&q](const SampleMetrics& held) { return held_violation(q, held); }, x.c.evaluations,
+              [] { return g_stop_signal.load() != 0; }, true,
+              initial_axis ? SearchSpace::kInitialState : SearchSpace::kParameters, seen);
         },
         [] { return g_stop_signal.load() != 0; },
         [&](long) { progress.update(static_cast<long>(corners.size()) + spent.load(), 0); });
     check_stop();
   }
-  for (int r = 0; r < R; ++r) {
+  for (const Run& run : runs)
+    L.evaluations += run.search.evaluations;
+  // The level's worst point: the first requirement (list order) violated at its worst, held, by
+  // a corner or by its search, at the point of its largest violation; failing for another reason
+  // (a design failure, which no search ranks), the first corner that fails, then the first point
+  // of a search that failed.
+  for (int r = 0; r < R && L.pass; ++r) {
     const Run& run = runs[static_cast<size_t>(r)];
-    L.evaluations += run.evaluations;
-    if (run.failed && L.pass) {
-      L.pass = false;
+    const bool searched = run.search.moved && run.search.best_value > run.start_value;
+    const double worst = searched ? run.search.best_value : run.start_value;
+    if (!(worst > 0.0)) continue;
+    L.pass = false;
+    L.worst_violation = worst;
+    if (searched) {
       L.found_by = "search of " + x.reqs[static_cast<size_t>(r)].name;
-      L.worst = run.failure;
-      L.worst_requirement = run.failure.first_failed;
+      L.worst = check_metrics(x.reqs, run.search.best_metrics);
+      L.worst.point = run.search.best;
+      L.worst.message = run.search.best_message;
+    } else {
+      L.found_by = "corner " + corners[run.start].first;
+      L.worst = cc[run.start];
     }
   }
+  for (size_t i = 0; i < cc.size() && L.pass; ++i) {
+    if (cc[i].all_met) continue;
+    L.pass = false;
+    L.found_by = "corner " + corners[i].first;
+    L.worst = cc[i];
+  }
+  for (int r = 0; r < R && L.pass; ++r) {
+    const Run& run = runs[static_cast<size_t>(r)];
+    if (!run.failed) continue;
+    L.pass = false;
+    L.found_by = "search of " + x.reqs[static_cast<size_t>(r)].name;
+    L.worst = run.failure;
+  }
+  if (!L.pass) L.worst_requirement = L.worst.first_failed;
   x.simulations += L.evaluations;
   progress.finish(L.evaluations, L.pass ? 0 : 1);
   return L;
@@ -790,6 +807,15 @@ MarginResult run_margins(const CampaignStudy& study, const MarginConfig& c, cons
   if (o.delay) margin_axis(x, r.delay, implementation_axis_spec(x, true));
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+DeterministicLevel deterministic_level(const CampaignStudy& study, const MarginConfig& c,
+                                       const MarginOptions& o, const UncertaintyConfig& box,
+                                       bool initial_axis, double k) {
+  const std::vector<Requirement> reqs = requirement_list(study.requirements, study.controller);
+  long simulations = 0;
+  const Context x{study, c, o, reqs, simulations, nullptr};
+  return deterministic_level(x, box, initial_axis, k);
 }
 
 } // namespace bipedmc::margin

@@ -88,6 +88,13 @@ PointCheck check_metrics(const std::vector<Requirement>& reqs, const SampleMetri
 /// complete DSP (and contact lost for contact_kept).  What the worst-case search maximises.
 double violation(const Requirement& q, const SampleMetrics& m);
 
+/// The violation the deterministic level's search ranks a point by, from its metrics with the
+/// contact held (evaluate_point), as the campaign's search ranks by held_value: the violation of
+/// the uncensored values for a run that completed or failed at its contact (a slip's friction
+/// is then the motion's, not +inf); +inf for another closed-loop failure; NaN for a design
+/// failure (no controller: never the best, the level fails by it all the same).
+double held_violation(const Requirement& q, const SampleMetrics& held);
+
 /// The metric a requirement bounds (NaN for contact_kept).
 double requirement_value(const Requirement& q, const SampleMetrics& m);
 
@@ -207,6 +214,17 @@ struct MarginOptions {
 /// probabilistic margins need its yield).  Throws RefusalError otherwise.  A stop request
 /// (g_stop_signal) throws SearchInterrupted.
 MarginResult run_margins(const CampaignStudy& study, const MarginConfig& c, const MarginOptions& o);
+
+/// One deterministic level, what each box axis's bisection evaluates at one k: the corners of
+/// `box` (the 16 structured ones, or the 2^6 initial-state vertices when `initial_axis`), then
+/// the campaign's worst-case search (nlopt_worst_case_search: DIRECT-L, then BOBYQA, ranked by
+/// the values with the contact held) per requirement from its worst corner, c.evaluations
+/// simulations each, to the end of its budget; the level's worst point is that of the largest
+/// violation of the first requirement violated (src/margin/README.md).  Throws
+/// SearchInterrupted on a stop request.
+DeterministicLevel deterministic_level(const CampaignStudy& study, const MarginConfig& c,
+                                       const MarginOptions& o, const UncertaintyConfig& box,
+                                       bool initial_axis, double k);
 
 /// Control rate of k = 1 on the control-period axis: the study's implementation.control_rate, or
 /// [margin] control_rate_unit for a continuous-time study [Hz].
