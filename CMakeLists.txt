@@ -10,6 +10,9 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(BIPEDMC_BUILD_TESTS "Build the GoogleTest suite" ON)
+# The measurement tools of results/ (tests/tools, tests/bench: work precision, SUNDIALS): not
+# tests; OFF leaves them out of `all` (a --target still builds them).  .ci/run's second build.
+option(BIPEDMC_BUILD_TOOLS "Build the measurement tools with everything else" ON)
 option(BIPEDMC_WITH_MPI "Build the MPI campaign driver when MPI is found" ON)
 option(BIPEDMC_PYTHON "Build the Python module bipedmc (src/python) when pybind11 is found" ON)
 
@@ -75,6 +78,7 @@ target_include_directories(bipedmc_options INTERFACE ${PROJECT_SOURCE_DIR}/src)
 #   bipedmc_exec      exec/: parallel sample loop, atomic files, typed errors, stop signal (OpenMP)
 #   bipedmc_io        io/, config/: study files (toml11) and HDF5 files
 #   bipedmc_campaign  campaign/: execution, store, merge, worst-case search (OpenMP, MPI when found)
+#   bipedmc_requirements requirements/: the study's requirements evaluated on campaign data
 #   bipedmc_report    report/: campaign data, analysis, renderers, compare (nlohmann_json)
 #   bipedmc_design, bipedmc_tune: the commands built on campaigns
 #   bipedmc_margin    margin/: robustness margins (bisection on the box scale, one at a time)
@@ -113,9 +117,12 @@ target_link_libraries(bipedmc_exec PUBLIC OpenMP::OpenMP_CXX)
 bipedmc_layer(bipedmc_io io config)
 target_link_libraries(bipedmc_io PUBLIC bipedmc_sim bipedmc_uq bipedmc_exec HDF5::HDF5 PRIVATE toml11::toml11)
 
-bipedmc_layer(bipedmc_campaign campaign requirements)
+bipedmc_layer(bipedmc_campaign campaign)
 target_link_libraries(bipedmc_campaign PUBLIC bipedmc_io bipedmc_sim bipedmc_uq OpenMP::OpenMP_CXX
                                               nlohmann_json::nlohmann_json PRIVATE NLopt::nlopt)
+
+bipedmc_layer(bipedmc_requirements requirements)
+target_link_libraries(bipedmc_requirements PUBLIC bipedmc_campaign)
 
 bipedmc_layer(bipedmc_design design)
 target_link_libraries(bipedmc_design PUBLIC bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX)
@@ -124,13 +131,14 @@ bipedmc_layer(bipedmc_tune tune)
 target_link_libraries(bipedmc_tune PUBLIC bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX)
 
 bipedmc_layer(bipedmc_margin margin)
-target_link_libraries(bipedmc_margin PUBLIC bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
+target_link_libraries(bipedmc_margin PUBLIC bipedmc_requirements bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 
 bipedmc_layer(bipedmc_report report)
-target_link_libraries(bipedmc_report PUBLIC bipedmc_campaign nlohmann_json::nlohmann_json)
+target_link_libraries(bipedmc_report PUBLIC bipedmc_requirements bipedmc_campaign nlohmann_json::nlohmann_json)
 
 bipedmc_layer(bipedmc_app app)
-target_link_libraries(bipedmc_app PUBLIC bipedmc_report bipedmc_margin bipedmc_design bipedmc_tune bipedmc_campaign)
+target_link_libraries(bipedmc_app PUBLIC bipedmc_report bipedmc_margin bipedmc_design bipedmc_tune bipedmc_requirements
+                                         bipedmc_campaign)
 
 # Everything, for the command line and the tests that exercise several layers.
 add_library(bipedmc_core INTERFACE)

@@ -10,6 +10,29 @@ endif()
 # OpenMP or MPI (README, "Architecture").
 set(BIPEDMC_MODEL_TESTS test_kinematics test_dynamics test_constrained_dynamics test_actuation)
 
+# Precompiled headers (build time, issue #32): the headers most test files parse — GoogleTest,
+# Eigen, the standard library's heaviest, the study, the simulation, the campaign — compiled once
+# per build into an object library's header and reused by every test of its kind (REUSE_FROM:
+# the same flags and definitions), instead of parsed again by each of the 48 test files.  A test
+# file compiles the same with or without them (each includes what it uses).
+set(BIPEDMC_TEST_DEFINITIONS BIPEDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BIPEDMC_BINARY="$<TARGET_FILE:bipedmc>")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/pch_stub.cpp "// the precompiled headers' own translation unit\n")
+add_library(bipedmc_test_pch_model OBJECT ${CMAKE_CURRENT_BINARY_DIR}/pch_stub.cpp)
+target_link_libraries(bipedmc_test_pch_model PRIVATE bipedmc_model GTest::gtest)
+target_compile_definitions(bipedmc_test_pch_model PRIVATE ${BIPEDMC_TEST_DEFINITIONS})
+target_precompile_headers(bipedmc_test_pch_model PRIVATE <gtest/gtest.h> <Eigen/Dense> <cmath> <vector> <string>
+                          <algorithm> "${PROJECT_SOURCE_DIR}/src/model/dynamics.hpp"
+                          "${PROJECT_SOURCE_DIR}/src/model/kinematics.hpp")
+add_library(bipedmc_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/pch_stub.cpp)
+target_link_libraries(bipedmc_test_pch PRIVATE bipedmc_core GTest::gtest)
+target_compile_definitions(bipedmc_test_pch PRIVATE ${BIPEDMC_TEST_DEFINITIONS})
+target_precompile_headers(bipedmc_test_pch PRIVATE <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp> <cmath>
+                          <vector> <string> <algorithm> <filesystem> <fstream> <map> <random> <regex> <sstream>
+                          "${PROJECT_SOURCE_DIR}/src/io/study_file.hpp" "${PROJECT_SOURCE_DIR}/src/io/hdf5_file.hpp"
+                          "${PROJECT_SOURCE_DIR}/src/sim/simulate.hpp"
+                          "${PROJECT_SOURCE_DIR}/src/campaign/sample_evaluation.hpp"
+                          "${PROJECT_SOURCE_DIR}/src/campaign/campaign_data.hpp")
+
 # One executable per tests/test_*.cpp, every TEST registered with ctest.
 file(GLOB BIPEDMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(test_source ${BIPEDMC_TEST_SOURCES})
@@ -17,18 +40,21 @@ foreach(test_source ${BIPEDMC_TEST_SOURCES})
   add_executable(${test_name} ${test_source})
   if(test_name IN_LIST BIPEDMC_MODEL_TESTS)
     target_link_libraries(${test_name} PRIVATE bipedmc_model GTest::gtest_main)
+    target_precompile_headers(${test_name} REUSE_FROM bipedmc_test_pch_model)
   else()
     target_link_libraries(${test_name} PRIVATE bipedmc_core GTest::gtest_main)
+    target_precompile_headers(${test_name} REUSE_FROM bipedmc_test_pch)
   endif()
-  target_compile_definitions(${test_name} PRIVATE
-    BIPEDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    BIPEDMC_BINARY="$<TARGET_FILE:bipedmc>")
+  target_compile_definitions(${test_name} PRIVATE ${BIPEDMC_TEST_DEFINITIONS})
   add_dependencies(${test_name} bipedmc)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
 endforeach()
 # Four lanes (sim/lanes.hpp's D4) tested in the generic build too: GCC's note that a 32-byte
 # vector is passed in memory without AVX concerns no ABI here (inline functions of one build).
 target_compile_options(test_lanes PRIVATE -Wno-psabi)
+
+# The layer table (README.md, "Architecture"): no #include goes up it.
+add_test(NAME layers COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/.ci/check-layers.py ${PROJECT_SOURCE_DIR}/src)
 
 # The Python analysis scripts on real output (Debian's /usr/bin/python3 with h5py, matplotlib).
 add_test(NAME analysis_smoke

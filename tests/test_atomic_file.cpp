@@ -14,8 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include "base/errors.hpp"
 #include "exec/atomic_file.hpp"
-#include "exec/errors.hpp"
 #include "io/hdf5_file.hpp"
 
 namespace bipedmc {

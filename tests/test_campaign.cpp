@@ -171,7 +171,10 @@ TEST_F(CampaignTest, ResumeKeepsTheShardItWasStartedWith) {
   EXPECT_EQ(run(same).exit_code, 0); // nothing left to do
 }
 
-TEST_F(CampaignTest, AFileOfAnotherMetricLayoutIsRefusedByResumeAndReportButCompared) {
+// A layout whose metric has other columns than this version's is refused by resume and report
+// (compare still reads it); one that only lacks newer metrics is read (tests/python/
+// test_old_files.py), as issue #32 asks.
+TEST_F(CampaignTest, AFileOfAnIncompatibleMetricLayoutIsRefusedByResumeAndReportButCompared) {
   const std::string study = paper_study();
   const std::string a = path("new.h5"), old = path("old.h5");
   const Args base{"campaign", study, "--samples", "8", "--threads", "2", "--quiet"};
@@ -181,15 +184,15 @@ TEST_F(CampaignTest, AFileOfAnotherMetricLayoutIsRefusedByResumeAndReportButComp
   ASSERT_EQ(run(ra).exit_code, 0);
   ASSERT_EQ(run(rb).exit_code, 0);
   {
-    // What an older version wrote: another list of metric datasets.
+    // What another version wrote: max_abs_e with two columns.
     H5File f = H5File::open(old, H5File::Access::kReadWrite);
-    f.root().write_string_attribute("metrics", "max_abs_e[3],mu_required");
+    f.root().write_string_attribute("metrics", "max_abs_e[2],mu_required");
   }
   Args resume = rb;
   resume.push_back("--resume");
   const Outcome o = run(resume);
   EXPECT_EQ(o.exit_code, 2) << o.all();
-  EXPECT_NE(o.err.find("another set of metrics (max_abs_e[3],mu_required)"), std::string::npos) << o.all();
+  EXPECT_NE(o.err.find("another set of metrics (max_abs_e[2],mu_required)"), std::string::npos) << o.all();
   const Outcome rep = run({"report", old, "--no-search"});
   EXPECT_EQ(rep.exit_code, 2) << rep.all();
   EXPECT_NE(rep.err.find("run the campaign again to report on it"), std::string::npos) << rep.all();

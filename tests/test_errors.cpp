@@ -9,11 +9,11 @@
 
 #include <gtest/gtest.h>
 
+#include "base/errors.hpp"
 #include "campaign/campaign_file.hpp"
 #include "cli_test_util.hpp"
 #include "control/lyapunov_design.hpp"
 #include "design/gain_design.hpp"
-#include "exec/errors.hpp"
 #include "exec/exit_status.hpp"
 #include "io/study_file.hpp"
 

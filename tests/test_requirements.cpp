@@ -312,7 +312,7 @@ TEST_F(RequirementsCli, MergeOfShardsStoresTheRequirementsAndExitsWithTheVerdict
 TEST_F(RequirementsCli, AStudyWithoutRequirementsStoresNone) {
   const Outcome o = campaign("none", {});
   EXPECT_EQ(o.exit_code, 0) << o.all();
-  EXPECT_FALSE(CampaignFile::open_read(path("none.h5")).has_requirements());
+  EXPECT_FALSE(CampaignFile::open_read(path("none.h5")).has_group("requirements"));
   EXPECT_EQ(o.out.find("requirements"), std::string::npos) << o.out;
 }
 

@@ -1,4 +1,4 @@
-// One description of every setting (config/describe.hpp): `bipedmc schema` is the README's
+// One description of every setting (base/describe.hpp): `bipedmc schema` is the README's
 // schema, and every key the reader accepts is written, documented and compared.
 #include <set>
 #include <sstream>

@@ -11,7 +11,7 @@
 #pragma GCC diagnostic pop
 #include "app/rare_event.hpp"
 #include "app/sensitivity_analysis.hpp"
-#include "exec/errors.hpp"
+#include "base/errors.hpp"
 #include "io/study_file.hpp"
 #include "report/headline.hpp"
 

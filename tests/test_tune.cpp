@@ -419,6 +419,57 @@ TEST(TuneRecommendation, LeastObjectiveAmongTheSetsMeetingTheConstraints) {
   EXPECT_NE(r.reason.find("closest: gain set 2 (mu_worst = 0.2)"), std::string::npos) << r.reason;
 }
 
+// When every gain set fails and every objective is +inf (a failure is the worst value), the
+// closest set is the one whose samples break the constraints least often, then least badly —
+// not set 0 for its index (issue #28: "recommends gain set 0 with 200 failures, although set 10
+// had 141").
+TEST(TuneRecommendation, RanksFailingSetsByHowManySamplesBreakAConstraintThenHowBadly) {
+  TuneConstraints c;
+  c.mu_max = 0.4;
+  c.tau_max = std::numeric_limits<double>::infinity();
+  const auto row = [](SimStatus s, double mu) {
+    TuneRow r;
+    r.status = static_cast<std::int64_t>(s);
+    r.mu_required = mu;
+    r.nu_realized = Vec3::Constant(0.5);
+    return r;
+  };
+  // Set 0: 10 failures of 10; set 1: 7 failures and 3 ok under the limit; set 2: 7 failures and
+  // 3 ok over it (10 breaking); set 3: 7 failures, 3 ok, one of them over the limit by 5 %.  A
+  // failure's mu is NaN (no value): every mu_worst is +inf.
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::vector<TuneRow>> rows(4);
+  for (int j = 0; j < 10; ++j) {
+    rows[0].push_back(row(SimStatus::kSlip, none));
+    rows[1].push_back(j < 7 ? row(SimStatus::kContactLost, none) : row(SimStatus::kOk, 0.3));
+    rows[2].push_back(j < 7 ? row(SimStatus::kContactLost, none) : row(SimStatus::kOk, 0.5));
+    rows[3].push_back(j < 7 ? row(SimStatus::kContactLost, none) : row(SimStatus::kOk, j == 9 ? 0.42 : 0.3));
+  }
+  std::vector<TuneObjectives> o;
+  std::vector<FailureSeverity> severity;
+  for (const auto& r : rows) {
+    o.push_back(compute_objectives(r, Vec3::Ones()));
+    severity.push_back(failure_severity(r, c));
+  }
+  for (const TuneObjectives& x : o)
+    EXPECT_EQ(x[kMuWorst], std::numeric_limits<double>::infinity()); // every objective tells nothing
+  EXPECT_EQ(severity[0].samples, 10);
+  EXPECT_EQ(severity[1].samples, 7);
+  EXPECT_EQ(severity[2].samples, 10);
+  EXPECT_EQ(severity[3].samples, 8);
+  const Recommendation r = recommend(o, c, kEWorst, 10, &severity);
+  EXPECT_EQ(r.index, -1);
+  EXPECT_EQ(r.closest, 1);
+  EXPECT_NE(r.reason.find("7 of 10 samples break a constraint"), std::string::npos) << r.reason;
+  // With max_failures = 6, set 1 (1 failure beyond) beats set 3 (1 beyond + 1 over the limit).
+  c.max_failures = 6;
+  for (size_t g = 0; g < rows.size(); ++g)
+    severity[g] = failure_severity(rows[g], c);
+  EXPECT_EQ(severity[1].samples, 1);
+  EXPECT_EQ(severity[3].samples, 2);
+  EXPECT_EQ(recommend(o, c, kEWorst, 10, &severity).closest, 1);
+}
+
 TEST(TuneObjectives, FromRowsWithFailuresAndViolations) {
   std::vector<TuneRow> rows(100);
   for (int j = 0; j < 100; ++j) {

@@ -13,6 +13,11 @@
 
 namespace bipedmc {
 
+/// Loads the closed, complete campaign file `path`, evaluates its study's requirements
+/// (evaluate_requirements, the samples streamed) and stores them as /requirements; nothing is
+/// written when the study states none.
+RequirementResults add_requirement_results(const std::string& path);
+
 /// The search phase of a complete campaign file, as it ran.
 struct SearchPhase {
   WorstCaseSearch search;

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 
+#include "base/errors.hpp"
 #include "campaign/campaign_data.hpp"
 #include "campaign/campaign_runner.hpp"
 #include "campaign/sample_evaluation.hpp"
-#include "exec/errors.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/simulation_writer.hpp"
 #include "sim/sensor.hpp"

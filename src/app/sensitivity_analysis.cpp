@@ -9,8 +9,8 @@
 #include <Eigen/Dense>
 
 #include "app/point_evaluation.hpp"
+#include "base/errors.hpp"
 #include "campaign/progress.hpp"
-#include "exec/errors.hpp"
 #include "exec/thread_count.hpp"
 #include "report/headline.hpp"
 #include "uq/sampling.hpp"

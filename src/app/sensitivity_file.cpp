@@ -2,8 +2,8 @@
 
 #include <stdexcept>
 
+#include "base/errors.hpp"
 #include "exec/atomic_file.hpp"
-#include "exec/errors.hpp"
 #include "io/build_attributes.hpp"
 #include "io/hdf5_file.hpp"
 #include "report/headline.hpp"

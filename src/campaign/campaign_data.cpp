@@ -1,13 +1,56 @@
 #include "campaign/campaign_data.hpp"
 
 #include <algorithm>
+#include <limits>
+#include <utility>
 
 #include "io/study_file.hpp"
 
 namespace bipedmc {
 
+namespace {
+
+/// The metrics a layout attribute names ("max_abs_e[3],mu_required,..."), with their columns.
+std::vector<std::pair<std::string, int>> parse_layout(const std::string& layout) {
+  std::vector<std::pair<std::string, int>> out;
+  size_t start = 0;
+  while (start < layout.size()) {
+    size_t end = layout.find(',', start);
+    if (end == std::string::npos) end = layout.size();
+    const std::string item = layout.substr(start, end - start);
+    const size_t bracket = item.find('[');
+    int cols = 1;
+    if (bracket != std::string::npos) {
+      cols = 0;
+      for (size_t k = bracket + 1; k < item.size() && item[k] != ']'; ++k)
+        cols = item[k] >= '0' && item[k] <= '9' && cols < 1000 ? 10 * cols + (item[k] - '0') : -1;
+    }
+    out.emplace_back(item.substr(0, bracket), cols);
+    start = end + 1;
+  }
+  return out;
+}
+
+} // namespace
+
 bool CampaignData::current_layout() const {
   return metric_layout == bipedmc::metric_layout();
+}
+
+bool CampaignData::compatible_layout() const {
+  if (current_layout()) return true;
+  if (metric_layout.empty()) return false; // before the list was recorded: unknown shapes
+  for (const auto& [name, cols] : parse_layout(metric_layout))
+    for (const MetricInfo& m : kMetrics)
+      if (name == m.name && cols != m.cols) return false;
+  return true;
+}
+
+std::string CampaignData::missing_metric_names() const {
+  std::string out;
+  for (Metric m : missing_metrics)
+    out += (out.empty() ? "" : ", ") + std::string(kMetrics[m].name);
+  return out;
 }
 
 std::array<double, kNumSampled> CampaignData::sample(long i) const {
@@ -42,6 +85,8 @@ CampaignData read_header(const CampaignFile& f, const std::string& path) {
   d.path = path;
   const H5Group root = f.file().root();
   d.metric_layout = root.has_attribute("metrics") ? root.read_string_attribute("metrics") : "";
+  for (int m = 0; m < kNumMetrics; ++m)
+    if (!root.contains(std::string("metrics/") + kMetrics[m].name)) d.missing_metrics.push_back(Metric(m));
   d.n = f.samples();
   d.id = f.identity();
   d.study_text = root.read_string_attribute("study_text");
@@ -83,14 +128,28 @@ void read_rows(const CampaignFile& f, CampaignData& d, long first, long count) {
   d.messages = f.read_messages(first, count);
   d.factors = f.read_factors(first, count);
   for (int m = 0; m < kNumMetrics; ++m) {
-    // Only datasets of this version's shape (a file of an older layout may differ).
     const std::string name = std::string("metrics/") + kMetrics[m].name;
-    d.metric[static_cast<size_t>(m)].clear();
-    if (!root.contains(name)) continue;
+    const auto cols = static_cast<hsize_t>(kMetrics[m].cols);
+    std::vector<double>& values = d.metric[static_cast<size_t>(m)];
+    values.clear();
+    if (!root.contains(name)) {
+      // A metric newer than the file: NaN in every row (missing_metrics says so), so that every
+      // reader indexes a full row and none reads a value that was never computed.
+      values.assign(static_cast<size_t>(count) * cols, std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    // A dataset of another shape is a damaged or foreign file (a file is untrusted input).
     const std::vector<hsize_t> shape = root.open_dataset(name).shape();
-    const auto n = static_cast<hsize_t>(d.n), cols = static_cast<hsize_t>(kMetrics[m].cols);
-    if (shape == (cols == 1 ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, cols}))
-      d.metric[static_cast<size_t>(m)] = f.read_metric(kMetrics[m], first, count);
+    const auto n = static_cast<hsize_t>(d.n);
+    if (shape != (cols == 1 ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, cols})) {
+      std::string dims;
+      for (hsize_t x : shape)
+        dims += (dims.empty() ? "" : " x ") + std::to_string(x);
+      throw CampaignMismatch(d.path + ": /" + name + " is " + (dims.empty() ? "a scalar" : dims) + ", not " +
+                             std::to_string(n) + (cols == 1 ? "" : " x " + std::to_string(cols)) +
+                             " (N samples x the metric's columns): a damaged file?");
+    }
+    values = f.read_metric(kMetrics[m], first, count);
   }
   d.index_rows();
 }
@@ -142,7 +201,7 @@ void CampaignData::index_rows() {
 }
 
 void require_current_layout(const CampaignData& d, const std::string& use) {
-  if (d.current_layout()) return;
+  if (d.compatible_layout()) return;
   throw CampaignMismatch(
       d.path + " was written by a bipedmc with another set of metrics (" +
       (d.metric_layout.empty() ? std::string("before the metric list was recorded") : d.metric_layout) +

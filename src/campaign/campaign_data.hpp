@@ -55,8 +55,17 @@ struct CampaignData {
   /// Rows held in the per-sample arrays (n after load_campaign, 0 in a header).
   long rows() const { return static_cast<long>(status.size()); }
 
-  /// True when the file holds this version's metric datasets (report and search need them).
+  /// Metrics of this version the file does not hold (written by an older bipedmc): their
+  /// per-sample arrays read NaN for every row, and the analysis says they are missing.
+  std::vector<Metric> missing_metrics;
+
+  /// True when the file holds this version's metric datasets, every one (current) or all but
+  /// newer ones (compatible: each metric it names has this version's columns).  Report, search
+  /// and requirements need a compatible layout; a missing metric is said, never a refusal.
   bool current_layout() const;
+  bool compatible_layout() const;
+  /// "chatter_frequency, torque_limit_active", or "" when none is missing.
+  std::string missing_metric_names() const;
   double mu_limit() const { return study.campaign.mu_limit; }
   double at(Metric m, long i, int col = 0) const {
     return metric[m][static_cast<size_t>(i * kMetrics[m].cols + col)];
@@ -92,8 +101,8 @@ inline constexpr long kSampleBlockRows = 8192;
 void for_each_sample_block(const CampaignData& d, const std::function<void(const CampaignData&)>& visit,
                            long rows = kSampleBlockRows);
 
-/// Throws CampaignMismatch unless `d` has this version's metric layout; `use` says what needs
-/// it ("report on it").
+/// Throws CampaignMismatch unless `d` has a compatible metric layout (compatible_layout: this
+/// version's, or an older one that lacks newer metrics); `use` says what needs it ("report on it").
 void require_current_layout(const CampaignData& d, const std::string& use);
 
 } // namespace bipedmc

@@ -718,56 +718,15 @@ void CampaignFile::store_worst_case(const std::string& path, const WorstCaseSear
   replace_group(path, kWorstCase, [&](H5Group& root) { write_worst_case_group(root, search); });
 }
 
-// --- /requirements (src/requirements/README.md) -------------------------------------------
+// --- groups the layers above store beside the samples ----------------------------------------
 
-namespace {
-
-constexpr char kRequirements[] = "requirements";
-
-void write_requirements_group(H5Group& root, const RequirementResults& res) {
-  H5Group g = root.create_group(kRequirements);
-  g.write_string_attribute("description", "per-sample pass/fail of the study's [requirements] "
-                                          "(src/requirements/README.md)");
-  std::vector<std::string> names, conditions, units;
-  std::vector<double> limits;
-  for (const Requirement& q : res.list) {
-    names.push_back(q.name);
-    conditions.push_back(q.condition);
-    units.push_back(q.units);
-    limits.push_back(q.limit);
-  }
-  const auto n = static_cast<hsize_t>(res.samples), r = static_cast<hsize_t>(res.list.size());
-  H5Dataset pass = g.write_dataset("pass", res.pass.data(), n, r);
-  pass.write_strings_attribute("columns", names);
-  pass.write_strings_attribute("conditions", conditions);
-  pass.write_strings_attribute("units", units);
-  pass.write_doubles_attribute("limits", limits);
-  pass.write_string_attribute("description", "1 requirement met, 0 not met, -1 sample pending");
-  g.write_dataset("all", res.all.data(), n)
-      .write_string_attribute("description", "1 every requirement met, 0 not, -1 sample pending");
-  std::vector<std::int64_t> met(res.met.begin(), res.met.end());
-  g.write_dataset("met", met.data(), r).write_strings_attribute("columns", names);
-  g.write_int_attribute("done", res.done);
-  g.write_int_attribute("all_met", res.all_met);
-  if (!res.has_target) return;
-  const YieldVerdict& v = res.verdict;
-  g.write_double_attribute("yield_target", v.target);
-  g.write_double_attribute("confidence", v.level);
-  g.write_double_attribute("yield", v.estimate);
-  g.write_doubles_attribute("yield_interval", {v.lo, v.hi});
-  g.write_string_attribute("verdict", to_string(v.verdict));
-  g.write_int_attribute("more_samples", v.more_samples);
+bool CampaignFile::has_group(const std::string& name) const {
+  return file_.root().contains(name);
 }
 
-} // namespace
-
-bool CampaignFile::has_requirements() const {
-  return file_.root().contains(kRequirements);
-}
-
-void CampaignFile::store_requirements(const std::string& path, const RequirementResults& results) {
-  if (results.list.empty()) return;
-  replace_group(path, kRequirements, [&](H5Group& root) { write_requirements_group(root, results); });
+void CampaignFile::store_group(const std::string& path, const std::string& name,
+                               const std::function<void(H5Group& root)>& write) {
+  replace_group(path, name.c_str(), [&](H5Group& root) { write(root); });
 }
 
 } // namespace bipedmc

@@ -8,17 +8,17 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "base/errors.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "campaign/worst_case_result.hpp"
 #include "config/campaign_study.hpp"
 #include "exec/build_info.hpp"
-#include "exec/errors.hpp"
 #include "io/hdf5_file.hpp"
-#include "requirements/requirements.hpp"
 #include "uq/sampling.hpp"
 
 namespace bipedmc {
@@ -112,12 +112,14 @@ public:
   /// search.
   static void store_worst_case(const std::string& path, const WorstCaseSearch& search);
 
-  /// True when the file holds the per-sample requirement results (/requirements).
-  bool has_requirements() const;
-  /// Stores `results` as /requirements in the closed campaign file `path`, as store_worst_case
-  /// does (a copy with the group renamed over `path`); replaces a stored one.  Nothing is
-  /// written for a study without requirements.
-  static void store_requirements(const std::string& path, const RequirementResults& results);
+  /// True when the file holds the group `name` (e.g. "requirements").
+  bool has_group(const std::string& name) const;
+  /// Stores the group `name`, written by `write(root)`, in the closed campaign file `path`, as
+  /// store_worst_case does: the file before or the file after, the samples never touched; a
+  /// stored group of that name is replaced.  What the layers above keep beside the samples
+  /// (the pipeline's /requirements, app/campaign_pipeline.hpp) is stored through here.
+  static void store_group(const std::string& path, const std::string& name,
+                          const std::function<void(H5Group& root)>& write);
 
 private:
   CampaignFile(H5File file, std::string path, long n)

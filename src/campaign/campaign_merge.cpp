@@ -2,8 +2,8 @@
 
 #include <cstring>
 
+#include "base/errors.hpp"
 #include "campaign/campaign_file.hpp"
-#include "exec/errors.hpp"
 #include "io/study_file.hpp"
 
 namespace bipedmc {

@@ -3,11 +3,11 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "base/errors.hpp"
 #include "campaign/campaign_block.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/progress.hpp"
 #include "campaign/status_counts.hpp"
-#include "exec/errors.hpp"
 #include "exec/thread_count.hpp"
 #include "uq/sampling.hpp"
 

@@ -15,7 +15,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "exec/errors.hpp"
+#include "base/errors.hpp"
 
 namespace bipedmc {
 

@@ -9,57 +9,7 @@ namespace bipedmc {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-constexpr std::array<MetricInfo, kNumMetrics> make_table() {
-  std::array<MetricInfo, kNumMetrics> t = {{
-      {"max_abs_e", 3, 0, "m, m, rad", "coords", "max over the DSP of |e_i|, e = p - p_d"},
-      {"rms_e", 3, 0, "m, m, rad", "coords", "root mean square of e_i over the output grid"},
-      {"max_abs_e_dot", 3, 0, "m/s, m/s, rad/s", "coords", "max over the DSP of |de_i/dt|"},
-      {"mu_required", 1, 0, "1", "", "max over the DSP and both feet of |F_x| / F_y (+inf: contact lost)"},
-      {"mu_com_bound", 1, 0, "1", "",
-       "max over the DSP of |F_x| / F_y of the total ground force: the least mu any split between the feet "
-       "needs"},
-      {"min_normal_force", 2, 0, "N", "feet",
-       "min over the DSP of the normal force at the rear and front foot"},
-      {"peak_tau", 6, 0, "N m", "actuators", "max over the DSP of |tau_j|"},
-      {"torque_tv", 6, 0, "N m", "actuators", "total variation of tau_j on the output grid (chattering)"},
-      {"chatter_frequency", 6, 0, "Hz", "actuators",
-       "reversals of the direction of change of tau_j on the output grid / (2 x duration): its dominant "
-       "oscillation frequency, resolved up to 1/(2 dt_output)"},
-      {"torque_limit_active", 6, 0, "1", "actuators",
-       "fraction of output times with |tau_j| at its limit (implementation.torque_limit; 0 unlimited)"},
-      {"k_min_realized", 3, 0, "1", "coords",
-       "min over the DSP of K_ii, K = C C_hat^- (realized K_min of (20))"},
-      {"delta_D_ratio", 5, 0, "1", "links", "max over the DSP of |Delta_D,k| / eta_k (> 1: eta too small)"},
-      {"nu_realized", 3, 0, "1", "coords",
-       "max over the DSP of (|(C Delta_D)_i| + coupling_i) / (K_ii ((|C_hat| eta)_i + sigma_i)), realized nu "
-       "of (20)"},
-      {"alpha_required", 3, 0, "s/m, s/m, s/rad", "coords",
-       "atanh(nu_realized_i) / epsilon_i, the alpha (21) needs (+inf when nu_realized_i >= 1)"},
-      {"alpha_margin", 3, 0, "1", "coords", "alpha_i / alpha_required_i (>= 1: the design holds)"},
-      {"s_outside_fraction", 3, 0, "1", "coords",
-       "fraction of output times after the first entry into |s_i| <= epsilon_i with |s_i| > epsilon_i"},
-      {"alpha", 3, 0, "s/m, s/m, s/rad", "coords",
-       "tanh slopes the controller used (from (21) if the study asks)"},
-      {"nu_design", 3, 0, "1", "coords",
-       "nu_i of (20) of the design, max along the reference (estimated model)"},
-      {"failure_time", 1, 0, "s", "",
-       "time of a failed sample's failure: the output row showing its slip or lost contact, else the last "
-       "output time reached (NaN when ok)"},
-      {"steps", 1, 0, "1", "", "accepted integrator steps"},
-      {"rhs_evaluations", 1, 0, "1", "", "right-hand-side evaluations"},
-      {"wall_time", 1, 0, "s", "", "wall time of the sample (the only non-reproducible value)"},
-  }};
-  int offset = 0;
-  for (auto& m : t) {
-    m.offset = offset;
-    offset += m.cols;
-  }
-  return t;
-}
 } // namespace
-
-const std::array<MetricInfo, kNumMetrics> kMetrics = make_table();
 
 double chatter_frequency(const Eigen::VectorXd& t, const Eigen::Ref<const Eigen::VectorXd>& x) {
   const Eigen::Index n = x.size();

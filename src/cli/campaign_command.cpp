@@ -1,5 +1,6 @@
 // bipedmc campaign STUDY [--samples N] [--threads K] [--seed S] [--out FILE] [--resume] [--force] [--shard
 // k/K] [--no-search]: the samples, then (once every sample is done) the worst-case search phase.
+#include <algorithm>
 #include <charconv>
 #include <filesystem>
 #include <iostream>
@@ -62,12 +63,12 @@ void print_boundary_layer_exits(const std::string& path) {
   try {
     // A file of an older metric layout may lack the metric: no line, and no block read.
     const CampaignData header = load_campaign_header(path);
-    if (!header.current_layout()) return;
+    if (!header.compatible_layout()) return;
+    const bool stored = std::find(header.missing_metrics.begin(), header.missing_metrics.end(),
+                                  kSOutsideFraction) == header.missing_metrics.end();
+    if (!stored) return;
     long left = 0, left_then_failed = 0, with_rows = 0;
-    bool stored = true;
     for_each_sample_block(header, [&](const CampaignData& d) {
-      stored = stored && !d.metric[kSOutsideFraction].empty();
-      if (!stored) return;
       for (long i = 0; i < d.rows(); ++i) {
         const std::optional<SimStatus> s = status_of(d.status[static_cast<size_t>(i)]);
         const bool failed = s && is_contact_failure(*s);

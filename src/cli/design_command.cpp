@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/errors.hpp"
 #include "cli/commands.hpp"
 #include "cli/integer_option.hpp"
 #include "cli/output_path.hpp"
@@ -18,7 +19,6 @@
 #include "design/sampled_data_bound.hpp"
 #include "exec/atomic_file.hpp"
 #include "exec/build_info.hpp"
-#include "exec/errors.hpp"
 #include "io/study_file.hpp"
 #include "io/study_writer.hpp"
 

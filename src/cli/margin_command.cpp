@@ -8,16 +8,15 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <sstream>
 
+#include "app/margins.hpp"
+#include "base/errors.hpp"
 #include "campaign/worst_case_phase.hpp"
 #include "cli/commands.hpp"
 #include "cli/integer_option.hpp"
 #include "cli/output_path.hpp"
 #include "exec/atomic_file.hpp"
-#include "exec/errors.hpp"
 #include "exec/stop_signal.hpp"
-#include "exec/thread_count.hpp"
 #include "margin/margin.hpp"
 
 namespace bipedmc::cli {
@@ -25,12 +24,10 @@ namespace bipedmc::cli {
 namespace {
 
 struct MarginArgs {
-  std::string study, json, markdown, only;
-  long samples = 0;     ///< 0: [margin] samples
-  int evaluations = -1; ///< -1: [margin] evaluations
+  std::string study, json, markdown;
+  MarginRequest request;
   bool seed_given = false;
   unsigned long long seed = 0;
-  int threads = 0;
   bool force = false, quiet = false;
 };
 
@@ -50,52 +47,23 @@ int run(const MarginArgs& a) {
     const std::string md = a.markdown.empty() ? default_path(a.study, "_margin.md") : a.markdown;
     check_output_path("--json", json, replace_if(a.force));
     check_output_path("--markdown", md, replace_if(a.force));
-    MarginConfig c = study.margin;
-    if (a.samples > 0) c.samples = a.samples;
-    if (a.evaluations >= 0) c.evaluations = a.evaluations;
-    margin::MarginOptions o;
-    o.threads = thread_count(a.threads, study.campaign.threads);
-    o.seed = a.seed_given ? a.seed : study.campaign.seed;
-    o.progress = !a.quiet;
-    // The implementation axes run by default when the study's controller is sampled.
-    o.control_rate = o.delay = study.implementation.sampled();
-    if (!a.only.empty()) {
-      o.parameters = o.oat = o.initial = o.control_rate = o.delay = false;
-      std::stringstream ss(a.only);
-      std::string p;
-      while (std::getline(ss, p, ',')) {
-        if (p == "parameters")
-          o.parameters = true;
-        else if (p == "oat")
-          o.oat = true;
-        else if (p == "initial")
-          o.initial = true;
-        else if (p == "control_rate")
-          o.control_rate = true;
-        else if (p == "delay")
-          o.delay = true;
-        else
-          throw UsageError("--only " + a.only + ": '" + p +
-                           "' is not one of parameters, oat, initial, control_rate, delay");
-      }
+    MarginRequest request = a.request;
+    if (a.seed_given) request.seed = a.seed;
+    request.progress = !a.quiet;
+    Margins m;
+    try {
+      m = margins(study, request);
+    } catch (const SearchInterrupted& e) {
+      std::cerr << "bipedmc: " << e.what() << " during the margins of " << a.study << "; nothing written\n";
+      return 128 + e.signal();
     }
-    margin::MarginResult r;
-    {
-      const StopSignalGuard signals;
-      try {
-        r = margin::run_margins(study, c, o);
-      } catch (const SearchInterrupted& e) {
-        std::cerr << "bipedmc: " << e.what() << " during the margins of " << a.study << "; nothing written\n";
-        return 128 + e.signal();
-      }
-    }
-    write_text_file_atomically(json, margin::margin_json(study, c, r), true);
-    write_text_file_atomically(md, margin::margin_markdown(study, c, r), true);
-    std::cout << "margin          " << margin::headline_sentence(r) << "\n";
-    std::cout << "simulations     " << r.simulations << " in " << r.wall_time << " s on " << r.threads
-              << " threads\nwrote           " << json << "\nwrote           " << md << "\n";
-    const bool fails_own_box = !r.parameters.det_levels.empty() && r.parameters.det.k_pass < 1.0;
-    return fails_own_box || margin::fails_own_implementation(study, r) ? kExitRunFailed : kExitOk;
+    write_text_file_atomically(json, m.json, true);
+    write_text_file_atomically(md, m.markdown, true);
+    std::cout << "margin          " << margin::headline_sentence(m.result) << "\n";
+    std::cout << "simulations     " << m.result.simulations << " in " << m.result.wall_time << " s on "
+              << m.result.threads << " threads\nwrote           " << json << "\nwrote           " << md
+              << "\n";
+    return m.fails_own_study ? kExitRunFailed : kExitOk;
   } catch (...) {
     return report_error();
   }
@@ -111,16 +79,16 @@ std::function<int()> add_margin_command(CLI::App& app) {
   sub->add_option("study", args->study, "Study file (TOML) with a [requirements] section")->required();
   sub->add_option("--json", args->json, "Margin file (JSON; default: <study stem>_margin.json)");
   sub->add_option("--markdown", args->markdown, "Markdown summary (default: <study stem>_margin.md)");
-  add_integer_option(sub, "--samples,-n", args->samples, 1L, 10000000L,
+  add_integer_option(sub, "--samples,-n", args->request.samples, 1L, 10000000L,
                      "Samples per level of the probabilistic margins (default: margin.samples)");
-  add_integer_option(sub, "--evaluations", args->evaluations, 0, 1000000,
+  add_integer_option(sub, "--evaluations", args->request.evaluations, 0, 1000000,
                      "NLopt simulations per requirement and level (default: margin.evaluations)");
   add_integer_option(sub, "--seed", args->seed, 0ULL, std::numeric_limits<unsigned long long>::max(),
                      "Seed of the campaigns of every level (default: campaign.seed)",
                      [args] { args->seed_given = true; });
-  add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
+  add_integer_option(sub, "--threads,-j", args->request.threads, 0, kMaxThreads,
                      "OpenMP threads (default: campaign.threads; 0 there: all cores)");
-  sub->add_option("--only", args->only,
+  sub->add_option("--only", args->request.only,
                   "Comma-separated phases: parameters (box scale), oat (one at a time), initial "
                   "(initial-state axis), control_rate (minimum control rate), delay (largest delay); "
                   "default all, the last two when implementation.control_rate > 0");

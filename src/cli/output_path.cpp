@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <system_error>
 
-#include "exec/errors.hpp"
+#include "base/errors.hpp"
 
 namespace bipedmc::cli {
 

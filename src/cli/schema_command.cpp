@@ -1,5 +1,5 @@
 // bipedmc schema: the documented schema of a study file (Markdown), generated from the
-// settings' descriptions (config/describe.hpp).  The README's "Study files" section is this
+// settings' descriptions (base/describe.hpp).  The README's "Study files" section is this
 // output (tests/test_schema.cpp).
 #include <iostream>
 

@@ -12,10 +12,10 @@
 #include <sstream>
 
 #include "app/sensitivity_analysis.hpp"
+#include "base/errors.hpp"
 #include "cli/commands.hpp"
 #include "cli/integer_option.hpp"
 #include "exec/atomic_file.hpp"
-#include "exec/errors.hpp"
 
 namespace bipedmc::cli {
 

@@ -12,13 +12,13 @@
 #include <sstream>
 
 #include "app/replay.hpp"
+#include "base/errors.hpp"
 #include "campaign/campaign_data.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "cli/commands.hpp"
 #include "cli/integer_option.hpp"
 #include "cli/output_path.hpp"
 #include "control/lyapunov_design.hpp"
-#include "exec/errors.hpp"
 #include "io/study_file.hpp"
 #include "sim/implementation_metrics.hpp"
 #include "sim/simulate.hpp"

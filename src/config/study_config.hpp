@@ -2,13 +2,13 @@
 // settings (control/controller_config.hpp, reference/reference_config.hpp,
 // sim/integrator_config.hpp, uq/uncertainty_config.hpp, campaign/campaign_config.hpp,
 // design/design_config.hpp, tune/tune_config.hpp) and describes them next to the struct
-// (config/describe.hpp); this header only puts them together, as the sections of a study
+// (base/describe.hpp); this header only puts them together, as the sections of a study
 // file.  Only config/, io/ and cli/ include it: the other modules take the part they use
 // (sim/scenario.hpp, config/campaign_study.hpp).  Units are SI (m, kg, s, N, N m, rad).
 #pragma once
 
+#include "base/describe.hpp"
 #include "config/campaign_study.hpp"
-#include "config/describe.hpp"
 #include "design/design_config.hpp"
 #include "margin/margin_config.hpp"
 #include "tune/tune_config.hpp"

@@ -1,4 +1,4 @@
-// Field-wise equality of settings: an archive over their descriptions (config/describe.hpp)
+// Field-wise equality of settings: an archive over their descriptions (base/describe.hpp)
 // that lists every setting as (dotted key, exact value), doubles by their bits, so that two
 // studies compare equal exactly when every described setting is identical (-0.0 != 0.0).
 #pragma once
@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "config/describe.hpp"
+#include "base/describe.hpp"
 
 namespace bipedmc {
 
@@ -20,7 +20,7 @@ struct SettingValue {
   std::string key, exact, shown;
 };
 
-/// Lists the settings a describe() names (config/describe.hpp).
+/// Lists the settings a describe() names (base/describe.hpp).
 class SettingValuesArchive {
 public:
   explicit SettingValuesArchive(std::string prefix = "") : prefix_(std::move(prefix)) {}

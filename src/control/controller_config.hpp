@@ -2,8 +2,8 @@
 // Units are SI (m, kg, s, N, N m, rad).
 #pragma once
 
-#include "config/describe.hpp"
-#include "model/types.hpp"
+#include "base/describe.hpp"
+#include "base/types.hpp"
 
 namespace bipedmc {
 

@@ -3,8 +3,8 @@
 
 #include <stdexcept>
 
+#include "base/errors.hpp"
 #include "control/controller_config.hpp"
-#include "exec/errors.hpp"
 #include "model/biped_model.hpp"
 #include "model/constrained_dynamics.hpp"
 #include "reference/dsp_reference.hpp"

@@ -1,7 +1,7 @@
 // Settings of `bipedmc design` (src/design/README.md).
 #pragma once
 
-#include "config/describe.hpp"
+#include "base/describe.hpp"
 
 namespace bipedmc {
 

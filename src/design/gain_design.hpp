@@ -7,12 +7,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "base/errors.hpp"
+#include "base/types.hpp"
 #include "config/campaign_study.hpp"
 #include "design/design_config.hpp"
-#include "exec/errors.hpp"
 #include "model/biped_model.hpp"
 #include "model/biped_params.hpp"
-#include "model/types.hpp"
 #include "reference/dsp_reference.hpp"
 #include "uq/sampling.hpp"
 

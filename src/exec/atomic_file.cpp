@@ -13,7 +13,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "exec/errors.hpp"
+#include "base/errors.hpp"
 
 namespace bipedmc {
 

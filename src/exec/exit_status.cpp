@@ -1,6 +1,6 @@
 #include "exec/exit_status.hpp"
 
-#include "exec/errors.hpp"
+#include "base/errors.hpp"
 
 namespace bipedmc {
 

@@ -1,5 +1,5 @@
 // The scalar settings of a config struct as HDF5 attributes of a group: an archive over their
-// descriptions (config/describe.hpp).  Numbers are float64, integers int64, booleans the int64
+// descriptions (base/describe.hpp).  Numbers are float64, integers int64, booleans the int64
 // 0/1, choices and strings UTF-8 strings (their study-file names).  Vectors and sub-tables are
 // left to the caller, who writes them as datasets with their units and column names
 // (io/simulation_writer.hpp).
@@ -10,7 +10,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "config/describe.hpp"
+#include "base/describe.hpp"
 #include "io/hdf5_file.hpp"
 
 namespace bipedmc {

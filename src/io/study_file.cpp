@@ -1,5 +1,5 @@
 // Study file reader: a TOML archive over the one description of every setting
-// (config/describe.hpp; the schema is `bipedmc schema`, README "Study files").  Every section
+// (base/describe.hpp; the schema is `bipedmc schema`, README "Study files").  Every section
 // and key is optional, unknown keys are errors, and every value is validated:
 //
 //   A vecN is a number (broadcast to all N entries) or an array of exactly N numbers;
@@ -252,7 +252,7 @@ private:
 
 // --- The reading archive ------------------------------------------------------------------
 
-/// Reads the fields a describe() names from one table (config/describe.hpp).  Checks of a
+/// Reads the fields a describe() names from one table (base/describe.hpp).  Checks of a
 /// table run once its fields are read and its unknown keys rejected; checks of the root after
 /// the whole file is read.
 class ReadArchive {

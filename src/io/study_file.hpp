@@ -1,14 +1,14 @@
 // Reader of study files: TOML (read with toml11) into the plain structs of
 // config/study_config.hpp.  Every section and key is optional (the struct defaults
 // apply), unknown keys and sections are errors, and every value is validated.
-// The reader is an archive over the settings' descriptions (config/describe.hpp); the schema
+// The reader is an archive over the settings' descriptions (base/describe.hpp); the schema
 // (sections, keys, types, defaults, units and ranges) is the output of `bipedmc schema`.
 #pragma once
 
 #include <stdexcept>
 #include <string>
 
-#include "exec/errors.hpp"
+#include "base/errors.hpp"
 
 #include "config/study_config.hpp"
 

@@ -1,5 +1,5 @@
 // The documented schema of a study file, as Markdown: an archive over the settings'
-// descriptions (config/describe.hpp).  `bipedmc schema` prints it, and the README's
+// descriptions (base/describe.hpp).  `bipedmc schema` prints it, and the README's
 // "Study files" section holds it between <!-- schema:begin --> and <!-- schema:end -->
 // (tests/test_schema.cpp fails when they differ).
 #pragma once

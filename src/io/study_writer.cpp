@@ -88,7 +88,7 @@ int group_sign(const Vec5& errors, const std::string& path) {
   return negative ? -1 : 1;
 }
 
-/// Writes the fields a describe() names as `key = value` pairs (config/describe.hpp).  The
+/// Writes the fields a describe() names as `key = value` pairs (base/describe.hpp).  The
 /// sections of the root become [tables], deeper sections inline tables { k = v, ... }.
 class WriteArchive {
 public:

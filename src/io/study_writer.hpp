@@ -4,7 +4,7 @@
 // source_text excepted: they describe the file, not the study).  Keys whose default means "not
 // given" are omitted at that default: campaign.target_epsilon / target_delta = 0, tune.mu_max = 0,
 // tune.tau_max = +inf (Meta::not_given).  The writer is an archive over the settings'
-// descriptions (config/describe.hpp), like the reader: both follow the description's order.
+// descriptions (base/describe.hpp), like the reader: both follow the description's order.
 #pragma once
 
 #include <stdexcept>

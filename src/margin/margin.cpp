@@ -8,11 +8,11 @@
 #include <numeric>
 #include <sstream>
 
+#include "base/errors.hpp"
 #include "campaign/progress.hpp"
 #include "campaign/sample_evaluation.hpp"
 #include "campaign/worst_case_phase.hpp"
 #include "campaign/worst_case_search.hpp"
-#include "exec/errors.hpp"
 #include "exec/parallel_for_samples.hpp"
 #include "exec/stop_signal.hpp"
 
@@ -181,9 +181,10 @@ PointCheck check_metrics(const std::vector<Requirement>& reqs, const SampleMetri
 }
 
 PointCheck check_point(const CampaignStudy& study, const UncertaintyConfig& box,
-                       const std::vector<Requirement>& reqs, const std::array<double, kNumSampled>& v) {
+                       const std::vector<Requirement>& reqs, const std::array<double, kNumSampled>& v,
+                       const FactorValues& factors, const SensingStream& stream) {
   std::string message;
-  const SampleMetrics m = evaluate_sample(study, box, v, message);
+  const SampleMetrics m = evaluate_sample(study, box, v, factors, message, nullptr, stream);
   PointCheck c = check_metrics(reqs, m);
   c.point = v;
   c.message = message;
@@ -548,7 +549,11 @@ ProbabilisticLevel probabilistic_level(const Context& x, const UncertaintyConfig
   const long ran = parallel_for_samples(
       n, LoopSchedule{x.o.threads, 1},
       [&](long i) {
-        rows[static_cast<size_t>(i)] = check_point(x.study, box, x.reqs, sampler.sample(i));
+        // Campaign sample i of the box at k: its values, its implementation factors and its
+        // sensing-noise stream (seed, i), as `bipedmc campaign` of that box with this seed.
+        rows[static_cast<size_t>(i)] =
+            check_point(x.study, box, x.reqs, sampler.sample(i), sampler.factor_values(i),
+                        SensingStream{sampler.seed(), static_cast<std::uint64_t>(i)});
         if (!rows[static_cast<size_t>(i)].all_met) ++failed;
       },
       [] { return g_stop_signal.load() != 0; }, [&](long done) { progress.update(done, failed.load()); });

@@ -12,6 +12,7 @@
 #include "config/campaign_study.hpp"
 #include "margin/margin_config.hpp"
 #include "requirements/requirements.hpp"
+#include "sim/sensor.hpp"
 #include "uq/sampling.hpp"
 
 namespace bipedmc::margin {
@@ -77,9 +78,11 @@ struct PointCheck {
   int first_failed = -1; ///< the first requirement (list order) not met, -1 none
 };
 
-/// Simulates the 26 values `v` with the perturbation mode of `box` and checks them.
+/// Simulates the 26 values `v` with the perturbation mode of `box`, the implementation factors
+/// `factors` (NaN: the study's) and the sensing noise of `stream`, and checks them.
 PointCheck check_point(const CampaignStudy& study, const UncertaintyConfig& box,
-                       const std::vector<Requirement>& reqs, const std::array<double, kNumSampled>& v);
+                       const std::vector<Requirement>& reqs, const std::array<double, kNumSampled>& v,
+                       const FactorValues& factors = no_factors(), const SensingStream& stream = {});
 /// The same on given metrics (tests).
 PointCheck check_metrics(const std::vector<Requirement>& reqs, const SampleMetrics& m);
 

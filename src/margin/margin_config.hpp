@@ -2,8 +2,8 @@
 // a default, so a study without the section gets the documented margin study.
 #pragma once
 
-#include "config/describe.hpp"
-#include "model/types.hpp"
+#include "base/describe.hpp"
+#include "base/types.hpp"
 
 namespace bipedmc {
 

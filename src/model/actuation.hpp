@@ -2,7 +2,7 @@
 // and the physical actuator torques tau, conjugate to the anatomical joint angles q.
 #pragma once
 
-#include "model/types.hpp"
+#include "base/types.hpp"
 
 namespace bipedmc {
 

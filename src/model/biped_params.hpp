@@ -4,8 +4,8 @@
 #include <array>
 #include <string>
 
-#include "config/describe.hpp"
-#include "model/types.hpp"
+#include "base/describe.hpp"
+#include "base/types.hpp"
 
 namespace bipedmc {
 

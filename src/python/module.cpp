@@ -20,7 +20,9 @@
 #include <vector>
 
 #include "app/campaign_pipeline.hpp"
+#include "app/margins.hpp"
 #include "app/replay.hpp"
+#include "base/errors.hpp"
 #include "campaign/campaign_block.hpp"
 #include "campaign/campaign_data.hpp"
 #include "campaign/campaign_file.hpp"
@@ -34,7 +36,6 @@
 #include "control/lyapunov_design.hpp"
 #include "design/gain_design.hpp"
 #include "exec/build_info.hpp"
-#include "exec/errors.hpp"
 #include "exec/stop_signal.hpp"
 #include "exec/thread_count.hpp"
 #include "io/hdf5_file.hpp"
@@ -794,6 +795,34 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("baseline"), py::arg("candidate"), py::arg("alpha") = 0.01, py::arg("bootstrap") = 2000,
       py::arg("seed") = 1);
+
+  // Margins (app/margins.hpp: the command's own call).
+  m.def(
+      "margin",
+      [](const StudyConfig& study, long samples, int evaluations, std::optional<unsigned long long> seed,
+         int threads, const std::string& only, bool progress) {
+        MarginRequest request;
+        request.samples = samples;
+        request.evaluations = evaluations;
+        if (seed) request.seed = *seed;
+        request.threads = threads;
+        request.only = only;
+        request.progress = progress;
+        Margins result;
+        int signal = 0;
+        stoppable([&] {
+          try {
+            result = margins(study, request);
+          } catch (const SearchInterrupted& e) {
+            signal = e.signal();
+          }
+          return 0;
+        });
+        raise_if_stopped(signal, "margin interrupted (nothing kept)");
+        return py::make_tuple(result.json, result.markdown, result.fails_own_study);
+      },
+      py::arg("study"), py::arg("samples") = 0, py::arg("evaluations") = -1, py::arg("seed") = py::none(),
+      py::arg("threads") = 0, py::arg("only") = "", py::arg("progress") = true);
 
   // Design and tune.
   m.def(

@@ -1,5 +1,5 @@
 // The settings of a study file as a flat list, for the Python module: an archive over the
-// settings' descriptions (config/describe.hpp), like the Markdown schema of `bipedmc schema`
+// settings' descriptions (base/describe.hpp), like the Markdown schema of `bipedmc schema`
 // (io/study_schema.cpp).  Python builds the properties of `bipedmc.Study` (and their
 // docstrings with unit and range) from this list, so no key is named twice.
 #pragma once
@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "config/describe.hpp"
-#include "model/types.hpp"
+#include "base/describe.hpp"
+#include "base/types.hpp"
 
 namespace bipedmc::python {
 

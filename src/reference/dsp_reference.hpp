@@ -1,7 +1,7 @@
 // Reference trajectory of the DSP, p_d(t) = (x_h, y_h, theta_3); design in src/reference/README.md.
 #pragma once
 
-#include "model/types.hpp"
+#include "base/types.hpp"
 #include "reference/quintic.hpp"
 #include "reference/reference_config.hpp"
 

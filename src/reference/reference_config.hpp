@@ -1,7 +1,7 @@
 // Settings of the DSP reference p_d(t) (src/reference/README.md).  Units are SI.
 #pragma once
 
-#include "config/describe.hpp"
+#include "base/describe.hpp"
 
 namespace bipedmc {
 

@@ -665,7 +665,7 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
   // Each campaign's own [requirements] verdict beside the statistics (src/requirements/README.md).
   for (const auto& [side, d] :
        {std::pair<const char*, const CampaignData*>{"baseline", &da}, {"candidate", &db}}) {
-    if (!d->current_layout()) continue; // an older file: compare still reads it, without a verdict
+    if (!d->compatible_layout()) continue; // an older file: compare still reads it, without a verdict
     const RequirementResults q = evaluate_requirements(*d);
     if (q.list.empty()) continue;
     json r = {{"all_met", q.all_met}, {"done", q.done}, {"design_failures", q.design_failures}};

@@ -40,8 +40,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "exec/errors.hpp"
-#include "uq/splitmix64.hpp"
+#include "base/errors.hpp"
+#include "base/splitmix64.hpp"
 
 namespace bipedmc {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "config/describe.hpp"
+#include "base/describe.hpp"
 
 namespace bipedmc {
 

@@ -206,6 +206,7 @@ json report_json(const RobustnessReport& r) {
   report["samples"] = r.samples;
   report["done"] = r.done;
   report["complete_trajectories"] = r.complete_trajectories;
+  if (!r.missing_metrics.empty()) report["missing_metrics"] = r.missing_metrics;
   json status = json::object();
   for (int c = 0; c < kNumSimStatus; ++c)
     status[to_string(static_cast<SimStatus>(c))] = r.status[static_cast<size_t>(c)];

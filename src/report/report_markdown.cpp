@@ -229,6 +229,9 @@ std::string report_markdown(const RobustnessReport& r) {
   else
     md << "No verdict: the study states no `[requirements]` (src/requirements/README.md), so the report "
           "describes the campaign without judging it.\n\n";
+  if (!r.missing_metrics.empty())
+    md << "Metrics not in this file (it was written by an older bipedmc): " << r.missing_metrics
+       << "; nothing below is computed from them (run the campaign again to have them).\n\n";
   study_markdown(md, r);
   md << "## Outcomes\n\n| status | class | samples |\n|---|---|---|\n";
   for (int c = 0; c < kNumSimStatus; ++c) {

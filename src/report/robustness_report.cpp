@@ -284,6 +284,7 @@ RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
   const SingleThreadedEigen one_thread;
   RobustnessReport r;
   r.file = d.path;
+  r.missing_metrics = d.missing_metric_names();
   r.study = d.study;
   for (int i = 0; i < kNumCoords; ++i)
     r.boundary_layer_bound[i] =

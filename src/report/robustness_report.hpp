@@ -150,6 +150,9 @@ struct RobustnessReport {
   double delta = 0.0;
   double epsilon = 0.0; ///< 1 - delta^(1/n); NaN when n = 0
   std::string valid_for_design;
+  /// Metrics this version computes that the file lacks (an older bipedmc wrote it): said in the
+  /// report; their values read NaN (CampaignData::missing_metrics).  Empty for a current file.
+  std::string missing_metrics;
   std::array<HeadlineSummary, kNumHeadlines> metrics;
   std::array<Sensitivity, kNumHeadlines> sensitivity;
   LyapunovSummary lyapunov;

@@ -7,7 +7,6 @@
 #include <sstream>
 
 #include "campaign/campaign_data.hpp"
-#include "campaign/campaign_file.hpp"
 #include "exec/exit_status.hpp"
 #include "model/biped_params.hpp"
 #include "uq/statistics.hpp"
@@ -222,12 +221,6 @@ RequirementResults evaluate_requirements(const CampaignData& d) {
   });
   if (out.has_target) out.verdict = decide_yield(out.all_met, out.done, cfg.yield, cfg.confidence);
   return out;
-}
-
-RequirementResults add_requirement_results(const std::string& path) {
-  RequirementResults r = evaluate_requirements(load_campaign_header(path)); // samples streamed
-  CampaignFile::store_requirements(path, r);
-  return r;
 }
 
 std::string verdict_line(const RequirementResults& r) {

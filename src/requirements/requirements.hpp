@@ -96,11 +96,6 @@ struct RequirementResults {
 /// are then read block by block.  Empty list when the study states none.
 RequirementResults evaluate_requirements(const CampaignData& d);
 
-/// Loads the closed, complete campaign file `path`, evaluates its study's requirements and
-/// stores them as /requirements (CampaignFile::store_requirements); nothing is written when the
-/// study states none.
-RequirementResults add_requirement_results(const std::string& path);
-
 /// One line for stdout: "verdict         pass: 998 of 1000 samples meet every requirement, yield
 /// 0.998 in [0.9928, 0.9998] (95 %) >= 0.99", or the yields without a target.
 std::string verdict_line(const RequirementResults& r);

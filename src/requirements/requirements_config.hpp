@@ -5,8 +5,8 @@
 
 #include <limits>
 
-#include "config/describe.hpp"
-#include "model/types.hpp"
+#include "base/describe.hpp"
+#include "base/types.hpp"
 
 namespace bipedmc {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "model/types.hpp"
+#include "base/types.hpp"
 #include "sim/implementation_config.hpp"
 
 namespace bipedmc {

@@ -8,8 +8,8 @@
 #include <cmath>
 #include <string>
 
-#include "config/describe.hpp"
-#include "model/types.hpp"
+#include "base/describe.hpp"
+#include "base/types.hpp"
 
 namespace bipedmc {
 

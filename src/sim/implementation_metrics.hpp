@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "model/types.hpp"
+#include "base/types.hpp"
 #include "sim/simulation_result.hpp"
 
 namespace bipedmc {

@@ -1,8 +1,8 @@
 // Initial state error of a simulation.  Units are SI.
 #pragma once
 
-#include "config/describe.hpp"
-#include "model/types.hpp"
+#include "base/describe.hpp"
+#include "base/types.hpp"
 
 namespace bipedmc {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "config/describe.hpp"
+#include "base/describe.hpp"
 
 namespace bipedmc {
 

@@ -2,7 +2,7 @@
 // Units are SI.
 #pragma once
 
-#include "config/describe.hpp"
+#include "base/describe.hpp"
 #include "model/biped_params.hpp"
 
 namespace bipedmc {

@@ -4,7 +4,7 @@
 
 #include <boost/math/distributions/normal.hpp>
 
-#include "uq/splitmix64.hpp"
+#include "base/splitmix64.hpp"
 
 namespace bipedmc {
 

@@ -1,7 +1,7 @@
 // Sensing of the sampled-data controller (src/sim/implementation.md, "Sensing"): encoder
 // quantization, additive measurement noise and the velocity the controller uses (measured or
 // differenced, optionally filtered).  The noise at control instant j is a pure function of
-// (seed, sample index, j, channel) -- a counter-based stream (uq/splitmix64.hpp), not a
+// (seed, sample index, j, channel) -- a counter-based stream (base/splitmix64.hpp), not a
 // sequential generator -- so a campaign stays bit-identical whatever the thread count, the
 // shard split, the MPI rank count or a resume.
 #pragma once
@@ -9,7 +9,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "model/types.hpp"
+#include "base/types.hpp"
 #include "sim/implementation_config.hpp"
 
 namespace bipedmc {

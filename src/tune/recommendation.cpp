@@ -1,6 +1,10 @@
 #include "tune/recommendation.hpp"
 
 #include <algorithm>
+#include <limits>
+#include <optional>
+
+#include "campaign/status_counts.hpp"
 #include <cmath>
 #include <sstream>
 
@@ -49,6 +53,38 @@ ConstraintCheck check_constraints(const TuneObjectives& o, const TuneConstraints
   return k;
 }
 
+FailureSeverity failure_severity(const std::vector<TuneRow>& rows, const TuneConstraints& c) {
+  FailureSeverity out;
+  long failed = 0;
+  for (const TuneRow& r : rows) {
+    const std::optional<SimStatus> status = status_of(r.status);
+    if (status != SimStatus::kOk) {
+      ++failed;
+      continue;
+    }
+    double worst =
+        std::max(excess(r.mu_required, c.mu_max), excess(r.peak_tau.cwiseAbs().maxCoeff(), c.tau_max));
+    if (c.nu_design_max < 1.0) worst = std::max(worst, excess(r.nu_design.maxCoeff(), c.nu_design_max));
+    bool broken = worst > 0.0;
+    if (c.require_lyapunov) {
+      const double nu = r.nu_realized.maxCoeff();
+      if (!(nu < 1.0)) {
+        broken = true;
+        worst = std::max(worst, std::isnan(nu) ? std::numeric_limits<double>::infinity() : nu - 1.0);
+      }
+    }
+    if (broken) {
+      ++out.samples;
+      out.worst = std::max(out.worst, worst);
+    }
+  }
+  if (failed > c.max_failures) {
+    out.samples += failed - c.max_failures;
+    out.worst = std::numeric_limits<double>::infinity();
+  }
+  return out;
+}
+
 std::string describe(const TuneConstraints& c) {
   std::string s = "mu_worst <= " + number(c.mu_max);
   if (std::isfinite(c.tau_max)) s += ", tau_peak <= " + number(c.tau_max) + " N m";
@@ -59,7 +95,8 @@ std::string describe(const TuneConstraints& c) {
 }
 
 Recommendation recommend(const std::vector<TuneObjectives>& objectives, const TuneConstraints& c,
-                         TuneObjective objective, long samples) {
+                         TuneObjective objective, long samples,
+                         const std::vector<FailureSeverity>* severity) {
   Recommendation r;
   const char* name = kTuneObjectiveNames[static_cast<size_t>(objective)];
   const auto better = [&](long a, long b) { // a before b: smaller objective, then index
@@ -88,6 +125,19 @@ Recommendation recommend(const std::vector<TuneObjectives>& objectives, const Tu
       r.closest = g;
       continue;
     }
+    if (severity) { // fewer samples breaking a constraint, then a smaller worst excess
+      const FailureSeverity& a = (*severity)[static_cast<size_t>(g)];
+      const FailureSeverity& b = (*severity)[static_cast<size_t>(r.closest)];
+      if (a.samples != b.samples) {
+        if (a.samples < b.samples) r.closest = g;
+        continue;
+      }
+      if (a.worst < b.worst) {
+        r.closest = g;
+        continue;
+      }
+      if (b.worst < a.worst) continue;
+    }
     const double v = checks[static_cast<size_t>(g)].violation,
                  w = checks[static_cast<size_t>(r.closest)].violation;
     if (v < w || (!(w < v) && better(g, r.closest))) r.closest = g;
@@ -105,6 +155,12 @@ Recommendation recommend(const std::vector<TuneObjectives>& objectives, const Tu
     add(k.failures, "failures = " + number(o[kFailures]));
     add(k.lyapunov, "lyapunov_violations = " + number(o[kLyapunovViolations]));
     add(k.nu_design, "nu_design_worst = " + number(o[kNuDesignWorst]));
+    if (severity) {
+      const FailureSeverity& f = (*severity)[static_cast<size_t>(r.closest)];
+      missed += "; " + std::to_string(f.samples) + " of " + std::to_string(samples) +
+                " samples break a constraint, the fewest of the " + std::to_string(objectives.size()) +
+                " gain sets";
+    }
     r.reason += "; closest: gain set " + std::to_string(r.closest) + " (" + missed + ")";
   }
   return r;

@@ -32,6 +32,17 @@ struct ConstraintCheck {
 };
 ConstraintCheck check_constraints(const TuneObjectives& o, const TuneConstraints& c, long samples);
 
+/// How badly a gain set fails the constraints on its own samples (issue #28): the samples that
+/// break one — mu_required > mu_max, peak |tau| > tau_max, a Lyapunov violation when required,
+/// nu_design > nu_design_max when it is < 1, and the failures beyond max_failures — and the
+/// largest relative excess among them (+inf for a failure).  Ranks the gain sets when none meets
+/// the constraints, where every objective may be +inf.
+struct FailureSeverity {
+  long samples = 0;   ///< samples breaking a constraint
+  double worst = 0.0; ///< the largest relative excess (x / limit - 1; +inf: a failure)
+};
+FailureSeverity failure_severity(const std::vector<TuneRow>& rows, const TuneConstraints& c);
+
 struct Recommendation {
   long index = -1;    ///< recommended gain set, -1 when none meets the constraints
   long closest = -1;  ///< without a feasible set: the least violation (then objective, then index)
@@ -39,9 +50,14 @@ struct Recommendation {
   std::string reason; ///< one line saying why
 };
 
-/// Least `objective` among the feasible gain sets (ties: lowest index).
+/// Least `objective` among the feasible gain sets (ties: lowest index).  Without one, the
+/// closest: with `severity` (one per gain set), the fewest samples breaking a constraint, then
+/// the smallest worst excess, then the least summed violation of the objectives, then `objective`,
+/// then index — so that a set is never recommended as closest only for its index when all
+/// objectives are +inf; without it, the least summed violation, then `objective`, then index.
 Recommendation recommend(const std::vector<TuneObjectives>& objectives, const TuneConstraints& c,
-                         TuneObjective objective, long samples);
+                         TuneObjective objective, long samples,
+                         const std::vector<FailureSeverity>* severity = nullptr);
 
 /// "mu_worst <= 0.4, tau_peak <= 100 N m, failures <= 0, lyapunov_violations = 0".
 std::string describe(const TuneConstraints& c);

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "base/types.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "config/campaign_study.hpp"
-#include "model/types.hpp"
 #include "tune/tune_config.hpp"
 
 namespace bipedmc {

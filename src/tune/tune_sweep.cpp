@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "base/errors.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/progress.hpp"
 #include "campaign/sample_evaluation.hpp"
-#include "exec/errors.hpp"
 #include "exec/parallel_for_samples.hpp"
 #include "exec/stop_signal.hpp"
 #include "exec/thread_count.hpp"
@@ -162,16 +162,18 @@ void finish_sweep(TuneSweep& sweep) {
   const long g_count = sweep.size(), m = sweep.samples;
   sweep.objectives.clear();
   std::vector<std::vector<double>> points;
+  std::vector<FailureSeverity> severity;
   for (long g = 0; g < g_count; ++g) {
     const std::vector<TuneRow> rows(sweep.rows.begin() + g * m, sweep.rows.begin() + (g + 1) * m);
     sweep.objectives.push_back(compute_objectives(rows, sweep.tracking_scale));
+    severity.push_back(failure_severity(rows, sweep.constraints));
     std::vector<double> p;
     for (int k : sweep.pareto_objectives)
       p.push_back(sweep.objectives.back()[static_cast<size_t>(k)]);
     points.push_back(p);
   }
   sweep.pareto = pareto_set(points);
-  sweep.recommendation = recommend(sweep.objectives, sweep.constraints, sweep.objective, m);
+  sweep.recommendation = recommend(sweep.objectives, sweep.constraints, sweep.objective, m, &severity);
   sweep.complete = true;
 }
 

@@ -11,7 +11,7 @@
 #include <cmath>
 #include <limits>
 
-#include "config/describe.hpp"
+#include "base/describe.hpp"
 #include "sim/implementation_config.hpp"
 
 namespace bipedmc {

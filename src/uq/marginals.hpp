@@ -20,7 +20,7 @@
 
 #include <string>
 
-#include "config/describe.hpp"
+#include "base/describe.hpp"
 
 namespace bipedmc::uq {
 

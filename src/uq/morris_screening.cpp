@@ -1,5 +1,5 @@
 #include "uq/morris_screening.hpp"
-#include "uq/splitmix64.hpp"
+#include "base/splitmix64.hpp"
 
 #include <cmath>
 #include <numeric>

@@ -1,5 +1,5 @@
 #include "uq/sampling.hpp"
-#include "uq/splitmix64.hpp"
+#include "base/splitmix64.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -55,7 +55,7 @@ std::uint64_t hash_bits(std::uint64_t seed, std::uint64_t domain, std::uint64_t 
   return splitmix64(splitmix64(splitmix64(seed ^ splitmix64(domain)) ^ a) ^ b);
 }
 
-/// The top 53 bits as a double in [0, 1) (uq/splitmix64.hpp).
+/// The top 53 bits as a double in [0, 1) (base/splitmix64.hpp).
 double to_unit(std::uint64_t x) {
   return unit_double(x);
 }

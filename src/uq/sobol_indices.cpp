@@ -1,5 +1,5 @@
 #include "uq/sobol_indices.hpp"
-#include "uq/splitmix64.hpp"
+#include "base/splitmix64.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 #include "uq/subset_simulation.hpp"
-#include "uq/splitmix64.hpp"
+#include "base/splitmix64.hpp"
 
 #include <algorithm>
 #include <cmath>

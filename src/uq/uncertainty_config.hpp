@@ -2,8 +2,8 @@
 // (src/campaign/README.md, "Sampling").  Units are SI.
 #pragma once
 
+#include "base/types.hpp"
 #include "model/biped_params.hpp"
-#include "model/types.hpp"
 #include "sim/perturbation_config.hpp"
 #include "uq/implementation_uncertainty_config.hpp"
 #include "uq/marginals.hpp"

@@ -20,4 +20,7 @@ if(SUNDIALS_FOUND)
   target_link_libraries(bipedmc_sundials_compare PRIVATE bipedmc_core SUNDIALS::cvode_shared SUNDIALS::arkode_shared
                         SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
   target_compile_definitions(bipedmc_sundials_compare PRIVATE BIPEDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(NOT BIPEDMC_BUILD_TOOLS)
+    set_target_properties(bipedmc_sundials_compare PROPERTIES EXCLUDE_FROM_ALL TRUE)
+  endif()
 endif()

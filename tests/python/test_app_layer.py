@@ -133,3 +133,39 @@ def test_replay_of_a_worst_point_is_the_cli_replay(cli, margin_file, tmp_path):
         c.replay(1, worst="mu_required")
     with pytest.raises(ValueError, match="outside"):
         c.replay(12)
+
+
+def test_margin_equals_the_cli_margin(cli, factors_file, tmp_path):
+    """The margins of a study with factors and sensing noise: Python's JSON is the CLI's file, but
+    for the thread count and the wall time."""
+    import json
+
+    text = factors_file.read_text() + """
+[requirements]
+mu_available = 0.45
+contact_kept = true
+yield = 0.5
+confidence = 0.9
+
+[margin]
+samples = 6
+tolerance = 0.25
+k_max = 2
+evaluations = 3
+oat_max = 1
+"""
+    study_path = tmp_path / "factors_margin.toml"
+    study_path.write_text(text)
+    p = cli("margin", study_path, "--only", "parameters", "-q", "--json", tmp_path / "m.json", "--markdown",
+            tmp_path / "m.md", check=False)
+    assert p.returncode in (0, 1), p.stderr
+    m = bipedmc.margin(bipedmc.Study(study_path), only="parameters", progress=False)
+    a = json.loads((tmp_path / "m.json").read_text())
+    b = dict(m.json)
+    for j in (a, b):
+        j.pop("threads", None)
+        j.pop("wall_time_s", None)
+        j.pop("study", None)  # the path as given
+    assert a == b
+    assert m.fails_own_study == (p.returncode == 1)
+    assert m.k_star == a["parameters"]["deterministic"]["k_star"]

@@ -2,3 +2,6 @@
 add_executable(bipedmc_work_precision work_precision.cpp)
 target_link_libraries(bipedmc_work_precision PRIVATE bipedmc_core)
 target_compile_definitions(bipedmc_work_precision PRIVATE BIPEDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(NOT BIPEDMC_BUILD_TOOLS)
+  set_target_properties(bipedmc_work_precision PROPERTIES EXCLUDE_FROM_ALL TRUE)
+endif()

@@ -45,6 +45,7 @@ __all__ = [
     "Comparison",
     "Design",
     "Tune",
+    "Margins",
     "RefusedError",
     "simulate",
     "campaign",
@@ -53,6 +54,7 @@ __all__ = [
     "compare",
     "design",
     "tune",
+    "margin",
     "SAMPLED_NAMES",
     "STATUS_NAMES",
 ]
@@ -782,3 +784,37 @@ def tune(study: Study, threads: int = 0, gain_sets: int = 0, samples: int = 0, p
     d = _core.tune(study._config, threads, gain_sets, samples, progress)
     s = d.pop("study")
     return Tune(study=None if s is None else Study._wrap(s, "<tune>"), **d)
+
+
+@_dataclass
+class Margins:
+    """``bipedmc margin``: how far the box (and each parameter alone, the initial state, the control
+    rate and delay) can grow before a requirement breaks (src/margin/README.md).  ``json`` is the
+    CLI's ``--json`` file parsed, ``markdown`` its ``--markdown`` file."""
+
+    json: Dict[str, Any]
+    markdown: str
+    fails_own_study: bool  #: the study's own box or implementation fails at its worst case (exit 1)
+
+    @property
+    def k_star(self) -> Optional[float]:
+        """The deterministic margin of the parameter box, k*_det (None when that axis did not run)."""
+        p = self.json.get("parameters") or {}
+        d = p.get("deterministic") or {}
+        return d.get("k_star")
+
+
+def margin(
+    study: Study,
+    samples: int = 0,
+    evaluations: int = -1,
+    seed: Optional[int] = None,
+    threads: int = 0,
+    only: str = "",
+    progress: bool = True,
+) -> Margins:
+    """The robustness margins of the study against its [requirements] (``bipedmc margin``, the same
+    engine call: src/app/margins.hpp); samples, evaluations, seed, threads, only as --samples,
+    --evaluations, --seed, --threads, --only.  Ctrl-C raises KeyboardInterrupt."""
+    text, md, fails = _core.margin(study._config, samples, evaluations, seed, threads, only, progress)
+    return Margins(json=_json.loads(text), markdown=md, fails_own_study=bool(fails))

@@ -33,7 +33,7 @@
 #include <string>
 #include <utility>
 
-#include "model/types.hpp"
+#include "base/types.hpp"
 
 namespace bipedmc {
 

@@ -1,6 +1,6 @@
 // Typed errors of bipedmc: what kind of failure ended a command, which decides its exit status
-// (exit_status.hpp, the one mapping; README.md, "Exit statuses").  Code that knows why it fails
-// throws one of these (or a type derived from one); anything else that escapes a command —
+// (exec/exit_status.hpp, the one mapping, above this vocabulary; README.md, "Exit statuses").  Code that
+// knows why it fails throws one of these (or a type derived from one); anything else that escapes a command —
 // std::invalid_argument from deep code included — is an internal or I/O failure, never "bad
 // input".  The errors of the layers derive from these: StudyError (io/study_file.hpp) is an
 // InputError; CampaignRefused / CampaignMismatch (campaign/campaign_file.hpp), DesignError

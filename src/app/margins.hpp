@@ -1,0 +1,42 @@
+// The robustness margins of a study (`bipedmc margin`, Python bipedmc.margin; src/margin/README.md):
+// the options resolved from the study and the request, run_margins, and its JSON and Markdown,
+// one call for the command line and the Python module (src/app/README.md).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "config/study_config.hpp"
+#include "margin/margin.hpp"
+
+namespace bipedmc {
+
+/// What a caller may set beyond the study's [margin] (0 / -1 / none / "": the study's).
+struct MarginRequest {
+  long samples = 0;                  ///< samples per probabilistic level (0: margin.samples)
+  int evaluations = -1;              ///< NLopt simulations per requirement and level (-1: margin.evaluations)
+  std::optional<std::uint64_t> seed; ///< seed of every level's campaign (none: campaign.seed)
+  int threads = 0;                   ///< 0: campaign.threads, 0 there all cores
+  /// Comma-separated phases: parameters, oat, initial, control_rate, delay ("": all, the last
+  /// two when implementation.control_rate > 0).
+  std::string only;
+  bool progress = true;
+};
+
+struct Margins {
+  MarginConfig config;
+  margin::MarginOptions options;
+  margin::MarginResult result;
+  std::string json;     ///< margin_json
+  std::string markdown; ///< margin_markdown
+  /// The study's own box or implementation fails at its worst case (k*_det < 1): exit 1.
+  bool fails_own_study = false;
+};
+
+/// Runs the margins.  Throws UsageError for an unknown phase, what run_margins throws (a study
+/// without [requirements]: UsageError), SearchInterrupted on a stop request (nothing computed
+/// is kept).
+Margins margins(const StudyConfig& study, const MarginRequest& request);
+
+} // namespace bipedmc
