@@ -20,13 +20,13 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/pch_stub.cpp "// the precompiled headers'
 add_library(bipedmc_test_pch_model OBJECT ${CMAKE_CURRENT_BINARY_DIR}/pch_stub.cpp)
 target_link_libraries(bipedmc_test_pch_model PRIVATE bipedmc_model GTest::gtest)
 target_compile_definitions(bipedmc_test_pch_model PRIVATE ${BIPEDMC_TEST_DEFINITIONS})
-target_precompile_headers(bipedmc_test_pch_model PRIVATE <gtest/gtest.h> <Eigen/Dense> <cmath> <vector> <string>
+bipedmc_pch(bipedmc_test_pch_model <gtest/gtest.h> <Eigen/Dense> <cmath> <vector> <string>
                           <algorithm> "${PROJECT_SOURCE_DIR}/src/model/dynamics.hpp"
                           "${PROJECT_SOURCE_DIR}/src/model/kinematics.hpp")
 add_library(bipedmc_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/pch_stub.cpp)
 target_link_libraries(bipedmc_test_pch PRIVATE bipedmc_core GTest::gtest)
 target_compile_definitions(bipedmc_test_pch PRIVATE ${BIPEDMC_TEST_DEFINITIONS})
-target_precompile_headers(bipedmc_test_pch PRIVATE <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp> <cmath>
+bipedmc_pch(bipedmc_test_pch <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp> <cmath>
                           <vector> <string> <algorithm> <filesystem> <fstream> <map> <random> <regex> <sstream>
                           "${PROJECT_SOURCE_DIR}/src/io/study_file.hpp" "${PROJECT_SOURCE_DIR}/src/io/hdf5_file.hpp"
                           "${PROJECT_SOURCE_DIR}/src/sim/simulate.hpp"
@@ -40,10 +40,14 @@ foreach(test_source ${BIPEDMC_TEST_SOURCES})
   add_executable(${test_name} ${test_source})
   if(test_name IN_LIST BIPEDMC_MODEL_TESTS)
     target_link_libraries(${test_name} PRIVATE bipedmc_model GTest::gtest_main)
-    target_precompile_headers(${test_name} REUSE_FROM bipedmc_test_pch_model)
+    if(BIPEDMC_PCH)
+      target_precompile_headers(${test_name} REUSE_FROM bipedmc_test_pch_model)
+    endif()
   else()
     target_link_libraries(${test_name} PRIVATE bipedmc_core GTest::gtest_main)
-    target_precompile_headers(${test_name} REUSE_FROM bipedmc_test_pch)
+    if(BIPEDMC_PCH)
+      target_precompile_headers(${test_name} REUSE_FROM bipedmc_test_pch)
+    endif()
   endif()
   target_compile_definitions(${test_name} PRIVATE ${BIPEDMC_TEST_DEFINITIONS})
   add_dependencies(${test_name} bipedmc)

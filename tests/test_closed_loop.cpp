@@ -2,6 +2,7 @@
 // the paper's model error, the constraint (1) along the motion, agreement of the reduced and
 // the full (DAE) formulation, failure reporting, and the chattering that tanh removes.
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include <boost/numeric/odeint.hpp>
@@ -52,6 +53,46 @@ TEST(ClosedLoop, PaperCaseStaysInBoundaryLayerAndMeetsTrackingBound) {
     EXPECT_LE(r.e.col(i).cwiseAbs().maxCoeff(), bound) << "coordinate " << i;
     // The error is real (the model is 40 % off): the bound is not met trivially.
     EXPECT_GT(r.e.col(i).cwiseAbs().maxCoeff(), 1e-9) << "coordinate " << i;
+  }
+}
+
+// integral_start = "sliding" (issue #28): int e(0) = -(e_dot(0) + 2 Lambda e(0)) / Lambda^2, so
+// s(0) = 0 to rounding for any initial error, on the fast path, the reference right-hand side
+// and the sampled-data loop; the paper's start gives s(0) = e_dot(0) + 2 Lambda e(0).  Without an
+// initial error both starts are the same run, bit for bit (src/control/README.md).
+TEST(ClosedLoop, SlidingIntegralStartPutsTheMotionOnTheSurface) {
+  const StudyConfig paper = load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/paper.toml");
+  const Vec3 pe(1.0e-3, -2.0e-3, 3.0e-3), pde(1.0e-2, -5.0e-3, 2.0e-2);
+  for (const std::string variant : {"fused", "reference", "sampled"}) {
+    StudyConfig st = paper;
+    if (variant == "reference") st.integrator.rhs = "reference";
+    if (variant == "sampled") st.implementation.control_rate = 1000.0;
+    st.initial.p_error = pe;
+    st.initial.p_dot_error = pde;
+    StudyConfig zero = st;
+    st.controller.integral_start = IntegralStart::kSliding;
+    const SimulationResult r = simulate(st), r0 = simulate(zero);
+    ASSERT_GT(r.t.size(), 0) << variant << ": " << r.message;
+    ASSERT_GT(r0.t.size(), 0) << variant << ": " << r0.message;
+    for (int i = 0; i < kNumCoords; ++i) {
+      const double s0 = pde[i] + 2.0 * st.controller.Lambda[i] * pe[i];
+      EXPECT_LE(std::abs(r.s(0, i)), 1e-12 * std::abs(s0)) << variant << " coordinate " << i;
+      EXPECT_NEAR(r0.s(0, i), s0, 1e-12 * std::abs(s0)) << variant << " coordinate " << i;
+    }
+    // Without an initial error: the same run whatever the start.
+    StudyConfig none = paper, none_sliding = paper;
+    if (variant == "reference") none.integrator.rhs = none_sliding.integrator.rhs = "reference";
+    if (variant == "sampled")
+      none.implementation.control_rate = none_sliding.implementation.control_rate = 1000.0;
+    none_sliding.controller.integral_start = IntegralStart::kSliding;
+    const SimulationResult a = simulate(none), b = simulate(none_sliding);
+    ASSERT_EQ(a.t.size(), b.t.size()) << variant;
+    EXPECT_EQ(std::memcmp(a.e.data(), b.e.data(), sizeof(double) * static_cast<size_t>(a.e.size())), 0)
+        << variant;
+    EXPECT_EQ(std::memcmp(a.tau.data(), b.tau.data(), sizeof(double) * static_cast<size_t>(a.tau.size())), 0)
+        << variant;
+    EXPECT_EQ(std::memcmp(a.s.data(), b.s.data(), sizeof(double) * static_cast<size_t>(a.s.size())), 0)
+        << variant;
   }
 }
 

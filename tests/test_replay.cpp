@@ -87,6 +87,22 @@ TEST_F(Replay, FromTheCampaignFileASampleAndAWorstPointReplayBitForBit) {
       EXPECT_EQ(bits(column_max_abs(tau, j)), bits(best.best_metrics.at(kPeakTau, static_cast<int>(j)))) << j;
     EXPECT_EQ(f.root().read_string_attribute("replay_worst"), "peak_tau");
   }
+  // --write-study (issue #29): the point as a study file; `simulate` of it is the same run.
+  const std::string point = path("point.toml"), rerun = path("point.h5");
+  const Outcome ws =
+      run({"simulate", "--from", campaign, "--worst", "peak_tau", "--out", worst, "--write-study", point});
+  ASSERT_TRUE(ws.exit_code == 0 || ws.exit_code == 1) << ws.all();
+  EXPECT_NE(ws.out.find("runs this point"), std::string::npos) << ws.out;
+  const Outcome pr = run({"simulate", point, "--out", rerun});
+  ASSERT_EQ(pr.exit_code, ws.exit_code) << pr.all();
+  {
+    const H5Array<double> a = H5File::open(worst).root().read_doubles("trajectory/tau");
+    const H5Array<double> b = H5File::open(rerun).root().read_doubles("trajectory/tau");
+    ASSERT_EQ(a.values.size(), b.values.size());
+    for (size_t k = 0; k < a.values.size(); ++k)
+      ASSERT_EQ(bits(a.values[k]), bits(b.values[k])) << k;
+  }
+  EXPECT_EQ(run({"simulate", study, "--write-study", point}).exit_code, 2); // needs --from
   const Outcome unknown = run({"simulate", "--from", campaign, "--worst", "nonsense", "--out", worst});
   EXPECT_EQ(unknown.exit_code, 2) << unknown.all();
   EXPECT_NE(unknown.err.find("stored: tracking_ratio"), std::string::npos) << unknown.err;

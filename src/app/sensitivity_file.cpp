@@ -23,11 +23,7 @@ void write_file(const std::string& path, const SensitivityAnalysis& a) {
   H5File file = H5File::create(path, H5File::Create::kTruncate);
   {
     H5Group root = file.root();
-    root.write_string_attribute("tool", "bipedmc");
-    write_build_attributes(root); // version, isa
-    root.write_string_attribute("kind", "sensitivity");
-    root.write_string_attribute("study_text", study.source_text);
-    root.write_string_attribute("study_path", study.source_path);
+    write_provenance(root, "sensitivity", study);
     std::vector<std::string> names, headlines;
     for (int c : a.active)
       names.push_back(kSampledNames[static_cast<size_t>(c)]);

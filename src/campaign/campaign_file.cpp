@@ -145,16 +145,10 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
   };
   const long n = id.samples;
   H5Group root = file.root();
-  root.write_string_attribute("tool", "bipedmc");
-  root.write_string_attribute("version", kBuildVersion);
   // The instruction set of the build that computes (or, merged, computed) the samples: this
   // build's for a new campaign, the shards' for a merge (exec/build_info.hpp).
-  root.write_string_attribute("isa", id.isa);
-  root.write_string_attribute("kind", "campaign");
+  write_provenance(root, "campaign", study, id.isa);
   root.write_string_attribute("metrics", metric_layout());
-  root.write_string_attribute("study_name", study.name);
-  root.write_string_attribute("study_text", study.source_text);
-  root.write_string_attribute("study_path", study.source_path);
   root.write_string_attribute("study_hash", id.study_hash);
   root.write_string_attribute("seed", std::to_string(id.seed)); // 64-bit unsigned, exact as text
   root.write_string_attribute("design", id.design);

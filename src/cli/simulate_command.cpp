@@ -19,7 +19,9 @@
 #include "cli/integer_option.hpp"
 #include "cli/output_path.hpp"
 #include "control/lyapunov_design.hpp"
+#include "exec/atomic_file.hpp"
 #include "io/study_file.hpp"
+#include "io/study_writer.hpp"
 #include "sim/implementation_metrics.hpp"
 #include "sim/simulate.hpp"
 
@@ -32,8 +34,9 @@ struct SimulateOptions {
   std::string from;  ///< campaign file to replay from (--from)
   std::string worst; ///< objective of the stored worst point to replay (--worst)
   std::string out;
-  long sample = -1; ///< replay this campaign sample instead of [perturbation]
-  long samples = 0; ///< N of the campaign (LHS and corners depend on it)
+  std::string write_study; ///< with --from: the replayed point as a study file (--write-study)
+  long sample = -1;        ///< replay this campaign sample instead of [perturbation]
+  long samples = 0;        ///< N of the campaign (LHS and corners depend on it)
   bool seed_given = false;
   unsigned long long seed = 0;
 };
@@ -154,8 +157,38 @@ int run_replay(const SimulateOptions& opt) {
   } catch (...) {
     return report_error("--from " + opt.from + ": ");
   }
-  return write_and_print(r, opt.out.empty() ? std::filesystem::path(opt.from).stem().string() + "_replay.h5"
-                                            : opt.out);
+  const int status = write_and_print(
+      r, opt.out.empty() ? std::filesystem::path(opt.from).stem().string() + "_replay.h5" : opt.out);
+  if (opt.write_study.empty() || (status != kExitOk && status != kExitRunFailed)) return status;
+  // The point as a study of its own: its plant error, initial error and implementation, and the
+  // campaign's seed, so that `bipedmc simulate FILE` runs it again (the sensing noise of stream
+  // (seed, 0): the same run for a worst point and for sample 0, another noise for sample i > 0).
+  StudyConfig point = r.study;
+  point.campaign.seed = r.seed;
+  const bool noisy = (point.implementation.noise_theta.array() > 0.0).any() ||
+                     (point.implementation.noise_theta_dot.array() > 0.0).any();
+  const bool same_noise = r.request.sample <= 0 || !noisy;
+  std::string text;
+  try {
+    text = format_study_toml(point, "the " + r.what + " of " + r.from + " (N = " + std::to_string(r.samples) +
+                                        ", seed " + std::to_string(r.seed) +
+                                        "), written by bipedmc simulate --from --write-study" +
+                                        (same_noise ? ""
+                                                    : "; its sensing noise is stream (seed, 0), not the "
+                                                      "sample's (seed, i)"));
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "bipedmc: --write-study " << opt.write_study
+              << ": this point cannot be written as a study: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  try {
+    write_text_file_atomically(opt.write_study, text, true);
+  } catch (...) {
+    return report_error();
+  }
+  std::cout << "wrote           " << opt.write_study << " (bipedmc simulate " << opt.write_study
+            << " runs this point" << (same_noise ? "" : ", with another sensing noise") << ")\n";
+  return status;
 }
 
 int run_simulate(const SimulateOptions& opt) {
@@ -166,6 +199,10 @@ int run_simulate(const SimulateOptions& opt) {
   }
   if (!opt.worst.empty()) {
     std::cerr << "bipedmc: --worst replays a point stored in a campaign file: use it with --from\n";
+    return kExitBadInput;
+  }
+  if (!opt.write_study.empty()) {
+    std::cerr << "bipedmc: --write-study writes a replayed campaign point: use it with --from\n";
     return kExitBadInput;
   }
   StudyConfig study;
@@ -209,6 +246,8 @@ std::function<int()> add_simulate_command(CLI::App& app) {
   sub->add_option("--worst", opt->worst,
                   "With --from: replay the stored worst point of this objective (e.g. mu_required)");
   sub->add_option("--out,-o", opt->out, "Output HDF5 file (default: <study stem>_simulate.h5)");
+  sub->add_option("--write-study", opt->write_study,
+                  "With --from: also write the replayed point as a study file that `simulate` runs");
   add_integer_option(sub, "--sample", opt->sample, 0L, std::numeric_limits<long>::max(),
                      "Replay sample i of the study's campaign (its full time series)");
   add_integer_option(sub, "--samples,-n", opt->samples, 1L, std::numeric_limits<long>::max(),

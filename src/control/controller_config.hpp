@@ -35,6 +35,21 @@ inline const char* to_string(TorqueDistribution d) {
   return choice_name(kTorqueDistributionChoices, d);
 }
 
+/// Initial value of the controller state int e of (14), s = e_dot + 2 Lambda e + Lambda^2 int e.
+enum class IntegralStart {
+  /// The paper's: int e(0) = 0, so s(0) = e_dot(0) + 2 Lambda e(0): an initial error starts a
+  /// reaching phase outside the boundary layer.
+  kZero,
+  /// int e(0) = -(e_dot(0) + 2 Lambda e(0)) / Lambda^2, so s(0) = 0: integral sliding mode, the
+  /// motion starts on the sliding surface (no reaching phase; src/control/README.md).
+  kSliding,
+};
+inline constexpr Choices<IntegralStart, 2> kIntegralStartChoices = {
+    {{"zero", IntegralStart::kZero}, {"sliding", IntegralStart::kSliding}}};
+inline const char* to_string(IntegralStart s) {
+  return choice_name(kIntegralStartChoices, s);
+}
+
 /// Gains of the sliding mode controller (14)-(18) and of its Lyapunov design (20)-(21).
 /// Consistent reading of the paper's indices (src/control/README.md):
 ///  eta (5) bounds the torque-space uncertainty |Delta_D,k| <= eta_k, sigma (3) is a margin
@@ -54,7 +69,21 @@ struct ControllerConfig {
   /// friction-optimal and min-actuator-torque distributions, in (0, 0.5): both planned normal
   /// forces stay > 0 [-].
   double min_load_share = 0.05;
+  IntegralStart integral_start = IntegralStart::kZero; ///< int e(0) of (14)
 };
+
+/// int e(0) of (14) for the initial errors e(0) = p_error, e_dot(0) = p_dot_error: 0 (the
+/// paper's), or with `kSliding` the value that makes s(0) = 0 [m s, m s, rad s].  Exactly +0 for
+/// zero errors, so that a run without initial error is the paper's law bit for bit.
+inline Vec3 initial_error_integral(const ControllerConfig& c, const Vec3& p_error, const Vec3& p_dot_error) {
+  Vec3 out = Vec3::Zero();
+  if (c.integral_start != IntegralStart::kSliding) return out;
+  for (int i = 0; i < 3; ++i) {
+    const double s0 = p_dot_error[i] + 2.0 * c.Lambda[i] * p_error[i];
+    out[i] = s0 == 0.0 ? 0.0 : -s0 / (c.Lambda[i] * c.Lambda[i]);
+  }
+  return out;
+}
 
 /// [controller] of a study file.
 template <class Archive> void describe(Archive& a, ControllerConfig& c) {
@@ -79,6 +108,10 @@ template <class Archive> void describe(Archive& a, ControllerConfig& c) {
   a.field("min_load_share", c.min_load_share,
           {"1", "least share of the normal ground force per foot (friction_optimal, min_actuator_torque)",
            Interval{0.0, 0.5, true, true}});
+  a.choice("integral_start", c.integral_start, kIntegralStartChoices,
+           {"",
+            "int e(0) of (14): zero (the paper's: s(0) = e_dot(0) + 2 Lambda e(0), a reaching phase under "
+            "an initial error) or sliding (int e(0) = -(e_dot(0) + 2 Lambda e(0)) / Lambda^2: s(0) = 0)"});
 }
 
 } // namespace bipedmc

@@ -1,5 +1,7 @@
 #include "io/build_attributes.hpp"
 
+#include "config/campaign_study.hpp"
+
 #include "exec/build_info.hpp"
 #include "io/hdf5_file.hpp"
 
@@ -8,6 +10,17 @@ namespace bipedmc {
 void write_build_attributes(H5Group& root) {
   root.write_string_attribute("version", kBuildVersion);
   root.write_string_attribute("isa", kBuildIsa);
+}
+
+void write_provenance(H5Group& root, const std::string& kind, const CampaignStudy& study,
+                      const std::string& isa) {
+  root.write_string_attribute("tool", "bipedmc");
+  root.write_string_attribute("version", kBuildVersion);
+  root.write_string_attribute("isa", isa.empty() ? std::string(kBuildIsa) : isa);
+  if (!kind.empty()) root.write_string_attribute("kind", kind);
+  root.write_string_attribute("study_name", study.name);
+  root.write_string_attribute("study_text", study.source_text);
+  root.write_string_attribute("study_path", study.source_path);
 }
 
 std::string recorded_isa(const H5Group& root) {

@@ -12,6 +12,15 @@ class H5Group;
 /// Writes the string attributes version (kBuildVersion) and isa (kBuildIsa) on `root`.
 void write_build_attributes(H5Group& root);
 
+struct CampaignStudy;
+
+/// The provenance header of every output file, written once here: tool ("bipedmc"), version,
+/// isa (this build's, or for a merged campaign the shards' `isa`), kind ("campaign", "tune",
+/// "sensitivity"; none for a simulate file), study_name, study_text (the study verbatim) and
+/// study_path.
+void write_provenance(H5Group& root, const std::string& kind, const CampaignStudy& study,
+                      const std::string& isa = "");
+
 /// The attribute isa of `root`; kIsaOfUnrecordedFile ("generic") when the file has none (written
 /// before the attribute existed).
 std::string recorded_isa(const H5Group& root);

@@ -177,11 +177,7 @@ void write_trajectory(H5Group& parent, const SimulationResult& result) {
 // Groups of the study
 
 void write_root_attributes(H5Group& root, const CampaignStudy& study, const SimulationResult& result) {
-  root.write_string_attribute("tool", "bipedmc");
-  write_build_attributes(root); // version, isa
-  root.write_string_attribute("study_name", study.name);
-  root.write_string_attribute("study_text", study.source_text);
-  root.write_string_attribute("study_path", study.source_path);
+  write_provenance(root, "", study);
   root.write_double_attribute("L", study.robot.L);
   root.write_double_attribute("g", study.robot.g);
   root.write_string_attribute("status", to_string(result.status));

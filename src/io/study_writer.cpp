@@ -79,13 +79,18 @@ template <int N> std::string vec(const Eigen::Matrix<double, N, 1>& v) {
 /// +1 or -1 of one [perturbation] group: the sign bit of its errors, which must agree
 /// (E = 0 under direction -1 is stored as -0.0 and keeps its sign).
 int group_sign(const Vec5& errors, const std::string& path) {
-  const bool negative = std::signbit(errors[0]);
-  for (int i = 1; i < kNumLinks; ++i) {
-    if (std::signbit(errors[i]) != negative)
+  // A zero error has no direction (+0 and -0 alike): the sign is that of the nonzero ones.
+  int sign = 0;
+  for (int i = 0; i < kNumLinks; ++i) {
+    if (errors[i] == 0.0) continue;
+    const int s = errors[i] < 0.0 ? -1 : 1;
+    if (sign != 0 && s != sign)
       throw std::invalid_argument(path +
                                   ": errors of mixed sign cannot be written (one direction per group)");
+    sign = s;
   }
-  return negative ? -1 : 1;
+  if (sign == 0) return std::signbit(errors[0]) ? -1 : 1; // all zero: as written (-0 reads back -0)
+  return sign;
 }
 
 /// Writes the fields a describe() names as `key = value` pairs (base/describe.hpp).  The

@@ -23,12 +23,23 @@ const std::array<Headline, kNumHeadlines> kHeadlines = {{
      "largest |tau_j| over the DSP and the actuators (the actuator reaching it named)", "N m", 1.0},
     {"torque_tv", "N m", true, kTorqueTv, Reduce::kSum, 0, true,
      "total variation of the torques on the output grid, summed over the actuators (chattering)", "N m", 1.0},
-    {"nu_realized", "1", true, kNuRealized, Reduce::kMax, 0, false,
+    {"nu_realized", "1", true, kNuRealized, Reduce::kMax, 0, true,
      "largest nu_i of (20) with the true model along the trajectory (>= 1: the Lyapunov argument fails)", "1",
      1.0},
-    {"alpha_margin", "1", false, kAlphaMargin, Reduce::kMin, 0, false,
+    {"alpha_margin", "1", false, kAlphaMargin, Reduce::kMin, 0, true,
      "smallest alpha_i / alpha_required_i of (21) along the trajectory (< 1: the design does not hold)", "1",
      1.0},
+    // The implementation quantities (issue #32): what a sampled controller does to the torques.
+    // Reported, not in compare's regression test: its verdict and Bonferroni family stay those of
+    // the nine above.
+    {"chatter_frequency", "Hz", true, kChatterFrequency, Reduce::kMax, 0, false,
+     "largest main oscillation frequency of an actuator torque on the output grid (chattering; "
+     "resolved up to 1/(2 dt_output))",
+     "Hz", 1.0},
+    {"torque_limit_active", "1", true, kTorqueLimitActive, Reduce::kMax, 0, false,
+     "largest fraction of the output times an actuator torque sits at its limit (0: unlimited or never "
+     "reached)",
+     "%", 100.0},
 }};
 
 double headline_value(const Headline& h, const double* row) {

@@ -21,7 +21,7 @@ struct Headline {
   Metric metric;
   Reduce reduce;
   int col;       ///< for Reduce::kColumn
-  bool compared; ///< part of `bipedmc compare`'s regression test (the Lyapunov ones are not)
+  bool compared; ///< part of `bipedmc compare`'s regression test and its Bonferroni family
   /// One line saying what the number is (the report's definitions table).
   const char* definition;
   /// The engineering unit the Markdown report shows it in, and its factor from SI: value in
@@ -30,7 +30,7 @@ struct Headline {
   double display_scale;
 };
 
-inline constexpr int kNumHeadlines = 9;
+inline constexpr int kNumHeadlines = 11;
 extern const std::array<Headline, kNumHeadlines> kHeadlines;
 
 /// The headline value of one sample; `row` holds the kMetrics[h.metric].cols values of the sample.

@@ -75,6 +75,10 @@ double censored_value(const Headline& h) {
 HeadlineSummary headline_summary(const CampaignData& d, const Headline& h, double level) {
   HeadlineSummary out;
   out.headline = &h;
+  // A metric the file does not hold (written by an older bipedmc): no observation at all, rather
+  // than the failures alone ranked as if they were the distribution.
+  if (std::find(d.missing_metrics.begin(), d.missing_metrics.end(), h.metric) != d.missing_metrics.end())
+    return out;
   std::vector<double> values;
   long worst = -1;
   double worst_v = kNaN;

@@ -250,10 +250,12 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
   const ClosedLoop loop(setup.plant, controller, setup.reference, &impl);
   const ReferencePoint r0 = setup.reference.at(0.0);
   State x{};
+  // int e(0): 0 (the paper's) or the value with s(0) = 0 ([controller] integral_start).
+  const Vec3 e_int0 = initial_error_integral(setup.controller, initial.p_error, initial.p_dot_error);
   for (int i = 0; i < kNumCoords; ++i) {
     x[kStateP + i] = r0.p[i] + initial.p_error[i];
     x[kStatePdot + i] = r0.p_dot[i] + initial.p_dot_error[i];
-    x[kStateEint + i] = 0.0;
+    x[kStateEint + i] = e_int0[i];
   }
 
   ode::StepperSettings settings = stepper_settings(integrator);

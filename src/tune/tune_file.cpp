@@ -285,12 +285,7 @@ void write_objectives(H5Group& root, const TuneSweep& s) {
 
 void write_file(H5File& file, const CampaignStudy& study, const TuneConfig& tune, const TuneSweep& s) {
   H5Group root = file.root();
-  root.write_string_attribute("tool", "bipedmc");
-  write_build_attributes(root); // version, isa
-  root.write_string_attribute("kind", "tune");
-  root.write_string_attribute("study_name", study.name);
-  root.write_string_attribute("study_text", study.source_text);
-  root.write_string_attribute("study_path", study.source_path);
+  write_provenance(root, "tune", study);
   root.write_string_attribute("study_hash", study_hash(study.source_text));
   root.write_int_attribute("gain_sets", s.size());
   root.write_int_attribute("samples", s.samples);

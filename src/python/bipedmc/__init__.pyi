@@ -114,6 +114,8 @@ class ControllerSection:
     """Torque distribution in the null space of C_hat (src/control/README.md).  Type: string.  Range: one of 'pseudo_inverse', 'friction_optimal', 'min_actuator_torque'."""
     min_load_share: float
     """Least share of the normal ground force per foot (friction_optimal, min_actuator_torque).  Type: number.  Unit: 1.  Range: in (0, 0.5)."""
+    integral_start: str
+    """Int e(0) of (14): zero (the paper's: s(0) = e_dot(0) + 2 Lambda e(0), a reaching phase under an initial error) or sliding (int e(0) = -(e_dot(0) + 2 Lambda e(0)) / Lambda^2: s(0) = 0).  Type: string.  Range: one of 'zero', 'sliding'."""
 
 class ReferenceSection:
     duration: float
