@@ -283,11 +283,9 @@ TEST_F(FailuresTest, AStatusCodeOutsideTheTableIsRefusedNamingTheDatasetAndTheSa
   // A damaged /samples/status (issue #31's byte-flip variant set a status to 63744) is refused by
   // every reader with one line, never read as a class of its own.
   const std::string out = path("damaged.h5");
-  ASSERT_EQ(
-      run({"campaign", study_file("paper8", slurp(fs::path(BIPEDMC_SOURCE_DIR) / "studies" / "paper.toml")),
-           "--samples", "8", "--quiet", "--no-search", "--out", out})
-          .exit_code,
-      0);
+  const std::string study =
+      study_file("paper8", slurp(fs::path(BIPEDMC_SOURCE_DIR) / "studies" / "paper.toml"));
+  ASSERT_EQ(run({"campaign", study, "--samples", "8", "--quiet", "--no-search", "--out", out}).exit_code, 0);
   {
     H5File f = H5File::open(out, H5File::Access::kReadWrite);
     const std::int64_t bad = 63744;
@@ -296,6 +294,11 @@ TEST_F(FailuresTest, AStatusCodeOutsideTheTableIsRefusedNamingTheDatasetAndTheSa
   }
   EXPECT_THROW(load_campaign(out), CampaignMismatch);
   EXPECT_THROW(load_campaign_header(out), CampaignMismatch);
+  // A resume, too (it read the codes unchecked: a damaged one counted as done, never recomputed).
+  const Outcome resume =
+      run({"campaign", study, "--samples", "8", "--quiet", "--no-search", "--resume", "--out", out});
+  EXPECT_EQ(resume.exit_code, 2) << resume.all();
+  EXPECT_NE(resume.err.find("/samples/status: code 63744 of sample 3"), std::string::npos) << resume.err;
   for (const char* command : {"report", "search"}) {
     const Outcome o = run({command, out});
     EXPECT_EQ(o.exit_code, 2) << command << "\n" << o.all();

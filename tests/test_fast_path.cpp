@@ -73,7 +73,7 @@ TEST(FastPath, IsTheDefaultIntegrator) {
     EXPECT_EQ(i.newton_tolerance, d.newton_tolerance);
     ++n;
   }
-  EXPECT_EQ(n, 8);
+  EXPECT_EQ(n, 9);
 }
 
 TEST(FastPath, EveryMetricWithinTheBarOnTheStudies) {

@@ -107,6 +107,10 @@ SensitivityAnalysis sensitivity_analysis(const StudyConfig& study, const Sensiti
                " of " + std::to_string(f.size()) + " evaluations without a finite value";
       continue;
     }
+    if (std::all_of(f.begin(), f.end(), [&](double x) { return x == f.front(); })) {
+      r.note = "the same value in all " + std::to_string(f.size()) + " evaluations (variance 0): no index";
+      continue;
+    }
     r.estimated = true;
     r.sobol = sensitivity::sobol_indices(f, a.base.n, d, options.bootstrap, 0.95, study.campaign.seed + h);
     Eigen::MatrixXd X(2 * a.base.n, d);

@@ -103,27 +103,11 @@ CampaignData read_header(const CampaignFile& f, const std::string& path) {
   return d;
 }
 
-/// Rows [first, first + status.size()) of /samples/status, checked: every code is -1 (pending) or
-/// one of the kNumSimStatus codes, so that no reader indexes with a damaged value (a file is
-/// untrusted input).  Throws CampaignMismatch naming the file, the dataset and the sample.
-std::vector<std::int64_t> checked_status(std::vector<std::int64_t> status, const std::string& path,
-                                         long first) {
-  for (size_t k = 0; k < status.size(); ++k) {
-    const std::int64_t s = status[k];
-    if (s < kStatusPending || s >= kNumSimStatus)
-      throw CampaignMismatch(path + ": /samples/status: code " + std::to_string(s) + " of sample " +
-                             std::to_string(first + static_cast<long>(k)) +
-                             " is neither -1 (pending) nor one of the " + std::to_string(kNumSimStatus) +
-                             " codes (a damaged file?)");
-  }
-  return status;
-}
-
 /// Fills d's per-sample arrays with rows [first, first + count) of f.
 void read_rows(const CampaignFile& f, CampaignData& d, long first, long count) {
   const H5Group root = f.file().root();
   d.first = first;
-  d.status = checked_status(f.read_status(first, count), d.path, first);
+  d.status = f.read_status(first, count); // checked on read (CampaignFile::read_status)
   d.perturbation = f.read_perturbations(first, count);
   d.messages = f.read_messages(first, count);
   d.factors = f.read_factors(first, count);
@@ -168,7 +152,7 @@ CampaignData load_campaign_header(const std::string& path) {
   const CampaignFile f = CampaignFile::open_read(path);
   CampaignData d = read_header(f, path);
   for (long first = 0; first < d.n; first += kSampleBlockRows)
-    d.counts.add(checked_status(f.read_status(first, std::min(kSampleBlockRows, d.n - first)), path, first));
+    d.counts.add(f.read_status(first, std::min(kSampleBlockRows, d.n - first)));
   return d;
 }
 

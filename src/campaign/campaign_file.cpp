@@ -335,6 +335,17 @@ std::vector<std::int64_t> CampaignFile::read_status(long first, long count) cons
   std::vector<std::int64_t> out(static_cast<size_t>(count));
   file_.root().open_dataset(kStatus).read_rows(static_cast<hsize_t>(first), out.data(),
                                                static_cast<hsize_t>(count), 1);
+  // Every code is -1 (pending) or one of the kNumSimStatus codes, checked where it is read, so
+  // that no reader (report, search, resume, merge) indexes with or skips a damaged value (a file
+  // is untrusted input, issue #31).
+  for (size_t k = 0; k < out.size(); ++k) {
+    const std::int64_t c = out[k];
+    if (c < kStatusPending || c >= kNumSimStatus)
+      throw CampaignMismatch(path_ + ": /" + kStatus + ": code " + std::to_string(c) + " of sample " +
+                             std::to_string(first + static_cast<long>(k)) +
+                             " is neither -1 (pending) nor one of the " + std::to_string(kNumSimStatus) +
+                             " codes (a damaged file?)");
+  }
   return out;
 }
 

@@ -78,6 +78,8 @@ public:
   H5File& file() { return file_; }
   const H5File& file() const { return file_; }
 
+  /// Rows [first, first + count) of /samples/status; throws CampaignMismatch (naming the file,
+  /// the dataset and the sample) for a code that is neither -1 nor a status (a damaged file).
   std::vector<std::int64_t> read_status(long first, long count) const;
   std::vector<std::int64_t> read_all_status() const { return read_status(0, n_); }
   /// Rows [first, first + count) of /metrics/<name> as a row-major buffer.

@@ -63,6 +63,7 @@ json headline_json(const HeadlineSummary& m) {
 
 json sensitivity_json(const Sensitivity& s) {
   json j = json::object();
+  if (s.constant) j["constant"] = true; // the same value in every sample: no ranking
   if (!s.computed) return j;
   json sp = json::object(), pr = json::object(), ranking = json::array();
   for (size_t c = 0; c < s.coords.size(); ++c) {

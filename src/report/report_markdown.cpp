@@ -380,6 +380,10 @@ std::string report_markdown(const RobustnessReport& r) {
        << " |\n";
   for (size_t k = 0; k < r.sensitivity.size(); ++k) {
     const Sensitivity& s = r.sensitivity[k];
+    if (s.constant) {
+      md << "| " << kHeadlines[k].name << " | none: the same value in every sample |\n";
+      continue;
+    }
     if (!s.computed) continue;
     md << "| " << kHeadlines[k].name << " |";
     int shown = 0;

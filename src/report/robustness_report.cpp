@@ -168,6 +168,12 @@ Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vec
   std::vector<double> yv(rows.size());
   for (size_t r = 0; r < rows.size(); ++r)
     yv[r] = r < ok_count ? value(d, h, rows[r]) : censored_value(h);
+  // A response that never moves (torque_limit_active without a limit): no coordinate ranks
+  // above another, and a ranking of tied values would name arbitrary ones.
+  if (std::all_of(yv.begin(), yv.end(), [&](double y) { return y == yv.front(); })) {
+    out.constant = true;
+    return out;
+  }
   const Eigen::VectorXd ry = rank_column(yv);
   Eigen::MatrixXd R(n, k + 1);
   R.leftCols(k) = cache.ranks;

@@ -76,7 +76,8 @@ struct HeadlineSummary {
 
 /// Rank correlations of a headline with every active sampled coordinate.
 struct Sensitivity {
-  bool computed = false;        ///< at least coordinates + 3 samples with a value
+  bool computed = false;        ///< at least coordinates + 3 samples with a value, not all equal
+  bool constant = false;        ///< every value the same (e.g. 0 without a torque limit): no ranking
   std::vector<int> coords;      ///< active coordinates, then varied factors (coordinate_name)
   std::vector<double> spearman; ///< per coordinate
   std::vector<double> prcc;     ///< per coordinate
