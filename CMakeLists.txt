@@ -86,10 +86,12 @@ target_include_directories(bipedmc_options INTERFACE ${PROJECT_SOURCE_DIR}/src)
 #                     definition the command line and the Python module call
 # Module configuration headers (*_config.hpp) are header-only, so every layer may name
 # the settings of the layers above it without linking them.
-# Precompiled headers (build time only, issue #32; results/build_time.md): each layer's files
-# share a few heavy headers (Eigen, the study, the campaign, CLI11), parsed once per target into
-# a precompiled header instead of once per file.  A file compiles the same with or without them:
-# each includes what it uses, and the header only comes first.  OFF: none.
+# Precompiled headers (build time only, issue #32; results/build_time.md): where a target's files
+# share heavy headers (the tests: GoogleTest, Eigen, the study and campaign; the command line:
+# CLI11; the physics core: Eigen; the campaign layer), they are parsed once per target instead of
+# once per file.  Only where the measured CPU time fell by more than the header's own compile
+# (results/build_time.md).  A file compiles the same with or without them: each includes what
+# it uses, and the header only comes first.  OFF: none.
 option(BIPEDMC_PCH "Precompile the headers each layer's files share" ON)
 function(bipedmc_pch target)
   if(BIPEDMC_PCH)
@@ -121,18 +123,15 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/src/sim/fused_closed_loop_batc
                                                                                             -ffp-contract=off)
 # The lanes' file keeps its own flags: no precompiled header compiled with others.
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/sim/fused_closed_loop_batch.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
-bipedmc_pch(bipedmc_sim <Eigen/Dense> <array> <cmath> <string> <vector> "${PROJECT_SOURCE_DIR}/src/sim/simulate.hpp")
 
 bipedmc_layer(bipedmc_uq uq)
 target_link_libraries(bipedmc_uq PUBLIC bipedmc_model PRIVATE Boost::headers)
-bipedmc_pch(bipedmc_uq <Eigen/Dense> <algorithm> <cmath> <string> <vector>)
 
 bipedmc_layer(bipedmc_exec exec)
 target_link_libraries(bipedmc_exec PUBLIC OpenMP::OpenMP_CXX)
 
 bipedmc_layer(bipedmc_io io config)
 target_link_libraries(bipedmc_io PUBLIC bipedmc_sim bipedmc_uq bipedmc_exec HDF5::HDF5 PRIVATE toml11::toml11)
-bipedmc_pch(bipedmc_io "${PROJECT_SOURCE_DIR}/src/config/study_config.hpp" "${PROJECT_SOURCE_DIR}/src/io/hdf5_file.hpp")
 
 bipedmc_layer(bipedmc_campaign campaign)
 target_link_libraries(bipedmc_campaign PUBLIC bipedmc_io bipedmc_sim bipedmc_uq OpenMP::OpenMP_CXX
@@ -147,19 +146,16 @@ target_link_libraries(bipedmc_design PUBLIC bipedmc_campaign PRIVATE OpenMP::Ope
 
 bipedmc_layer(bipedmc_tune tune)
 target_link_libraries(bipedmc_tune PUBLIC bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX)
-bipedmc_pch(bipedmc_tune "${PROJECT_SOURCE_DIR}/src/campaign/campaign_data.hpp" "${PROJECT_SOURCE_DIR}/src/config/study_config.hpp")
 
 bipedmc_layer(bipedmc_margin margin)
 target_link_libraries(bipedmc_margin PUBLIC bipedmc_requirements bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 
 bipedmc_layer(bipedmc_report report)
 target_link_libraries(bipedmc_report PUBLIC bipedmc_requirements bipedmc_campaign nlohmann_json::nlohmann_json)
-bipedmc_pch(bipedmc_report <nlohmann/json.hpp> "${PROJECT_SOURCE_DIR}/src/report/robustness_report.hpp" "${PROJECT_SOURCE_DIR}/src/report/headline.hpp")
 
 bipedmc_layer(bipedmc_app app)
 target_link_libraries(bipedmc_app PUBLIC bipedmc_report bipedmc_margin bipedmc_design bipedmc_tune bipedmc_requirements
                                          bipedmc_campaign)
-bipedmc_pch(bipedmc_app <nlohmann/json.hpp> "${PROJECT_SOURCE_DIR}/src/campaign/campaign_data.hpp" "${PROJECT_SOURCE_DIR}/src/config/study_config.hpp")
 
 # Everything, for the command line and the tests that exercise several layers.
 add_library(bipedmc_core INTERFACE)

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Sobol' indices of the nine headline metrics from a `bipedmc sensitivity` file: per metric
+"""Sobol' indices of every headline metric of a `bipedmc sensitivity` file (its attribute
+`headlines`; three panels a row): per metric
 the ten coordinates of largest total index, first-order S and total ST with their bootstrap
 intervals, and the coordinate's |PRCC| rank written beside its bar.
 
@@ -21,13 +22,19 @@ def main(path, out, top=10):
         headlines = [n.decode() if isinstance(n, bytes) else n for n in f.attrs["headlines"]]
         n = int(f["sobol"].attrs["N"])
         cost = int(f["sobol"].attrs["evaluations"])
-        fig, axes = plt.subplots(3, 3, figsize=(15, 12))
+        rows = (len(headlines) + 2) // 3
+        fig, axes = plt.subplots(rows, 3, figsize=(15, 4 * rows), squeeze=False)
+        for ax in axes.flat[len(headlines):]:
+            ax.axis("off")
         for ax, h in zip(axes.flat, headlines):
             g = f[h]
             units = g.attrs["units"]
             units = units.decode() if isinstance(units, bytes) else units
             if not int(g.attrs["estimated"]):
-                ax.set_title(f"{h}: not estimated")
+                note = g.attrs.get("note", "")
+                note = note.decode() if isinstance(note, bytes) else str(note)
+                ax.set_title(f"{h}: not estimated", fontsize=10)
+                ax.text(0.5, 0.5, note, ha="center", va="center", wrap=True, fontsize=9, transform=ax.transAxes)
                 ax.axis("off")
                 continue
             s, st = g["first"][:], g["total"][:]
@@ -50,7 +57,7 @@ def main(path, out, top=10):
         axes.flat[0].legend(loc="lower right", fontsize=8)
         fig.suptitle(f"Sobol' indices over the paper's box (Saltelli design, N = {n}, {cost} simulations; "
                      "95 % bootstrap intervals)")
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0, 1, 0.985))  # room for the title above the top row
         fig.savefig(out, dpi=110)
 
 
