@@ -1,3 +1,5 @@
+// The HDF5 file of a sensitivity analysis (app/sensitivity_analysis.hpp): the design's unit
+// points, every value, the indices per headline; written whole or not at all (exec/atomic_file).
 #include "app/sensitivity_analysis.hpp"
 
 #include <stdexcept>

@@ -1,3 +1,5 @@
+// The Markdown report of a sensitivity analysis (app/sensitivity_analysis.hpp): per headline the
+// Sobol' ranking beside the PRCC ranking, and where and why the two disagree.
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
