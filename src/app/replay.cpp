@@ -8,6 +8,7 @@
 #include "campaign/sample_evaluation.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/simulation_writer.hpp"
+#include "io/study_file.hpp"
 #include "sim/sensor.hpp"
 
 namespace bipedmc {
@@ -69,7 +70,9 @@ Replay replay_point(const CampaignData& d, const ReplayRequest& request) {
       r.factors = d.factor_values(best->start_sample);
     r.what = "worst " + request.worst;
   }
-  StudyConfig base;
+  // The whole stored study (d.study keeps its campaign part): a point written as a study file
+  // (simulate --write-study) keeps the file's [tune], [design] and [margin] too.
+  StudyConfig base = parse_study(d.study_text, d.study_path);
   static_cast<CampaignStudy&>(base) = d.study;
   // The sensing noise of campaign sample i (a worst point is no sample: index 0).
   run(r, base, static_cast<std::uint64_t>(std::max(request.sample, 0L)));
