@@ -108,6 +108,16 @@ Replay replay_study_sample(const StudyConfig& study, long sample, long samples,
   return r;
 }
 
+Replay replay_values(const StudyConfig& study, const std::array<double, kNumSampled>& values,
+                     std::uint64_t seed) {
+  Replay r;
+  r.seed = seed;
+  r.values = values;
+  r.what = "point";
+  run(r, study, 0);
+  return r;
+}
+
 void write_replay(const std::string& path, const Replay& r) {
   write_simulation(path, r.study, r.result);
   if (r.from.empty()) return;

@@ -57,6 +57,12 @@ Replay replay_point(const CampaignData& d, const ReplayRequest& request);
 Replay replay_study_sample(const StudyConfig& study, long sample, long samples,
                            std::optional<std::uint64_t> seed);
 
+/// Simulates the 26 sampled values `values` of the study's box as a point that is no sample: the
+/// study's implementation (no factors) and the sensing noise of stream (seed, 0) (Python
+/// simulate(perturbation=...)).
+Replay replay_values(const StudyConfig& study, const std::array<double, kNumSampled>& values,
+                     std::uint64_t seed);
+
 /// Writes the replay as a simulate file (write_simulation) with, for a replay from a campaign
 /// file, the root attributes replay_of, replay_point, replay_sample, replay_worst,
 /// replay_samples, replay_seed, replay_design, replay_study_hash, replay_values and the

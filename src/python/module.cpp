@@ -28,7 +28,6 @@
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
 #include "campaign/progress.hpp"
-#include "campaign/sample_evaluation.hpp"
 #include "campaign/status_counts.hpp"
 #include "campaign/worst_case_phase.hpp"
 #include "config/study_config.hpp"
@@ -214,14 +213,7 @@ std::shared_ptr<SimulationHolder> run_simulation(const StudyConfig& study,
     } else if (perturbation) {
       std::array<double, kNumSampled> v{};
       std::copy(perturbation->begin(), perturbation->end(), v.begin());
-      h->run.study = study;
-      h->run.values = v;
-      h->run.seed = seed ? *seed : study.campaign.seed;
-      h->run.result =
-          simulate_sample(study, study.uncertainty, v, no_factors(), nullptr, SensingStream{h->run.seed, 0});
-      const Scenario replayed = scenario_for_sample(study, study.uncertainty, v);
-      h->run.study.perturbation = replayed.perturbation; // the file records the sample's plant
-      h->run.study.initial = replayed.initial;
+      h->run = replay_values(study, v, seed ? *seed : study.campaign.seed); // app/replay.hpp
     } else {
       h->run.study = study;
       h->run.result = simulate(study, SensingStream{seed ? *seed : study.campaign.seed, 0});
