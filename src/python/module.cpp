@@ -47,6 +47,7 @@
 #include "report/report_json.hpp"
 #include "report/report_markdown.hpp"
 #include "report/robustness_report.hpp"
+#include "requirements/requirements.hpp"
 #include "sim/simulate.hpp"
 #include "tune/tune_sweep.hpp"
 #include "uq/sampling.hpp"
@@ -714,6 +715,33 @@ PYBIND11_MODULE(_core, m) {
             return replay_campaign_point(h.data, sample.value_or(-1), worst);
           },
           py::arg("sample") = py::none(), py::arg("worst") = "")
+      .def(
+          "requirement_results",
+          [](const CampaignHolder& h) {
+            // The study's requirements on every sample, by the evaluator `campaign` stores as
+            // /requirements (requirements/requirements.hpp): the same table, from memory too.
+            RequirementResults r;
+            {
+              py::gil_scoped_release release;
+              r = evaluate_requirements(h.data);
+            }
+            std::vector<std::string> names, conditions;
+            for (const Requirement& q : r.list) {
+              names.push_back(q.name);
+              conditions.push_back(q.condition);
+            }
+            const auto n = static_cast<py::ssize_t>(r.samples), m = static_cast<py::ssize_t>(r.list.size());
+            py::array_t<std::int64_t> pass(std::vector<py::ssize_t>{n, m}), all(n);
+            if (!r.pass.empty()) std::copy(r.pass.begin(), r.pass.end(), pass.mutable_data());
+            if (!r.all.empty()) std::copy(r.all.begin(), r.all.end(), all.mutable_data());
+            py::dict out;
+            out["names"] = names;
+            out["conditions"] = conditions;
+            out["pass"] = pass;
+            out["all"] = all;
+            return out;
+          },
+          "per sample and requirement: 1 met, 0 not, -1 pending (empty without [requirements])")
       .def_property_readonly("factor_names",
                              [](const CampaignHolder& h) {
                                std::vector<std::string> out;

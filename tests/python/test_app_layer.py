@@ -75,6 +75,14 @@ def test_campaign_with_requirements_equals_the_cli_file(cli, margin_file, tmp_pa
     with h5py.File(tmp_path / "py.h5", "r") as f:
         assert "requirements" in f and f["requirements/pass"].shape[0] == 12
     assert c.verdict in ("pass", "fail", "inconclusive")
+    # The per-sample table through the module is the stored one, from the file and from memory.
+    names, table = c.requirement_results()
+    with h5py.File(tmp_path / "cli.h5", "r") as f:
+        stored = f["requirements/pass"][()]
+        columns = [x.decode() if isinstance(x, bytes) else str(x) for x in f["requirements/pass"].attrs["columns"]]
+    assert names == columns and table.tobytes() == stored.astype(table.dtype).tobytes()
+    m_names, m_table = bipedmc.campaign(bipedmc.Study(margin_file), progress=False).requirement_results()
+    assert m_names == names and m_table.tobytes() == table.tobytes()
 
 
 def test_campaign_with_factors_and_noise_equals_the_cli_file(cli, factors_file, tmp_path):

@@ -26,7 +26,7 @@ import tempfile as _tempfile
 import tomllib as _tomllib
 from dataclasses import dataclass as _dataclass
 from dataclasses import field as _field
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as _np
 
@@ -570,6 +570,14 @@ class Campaign:
         attributed to the requirement they break), done, design_failures, all_met and the
         verdict; {} when the study states none."""
         return self._report_json().get("requirements", {})
+
+    def requirement_results(self) -> Tuple[List[str], _np.ndarray]:
+        """Per-sample results of the study's [requirements]: (names, N x R array of 1 met, 0 not
+        met, -1 pending), the table ``bipedmc campaign`` stores as ``/requirements/pass``, by the
+        same evaluator (a failure breaks the requirement it belongs to); ([], N x 0) without
+        requirements.  Works in memory too."""
+        r = self._h.requirement_results()
+        return list(r["names"]), r["pass"]
 
     @property
     def worst_case(self) -> Dict[str, Dict[str, Any]]:
