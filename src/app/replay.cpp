@@ -10,6 +10,7 @@
 #include "io/simulation_writer.hpp"
 #include "io/study_file.hpp"
 #include "sim/sensor.hpp"
+#include "sim/simulate.hpp"
 
 namespace bipedmc {
 
@@ -105,6 +106,15 @@ Replay replay_study_sample(const StudyConfig& study, long sample, long samples,
   r.factors = sampler.factor_values(sample);
   r.what = "sample " + std::to_string(sample);
   run(r, study, static_cast<std::uint64_t>(sample));
+  return r;
+}
+
+Replay replay_study(const StudyConfig& study, std::uint64_t seed) {
+  Replay r;
+  r.study = study;
+  r.seed = seed;
+  r.what = "study";
+  r.result = simulate(study, SensingStream{seed, 0});
   return r;
 }
 

@@ -57,6 +57,10 @@ Replay replay_point(const CampaignData& d, const ReplayRequest& request);
 Replay replay_study_sample(const StudyConfig& study, long sample, long samples,
                            std::optional<std::uint64_t> seed);
 
+/// The study's own [perturbation] and [initial] error (`bipedmc simulate STUDY`, Python
+/// simulate(study)), with the sensing noise of stream (seed, 0).
+Replay replay_study(const StudyConfig& study, std::uint64_t seed);
+
 /// Simulates the 26 sampled values `values` of the study's box as a point that is no sample: the
 /// study's implementation (no factors) and the sensing noise of stream (seed, 0) (Python
 /// simulate(perturbation=...)).

@@ -221,8 +221,7 @@ int run_simulate(const SimulateOptions& opt) {
       r = replay_study_sample(study, opt.sample, opt.samples,
                               opt.seed_given ? std::optional<std::uint64_t>(opt.seed) : std::nullopt);
     } else {
-      r.study = study;
-      r.result = simulate(study, SensingStream{opt.seed_given ? opt.seed : study.campaign.seed, 0});
+      r = replay_study(study, opt.seed_given ? opt.seed : study.campaign.seed);
     }
   } catch (const DesignError&) {
     return report_error(opt.study + ": controller design: ");

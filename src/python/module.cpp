@@ -85,6 +85,22 @@ template <class F> auto stoppable(F&& f) {
   return f();
 }
 
+/// stoppable(f) for a run whose search ends on a stop request by throwing SearchInterrupted
+/// (campaign phases, margins): KeyboardInterrupt (SIGINT) or RuntimeError once it stopped,
+/// saying `what`.
+template <class F> void stoppable_search(F&& f, const std::string& what) {
+  int signal = 0;
+  stoppable([&] {
+    try {
+      f();
+    } catch (const SearchInterrupted& e) {
+      signal = e.signal();
+    }
+    return 0;
+  });
+  raise_if_stopped(signal, what);
+}
+
 // ---------------------------------------------------------------------------------------
 // Arrays
 
@@ -216,8 +232,7 @@ std::shared_ptr<SimulationHolder> run_simulation(const StudyConfig& study,
       std::copy(perturbation->begin(), perturbation->end(), v.begin());
       h->run = replay_values(study, v, seed ? *seed : study.campaign.seed); // app/replay.hpp
     } else {
-      h->run.study = study;
-      h->run.result = simulate(study, SensingStream{seed ? *seed : study.campaign.seed, 0});
+      h->run = replay_study(study, seed ? *seed : study.campaign.seed); // app/replay.hpp
     }
     compute_metrics(h->run.result, h->metrics);
   }
@@ -408,18 +423,14 @@ std::shared_ptr<CampaignHolder> campaign_to_file(const StudyConfig& study, const
   // The phases of a complete file, as `bipedmc campaign` runs them (app/campaign_pipeline.hpp):
   // the requirements stored, then the worst-case search unless search=False or stored already.
   if (summary.done == summary.samples) {
-    int signal = 0;
-    stoppable([&] {
-      try {
-        run_campaign_phases(options.out, search,
-                            options.threads > 0 ? options.threads : study.campaign.threads, options.progress);
-      } catch (const SearchInterrupted& e) {
-        signal = e.signal();
-      }
-      return 0;
-    });
-    raise_if_stopped(signal, "worst-case search of " + options.out +
-                                 " interrupted; nothing of it was stored (the samples are kept)");
+    stoppable_search(
+        [&] {
+          run_campaign_phases(options.out, search,
+                              options.threads > 0 ? options.threads : study.campaign.threads,
+                              options.progress);
+        },
+        "worst-case search of " + options.out +
+            " interrupted; nothing of it was stored (the samples are kept)");
   }
   auto h = std::make_shared<CampaignHolder>();
   h->data = load_campaign(options.out);
@@ -829,16 +840,7 @@ PYBIND11_MODULE(_core, m) {
         request.only = only;
         request.progress = progress;
         Margins result;
-        int signal = 0;
-        stoppable([&] {
-          try {
-            result = margins(study, request);
-          } catch (const SearchInterrupted& e) {
-            signal = e.signal();
-          }
-          return 0;
-        });
-        raise_if_stopped(signal, "margin interrupted (nothing kept)");
+        stoppable_search([&] { result = margins(study, request); }, "margin interrupted (nothing kept)");
         return py::make_tuple(result.json, result.markdown, result.fails_own_study);
       },
       py::arg("study"), py::arg("samples") = 0, py::arg("evaluations") = -1, py::arg("seed") = py::none(),

@@ -23,11 +23,6 @@ namespace bipedmc {
 
 namespace {
 
-/// a - b, with inf - inf (and any a == b) no change.
-double difference(double a, double b) {
-  return a == b ? 0.0 : a - b;
-}
-
 using json = nlohmann::ordered_json;
 
 json num(double v) {

@@ -105,10 +105,6 @@ double fisher_exact(long k1, long n1, long k2, long n2) {
 
 namespace {
 
-double difference(double a, double b) {
-  return a == b ? 0.0 : a - b; // inf - inf: no change
-}
-
 /// The point shifts of the sorted samples x, y and, from the resampled shifts, the percentile
 /// interval at `level` and the bootstrap standard deviation (0 when not finite).
 std::vector<QuantileShift> summarize_shifts(const std::vector<double>& x, const std::vector<double>& y,

@@ -10,6 +10,11 @@
 
 namespace bipedmc {
 
+/// a - b, with a == b (inf - inf included) no change: the shift between two values of one metric.
+inline double difference(double a, double b) {
+  return a == b ? 0.0 : a - b;
+}
+
 struct KsResult {
   double d; ///< sup_t |F_x(t) - F_y(t)|
   double p; ///< asymptotic p-value with Stephens' small-sample correction
