@@ -150,16 +150,20 @@ target_link_libraries(bipedmc_tune PUBLIC bipedmc_campaign PRIVATE OpenMP::OpenM
 bipedmc_layer(bipedmc_margin margin)
 target_link_libraries(bipedmc_margin PUBLIC bipedmc_requirements bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 
+bipedmc_layer(bipedmc_synthesis synthesis)
+target_link_libraries(bipedmc_synthesis PUBLIC bipedmc_margin bipedmc_requirements bipedmc_campaign PRIVATE NLopt::nlopt
+                                               OpenMP::OpenMP_CXX)
+
 bipedmc_layer(bipedmc_report report)
 target_link_libraries(bipedmc_report PUBLIC bipedmc_requirements bipedmc_campaign nlohmann_json::nlohmann_json)
 
 bipedmc_layer(bipedmc_app app)
-target_link_libraries(bipedmc_app PUBLIC bipedmc_report bipedmc_margin bipedmc_design bipedmc_tune bipedmc_requirements
+target_link_libraries(bipedmc_app PUBLIC bipedmc_report bipedmc_synthesis bipedmc_margin bipedmc_design bipedmc_tune bipedmc_requirements
                                          bipedmc_campaign)
 
 # Everything, for the command line and the tests that exercise several layers.
 add_library(bipedmc_core INTERFACE)
-target_link_libraries(bipedmc_core INTERFACE bipedmc_app bipedmc_report bipedmc_margin bipedmc_design bipedmc_tune bipedmc_campaign bipedmc_io
+target_link_libraries(bipedmc_core INTERFACE bipedmc_app bipedmc_report bipedmc_synthesis bipedmc_margin bipedmc_design bipedmc_tune bipedmc_campaign bipedmc_io
                                              nlohmann_json::nlohmann_json)
 
 # Optional: campaigns across MPI ranks (src/campaign/mpi_campaign.hpp).

@@ -18,7 +18,7 @@ LAYERS = [
     ("io", "config"),                    # study files, HDF5, the study aggregate
     ("campaign",),                       # campaigns, their store, worst-case search
     ("requirements",),                   # the study's requirements evaluated on campaign data
-    ("report", "design", "tune", "margin"),  # analyses and commands built on campaigns
+    ("report", "design", "tune", "margin", "synthesis"),  # analyses and commands built on campaigns
     ("app",),                            # the application's pipelines
     ("cli", "python"),                   # adapters
 ]

@@ -73,7 +73,7 @@ TEST(FastPath, IsTheDefaultIntegrator) {
     EXPECT_EQ(i.newton_tolerance, d.newton_tolerance);
     ++n;
   }
-  EXPECT_EQ(n, 9);
+  EXPECT_EQ(n, 10);
 }
 
 TEST(FastPath, EveryMetricWithinTheBarOnTheStudies) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "campaign/point.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "config/campaign_study.hpp"
 #include "uq/sampling.hpp"
@@ -16,21 +17,6 @@
 namespace bipedmc {
 
 class Progress;
-
-/// A point of the study's box: its 26 sampled values, implementation factors (NaN: the
-/// study's) and the index of its sensing-noise stream (campaign.seed, stream).  A campaign
-/// sample i is Point::sample(sampler, i); a point that is no sample (a search's, a Sobol'
-/// design's) is Point::free(v): the study's implementation, stream 0.
-struct Point {
-  std::array<double, kNumSampled> values{};
-  FactorValues factors = no_factors();
-  std::uint64_t stream = 0;
-
-  static Point sample(const Sampler& sampler, long i) {
-    return Point{sampler.sample(i), sampler.factor_values(i), static_cast<std::uint64_t>(i)};
-  }
-  static Point free(const std::array<double, kNumSampled>& v) { return Point{v, no_factors(), 0}; }
-};
 
 /// A point's metrics (as the robot runs; wall time measured) and its failure reason.
 struct PointResult {

@@ -57,9 +57,13 @@ SimulationResult simulate_sample(const Scenario& scenario, const UncertaintyConf
 
 PointEvaluation evaluate_point(const CampaignStudy& study, const std::array<double, kNumSampled>& v,
                                std::uint64_t sample) {
+  return evaluate_point(study, Point{v, no_factors(), sample});
+}
+
+PointEvaluation evaluate_point(const CampaignStudy& study, const Point& p) {
   SimulationResult r =
-      simulate_sample(study, study.uncertainty, v, nullptr, SensingStream{study.campaign.seed, sample},
-                      AfterFailure::kHoldContact);
+      simulate_sample(study, study.uncertainty, p.values, p.factors, nullptr,
+                      SensingStream{study.campaign.seed, p.stream}, AfterFailure::kHoldContact);
   PointEvaluation e;
   compute_metrics(r, e.held);
   e.message = r.message;

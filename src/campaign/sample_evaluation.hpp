@@ -5,6 +5,7 @@
 #include <atomic>
 #include <string>
 
+#include "campaign/point.hpp"
 #include "campaign/sample_metrics.hpp"
 #include "config/campaign_study.hpp"
 #include "sim/sensor.hpp"
@@ -50,6 +51,10 @@ struct PointEvaluation {
 /// point the search makes, a campaign sample's index for that sample.
 PointEvaluation evaluate_point(const CampaignStudy& study, const std::array<double, kNumSampled>& v,
                                std::uint64_t sample = 0);
+/// The same for a Point: its values, its implementation factors (NaN: the study's) and its
+/// noise stream (campaign.seed, p.stream); evaluate_point(study, v, s) is
+/// evaluate_point(study, Point{v, no_factors(), s}).
+PointEvaluation evaluate_point(const CampaignStudy& study, const Point& p);
 
 /// Metrics of sample values v; `message` receives the failure reason (empty when ok).
 SampleMetrics evaluate_sample(const Scenario& scenario, const UncertaintyConfig& box,

@@ -82,6 +82,10 @@ std::function<int()> add_rare_command(CLI::App& app);
 /// Adds `margin`.
 std::function<int()> add_margin_command(CLI::App& app);
 
+/// `bipedmc synthesize STUDY [--out FILE.h5] [--write-study OUT.toml] [--threads K] [--resume]
+/// [--force] [--quiet]`: robust gain synthesis (src/synthesis/README.md).
+std::function<int()> add_synthesize_command(CLI::App& app);
+
 /// Adds `schema`.
 std::function<int()> add_schema_command(CLI::App& app);
 

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
       {"sensitivity", bipedmc::cli::add_sensitivity_command(app)},
       {"rare", bipedmc::cli::add_rare_command(app)},
       {"margin", bipedmc::cli::add_margin_command(app)},
+      {"synthesize", bipedmc::cli::add_synthesize_command(app)},
       {"schema", bipedmc::cli::add_schema_command(app)},
   };
   try {

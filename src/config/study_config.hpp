@@ -11,6 +11,7 @@
 #include "config/campaign_study.hpp"
 #include "design/design_config.hpp"
 #include "margin/margin_config.hpp"
+#include "synthesis/synthesis_config.hpp"
 #include "tune/tune_config.hpp"
 
 namespace bipedmc {
@@ -20,7 +21,8 @@ namespace bipedmc {
 struct StudyConfig : CampaignStudy {
   TuneConfig tune; ///< read by `bipedmc tune` only
   DesignConfig design;
-  MarginConfig margin; ///< read by `bipedmc margin` only
+  MarginConfig margin;       ///< read by `bipedmc margin` only
+  SynthesisConfig synthesis; ///< read by `bipedmc synthesize` only
 };
 
 /// The sections of a study file, in the order of the file (source_path and source_text
@@ -61,6 +63,8 @@ template <class Archive> void describe(Archive& a, StudyConfig& s) {
             [&](auto& t) { describe(t, s.design); });
   a.section("margin", "settings of `bipedmc margin` (src/margin/README.md)",
             [&](auto& t) { describe(t, s.margin); });
+  a.section("synthesis", "settings of `bipedmc synthesize`, robust gain synthesis (src/synthesis/README.md)",
+            [&](auto& t) { describe(t, s.synthesis); });
   a.check("integrator.dt_output <= reference.duration", [&s]() -> Problem {
     if (s.integrator.dt_output > s.reference.duration)
       return {"integrator.dt_output",

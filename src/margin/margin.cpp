@@ -533,6 +533,28 @@ DeterministicLevel deterministic_level(const Context& x, const UncertaintyConfig
     L.worst = run.failure;
   }
   if (!L.pass) L.worst_requirement = L.worst.first_failed;
+  // Every violating point, once (the cuts of robust synthesis).
+  const auto add_violator = [&L](const PointCheck& pc) {
+    for (const PointCheck& v : L.violators)
+      if (v.point == pc.point) return;
+    L.violators.push_back(pc);
+  };
+  for (size_t i = 0; i < cc.size(); ++i) {
+    bool held_violated = false;
+    for (const Requirement& q : x.reqs)
+      held_violated = held_violated || held_violation(q, ce[i].held) > 0.0;
+    if (!cc[i].all_met || held_violated) add_violator(cc[i]);
+  }
+  for (int r = 0; r < R; ++r) {
+    const Run& run = runs[static_cast<size_t>(r)];
+    if (run.search.moved && run.search.best_value > 0.0) {
+      PointCheck pc = check_metrics(x.reqs, run.search.best_metrics);
+      pc.point = run.search.best;
+      pc.message = run.search.best_message;
+      add_violator(pc);
+    }
+    if (run.failed) add_violator(run.failure);
+  }
   x.simulations += L.evaluations;
   progress.finish(L.evaluations, L.pass ? 0 : 1);
   return L;

@@ -151,6 +151,11 @@ struct DeterministicLevel {
   PointCheck worst;           ///< the failing point (pass: the point of largest violation seen)
   int worst_requirement = -1; ///< requirement of the largest violation (pass), or binding one
   double worst_violation = -kInf;
+  /// Every distinct point of the level that violates a requirement, held (held_violation > 0)
+  /// or as the robot runs: the corners that fail, each requirement's search best and the first
+  /// failing point of its search, in that order (the cuts of robust synthesis,
+  /// src/synthesis/README.md).  Empty when the level passes.
+  std::vector<PointCheck> violators;
 };
 
 /// A probabilistic level: N samples of the scaled box (same seed and N at every k: paired).

@@ -374,6 +374,40 @@ class MarginSection:
     control_rate_unit: float
     """Control rate at k = 1 of the control-period axis when implementation.control_rate is 0.  Type: number.  Unit: Hz.  Range: in [1, 1e+06]."""
 
+class SynthesisSection:
+    lambda_scale: Any
+    """Factor on each controller.Lambda_i, a number (fixed) or [lo, hi].  Type: number or [lo, hi].  Unit: 1.  Range: > 0, lo <= hi."""
+    sigma_scale: Any
+    """Factor on each controller.sigma_i.  Type: number or [lo, hi].  Unit: 1.  Range: > 0, lo <= hi."""
+    eta_scale: Any
+    """Factor on each controller.eta_k.  Type: number or [lo, hi].  Unit: 1.  Range: > 0, lo <= hi."""
+    epsilon_scale: Any
+    """Factor on each controller.epsilon_i (needs alpha_from_epsilon).  Type: number or [lo, hi].  Unit: 1.  Range: > 0, lo <= hi."""
+    alpha_scale: Any
+    """Factor on each controller.alpha_i (only without alpha_from_epsilon).  Type: number or [lo, hi].  Unit: 1.  Range: > 0, lo <= hi."""
+    alpha_safety_scale: Any
+    """Factor on controller.alpha_safety (needs alpha_from_epsilon).  Type: number or [lo, hi].  Unit: 1.  Range: > 0, lo <= hi."""
+    k_min_scale: Any
+    """Factor on controller.k_min.  Type: number or [lo, hi].  Unit: 1.  Range: > 0, lo <= hi."""
+    objective: str
+    """Minimised subject to [requirements]: change (sum of squared log factors) or a worst case.  Type: string.  Range: one of 'change', 'tracking_ratio', 'mu_required', 'peak_tau'."""
+    method: str
+    """NLopt method of the inner step.  Type: string.  Range: one of 'cobyla', 'auglag_bobyqa', 'auglag_cobyla', 'isres'."""
+    inner_evaluations: int
+    """NLopt evaluations per inner step (each one simulation per scenario).  Type: integer.  Range: in [1, 1e+06]."""
+    iterations: int
+    """Outer iterations at most.  Type: integer.  Range: in [1, 1000]."""
+    samples: int
+    """Common-random-number samples of the first scenario set.  Type: integer.  Range: in [0, 100000]."""
+    seed: int
+    """Seed of those samples (not campaign.seed).  Type: integer.  Range: >= 0."""
+    adversary_evaluations: int
+    """Simulations of the adversary's search per requirement; 0: margin.evaluations.  Type: integer.  Range: in [0, 1e+06]."""
+    constraint_margin: float
+    """The inner step asks every normalised violation <= -constraint_margin.  Type: number.  Unit: 1.  Range: in [0, 1]."""
+    verify_margins: bool
+    """After certification, k*_det of bipedmc margin on every axis the study has.  Type: boolean."""
+
 class Study:
     def __init__(self, source: Union[None, _Path, Dict[str, Any]] = ..., *, name: Optional[str] = ...) -> None: ...
     @classmethod
@@ -410,6 +444,7 @@ class Study:
     tune: TuneSection
     design: DesignSection
     margin: MarginSection
+    synthesis: SynthesisSection
 
 class Simulation:
     study: Study

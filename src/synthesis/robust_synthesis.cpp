@@ -1,0 +1,402 @@
+#include "synthesis/robust_synthesis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "campaign/campaign_runner.hpp"
+#include "campaign/sample_evaluation.hpp"
+#include "campaign/worst_case_phase.hpp"
+#include "campaign/worst_case_search.hpp"
+#include "exec/parallel_for_samples.hpp"
+#include "exec/stop_signal.hpp"
+#include "io/study_file.hpp"
+
+namespace bipedmc::synthesis {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// The objective of a scenario that has no value (a design failure): worse than any value.
+constexpr double kObjectivePenalty = 1e3;
+
+std::string file_of(const CampaignStudy& study) {
+  return study.source_path.empty() ? study.name : study.source_path;
+}
+
+double clamp_penalty(double v) {
+  if (std::isnan(v) || v == std::numeric_limits<double>::infinity()) return kPenalty;
+  return std::clamp(v, -kPenalty, kPenalty);
+}
+
+/// The objective's value on one scenario (metrics with the contact held).
+double scenario_objective(const std::string& objective, const CampaignStudy& sy, const SampleMetrics& held) {
+  double v = kNaN;
+  if (objective == "tracking_ratio") {
+    v = tracking_ratio(sy, held);
+  } else if (objective == "mu_required") {
+    v = held.at(kMuRequired);
+  } else if (objective == "peak_tau") {
+    for (int j = 0; j < kNumActuators; ++j)
+      v = std::isnan(v) ? held.at(kPeakTau, j) : std::max(v, held.at(kPeakTau, j));
+  }
+  if (!std::isfinite(v) || is_design_failure(held.status)) return kObjectivePenalty;
+  return std::min(v, kObjectivePenalty);
+}
+
+std::string fmt(double x, int digits = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+  return buf;
+}
+
+/// The study with the gains y.
+CampaignStudy with_gains(const CampaignStudy& study, const std::vector<GainVariable>& vars,
+                         const std::vector<double>& y) {
+  CampaignStudy s = study;
+  s.controller = apply_gains(study.controller, vars, y);
+  return s;
+}
+
+class BipedProblem final : public SemiInfiniteProblem {
+public:
+  BipedProblem(const CampaignStudy& study, const SynthesisConfig& c, const MarginConfig& mc,
+               const SynthesisOptions& o, SynthesisResult& r)
+      : study_(study), c_(c), mc_(mc), o_(o), r_(r) {}
+
+  int dimension() const override { return static_cast<int>(r_.variables.size()); }
+  int num_constraints() const override { return static_cast<int>(r_.requirements.size()); }
+  std::vector<double> lower() const override {
+    std::vector<double> v;
+    for (const GainVariable& g : r_.variables)
+      v.push_back(g.log_lo);
+    return v;
+  }
+  std::vector<double> upper() const override {
+    std::vector<double> v;
+    for (const GainVariable& g : r_.variables)
+      v.push_back(g.log_hi);
+    return v;
+  }
+  long scenarios() const override { return static_cast<long>(r_.scenarios.size()); }
+
+  Evaluation evaluate(const std::vector<double>& y) override {
+    const CampaignStudy sy = with_gains(study_, r_.variables, y);
+    CampaignStudy tuning = sy; // the noise streams of the common-random-number samples
+    tuning.campaign.seed = c_.seed;
+    const std::vector<Requirement> reqs = requirement_list(sy.requirements, sy.controller);
+    const auto& S = r_.scenarios;
+    std::vector<PointEvaluation> e(S.size());
+    parallel_for_samples(
+        static_cast<long>(S.size()), LoopSchedule{o_.threads, 1},
+        [&](long i) {
+          const Scenario& s = S[static_cast<size_t>(i)];
+          e[static_cast<size_t>(i)] = evaluate_point(s.noise_seed == sy.campaign.seed ? sy : tuning, s.point);
+        },
+        [] { return stop_requested(); });
+    r_.simulations += static_cast<long>(S.size());
+    Evaluation out;
+    out.constraints.reserve(reqs.size() * S.size());
+    out.objective = c_.objective == "change" ? gain_change(y) : -kObjectivePenalty;
+    for (const PointEvaluation& pe : e) {
+      const std::vector<double> g = scenario_constraints(reqs, r_.scales, pe.held);
+      out.constraints.insert(out.constraints.end(), g.begin(), g.end());
+      if (c_.objective != "change")
+        out.objective = std::max(out.objective, scenario_objective(c_.objective, sy, pe.held));
+    }
+    return out;
+  }
+
+  AdversaryOutcome adversary(const std::vector<double>& y) override {
+    const int iteration = static_cast<int>(r_.oa.iterations.size());
+    const CampaignStudy sy = with_gains(study_, r_.variables, y);
+    const std::vector<Requirement> reqs = requirement_list(sy.requirements, sy.controller);
+    margin::MarginOptions mo;
+    mo.threads = o_.threads;
+    mo.progress = false;
+    MarginConfig mc = mc_;
+    if (c_.adversary_evaluations > 0) mc.evaluations = c_.adversary_evaluations;
+    AdversaryOutcome out;
+    out.worst.assign(reqs.size(), -kPenalty);
+    // The parameter box (the campaign's search: corners, DIRECT-L, BOBYQA per requirement),
+    // then, when the study bounds the initial state, its 2^6 vertices and its search at the
+    // nominal plant (the margin's initial-state axis at k = 1).
+    std::vector<std::pair<margin::DeterministicLevel, std::string>> levels;
+    levels.emplace_back(margin::deterministic_level(sy, mc, mo, study_.uncertainty, false, 1.0),
+                        "parameters");
+    if (margin::study_has_initial_bounds(study_.uncertainty))
+      levels.emplace_back(margin::deterministic_level(
+                              sy, mc, mo, margin::scaled_initial_box(study_.uncertainty, mc, 1.0), true, 1.0),
+                          "initial state");
+    std::vector<Point> found;
+    std::vector<std::string> where;
+    double worst_seen = -kPenalty;
+    for (const auto& [L, axis] : levels) {
+      out.evaluations += L.evaluations;
+      for (const margin::PointCheck& pc : L.violators) {
+        found.push_back(Point::free(pc.point));
+        where.push_back(axis + " " + (L.found_by.empty() ? "search" : L.found_by) + ": " +
+                        margin::failure_mode(reqs, pc));
+      }
+      if (!L.pass && out.found_by.empty())
+        out.found_by = axis + ", " + L.found_by + ": " + margin::failure_mode(reqs, L.worst);
+    }
+    r_.simulations += out.evaluations;
+    // The violators' held values give the size of each violation (a slip's friction is the
+    // motion's mu, not +inf): the cut the next inner step meets.
+    std::vector<PointEvaluation> e(found.size());
+    parallel_for_samples(
+        static_cast<long>(found.size()), LoopSchedule{o_.threads, 1},
+        [&](long i) { e[static_cast<size_t>(i)] = evaluate_point(sy, found[static_cast<size_t>(i)]); },
+        [] { return stop_requested(); });
+    if (stop_requested()) throw SearchInterrupted(g_stop_signal.load());
+    out.evaluations += static_cast<long>(found.size());
+    r_.simulations += static_cast<long>(found.size());
+    for (size_t i = 0; i < found.size(); ++i) {
+      const std::vector<double> g = scenario_constraints(reqs, r_.scales, e[i].held);
+      for (size_t k = 0; k < g.size(); ++k) {
+        out.worst[k] = std::max(out.worst[k], g[k]);
+        worst_seen = std::max(worst_seen, g[k]);
+      }
+      const bool known = std::any_of(r_.scenarios.begin(), r_.scenarios.end(), [&](const Scenario& s) {
+        return s.noise_seed == sy.campaign.seed && s.point.values == found[i].values &&
+               s.point.stream == found[i].stream;
+      });
+      if (known) continue;
+      r_.scenarios.push_back(Scenario{found[i], sy.campaign.seed, iteration, where[i]});
+      ++out.added;
+    }
+    // A level that failed as the robot runs (a design failure, say) with every held violation
+    // <= 0 still fails: its first failed requirement counts as violated.
+    bool pass = true;
+    for (const auto& [L, axis] : levels)
+      pass = pass && L.pass;
+    if (!pass && out.certified()) {
+      int k = 0;
+      for (const auto& [L, axis] : levels)
+        if (!L.pass) {
+          k = std::max(0, L.worst_requirement);
+          break;
+        }
+      out.worst[static_cast<size_t>(k)] = std::max(out.worst[static_cast<size_t>(k)], 1e-12);
+    }
+    if (o_.progress) {
+      std::fprintf(
+          stderr, "synthesize: iteration %d: |S| = %ld, adversary %s (%ld simulations), %d scenarios added\n",
+          iteration, static_cast<long>(r_.scenarios.size()) - out.added,
+          out.certified() ? "finds no violation" : ("finds " + out.found_by).c_str(), out.evaluations,
+          out.added);
+    }
+    return out;
+  }
+
+private:
+  const CampaignStudy& study_;
+  const SynthesisConfig& c_;
+  const MarginConfig& mc_;
+  const SynthesisOptions& o_;
+  SynthesisResult& r_;
+};
+
+Verification verify(const CampaignStudy& sy, const SynthesisConfig& c, const MarginConfig& mc,
+                    const SynthesisOptions& o, bool certified) {
+  Verification v;
+  const std::vector<Requirement> reqs = requirement_list(sy.requirements, sy.controller);
+  const long n = sy.campaign.samples;
+  const Sampler sampler(sy.campaign.design, sy.uncertainty, n, sy.campaign.seed);
+  std::vector<margin::PointCheck> rows(static_cast<size_t>(n));
+  parallel_for_samples(
+      n, LoopSchedule{o.threads, 1},
+      [&](long i) {
+        // Campaign sample i of the certified study, as `bipedmc campaign` runs it.
+        rows[static_cast<size_t>(i)] =
+            margin::check_point(sy, sy.uncertainty, reqs, sampler.sample(i), sampler.factor_values(i),
+                                SensingStream{sampler.seed(), static_cast<std::uint64_t>(i)});
+      },
+      [] { return stop_requested(); });
+  if (stop_requested()) throw SearchInterrupted(g_stop_signal.load());
+  v.samples = n;
+  v.simulations += n;
+  v.met.assign(reqs.size(), 0);
+  for (const margin::PointCheck& p : rows) {
+    ++v.status[static_cast<size_t>(p.metrics.status)];
+    for (size_t q = 0; q < reqs.size(); ++q)
+      v.met[q] += p.met[q] ? 1 : 0;
+    v.all_met += p.all_met ? 1 : 0;
+  }
+  v.has_target = sy.requirements.yield > 0.0;
+  if (v.has_target) v.yield = decide_yield(v.all_met, n, sy.requirements.yield, sy.requirements.confidence);
+  if (!(c.verify_margins && certified)) return v;
+  margin::MarginOptions mo;
+  mo.threads = o.threads;
+  mo.seed = sy.campaign.seed;
+  mo.progress = false;
+  mo.oat = false;
+  mo.probabilistic = false;
+  mo.control_rate = mo.delay = sy.implementation.sampled();
+  const margin::MarginResult m = margin::run_margins(sy, mc, mo);
+  v.has_margins = true;
+  v.k_parameters = m.parameters.det.k_pass;
+  v.capped_parameters = m.parameters.det.capped;
+  v.k_initial = m.initial.det.k_pass;
+  v.capped_initial = m.initial.det.capped;
+  v.k_control_period = mo.control_rate ? m.control_period.det.k_pass : kNaN;
+  v.k_delay = mo.delay ? m.delay.det.k_pass : kNaN;
+  v.margin_headline = margin::headline_sentence(m);
+  v.simulations += m.simulations;
+  return v;
+}
+
+Infeasibility explain(const SynthesisResult& r) {
+  Infeasibility f;
+  const Iteration* last = r.oa.last();
+  if (last == nullptr) return f;
+  const std::vector<double>& w = last->adversary.worst;
+  for (size_t k = 0; k < w.size(); ++k)
+    if (f.requirement < 0 || w[k] > f.violation) f.requirement = static_cast<int>(k), f.violation = w[k];
+  if (f.requirement < 0) return f;
+  const Requirement& q = r.requirements[static_cast<size_t>(f.requirement)];
+  const double scale = r.scales[static_cast<size_t>(f.requirement)];
+  f.where = last->adversary.found_by;
+  std::ostringstream s;
+  s << "no gains in the box were certified in " << r.oa.iterations.size() << " iteration(s): " << q.name
+    << " binds";
+  switch (q.kind) {
+  case RequirementKind::kTracking:
+  case RequirementKind::kMu:
+  case RequirementKind::kPeakTau:
+    f.needed_limit = q.limit + f.violation * scale;
+    s << " (the final gains reach " << fmt(f.needed_limit) << " " << q.units << " where the limit is "
+      << fmt(q.limit) << "; a limit of " << fmt(f.needed_limit) << " would pass this worst case)";
+    break;
+  case RequirementKind::kNormalForce:
+    f.needed_limit = q.limit - f.violation * scale;
+    s << " (min F_y reaches " << fmt(f.needed_limit) << " N where " << fmt(q.limit) << " N is required)";
+    break;
+  default:
+    f.needed_limit = kNaN;
+    s << " (normalised violation " << fmt(f.violation) << ")";
+    break;
+  }
+  if (f.violation >= kPenalty)
+    s << "; the worst point is a failure no limit repairs (a lost contact held, a design failure)";
+  s << "; found by " << f.where;
+  f.statement = s.str();
+  return f;
+}
+
+} // namespace
+
+std::vector<double> scenario_constraints(const std::vector<Requirement>& reqs,
+                                         const std::vector<double>& scales, const SampleMetrics& held) {
+  std::vector<double> g(reqs.size());
+  for (size_t k = 0; k < reqs.size(); ++k)
+    g[k] = clamp_penalty(margin::held_violation(reqs[k], held) / scales[k]);
+  return g;
+}
+
+std::vector<Scenario> first_scenarios(const CampaignStudy& study, const SynthesisConfig& c) {
+  std::vector<Scenario> S;
+  for (int k = 0; k < kNumStructuredCorners; ++k)
+    S.push_back(Scenario{Point::free(structured_corner(study.uncertainty, k)), study.campaign.seed, -1,
+                         "corner " + corner_label(k)});
+  if (c.samples > 0) {
+    const Sampler sampler(study.campaign.design, study.uncertainty, c.samples, c.seed);
+    for (long j = 0; j < c.samples; ++j) {
+      Point p = Point::sample(sampler, j);
+      S.push_back(Scenario{p, c.seed, -1, "sample " + std::to_string(j)});
+    }
+  }
+  return S;
+}
+
+void validate_synthesis(const CampaignStudy& study, const SynthesisConfig& c) {
+  const std::string file = file_of(study);
+  if (!has_requirements(study.requirements))
+    throw StudyError(
+        file, "requirements",
+        "robust synthesis needs the constraints: give at least one requirement in [requirements]");
+  validate_gain_variables(study.controller, c, file);
+  if (c.samples > 0 && c.seed == study.campaign.seed)
+    throw StudyError(
+        file, "synthesis.seed",
+        "equals campaign.seed: the verification campaign would reuse the samples the gains are tuned on");
+}
+
+SynthesisResult synthesize(const CampaignStudy& study, const SynthesisConfig& c, const MarginConfig& mc,
+                           const SynthesisOptions& o, const SynthesisResult* resume) {
+  validate_synthesis(study, c);
+  SynthesisResult r;
+  if (resume != nullptr) r = *resume;
+  r.variables = gain_variables(study.controller, c);
+  r.requirements = requirement_list(study.requirements, study.controller);
+  r.scales.clear();
+  for (const Requirement& q : r.requirements)
+    r.scales.push_back(std::isfinite(q.limit) && q.limit != 0.0 ? std::abs(q.limit) : 1.0);
+  if (resume == nullptr) r.scenarios = first_scenarios(study, c);
+  if (r.complete) return r;
+  BipedProblem problem(study, c, mc, o, r);
+  Options oo;
+  oo.method = c.method;
+  oo.inner_evaluations = c.inner_evaluations;
+  oo.max_iterations = c.iterations;
+  oo.constraint_margin = c.constraint_margin;
+  oo.seed = static_cast<unsigned long>(c.seed);
+  const std::vector<double> y0(r.variables.size(), 0.0); // the study's own gains
+  Result previous = r.oa; // the adversary numbers its iteration by r.oa, kept current by the checkpoint
+  r.oa = solve(
+      problem, y0, oo, std::move(previous),
+      [&](const Result& partial) {
+        r.oa = partial;
+        if (o.checkpoint) o.checkpoint(r);
+      },
+      [] { return stop_requested(); });
+  if (stop_requested()) throw SearchInterrupted(g_stop_signal.load());
+  r.certified = r.oa.certified;
+  r.y = r.oa.last() != nullptr ? r.oa.last()->x : y0;
+  r.gains = apply_gains(study.controller, r.variables, r.y);
+  if (!r.certified) r.infeasibility = explain(r);
+  const CampaignStudy sy = with_gains(study, r.variables, r.y);
+  r.verification = verify(sy, c, mc, o, r.certified);
+  r.simulations += r.verification.simulations;
+  r.complete = true;
+  return r;
+}
+
+std::string synthesis_summary(const CampaignStudy& study, const SynthesisConfig& c,
+                              const SynthesisResult& r) {
+  std::ostringstream s;
+  s << "synthesis       " << (r.certified ? "certified" : "not certified") << " after "
+    << r.oa.iterations.size() << " iteration(s), " << r.scenarios.size() << " scenarios, " << r.simulations
+    << " simulations\n";
+  s << "objective       " << c.objective;
+  if (const Iteration* last = r.oa.last()) s << " = " << fmt(last->objective);
+  s << "\n";
+  s << "gains          ";
+  for (size_t k = 0; k < r.variables.size(); ++k)
+    s << " " << r.variables[k].name << " " << fmt(r.variables[k].base * std::exp(r.y[k])) << " (x"
+      << fmt(std::exp(r.y[k]), 3) << ")";
+  s << "\n";
+  if (!r.certified) s << "infeasible      " << r.infeasibility.statement << "\n";
+  const Verification& v = r.verification;
+  s << "verification    " << v.all_met << " of " << v.samples << " fresh samples (campaign.seed "
+    << study.campaign.seed << ") meet every requirement";
+  if (v.has_target)
+    s << ", yield " << fmt(v.yield.estimate) << " in [" << fmt(v.yield.lo) << ", " << fmt(v.yield.hi) << "] ("
+      << fmt(100.0 * v.yield.level, 3) << " %): " << to_string(v.yield.verdict);
+  s << "\n";
+  if (v.has_margins) {
+    s << "margins         k*_det parameters " << (v.capped_parameters ? ">= " : "") << fmt(v.k_parameters)
+      << ", initial state " << (v.capped_initial ? ">= " : "") << fmt(v.k_initial);
+    if (std::isfinite(v.k_control_period))
+      s << ", control period x" << fmt(v.k_control_period) << " (f_min "
+        << fmt(study.implementation.control_rate / v.k_control_period) << " Hz)";
+    if (std::isfinite(v.k_delay)) s << ", delay " << fmt(v.k_delay) << " periods";
+    s << "\n";
+  }
+  return s.str();
+}
+
+} // namespace bipedmc::synthesis

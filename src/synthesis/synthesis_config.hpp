@@ -1,0 +1,97 @@
+// [synthesis] of a study: the settings of `bipedmc synthesize`, robust gain synthesis by outer
+// approximation (src/synthesis/README.md).  Units are SI.
+#pragma once
+
+#include "base/describe.hpp"
+#include "tune/tune_config.hpp"
+
+namespace bipedmc {
+
+namespace synthesis {
+
+/// NLopt's constrained derivative-free methods for the inner step (results/robust_tune/
+/// inner_methods.md compares them on the biped).
+enum class InnerMethod {
+  kCobyla,       ///< NLOPT_LN_COBYLA: linear approximations, inequality constraints natively
+  kAuglagBobyqa, ///< NLOPT_AUGLAG with NLOPT_LN_BOBYQA: augmented Lagrangian, quadratic models
+  kAuglagCobyla, ///< NLOPT_AUGLAG with NLOPT_LN_COBYLA
+  kIsres,        ///< NLOPT_GN_ISRES: evolution strategy, global (seeded: deterministic)
+};
+inline constexpr Choices<InnerMethod, 4> kInnerMethodChoices = {
+    {{"cobyla", InnerMethod::kCobyla},
+     {"auglag_bobyqa", InnerMethod::kAuglagBobyqa},
+     {"auglag_cobyla", InnerMethod::kAuglagCobyla},
+     {"isres", InnerMethod::kIsres}}};
+inline const char* to_string(InnerMethod m) {
+  return choice_name(kInnerMethodChoices, m);
+}
+
+} // namespace synthesis
+
+/// Objectives of the synthesis: names of SynthesisObjective (src/synthesis/gain_variables.hpp).
+inline constexpr Names<4> kSynthesisObjectiveKeys = {"change", "tracking_ratio", "mu_required", "peak_tau"};
+
+/// Robust gain synthesis: per-coordinate gains (log-scale factors on the study's [controller])
+/// that meet every requirement of [requirements] at the worst case of the study's box.
+struct SynthesisConfig {
+  ScaleRange lambda_scale;       ///< factor on each Lambda_i (i = x_h, y_h, theta_3), independently
+  ScaleRange sigma_scale;        ///< factor on each sigma_i
+  ScaleRange eta_scale;          ///< factor on each eta_k (actuator order)
+  ScaleRange epsilon_scale;      ///< factor on each epsilon_i (alpha from (21): alpha_from_epsilon)
+  ScaleRange alpha_scale;        ///< factor on each alpha_i (only without alpha_from_epsilon)
+  ScaleRange alpha_safety_scale; ///< factor on alpha_safety (only with alpha_from_epsilon)
+  ScaleRange k_min_scale;        ///< factor on K_min of (20)
+  /// Minimised subject to the requirements: "change" (sum of squared log factors: the smallest
+  /// change of the study's gains that certifies), or the worst over the scenario set of the
+  /// tracking ratio, the required mu or the largest peak torque.
+  std::string objective = "change";
+  synthesis::InnerMethod method = synthesis::InnerMethod::kCobyla; ///< NLopt method of the inner step
+  int inner_evaluations = 200; ///< NLopt evaluations (each |S| simulations) per inner step
+  int iterations = 8;          ///< outer iterations (inner step + adversary) at most
+  long samples = 16;           ///< M common-random-number samples in the first scenario set
+  unsigned long long seed = 1; ///< seed of those samples (refused equal to campaign.seed)
+  /// Simulations of the adversary's search per requirement (0: margin.evaluations).
+  int adversary_evaluations = 0;
+  /// The inner step asks every normalised violation <= -constraint_margin on its scenarios.
+  double constraint_margin = 0.02;
+  /// After certification: k*_det of `bipedmc margin` on every axis the study has.
+  bool verify_margins = true;
+};
+
+template <class Archive> void describe(Archive& a, SynthesisConfig& c) {
+  a.range_pair("lambda_scale", c.lambda_scale.lo, c.lambda_scale.hi,
+               {"1", "factor on each controller.Lambda_i, a number (fixed) or [lo, hi]", range::kPositive});
+  a.range_pair("sigma_scale", c.sigma_scale.lo, c.sigma_scale.hi,
+               {"1", "factor on each controller.sigma_i", range::kPositive});
+  a.range_pair("eta_scale", c.eta_scale.lo, c.eta_scale.hi,
+               {"1", "factor on each controller.eta_k", range::kPositive});
+  a.range_pair("epsilon_scale", c.epsilon_scale.lo, c.epsilon_scale.hi,
+               {"1", "factor on each controller.epsilon_i (needs alpha_from_epsilon)", range::kPositive});
+  a.range_pair(
+      "alpha_scale", c.alpha_scale.lo, c.alpha_scale.hi,
+      {"1", "factor on each controller.alpha_i (only without alpha_from_epsilon)", range::kPositive});
+  a.range_pair("alpha_safety_scale", c.alpha_safety_scale.lo, c.alpha_safety_scale.hi,
+               {"1", "factor on controller.alpha_safety (needs alpha_from_epsilon)", range::kPositive});
+  a.range_pair("k_min_scale", c.k_min_scale.lo, c.k_min_scale.hi,
+               {"1", "factor on controller.k_min", range::kPositive});
+  a.choice("objective", c.objective, kSynthesisObjectiveKeys,
+           {"", "minimised subject to [requirements]: change (sum of squared log factors) or a worst case"});
+  a.choice("method", c.method, synthesis::kInnerMethodChoices, {"", "NLopt method of the inner step"});
+  a.field(
+      "inner_evaluations", c.inner_evaluations,
+      {"", "NLopt evaluations per inner step (each one simulation per scenario)", range::closed(1.0, 1e6)});
+  a.field("iterations", c.iterations, {"", "outer iterations at most", range::closed(1.0, 1000.0)});
+  a.field("samples", c.samples,
+          {"", "common-random-number samples of the first scenario set", range::closed(0.0, 1e5)});
+  a.field("seed", c.seed, {"", "seed of those samples (not campaign.seed)", range::kNonNegative});
+  a.field("adversary_evaluations", c.adversary_evaluations,
+          {"", "simulations of the adversary's search per requirement; 0: margin.evaluations",
+           range::closed(0.0, 1e6)});
+  a.field(
+      "constraint_margin", c.constraint_margin,
+      {"1", "the inner step asks every normalised violation <= -constraint_margin", range::closed(0.0, 1.0)});
+  a.field("verify_margins", c.verify_margins,
+          {"", "after certification, k*_det of bipedmc margin on every axis the study has"});
+}
+
+} // namespace bipedmc

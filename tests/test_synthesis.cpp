@@ -1,0 +1,356 @@
+// Robust synthesis (src/synthesis/README.md): the outer-approximation solver on semi-infinite
+// programs with known solutions, and the biped's synthesis: its cuts, its certificate, its
+// determinism (threads, resume) and its refusals.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "campaign/worst_case_search.hpp"
+#include "config/study_config.hpp"
+#include "io/study_file.hpp"
+#include "margin/margin.hpp"
+#include "synthesis/outer_approximation.hpp"
+#include "synthesis/robust_synthesis.hpp"
+#include "synthesis/synthesis_file.hpp"
+
+namespace bipedmc {
+namespace {
+
+using synthesis::AdversaryOutcome;
+using synthesis::Evaluation;
+
+const double kPi = std::acos(-1.0);
+
+// ---------------------------------------------------------------------------------------------
+// Generic semi-infinite programs
+
+/// min x subject to x >= sin t for every t in [0, pi]: x* = 1 (at t = pi / 2).
+class SineProblem final : public synthesis::SemiInfiniteProblem {
+public:
+  explicit SineProblem(std::vector<double> start) : t_(std::move(start)) {}
+  int dimension() const override { return 1; }
+  int num_constraints() const override { return 1; }
+  std::vector<double> lower() const override { return {-2.0}; }
+  std::vector<double> upper() const override { return {2.0}; }
+  long scenarios() const override { return static_cast<long>(t_.size()); }
+  Evaluation evaluate(const std::vector<double>& x) override {
+    Evaluation e{x[0], {}};
+    for (double t : t_)
+      e.constraints.push_back(std::sin(t) - x[0]);
+    return e;
+  }
+  AdversaryOutcome adversary(const std::vector<double>& x) override {
+    double best = 0.0;
+    int evaluations = 0;
+    const std::vector<double> t =
+        nlopt_maximise([&](const std::vector<double>& s) { return std::sin(s[0]) - x[0]; }, {0.0}, {kPi},
+                       {0.1}, 200, best, evaluations);
+    AdversaryOutcome a;
+    a.worst = {best};
+    a.evaluations = evaluations;
+    if (best > 0.0) {
+      t_.push_back(t[0]);
+      a.added = 1;
+      a.found_by = "t = " + std::to_string(t[0]);
+    }
+    return a;
+  }
+  const std::vector<double>& points() const { return t_; }
+
+private:
+  std::vector<double> t_;
+};
+
+TEST(OuterApproximation, MinXAboveSineIsOne) {
+  SineProblem p({0.0, kPi});
+  synthesis::Options o;
+  o.inner_evaluations = 200;
+  o.constraint_margin = 1e-7;
+  o.xtol_rel = 1e-10;
+  const synthesis::Result r = synthesis::solve(p, {-1.5}, o);
+  ASSERT_TRUE(r.certified);
+  EXPECT_NEAR(r.last()->x[0], 1.0, 1e-5);
+  EXPECT_GE(r.last()->x[0], 1.0); // feasible: never below the supremum
+  ASSERT_GE(r.iterations.size(), 2u);
+  EXPECT_EQ(r.iterations[0].adversary.added, 1); // the cut at t = pi / 2
+  EXPECT_NEAR(p.points()[2], kPi / 2.0, 1e-3);
+  EXPECT_EQ(r.iterations.back().adversary.added, 0);
+}
+
+TEST(OuterApproximation, StopsAtOnceWhenTheStartPasses) {
+  SineProblem p({kPi / 2.0}); // the binding scenario is in the first set
+  synthesis::Options o;
+  o.constraint_margin = 1e-7;
+  o.xtol_rel = 1e-10;
+  const synthesis::Result r = synthesis::solve(p, {1.5}, o);
+  ASSERT_TRUE(r.certified);
+  EXPECT_EQ(r.iterations.size(), 1u);
+  EXPECT_EQ(r.iterations[0].adversary.added, 0);
+  EXPECT_EQ(p.points().size(), 1u);
+  EXPECT_NEAR(r.last()->x[0], 1.0, 1e-5);
+}
+
+/// The minimax (Chebyshev) fit of f(t) = t^3 on [-1, 1] by c0 + c1 t + c2 t^2: variables
+/// (c0, c1, c2, z), min z subject to +-(f(t) - p(t)) <= z.  The answer is p = 3 t / 4 (t^3 minus
+/// T_3 / 4), z = 1/4, equioscillating at t = -1, -1/2, 1/2, 1.
+class ChebyshevProblem final : public synthesis::SemiInfiniteProblem {
+public:
+  int dimension() const override { return 4; }
+  int num_constraints() const override { return 2; }
+  std::vector<double> lower() const override { return {-2, -2, -2, 0}; }
+  std::vector<double> upper() const override { return {2, 2, 2, 2}; }
+  long scenarios() const override { return static_cast<long>(t_.size()); }
+  static double error(const std::vector<double>& x, double t) {
+    return t * t * t - (x[0] + x[1] * t + x[2] * t * t);
+  }
+  Evaluation evaluate(const std::vector<double>& x) override {
+    Evaluation e{x[3], {}};
+    for (double t : t_) {
+      e.constraints.push_back(error(x, t) - x[3]);
+      e.constraints.push_back(-error(x, t) - x[3]);
+    }
+    return e;
+  }
+  AdversaryOutcome adversary(const std::vector<double>& x) override {
+    AdversaryOutcome a;
+    a.worst = {-1e300, -1e300};
+    for (int sign = 0; sign < 2; ++sign) {
+      double best = 0.0;
+      int evaluations = 0;
+      const double s = sign == 0 ? 1.0 : -1.0;
+      const std::vector<double> t =
+          nlopt_maximise([&](const std::vector<double>& v) { return s * error(x, v[0]) - x[3]; }, {-1.0},
+                         {1.0}, {0.0}, 300, best, evaluations);
+      a.worst[static_cast<size_t>(sign)] = best;
+      a.evaluations += evaluations;
+      if (best > 0.0) t_.push_back(t[0]), ++a.added;
+    }
+    return a;
+  }
+
+private:
+  std::vector<double> t_ = {-1.0, 0.0, 1.0};
+};
+
+TEST(OuterApproximation, ChebyshevFitEquioscillates) {
+  ChebyshevProblem p;
+  synthesis::Options o;
+  o.inner_evaluations = 2000;
+  o.max_iterations = 30;
+  o.constraint_margin = 1e-6;
+  o.xtol_rel = 1e-12;
+  const synthesis::Result r = synthesis::solve(p, {0.0, 0.0, 0.0, 1.0}, o);
+  ASSERT_TRUE(r.certified) << r.iterations.size() << " iterations";
+  const std::vector<double>& x = r.last()->x;
+  EXPECT_NEAR(x[3], 0.25, 1e-4);
+  EXPECT_NEAR(x[0], 0.0, 1e-3);
+  EXPECT_NEAR(x[1], 0.75, 1e-3);
+  EXPECT_NEAR(x[2], 0.0, 1e-3);
+  // Equioscillation: the error alternates in sign at -1, -1/2, 1/2, 1 with |error| = z.
+  const double ts[] = {-1.0, -0.5, 0.5, 1.0};
+  for (int k = 0; k < 4; ++k)
+    EXPECT_NEAR(ChebyshevProblem::error(x, ts[k]), (k % 2 == 0 ? -0.25 : 0.25), 2e-3) << "t = " << ts[k];
+}
+
+TEST(OuterApproximation, SelectsTheLeastInfeasibleWhenNothingIsFeasible) {
+  std::vector<synthesis::Candidate> c(3);
+  c[0].objective = 0.0, c[0].constraints = {3.0};
+  c[1].objective = 5.0, c[1].constraints = {1.0};
+  c[2].objective = 1.0, c[2].constraints = {1.0};
+  EXPECT_EQ(synthesis::select_candidate(c, 0, 0.0), 2u); // fewest violation, then objective
+  c[0].constraints = {-0.5};
+  EXPECT_EQ(synthesis::select_candidate(c, 0, 0.0), 0u); // feasible beats infeasible
+  EXPECT_EQ(synthesis::select_candidate(c, 0, 1.0), 0u); // none feasible by the margin: the least violating
+}
+
+// ---------------------------------------------------------------------------------------------
+// The biped
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// studies/paper_margin.toml with small budgets and `synthesis` as its [synthesis] section.
+StudyConfig small_study(const std::string& synthesis, const std::string& requirements_extra = "") {
+  std::string text = file_text(std::string(BIPEDMC_SOURCE_DIR) + "/studies/paper_margin.toml");
+  const auto at = [&](const std::string& key, const std::string& value) {
+    const auto p = text.find("\n" + key + " = ");
+    EXPECT_NE(p, std::string::npos) << key;
+    const auto e = text.find('\n', p + 1);
+    text.replace(p + 1, e - p - 1, key + " = " + value);
+  };
+  at("samples", "24"); // the campaign's (first "samples = " in the file)
+  at("evaluations", "40");
+  text += requirements_extra;
+  text += "\n[synthesis]\n" + synthesis;
+  StudyConfig s = parse_study(text, "small_synthesis.toml");
+  s.source_path = "small_synthesis.toml";
+  return s;
+}
+
+const char* kSmall =
+    "eta_scale = [0.25, 4]\nlambda_scale = [0.5, 2]\ninner_evaluations = 30\niterations = 4\n"
+    "samples = 4\nverify_margins = false\n";
+
+synthesis::SynthesisResult
+run(const StudyConfig& s, int threads,
+    const std::function<void(const synthesis::SynthesisResult&)>& checkpoint = nullptr,
+    const synthesis::SynthesisResult* resume = nullptr) {
+  synthesis::SynthesisOptions o;
+  o.threads = threads;
+  o.progress = false;
+  o.checkpoint = checkpoint;
+  return synthesis::synthesize(s, s.synthesis, s.margin, o, resume);
+}
+
+void expect_same(const synthesis::SynthesisResult& a, const synthesis::SynthesisResult& b) {
+  ASSERT_EQ(a.oa.candidates.size(), b.oa.candidates.size());
+  for (size_t k = 0; k < a.oa.candidates.size(); ++k) {
+    EXPECT_EQ(a.oa.candidates[k].x, b.oa.candidates[k].x) << k;
+    EXPECT_EQ(a.oa.candidates[k].objective, b.oa.candidates[k].objective) << k;
+    EXPECT_EQ(a.oa.candidates[k].constraints, b.oa.candidates[k].constraints) << k;
+  }
+  ASSERT_EQ(a.scenarios.size(), b.scenarios.size());
+  for (size_t k = 0; k < a.scenarios.size(); ++k) {
+    EXPECT_EQ(a.scenarios[k].point.values, b.scenarios[k].point.values);
+    EXPECT_EQ(a.scenarios[k].origin, b.scenarios[k].origin);
+  }
+  ASSERT_EQ(a.oa.iterations.size(), b.oa.iterations.size());
+  for (size_t k = 0; k < a.oa.iterations.size(); ++k)
+    EXPECT_EQ(a.oa.iterations[k].adversary.worst, b.oa.iterations[k].adversary.worst);
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.certified, b.certified);
+  EXPECT_EQ(a.simulations, b.simulations);
+  EXPECT_EQ(a.verification.all_met, b.verification.all_met);
+}
+
+TEST(SynthesisBiped, StopsAtOnceWhenTheStudysGainsPass) {
+  // mu_available 0.6: the paper's gains meet every requirement at the worst case found.
+  StudyConfig s = small_study(kSmall);
+  s.requirements.mu_available = 0.6;
+  const auto r = run(s, 2);
+  ASSERT_TRUE(r.certified);
+  ASSERT_EQ(r.oa.iterations.size(), 1u);
+  EXPECT_EQ(r.oa.iterations[0].adversary.added, 0);
+  EXPECT_EQ(r.scenarios.size(), 16u + 4u); // corners + samples: nothing added
+  for (double y : r.y)
+    EXPECT_EQ(y, 0.0); // the study's own gains: no change is the least change
+}
+
+TEST(SynthesisBiped, AddsTheViolatorsItFindsAndCertifiesAgainstAFreshSearch) {
+  // mu_available 0.33 binds on corners of the paper's box at the paper's gains.
+  StudyConfig s = small_study(kSmall);
+  s.requirements.mu_available = 0.33;
+  const auto r = run(s, 2);
+  ASSERT_GE(r.oa.iterations.size(), 1u);
+  const auto& first = r.oa.iterations[0];
+  EXPECT_FALSE(first.adversary.certified());
+  ASSERT_GT(first.adversary.added, 0);
+  // Every added scenario of iteration 0 violates a requirement at iteration 0's gains, and the
+  // next inner step's solution meets it on the set.
+  const std::vector<Requirement> reqs0 =
+      requirement_list(s.requirements, synthesis::apply_gains(s.controller, r.variables, first.x));
+  CampaignStudy s0 = s;
+  s0.controller = synthesis::apply_gains(s.controller, r.variables, first.x);
+  int added = 0;
+  for (const auto& sc : r.scenarios) {
+    if (sc.iteration != 0) continue;
+    ++added;
+    const auto e = evaluate_point(s0, sc.point);
+    const auto g = synthesis::scenario_constraints(reqs0, r.scales, e.held);
+    EXPECT_GT(*std::max_element(g.begin(), g.end()), 0.0) << sc.origin;
+  }
+  EXPECT_EQ(added, first.adversary.added);
+  if (r.oa.iterations.size() > 1 && r.oa.iterations[1].feasible_on_set) {
+    EXPECT_LE(r.oa.iterations[1].max_constraint, -s.synthesis.constraint_margin);
+  }
+  if (r.certified) {
+    // The certificate is the search's: a fresh deterministic level at the final gains passes.
+    CampaignStudy sf = s;
+    sf.controller = r.gains;
+    margin::MarginOptions mo;
+    mo.threads = 2;
+    mo.progress = false;
+    const auto L = margin::deterministic_level(sf, s.margin, mo, s.uncertainty, false, 1.0);
+    EXPECT_TRUE(L.pass) << L.found_by;
+    EXPECT_TRUE(L.violators.empty());
+  } else {
+    EXPECT_GE(r.infeasibility.requirement, 0);
+    EXPECT_FALSE(r.infeasibility.statement.empty());
+  }
+}
+
+TEST(SynthesisBiped, OneThreadEqualsTwo) {
+  StudyConfig s = small_study(kSmall);
+  s.requirements.mu_available = 0.33;
+  expect_same(run(s, 1), run(s, 2));
+}
+
+TEST(SynthesisBiped, ResumedEqualsUninterrupted) {
+  StudyConfig s = small_study(kSmall);
+  s.requirements.mu_available = 0.33;
+  std::vector<synthesis::SynthesisResult> states;
+  const auto whole = run(s, 2, [&](const synthesis::SynthesisResult& x) { states.push_back(x); });
+  ASSERT_GE(states.size(), 2u) << "needs at least two iterations to interrupt between them";
+  // The checkpoint after iteration 0, through the file, resumed.
+  const std::string path = (std::filesystem::temp_directory_path() / "bipedmc_synthesis_resume.h5").string();
+  synthesis::write_synthesis(path, s, s.synthesis, states.front(), true);
+  const auto read = synthesis::read_synthesis(path, s, s.synthesis);
+  EXPECT_EQ(read.oa.iterations.size(), 1u);
+  const auto resumed = run(s, 1, nullptr, &read);
+  expect_same(whole, resumed);
+  // The complete file reads back as the same state.
+  synthesis::write_synthesis(path, s, s.synthesis, whole, true);
+  const auto again = synthesis::read_synthesis(path, s, s.synthesis);
+  EXPECT_EQ(again.oa.candidates.size(), whole.oa.candidates.size());
+  EXPECT_EQ(again.scenarios.size(), whole.scenarios.size());
+  // A file of another study is refused, naming the file.
+  StudyConfig other = s;
+  other.source_text += "\n# changed\n";
+  try {
+    synthesis::read_synthesis(path, other, other.synthesis);
+    FAIL() << "another study's file was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("another study"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+/// The refusal of `synthesis` (a [synthesis] body) on the small study: the key it names.
+std::string refusal_key(const std::string& synthesis_section, bool drop_requirements = false) {
+  try {
+    std::string extra;
+    StudyConfig s = small_study(synthesis_section);
+    if (drop_requirements) s.requirements = RequirementsConfig{};
+    synthesis::validate_synthesis(s, s.synthesis);
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("small_synthesis.toml"), std::string::npos) << e.what();
+    return e.key();
+  }
+  return "";
+}
+
+TEST(SynthesisBiped, BadInputNamesTheKey) {
+  EXPECT_EQ(refusal_key("eta_scale = [4, 0.25]\n"), "synthesis.eta_scale");    // inverted
+  EXPECT_EQ(refusal_key("eta_scale = []\n"), "synthesis.eta_scale");           // empty
+  EXPECT_EQ(refusal_key("eta_scale = [0, 2]\n"), "synthesis.eta_scale");       // not positive
+  EXPECT_EQ(refusal_key("eta_scale = 1\n"), "synthesis");                      // nothing varied
+  EXPECT_EQ(refusal_key("alpha_scale = [0.5, 2]\n"), "synthesis.alpha_scale"); // fixed by (21) and bounded
+  EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\nseed = 20261213\n"), "synthesis.seed"); // = campaign.seed
+  EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\nalpha_safety_scale = [0.5, 2]\n"),
+            "synthesis.alpha_safety_scale");
+  EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\n", true), "requirements"); // no [requirements]
+  EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\nmethod = \"simplex\"\n"), "synthesis.method");
+}
+
+} // namespace
+} // namespace bipedmc
