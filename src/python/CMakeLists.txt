@@ -7,7 +7,7 @@ set(BIPEDMC_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/bipedmc)
 # A Python extension is a shared object: the layers it links are position-independent code
 # (the executables keep their flags).
 set_target_properties(bipedmc_model bipedmc_sim bipedmc_uq bipedmc_exec bipedmc_io bipedmc_campaign bipedmc_requirements bipedmc_design
-                      bipedmc_tune bipedmc_margin bipedmc_report bipedmc_app PROPERTIES POSITION_INDEPENDENT_CODE ON)
+                      bipedmc_tune bipedmc_margin bipedmc_synthesis bipedmc_report bipedmc_app PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # No link-time optimisation (pybind11 adds it unless this is defined): the layers are plain objects.
 set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)

@@ -22,6 +22,7 @@
 #include "app/campaign_pipeline.hpp"
 #include "app/margins.hpp"
 #include "app/replay.hpp"
+#include "app/synthesis_pipeline.hpp"
 #include "base/errors.hpp"
 #include "campaign/campaign_block.hpp"
 #include "campaign/campaign_data.hpp"
@@ -845,6 +846,80 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("study"), py::arg("samples") = 0, py::arg("evaluations") = -1, py::arg("seed") = py::none(),
       py::arg("threads") = 0, py::arg("only") = "", py::arg("progress") = true);
+
+  // Robust synthesis (app/synthesis_pipeline.hpp: the command's own call).
+  m.def(
+      "synthesize",
+      [](const StudyConfig& study, const std::string& out, const std::string& write_study, bool resume,
+         bool force, int threads, bool progress) {
+        SynthesisRequest request;
+        request.out = out;
+        request.write_study = write_study;
+        request.resume = resume;
+        request.force = force;
+        request.threads = threads;
+        request.progress = progress;
+        Synthesis s;
+        stoppable_search([&] { s = synthesize_study(study, request); },
+                         "synthesis interrupted (the file keeps every complete iteration)");
+        const synthesis::SynthesisResult& r = s.result;
+        py::dict d;
+        d["certified"] = r.certified;
+        py::list names, gains;
+        for (size_t k = 0; k < r.variables.size(); ++k) {
+          names.append(r.variables[k].name);
+          gains.append(r.variables[k].base * std::exp(r.y[k]));
+        }
+        d["variables"] = names;
+        d["values"] = gains;
+        d["y"] = r.y;
+        d["requirements"] = [&] {
+          py::list l;
+          for (const Requirement& q : r.requirements)
+            l.append(q.name);
+          return l;
+        }();
+        py::list iterations;
+        for (const synthesis::Iteration& it : r.oa.iterations) {
+          py::dict i;
+          i["scenarios"] = it.scenarios;
+          i["inner_evaluations"] = it.inner_evaluations;
+          i["objective"] = it.objective;
+          i["max_constraint"] = it.max_constraint;
+          i["adversary_worst"] = it.adversary.worst;
+          i["added"] = it.adversary.added;
+          i["found_by"] = it.adversary.found_by;
+          iterations.append(i);
+        }
+        d["iterations"] = iterations;
+        d["scenarios"] = static_cast<long>(r.scenarios.size());
+        d["simulations"] = r.simulations;
+        d["infeasibility"] =
+            r.certified ? py::object(py::none()) : py::object(py::str(r.infeasibility.statement));
+        const synthesis::Verification& v = r.verification;
+        py::dict ver;
+        ver["samples"] = v.samples;
+        ver["all_met"] = v.all_met;
+        ver["met"] = v.met;
+        if (v.has_target) {
+          ver["yield"] = v.yield.estimate;
+          ver["yield_lo"] = v.yield.lo;
+          ver["yield_hi"] = v.yield.hi;
+          ver["verdict"] = std::string(to_string(v.yield.verdict));
+        }
+        if (v.has_margins) {
+          ver["k_det_parameters"] = v.k_parameters;
+          ver["k_det_initial_state"] = v.k_initial;
+          if (std::isfinite(v.k_control_period)) ver["k_det_control_period"] = v.k_control_period;
+          if (std::isfinite(v.k_delay)) ver["k_det_delay"] = v.k_delay;
+        }
+        d["verification"] = ver;
+        d["summary"] = s.summary;
+        d["study"] = with_controller(study, r.gains, "synthesized by bipedmc.synthesize (Python)");
+        return d;
+      },
+      py::arg("study"), py::arg("out") = "", py::arg("write_study") = "", py::arg("resume") = false,
+      py::arg("force") = false, py::arg("threads") = 0, py::arg("progress") = true);
 
   // Design and tune.
   m.def(

@@ -177,3 +177,44 @@ oat_max = 1
     assert a == b
     assert m.fails_own_study == (p.returncode == 1)
     assert m.k_star == a["parameters"]["deterministic"]["k_star"]
+
+
+def test_synthesize_equals_the_cli_file(cli, factors_file, tmp_path):
+    """Robust synthesis of a study with factors and sensing noise (issue #28): Python's file is
+    the CLI's bit for bit (but the study's path as given), its typed result says what the file
+    holds, and the written study carries the final gains."""
+    import h5py
+
+    text = factors_file.read_text() + """
+[requirements]
+mu_available = 0.45
+contact_kept = true
+yield = 0.5
+confidence = 0.9
+
+[margin]
+evaluations = 4
+
+[synthesis]
+eta_scale = [0.5, 2]
+inner_evaluations = 6
+iterations = 2
+samples = 2
+verify_margins = false
+"""
+    study_path = tmp_path / "factors_synthesis.toml"
+    study_path.write_text(text)
+    p = cli("synthesize", study_path, "-q", "--out", tmp_path / "cli.h5", "--write-study", tmp_path / "cli.toml",
+            check=False)
+    assert p.returncode in (0, 1), p.stderr
+    s = bipedmc.synthesize(bipedmc.Study(study_path), out=str(tmp_path / "py.h5"), progress=False)
+    assert same_h5(tmp_path / "cli.h5", tmp_path / "py.h5", skip={"/@study_path"}) == []
+    assert s.certified == (p.returncode == 0)
+    with h5py.File(tmp_path / "py.h5", "r") as f:
+        assert list(f["result/y"][()]) == s.y
+        assert int(f.attrs["simulations"]) == s.simulations
+        assert len(f["iterations/objective"]) == len(s.iterations)
+        assert int(f["verification"].attrs["all_met"]) == s.verification["all_met"]
+    assert list(s.gains) == [f"eta_{k}" for k in range(1, 6)]
+    written = bipedmc.Study(tmp_path / "cli.toml")
+    assert list(written.controller.eta) == s.values

@@ -46,6 +46,7 @@ __all__ = [
     "Design",
     "Tune",
     "Margins",
+    "Synthesis",
     "RefusedError",
     "simulate",
     "campaign",
@@ -55,6 +56,7 @@ __all__ = [
     "design",
     "tune",
     "margin",
+    "synthesize",
     "SAMPLED_NAMES",
     "STATUS_NAMES",
 ]
@@ -810,6 +812,49 @@ class Margins:
         p = self.json.get("parameters") or {}
         d = p.get("deterministic") or {}
         return d.get("k_star")
+
+
+@_dataclass
+class Synthesis:
+    """``bipedmc synthesize``: robust gain synthesis by outer approximation (src/synthesis/README.md).
+    ``study`` is the study with the final gains; ``certified`` says whether the search finds no
+    violation of [requirements] over the box at them; ``infeasibility`` names what binds when not."""
+
+    certified: bool
+    variables: List[str]  #: the varied gain coordinates ("Lambda_x_h", "eta_1", ...)
+    values: List[float]  #: their final values
+    y: List[float]  #: their log factors ln(g / g_0)
+    requirements: List[str]
+    iterations: List[Dict[str, Any]]  #: per outer iteration: scenarios, objective, adversary_worst, added, found_by
+    scenarios: int
+    simulations: int
+    infeasibility: Optional[str]
+    verification: Dict[str, Any]  #: the study's own campaign (fresh samples) and the margins
+    summary: str  #: the command's summary lines
+    study: Study
+
+    @property
+    def gains(self) -> Dict[str, float]:
+        """The final value of every varied coordinate, by name."""
+        return dict(zip(self.variables, self.values))
+
+
+def synthesize(
+    study: Study,
+    out: str = "",
+    write_study: str = "",
+    resume: bool = False,
+    force: bool = False,
+    threads: int = 0,
+    progress: bool = True,
+) -> Synthesis:
+    """Robust gain synthesis of the study's [synthesis] against its [requirements] (``bipedmc
+    synthesize``, the same engine call: src/app/synthesis_pipeline.hpp); out, write_study, resume,
+    force, threads as --out, --write-study, --resume, --force, --threads ("" out: no file).
+    Ctrl-C raises KeyboardInterrupt (the file keeps every complete iteration)."""
+    d = _core.synthesize(study._config, out, write_study, resume, force, threads, progress)
+    s = d.pop("study")
+    return Synthesis(study=Study._wrap(s, "<synthesize>"), **d)
 
 
 def margin(

@@ -184,6 +184,22 @@ class Margins:
     @property
     def k_star(self) -> Optional[float]: ...
 
+class Synthesis:
+    certified: bool
+    variables: List[str]
+    values: List[float]
+    y: List[float]
+    requirements: List[str]
+    iterations: List[Dict[str, Any]]
+    scenarios: int
+    simulations: int
+    infeasibility: Optional[str]
+    verification: Dict[str, Any]
+    summary: str
+    study: Study
+    @property
+    def gains(self) -> Dict[str, float]: ...
+def synthesize(study: Study, out: str = ..., write_study: str = ..., resume: bool = ..., force: bool = ..., threads: int = ..., progress: bool = ...) -> Synthesis: ...
 def margin(study: Study, samples: int = ..., evaluations: int = ..., seed: Optional[int] = ..., threads: int = ..., only: str = ..., progress: bool = ...) -> Margins: ...
 '''
 
