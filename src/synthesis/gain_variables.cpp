@@ -35,7 +35,8 @@ double& gain(ControllerConfig& c, GainVector v, int i) {
   case GainVector::kEpsilon: return c.epsilon[i];
   case GainVector::kAlpha: return c.alpha[i];
   case GainVector::kAlphaSafety: return c.alpha_safety;
-  case GainVector::kKMin: break;
+  case GainVector::kKMin:
+  case GainVector::kVelocityFilter: break; // not a controller gain: apply_variables
   }
   return c.k_min;
 }
@@ -60,14 +61,28 @@ std::vector<GainVariable> gain_variables(const ControllerConfig& base, const Syn
       out.push_back(GainVariable{s.vector, i, coordinate_name(s, i), g, std::log(r.lo), std::log(r.hi)});
     }
   }
+  if (c.velocity_filter_lo > 0.0 && c.velocity_filter_lo < c.velocity_filter_hi)
+    out.push_back(GainVariable{GainVector::kVelocityFilter, 0, "velocity_filter", c.velocity_filter_lo, 0.0,
+                               std::log(c.velocity_filter_hi / c.velocity_filter_lo)});
   return out;
+}
+
+CampaignStudy apply_variables(const CampaignStudy& study, const std::vector<GainVariable>& vars,
+                              const std::vector<double>& y) {
+  CampaignStudy s = study;
+  s.controller = apply_gains(study.controller, vars, y);
+  for (size_t k = 0; k < vars.size(); ++k)
+    if (vars[k].vector == GainVector::kVelocityFilter)
+      s.implementation.velocity_filter = vars[k].base * std::exp(y[k]);
+  return s;
 }
 
 ControllerConfig apply_gains(const ControllerConfig& base, const std::vector<GainVariable>& vars,
                              const std::vector<double>& y) {
   ControllerConfig c = base;
   for (size_t k = 0; k < vars.size(); ++k)
-    gain(c, vars[k].vector, vars[k].index) = vars[k].base * std::exp(y[k]);
+    if (vars[k].vector != GainVector::kVelocityFilter)
+      gain(c, vars[k].vector, vars[k].index) = vars[k].base * std::exp(y[k]);
   return c;
 }
 
@@ -78,8 +93,15 @@ double gain_change(const std::vector<double>& y) {
   return s;
 }
 
-void validate_gain_variables(const ControllerConfig& base, const SynthesisConfig& c,
-                             const std::string& file) {
+void validate_gain_variables(const CampaignStudy& study, const SynthesisConfig& c, const std::string& file) {
+  const ControllerConfig& base = study.controller;
+  const bool filter_varied = c.velocity_filter_lo != c.velocity_filter_hi;
+  if (filter_varied && c.velocity_filter_lo <= 0.0)
+    throw StudyError(file, "synthesis.velocity_filter",
+                     "its lower end must be > 0 s (the filter is varied in log space), got 0");
+  if (filter_varied && study.implementation.velocity != SensedVelocity::kDifference)
+    throw StudyError(file, "synthesis.velocity_filter",
+                     "filters the differenced velocity: needs implementation.velocity = \"difference\"");
   const auto fixed_at_one = [](const ScaleRange& r) { return r.lo == 1.0 && r.hi == 1.0; };
   if (base.alpha_from_epsilon && !fixed_at_one(c.alpha_scale))
     throw StudyError(file, "synthesis.alpha_scale",
@@ -106,7 +128,7 @@ void validate_gain_variables(const ControllerConfig& base, const SynthesisConfig
     throw StudyError(
         file, "synthesis",
         "no gain is varied: give at least one of lambda_scale, sigma_scale, eta_scale, epsilon_scale, "
-        "alpha_scale, alpha_safety_scale, k_min_scale as [lo, hi] with lo < hi");
+        "alpha_scale, alpha_safety_scale, k_min_scale, velocity_filter as [lo, hi] with lo < hi");
 }
 
 } // namespace bipedmc::synthesis

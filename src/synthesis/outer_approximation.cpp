@@ -33,8 +33,9 @@ std::size_t select_candidate(const std::vector<Candidate>& candidates, std::size
     } else if (feasible) {
       better = c.objective < b.objective;
     } else {
-      better = c.max_constraint() < b.max_constraint() ||
-               (c.max_constraint() == b.max_constraint() && c.objective < b.objective);
+      better = c.violations != b.violations               ? c.violations < b.violations
+               : c.max_constraint() != b.max_constraint() ? c.max_constraint() < b.max_constraint()
+                                                          : c.objective < b.objective;
     }
     if (better) best = i, best_feasible = feasible;
   }
@@ -84,8 +85,10 @@ struct InnerContext {
     c.objective = e.objective;
     const std::size_t C = static_cast<std::size_t>(p.num_constraints());
     c.constraints.assign(C, -std::numeric_limits<double>::infinity());
-    for (std::size_t k = 0; k < e.constraints.size(); ++k)
+    for (std::size_t k = 0; k < e.constraints.size(); ++k) {
       c.constraints[k % C] = std::max(c.constraints[k % C], e.constraints[k]);
+      if (e.constraints[k] > -margin) ++c.violations;
+    }
     c.per_scenario = std::move(e.constraints);
     r.candidates.push_back(std::move(c));
     return r.candidates.back();

@@ -63,6 +63,7 @@ struct Candidate {
   std::vector<double> constraints;  ///< max over S of each g_c
   double max_constraint() const;    ///< max_c constraints[c] (-inf when C = 0)
   std::vector<double> per_scenario; ///< g_c(x, t) for each scenario (Evaluation's order; not stored)
+  long violations = 0;              ///< pairs (scenario, c) with g_c(x, t) > -margin
 };
 
 /// One outer iteration: the inner step's solution and the adversary's answer to it.
@@ -98,7 +99,8 @@ struct Result {
 
 /// The index of the inner step's solution among candidates [first, end): the feasible one
 /// (max_constraint <= -margin) of least objective, the first of equals; when none is feasible,
-/// the one of least max_constraint (how badly it fails), then least objective.
+/// the one that fails least: fewest violations (pairs of scenario and constraint), then least
+/// max_constraint (the size of the worst), then least objective.
 std::size_t select_candidate(const std::vector<Candidate>& candidates, std::size_t first, double margin);
 
 /// Solves `p` from x0 (clamped into the bounds).  `resume`, when given, holds the iterations of

@@ -28,7 +28,7 @@ std::string file_of(const CampaignStudy& study) {
 
 double clamp_penalty(double v) {
   if (std::isnan(v) || v == std::numeric_limits<double>::infinity()) return kPenalty;
-  return std::clamp(v, -kPenalty, kPenalty);
+  return std::clamp(v, -kViolationCap, kViolationCap);
 }
 
 /// The objective's value on one scenario (metrics with the contact held).
@@ -55,9 +55,7 @@ std::string fmt(double x, int digits = 4) {
 /// The study with the gains y.
 CampaignStudy with_gains(const CampaignStudy& study, const std::vector<GainVariable>& vars,
                          const std::vector<double>& y) {
-  CampaignStudy s = study;
-  s.controller = apply_gains(study.controller, vars, y);
-  return s;
+  return apply_variables(study, vars, y);
 }
 
 class BipedProblem final : public SemiInfiniteProblem {
@@ -119,7 +117,7 @@ public:
     MarginConfig mc = mc_;
     if (c_.adversary_evaluations > 0) mc.evaluations = c_.adversary_evaluations;
     AdversaryOutcome out;
-    out.worst.assign(reqs.size(), -kPenalty);
+    out.worst.assign(reqs.size(), -kViolationCap);
     // The parameter box (the campaign's search: corners, DIRECT-L, BOBYQA per requirement),
     // then, when the study bounds the initial state, its 2^6 vertices and its search at the
     // nominal plant (the margin's initial-state axis at k = 1).
@@ -132,7 +130,7 @@ public:
                           "initial state");
     std::vector<Point> found;
     std::vector<std::string> where;
-    double worst_seen = -kPenalty;
+    double worst_seen = -kViolationCap;
     for (const auto& [L, axis] : levels) {
       out.evaluations += L.evaluations;
       for (const margin::PointCheck& pc : L.violators) {
@@ -263,7 +261,20 @@ Infeasibility explain(const SynthesisResult& r) {
   std::ostringstream s;
   s << "no gains in the box were certified in " << r.oa.iterations.size() << " iteration(s): " << q.name
     << " binds";
-  switch (q.kind) {
+  const bool pulled_off =
+      q.kind == RequirementKind::kMu && f.violation >= kViolationCap && f.violation < kPenalty;
+  switch (pulled_off ? RequirementKind::kContactKept : q.kind) {
+  case RequirementKind::kContactKept:
+    f.needed_limit = kNaN;
+    if (pulled_off) {
+      // scenario_constraints' continuation: kViolationCap + (-min F_y) / 10 N.
+      s << " (the worst point pulls a foot off the ground: min F_y = "
+        << fmt(-(f.violation - kViolationCap) * 10.0)
+        << " N with the contact held; no friction limit repairs it)";
+    } else {
+      s << " (normalised violation " << fmt(f.violation) << ")";
+    }
+    break;
   case RequirementKind::kTracking:
   case RequirementKind::kMu:
   case RequirementKind::kPeakTau:
@@ -292,8 +303,22 @@ Infeasibility explain(const SynthesisResult& r) {
 std::vector<double> scenario_constraints(const std::vector<Requirement>& reqs,
                                          const std::vector<double>& scales, const SampleMetrics& held) {
   std::vector<double> g(reqs.size());
-  for (size_t k = 0; k < reqs.size(); ++k)
-    g[k] = clamp_penalty(margin::held_violation(reqs[k], held) / scales[k]);
+  for (size_t k = 0; k < reqs.size(); ++k) {
+    const Requirement& q = reqs[k];
+    const double v = margin::held_violation(q, held);
+    if (q.kind == RequirementKind::kMu && v == std::numeric_limits<double>::infinity() &&
+        (held.status == SimStatus::kOk || is_contact_failure(held.status))) {
+      // The held motion pulls a foot off the ground (F_y <= 0: mu_required = +inf).  The
+      // friction requirement then continues past the cap by how far the foot is pulled:
+      // kViolationCap + (-min F_y) / 10 N, below the penalty, so that the inner step still sees
+      // which gains pull less.
+      const double min_fy = std::min(held.at(kMinNormalForce, 0), held.at(kMinNormalForce, 1));
+      g[k] = std::isfinite(min_fy) ? std::min(kViolationCap + std::max(0.0, -min_fy) / 10.0, 0.99 * kPenalty)
+                                   : kPenalty;
+      continue;
+    }
+    g[k] = clamp_penalty(v / scales[k]);
+  }
   return g;
 }
 
@@ -318,7 +343,7 @@ void validate_synthesis(const CampaignStudy& study, const SynthesisConfig& c) {
     throw StudyError(
         file, "requirements",
         "robust synthesis needs the constraints: give at least one requirement in [requirements]");
-  validate_gain_variables(study.controller, c, file);
+  validate_gain_variables(study, c, file);
   if (c.samples > 0 && c.seed == study.campaign.seed)
     throw StudyError(
         file, "synthesis.seed",
@@ -357,6 +382,7 @@ SynthesisResult synthesize(const CampaignStudy& study, const SynthesisConfig& c,
   r.certified = r.oa.certified;
   r.y = r.oa.last() != nullptr ? r.oa.last()->x : y0;
   r.gains = apply_gains(study.controller, r.variables, r.y);
+  r.velocity_filter = apply_variables(study, r.variables, r.y).implementation.velocity_filter;
   if (!r.certified) r.infeasibility = explain(r);
   const CampaignStudy sy = with_gains(study, r.variables, r.y);
   r.verification = verify(sy, c, mc, o, r.certified);

@@ -19,9 +19,13 @@
 namespace bipedmc::synthesis {
 
 /// A normalised violation that is not a number (a design failure, a closed-loop failure the
-/// contact cannot hold) or infinite enters the finite program as this penalty: worse than any
-/// violation a motion shows, finite so that NLopt's models stay defined.
-inline constexpr double kPenalty = 10.0;
+/// contact cannot hold) or infinite enters the finite program as this penalty; a finite one is
+/// clamped to [-kViolationCap, kViolationCap], so that a failure stays worse than any violation
+/// a motion shows, and both are finite so that NLopt's models stay defined.  (A cap of 10 limits
+/// saturated on the lab robot's first scenarios, mu = 4.4 against 0.4, and left the inner step
+/// without a slope: 100 limits do not.)
+inline constexpr double kPenalty = 1000.0;
+inline constexpr double kViolationCap = 100.0;
 
 /// One scenario of the set S: a point of the box and where it came from.
 struct Scenario {
@@ -76,10 +80,11 @@ struct SynthesisResult {
   std::vector<double> scales;            ///< |limit| per requirement (1 when none), the normalisation
   std::vector<Scenario> scenarios;       ///< the final set, S_0 first
   Result oa;
-  std::vector<double> y;       ///< the final variables (the last iteration's)
-  ControllerConfig gains;      ///< the final gains
-  bool certified = false;      ///< the last adversary found no violation
-  Infeasibility infeasibility; ///< when not certified
+  std::vector<double> y;        ///< the final variables (the last iteration's)
+  ControllerConfig gains;       ///< the final gains
+  double velocity_filter = 0.0; ///< the final implementation.velocity_filter [s] (the study's unless varied)
+  bool certified = false;       ///< the last adversary found no violation
+  Infeasibility infeasibility;  ///< when not certified
   Verification verification;
   long simulations = 0;  ///< every simulation of the synthesis and its verification
   bool complete = false; ///< the run ended (certified, cap, or stuck) and was verified

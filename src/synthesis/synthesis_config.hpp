@@ -41,6 +41,9 @@ struct SynthesisConfig {
   ScaleRange alpha_scale;        ///< factor on each alpha_i (only without alpha_from_epsilon)
   ScaleRange alpha_safety_scale; ///< factor on alpha_safety (only with alpha_from_epsilon)
   ScaleRange k_min_scale;        ///< factor on K_min of (20)
+  /// Range [s] of implementation.velocity_filter, the time constant of the differenced
+  /// velocity's filter (velocity = "difference"); 0 0: not varied.  Varied from its lower end.
+  double velocity_filter_lo = 0.0, velocity_filter_hi = 0.0;
   /// Minimised subject to the requirements: "change" (sum of squared log factors: the smallest
   /// change of the study's gains that certifies), or the worst over the scenario set of the
   /// tracking ratio, the required mu or the largest peak torque.
@@ -74,6 +77,9 @@ template <class Archive> void describe(Archive& a, SynthesisConfig& c) {
                {"1", "factor on controller.alpha_safety (needs alpha_from_epsilon)", range::kPositive});
   a.range_pair("k_min_scale", c.k_min_scale.lo, c.k_min_scale.hi,
                {"1", "factor on controller.k_min", range::kPositive});
+  a.range_pair("velocity_filter", c.velocity_filter_lo, c.velocity_filter_hi,
+               {"s", "range of implementation.velocity_filter (velocity = \"difference\"); 0: not varied",
+                range::closed(0.0, 1.0)});
   a.choice("objective", c.objective, kSynthesisObjectiveKeys,
            {"", "minimised subject to [requirements]: change (sum of squared log factors) or a worst case"});
   a.choice("method", c.method, synthesis::kInnerMethodChoices, {"", "NLopt method of the inner step"});

@@ -75,7 +75,7 @@ void write_groups(H5Group root, const CampaignStudy& study, const SynthesisConfi
     g.write_strings_attribute("names", names);
     g.write_strings_attribute("conditions", conditions);
     g.write_string_attribute("definition",
-                             "constraint = held violation / scale, clamped to +-10 (NaN, inf: 10)");
+                             "constraint = held violation / scale, clamped to +-100 (NaN, inf: 1000)");
     g.write_dataset("scale", r.scales);
   }
   {
@@ -113,12 +113,14 @@ void write_groups(H5Group root, const CampaignStudy& study, const SynthesisConfi
   }
   {
     H5Group g = root.create_group("candidates");
-    std::vector<std::int64_t> iteration;
+    std::vector<std::int64_t> iteration, violations;
     std::vector<double> objective;
     std::vector<std::vector<double>> y, cons;
-    for (const Candidate& k : r.oa.candidates)
-      iteration.push_back(k.iteration), objective.push_back(k.objective), y.push_back(k.x),
-          cons.push_back(k.constraints);
+    for (const Candidate& k : r.oa.candidates) {
+      iteration.push_back(k.iteration), objective.push_back(k.objective), y.push_back(k.x);
+      cons.push_back(k.constraints), violations.push_back(k.violations);
+    }
+    g.write_dataset("violations", violations.data(), violations.size());
     g.write_dataset("iteration", iteration.data(), iteration.size());
     write_matrix(g, "y", y, n);
     g.write_dataset("objective", objective);
@@ -158,6 +160,7 @@ void write_groups(H5Group root, const CampaignStudy& study, const SynthesisConfi
     g.write_doubles_attribute("alpha", {r.gains.alpha.data(), r.gains.alpha.data() + 3});
     g.write_double_attribute("alpha_safety", r.gains.alpha_safety);
     g.write_double_attribute("k_min", r.gains.k_min);
+    g.write_double_attribute("velocity_filter", r.velocity_filter);
     if (!r.certified) {
       g.write_string_attribute("infeasibility", r.infeasibility.statement);
       g.write_int_attribute("binding_requirement", r.infeasibility.requirement);
@@ -290,6 +293,7 @@ SynthesisResult read_synthesis(const std::string& path, const CampaignStudy& stu
     const auto y = doubles(path, g, "y", K, n);
     const auto objective = doubles(path, g, "objective", K, 0);
     const auto cons = doubles(path, g, "constraints", K, R);
+    const auto violations = integers(path, g, "violations", K);
     for (std::size_t k = 0; k < K; ++k) {
       Candidate x;
       if (iteration.values[k] < 0 || static_cast<std::size_t>(iteration.values[k]) >= I)
@@ -298,6 +302,7 @@ SynthesisResult read_synthesis(const std::string& path, const CampaignStudy& stu
       x.x.assign(y.values.begin() + static_cast<long>(k * n),
                  y.values.begin() + static_cast<long>((k + 1) * n));
       x.objective = objective.values[k];
+      x.violations = violations.values[k];
       x.constraints.assign(cons.values.begin() + static_cast<long>(k * R),
                            cons.values.begin() + static_cast<long>((k + 1) * R));
       r.oa.candidates.push_back(std::move(x));
