@@ -145,7 +145,7 @@ bipedmc_layer(bipedmc_design design)
 target_link_libraries(bipedmc_design PUBLIC bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX)
 
 bipedmc_layer(bipedmc_tune tune)
-target_link_libraries(bipedmc_tune PUBLIC bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(bipedmc_tune PUBLIC bipedmc_requirements bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX)
 
 bipedmc_layer(bipedmc_margin margin)
 target_link_libraries(bipedmc_margin PUBLIC bipedmc_requirements bipedmc_campaign PRIVATE OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)

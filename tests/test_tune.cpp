@@ -112,7 +112,7 @@ bool same_row(const TuneRow& a, const TuneRow& b) {
          same_bits(a.mu_required, b.mu_required) && same_bits(a.peak_tau, b.peak_tau) &&
          same_bits(a.torque_tv, b.torque_tv) && same_bits(a.nu_realized, b.nu_realized) &&
          same_bits(a.nu_design, b.nu_design) && same_bits(a.alpha, b.alpha) &&
-         same_bits(a.alpha_margin, b.alpha_margin);
+         same_bits(a.alpha_margin, b.alpha_margin) && a.requirements_met == b.requirements_met;
 }
 
 void expect_same_sweep(const TuneSweep& a, const TuneSweep& b) {
@@ -468,6 +468,47 @@ TEST(TuneRecommendation, RanksFailingSetsByHowManySamplesBreakAConstraintThenHow
   EXPECT_EQ(severity[1].samples, 1);
   EXPECT_EQ(severity[3].samples, 2);
   EXPECT_EQ(recommend(o, c, kEWorst, 10, &severity).closest, 1);
+}
+
+// Issue #28: [requirements] constrain the sweep.  Every pair's row says whether the sample meets
+// every entry (as a campaign of that gain set evaluates it); a gain set with one sample that breaks
+// one is not feasible, and the closest is the one whose samples break them least often.
+TEST_F(TuneDir, RequirementsConstrainTheSweep) {
+  // mu_available 0.2: the small sweep's samples (mu_required about 0.25 to 0.3) break it.
+  StudyConfig study = small_study("\n[requirements]\nmu_available = 0.2\ncontact_kept = true\n");
+  const TuneSweep sweep = run_tune(study, study.tune, quiet_options(path("r.h5"), 2));
+  ASSERT_TRUE(sweep.complete);
+  ASSERT_TRUE(sweep.constraints.requirements);
+  long broken = 0;
+  for (long g = 0; g < sweep.size(); ++g) {
+    long n = 0;
+    for (long j = 0; j < sweep.samples; ++j) {
+      const TuneRow& r = sweep.row(g, j);
+      ASSERT_TRUE(r.requirements_met == 0 || r.requirements_met == 1);
+      // The row's verdict is the requirement's own on the row's values (mu and status).
+      const bool expected = r.status == 0 && r.mu_required <= 0.2;
+      EXPECT_EQ(r.requirements_met == 1, expected) << g << " " << j;
+      n += r.requirements_met == 0;
+    }
+    EXPECT_EQ(sweep.requirement_failures[static_cast<size_t>(g)], n);
+    broken += n;
+    const bool feasible =
+        check_constraints(sweep.objectives[static_cast<size_t>(g)], sweep.constraints, sweep.samples, n)
+            .all();
+    if (n > 0) {
+      EXPECT_FALSE(feasible);
+    }
+  }
+  ASSERT_GT(broken, 0) << "the requirement must bind somewhere for the test to mean anything";
+  if (sweep.recommendation.index >= 0) {
+    EXPECT_EQ(sweep.requirement_failures[static_cast<size_t>(sweep.recommendation.index)], 0);
+  }
+  // The file keeps the verdicts: a resumed sweep reads them back.
+  TuneOptions resume = quiet_options(path("r.h5"), 1);
+  resume.resume = true;
+  const TuneSweep again = run_tune(study, study.tune, resume);
+  expect_same_sweep(sweep, again);
+  EXPECT_EQ(again.requirement_failures, sweep.requirement_failures);
 }
 
 TEST(TuneObjectives, FromRowsWithFailuresAndViolations) {

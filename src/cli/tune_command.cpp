@@ -59,7 +59,8 @@ void print_table(std::ostream& out, const StudyConfig& study, const TuneSweep& s
   out << header << "\n" << std::string(header.size(), '-') << "\n";
   for (long g = 0; g < s.size(); ++g) {
     const auto& o = s.objectives[static_cast<size_t>(g)];
-    const bool feasible = check_constraints(o, s.constraints, s.samples).all();
+    const bool feasible =
+        check_constraints(o, s.constraints, s.samples, s.requirement_failures[static_cast<size_t>(g)]).all();
     std::snprintf(line, sizeof line, "%4ld%s %s %s %s", g,
                   s.gain_sets[static_cast<size_t>(g)].base ? "b" : " ",
                   s.pareto[static_cast<size_t>(g)] ? "*" : ".", feasible ? "+" : ".",
@@ -172,7 +173,10 @@ void write_json(const std::string& path, const StudyConfig& study, const TuneSwe
       e["objectives"][kTuneObjectiveNames[static_cast<size_t>(k)]] =
           finite_or_string(s.objectives[static_cast<size_t>(g)][static_cast<size_t>(k)]);
     e["pareto"] = s.pareto[static_cast<size_t>(g)] != 0;
-    e["feasible"] = check_constraints(s.objectives[static_cast<size_t>(g)], s.constraints, s.samples).all();
+    e["feasible"] = check_constraints(s.objectives[static_cast<size_t>(g)], s.constraints, s.samples,
+                                      s.requirement_failures[static_cast<size_t>(g)])
+                        .all();
+    e["requirement_failures"] = s.requirement_failures[static_cast<size_t>(g)];
     sets.push_back(e);
   }
   j["gain_sets"] = sets;

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "campaign/status_counts.hpp"
+#include "requirements/requirements.hpp"
 #include <cmath>
 #include <sstream>
 
@@ -34,11 +35,21 @@ TuneConstraints tune_constraints(const CampaignStudy& study, const TuneConfig& t
   c.max_failures = tune.max_failures;
   c.require_lyapunov = tune.require_lyapunov;
   c.nu_design_max = tune.nu_design_max;
+  c.requirements = has_requirements(study.requirements);
   return c;
 }
 
-ConstraintCheck check_constraints(const TuneObjectives& o, const TuneConstraints& c, long samples) {
+long requirement_failures(const std::vector<TuneRow>& rows) {
+  long n = 0;
+  for (const TuneRow& r : rows)
+    n += r.requirements_met == 0 ? 1 : 0;
+  return n;
+}
+
+ConstraintCheck check_constraints(const TuneObjectives& o, const TuneConstraints& c, long samples,
+                                  long requirement_failures) {
   ConstraintCheck k;
+  k.requirements = !c.requirements || requirement_failures == 0;
   const double m = static_cast<double>(samples);
   k.mu = o[kMuWorst] <= c.mu_max;
   k.tau = o[kTauPeak] <= c.tau_max;
@@ -49,7 +60,8 @@ ConstraintCheck check_constraints(const TuneObjectives& o, const TuneConstraints
   k.violation = excess(o[kMuWorst], c.mu_max) + excess(o[kTauPeak], c.tau_max) +
                 std::max(0.0, o[kFailures] - static_cast<double>(c.max_failures)) / m +
                 (c.require_lyapunov ? o[kLyapunovViolations] / m : 0.0) +
-                (c.nu_design_max < 1.0 ? excess(o[kNuDesignWorst], c.nu_design_max) : 0.0);
+                (c.nu_design_max < 1.0 ? excess(o[kNuDesignWorst], c.nu_design_max) : 0.0) +
+                (c.requirements ? static_cast<double>(requirement_failures) / m : 0.0);
   return k;
 }
 
@@ -65,7 +77,7 @@ FailureSeverity failure_severity(const std::vector<TuneRow>& rows, const TuneCon
     double worst =
         std::max(excess(r.mu_required, c.mu_max), excess(r.peak_tau.cwiseAbs().maxCoeff(), c.tau_max));
     if (c.nu_design_max < 1.0) worst = std::max(worst, excess(r.nu_design.maxCoeff(), c.nu_design_max));
-    bool broken = worst > 0.0;
+    bool broken = worst > 0.0 || (c.requirements && r.requirements_met == 0);
     if (c.require_lyapunov) {
       const double nu = r.nu_realized.maxCoeff();
       if (!(nu < 1.0)) {
@@ -91,12 +103,13 @@ std::string describe(const TuneConstraints& c) {
   s += ", failures <= " + std::to_string(c.max_failures);
   if (c.require_lyapunov) s += ", lyapunov_violations = 0";
   if (c.nu_design_max < 1.0) s += ", nu_design_worst <= " + number(c.nu_design_max);
+  if (c.requirements) s += ", every [requirements] entry met on every sample";
   return s;
 }
 
 Recommendation recommend(const std::vector<TuneObjectives>& objectives, const TuneConstraints& c,
-                         TuneObjective objective, long samples,
-                         const std::vector<FailureSeverity>* severity) {
+                         TuneObjective objective, long samples, const std::vector<FailureSeverity>* severity,
+                         const std::vector<long>* requirement_failures) {
   Recommendation r;
   const char* name = kTuneObjectiveNames[static_cast<size_t>(objective)];
   const auto better = [&](long a, long b) { // a before b: smaller objective, then index
@@ -105,8 +118,9 @@ Recommendation recommend(const std::vector<TuneObjectives>& objectives, const Tu
     return x < y || (!(y < x) && a < b);
   };
   std::vector<ConstraintCheck> checks;
-  for (const TuneObjectives& o : objectives)
-    checks.push_back(check_constraints(o, c, samples));
+  for (size_t g = 0; g < objectives.size(); ++g)
+    checks.push_back(check_constraints(objectives[g], c, samples,
+                                       requirement_failures != nullptr ? (*requirement_failures)[g] : 0));
   for (long g = 0; g < static_cast<long>(objectives.size()); ++g) {
     if (!checks[static_cast<size_t>(g)].all()) continue;
     ++r.feasible;

@@ -223,6 +223,12 @@ void write_metrics(H5Group& root, const TuneSweep& s) {
     status.push_back(r.status);
     e.push_back(r.status < 0 ? kNaN : tracking_error(r, s.tracking_scale));
   }
+  std::vector<std::int64_t> met;
+  for (const TuneRow& r : s.rows)
+    met.push_back(r.requirements_met);
+  H5Dataset rq = write_pair_dataset(g, "requirements_met", met, gn, m, 1);
+  rq.write_string_attribute("description", "(gain set, sample): 1 every [requirements] entry met, 0 not, "
+                                           "-1 the study states none or the pair is pending");
   H5Dataset st = write_pair_dataset(g, "status", status, gn, m, 1);
   st.write_strings_attribute("codes", status_names());
   st.write_string_attribute("description", "(gain set, sample): -1 pending, else an index into `codes`");
@@ -262,8 +268,9 @@ void write_objectives(H5Group& root, const TuneSweep& s) {
   std::vector<std::int64_t> met, flag;
   std::vector<double> violation;
   for (long i = 0; i < s.size(); ++i) {
-    const ConstraintCheck c =
-        check_constraints(s.objectives[static_cast<size_t>(i)], s.constraints, s.samples);
+    const ConstraintCheck c = check_constraints(
+        s.objectives[static_cast<size_t>(i)], s.constraints, s.samples,
+        s.requirement_failures.empty() ? 0 : s.requirement_failures[static_cast<size_t>(i)]);
     met.push_back(c.all() ? 1 : 0);
     violation.push_back(c.violation);
     flag.push_back(s.pareto[static_cast<size_t>(i)] ? 1 : 0);
@@ -355,6 +362,21 @@ void read_tune_rows(const std::string& path, const CampaignStudy& study, TuneSwe
     throw CampaignMismatch(path + ": /metrics/status has the wrong shape");
   for (size_t k = 0; k < sweep.rows.size(); ++k)
     sweep.rows[k].status = status.values[k];
+  if (!root.contains("metrics/requirements_met")) {
+    if (sweep.constraints.requirements)
+      throw CampaignMismatch(path +
+                             ": has no /metrics/requirements_met (written before tune read [requirements]): "
+                             "run the sweep anew with --force");
+  } else {
+    const H5Array<std::int64_t> met = root.read_ints("metrics/requirements_met");
+    if (met.values.size() != sweep.rows.size())
+      throw CampaignMismatch(path + ": /metrics/requirements_met has the wrong shape");
+    for (size_t k = 0; k < sweep.rows.size(); ++k) {
+      if (met.values[k] < -1 || met.values[k] > 1)
+        throw CampaignMismatch(path + ": /metrics/requirements_met holds a value that is not -1, 0 or 1");
+      sweep.rows[k].requirements_met = met.values[k];
+    }
+  }
   for (const PairMetric& pm : kPairMetrics) {
     const H5Array<double> v = root.read_doubles(std::string("metrics/") + pm.name);
     if (v.values.size() != sweep.rows.size() * static_cast<size_t>(pm.cols))

@@ -27,6 +27,9 @@ struct TuneRow {
   Vec3 nu_design = Vec3::Zero();   ///< nu_i of (20) of the design [-]
   Vec3 alpha = Vec3::Zero(); ///< alpha the controller used ((21) when alpha_from_epsilon) [s/m, s/m, s/rad]
   Vec3 alpha_margin = Vec3::Zero(); ///< alpha_i / alpha_i,required [-]
+  /// Every [requirements] entry met as `bipedmc campaign` evaluates it (meets(), with the gain
+  /// set's controller): 1 met, 0 not, -1 the study states none (or pending).
+  std::int64_t requirements_met = -1;
 };
 
 /// The row of a campaign sample's metrics.

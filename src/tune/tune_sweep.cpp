@@ -1,5 +1,7 @@
 #include "tune/tune_sweep.hpp"
 
+#include "requirements/requirements.hpp"
+
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -120,6 +122,11 @@ CampaignStudy study_for_gain_set(const CampaignStudy& study, const TuneSweep& sw
 long evaluate_sweep(const CampaignStudy& study, TuneSweep& sweep, int threads,
                     const std::function<void(long, long)>& tick) {
   std::vector<Scenario> scenarios; // one per gain set: the base scenario with controllers[g]
+  // The study's [requirements] with each gain set's controller (a tracking bound given as a
+  // fraction of 2 eps / (e Lambda) follows the gains), as a campaign of that set evaluates them.
+  std::vector<std::vector<Requirement>> requirements;
+  for (long g = 0; g < sweep.size(); ++g)
+    requirements.push_back(requirement_list(study.requirements, sweep.controllers[static_cast<size_t>(g)]));
   for (long g = 0; g < sweep.size(); ++g) {
     scenarios.push_back(study);
     scenarios.back().controller = sweep.controllers[static_cast<size_t>(g)];
@@ -147,7 +154,13 @@ long evaluate_sweep(const CampaignStudy& study, TuneSweep& sweep, int threads,
           ++cancelled; // stopped in flight: the pair stays pending
           return;
         }
-        sweep.rows[static_cast<size_t>(k)] = tune_row_of(metrics);
+        TuneRow& row = sweep.rows[static_cast<size_t>(k)];
+        row = tune_row_of(metrics);
+        const std::vector<Requirement>& q = requirements[static_cast<size_t>(g)];
+        if (!q.empty())
+          row.requirements_met =
+              std::all_of(q.begin(), q.end(), [&](const Requirement& r) { return meets(r, metrics); }) ? 1
+                                                                                                       : 0;
         failed += metrics.status != SimStatus::kOk;
       },
       stop_requested,
@@ -163,9 +176,11 @@ void finish_sweep(TuneSweep& sweep) {
   sweep.objectives.clear();
   std::vector<std::vector<double>> points;
   std::vector<FailureSeverity> severity;
+  sweep.requirement_failures.clear();
   for (long g = 0; g < g_count; ++g) {
     const std::vector<TuneRow> rows(sweep.rows.begin() + g * m, sweep.rows.begin() + (g + 1) * m);
     sweep.objectives.push_back(compute_objectives(rows, sweep.tracking_scale));
+    sweep.requirement_failures.push_back(requirement_failures(rows));
     severity.push_back(failure_severity(rows, sweep.constraints));
     std::vector<double> p;
     for (int k : sweep.pareto_objectives)
@@ -173,7 +188,8 @@ void finish_sweep(TuneSweep& sweep) {
     points.push_back(p);
   }
   sweep.pareto = pareto_set(points);
-  sweep.recommendation = recommend(sweep.objectives, sweep.constraints, sweep.objective, m, &severity);
+  sweep.recommendation = recommend(sweep.objectives, sweep.constraints, sweep.objective, m, &severity,
+                                   &sweep.requirement_failures);
   sweep.complete = true;
 }
 

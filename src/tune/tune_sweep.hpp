@@ -46,6 +46,7 @@ struct TuneSweep {
   // Filled by finish_sweep once every pair is computed.
   bool complete = false;
   std::vector<TuneObjectives> objectives; ///< G
+  std::vector<long> requirement_failures; ///< G: samples breaking a [requirements] entry
   std::vector<char> pareto;               ///< G: 1 = non-dominated
   Recommendation recommendation;
 
