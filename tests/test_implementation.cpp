@@ -167,7 +167,7 @@ std::vector<Eigen::Vector3d> exact_rows(const LinearPlant& p, const Eigen::Vecto
   return rows;
 }
 
-void check_linear(double h, double d, double dt, int n) {
+void check_linear(double h, double d, double dt, int n, ode::Stepper stepper = ode::Stepper::kCashKarp) {
   const LinearPlant p = linear_plant();
   const Eigen::Vector3d x0(0.3, -0.2, 0.1);
   double u = 0.0;
@@ -185,6 +185,7 @@ void check_linear(double h, double d, double dt, int n) {
   std::vector<Eigen::Vector3d> rows;
   const auto observer = [&](const Lin& x, double, int) { rows.emplace_back(x[0], x[1], x[2]); };
   ode::StepperSettings settings;
+  settings.stepper = stepper;
   settings.abs_tol = 1e-15;
   settings.rel_tol = 1e-15;
   ode::Stats stats;
@@ -195,15 +196,30 @@ void check_linear(double h, double d, double dt, int n) {
   double worst = 0.0;
   for (std::size_t k = 0; k < rows.size(); ++k)
     worst = std::max(worst, (rows[k] - exact[k]).cwiseAbs().maxCoeff());
-  EXPECT_LT(worst, 1e-12) << "h = " << h << ", delay = " << d;
+  EXPECT_LT(worst, 1e-12) << "h = " << h << ", delay = " << d << ", stepper " << static_cast<int>(stepper);
   EXPECT_GT(commands.size(), 10U);
 }
 
 TEST(Implementation, SampledDriverMatchesExactDiscretizationOfLinearSystem) {
-  check_linear(0.05, 0.0, 0.05, 41);  // output on the control instants
-  check_linear(0.05, 0.0, 0.03, 61);  // output between them
-  check_linear(0.05, 0.5, 0.03, 61);  // half a period of delay
-  check_linear(0.05, 2.0, 0.02, 101); // two periods
+  // Every pair of the driver (Cash-Karp 5(4), Dormand-Prince 5(4) with its first-same-as-last
+  // stage recomputed at the events, Fehlberg 7(8)).
+  for (ode::Stepper stepper : {ode::Stepper::kCashKarp, ode::Stepper::kDopri5, ode::Stepper::kFehlberg78}) {
+    check_linear(0.05, 0.0, 0.05, 41, stepper);  // output on the control instants
+    check_linear(0.05, 0.0, 0.03, 61, stepper);  // output between them
+    check_linear(0.05, 0.5, 0.03, 61, stepper);  // half a period of delay
+    check_linear(0.05, 2.0, 0.02, 101, stepper); // two periods
+  }
+}
+
+TEST(Implementation, SampledDriverRefusesAnImplicitStepper) {
+  ode::StepperSettings settings;
+  settings.stepper = ode::Stepper::kRadau5;
+  ode::Stats stats;
+  const auto f = [](const Lin& x, Lin& dxdt, double) { dxdt = x; };
+  const auto none = [](auto&&...) {};
+  EXPECT_THROW(ode::integrate_sampled(f, Lin{}, settings, ode::Grid{3, 0.1}, ode::SampledSchedule{0.1, 0.0},
+                                      none, none, none, stats),
+               std::invalid_argument);
 }
 
 // ---------------------------------------------------------------------------------------

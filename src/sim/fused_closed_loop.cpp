@@ -70,17 +70,9 @@ bool FusedClosedLoop::fused_point(const State& x, double t, FusedPoint& pt) cons
   for (int i = 0; i < kNumLinks; ++i)
     w2[i] = w[i] * w[i];
 
-  // D (A1) (fused::inertia) and H theta_dot + G (A2)-(A3) of a side at the shared angles.
-  const auto bias = [&tr, &w2](const Side& sd) {
-    Vec5 h;
-    for (int i = 0; i < kNumLinks; ++i) {
-      double acc = -sd.gc[i] * tr.s[i];
-      for (int j = 0; j < kNumLinks; ++j)
-        acc += sd.P(i, j) * tr.sd[i][j] * w2[j];
-      h[i] = acc;
-    }
-    return h;
-  };
+  // D (A1) (fused::inertia) and H theta_dot + G (A2)-(A3) (fused::bias) of a side at the
+  // shared angles.
+  const auto bias = [&tr, &w2](const Side& sd) { return fused::bias(sd, tr, w2); };
 
   // --- Controller: the estimated model's C_hat and B_hat p_dot only (fused_closed_loop.md). --
   // C_hat = R D^-1 - S_c1 S_c2^-1 J D^-1 of (13) through the Cholesky factor D_hat = L L^T
@@ -160,34 +152,10 @@ bool FusedClosedLoop::fused_point(const State& x, double t, FusedPoint& pt) cons
   }
   if (!T.allFinite()) return false;
 
-  // --- Plant: p_ddot through the Schur complement of the constraint (fused_closed_loop.md). -
-  //   z = D^-1 (T - H),  lambda = -S_c2^-1 (Jdot theta_dot + J z),  theta_ddot = z + D^-1 J^T lambda,
-  //   p_ddot = R theta_ddot + Rdot theta_dot.
-  // With D = L L^T and the forward substitutions Pbar = L^-1 J^T, zbar = L^-1 (T - H)
-  // (fused::InputMatrix::factor): S_c2 = Pbar^T Pbar, J z = Pbar^T zbar, and
-  // theta_ddot = L^-T (zbar + Pbar lambda).
-  const Side& pl = plant_;
-  if (!pt.plant.factor(pl, tr)) return false;
-  const Cholesky<5>& D = pt.plant.D;
-  const Vec5& h = pt.h = bias(pl);
-  const Vec5 &Px = pt.plant.Yx, &Py = pt.plant.Yy;
-  const Vec5 zb = D.forward(T - h);
-  const Sym2& S = pt.plant.Sc2;
-  double jdx = 0.0, jdy = 0.0; // Jdot theta_dot of (7)
-  for (int i = 0; i < kNumLinks; ++i) {
-    jdx -= pl.al[i] * tr.s[i] * w2[i];
-    jdy -= pl.al[i] * tr.c[i] * w2[i];
-  }
-  pt.J_dot_w = Vec2(jdx, jdy);
-  const Vec2& lambda = pt.lambda = -S.solve(Vec2(jdx + Px.dot(zb), jdy + Py.dot(zb)));
-  const Vec5& th_dd = pt.theta_ddot = D.backward(zb + lambda[0] * Px + lambda[1] * Py);
-  Vec3& p_ddot = pt.p_ddot;
-  p_ddot[0] = l[0] * tr.c[0] * th_dd[0] + l[1] * tr.c[1] * th_dd[1] -
-              (l[0] * tr.s[0] * w2[0] + l[1] * tr.s[1] * w2[1]);
-  p_ddot[1] = -l[0] * tr.s[0] * th_dd[0] - l[1] * tr.s[1] * th_dd[1] -
-              (l[0] * tr.c[0] * w2[0] + l[1] * tr.c[1] * w2[1]);
-  p_ddot[2] = th_dd[2];
-  return p_ddot.allFinite();
+  // --- Plant: p_ddot through the Schur complement of the constraint (fused_closed_loop.md,
+  // section 3; fused::constrained_acceleration).
+  return fused::constrained_acceleration(plant_, tr, w2, T, pt.plant, pt.h, pt.J_dot_w, pt.lambda,
+                                         pt.theta_ddot, pt.p_ddot);
 }
 
 } // namespace bipedmc

@@ -305,6 +305,58 @@ struct InputMatrix {
   }
 };
 
+/// H theta_dot + G of (A2)-(A3) of a side at the shared angles of `tr` [N m]:
+///   (H theta_dot + G)_i = sum_j p_ij sin(theta_i - theta_j) theta_dot_j^2 - g_i s_i,
+/// w2 the squared joint rates theta_dot_j^2.
+inline Vec5 bias(const ModelSide& sd, const Trig& tr, const Vec5& w2) {
+  Vec5 h;
+  for (int i = 0; i < kNumLinks; ++i) {
+    double acc = -sd.gc[i] * tr.s[i];
+    for (int j = 0; j < kNumLinks; ++j)
+      acc += sd.P(i, j) * tr.sd[i][j] * w2[j];
+    h[i] = acc;
+  }
+  return h;
+}
+
+/// The plant's constrained acceleration under the generalized torque T (fused_closed_loop.md,
+/// "3. The plant's acceleration through the Schur complement"): the saddle-point system
+/// [D -J^T; J 0] [theta_ddot; lambda] = [T - H; -Jdot theta_dot] of (2) with (1), by
+///   z = D^-1 (T - H),  lambda = -S_c2^-1 (Jdot theta_dot + J z),  theta_ddot = z + D^-1 J^T lambda,
+///   p_ddot = R theta_ddot + Rdot theta_dot   (9), (12b), (13).
+/// With D = L L^T and the forward substitutions Pbar = L^-1 J^T, zbar = L^-1 (T - H)
+/// (InputMatrix::factor): S_c2 = Pbar^T Pbar, J z = Pbar^T zbar, theta_ddot = L^-T (zbar +
+/// Pbar lambda).  `w2` = theta_dot_i^2 [rad^2/s^2].  Fills the factorization `plant`, H theta_dot
+/// + G `h` [N m], Jdot theta_dot [m/s^2], lambda (the front foot's force [N]), theta_ddot
+/// [rad/s^2] and p_ddot [m/s^2, rad/s^2].  False when D is not (numerically) positive definite
+/// or p_ddot is not finite.  One code for the closed loop (FusedClosedLoop::fused_point) and the
+/// hold intervals of the sampled-data loop (FusedHoldPlant, sim/fused_hold.hpp).
+inline bool constrained_acceleration(const ModelSide& pl, const Trig& tr, const Vec5& w2, const Vec5& T,
+                                     InputMatrix& plant, Vec5& h, Vec2& J_dot_w, Vec2& lambda, Vec5& th_dd,
+                                     Vec3& p_ddot) {
+  if (!plant.factor(pl, tr)) return false;
+  const Cholesky<5>& D = plant.D;
+  h = bias(pl, tr, w2);
+  const Vec5 &Px = plant.Yx, &Py = plant.Yy;
+  const Vec5 zb = D.forward(T - h);
+  const Sym2& S = plant.Sc2;
+  double jdx = 0.0, jdy = 0.0; // Jdot theta_dot of (7)
+  for (int i = 0; i < kNumLinks; ++i) {
+    jdx -= pl.al[i] * tr.s[i] * w2[i];
+    jdy -= pl.al[i] * tr.c[i] * w2[i];
+  }
+  J_dot_w = Vec2(jdx, jdy);
+  lambda = -S.solve(Vec2(jdx + Px.dot(zb), jdy + Py.dot(zb)));
+  th_dd = D.backward(zb + lambda[0] * Px + lambda[1] * Py);
+  const Vec5& l = pl.l;
+  p_ddot[0] = l[0] * tr.c[0] * th_dd[0] + l[1] * tr.c[1] * th_dd[1] -
+              (l[0] * tr.s[0] * w2[0] + l[1] * tr.s[1] * w2[1]);
+  p_ddot[1] = -l[0] * tr.s[0] * th_dd[0] - l[1] * tr.s[1] * th_dd[1] -
+              (l[0] * tr.c[0] * w2[0] + l[1] * tr.c[1] * w2[1]);
+  p_ddot[2] = th_dd[2];
+  return p_ddot.allFinite();
+}
+
 /// The same C of (13) in the task-space form used by the design along the reference
 /// (fused_closed_loop.md, "The setup"):
 ///   C = (X^T D X)^-1 X^T,  X = W^-1 [I_3; 0] (5x3),

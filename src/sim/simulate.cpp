@@ -13,6 +13,7 @@
 #include "sim/closed_loop.hpp"
 #include "sim/fast_path_switches.hpp"
 #include "sim/fused_closed_loop.hpp"
+#include "sim/fused_hold.hpp"
 #include "sim/fused_model.hpp"
 #include "sim/fused_recorder.hpp"
 #include "sim/integrate_on_grid.hpp"
@@ -98,6 +99,10 @@ int output_count(double duration, const IntegratorConfig& integrator) {
   return static_cast<int>(output_row_count(duration, integrator));
 }
 
+/// The hold intervals' stepper where the study names none of the explicit pairs
+/// (sampled_stepper): chosen on results/sampled_stepper/README.md.
+constexpr ode::Stepper kSampledDefaultStepper = ode::Stepper::kDopri5;
+
 /// The study's stepper name as the driver's choice (the study file admits only these).
 ode::Stepper stepper_of(const std::string& name) {
   if (name == "dopri5") return ode::Stepper::kDopri5;
@@ -108,6 +113,18 @@ ode::Stepper stepper_of(const std::string& name) {
   if (name == "radau5") return ode::Stepper::kRadau5;
   throw std::invalid_argument("unknown stepper '" + name + "'");
 }
+
+} // namespace
+
+ode::Stepper sampled_stepper(const IntegratorConfig& integrator) {
+  if (integrator.rhs != "fused") return ode::Stepper::kCashKarp;
+  if (integrator.stepper == "cash_karp" || integrator.stepper == "dopri5" ||
+      integrator.stepper == "fehlberg78")
+    return stepper_of(integrator.stepper);
+  return kSampledDefaultStepper;
+}
+
+namespace {
 
 /// The control law at control instant j from what the sensors measure (src/sim/implementation.md,
 /// "Sensing"): the true configuration by inverse kinematics (ws.snap), the sensors' theta_m and
@@ -267,7 +284,17 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
   const auto rhs = [&](const State& xs, State& dxdt, double t) { loop.rhs(xs, dxdt, t, ws); };
   try {
     if (impl.sampled()) {
-      simulate_sampled(loop, impl, setup.sensing_stream, rhs, x, settings, grid, recorder, ws, stats);
+      // The hold intervals (src/sim/implementation.md, "Stepper"): rhs = "reference" is the path
+      // before issue #33 (the reference right-hand side, Cash-Karp 5(4)); "fused" the plant
+      // alone in one pass (sim/fused_hold.hpp) with the study's explicit pair or the default.
+      settings.stepper = sampled_stepper(integrator);
+      if (integrator.rhs == "fused") {
+        const FusedHoldPlant hold(loop);
+        const auto fused_rhs = [&](const State& xs, State& dxdt, double t) { hold.rhs(xs, dxdt, t, ws); };
+        simulate_sampled(loop, impl, setup.sensing_stream, fused_rhs, x, settings, grid, recorder, ws, stats);
+      } else {
+        simulate_sampled(loop, impl, setup.sensing_stream, rhs, x, settings, grid, recorder, ws, stats);
+      }
     } else if (integrator.rhs == "fused" && FusedClosedLoop::covers(loop)) {
       // The same derivative in one pass (sim/fused_closed_loop.hpp), and the output rows from
       // the same quantities (sim/fused_recorder.hpp).

@@ -45,7 +45,15 @@ SimulationResult simulate(const Scenario& scenario, const SensingStream& stream 
 
 namespace ode {
 struct StepperSettings; // sim/integrate_on_grid.hpp
-}
+enum class Stepper;     // sim/integrate_on_grid.hpp
+} // namespace ode
+
+/// The stepper of the hold intervals of a sampled-data run (src/sim/implementation.md,
+/// "Stepper"): Cash-Karp 5(4) with rhs = "reference" (the path before issue #33, whatever
+/// `stepper` says); with rhs = "fused" the study's cash_karp, dopri5 or fehlberg78, and for the
+/// implicit or fixed-step ones (radau5, the default, rosenbrock4, rk4) the explicit pair chosen
+/// on the work-precision diagram of results/sampled_stepper/.
+ode::Stepper sampled_stepper(const IntegratorConfig& integrator);
 
 /// The driver's settings of the study's integrator (stepper, tolerances, step budget, radau5's
 /// Jacobian rate and Newton tolerance); no stop request.

@@ -1,0 +1,266 @@
+// The fused hold-interval right-hand side of the sampled-data loop (sim/fused_hold.hpp)
+// against the reference ClosedLoop::rhs with a held actuator output: the same derivative to
+// 1e-10 relative on random states, for every implementation effect that acts between the
+// control instants (ideal hold, actuator lag, rate limit, both, joint friction); a state the
+// fast path refuses is one the reference rejects, with the reference's status and message.
+// Whole samples for every implementation effect (those of the instants too: torque limit,
+// delay, sensing with quantization, differenced and filtered velocity and noise): the fused
+// path on the reference path's stepper gives the reference path's rows to 1e-9 and the same
+// statuses; the sampled driver's steppers land on the exact discretization of a linear system.
+#include <cmath>
+#include <optional>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "io/study_file.hpp"
+#include "model/actuation.hpp"
+#include "sim/fused_hold.hpp"
+#include "sim/integrate_on_grid.hpp"
+#include "sim/simulate.hpp"
+
+#include "fused_loop.hpp"
+#include "loop_variants.hpp"
+#include "random_errors.hpp"
+
+namespace bipedmc {
+namespace {
+
+StudyConfig sampled_study() {
+  return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/paper_1khz.toml");
+}
+
+/// max_i |a_i - b_i| over a block of three, divided by max_i |b_i| (exact zero: absolute).
+double block_error(const State& a, const State& b, int offset) {
+  double diff = 0.0, scale = 0.0;
+  for (int i = offset; i < offset + kNumCoords; ++i) {
+    diff = std::max(diff, std::abs(a[static_cast<size_t>(i)] - b[static_cast<size_t>(i)]));
+    scale = std::max(scale, std::abs(b[static_cast<size_t>(i)]));
+  }
+  return scale > 0.0 ? diff / scale : diff;
+}
+
+/// The effects that act on the hold intervals' right-hand side.
+struct HoldEffect {
+  const char* name;
+  double lag;    ///< actuator_lag [s]
+  double rate;   ///< rate_limit [N m/s]
+  bool friction; ///< joint_viscous and joint_coulomb on
+};
+constexpr HoldEffect kHoldEffects[] = {
+    {"ideal_hold", 0.0, 0.0, false},    {"lag", 2e-3, 0.0, false},    {"rate_limit", 0.0, 2e4, false},
+    {"lag_and_rate", 2e-3, 2e4, false}, {"friction", 0.0, 0.0, true}, {"everything", 2e-3, 2e4, true},
+};
+
+void check_random_states(const HoldEffect& effect, UncertaintyMode mode, std::mt19937_64& rng, int states,
+                         int& fused_count, int& refused, double& worst) {
+  StudyConfig st = sampled_study();
+  st.implementation.actuator_lag = effect.lag;
+  st.implementation.rate_limit = effect.rate;
+  if (effect.friction) {
+    st.implementation.joint_viscous = Vec6::Constant(0.3);
+    st.implementation.joint_coulomb = Vec6::Constant(1.5);
+  }
+  std::optional<SimulationSetup> found = test::feasible_random_setup(st, mode, rng);
+  ASSERT_TRUE(found) << "no feasible design in 20 draws";
+  const test::FusedLoop built(std::move(*found));
+  const ClosedLoop& loop = built.loop;
+  const FusedHoldPlant hold(loop);
+  const double h = built.setup.implementation.period();
+  std::uniform_real_distribution<double> time(0.0, built.setup.reference.duration()), u(-1.0, 1.0),
+      frac(0.0, 1.0);
+  LoopWorkspace ws;
+  for (int n = 0; n < states; ++n) {
+    const double t = time(rng);
+    const State x = test::random_state_near(built.setup.reference.at(t), rng);
+    // A random command change within the last two periods (the lag's exponential and the
+    // rate limit's ramp both in play), the passive rear ankle at 0 as saturate leaves it.
+    ActuatorSegment seg;
+    seg.lag = effect.lag;
+    seg.rate = effect.rate;
+    seg.t0 = t - 2.0 * h * frac(rng);
+    for (int i = 1; i < kNumActuators; ++i) {
+      seg.command[i] = 80.0 * u(rng);
+      seg.start[i] = 80.0 * u(rng);
+    }
+    ws.hold = &seg;
+    State want{}, got{};
+    bool reference_failed = false;
+    try {
+      loop.rhs(x, want, t, ws);
+    } catch (const SimulationFailure&) {
+      reference_failed = true;
+    }
+    if (!hold.fused_rhs(x, got, t, seg)) {
+      EXPECT_TRUE(reference_failed) << effect.name
+                                    << ": the fast path refused a state the reference evaluates";
+      ++refused;
+      continue;
+    }
+    ASSERT_FALSE(reference_failed) << effect.name
+                                   << ": the fast path evaluated a state the reference rejects";
+    ++fused_count;
+    for (int offset : {kStateP, kStatePdot}) {
+      const double err = block_error(got, want, offset);
+      worst = std::max(worst, err);
+      EXPECT_LT(err, 1e-10) << effect.name << ", block " << offset << ", t = " << t;
+    }
+    // The integral of e is a discrete controller state: (int e)' = 0 exactly on both paths.
+    for (int i = 0; i < kNumCoords; ++i) {
+      EXPECT_EQ(got[static_cast<size_t>(kStateEint + i)], 0.0);
+      EXPECT_EQ(want[static_cast<size_t>(kStateEint + i)], 0.0);
+    }
+    // rhs (with the fallback) is the fast path's value where it applies.
+    State via_rhs{};
+    hold.rhs(x, via_rhs, t, ws);
+    EXPECT_EQ(via_rhs, got);
+  }
+}
+
+TEST(FusedHold, EqualsReferenceOnRandomStatesForEveryHoldEffect) {
+  std::mt19937_64 rng(33);
+  for (const HoldEffect& effect : kHoldEffects) {
+    int fused_count = 0, refused = 0;
+    double worst = 0.0;
+    for (UncertaintyMode mode : {UncertaintyMode::kModelError, UncertaintyMode::kPlantVariation})
+      for (int setup = 0; setup < 3; ++setup)
+        check_random_states(effect, mode, rng, 150, fused_count, refused, worst);
+    EXPECT_GT(fused_count, 800) << effect.name;
+    RecordProperty(std::string("worst_") + effect.name, test::scientific(worst));
+  }
+}
+
+TEST(FusedHold, ARefusedStateEndsWithTheReferenceStatusAndMessage) {
+  const StudyConfig st = sampled_study();
+  const test::FusedLoop built(make_setup(st, st.perturbation.mode, st.perturbation.errors));
+  const FusedHoldPlant hold(built.loop);
+  ActuatorSegment seg;
+  LoopWorkspace ws;
+  ws.hold = &seg;
+  const double t = 0.05;
+  State far = test::on_reference(built.setup.reference.at(t));
+  far[kStateP + 1] = 2.0; // the hip 2 m high: out of reach
+  State nan = test::on_reference(built.setup.reference.at(t));
+  nan[kStatePdot] = std::nan("");
+  for (const State& x : {far, nan}) {
+    State dxdt{};
+    EXPECT_FALSE(hold.fused_rhs(x, dxdt, t, seg));
+    std::string want_message, got_message;
+    SimStatus want_status = SimStatus::kOk, got_status = SimStatus::kOk;
+    try {
+      built.loop.rhs(x, dxdt, t, ws);
+    } catch (const SimulationFailure& f) {
+      want_status = f.status();
+      want_message = f.what();
+    }
+    try {
+      hold.rhs(x, dxdt, t, ws);
+    } catch (const SimulationFailure& f) {
+      got_status = f.status();
+      got_message = f.what();
+    }
+    EXPECT_NE(want_status, SimStatus::kOk);
+    EXPECT_EQ(got_status, want_status);
+    EXPECT_EQ(got_message, want_message);
+  }
+}
+
+/// The implementation effects of a whole sample (those of the control instants included).
+struct SampleEffect {
+  const char* name;
+  void (*apply)(ImplementationConfig&);
+  bool kink = false; ///< the right-hand side has a kink inside an interval (the rate limit's ramp end)
+};
+const SampleEffect kSampleEffects[] = {
+    {"zoh", [](ImplementationConfig&) {}},
+    {"lag", [](ImplementationConfig& c) { c.actuator_lag = 1e-3; }},
+    {"rate_limit", [](ImplementationConfig& c) { c.rate_limit = 3e4; }, true},
+    {"torque_limit", [](ImplementationConfig& c) { c.torque_limit << 0, 60, 60, 60, 60, 60; }},
+    {"friction",
+     [](ImplementationConfig& c) {
+       c.joint_viscous = Vec6::Constant(0.2);
+       c.joint_coulomb = Vec6::Constant(1.0);
+     }},
+    {"delay", [](ImplementationConfig& c) { c.delay = 0.5; }},
+    {"encoder_difference_filter",
+     [](ImplementationConfig& c) {
+       c.encoder_counts = Vec5::Constant(1 << 20);
+       c.velocity = SensedVelocity::kDifference;
+       c.velocity_filter = 5e-4;
+     }},
+    {"noise",
+     [](ImplementationConfig& c) {
+       c.noise_theta = Vec5::Constant(1e-6);
+       c.noise_theta_dot = Vec5::Constant(1e-4);
+     }},
+};
+
+/// max over rows and columns of |a - b| / max(max |b|, floor).
+double series_error(const Series& a, const Series& b, double floor) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return INFINITY;
+  if (b.size() == 0) return 0.0;
+  return (a - b).cwiseAbs().maxCoeff() / std::max(b.cwiseAbs().maxCoeff(), floor);
+}
+
+TEST(FusedHold, SampleEqualsTheReferencePathForEveryImplementationEffect) {
+  for (const SampleEffect& effect : kSampleEffects) {
+    StudyConfig st = sampled_study();
+    effect.apply(st.implementation);
+    st.integrator.abs_tol = st.integrator.rel_tol = 1e-10;
+    st.integrator.stepper = "cash_karp";
+    st.integrator.rhs = "reference";
+    const SimulationResult want = simulate(st, SensingStream{20261213, 3});
+    st.integrator.rhs = "fused";
+    const SimulationResult got = simulate(st, SensingStream{20261213, 3});
+    ASSERT_EQ(got.status, want.status) << effect.name << ": " << got.message;
+    ASSERT_EQ(got.t.size(), want.t.size()) << effect.name;
+    // Where the right-hand side is smooth on every step the two paths take the same steps and
+    // differ by rounding; the rate limit's kink inside an interval (the ramp's end) makes the
+    // error control's step sequence depend on rounding, so there they differ by the
+    // integrator's error (measured 6e-8 of e, 4e-9 of p_dot at 1e-10).
+    const double bound = effect.kink ? 1e-7 : 1e-9;
+    if (!effect.kink) EXPECT_EQ(got.steps, want.steps) << effect.name;
+    for (const auto& [what, a, b, floor] :
+         {std::tuple<const char*, const Series*, const Series*, double>{"p", &got.p, &want.p, 1.0},
+          {"p_dot", &got.p_dot, &want.p_dot, 1.0},
+          {"theta", &got.theta, &want.theta, 1.0},
+          {"T", &got.T, &want.T, 1.0},
+          {"e", &got.e, &want.e, 1e-6},
+          {"grf_front", &got.grf_front, &want.grf_front, 1.0}}) {
+      EXPECT_LT(series_error(*a, *b, floor), bound) << effect.name << ", " << what;
+    }
+    // The default pair of the fused path (sampled_stepper) at the same tolerance: within the
+    // integrator's accuracy of the reference path, same status.
+    st.integrator.stepper = IntegratorConfig{}.stepper;
+    const SimulationResult def = simulate(st, SensingStream{20261213, 3});
+    ASSERT_EQ(def.status, want.status) << effect.name << ": " << def.message;
+    EXPECT_LT(series_error(def.p, want.p, 1.0), 1e-7) << effect.name;
+    // Twice the same run: the same bits.
+    const SimulationResult again = simulate(st, SensingStream{20261213, 3});
+    EXPECT_TRUE(again.p == def.p && again.T == def.T && again.steps == def.steps) << effect.name;
+  }
+}
+
+TEST(FusedHold, SampledStepperIsTheStudysExplicitPairOrTheDefault) {
+  IntegratorConfig c;
+  c.rhs = "reference";
+  for (const char* s : {"dopri5", "fehlberg78", "radau5", "rk4"}) {
+    c.stepper = s;
+    EXPECT_EQ(sampled_stepper(c), ode::Stepper::kCashKarp) << s; // the path before issue #33
+  }
+  c.rhs = "fused";
+  c.stepper = "cash_karp";
+  EXPECT_EQ(sampled_stepper(c), ode::Stepper::kCashKarp);
+  c.stepper = "dopri5";
+  EXPECT_EQ(sampled_stepper(c), ode::Stepper::kDopri5);
+  c.stepper = "fehlberg78";
+  EXPECT_EQ(sampled_stepper(c), ode::Stepper::kFehlberg78);
+  const ode::Stepper chosen = sampled_stepper(IntegratorConfig{});
+  EXPECT_TRUE(chosen == ode::Stepper::kDopri5 || chosen == ode::Stepper::kFehlberg78);
+  c.stepper = "rosenbrock4";
+  EXPECT_EQ(sampled_stepper(c), chosen);
+}
+
+} // namespace
+} // namespace bipedmc
