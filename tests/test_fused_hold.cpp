@@ -11,12 +11,15 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
 #include "io/study_file.hpp"
 #include "model/actuation.hpp"
+#include "sim/biped_recorder.hpp"
 #include "sim/fused_hold.hpp"
+#include "sim/fused_recorder.hpp"
 #include "sim/integrate_on_grid.hpp"
 #include "sim/simulate.hpp"
 
@@ -131,6 +134,84 @@ TEST(FusedHold, EqualsReferenceOnRandomStatesForEveryHoldEffect) {
   }
 }
 
+/// The output rows under sampled-data control: FusedRecorder with the loop's hold
+/// (FusedClosedLoop::fused_point_held) against BipedRecorder (ClosedLoop::evaluate with the
+/// hold) on random states, for every hold effect, every series to 1e-10 of its scale.
+TEST(FusedHold, RowsEqualReferenceRowsOnRandomStatesForEveryHoldEffect) {
+  std::mt19937_64 rng(3333);
+  int compared = 0;
+  double worst = 0.0;
+  for (const HoldEffect& effect : kHoldEffects) {
+    StudyConfig st = sampled_study();
+    st.implementation.actuator_lag = effect.lag;
+    st.implementation.rate_limit = effect.rate;
+    if (effect.friction) {
+      st.implementation.joint_viscous = Vec6::Constant(0.3);
+      st.implementation.joint_coulomb = Vec6::Constant(1.5);
+    }
+    std::optional<SimulationSetup> found = test::feasible_random_setup(st, UncertaintyMode::kModelError, rng);
+    ASSERT_TRUE(found);
+    const test::FusedLoop built(std::move(*found));
+    const double h = built.setup.implementation.period();
+    std::uniform_real_distribution<double> time(0.0, built.setup.reference.duration()), u(-1.0, 1.0),
+        frac(0.0, 1.0);
+    for (int n = 0; n < 100; ++n) {
+      const double t = time(rng);
+      const State x = test::random_state_near(built.setup.reference.at(t), rng);
+      ActuatorSegment seg;
+      seg.lag = effect.lag;
+      seg.rate = effect.rate;
+      seg.t0 = t - 2.0 * h * frac(rng);
+      for (int i = 1; i < kNumActuators; ++i) {
+        seg.command[i] = 80.0 * u(rng);
+        seg.start[i] = 80.0 * u(rng);
+      }
+      LoopWorkspace ws;
+      ws.hold = &seg;
+      SimulationResult want, got;
+      BipedRecorder reference(built.loop, ws, want, 1);
+      BipedRecorder store(built.loop, ws, got, 1);
+      FusedRecorder fused(built.fused, store, &ws);
+      bool reference_failed = false;
+      try {
+        reference(x, t, 0);
+      } catch (const SimulationFailure&) {
+        reference_failed = true;
+      }
+      RowValues v;
+      if (!fused.fused_row(x, t, v)) {
+        EXPECT_TRUE(reference_failed) << effect.name;
+        continue;
+      }
+      if (reference_failed) continue; // e.g. a row the reference finds non-finite: not compared
+      fused(x, t, 0);
+      ++compared;
+      for (const auto& [what, a, b] :
+           {std::tuple<const char*, const Series*, const Series*>{"theta", &got.theta, &want.theta},
+            {"theta_dot", &got.theta_dot, &want.theta_dot},
+            {"theta_ddot", &got.theta_ddot, &want.theta_ddot},
+            {"T", &got.T, &want.T},
+            {"tau", &got.tau, &want.tau},
+            {"e", &got.e, &want.e},
+            {"s", &got.s, &want.s},
+            {"grf_rear", &got.grf_rear, &want.grf_rear},
+            {"grf_front", &got.grf_front, &want.grf_front},
+            {"switching_gain", &got.switching_gain, &want.switching_gain},
+            {"K_diag", &got.K_diag, &want.K_diag}}) {
+        const double scale = std::max(b->cwiseAbs().maxCoeff(), 1e-6);
+        const double err = (*a - *b).cwiseAbs().maxCoeff() / scale;
+        worst = std::max(worst, err);
+        EXPECT_LT(err, 1e-10) << effect.name << ", " << what << ", t = " << t;
+      }
+      // Delta_D vanishes with an exact model: measured against the torque it is made of.
+      const double torque = std::max(want.T.cwiseAbs().maxCoeff(), 1.0);
+      EXPECT_LT((got.delta_D - want.delta_D).cwiseAbs().maxCoeff() / torque, 1e-10) << effect.name;
+    }
+  }
+  EXPECT_GT(compared, 400);
+  RecordProperty("worst", test::scientific(worst));
+}
+
 TEST(FusedHold, ARefusedStateEndsWithTheReferenceStatusAndMessage) {
   const StudyConfig st = sampled_study();
   const test::FusedLoop built(make_setup(st, st.perturbation.mode, st.perturbation.errors));
@@ -230,36 +311,48 @@ TEST(FusedHold, SampleEqualsTheReferencePathForEveryImplementationEffect) {
           {"grf_front", &got.grf_front, &want.grf_front, 1.0}}) {
       EXPECT_LT(series_error(*a, *b, floor), bound) << effect.name << ", " << what;
     }
-    // The default pair of the fused path (sampled_stepper) at the same tolerance: within the
-    // integrator's accuracy of the reference path, same status.
-    st.integrator.stepper = IntegratorConfig{}.stepper;
-    const SimulationResult def = simulate(st, SensingStream{20261213, 3});
-    ASSERT_EQ(def.status, want.status) << effect.name << ": " << def.message;
-    EXPECT_LT(series_error(def.p, want.p, 1.0), 1e-7) << effect.name;
-    // Twice the same run: the same bits.
-    const SimulationResult again = simulate(st, SensingStream{20261213, 3});
-    EXPECT_TRUE(again.p == def.p && again.T == def.T && again.steps == def.steps) << effect.name;
+    // The default pair of the fused path (sampled_stepper: dopri5 with the lag and the rate
+    // limit) and dopri5 everywhere, at the same tolerance: within the integrator's accuracy of the
+    // reference path, the same status.
+    for (const char* stepper : {"radau5", "dopri5"}) {
+      st.integrator.stepper = stepper;
+      const SimulationResult def = simulate(st, SensingStream{20261213, 3});
+      ASSERT_EQ(def.status, want.status) << effect.name << ", " << stepper << ": " << def.message;
+      EXPECT_LT(series_error(def.p, want.p, 1.0), 1e-7) << effect.name << ", " << stepper;
+      EXPECT_LT(series_error(def.T, want.T, 1.0), 1e-5) << effect.name << ", " << stepper;
+      // Twice the same run: the same bits.
+      const SimulationResult again = simulate(st, SensingStream{20261213, 3});
+      EXPECT_TRUE(again.p == def.p && again.T == def.T && again.steps == def.steps) << effect.name;
+    }
   }
 }
 
 TEST(FusedHold, SampledStepperIsTheStudysExplicitPairOrTheDefault) {
+  ImplementationConfig ideal, lag, rate;
+  ideal.control_rate = lag.control_rate = rate.control_rate = 1000.0;
+  lag.actuator_lag = 1e-3;
+  rate.rate_limit = 1e4;
   IntegratorConfig c;
   c.rhs = "reference";
   for (const char* s : {"dopri5", "fehlberg78", "radau5", "rk4"}) {
     c.stepper = s;
-    EXPECT_EQ(sampled_stepper(c), ode::Stepper::kCashKarp) << s; // the path before issue #33
+    EXPECT_EQ(sampled_stepper(c, ideal), ode::Stepper::kCashKarp) << s; // the path before issue #33
+    EXPECT_EQ(sampled_stepper(c, lag), ode::Stepper::kCashKarp) << s;
   }
   c.rhs = "fused";
   c.stepper = "cash_karp";
-  EXPECT_EQ(sampled_stepper(c), ode::Stepper::kCashKarp);
+  EXPECT_EQ(sampled_stepper(c, lag), ode::Stepper::kCashKarp);
   c.stepper = "dopri5";
-  EXPECT_EQ(sampled_stepper(c), ode::Stepper::kDopri5);
+  EXPECT_EQ(sampled_stepper(c, ideal), ode::Stepper::kDopri5);
   c.stepper = "fehlberg78";
-  EXPECT_EQ(sampled_stepper(c), ode::Stepper::kFehlberg78);
-  const ode::Stepper chosen = sampled_stepper(IntegratorConfig{});
-  EXPECT_TRUE(chosen == ode::Stepper::kDopri5 || chosen == ode::Stepper::kFehlberg78);
-  c.stepper = "rosenbrock4";
-  EXPECT_EQ(sampled_stepper(c), chosen);
+  EXPECT_EQ(sampled_stepper(c, ideal), ode::Stepper::kFehlberg78);
+  // The default (results/sampled_stepper/README.md).
+  for (const char* s : {"radau5", "rosenbrock4", "rk4"}) {
+    c.stepper = s;
+    EXPECT_EQ(sampled_stepper(c, ideal), ode::Stepper::kCashKarp) << s;
+    EXPECT_EQ(sampled_stepper(c, lag), ode::Stepper::kDopri5) << s;
+    EXPECT_EQ(sampled_stepper(c, rate), ode::Stepper::kDopri5) << s;
+  }
 }
 
 } // namespace

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "control/torque_distribution.hpp"
+#include "model/actuation.hpp"
 #include "sim/lanes.hpp"
 
 namespace bipedmc {
@@ -25,6 +26,8 @@ FusedClosedLoop::FusedClosedLoop(const ClosedLoop& reference)
   switching_ = c.switching;
   distribution_ = c.distribution;
   min_load_share_ = c.min_load_share;
+  const ImplementationConfig* impl = reference.implementation();
+  friction_ = impl != nullptr && impl->joint_friction() ? impl : nullptr;
 }
 
 bool FusedClosedLoop::covers(const ClosedLoop& loop) {
@@ -49,7 +52,15 @@ bool FusedClosedLoop::fused_rhs(const State& x, State& dxdt, double t) const {
 }
 
 bool FusedClosedLoop::fused_point(const State& x, double t, FusedPoint& pt) const {
-  if (!covered_) return false;
+  return covered_ && point(x, t, nullptr, pt);
+}
+
+bool FusedClosedLoop::fused_point_held(const State& x, double t, const ActuatorSegment& hold,
+                                       FusedPoint& pt) const {
+  return point(x, t, &hold, pt);
+}
+
+bool FusedClosedLoop::point(const State& x, double t, const ActuatorSegment* hold, FusedPoint& pt) const {
   for (double v : x) {
     if (!std::isfinite(v)) return false;
   }
@@ -152,9 +163,21 @@ bool FusedClosedLoop::fused_point(const State& x, double t, FusedPoint& pt) cons
   }
   if (!T.allFinite()) return false;
 
+  // The torque on the plant: the law's T, or under sampled-data control the actuators' output
+  // (the held command through the lag and the rate limit, sim/actuator.hpp) as T_act = A^T tau
+  // plus the joint friction T_f = A^T (-b q_dot - F_c tanh(q_dot / w)), q_dot = A theta_dot
+  // (src/sim/implementation.md).
+  pt.T_plant = T;
+  if (hold != nullptr) {
+    pt.tau_act = hold->output(t);
+    pt.T_plant = pt.T_act = generalized_from_actuator(pt.tau_act);
+    if (friction_ != nullptr) pt.T_plant += joint_friction_torque(*friction_, w);
+    if (!pt.T_plant.allFinite()) return false;
+  }
+
   // --- Plant: p_ddot through the Schur complement of the constraint (fused_closed_loop.md,
   // section 3; fused::constrained_acceleration).
-  return fused::constrained_acceleration(plant_, tr, w2, T, pt.plant, pt.h, pt.J_dot_w, pt.lambda,
+  return fused::constrained_acceleration(plant_, tr, w2, pt.T_plant, pt.plant, pt.h, pt.J_dot_w, pt.lambda,
                                          pt.theta_ddot, pt.p_ddot);
 }
 

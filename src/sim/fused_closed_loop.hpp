@@ -10,6 +10,7 @@
 
 #include "control/controller_config.hpp"
 #include "model/biped_model.hpp"
+#include "sim/actuator.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/fused_model.hpp"
 
@@ -29,12 +30,17 @@ struct FusedPoint {
   Vec5 h_hat;                  ///< the estimate's H theta_dot + G [N m]
   Vec3 B_p_dot_hat;            ///< B_hat p_dot [m/s^2, rad/s^2]
   Vec5 T;                      ///< the controller's torque (17)/(18) [N m]
-  fused::InputMatrix plant;    ///< the plant's D = L L^T, Ybar, S_c2 (factor only; finish for C)
-  Vec5 h;                      ///< the plant's H theta_dot + G [N m]
-  Vec2 J_dot_w;                ///< the plant's Jdot theta_dot of (7) [m/s^2]
-  Vec2 lambda;                 ///< the front foot's ground force, the multiplier of (12) [N]
-  Vec5 theta_ddot;             ///< (9) [rad/s^2]
-  Vec3 p_ddot;                 ///< (13) [m/s^2, rad/s^2]
+  /// The generalized torque on the plant [N m]: T in the ideal loop; under sampled-data
+  /// control (fused_point_held) the actuators' output T_act plus the joint friction.
+  Vec5 T_plant;
+  Vec6 tau_act;             ///< fused_point_held: the actuators' output at t [N m]
+  Vec5 T_act;               ///< fused_point_held: its generalized torque [N m]
+  fused::InputMatrix plant; ///< the plant's D = L L^T, Ybar, S_c2 (factor only; finish for C)
+  Vec5 h;                   ///< the plant's H theta_dot + G [N m]
+  Vec2 J_dot_w;             ///< the plant's Jdot theta_dot of (7) [m/s^2]
+  Vec2 lambda;              ///< the front foot's ground force, the multiplier of (12) [N]
+  Vec5 theta_ddot;          ///< (9) [rad/s^2]
+  Vec3 p_ddot;              ///< (13) [m/s^2, rad/s^2]
 };
 
 /// dx/dt of ClosedLoop::rhs for the ideal continuous-time loop (every [implementation]
@@ -64,6 +70,15 @@ public:
   /// reference must decide; else dx/dt is (p_dot, pt.p_ddot, pt.e), fused_rhs's bit for bit.
   bool fused_point(const State& x, double t, FusedPoint& pt) const;
 
+  /// fused_point of a loop under sampled-data control at a state between two control
+  /// instants (src/sim/fused_closed_loop.md, section 8): the control law (14)-(18) at the true
+  /// state with the held integral of e (what the output rows record), and the plant driven by
+  /// the actuators' output hold.output(t) plus the plant-only joint friction of the loop's
+  /// implementation, as ClosedLoop::evaluate with LoopWorkspace::hold set.  Every
+  /// [implementation] effect is covered (the torque limit and the sensing act on the commands
+  /// at the instants only).  False (pt unspecified) where the reference must decide.
+  bool fused_point_held(const State& x, double t, const ActuatorSegment& hold, FusedPoint& pt) const;
+
   /// States fused_rhs_batch evaluates in one call (two pairs of lanes of sim/lanes.hpp; four
   /// lanes of one AVX register in the x86-64-v3 build).
   static constexpr int kBatchLanes = 4;
@@ -89,6 +104,9 @@ public:
   const fused::ModelSide& plant_side() const { return plant_; }
 
 private:
+  /// fused_point and fused_point_held: hold == nullptr, the plant under the control law's T.
+  bool point(const State& x, double t, const ActuatorSegment* hold, FusedPoint& pt) const;
+
   /// fused_rhs_batch on n <= lanes of the vector type V (sim/lanes.hpp) at once.
   template <class V> unsigned fused_lanes(const State* x, State* dxdt, const double* t, int n) const;
 
@@ -105,6 +123,8 @@ private:
   Switching switching_;
   TorqueDistribution distribution_;
   double min_load_share_;
+  /// The loop's implementation when its joint friction is on (fused_point_held), else nullptr.
+  const ImplementationConfig* friction_;
 };
 
 } // namespace bipedmc

@@ -17,7 +17,9 @@ void FusedRecorder::operator()(const State& x, double t, int row) {
 
 bool FusedRecorder::fused_row(const State& x, double t, RowValues& v) const {
   FusedPoint pt;
-  if (!fused_.fused_point(x, t, pt)) return false;
+  const ActuatorSegment* hold = ws_ != nullptr ? ws_->hold : nullptr;
+  if (hold != nullptr ? !fused_.fused_point_held(x, t, *hold, pt) : !fused_.fused_point(x, t, pt))
+    return false;
   const fused::Trig& tr = pt.tr;
   const fused::ModelSide& pl = fused_.plant_side();
   v.p = Vec3(x[kStateP], x[kStateP + 1], x[kStateP + 2]);
@@ -25,8 +27,10 @@ bool FusedRecorder::fused_row(const State& x, double t, RowValues& v) const {
   v.theta = fused::link_angles(tr, fused_.reference().plant().params.L, v.p);
   v.theta_dot = pt.w;
   v.theta_ddot = pt.theta_ddot;
-  v.T = pt.T;
-  v.tau = actuator_from_generalized(pt.T);
+  // The actuators' torque: the law's in the ideal loop, the held (saturated, lagged) output
+  // under sampled-data control.
+  v.T = hold != nullptr ? pt.T_act : pt.T;
+  v.tau = hold != nullptr ? pt.tau_act : actuator_from_generalized(pt.T);
   v.p_ref = pt.ref.p;
   v.p_dot_ref = pt.ref.p_dot;
   v.e = pt.e;

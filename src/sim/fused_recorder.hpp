@@ -13,11 +13,14 @@ namespace bipedmc {
 /// observer(x, t, row) for ode::integrate_on_grid: the row of the fused evaluation, stored by
 /// the reference recorder (BipedRecorder::store); where the fused path does not decide -- a
 /// state fused_point rejects, a non-finite value -- the reference recorder evaluates the row
-/// itself, with its statuses and messages.  Holds references only.
+/// itself, with its statuses and messages.  Holds references only.  Under sampled-data
+/// control (`ws` given, its hold set: the workspace of the reference recorder and of the loop)
+/// the row is that of FusedClosedLoop::fused_point_held: the law at the true state with the
+/// held integral of e, the plant under the actuators' output and the joint friction.
 class FusedRecorder {
 public:
-  FusedRecorder(const FusedClosedLoop& fused, BipedRecorder& reference)
-      : fused_(fused), reference_(reference) {}
+  FusedRecorder(const FusedClosedLoop& fused, BipedRecorder& reference, const LoopWorkspace* ws = nullptr)
+      : fused_(fused), reference_(reference), ws_(ws) {}
 
   void operator()(const State& x, double t, int row);
 
@@ -28,6 +31,7 @@ public:
 private:
   const FusedClosedLoop& fused_;
   BipedRecorder& reference_;
+  const LoopWorkspace* ws_;
 };
 
 } // namespace bipedmc

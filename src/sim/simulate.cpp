@@ -99,10 +99,6 @@ int output_count(double duration, const IntegratorConfig& integrator) {
   return static_cast<int>(output_row_count(duration, integrator));
 }
 
-/// The hold intervals' stepper where the study names none of the explicit pairs
-/// (sampled_stepper): chosen on results/sampled_stepper/README.md.
-constexpr ode::Stepper kSampledDefaultStepper = ode::Stepper::kDopri5;
-
 /// The study's stepper name as the driver's choice (the study file admits only these).
 ode::Stepper stepper_of(const std::string& name) {
   if (name == "dopri5") return ode::Stepper::kDopri5;
@@ -116,12 +112,18 @@ ode::Stepper stepper_of(const std::string& name) {
 
 } // namespace
 
-ode::Stepper sampled_stepper(const IntegratorConfig& integrator) {
+ode::Stepper sampled_stepper(const IntegratorConfig& integrator, const ImplementationConfig& implementation) {
   if (integrator.rhs != "fused") return ode::Stepper::kCashKarp;
   if (integrator.stepper == "cash_karp" || integrator.stepper == "dopri5" ||
       integrator.stepper == "fehlberg78")
     return stepper_of(integrator.stepper);
-  return kSampledDefaultStepper;
+  // The default, by results/sampled_stepper/README.md: under an ideal actuator the right-hand
+  // side of an interval is the autonomous plant, one step spans the period at any tolerance
+  // down to 1e-11, and the cheapest step wins: Cash-Karp's 6 stages against Dormand-Prince's
+  // 7 (its first-same-as-last stage recomputed at every instant).  With an actuator lag or a
+  // rate limit the torque moves within the interval and the steps shorten; there dopri5 needs
+  // fewer stages for the same error.
+  return implementation.actuator_dynamics() ? ode::Stepper::kDopri5 : ode::Stepper::kCashKarp;
 }
 
 namespace {
@@ -158,10 +160,14 @@ void control_from_measurement(const ClosedLoop& loop, Sensor& sensor, State& x, 
 ///   e_int(t_0) = 0,  e_int(t_j) = e_int(t_{j-1}) + h e(t_j),
 /// constant between the instants.  Before the first delayed command arrives the actuators
 /// hold the command computed at t = 0 (the controller ran before the phase began).
-template <class Rhs>
-void simulate_sampled(const ClosedLoop& loop, const ImplementationConfig& impl, const SensingStream& stream,
-                      const Rhs& rhs, const State& x0, const ode::StepperSettings& settings,
-                      const ode::Grid& grid, BipedRecorder& recorder, LoopWorkspace& ws, ode::Stats& stats) {
+/// `fused` (the fused path, else nullptr) evaluates the law at the instants without sensing
+/// (FusedClosedLoop::fused_point_held; the reference ClosedLoop::control where it refuses the
+/// state, with its failures); `rhs` the hold intervals, `recorder` the output rows.
+template <class Rhs, class Recorder>
+void simulate_sampled(const ClosedLoop& loop, const FusedClosedLoop* fused, const ImplementationConfig& impl,
+                      const SensingStream& stream, const Rhs& rhs, const State& x0,
+                      const ode::StepperSettings& settings, const ode::Grid& grid, Recorder& recorder,
+                      LoopWorkspace& ws, ode::Stats& stats) {
   const double h = impl.period();
   ActuatorSegment segment;
   segment.lag = impl.actuator_lag;
@@ -172,7 +178,9 @@ void simulate_sampled(const ClosedLoop& loop, const ImplementationConfig& impl, 
   std::array<Vec6, kPending> pending{};
   const bool sensing = impl.sensing();
   Sensor sensor(impl, stream);
+  FusedPoint pt;
   const auto on_control = [&](State& x, double t, long j) {
+    const Vec5* T = &ws.snap.control.T;
     if (sensing) {
       control_from_measurement(loop, sensor, x, t, j, h, ws);
     } else {
@@ -181,9 +189,13 @@ void simulate_sampled(const ClosedLoop& loop, const ImplementationConfig& impl, 
         for (int i = 0; i < kNumCoords; ++i)
           x[kStateEint + i] += h * e[i];
       }
-      loop.control(x, t, ws);
+      if (fused != nullptr && fused->fused_point_held(x, t, segment, pt)) {
+        T = &pt.T; // the law (14)-(18) at x(t_j); its plant part is not used
+      } else {
+        loop.control(x, t, ws);
+      }
     }
-    const Vec6 command = saturate(actuator_from_generalized(ws.snap.control.T), impl.torque_limit);
+    const Vec6 command = saturate(actuator_from_generalized(*T), impl.torque_limit);
     pending[static_cast<std::size_t>(j % kPending)] = command;
     if (j == 0) {
       segment.command = command;
@@ -287,13 +299,24 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
       // The hold intervals (src/sim/implementation.md, "Stepper"): rhs = "reference" is the path
       // before issue #33 (the reference right-hand side, Cash-Karp 5(4)); "fused" the plant
       // alone in one pass (sim/fused_hold.hpp) with the study's explicit pair or the default.
-      settings.stepper = sampled_stepper(integrator);
+      // The law at the instants and the output rows from the fused model too (FusedClosedLoop::
+      // fused_point_held; set_fused_rows(false) records them with the reference).
+      settings.stepper = sampled_stepper(integrator, impl);
       if (integrator.rhs == "fused") {
         const FusedHoldPlant hold(loop);
+        const FusedClosedLoop fused(loop);
         const auto fused_rhs = [&](const State& xs, State& dxdt, double t) { hold.rhs(xs, dxdt, t, ws); };
-        simulate_sampled(loop, impl, setup.sensing_stream, fused_rhs, x, settings, grid, recorder, ws, stats);
+        if (fused_rows()) {
+          FusedRecorder fused_recorder(fused, recorder, &ws);
+          simulate_sampled(loop, &fused, impl, setup.sensing_stream, fused_rhs, x, settings, grid,
+                           fused_recorder, ws, stats);
+        } else {
+          simulate_sampled(loop, &fused, impl, setup.sensing_stream, fused_rhs, x, settings, grid, recorder,
+                           ws, stats);
+        }
       } else {
-        simulate_sampled(loop, impl, setup.sensing_stream, rhs, x, settings, grid, recorder, ws, stats);
+        simulate_sampled(loop, nullptr, impl, setup.sensing_stream, rhs, x, settings, grid, recorder, ws,
+                         stats);
       }
     } else if (integrator.rhs == "fused" && FusedClosedLoop::covers(loop)) {
       // The same derivative in one pass (sim/fused_closed_loop.hpp), and the output rows from

@@ -52,8 +52,9 @@ enum class Stepper;     // sim/integrate_on_grid.hpp
 /// "Stepper"): Cash-Karp 5(4) with rhs = "reference" (the path before issue #33, whatever
 /// `stepper` says); with rhs = "fused" the study's cash_karp, dopri5 or fehlberg78, and for the
 /// implicit or fixed-step ones (radau5, the default, rosenbrock4, rk4) the explicit pair chosen
-/// on the work-precision diagram of results/sampled_stepper/.
-ode::Stepper sampled_stepper(const IntegratorConfig& integrator);
+/// on the work-precision diagram of results/sampled_stepper/: Cash-Karp 5(4) under ideal
+/// actuators, Dormand-Prince 5(4) with an actuator lag or a rate limit.
+ode::Stepper sampled_stepper(const IntegratorConfig& integrator, const ImplementationConfig& implementation);
 
 /// The driver's settings of the study's integrator (stepper, tolerances, step budget, radau5's
 /// Jacobian rate and Newton tolerance); no stop request.

@@ -5,3 +5,11 @@ target_compile_definitions(bipedmc_work_precision PRIVATE BIPEDMC_SOURCE_DIR="${
 if(NOT BIPEDMC_BUILD_TOOLS)
   set_target_properties(bipedmc_work_precision PROPERTIES EXCLUDE_FROM_ALL TRUE)
 endif()
+
+# The sampled-data loop's work-precision diagram (results/sampled_stepper/README.md).
+add_executable(bipedmc_sampled_work_precision sampled_work_precision.cpp)
+target_link_libraries(bipedmc_sampled_work_precision PRIVATE bipedmc_core)
+target_compile_definitions(bipedmc_sampled_work_precision PRIVATE BIPEDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(NOT BIPEDMC_BUILD_TOOLS)
+  set_target_properties(bipedmc_sampled_work_precision PROPERTIES EXCLUDE_FROM_ALL TRUE)
+endif()
