@@ -30,8 +30,15 @@
 namespace bipedmc {
 namespace {
 
+/// The paper's case at 1 kHz (it loses contact: good for the right-hand side, whose states are
+/// random anyway).
 StudyConfig sampled_study() {
   return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/paper_1khz.toml");
+}
+
+/// The gains tuned for 1 kHz, whose samples end ok: every row of a whole sample compared.
+StudyConfig tuned_study() {
+  return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/results/implementation_1khz/paper_1khz_tuned.toml");
 }
 
 /// max_i |a_i - b_i| over a block of three, divided by max_i |b_i| (exact zero: absolute).
@@ -252,10 +259,11 @@ struct SampleEffect {
   const char* name;
   void (*apply)(ImplementationConfig&);
   bool kink = false; ///< the right-hand side has a kink inside an interval (the rate limit's ramp end)
+  SimStatus status = SimStatus::kOk; ///< the sample's status (on both paths)
 };
 const SampleEffect kSampleEffects[] = {
     {"zoh", [](ImplementationConfig&) {}},
-    {"lag", [](ImplementationConfig& c) { c.actuator_lag = 1e-3; }},
+    {"lag", [](ImplementationConfig& c) { c.actuator_lag = 3e-4; }},
     {"rate_limit", [](ImplementationConfig& c) { c.rate_limit = 3e4; }, true},
     {"torque_limit", [](ImplementationConfig& c) { c.torque_limit << 0, 60, 60, 60, 60, 60; }},
     {"friction",
@@ -268,13 +276,15 @@ const SampleEffect kSampleEffects[] = {
      [](ImplementationConfig& c) {
        c.encoder_counts = Vec5::Constant(1 << 20);
        c.velocity = SensedVelocity::kDifference;
-       c.velocity_filter = 5e-4;
-     }},
+       c.velocity_filter = 5e-4; // at 1 kHz the differenced velocity loses the contact at 8 ms
+     },
+     false, SimStatus::kContactLost},
     {"noise",
      [](ImplementationConfig& c) {
        c.noise_theta = Vec5::Constant(1e-6);
        c.noise_theta_dot = Vec5::Constant(1e-4);
      }},
+    {"slip", [](ImplementationConfig& c) { c.ground_mu = 0.2; }, false, SimStatus::kSlip},
 };
 
 /// max over rows and columns of |a - b| / max(max |b|, floor).
@@ -286,20 +296,25 @@ double series_error(const Series& a, const Series& b, double floor) {
 
 TEST(FusedHold, SampleEqualsTheReferencePathForEveryImplementationEffect) {
   for (const SampleEffect& effect : kSampleEffects) {
-    StudyConfig st = sampled_study();
+    StudyConfig st = tuned_study();
     effect.apply(st.implementation);
-    st.integrator.abs_tol = st.integrator.rel_tol = 1e-10;
     st.integrator.stepper = "cash_karp";
     st.integrator.rhs = "reference";
+    // The reference path at 1e-10, at 1e-12 where it steps over kinks (see below).
+    st.integrator.abs_tol = st.integrator.rel_tol = effect.kink ? 1e-12 : 1e-10;
     const SimulationResult want = simulate(st, SensingStream{20261213, 3});
+    st.integrator.abs_tol = st.integrator.rel_tol = 1e-10;
     st.integrator.rhs = "fused";
     const SimulationResult got = simulate(st, SensingStream{20261213, 3});
     ASSERT_EQ(got.status, want.status) << effect.name << ": " << got.message;
     ASSERT_EQ(got.t.size(), want.t.size()) << effect.name;
+    EXPECT_EQ(want.status, effect.status) << effect.name << ": " << want.message;
+    EXPECT_EQ(got.message, want.message) << effect.name; // a slip: the same row, foot and ratio
     // Where the right-hand side is smooth on every step the two paths take the same steps and
-    // differ by rounding; the rate limit's kink inside an interval (the ramp's end) makes the
-    // error control's step sequence depend on rounding, so there they differ by the
-    // integrator's error (measured 6e-8 of e, 4e-9 of p_dot at 1e-10).
+    // differ by rounding; under the rate limit the fused path lands its steps on the ramps' ends
+    // (ActuatorSegment::next_kink) and the reference path steps over them (its error at 1e-10:
+    // 2e-7 of T), so there the fused path at 1e-10 is compared with the reference path at 1e-12,
+    // to 1e-7.
     const double bound = effect.kink ? 1e-7 : 1e-9;
     if (!effect.kink) EXPECT_EQ(got.steps, want.steps) << effect.name;
     for (const auto& [what, a, b, floor] :
@@ -325,6 +340,32 @@ TEST(FusedHold, SampleEqualsTheReferencePathForEveryImplementationEffect) {
       EXPECT_TRUE(again.p == def.p && again.T == def.T && again.steps == def.steps) << effect.name;
     }
   }
+}
+
+TEST(FusedHold, ActuatorKinkIsWhereTheRampEnds) {
+  ActuatorSegment seg;
+  seg.t0 = 0.01;
+  seg.start << 0, 10, 0, -5, 0, 0;
+  seg.command << 0, 40, 0, -25, 1, 0;
+  // A pure rate limit (r = 1e4 N m/s): each ramp ends where its command is reached,
+  // t0 + |c - y0| / r: 3 ms, 2 ms, 0.1 ms after t0.
+  seg.rate = 1e4;
+  EXPECT_DOUBLE_EQ(seg.next_kink(0.0, 1e-12), 0.01 + 1e-4);
+  EXPECT_DOUBLE_EQ(seg.next_kink(0.01 + 1e-4, 1e-12), 0.01 + 2e-3);
+  EXPECT_DOUBLE_EQ(seg.next_kink(0.01 + 2e-3, 1e-12), 0.01 + 3e-3);
+  EXPECT_EQ(seg.next_kink(0.01 + 3e-3, 1e-12), INFINITY);
+  const Vec6 at = seg.output(0.01 + 2e-3), before = seg.output(0.01 + 2e-3 - 1e-6);
+  EXPECT_EQ(at[3], -25.0);     // reached
+  EXPECT_NE(before[3], -25.0); // still ramping
+  // With a lag T = 1 ms the ramp ends where |c - tau| = r T = 10 N m: (30 - 10) / r = 2 ms and
+  // (20 - 10) / r = 1 ms after t0; the third gap (1 N m) is lag from the start (no kink).
+  seg.lag = 1e-3;
+  EXPECT_DOUBLE_EQ(seg.next_kink(0.0, 1e-12), 0.01 + 1e-3);
+  EXPECT_DOUBLE_EQ(seg.next_kink(0.01 + 1e-3, 1e-12), 0.01 + 2e-3);
+  EXPECT_NEAR(std::abs(seg.command[1] - seg.output(0.01 + 2e-3)[1]), 10.0, 1e-12);
+  // A pure lag or an ideal actuator: smooth from the command change on.
+  seg.rate = 0.0;
+  EXPECT_EQ(seg.next_kink(0.0, 1e-12), INFINITY);
 }
 
 TEST(FusedHold, SampledStepperIsTheStudysExplicitPairOrTheDefault) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "base/types.hpp"
 #include "sim/implementation_config.hpp"
@@ -41,6 +42,24 @@ struct ActuatorSegment {
     for (int i = 0; i < kNumActuators; ++i)
       y[i] = component(start[i], command[i], dt);
     return y;
+  }
+
+  /// The first time after t (by more than `tolerance` [s]) where an actuator's output has a
+  /// kink: the end of its ramp, t0 + (|c - y0| - r T) / r while |c - y0| > r T (with T = 0,
+  /// t0 + |c - y0| / r, where the command is reached); +inf when none is ahead.  Between two
+  /// kinks the output is smooth in t (a ramp, an exponential, a constant), so an integrator that
+  /// lands on them steps over no discontinuity of the torque's rate.
+  double next_kink(double t, double tolerance) const {
+    double next = std::numeric_limits<double>::infinity();
+    if (rate <= 0.0) return next; // a pure lag is smooth from the command change on
+    const double ramp_gap = rate * std::max(lag, 0.0);
+    for (int i = 0; i < kNumActuators; ++i) {
+      const double gap = std::abs(command[i] - start[i]);
+      if (!(gap > ramp_gap)) continue;
+      const double kink = t0 + (gap - ramp_gap) / rate;
+      if (kink > t + tolerance) next = std::min(next, kink);
+    }
+    return next;
   }
 
 private:

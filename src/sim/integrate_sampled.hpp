@@ -44,11 +44,12 @@ template <class Controlled> auto reset_fsal(Controlled& stepper, int) -> decltyp
 template <class Controlled> void reset_fsal(Controlled&, long) {}
 
 /// integrate_sampled with the controlled stepper `stepper` (below).
-template <class Controlled, class State, class System, class OnControl, class OnApply, class Observer>
+template <class Controlled, class State, class System, class OnControl, class OnApply, class Observer,
+          class Breakpoint>
 void integrate_sampled_with(Controlled stepper, System& system, const State& x0,
                             const StepperSettings& settings, const Grid& grid,
                             const SampledSchedule& schedule, OnControl& on_control, OnApply& on_apply,
-                            Observer& observer, Stats& stats) {
+                            Observer& observer, Stats& stats, Breakpoint& next_breakpoint) {
   if (grid.n < 1) return;
   const CountedSystem<State, std::remove_reference_t<System>> counted{system, stats};
   GridLoop<std::remove_reference_t<Observer>> in{grid, settings.max_steps, settings.cancel, stats, observer};
@@ -77,8 +78,8 @@ void integrate_sampled_with(Controlled stepper, System& system, const State& x0,
       if (in.done()) return;
     }
     // Integrate to the next event, landing on it exactly.
-    const double target =
-        std::min({schedule.control_time(j_control), schedule.apply_time(j_apply), grid.time(in.k)});
+    const double target = std::min({schedule.control_time(j_control), schedule.apply_time(j_apply),
+                                    grid.time(in.k), next_breakpoint(t)});
     step_to(stepper, counted, x, t, dt, target, in); // lands exactly on the event
   }
 }
@@ -96,10 +97,13 @@ void integrate_sampled_with(Controlled stepper, System& system, const State& x0,
 /// settings.abs_tol and rel_tol: kCashKarp (Cash-Karp 5(4)), kDopri5 (Dormand-Prince 5(4),
 /// its first-same-as-last derivative recomputed after every control instant and command
 /// change) or kFehlberg78 (Fehlberg 7(8)); any other is refused (std::invalid_argument).
-template <class State, class System, class OnControl, class OnApply, class Observer>
+/// next_breakpoint(t) names the first time after t (> t + kEventTolerance; +inf: none) where the
+/// right-hand side has a kink between events (an actuator's ramp ending, ActuatorSegment::
+/// next_kink): the steps land on it too, so that no step spans a kink.
+template <class State, class System, class OnControl, class OnApply, class Observer, class Breakpoint>
 void integrate_sampled(System&& system, const State& x0, const StepperSettings& settings, const Grid& grid,
                        const SampledSchedule& schedule, OnControl&& on_control, OnApply&& on_apply,
-                       Observer&& observer, Stats& stats) {
+                       Observer&& observer, Stats& stats, Breakpoint&& next_breakpoint) {
   namespace odeint = boost::numeric::odeint;
   const double atol = settings.abs_tol, rtol = settings.rel_tol;
   try {
@@ -109,17 +113,17 @@ void integrate_sampled(System&& system, const State& x0, const StepperSettings& 
     case Stepper::kCashKarp:
       detail::integrate_sampled_with(
           odeint::make_controlled(atol, rtol, odeint::runge_kutta_cash_karp54<State>()), system, x0, settings,
-          grid, schedule, on_control, on_apply, observer, stats);
+          grid, schedule, on_control, on_apply, observer, stats, next_breakpoint);
       return;
     case Stepper::kDopri5:
       detail::integrate_sampled_with(odeint::make_controlled(atol, rtol, odeint::runge_kutta_dopri5<State>()),
                                      system, x0, settings, grid, schedule, on_control, on_apply, observer,
-                                     stats);
+                                     stats, next_breakpoint);
       return;
     case Stepper::kFehlberg78:
       detail::integrate_sampled_with(
           odeint::make_controlled(atol, rtol, odeint::runge_kutta_fehlberg78<State>()), system, x0, settings,
-          grid, schedule, on_control, on_apply, observer, stats);
+          grid, schedule, on_control, on_apply, observer, stats, next_breakpoint);
       return;
     default: throw std::invalid_argument("the sampled-data driver runs cash_karp, dopri5 or fehlberg78");
     }
@@ -127,6 +131,15 @@ void integrate_sampled(System&& system, const State& x0, const StepperSettings& 
   } catch (const odeint::odeint_error& e) {
     throw IntegrationFailure(std::string("the stepper gave up: ") + e.what());
   }
+}
+
+/// integrate_sampled without breakpoints between the events.
+template <class State, class System, class OnControl, class OnApply, class Observer>
+void integrate_sampled(System&& system, const State& x0, const StepperSettings& settings, const Grid& grid,
+                       const SampledSchedule& schedule, OnControl&& on_control, OnApply&& on_apply,
+                       Observer&& observer, Stats& stats) {
+  integrate_sampled(system, x0, settings, grid, schedule, on_control, on_apply, observer, stats,
+                    [](double) { return std::numeric_limits<double>::infinity(); });
 }
 
 } // namespace bipedmc::ode

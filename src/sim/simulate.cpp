@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -208,9 +209,16 @@ void simulate_sampled(const ClosedLoop& loop, const FusedClosedLoop* fused, cons
     segment.command = pending[static_cast<std::size_t>(j % kPending)];
     segment.t0 = t;
   };
+  // The fused path also lands its steps on the actuators' kinks (the end of a rate-limited
+  // ramp, ActuatorSegment::next_kink; results/sampled_stepper/README.md); the reference path
+  // steps over them as before issue #33.
+  const auto next_kink = [&](double t) {
+    return fused != nullptr ? segment.next_kink(t, ode::kEventTolerance)
+                            : std::numeric_limits<double>::infinity();
+  };
   try {
     ode::integrate_sampled(rhs, x0, settings, grid, ode::SampledSchedule{h, impl.delay}, on_control, on_apply,
-                           recorder, stats);
+                           recorder, stats, next_kink);
   } catch (...) {
     ws.hold = nullptr;
     throw;

@@ -40,6 +40,7 @@
 #include "sim/closed_loop.hpp"
 #include "sim/fast_path_switches.hpp"
 #include "sim/fused_closed_loop.hpp"
+#include "sim/fused_hold.hpp"
 #include "sim/fused_recorder.hpp"
 #include "sim/integrate_on_grid.hpp"
 #include "sim/lanes.hpp"
@@ -624,6 +625,66 @@ void BM_SincosPairs(benchmark::State& state) {
 BENCHMARK(BM_SincosPairs)->Arg(0)->Arg(1);
 
 BIPEDMC_BENCHMARK_STUDIES(BM_SampleDefaultScalar);
+
+/// The sampled-data loop (issue #33; results/performance.md, "Issue #33"): one sample of
+/// results/implementation_1khz/paper_1khz_tuned.toml (its own perturbation, 1 kHz) on the path
+/// before (`fused` false: the study as committed, reference right-hand side and Cash-Karp 5(4)
+/// at its 1e-7) and on the fused path (rhs = "fused" and the default hold stepper,
+/// sampled_stepper; the same tolerance), against BM_SampleDefault/paper in the same run.
+/// Variants: the study as it is; with 20-bit encoders, differenced velocity and a torque limit
+/// of 120 N m (the issue's second 1 kHz study); at 5 kHz.
+void BM_SampledSample(benchmark::State& state, const char* variant, bool fused) {
+  StudyConfig s =
+      load_study(std::string(BIPEDMC_SOURCE_DIR) + "/results/implementation_1khz/paper_1khz_tuned.toml");
+  if (std::string(variant) == "sensing") {
+    s.implementation.encoder_counts = Vec5::Constant(1 << 20);
+    s.implementation.velocity = SensedVelocity::kDifference;
+    s.implementation.torque_limit << 0, 120, 120, 120, 120, 120;
+  } else if (std::string(variant) == "5khz") {
+    s.implementation.control_rate = 5000.0;
+  }
+  if (fused) {
+    s.integrator.rhs = "fused";
+    s.integrator.stepper = IntegratorConfig{}.stepper; // the hold's default pair
+  }
+  run_sample(state, s);
+}
+BENCHMARK_CAPTURE(BM_SampledSample, 1khz_before, "1khz", false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampledSample, 1khz_fused, "1khz", true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampledSample, 1khz_sensing_before, "sensing", false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampledSample, 1khz_sensing_fused, "sensing", true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampledSample, 5khz_before, "5khz", false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SampledSample, 5khz_fused, "5khz", true)->Unit(benchmark::kMillisecond);
+
+/// One right-hand side of the hold intervals at a state near the reference of the paper_1khz_tuned
+/// sample, a lagged actuator in play: the reference ClosedLoop::rhs with the hold (/0) against
+/// FusedHoldPlant::rhs (/1).
+void BM_HoldRhs(benchmark::State& state) {
+  StudyConfig st =
+      load_study(std::string(BIPEDMC_SOURCE_DIR) + "/results/implementation_1khz/paper_1khz_tuned.toml");
+  st.implementation.actuator_lag = 1e-3;
+  const test::FusedLoop built(make_setup(st, st.perturbation.mode, st.perturbation.errors));
+  const FusedHoldPlant hold(built.loop);
+  const double t = 0.05;
+  const State x = test::on_reference(built.setup.reference.at(t), 1e-3);
+  ActuatorSegment seg;
+  seg.lag = 1e-3;
+  seg.t0 = t - 5e-4;
+  seg.command << 0, 20, -10, 30, 5, -5;
+  LoopWorkspace ws;
+  ws.hold = &seg;
+  State dxdt{};
+  const bool fused = state.range(0) == 1;
+  for (auto _ : state) {
+    if (fused) {
+      hold.rhs(x, dxdt, t, ws);
+    } else {
+      built.loop.rhs(x, dxdt, t, ws);
+    }
+    benchmark::DoNotOptimize(dxdt);
+  }
+}
+BENCHMARK(BM_HoldRhs)->Arg(0)->Arg(1);
 
 // ---------------------------------------------------------------------------------------
 // Campaign throughput: the paper study, 64 samples, into a fresh HDF5 file each time.
