@@ -1,12 +1,16 @@
-// The fused hold-interval right-hand side of the sampled-data loop (sim/fused_hold.hpp)
-// against the reference ClosedLoop::rhs with a held actuator output: the same derivative to
-// 1e-10 relative on random states, for every implementation effect that acts between the
-// control instants (ideal hold, actuator lag, rate limit, both, joint friction); a state the
-// fast path refuses is one the reference rejects, with the reference's status and message.
-// Whole samples for every implementation effect (those of the instants too: torque limit,
-// delay, sensing with quantization, differenced and filtered velocity and noise): the fused
-// path on the reference path's stepper gives the reference path's rows to 1e-9 and the same
-// statuses; the sampled driver's steppers land on the exact discretization of a linear system.
+// The fused path of the sampled-data loop (sim/fused_hold.hpp, FusedClosedLoop::fused_point_held)
+// against the reference path (ClosedLoop with a held actuator output, BipedRecorder):
+// * the hold intervals' derivative to 1e-10 relative on random states, for every effect that
+//   acts between the control instants (ideal hold, actuator lag, rate limit, both, joint
+//   friction, all), and the output rows to 1e-10 of every series' scale; a state the fast path
+//   refuses is one the reference rejects, with the reference's status and message;
+// * whole samples for every implementation effect (those of the instants too: torque limit,
+//   delay, encoders with the differenced and filtered velocity, noise, a slip, a lost contact):
+//   on the reference path's stepper the same steps and the rows to 1e-9, the same status and
+//   message; the default pair within the integrator's accuracy; the same bits twice;
+// * the accuracy bar on 200 campaign samples of four 1 kHz / 5 kHz studies against the
+//   reference path at 1e-12;
+// * the actuators' kinks (the steps land on them) and the choice of the hold's stepper.
 #include <cmath>
 #include <optional>
 #include <random>
@@ -15,6 +19,8 @@
 
 #include <gtest/gtest.h>
 
+#include "campaign/sample_evaluation.hpp"
+#include "campaign/sample_metrics.hpp"
 #include "io/study_file.hpp"
 #include "model/actuation.hpp"
 #include "sim/biped_recorder.hpp"
@@ -22,9 +28,11 @@
 #include "sim/fused_recorder.hpp"
 #include "sim/integrate_on_grid.hpp"
 #include "sim/simulate.hpp"
+#include "uq/sampling.hpp"
 
 #include "fused_loop.hpp"
 #include "loop_variants.hpp"
+#include "metric_accuracy.hpp"
 #include "random_errors.hpp"
 
 namespace bipedmc {
@@ -339,6 +347,63 @@ TEST(FusedHold, SampleEqualsTheReferencePathForEveryImplementationEffect) {
       const SimulationResult again = simulate(st, SensingStream{20261213, 3});
       EXPECT_TRUE(again.p == def.p && again.T == def.T && again.steps == def.steps) << effect.name;
     }
+  }
+}
+
+/// The accuracy bar on campaign samples: 200 samples of the study's own campaign (its
+/// design and seed), the fused path with the default hold stepper at the study's tolerance
+/// (1e-7) against the reference path at 1e-12: every headline metric within 1e-4 (relative,
+/// with the absolute floors of tests/metric_accuracy.hpp), the same status, the same failure
+/// time (a slip's or a lost contact's row).
+TEST(FusedHold, CampaignSamplesMeetTheBarAgainstTheReferencePathAt1e12) {
+  struct Variant {
+    const char* name;
+    void (*apply)(ImplementationConfig&);
+  };
+  const Variant variants[] = {
+      {"1khz", [](ImplementationConfig&) {}},
+      {"5khz", [](ImplementationConfig& c) { c.control_rate = 5000.0; }},
+      {"1khz_sensing_torque_limit",
+       [](ImplementationConfig& c) {
+         c.encoder_counts = Vec5::Constant(1 << 20);
+         c.velocity = SensedVelocity::kDifference;
+         c.torque_limit << 0, 120, 120, 120, 120, 120;
+       }},
+      {"1khz_lag_slip",
+       [](ImplementationConfig& c) {
+         c.actuator_lag = 3e-4;
+         c.ground_mu = 0.3;
+       }},
+  };
+  for (const Variant& variant : variants) {
+    StudyConfig fast = tuned_study();
+    variant.apply(fast.implementation);
+    fast.integrator.rhs = "fused";
+    fast.integrator.stepper = IntegratorConfig{}.stepper; // the hold's default pair
+    StudyConfig ref = fast;
+    ref.integrator.rhs = "reference";
+    ref.integrator.abs_tol = ref.integrator.rel_tol = 1e-12;
+    const long n = 200;
+    const Sampler sampler(fast.campaign.design, fast.uncertainty, std::max(n, fast.campaign.samples),
+                          fast.campaign.seed);
+    WorstError bar, all;
+    long failures = 0;
+    for (long i = 0; i < n; ++i) {
+      const auto v = sampler.sample(i);
+      const SensingStream stream{fast.campaign.seed, static_cast<std::uint64_t>(i)};
+      std::string message;
+      const SampleMetrics a = evaluate_sample(fast, fast.uncertainty, v, message, nullptr, stream);
+      const SampleMetrics b = evaluate_sample(ref, ref.uncertainty, v, message, nullptr, stream);
+      ASSERT_EQ(a.status, b.status) << variant.name << ", sample " << i;
+      if (b.status != SimStatus::kOk) ++failures;
+      // The time of a slip or a lost contact: the same output row (NaN for an ok sample).
+      if (b.status != SimStatus::kOk)
+        EXPECT_EQ(a.at(kFailureTime), b.at(kFailureTime)) << variant.name << ", sample " << i;
+      metric_errors(a, b, "", bar, all);
+    }
+    EXPECT_LT(bar.value, 1e-4) << variant.name << ": " << bar.which;
+    RecordProperty(std::string("worst_") + variant.name, test::scientific(bar.value) + " " + bar.which);
+    RecordProperty(std::string("failures_") + variant.name, static_cast<int>(failures));
   }
 }
 
