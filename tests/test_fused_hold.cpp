@@ -8,6 +8,7 @@
 //   delay, encoders with the differenced and filtered velocity, noise, a slip, a lost contact):
 //   on the reference path's stepper the same steps and the rows to 1e-9, the same status and
 //   message; the default pair within the integrator's accuracy; the same bits twice;
+// * the law at a measured state (sensing) against the reference controller to 1e-10;
 // * the accuracy bar on 200 campaign samples of four 1 kHz / 5 kHz studies against the
 //   reference path at 1e-12;
 // * the actuators' kinks (the steps land on them) and the choice of the hold's stepper.
@@ -23,6 +24,7 @@
 #include "campaign/sample_metrics.hpp"
 #include "io/study_file.hpp"
 #include "model/actuation.hpp"
+#include "model/kinematics.hpp"
 #include "sim/biped_recorder.hpp"
 #include "sim/fused_hold.hpp"
 #include "sim/fused_recorder.hpp"
@@ -227,6 +229,64 @@ TEST(FusedHold, RowsEqualReferenceRowsOnRandomStatesForEveryHoldEffect) {
   RecordProperty("worst", test::scientific(worst));
 }
 
+/// The law at a measured state (sensing, src/sim/implementation.md): FusedClosedLoop::fused_law_at
+/// against SlidingModeController::compute of the same ControllerInput, on random states with
+/// measured angles and rates off the true ones, for every torque distribution and both
+/// switching laws: the torque to 1e-10 of its scale.
+TEST(FusedHold, MeasuredLawEqualsTheReferenceControllerOnRandomStates) {
+  std::mt19937_64 rng(333);
+  int compared = 0;
+  double worst = 0.0;
+  for (const auto& [name, distribution] : kTorqueDistributionChoices) {
+    for (Switching switching : {Switching::kTanh, Switching::kSign}) {
+      StudyConfig st = tuned_study();
+      st.controller.distribution = distribution;
+      st.controller.switching = switching;
+      std::optional<SimulationSetup> found =
+          test::feasible_random_setup(st, UncertaintyMode::kModelError, rng);
+      ASSERT_TRUE(found) << name;
+      const test::FusedLoop built(std::move(*found));
+      std::uniform_real_distribution<double> time(0.0, built.setup.reference.duration()), u(-1.0, 1.0);
+      LoopWorkspace ws;
+      ControllerWorkspace cws;
+      for (int n = 0; n < 60; ++n) {
+        const double t = time(rng);
+        const State x = test::random_state_near(built.setup.reference.at(t), rng);
+        try {
+          built.loop.control(x, t, ws); // the true configuration
+        } catch (const SimulationFailure&) {
+          continue;
+        }
+        ControllerInput in;
+        for (int i = 0; i < kNumLinks; ++i) {
+          in.theta[i] = ws.snap.theta[i] + 1e-4 * u(rng);
+          in.theta_dot[i] = ws.snap.theta_dot[i] + 1e-2 * u(rng);
+        }
+        in.p = task_coordinates(built.setup.plant.params, in.theta);
+        in.p_dot = task_jacobian(built.setup.plant.params, in.theta) * in.theta_dot;
+        in.e_int = Vec3(x[kStateEint], x[kStateEint + 1], x[kStateEint + 2]);
+        in.ref = built.setup.reference.at(t);
+        ControllerOutput want;
+        built.controller.compute(in, cws, want);
+        FusedPoint pt;
+        if (!built.fused.fused_law_at(in.theta, in.theta_dot, in.p, in.p_dot, in.e_int, t, pt)) {
+          EXPECT_FALSE(want.T.allFinite())
+              << name << ": the fused law refused a state the reference evaluates";
+          continue;
+        }
+        ++compared;
+        const double err =
+            (pt.T - want.T).cwiseAbs().maxCoeff() / std::max(want.T.cwiseAbs().maxCoeff(), 1.0);
+        worst = std::max(worst, err);
+        EXPECT_LT(err, 1e-10) << name << ", t = " << t;
+        EXPECT_LT((pt.s - want.s).cwiseAbs().maxCoeff(), 1e-12) << name;
+      }
+    }
+  }
+  EXPECT_GT(compared, 250);
+  RecordProperty("worst", test::scientific(worst));
+}
+
 TEST(FusedHold, ARefusedStateEndsWithTheReferenceStatusAndMessage) {
   const StudyConfig st = sampled_study();
   const test::FusedLoop built(make_setup(st, st.perturbation.mode, st.perturbation.errors));
@@ -324,7 +384,9 @@ TEST(FusedHold, SampleEqualsTheReferencePathForEveryImplementationEffect) {
     // 2e-7 of T), so there the fused path at 1e-10 is compared with the reference path at 1e-12,
     // to 1e-7.
     const double bound = effect.kink ? 1e-7 : 1e-9;
-    if (!effect.kink) EXPECT_EQ(got.steps, want.steps) << effect.name;
+    if (!effect.kink) {
+      EXPECT_EQ(got.steps, want.steps) << effect.name;
+    }
     for (const auto& [what, a, b, floor] :
          {std::tuple<const char*, const Series*, const Series*, double>{"p", &got.p, &want.p, 1.0},
           {"p_dot", &got.p_dot, &want.p_dot, 1.0},
@@ -397,8 +459,9 @@ TEST(FusedHold, CampaignSamplesMeetTheBarAgainstTheReferencePathAt1e12) {
       ASSERT_EQ(a.status, b.status) << variant.name << ", sample " << i;
       if (b.status != SimStatus::kOk) ++failures;
       // The time of a slip or a lost contact: the same output row (NaN for an ok sample).
-      if (b.status != SimStatus::kOk)
+      if (b.status != SimStatus::kOk) {
         EXPECT_EQ(a.at(kFailureTime), b.at(kFailureTime)) << variant.name << ", sample " << i;
+      }
       metric_errors(a, b, "", bar, all);
     }
     EXPECT_LT(bar.value, 1e-4) << variant.name << ": " << bar.which;

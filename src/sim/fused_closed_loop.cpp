@@ -60,27 +60,8 @@ bool FusedClosedLoop::fused_point_held(const State& x, double t, const ActuatorS
   return point(x, t, &hold, pt);
 }
 
-bool FusedClosedLoop::point(const State& x, double t, const ActuatorSegment* hold, FusedPoint& pt) const {
-  for (double v : x) {
-    if (!std::isfinite(v)) return false;
-  }
-  const Vec3 p(x[kStateP], x[kStateP + 1], x[kStateP + 2]);
-  const Vec3 p_dot(x[kStatePdot], x[kStatePdot + 1], x[kStatePdot + 2]);
-  const Vec3 e_int(x[kStateEint], x[kStateEint + 1], x[kStateEint + 2]);
-  const Vec5& l = plant_.l;
-
-  // --- Inverse kinematics, algebraic (fused_closed_loop.md, "Inverse kinematics"): the
-  // reference's reachability and straight-knee tests (margin 0); a rejected state is the
-  // reference's to report (statuses unreachable, singular).
-  Trig& tr = pt.tr;
-  if (!fused::algebraic_ik(l, L_, p, tr)) return false;
-
-  // Joint rates of the plant (8) -- the measured theta_dot the controller also uses.
-  const Vec5& w = pt.w = joint_velocity_of(l, tr, p_dot);
-  Vec5& w2 = pt.w2;
-  for (int i = 0; i < kNumLinks; ++i)
-    w2[i] = w[i] * w[i];
-
+bool FusedClosedLoop::law(const Trig& tr, const Vec5& w, const Vec5& w2, const Vec3& p, const Vec3& p_dot,
+                          const Vec3& e_int, double t, FusedPoint& pt) const {
   // D (A1) (fused::inertia) and H theta_dot + G (A2)-(A3) (fused::bias) of a side at the
   // shared angles.
   const auto bias = [&tr, &w2](const Side& sd) { return fused::bias(sd, tr, w2); };
@@ -162,6 +143,63 @@ bool FusedClosedLoop::point(const State& x, double t, const ActuatorSegment* hol
     T = distribute_torque(distribution_, min_load_share_, C, hh, Bp, p_cmd, F, front);
   }
   if (!T.allFinite()) return false;
+  return true;
+}
+
+bool FusedClosedLoop::fused_configuration(const State& x, FusedPoint& pt) const {
+  for (double v : x) {
+    if (!std::isfinite(v)) return false;
+  }
+  const Vec3 p(x[kStateP], x[kStateP + 1], x[kStateP + 2]);
+  const Vec3 p_dot(x[kStatePdot], x[kStatePdot + 1], x[kStatePdot + 2]);
+  if (!fused::algebraic_ik(plant_.l, L_, p, pt.tr)) return false;
+  pt.w = joint_velocity_of(plant_.l, pt.tr, p_dot);
+  for (int i = 0; i < kNumLinks; ++i)
+    pt.w2[i] = pt.w[i] * pt.w[i];
+  return true;
+}
+
+bool FusedClosedLoop::fused_law_at(const Vec5& theta, const Vec5& theta_dot, const Vec3& p, const Vec3& p_dot,
+                                   const Vec3& e_int, double t, FusedPoint& pt) const {
+  if (!theta.allFinite() || !theta_dot.allFinite() || !p.allFinite() || !p_dot.allFinite() ||
+      !e_int.allFinite())
+    return false;
+  // The five sincos of the measured angles (SLEEF's, as the torso's of the inverse kinematics)
+  // and their differences (section 1); theta_dot as measured.
+  Trig& tr = pt.tr;
+  for (int i = 0; i < kNumLinks; ++i)
+    lanes::sincos(theta[i], tr.s[i], tr.c[i]);
+  tr.differences();
+  pt.w = theta_dot;
+  for (int i = 0; i < kNumLinks; ++i)
+    pt.w2[i] = theta_dot[i] * theta_dot[i];
+  return law(tr, pt.w, pt.w2, p, p_dot, e_int, t, pt);
+}
+
+bool FusedClosedLoop::point(const State& x, double t, const ActuatorSegment* hold, FusedPoint& pt) const {
+  for (double v : x) {
+    if (!std::isfinite(v)) return false;
+  }
+  const Vec3 p(x[kStateP], x[kStateP + 1], x[kStateP + 2]);
+  const Vec3 p_dot(x[kStatePdot], x[kStatePdot + 1], x[kStatePdot + 2]);
+  const Vec3 e_int(x[kStateEint], x[kStateEint + 1], x[kStateEint + 2]);
+  const Vec5& l = plant_.l;
+
+  // --- Inverse kinematics, algebraic (fused_closed_loop.md, "Inverse kinematics"): the
+  // reference's reachability and straight-knee tests (margin 0); a rejected state is the
+  // reference's to report (statuses unreachable, singular).
+  Trig& tr = pt.tr;
+  if (!fused::algebraic_ik(l, L_, p, tr)) return false;
+
+  // Joint rates of the plant (8) -- the measured theta_dot the controller also uses.
+  const Vec5& w = pt.w = joint_velocity_of(l, tr, p_dot);
+  Vec5& w2 = pt.w2;
+  for (int i = 0; i < kNumLinks; ++i)
+    w2[i] = w[i] * w[i];
+
+  // --- Controller (14)-(18) at the plant's angles and rates (the controller measures them).
+  if (!law(tr, w, w2, p, p_dot, e_int, t, pt)) return false;
+  const Vec5& T = pt.T;
 
   // The torque on the plant: the law's T, or under sampled-data control the actuators' output
   // (the held command through the lag and the rate limit, sim/actuator.hpp) as T_act = A^T tau

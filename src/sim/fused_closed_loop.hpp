@@ -103,7 +103,28 @@ public:
   /// The plant's constants (the output rows need its C, sim/fused_recorder.hpp).
   const fused::ModelSide& plant_side() const { return plant_; }
 
+  /// The configuration alone (section 2): pt's tr, w and w2 at the state x (the algebraic
+  /// inverse kinematics and theta_dot of (8)), without the law or the plant; false (pt
+  /// unspecified) where the reference must decide.  What the sensors read (sensing).
+  bool fused_configuration(const State& x, FusedPoint& pt) const;
+
+  /// The law (14)-(18) alone (pt's tr, w, w2, ref, e, s, u, k, C_eta, hat, G_hat, h_hat,
+  /// B_p_dot_hat, T) at a measured state: the angles theta and rates theta_dot as the sensors
+  /// give them, p and p_dot the task coordinates the controller computes from them, and the
+  /// discrete integral of e (src/sim/implementation.md, "Sensing"): the controller's model at
+  /// sin/cos of the measured angles (five sincos, section 1), B_hat p_dot with W_hat^-1 [p_dot; 0]
+  /// at them (section 4).  As SlidingModeController::compute of that ControllerInput to rounding.
+  /// False (pt unspecified) where the reference must decide (a non-finite input or torque, a
+  /// non-positive pivot).
+  bool fused_law_at(const Vec5& theta, const Vec5& theta_dot, const Vec3& p, const Vec3& p_dot,
+                    const Vec3& e_int, double t, FusedPoint& pt) const;
+
 private:
+  /// The law of sections 1 and 4 at the shared trigonometry tr and the rates w (w2 = w^2):
+  /// fills pt's controller members; false where a pivot or the torque fails.
+  bool law(const fused::Trig& tr, const Vec5& w, const Vec5& w2, const Vec3& p, const Vec3& p_dot,
+           const Vec3& e_int, double t, FusedPoint& pt) const;
+
   /// fused_point and fused_point_held: hold == nullptr, the plant under the control law's T.
   bool point(const State& x, double t, const ActuatorSegment* hold, FusedPoint& pt) const;
 

@@ -29,8 +29,10 @@ struct IntegratorConfig {
   /// the trigonometry, the same derivative to rounding, and the design's nu of (20) from the
   /// same model; src/sim/fused_closed_loop.md) or "reference" (ClosedLoop, the readable model
   /// code).  "fused" also records the output rows from the same quantities (FusedRecorder,
-  /// fused_closed_loop.md section 7); sampled-data control, torque limits and joint friction
-  /// always use the reference right-hand side and rows.
+  /// fused_closed_loop.md section 7); torque limits and joint friction of the continuous-time
+  /// loop use the reference right-hand side and rows.  Under sampled-data control "fused" runs
+  /// the fused hold intervals, law and rows (fused_closed_loop.md section 8) and "reference" the
+  /// path before issue #33 (src/sim/implementation.md, "Right-hand side and stepper").
   std::string rhs = "fused";
   /// (dopri5 needs 1e-7, the cheapest choice of the first work-precision study.)
   double abs_tol = 1e-10;   ///< absolute tolerance of the error-controlled stepper

@@ -130,29 +130,60 @@ ode::Stepper sampled_stepper(const IntegratorConfig& integrator, const Implement
 namespace {
 
 /// The control law at control instant j from what the sensors measure (src/sim/implementation.md,
-/// "Sensing"): the true configuration by inverse kinematics (ws.snap), the sensors' theta_m and
+/// "Sensing"): the true configuration by inverse kinematics, the sensors' theta_m and
 /// theta_dot_m, from them p_m = task_coordinates(theta_m) and p_dot_m = R(theta_m) theta_dot_m
 /// (the plant's geometry: the controller knows its own links), the discrete integral of
-/// e_m = p_m - p_d updated, and the law (14)-(18) evaluated at the measured state.  A channel
-/// without error keeps the true value bit for bit (p from the state when theta is exact).
-void control_from_measurement(const ClosedLoop& loop, Sensor& sensor, State& x, double t, long j, double h,
-                              LoopWorkspace& ws) {
-  loop.control(x, t, ws); // the true theta, theta_dot (and the checks of the state)
+/// e_m = p_m - p_d updated, and the law (14)-(18) evaluated at the measured state; T receives
+/// its torque.  A channel without error keeps the true value bit for bit (p from the state when
+/// theta is exact).  With `fused` (the fused path) the configuration and the law come from the
+/// fused model (FusedClosedLoop::fused_configuration, fused_law_at; pt their scratch) wherever it
+/// applies, else from the reference (ClosedLoop::control, SlidingModeController::compute, ws),
+/// which alone it is with fused == nullptr, as before issue #33.
+void control_from_measurement(const ClosedLoop& loop, const FusedClosedLoop* fused, Sensor& sensor, State& x,
+                              double t, long j, double h, LoopWorkspace& ws, FusedPoint& pt, const Vec5*& T) {
+  // The true configuration the sensors read: the fused evaluation at x where it applies (its
+  // algebraic inverse kinematics, theta on the reference's branches, theta_dot of (8)), else the
+  // reference's (with its checks of the state and its failures).
   LoopSnapshot& s = ws.snap;
-  const Measurement m = sensor.measure(j, s.theta, s.theta_dot);
+  const bool fast = fused != nullptr && fused->fused_configuration(x, pt);
+  Vec5 theta, theta_dot;
+  Vec3 p, p_dot;
+  const ReferencePoint* ref = nullptr;
+  if (fast) {
+    p = Eigen::Map<const Vec3>(x.data() + kStateP);
+    p_dot = Eigen::Map<const Vec3>(x.data() + kStatePdot);
+    theta = fused::link_angles(pt.tr, loop.plant().params.L, p);
+    theta_dot = pt.w;
+    pt.ref = loop.reference().at(t);
+    ref = &pt.ref;
+  } else {
+    loop.control(x, t, ws); // the true theta, theta_dot (and the checks of the state)
+    p = s.p;
+    p_dot = s.p_dot;
+    theta = s.theta;
+    theta_dot = s.theta_dot;
+    ref = &s.ref;
+  }
+  const ReferencePoint r = *ref; // pt is overwritten by the law below
+  const Measurement m = sensor.measure(j, theta, theta_dot);
   const BipedParams& geometry = loop.plant().params;
-  Vec3 p = s.p, p_dot = s.p_dot;
   if (!m.theta_exact) p = task_coordinates(geometry, m.theta);
   if (!m.theta_exact || !m.theta_dot_exact) p_dot = task_jacobian(geometry, m.theta) * m.theta_dot;
   if (j > 0) {
-    const Vec3 e = p - s.ref.p;
+    const Vec3 e = p - r.p;
     for (int i = 0; i < kNumCoords; ++i)
       x[kStateEint + i] += h * e[i];
   }
-  const ControllerInput in{m.theta, m.theta_dot, p, p_dot, Eigen::Map<const Vec3>(x.data() + kStateEint),
-                           s.ref};
+  const Eigen::Map<const Vec3> e_int(x.data() + kStateEint);
+  // The law at the measured state: fused (fused_law_at), else the reference controller.
+  if (fast && fused->fused_law_at(m.theta, m.theta_dot, p, p_dot, e_int, t, pt)) {
+    T = &pt.T;
+    return;
+  }
+  const ControllerInput in{m.theta, m.theta_dot, p, p_dot, e_int, r};
   loop.controller().compute(in, ws.controller, s.control);
   if (!s.control.T.allFinite()) throw_non_finite("controller torque T", t);
+  T = &s.control.T;
 }
 
 /// Sampled-data control (src/sim/implementation.md): the control law at t_j = j h from the
@@ -183,7 +214,7 @@ void simulate_sampled(const ClosedLoop& loop, const FusedClosedLoop* fused, cons
   const auto on_control = [&](State& x, double t, long j) {
     const Vec5* T = &ws.snap.control.T;
     if (sensing) {
-      control_from_measurement(loop, sensor, x, t, j, h, ws);
+      control_from_measurement(loop, fused, sensor, x, t, j, h, ws, pt, T);
     } else {
       if (j > 0) {
         const Vec3 e = Eigen::Map<const Vec3>(x.data() + kStateP) - loop.reference().at(t).p;
