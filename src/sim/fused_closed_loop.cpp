@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "control/torque_distribution.hpp"
+#include "model/actuation.hpp"
 #include "sim/lanes.hpp"
 
 namespace bipedmc {
@@ -25,6 +26,8 @@ FusedClosedLoop::FusedClosedLoop(const ClosedLoop& reference)
   switching_ = c.switching;
   distribution_ = c.distribution;
   min_load_share_ = c.min_load_share;
+  const ImplementationConfig* impl = reference.implementation();
+  friction_ = impl != nullptr && impl->joint_friction() ? impl : nullptr;
 }
 
 bool FusedClosedLoop::covers(const ClosedLoop& loop) {
@@ -49,38 +52,19 @@ bool FusedClosedLoop::fused_rhs(const State& x, State& dxdt, double t) const {
 }
 
 bool FusedClosedLoop::fused_point(const State& x, double t, FusedPoint& pt) const {
-  if (!covered_) return false;
-  for (double v : x) {
-    if (!std::isfinite(v)) return false;
-  }
-  const Vec3 p(x[kStateP], x[kStateP + 1], x[kStateP + 2]);
-  const Vec3 p_dot(x[kStatePdot], x[kStatePdot + 1], x[kStatePdot + 2]);
-  const Vec3 e_int(x[kStateEint], x[kStateEint + 1], x[kStateEint + 2]);
-  const Vec5& l = plant_.l;
+  return covered_ && point(x, t, nullptr, pt);
+}
 
-  // --- Inverse kinematics, algebraic (fused_closed_loop.md, "Inverse kinematics"): the
-  // reference's reachability and straight-knee tests (margin 0); a rejected state is the
-  // reference's to report (statuses unreachable, singular).
-  Trig& tr = pt.tr;
-  if (!fused::algebraic_ik(l, L_, p, tr)) return false;
+bool FusedClosedLoop::fused_point_held(const State& x, double t, const ActuatorSegment& hold,
+                                       FusedPoint& pt) const {
+  return point(x, t, &hold, pt);
+}
 
-  // Joint rates of the plant (8) -- the measured theta_dot the controller also uses.
-  const Vec5& w = pt.w = joint_velocity_of(l, tr, p_dot);
-  Vec5& w2 = pt.w2;
-  for (int i = 0; i < kNumLinks; ++i)
-    w2[i] = w[i] * w[i];
-
-  // D (A1) (fused::inertia) and H theta_dot + G (A2)-(A3) of a side at the shared angles.
-  const auto bias = [&tr, &w2](const Side& sd) {
-    Vec5 h;
-    for (int i = 0; i < kNumLinks; ++i) {
-      double acc = -sd.gc[i] * tr.s[i];
-      for (int j = 0; j < kNumLinks; ++j)
-        acc += sd.P(i, j) * tr.sd[i][j] * w2[j];
-      h[i] = acc;
-    }
-    return h;
-  };
+bool FusedClosedLoop::law(const Trig& tr, const Vec5& w, const Vec5& w2, const Vec3& p, const Vec3& p_dot,
+                          const Vec3& e_int, double t, FusedPoint& pt) const {
+  // D (A1) (fused::inertia) and H theta_dot + G (A2)-(A3) (fused::bias) of a side at the
+  // shared angles.
+  const auto bias = [&tr, &w2](const Side& sd) { return fused::bias(sd, tr, w2); };
 
   // --- Controller: the estimated model's C_hat and B_hat p_dot only (fused_closed_loop.md). --
   // C_hat = R D^-1 - S_c1 S_c2^-1 J D^-1 of (13) through the Cholesky factor D_hat = L L^T
@@ -159,35 +143,80 @@ bool FusedClosedLoop::fused_point(const State& x, double t, FusedPoint& pt) cons
     T = distribute_torque(distribution_, min_load_share_, C, hh, Bp, p_cmd, F, front);
   }
   if (!T.allFinite()) return false;
+  return true;
+}
 
-  // --- Plant: p_ddot through the Schur complement of the constraint (fused_closed_loop.md). -
-  //   z = D^-1 (T - H),  lambda = -S_c2^-1 (Jdot theta_dot + J z),  theta_ddot = z + D^-1 J^T lambda,
-  //   p_ddot = R theta_ddot + Rdot theta_dot.
-  // With D = L L^T and the forward substitutions Pbar = L^-1 J^T, zbar = L^-1 (T - H)
-  // (fused::InputMatrix::factor): S_c2 = Pbar^T Pbar, J z = Pbar^T zbar, and
-  // theta_ddot = L^-T (zbar + Pbar lambda).
-  const Side& pl = plant_;
-  if (!pt.plant.factor(pl, tr)) return false;
-  const Cholesky<5>& D = pt.plant.D;
-  const Vec5& h = pt.h = bias(pl);
-  const Vec5 &Px = pt.plant.Yx, &Py = pt.plant.Yy;
-  const Vec5 zb = D.forward(T - h);
-  const Sym2& S = pt.plant.Sc2;
-  double jdx = 0.0, jdy = 0.0; // Jdot theta_dot of (7)
-  for (int i = 0; i < kNumLinks; ++i) {
-    jdx -= pl.al[i] * tr.s[i] * w2[i];
-    jdy -= pl.al[i] * tr.c[i] * w2[i];
+bool FusedClosedLoop::fused_configuration(const State& x, FusedPoint& pt) const {
+  for (double v : x) {
+    if (!std::isfinite(v)) return false;
   }
-  pt.J_dot_w = Vec2(jdx, jdy);
-  const Vec2& lambda = pt.lambda = -S.solve(Vec2(jdx + Px.dot(zb), jdy + Py.dot(zb)));
-  const Vec5& th_dd = pt.theta_ddot = D.backward(zb + lambda[0] * Px + lambda[1] * Py);
-  Vec3& p_ddot = pt.p_ddot;
-  p_ddot[0] = l[0] * tr.c[0] * th_dd[0] + l[1] * tr.c[1] * th_dd[1] -
-              (l[0] * tr.s[0] * w2[0] + l[1] * tr.s[1] * w2[1]);
-  p_ddot[1] = -l[0] * tr.s[0] * th_dd[0] - l[1] * tr.s[1] * th_dd[1] -
-              (l[0] * tr.c[0] * w2[0] + l[1] * tr.c[1] * w2[1]);
-  p_ddot[2] = th_dd[2];
-  return p_ddot.allFinite();
+  const Vec3 p(x[kStateP], x[kStateP + 1], x[kStateP + 2]);
+  const Vec3 p_dot(x[kStatePdot], x[kStatePdot + 1], x[kStatePdot + 2]);
+  if (!fused::algebraic_ik(plant_.l, L_, p, pt.tr)) return false;
+  pt.w = joint_velocity_of(plant_.l, pt.tr, p_dot);
+  for (int i = 0; i < kNumLinks; ++i)
+    pt.w2[i] = pt.w[i] * pt.w[i];
+  return true;
+}
+
+bool FusedClosedLoop::fused_law_at(const Vec5& theta, const Vec5& theta_dot, const Vec3& p, const Vec3& p_dot,
+                                   const Vec3& e_int, double t, FusedPoint& pt) const {
+  if (!theta.allFinite() || !theta_dot.allFinite() || !p.allFinite() || !p_dot.allFinite() ||
+      !e_int.allFinite())
+    return false;
+  // The five sincos of the measured angles (SLEEF's, as the torso's of the inverse kinematics)
+  // and their differences (section 1); theta_dot as measured.
+  Trig& tr = pt.tr;
+  for (int i = 0; i < kNumLinks; ++i)
+    lanes::sincos(theta[i], tr.s[i], tr.c[i]);
+  tr.differences();
+  pt.w = theta_dot;
+  for (int i = 0; i < kNumLinks; ++i)
+    pt.w2[i] = theta_dot[i] * theta_dot[i];
+  return law(tr, pt.w, pt.w2, p, p_dot, e_int, t, pt);
+}
+
+bool FusedClosedLoop::point(const State& x, double t, const ActuatorSegment* hold, FusedPoint& pt) const {
+  for (double v : x) {
+    if (!std::isfinite(v)) return false;
+  }
+  const Vec3 p(x[kStateP], x[kStateP + 1], x[kStateP + 2]);
+  const Vec3 p_dot(x[kStatePdot], x[kStatePdot + 1], x[kStatePdot + 2]);
+  const Vec3 e_int(x[kStateEint], x[kStateEint + 1], x[kStateEint + 2]);
+  const Vec5& l = plant_.l;
+
+  // --- Inverse kinematics, algebraic (fused_closed_loop.md, "Inverse kinematics"): the
+  // reference's reachability and straight-knee tests (margin 0); a rejected state is the
+  // reference's to report (statuses unreachable, singular).
+  Trig& tr = pt.tr;
+  if (!fused::algebraic_ik(l, L_, p, tr)) return false;
+
+  // Joint rates of the plant (8) -- the measured theta_dot the controller also uses.
+  const Vec5& w = pt.w = joint_velocity_of(l, tr, p_dot);
+  Vec5& w2 = pt.w2;
+  for (int i = 0; i < kNumLinks; ++i)
+    w2[i] = w[i] * w[i];
+
+  // --- Controller (14)-(18) at the plant's angles and rates (the controller measures them).
+  if (!law(tr, w, w2, p, p_dot, e_int, t, pt)) return false;
+  const Vec5& T = pt.T;
+
+  // The torque on the plant: the law's T, or under sampled-data control the actuators' output
+  // (the held command through the lag and the rate limit, sim/actuator.hpp) as T_act = A^T tau
+  // plus the joint friction T_f = A^T (-b q_dot - F_c tanh(q_dot / w)), q_dot = A theta_dot
+  // (src/sim/implementation.md).
+  pt.T_plant = T;
+  if (hold != nullptr) {
+    pt.tau_act = hold->output(t);
+    pt.T_plant = pt.T_act = generalized_from_actuator(pt.tau_act);
+    if (friction_ != nullptr) pt.T_plant += joint_friction_torque(*friction_, w);
+    if (!pt.T_plant.allFinite()) return false;
+  }
+
+  // --- Plant: p_ddot through the Schur complement of the constraint (fused_closed_loop.md,
+  // section 3; fused::constrained_acceleration).
+  return fused::constrained_acceleration(plant_, tr, w2, pt.T_plant, pt.plant, pt.h, pt.J_dot_w, pt.lambda,
+                                         pt.theta_ddot, pt.p_ddot);
 }
 
 } // namespace bipedmc

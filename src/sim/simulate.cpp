@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -13,6 +14,7 @@
 #include "sim/closed_loop.hpp"
 #include "sim/fast_path_switches.hpp"
 #include "sim/fused_closed_loop.hpp"
+#include "sim/fused_hold.hpp"
 #include "sim/fused_model.hpp"
 #include "sim/fused_recorder.hpp"
 #include "sim/integrate_on_grid.hpp"
@@ -109,30 +111,79 @@ ode::Stepper stepper_of(const std::string& name) {
   throw std::invalid_argument("unknown stepper '" + name + "'");
 }
 
+} // namespace
+
+ode::Stepper sampled_stepper(const IntegratorConfig& integrator, const ImplementationConfig& implementation) {
+  if (integrator.rhs != "fused") return ode::Stepper::kCashKarp;
+  if (integrator.stepper == "cash_karp" || integrator.stepper == "dopri5" ||
+      integrator.stepper == "fehlberg78")
+    return stepper_of(integrator.stepper);
+  // The default, by results/sampled_stepper/README.md: under an ideal actuator the right-hand
+  // side of an interval is the autonomous plant, one step spans the period at any tolerance
+  // down to 1e-11, and the cheapest step wins: Cash-Karp's 6 stages against Dormand-Prince's
+  // 7 (its first-same-as-last stage recomputed at every instant).  With an actuator lag or a
+  // rate limit the torque moves within the interval and the steps shorten; there dopri5 needs
+  // fewer stages for the same error.
+  return implementation.actuator_dynamics() ? ode::Stepper::kDopri5 : ode::Stepper::kCashKarp;
+}
+
+namespace {
+
 /// The control law at control instant j from what the sensors measure (src/sim/implementation.md,
-/// "Sensing"): the true configuration by inverse kinematics (ws.snap), the sensors' theta_m and
+/// "Sensing"): the true configuration by inverse kinematics, the sensors' theta_m and
 /// theta_dot_m, from them p_m = task_coordinates(theta_m) and p_dot_m = R(theta_m) theta_dot_m
 /// (the plant's geometry: the controller knows its own links), the discrete integral of
-/// e_m = p_m - p_d updated, and the law (14)-(18) evaluated at the measured state.  A channel
-/// without error keeps the true value bit for bit (p from the state when theta is exact).
-void control_from_measurement(const ClosedLoop& loop, Sensor& sensor, State& x, double t, long j, double h,
-                              LoopWorkspace& ws) {
-  loop.control(x, t, ws); // the true theta, theta_dot (and the checks of the state)
+/// e_m = p_m - p_d updated, and the law (14)-(18) evaluated at the measured state; T receives
+/// its torque.  A channel without error keeps the true value bit for bit (p from the state when
+/// theta is exact).  With `fused` (the fused path) the configuration and the law come from the
+/// fused model (FusedClosedLoop::fused_configuration, fused_law_at; pt their scratch) wherever it
+/// applies, else from the reference (ClosedLoop::control, SlidingModeController::compute, ws),
+/// which alone it is with fused == nullptr, as before issue #33.
+void control_from_measurement(const ClosedLoop& loop, const FusedClosedLoop* fused, Sensor& sensor, State& x,
+                              double t, long j, double h, LoopWorkspace& ws, FusedPoint& pt, const Vec5*& T) {
+  // The true configuration the sensors read: the fused evaluation at x where it applies (its
+  // algebraic inverse kinematics, theta on the reference's branches, theta_dot of (8)), else the
+  // reference's (with its checks of the state and its failures).
   LoopSnapshot& s = ws.snap;
-  const Measurement m = sensor.measure(j, s.theta, s.theta_dot);
+  const bool fast = fused != nullptr && fused->fused_configuration(x, pt);
+  Vec5 theta, theta_dot;
+  Vec3 p, p_dot;
+  const ReferencePoint* ref = nullptr;
+  if (fast) {
+    p = Eigen::Map<const Vec3>(x.data() + kStateP);
+    p_dot = Eigen::Map<const Vec3>(x.data() + kStatePdot);
+    theta = fused::link_angles(pt.tr, loop.plant().params.L, p);
+    theta_dot = pt.w;
+    pt.ref = loop.reference().at(t);
+    ref = &pt.ref;
+  } else {
+    loop.control(x, t, ws); // the true theta, theta_dot (and the checks of the state)
+    p = s.p;
+    p_dot = s.p_dot;
+    theta = s.theta;
+    theta_dot = s.theta_dot;
+    ref = &s.ref;
+  }
+  const ReferencePoint r = *ref; // pt is overwritten by the law below
+  const Measurement m = sensor.measure(j, theta, theta_dot);
   const BipedParams& geometry = loop.plant().params;
-  Vec3 p = s.p, p_dot = s.p_dot;
   if (!m.theta_exact) p = task_coordinates(geometry, m.theta);
   if (!m.theta_exact || !m.theta_dot_exact) p_dot = task_jacobian(geometry, m.theta) * m.theta_dot;
   if (j > 0) {
-    const Vec3 e = p - s.ref.p;
+    const Vec3 e = p - r.p;
     for (int i = 0; i < kNumCoords; ++i)
       x[kStateEint + i] += h * e[i];
   }
-  const ControllerInput in{m.theta, m.theta_dot, p, p_dot, Eigen::Map<const Vec3>(x.data() + kStateEint),
-                           s.ref};
+  const Eigen::Map<const Vec3> e_int(x.data() + kStateEint);
+  // The law at the measured state: fused (fused_law_at), else the reference controller.
+  if (fast && fused->fused_law_at(m.theta, m.theta_dot, p, p_dot, e_int, t, pt)) {
+    T = &pt.T;
+    return;
+  }
+  const ControllerInput in{m.theta, m.theta_dot, p, p_dot, e_int, r};
   loop.controller().compute(in, ws.controller, s.control);
   if (!s.control.T.allFinite()) throw_non_finite("controller torque T", t);
+  T = &s.control.T;
 }
 
 /// Sampled-data control (src/sim/implementation.md): the control law at t_j = j h from the
@@ -141,10 +192,14 @@ void control_from_measurement(const ClosedLoop& loop, Sensor& sensor, State& x, 
 ///   e_int(t_0) = 0,  e_int(t_j) = e_int(t_{j-1}) + h e(t_j),
 /// constant between the instants.  Before the first delayed command arrives the actuators
 /// hold the command computed at t = 0 (the controller ran before the phase began).
-template <class Rhs>
-void simulate_sampled(const ClosedLoop& loop, const ImplementationConfig& impl, const SensingStream& stream,
-                      const Rhs& rhs, const State& x0, const ode::StepperSettings& settings,
-                      const ode::Grid& grid, BipedRecorder& recorder, LoopWorkspace& ws, ode::Stats& stats) {
+/// `fused` (the fused path, else nullptr) evaluates the law at the instants without sensing
+/// (FusedClosedLoop::fused_point_held; the reference ClosedLoop::control where it refuses the
+/// state, with its failures); `rhs` the hold intervals, `recorder` the output rows.
+template <class Rhs, class Recorder>
+void simulate_sampled(const ClosedLoop& loop, const FusedClosedLoop* fused, const ImplementationConfig& impl,
+                      const SensingStream& stream, const Rhs& rhs, const State& x0,
+                      const ode::StepperSettings& settings, const ode::Grid& grid, Recorder& recorder,
+                      LoopWorkspace& ws, ode::Stats& stats) {
   const double h = impl.period();
   ActuatorSegment segment;
   segment.lag = impl.actuator_lag;
@@ -155,18 +210,24 @@ void simulate_sampled(const ClosedLoop& loop, const ImplementationConfig& impl, 
   std::array<Vec6, kPending> pending{};
   const bool sensing = impl.sensing();
   Sensor sensor(impl, stream);
+  FusedPoint pt;
   const auto on_control = [&](State& x, double t, long j) {
+    const Vec5* T = &ws.snap.control.T;
     if (sensing) {
-      control_from_measurement(loop, sensor, x, t, j, h, ws);
+      control_from_measurement(loop, fused, sensor, x, t, j, h, ws, pt, T);
     } else {
       if (j > 0) {
         const Vec3 e = Eigen::Map<const Vec3>(x.data() + kStateP) - loop.reference().at(t).p;
         for (int i = 0; i < kNumCoords; ++i)
           x[kStateEint + i] += h * e[i];
       }
-      loop.control(x, t, ws);
+      if (fused != nullptr && fused->fused_point_held(x, t, segment, pt)) {
+        T = &pt.T; // the law (14)-(18) at x(t_j); its plant part is not used
+      } else {
+        loop.control(x, t, ws);
+      }
     }
-    const Vec6 command = saturate(actuator_from_generalized(ws.snap.control.T), impl.torque_limit);
+    const Vec6 command = saturate(actuator_from_generalized(*T), impl.torque_limit);
     pending[static_cast<std::size_t>(j % kPending)] = command;
     if (j == 0) {
       segment.command = command;
@@ -179,9 +240,16 @@ void simulate_sampled(const ClosedLoop& loop, const ImplementationConfig& impl, 
     segment.command = pending[static_cast<std::size_t>(j % kPending)];
     segment.t0 = t;
   };
+  // The fused path also lands its steps on the actuators' kinks (the end of a rate-limited
+  // ramp, ActuatorSegment::next_kink; results/sampled_stepper/README.md); the reference path
+  // steps over them as before issue #33.
+  const auto next_kink = [&](double t) {
+    return fused != nullptr ? segment.next_kink(t, ode::kEventTolerance)
+                            : std::numeric_limits<double>::infinity();
+  };
   try {
     ode::integrate_sampled(rhs, x0, settings, grid, ode::SampledSchedule{h, impl.delay}, on_control, on_apply,
-                           recorder, stats);
+                           recorder, stats, next_kink);
   } catch (...) {
     ws.hold = nullptr;
     throw;
@@ -267,7 +335,28 @@ SimulationResult simulate(const SimulationSetup& setup, const InitialStateConfig
   const auto rhs = [&](const State& xs, State& dxdt, double t) { loop.rhs(xs, dxdt, t, ws); };
   try {
     if (impl.sampled()) {
-      simulate_sampled(loop, impl, setup.sensing_stream, rhs, x, settings, grid, recorder, ws, stats);
+      // The hold intervals (src/sim/implementation.md, "Stepper"): rhs = "reference" is the path
+      // before issue #33 (the reference right-hand side, Cash-Karp 5(4)); "fused" the plant
+      // alone in one pass (sim/fused_hold.hpp) with the study's explicit pair or the default.
+      // The law at the instants and the output rows from the fused model too (FusedClosedLoop::
+      // fused_point_held; set_fused_rows(false) records them with the reference).
+      settings.stepper = sampled_stepper(integrator, impl);
+      if (integrator.rhs == "fused") {
+        const FusedHoldPlant hold(loop);
+        const FusedClosedLoop fused(loop);
+        const auto fused_rhs = [&](const State& xs, State& dxdt, double t) { hold.rhs(xs, dxdt, t, ws); };
+        if (fused_rows()) {
+          FusedRecorder fused_recorder(fused, recorder, &ws);
+          simulate_sampled(loop, &fused, impl, setup.sensing_stream, fused_rhs, x, settings, grid,
+                           fused_recorder, ws, stats);
+        } else {
+          simulate_sampled(loop, &fused, impl, setup.sensing_stream, fused_rhs, x, settings, grid, recorder,
+                           ws, stats);
+        }
+      } else {
+        simulate_sampled(loop, nullptr, impl, setup.sensing_stream, rhs, x, settings, grid, recorder, ws,
+                         stats);
+      }
     } else if (integrator.rhs == "fused" && FusedClosedLoop::covers(loop)) {
       // The same derivative in one pass (sim/fused_closed_loop.hpp), and the output rows from
       // the same quantities (sim/fused_recorder.hpp).
