@@ -49,6 +49,7 @@ std::string synthesized_study_text(const StudyConfig& study, const synthesis::Sy
                                    const std::string& out) {
   StudyConfig w = study;
   w.controller = r.gains;
+  w.implementation.velocity_filter = r.velocity_filter;
   w.name = study.name + "_synthesized";
   std::string header = "Written by `bipedmc synthesize " + study.source_path + "`" +
                        (out.empty() ? std::string() : " (" + out + ")") + ": the study with the " +

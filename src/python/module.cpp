@@ -915,7 +915,10 @@ PYBIND11_MODULE(_core, m) {
         }
         d["verification"] = ver;
         d["summary"] = s.summary;
-        d["study"] = with_controller(study, r.gains, "synthesized by bipedmc.synthesize (Python)");
+        // The study --write-study writes, read back: Python's study is the CLI's file.
+        StudyConfig written = parse_study(synthesized_study_text(study, r, out), "<synthesize>");
+        written.source_text = synthesized_study_text(study, r, out);
+        d["study"] = written;
         return d;
       },
       py::arg("study"), py::arg("out") = "", py::arg("write_study") = "", py::arg("resume") = false,
