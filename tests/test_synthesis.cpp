@@ -312,6 +312,8 @@ TEST(SynthesisBiped, ResumedEqualsUninterrupted) {
   const auto again = synthesis::read_synthesis(path, s, s.synthesis);
   EXPECT_EQ(again.oa.candidates.size(), whole.oa.candidates.size());
   EXPECT_EQ(again.scenarios.size(), whole.scenarios.size());
+  // Resuming a complete file verifies again and ends as the file: nothing counted twice.
+  expect_same(whole, run(s, 2, nullptr, &again));
   // A file of another study is refused, naming the file.
   StudyConfig other = s;
   other.source_text += "\n# changed\n";

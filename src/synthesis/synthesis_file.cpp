@@ -174,6 +174,7 @@ void write_groups(H5Group root, const CampaignStudy& study, const SynthesisConfi
                              "by the synthesis) with the final gains, each requirement as "
                              "bipedmc campaign evaluates it");
     v.write_int_attribute("samples", x.samples);
+    v.write_int_attribute("simulations", x.simulations);
     v.write_int_attribute("all_met", x.all_met);
     v.write_ints_attribute("met", ints(x.met));
     v.write_ints_attribute("status", ints(std::vector<long>(x.status.begin(), x.status.end())));
@@ -344,8 +345,16 @@ SynthesisResult read_synthesis(const std::string& path, const CampaignStudy& stu
   }
   if (!root.has_attribute("simulations")) bad(path, "/", "has no attribute simulations");
   r.simulations = static_cast<long>(root.read_int_attribute("simulations"));
-  // A complete file is resumed by running its verification again (nothing is read of it): the
-  // iterations decide the gains.
+  // A complete file is resumed by running its verification again (nothing else is read of it:
+  // the iterations decide the gains), so its simulations are counted once.
+  if (root.contains("verification")) {
+    const H5Group v = root.open_group("verification");
+    if (!v.has_attribute("simulations")) bad(path, "/verification", "has no attribute simulations");
+    const long verification = static_cast<long>(v.read_int_attribute("simulations"));
+    if (verification < 0 || verification > r.simulations)
+      bad(path, "/verification", "attribute simulations is out of range");
+    r.simulations -= verification;
+  }
   r.complete = false;
   return r;
 }
