@@ -189,9 +189,15 @@ void write_recommended_study(const std::string& path, const StudyConfig& study, 
   StudyConfig rec = study;
   rec.controller = s.controllers[static_cast<size_t>(s.recommendation.index)];
   rec.name = study.name + "_tuned"; // [tune] kept: the file is a tune study around the new gains
-  const std::string header = "Written by `bipedmc tune " + study.source_path + "` (" + sweep_path +
-                             "): the base study with recommended gain set " +
-                             std::to_string(s.recommendation.index) + ".\n" + s.recommendation.reason;
+  const std::string header =
+      "Written by `bipedmc tune " + study.source_path + "` (" + sweep_path +
+      "): the base study with recommended gain set " + std::to_string(s.recommendation.index) + ".\n" +
+      s.recommendation.reason + "\nThe sweep judged it on samples 0.." + std::to_string(s.samples - 1) +
+      " of campaign.seed " + std::to_string(study.campaign.seed) + " (design " +
+      to_string(study.campaign.design) +
+      "): a campaign of this file with that seed reuses them.  Verify on fresh samples "
+      "(bipedmc campaign OUT.toml --seed <another>), or certify at the worst case of the "
+      "box with bipedmc synthesize.";
   write_text_file_atomically(path, format_study_toml(rec, header), true);
 }
 
