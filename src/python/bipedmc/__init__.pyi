@@ -389,6 +389,8 @@ class SynthesisSection:
     """Factor on controller.alpha_safety (needs alpha_from_epsilon).  Type: number or [lo, hi].  Unit: 1.  Range: > 0, lo <= hi."""
     k_min_scale: Any
     """Factor on controller.k_min.  Type: number or [lo, hi].  Unit: 1.  Range: > 0, lo <= hi."""
+    velocity_filter: Any
+    """Range of implementation.velocity_filter (velocity = "difference"); 0: not varied.  Type: number or [lo, hi].  Unit: s.  Range: in [0, 1], lo <= hi."""
     objective: str
     """Minimised subject to [requirements]: change (sum of squared log factors) or a worst case.  Type: string.  Range: one of 'change', 'tracking_ratio', 'mu_required', 'peak_tau'."""
     method: str
