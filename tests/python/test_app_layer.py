@@ -143,18 +143,23 @@ def test_replay_of_a_worst_point_is_the_cli_replay(cli, margin_file, tmp_path):
         c.replay(12)
 
 
-def test_margin_equals_the_cli_margin(cli, factors_file, tmp_path):
-    """The margins of a study with factors and sensing noise: Python's JSON is the CLI's file, but
-    for the thread count and the wall time."""
-    import json
-
-    text = factors_file.read_text() + """
+# The requirements of the factor study's margin and synthesis tests: a friction floor the factor
+# box reaches, contact, and a yield target the small runs can decide.
+FACTORS_REQUIREMENTS = """
 [requirements]
 mu_available = 0.45
 contact_kept = true
 yield = 0.5
 confidence = 0.9
+"""
 
+
+def test_margin_equals_the_cli_margin(cli, factors_file, tmp_path):
+    """The margins of a study with factors and sensing noise: Python's JSON is the CLI's file, but
+    for the thread count and the wall time."""
+    import json
+
+    text = factors_file.read_text() + FACTORS_REQUIREMENTS + """
 [margin]
 samples = 6
 tolerance = 0.25
@@ -185,13 +190,7 @@ def test_synthesize_equals_the_cli_file(cli, factors_file, tmp_path):
     holds, and the written study carries the final gains."""
     import h5py
 
-    text = factors_file.read_text() + """
-[requirements]
-mu_available = 0.45
-contact_kept = true
-yield = 0.5
-confidence = 0.9
-
+    text = factors_file.read_text() + FACTORS_REQUIREMENTS + """
 [margin]
 evaluations = 4
 
