@@ -130,7 +130,6 @@ public:
                           "initial state");
     std::vector<Point> found;
     std::vector<std::string> where;
-    double worst_seen = -kViolationCap;
     for (const auto& [L, axis] : levels) {
       out.evaluations += L.evaluations;
       for (const margin::PointCheck& pc : L.violators) {
@@ -156,7 +155,6 @@ public:
       const std::vector<double> g = scenario_constraints(reqs, r_.scales, e[i].held);
       for (size_t k = 0; k < g.size(); ++k) {
         out.worst[k] = std::max(out.worst[k], g[k]);
-        worst_seen = std::max(worst_seen, g[k]);
       }
       const bool known = std::any_of(r_.scenarios.begin(), r_.scenarios.end(), [&](const Scenario& s) {
         return s.noise_seed == sy.campaign.seed && s.point.values == found[i].values &&
