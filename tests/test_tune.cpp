@@ -713,8 +713,10 @@ TEST_F(TuneDir, TheSweepFileReadsBack) {
 TEST_F(TuneDir, ResumedEqualsUninterrupted) {
   const StudyConfig study = small_study();
   const TuneSweep full = run_tune(study, study.tune, quiet_options(path("full.h5"), 2));
-  // Stopped (as by SIGINT) after a few pairs: the file keeps them, the others pending.
-  TuneOptions o = quiet_options(path("part.h5"), 2);
+  // Stopped (as by SIGINT) after a few pairs: the file keeps them, the others pending.  One
+  // thread, so that the stop lands after the third pair whatever the load (with two, the other
+  // thread could finish every pair before the calling thread ticks: CI under ctest -j2 did).
+  TuneOptions o = quiet_options(path("part.h5"), 1);
   o.tick = [](long finished, long) {
     if (finished >= 3) g_stop_signal.store(SIGINT);
   };
