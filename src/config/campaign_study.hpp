@@ -24,4 +24,10 @@ struct CampaignStudy : Scenario {
   std::string source_text;         ///< the study file's text, stored in every output
 };
 
+/// The study's file for messages ("<file>: key '...': ..."): its path, or its name when it was
+/// parsed from text.
+inline std::string study_file_name(const CampaignStudy& study) {
+  return study.source_path.empty() ? study.name : study.source_path;
+}
+
 } // namespace bipedmc

@@ -22,10 +22,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// The objective of a scenario that has no value (a design failure): worse than any value.
 constexpr double kObjectivePenalty = 1e3;
 
-std::string file_of(const CampaignStudy& study) {
-  return study.source_path.empty() ? study.name : study.source_path;
-}
-
 double clamp_penalty(double v) {
   if (std::isnan(v) || v == std::numeric_limits<double>::infinity()) return kPenalty;
   return std::clamp(v, -kViolationCap, kViolationCap);
@@ -52,12 +48,6 @@ std::string fmt(double x, int digits = 4) {
   return buf;
 }
 
-/// The study with the gains y.
-CampaignStudy with_gains(const CampaignStudy& study, const std::vector<GainVariable>& vars,
-                         const std::vector<double>& y) {
-  return apply_variables(study, vars, y);
-}
-
 class BipedProblem final : public SemiInfiniteProblem {
 public:
   BipedProblem(const CampaignStudy& study, const SynthesisConfig& c, const MarginConfig& mc,
@@ -81,7 +71,7 @@ public:
   long scenarios() const override { return static_cast<long>(r_.scenarios.size()); }
 
   Evaluation evaluate(const std::vector<double>& y) override {
-    const CampaignStudy sy = with_gains(study_, r_.variables, y);
+    const CampaignStudy sy = apply_variables(study_, r_.variables, y);
     CampaignStudy tuning = sy; // the noise streams of the common-random-number samples
     tuning.campaign.seed = c_.seed;
     const std::vector<Requirement> reqs = requirement_list(sy.requirements, sy.controller);
@@ -109,7 +99,7 @@ public:
 
   AdversaryOutcome adversary(const std::vector<double>& y) override {
     const int iteration = static_cast<int>(r_.oa.iterations.size());
-    const CampaignStudy sy = with_gains(study_, r_.variables, y);
+    const CampaignStudy sy = apply_variables(study_, r_.variables, y);
     const std::vector<Requirement> reqs = requirement_list(sy.requirements, sy.controller);
     margin::MarginOptions mo;
     mo.threads = o_.threads;
@@ -336,7 +326,7 @@ std::vector<Scenario> first_scenarios(const CampaignStudy& study, const Synthesi
 }
 
 void validate_synthesis(const CampaignStudy& study, const SynthesisConfig& c) {
-  const std::string file = file_of(study);
+  const std::string file = study_file_name(study);
   if (!has_requirements(study.requirements))
     throw StudyError(
         file, "requirements",
@@ -379,10 +369,10 @@ SynthesisResult synthesize(const CampaignStudy& study, const SynthesisConfig& c,
   if (stop_requested()) throw SearchInterrupted(g_stop_signal.load());
   r.certified = r.oa.certified;
   r.y = r.oa.last() != nullptr ? r.oa.last()->x : y0;
-  r.gains = apply_gains(study.controller, r.variables, r.y);
-  r.velocity_filter = apply_variables(study, r.variables, r.y).implementation.velocity_filter;
+  const CampaignStudy sy = apply_variables(study, r.variables, r.y);
+  r.gains = sy.controller;
+  r.velocity_filter = sy.implementation.velocity_filter;
   if (!r.certified) r.infeasibility = explain(r);
-  const CampaignStudy sy = with_gains(study, r.variables, r.y);
   r.verification = verify(sy, c, mc, o, r.certified);
   r.simulations += r.verification.simulations;
   r.complete = true;

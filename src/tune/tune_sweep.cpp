@@ -26,10 +26,6 @@ namespace {
 /// Largest grid the tune command accepts (G x M simulations must stay affordable).
 constexpr long kMaxGridPoints = 1000000;
 
-std::string file_of(const CampaignStudy& study) {
-  return study.source_path.empty() ? study.name : study.source_path;
-}
-
 long gain_set_count(const TuneConfig& tune, const TuneOptions& options) {
   return options.gain_sets > 0 ? options.gain_sets : tune.gain_sets;
 }
@@ -45,7 +41,7 @@ long TuneSweep::pending() const {
 
 void validate_tune(const CampaignStudy& study, const TuneConfig& tune, const TuneOptions& options) {
   const TuneConfig& t = tune;
-  const std::string file = file_of(study);
+  const std::string file = study_file_name(study);
   if (study.controller.alpha_from_epsilon && (t.alpha_scale.lo != 1.0 || t.alpha_scale.hi != 1.0))
     throw StudyError(file, "tune.alpha_scale",
                      "alpha comes from (21) (controller.alpha_from_epsilon = true): scale epsilon with "
@@ -109,7 +105,7 @@ TuneSweep plan_sweep(const CampaignStudy& study, const TuneConfig& tune, const T
   } catch (const std::invalid_argument& e) {
     // What validate_tune cannot see: the sample count M a design cannot draw (a Latin hypercube
     // of more than 2^40 from --samples).  The user's input, named by the study as before.
-    throw UsageError(file_of(study) + ": " + e.what());
+    throw UsageError(study_file_name(study) + ": " + e.what());
   }
 }
 
