@@ -4,6 +4,8 @@
 // tests/test_fused_batch.cpp, tests/bench/bench_bipedmc.cpp), and the state on the reference.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <utility>
 
@@ -39,6 +41,16 @@ inline State on_reference(const ReferencePoint& r, double offset = 0.0) {
     x[static_cast<std::size_t>(kStatePdot + i)] = r.p_dot[i];
   }
   return x;
+}
+
+/// max_i |a_i - b_i| over a block of three, divided by max_i |b_i| (exact zero: absolute).
+inline double block_error(const State& a, const State& b, int offset) {
+  double diff = 0.0, scale = 0.0;
+  for (int i = offset; i < offset + kNumCoords; ++i) {
+    diff = std::max(diff, std::abs(a[static_cast<size_t>(i)] - b[static_cast<size_t>(i)]));
+    scale = std::max(scale, std::abs(b[static_cast<size_t>(i)]));
+  }
+  return scale > 0.0 ? diff / scale : diff;
 }
 
 } // namespace bipedmc::test

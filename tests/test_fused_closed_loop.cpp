@@ -31,16 +31,6 @@ StudyConfig study(const std::string& name) {
   return with_previous_integrator(load_study(std::string(BIPEDMC_SOURCE_DIR) + "/studies/" + name + ".toml"));
 }
 
-/// max_i |a_i - b_i| over a block of three, divided by max_i |b_i| (exact zero: absolute).
-double block_error(const State& a, const State& b, int offset) {
-  double diff = 0.0, scale = 0.0;
-  for (int i = offset; i < offset + kNumCoords; ++i) {
-    diff = std::max(diff, std::abs(a[static_cast<size_t>(i)] - b[static_cast<size_t>(i)]));
-    scale = std::max(scale, std::abs(b[static_cast<size_t>(i)]));
-  }
-  return scale > 0.0 ? diff / scale : diff;
-}
-
 using test::random_errors;
 
 struct Counts {
@@ -84,7 +74,7 @@ void check_random_states(const StudyConfig& base, TorqueDistribution distributio
     ASSERT_FALSE(reference_failed) << "the fast path evaluated a state the reference rejects, t = " << t;
     ++counts.fused;
     for (int block : {kStateP, kStatePdot, kStateEint}) {
-      const double err = block_error(got, want, block);
+      const double err = test::block_error(got, want, block);
       counts.worst = std::max(counts.worst, err);
       EXPECT_LE(err, 1e-10) << to_string(distribution) << " " << to_string(switching) << " "
                             << to_string(mode) << " block " << block << " t = " << t;

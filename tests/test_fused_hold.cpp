@@ -51,16 +51,6 @@ StudyConfig tuned_study() {
   return load_study(std::string(BIPEDMC_SOURCE_DIR) + "/results/implementation_1khz/paper_1khz_tuned.toml");
 }
 
-/// max_i |a_i - b_i| over a block of three, divided by max_i |b_i| (exact zero: absolute).
-double block_error(const State& a, const State& b, int offset) {
-  double diff = 0.0, scale = 0.0;
-  for (int i = offset; i < offset + kNumCoords; ++i) {
-    diff = std::max(diff, std::abs(a[static_cast<size_t>(i)] - b[static_cast<size_t>(i)]));
-    scale = std::max(scale, std::abs(b[static_cast<size_t>(i)]));
-  }
-  return scale > 0.0 ? diff / scale : diff;
-}
-
 /// The effects that act on the hold intervals' right-hand side.
 struct HoldEffect {
   const char* name;
@@ -72,6 +62,21 @@ constexpr HoldEffect kHoldEffects[] = {
     {"ideal_hold", 0.0, 0.0, false},    {"lag", 2e-3, 0.0, false},    {"rate_limit", 0.0, 2e4, false},
     {"lag_and_rate", 2e-3, 2e4, false}, {"friction", 0.0, 0.0, true}, {"everything", 2e-3, 2e4, true},
 };
+
+/// A random command change within the last two periods before t (the lag's exponential and the
+/// rate limit's ramp both in play), the passive rear ankle at 0 as saturate leaves it.
+ActuatorSegment random_segment(const HoldEffect& effect, double t, double h, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), frac(0.0, 1.0);
+  ActuatorSegment seg;
+  seg.lag = effect.lag;
+  seg.rate = effect.rate;
+  seg.t0 = t - 2.0 * h * frac(rng);
+  for (int i = 1; i < kNumActuators; ++i) {
+    seg.command[i] = 80.0 * u(rng);
+    seg.start[i] = 80.0 * u(rng);
+  }
+  return seg;
+}
 
 void check_random_states(const HoldEffect& effect, UncertaintyMode mode, std::mt19937_64& rng, int states,
                          int& fused_count, int& refused, double& worst) {
@@ -88,22 +93,12 @@ void check_random_states(const HoldEffect& effect, UncertaintyMode mode, std::mt
   const ClosedLoop& loop = built.loop;
   const FusedHoldPlant hold(loop);
   const double h = built.setup.implementation.period();
-  std::uniform_real_distribution<double> time(0.0, built.setup.reference.duration()), u(-1.0, 1.0),
-      frac(0.0, 1.0);
+  std::uniform_real_distribution<double> time(0.0, built.setup.reference.duration());
   LoopWorkspace ws;
   for (int n = 0; n < states; ++n) {
     const double t = time(rng);
     const State x = test::random_state_near(built.setup.reference.at(t), rng);
-    // A random command change within the last two periods (the lag's exponential and the
-    // rate limit's ramp both in play), the passive rear ankle at 0 as saturate leaves it.
-    ActuatorSegment seg;
-    seg.lag = effect.lag;
-    seg.rate = effect.rate;
-    seg.t0 = t - 2.0 * h * frac(rng);
-    for (int i = 1; i < kNumActuators; ++i) {
-      seg.command[i] = 80.0 * u(rng);
-      seg.start[i] = 80.0 * u(rng);
-    }
+    ActuatorSegment seg = random_segment(effect, t, h, rng);
     ws.hold = &seg;
     State want{}, got{};
     bool reference_failed = false;
@@ -122,7 +117,7 @@ void check_random_states(const HoldEffect& effect, UncertaintyMode mode, std::mt
                                    << ": the fast path evaluated a state the reference rejects";
     ++fused_count;
     for (int offset : {kStateP, kStatePdot}) {
-      const double err = block_error(got, want, offset);
+      const double err = test::block_error(got, want, offset);
       worst = std::max(worst, err);
       EXPECT_LT(err, 1e-10) << effect.name << ", block " << offset << ", t = " << t;
     }
@@ -170,19 +165,11 @@ TEST(FusedHold, RowsEqualReferenceRowsOnRandomStatesForEveryHoldEffect) {
     ASSERT_TRUE(found);
     const test::FusedLoop built(std::move(*found));
     const double h = built.setup.implementation.period();
-    std::uniform_real_distribution<double> time(0.0, built.setup.reference.duration()), u(-1.0, 1.0),
-        frac(0.0, 1.0);
+    std::uniform_real_distribution<double> time(0.0, built.setup.reference.duration());
     for (int n = 0; n < 100; ++n) {
       const double t = time(rng);
       const State x = test::random_state_near(built.setup.reference.at(t), rng);
-      ActuatorSegment seg;
-      seg.lag = effect.lag;
-      seg.rate = effect.rate;
-      seg.t0 = t - 2.0 * h * frac(rng);
-      for (int i = 1; i < kNumActuators; ++i) {
-        seg.command[i] = 80.0 * u(rng);
-        seg.start[i] = 80.0 * u(rng);
-      }
+      ActuatorSegment seg = random_segment(effect, t, h, rng);
       LoopWorkspace ws;
       ws.hold = &seg;
       SimulationResult want, got;
