@@ -17,5 +17,5 @@ for rate in 1000 2000 5000 10000; do
   status=$?
   set -e
   end=$(date +%s.%N)
-  echo "exit $status, wall $(echo "$end - $start" | bc) s on 2 threads" >> "$out/lab_robot_${rate}hz.txt"
+  echo "exit $status, wall $(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }') s on 2 threads" >> "$out/lab_robot_${rate}hz.txt"
 done

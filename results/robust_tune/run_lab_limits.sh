@@ -16,7 +16,7 @@ run() { # name study
   status=$?
   set -e
   end=$(date +%s.%N)
-  echo "exit $status, wall $(echo "$end - $start" | bc) s on 2 threads" >> "$out/$1.txt"
+  echo "exit $status, wall $(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }') s on 2 threads" >> "$out/$1.txt"
 }
 # Continuous time: no control rate, so no encoders, no differenced velocity and no filter to vary.
 sed '/^control_rate = /d; /^encoder_counts = /d; /^velocity = /d; /^velocity_filter = /d; s/^name = "lab_robot"/name = "lab_robot_continuous"/' \

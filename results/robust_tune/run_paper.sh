@@ -9,7 +9,7 @@ B=${BIPEDMC:-build/bipedmc}
 out=results/robust_tune
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-timed() { local start end; start=$(date +%s.%N); "$@"; end=$(date +%s.%N); echo "wall $(echo "$end - $start" | bc) s" >&2; }
+timed() { local start end; start=$(date +%s.%N); "$@"; end=$(date +%s.%N); echo "wall $(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }') s" >&2; }
 timed "$B" synthesize studies/paper_robust.toml --out "$out/paper_robust_synthesis.h5" \
   --write-study "$out/paper_robust_certified.toml" --force --threads 2 > "$out/paper_robust.txt" 2> "$out/paper_robust.progress"
 tail -1 "$out/paper_robust.progress" >> "$out/paper_robust.txt" || true
