@@ -172,20 +172,15 @@ def strip_sections(text: str, names: set) -> str:
 
 
 def replay_study(study_text: str, point: dict, mode: str) -> str:
-    """[perturbation] and [initial] of the worst point (magnitudes and one sign per group)."""
+    """[perturbation] and [initial] of the worst point (signed errors per link, direction +1)."""
     lines = ["", "# The worst point of bipedmc margin (analysis/plot_margin.py).", "[perturbation]",
              'mode = "%s"' % mode]
-    dirs = []
     for g in GROUPS:
         v = [point["%s%d" % (g, j)] for j in range(1, 6)]
-        if any(x > 0 for x in v) and any(x < 0 for x in v):
-            raise AnalysisError("group %s has errors of both signs: [perturbation] cannot state it" % g)
-        sign = -1 if any(x < 0 for x in v) else 1
         if max(abs(x) for x in v) >= 1.0:
-            raise AnalysisError("group %s has a relative error >= 1: [perturbation] takes magnitudes below 1" % g)
-        lines.append("%s = [%s]" % (g, ", ".join(repr(abs(x)) for x in v)))
-        dirs.append("%s = %d" % (g, sign))
-    lines.append("direction = { %s }" % ", ".join(dirs))
+            raise AnalysisError("group %s has a relative error of magnitude >= 1: [perturbation] takes "
+                                "errors in (-1, 1)" % g)
+        lines.append("%s = [%s]" % (g, ", ".join(repr(float(x)) for x in v)))
     lines += ["[initial]",
               "p_error = [%s]" % ", ".join(repr(point[n]) for n in ("e_x_h", "e_y_h", "e_theta_3")),
               "p_dot_error = [%s]" % ", ".join(repr(point[n]) for n in ("e_x_h_dot", "e_y_h_dot", "e_theta_3_dot"))]

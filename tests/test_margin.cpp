@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "campaign/sample_evaluation.hpp"
+#include "io/hdf5_file.hpp"
 #include "io/study_file.hpp"
 #include "margin/margin.hpp"
 #include "requirements/requirements.hpp"
@@ -61,6 +62,52 @@ TEST(MarginBisection, ReportsTheCapAndAFailureBelowTheSmallestScale) {
   EXPECT_EQ(high.steps.front().k, 1.0);
   EXPECT_LE(high.k_pass, 0.5);
   EXPECT_GT(high.k_fail, 0.5);
+}
+
+TEST(MarginScan, FindsEveryChangeOfANonMonotonePredicateAndTheMarginAboveTheLastPass) {
+  // Passes on [0.2, 1.37] only (too fast below 0.2, too slow above 1.37: a rate window).
+  const auto window = [](double k) { return k >= 0.2 && k <= 1.37; };
+  std::vector<double> grid;
+  for (double k = 1.0 / 64.0; k < 8.0; k *= 4.0)
+    grid.push_back(k);
+  grid.push_back(8.0);
+  const double tol = 0.01;
+  int calls = 0;
+  const Scan scan = scan_margin(
+      [&](double k) {
+        ++calls;
+        return window(k);
+      },
+      1.0, grid, 8.0, tol);
+  ASSERT_EQ(scan.changes.size(), 2u);
+  EXPECT_FALSE(scan.changes[0].pass_below); // fails at the faster end, passes above
+  EXPECT_LT(scan.changes[0].k_lo, 0.2);
+  EXPECT_GE(scan.changes[0].k_hi, 0.2);
+  EXPECT_TRUE(scan.changes[1].pass_below);
+  EXPECT_LE(scan.changes[1].k_lo, 1.37);
+  EXPECT_GT(scan.changes[1].k_hi, 1.37);
+  for (const Change& c : scan.changes)
+    EXPECT_LE(c.k_hi - c.k_lo, tol * c.k_hi);
+  EXPECT_EQ(scan.margin.k_pass, scan.changes[1].k_lo);
+  EXPECT_EQ(scan.margin.k_fail, scan.changes[1].k_hi);
+  EXPECT_EQ(calls, static_cast<int>(scan.steps.size())) << "every k evaluated once";
+  EXPECT_EQ(scan.steps.front().k, 1.0);
+  // A plain bisection from k = 1 sees only the upper change and calls it the margin.
+  const Bracket b = bisect_margin(window, 1.0, 8.0, tol, 1.0 / 64.0);
+  EXPECT_NEAR(b.k_pass, 1.37, 0.02);
+  // Never passes: below_min at the smallest scanned k; always: capped at the cap.
+  const Scan never = scan_margin([](double) { return false; }, 1.0, grid, 8.0, tol);
+  EXPECT_TRUE(never.margin.below_min);
+  EXPECT_EQ(never.margin.k_fail, 1.0 / 64.0);
+  EXPECT_TRUE(never.changes.empty());
+  const Scan always = scan_margin([](double) { return true; }, 1.0, grid, 8.0, tol);
+  EXPECT_TRUE(always.margin.capped);
+  EXPECT_EQ(always.margin.k_pass, 8.0);
+  // Monotone: the one change, the same bracket a bisection gives to the tolerance.
+  const Scan mono = scan_margin([](double k) { return k <= 2.5; }, 1.0, grid, 8.0, tol);
+  ASSERT_EQ(mono.changes.size(), 1u);
+  EXPECT_LE(mono.margin.k_pass, 2.5);
+  EXPECT_GT(mono.margin.k_fail, 2.5);
 }
 
 TEST(MarginBox, CapsTheScaleWhereALowerBoundWouldReachMinusOne) {
@@ -341,6 +388,49 @@ TEST_F(MarginCommand, ExitsOneWhenTheStudysOwnBoxFails) {
   EXPECT_FALSE(j["parameters"].contains("probabilistic")); // no yield: no probabilistic margin
 }
 
+TEST_F(MarginCommand, WritesTheFailingPointAsAStudyThatSimulateRunsAgain) {
+  // Issue #29: --write-study writes the parameter box's failing point; its [perturbation] and
+  // [initial] are the JSON's point bit for bit, and `simulate` of it needs the friction the margin
+  // stored for that point.
+  const std::string s = study("\n[requirements]\nmu_available = 0.2\n");
+  std::string err;
+  const std::string point = path("point.toml");
+  ASSERT_EQ(run("margin " + s + " --only parameters -q --json " + path("m.json") + " --markdown " +
+                    path("m.md") + " --write-study " + point,
+                &err),
+            1)
+      << err;
+  const auto j = nlohmann::json::parse(slurp(path("m.json")));
+  const auto& failure = j["parameters"]["deterministic"]["failure"];
+  const StudyConfig written = load_study(point);
+  const RelativeErrors& e = written.perturbation.errors;
+  const Vec5* groups[] = {&e.m, &e.I, &e.l, &e.d};
+  for (int g = 0; g < 4; ++g)
+    for (int i = 0; i < kNumLinks; ++i) {
+      const std::string name = kSampledNames[static_cast<size_t>(5 * g + i)];
+      EXPECT_EQ((*groups[g])[i], failure["point"][name].get<double>()) << name;
+    }
+  EXPECT_NE(slurp(point).find("failing point at k = "), std::string::npos) << slurp(point);
+  ASSERT_EQ(run("simulate " + point + " --out " + path("p.h5"), &err), 0) << err;
+  const H5Array<double> mu = H5File::open(path("p.h5")).root().read_doubles("trajectory/mu_required");
+  double mu_max = 0.0;
+  for (double x : mu.values)
+    mu_max = std::max(mu_max, x);
+  EXPECT_EQ(mu_max, failure["values"]["mu_required"].get<double>());
+  // Refused before any work when no box axis runs; an existing file needs --force.
+  EXPECT_EQ(run("margin " + s + " --only oat -q --json " + path("o.json") + " --markdown " + path("o.md") +
+                    " --write-study " + path("o.toml"),
+                &err),
+            2);
+  EXPECT_NE(err.find("add parameters or initial"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(path("o.json")));
+  EXPECT_EQ(run("margin " + s + " --only parameters -q --json " + path("m2.json") + " --markdown " +
+                    path("m2.md") + " --write-study " + point,
+                &err),
+            2);
+  EXPECT_NE(err.find("--force"), std::string::npos) << err;
+}
+
 TEST_F(MarginCommand, StopsAtOnceWhenTheNominalRobotFails) {
   // mu <= 0.1 fails for the nominal robot already (it needs 0.24): no scale of the box passes,
   // and no bisection runs (issue #29: it used to halve k down to 1/1024 with a search at each).
@@ -394,6 +484,21 @@ TEST_F(MarginCommand, FindsTheMinimumControlRateAndTheLargestDelayOfTheBox) {
   EXPECT_FALSE(det["bracket"]["steps"][0]["pass"].get<bool>());
   EXPECT_NE(j["headline"].get<std::string>().find("f_min = "), std::string::npos) << j["headline"];
   EXPECT_NE(slurp(path("r.md")).find("control rate"), std::string::npos);
+  // Issue #29: the rate axis is scanned before it is bisected; here the answer changes once (too
+  // slow below f_min), more rate is never worse, and the nominal robot's own minimum rate is
+  // given, one simulation per level.
+  ASSERT_EQ(det["changes"].size(), 1u) << det["changes"];
+  EXPECT_EQ(det["changes"][0]["fails"], "below");
+  EXPECT_EQ(det["changes"][0]["f_pass_hz"].get<double>(), f_min);
+  EXPECT_FALSE(det["faster_fails"].get<bool>());
+  ASSERT_EQ(j["control_period"]["smaller_boxes"].size(), 1u);
+  const auto& nominal = j["control_period"]["smaller_boxes"][0];
+  EXPECT_EQ(nominal["box_scale"].get<double>(), 0.0);
+  EXPECT_GT(nominal["deterministic"]["f_min_hz"].get<double>(), 0.0);
+  for (const auto& level : nominal["deterministic"]["levels"])
+    EXPECT_EQ(level["evaluations"].get<int>(), 1);
+  EXPECT_NE(j["headline"].get<std::string>().find("the nominal robot: f_min = "), std::string::npos)
+      << j["headline"];
   // The probabilistic margin (yield 0.5) asks less than the worst case of the corners: its f_min
   // is not above the deterministic one.
   EXPECT_LE(j["control_period"]["probabilistic"]["f_min_hz"].get<double>(), f_min * (1.0 + 1e-12));
@@ -412,6 +517,31 @@ TEST_F(MarginCommand, FindsTheMinimumControlRateAndTheLargestDelayOfTheBox) {
   EXPECT_EQ(t["control_period"]["deterministic"]["binding_requirement"], "mu_required");
   EXPECT_NE(t["headline"].get<std::string>().find("continuous-time law"), std::string::npos) << t["headline"];
   EXPECT_FALSE(j["control_period"]["deterministic"]["fails_in_continuous_time"].get<bool>());
+  // The nominal robot needs 0.24 too: it fails in continuous time as well, and says so.
+  ASSERT_EQ(t["control_period"]["smaller_boxes"].size(), 1u);
+  EXPECT_TRUE(
+      t["control_period"]["smaller_boxes"][0]["deterministic"]["fails_in_continuous_time"].get<bool>());
+  // mu <= 0.3: the box's corners need 0.33, the nominal robot 0.24, so k*_det of the parameter
+  // axis lies in (0, 1) and the study's box has no rate; its minimum rate is given at k*_det.
+  const std::string mid = study("\n[requirements]\nmu_available = 0.3\n");
+  ASSERT_EQ(run("margin " + mid + " --only parameters,control_rate -q --evaluations 0 --json " +
+                    path("k.json") + " --markdown " + path("k.md"),
+                &err),
+            1)
+      << err;
+  const auto k = nlohmann::json::parse(slurp(path("k.json")));
+  const double k_star = k["parameters"]["deterministic"]["k_star"].get<double>();
+  EXPECT_GT(k_star, 0.0);
+  EXPECT_LT(k_star, 1.0);
+  EXPECT_TRUE(k["control_period"]["deterministic"]["fails_in_continuous_time"].get<bool>());
+  const auto& boxes = k["control_period"]["smaller_boxes"];
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_EQ(boxes[0]["box_scale"].get<double>(), k_star);
+  EXPECT_FALSE(boxes[0]["deterministic"]["fails_in_continuous_time"].get<bool>());
+  EXPECT_GT(boxes[0]["deterministic"]["f_min_hz"].get<double>(), 0.0);
+  EXPECT_EQ(boxes[1]["box_scale"].get<double>(), 0.0);
+  EXPECT_NE(k["headline"].get<std::string>().find("the box at k*_det = "), std::string::npos)
+      << k["headline"];
 
   // At 5 kHz with a delay of 0.5 periods: the delay axis starts at the study's delay.
   const std::string sd = study("\n[requirements]\nmu_available = 0.4\ncontact_kept = true\n"

@@ -123,5 +123,38 @@ TEST_F(Replay, FromTheCampaignFileASampleAndAWorstPointReplayBitForBit) {
     ASSERT_EQ(bits(e1.values[k]), bits(e2.values[k])) << k;
 }
 
+TEST_F(Replay, APointOfASymmetricBoxIsWrittenAsAStudyAndRunsAgainBitForBit) {
+  // Issue #29: the errors of a symmetric box's sample change sign within a group; --write-study
+  // writes them signed link by link, and `simulate POINT.toml` is the same run.
+  const std::string study =
+      study_file("symmetric", with_key(paper_text(), "uncertainty", "side", "\"symmetric\""));
+  const std::string campaign = path("sym.h5");
+  const Outcome c = run({"campaign", study, "--samples", "4", "--seed", "5", "--quiet", "--out", campaign});
+  ASSERT_TRUE(c.exit_code == 0 || c.exit_code == 1) << c.all();
+  const CampaignData d = load_campaign(campaign);
+  const auto row = d.sample(0);
+  bool mixed = false; // some group with errors of both signs
+  for (int g = 0; g < 4; ++g) {
+    bool pos = false, neg = false;
+    for (int j = 0; j < kNumLinks; ++j) {
+      pos = pos || row[static_cast<size_t>(5 * g + j)] > 0.0;
+      neg = neg || row[static_cast<size_t>(5 * g + j)] < 0.0;
+    }
+    mixed = mixed || (pos && neg);
+  }
+  ASSERT_TRUE(mixed) << "sample 0 of the symmetric box has one sign per group: no test";
+  const std::string sim = path("sym_replay.h5"), point = path("sym_point.toml"), rerun = path("sym_point.h5");
+  const Outcome ws =
+      run({"simulate", "--from", campaign, "--sample", "0", "--out", sim, "--write-study", point});
+  ASSERT_TRUE(ws.exit_code == 0 || ws.exit_code == 1) << ws.all();
+  const Outcome pr = run({"simulate", point, "--out", rerun});
+  ASSERT_EQ(pr.exit_code, ws.exit_code) << pr.all();
+  const H5Array<double> a = H5File::open(sim).root().read_doubles("trajectory/tau");
+  const H5Array<double> b = H5File::open(rerun).root().read_doubles("trajectory/tau");
+  ASSERT_EQ(a.values.size(), b.values.size());
+  for (size_t k = 0; k < a.values.size(); ++k)
+    ASSERT_EQ(bits(a.values[k]), bits(b.values[k])) << k;
+}
+
 } // namespace
 } // namespace bipedmc

@@ -303,6 +303,18 @@ TEST(StudyFile, DirectionTableMissingGroupsArePlusOne) {
   expect_vec_eq(cfg.perturbation.errors.d, Vec5::Constant(-0.05));
 }
 
+TEST(StudyFile, SignedErrorsPerLinkTimesTheDirection) {
+  // Any point of a symmetric box: errors of both signs within a group, the direction multiplying
+  // them; a relative error of -1 or below (a massless link) stays out of range.
+  const StudyConfig cfg =
+      parse("[perturbation]\nm = [0.4, -0.4, 0.0, -0.2, 0.1]\nl = [-0.1, 0.1, 0.0, 0.0, 0.0]\n"
+            "direction = { l = -1 }\n");
+  expect_vec_eq(cfg.perturbation.errors.m, vec5(0.4, -0.4, 0.0, -0.2, 0.1));
+  expect_vec_eq(cfg.perturbation.errors.l, vec5(0.1, -0.1, 0.0, 0.0, 0.0));
+  EXPECT_THROW(parse("[perturbation]\nm = [0.4, -1.0, 0.0, 0.0, 0.0]\n"), StudyError);
+  EXPECT_THROW(parse("[perturbation]\nI = -1.0\n"), StudyError);
+}
+
 TEST(StudyFile, UncertaintyPartialOverrideKeepsOtherBounds) {
   const StudyConfig cfg = parse("[uncertainty]\nm = [0.4, 0.4, 0.2, 0.4, 0.4]\np_error = 0.005\n");
   expect_vec_eq(cfg.uncertainty.bound.m, vec5(0.4, 0.4, 0.2, 0.4, 0.4));
@@ -420,8 +432,9 @@ const BadInput kBadInputs[] = {
     {"ComOffsetBeyondLength", "[robot]\nd = [0.1, 0.1, 0.6, 0.1, 0.1]\n", "robot.d",
      "element 3 of 5: must be <= l"},
     {"ZeroStepLength", "[robot]\nL = 0\n", "robot.L", "must be in [0.01, 5]"},
-    {"ErrorMagnitudeOne", "[perturbation]\nm = 1.0\n", "perturbation.m", "must be in [0, 1), got 1"},
-    {"ErrorMagnitudeNegative", "[perturbation]\nI = -0.1\n", "perturbation.I", "must be in [0, 1), got -0.1"},
+    {"ErrorMagnitudeOne", "[perturbation]\nm = 1.0\n", "perturbation.m", "must be in (-1, 1), got 1"},
+    {"ErrorMinusOne", "[perturbation]\nI = [0.1, -1.0, 0, 0, 0]\n", "perturbation.I",
+     "must be in (-1, 1), got -1"},
     {"DirectionZero", "[perturbation]\ndirection = 0\n", "perturbation.direction", "must be +1 or -1, got 0"},
     {"DirectionTableTwo", "[perturbation.direction]\nl = 2\n", "perturbation.direction.l",
      "must be +1 or -1"},

@@ -163,10 +163,21 @@ TEST(StudyWriter, ShortestFloats) {
   EXPECT_THROW(format_toml_float(std::numeric_limits<double>::infinity()), std::invalid_argument);
 }
 
-TEST(StudyWriter, UnrepresentableStudiesAreRefused) {
+TEST(StudyWriter, AGroupOfBothSignsIsWrittenSignedLinkByLink) {
+  // A point of a symmetric box (a searched worst point, a margin's failing point) has errors of
+  // both signs within a group: written signed under direction +1, read back bit for bit (-0.0
+  // included), while one-signed groups keep their magnitudes and direction.
   StudyConfig mixed;
-  mixed.perturbation.errors.I << 0.1, -0.1, 0.0, 0.0, 0.0;
-  EXPECT_THROW(format_study_toml(mixed), std::invalid_argument);
+  mixed.perturbation.errors.I << 0.1, -0.1, -0.0, 0.0, 0.39999999999999997;
+  mixed.perturbation.errors.m << -0.4, -0.0, -0.1, -0.3, -0.2;
+  expect_round_trip(mixed, "mixed signs");
+  const std::string text = format_study_toml(mixed);
+  EXPECT_NE(text.find("I = [0.1, -0.1, -0.0, 0.0, 0.39999999999999997]"), std::string::npos) << text;
+  EXPECT_NE(text.find("m = [0.4, 0.0, 0.1, 0.3, 0.2]"), std::string::npos) << text;
+  EXPECT_NE(text.find("direction = { m = -1, I = 1, l = 1, d = 1 }"), std::string::npos) << text;
+}
+
+TEST(StudyWriter, UnrepresentableStudiesAreRefused) {
   StudyConfig half;
   half.campaign.target_epsilon = 0.1;
   EXPECT_THROW(format_study_toml(half), std::invalid_argument);

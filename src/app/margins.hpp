@@ -34,6 +34,20 @@ struct Margins {
   bool fails_own_study = false;
 };
 
+/// The margin's deciding point as a study of its own (`margin --write-study`, Python
+/// margin(write_study=)): the parameter axis's failing point at k_fail, else the initial-state
+/// axis's, else (no axis fails up to its cap) the point of largest violation at the parameter
+/// axis's largest k.  Its plant and initial error in [perturbation] and [initial] (signed per
+/// link), the study's implementation and seed: the deterministic levels evaluate every point on
+/// the sensing stream (campaign.seed, 0), as `bipedmc simulate POINT.toml` runs it, so that the
+/// simulation of the written study is the margin's run of that point bit for bit.  Throws UsageError when no
+/// box axis ran (--only oat, control_rate, delay).
+struct MarginPoint {
+  StudyConfig study;
+  std::string what; ///< "the parameter box's failing point at k = 0.98 (corner m+ I+ l+ d+)"
+};
+MarginPoint margin_point(const StudyConfig& study, const Margins& m);
+
 /// Runs the margins.  Throws UsageError for an unknown phase, what run_margins throws (a study
 /// without [requirements]: UsageError), SearchInterrupted on a stop request (nothing computed
 /// is kept).

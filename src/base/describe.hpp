@@ -85,6 +85,7 @@ inline constexpr Interval kAtLeastOne{1.0, kInf, false, false};
 inline constexpr Interval kAtLeastTwo{2.0, kInf, false, false};
 inline constexpr Interval kAboveOne{1.0, kInf, true, false};
 inline constexpr Interval kUnitFraction{0.0, 1.0, false, true}; ///< [0, 1), relative error magnitudes
+inline constexpr Interval kSignedUnit{-1.0, 1.0, true, true};   ///< (-1, 1), signed relative errors
 inline constexpr Interval kOpenUnit{0.0, 1.0, true, true};      ///< (0, 1), probabilities
 inline constexpr Interval kUnitHalfOpen{0.0, 1.0, true, false}; ///< (0, 1]
 /// [lo, hi] and (lo, hi]: the plausible ranges of physical settings and gains, so that a

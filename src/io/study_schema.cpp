@@ -111,7 +111,8 @@ public:
     }
     rows_.push_back({direction_key, "+1 or -1, or a table {" + names + "} of +1 or -1", code("1"), "",
                      "missing groups: +1",
-                     "sign of the errors: errors.<group> = direction.<group> * magnitude of <group>"});
+                     "sign of a group: errors.<group> = direction.<group> * <group> (each link's E may carry "
+                     "its own sign)"});
   }
 
   template <class Fields> void section(const char* key, const char* doc, Fields&& fields) {

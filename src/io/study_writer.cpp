@@ -76,17 +76,16 @@ template <int N> std::string vec(const Eigen::Matrix<double, N, 1>& v) {
   return out + "]";
 }
 
-/// +1 or -1 of one [perturbation] group: the sign bit of its errors, which must agree
-/// (E = 0 under direction -1 is stored as -0.0 and keeps its sign).
-int group_sign(const Vec5& errors, const std::string& path) {
+/// The sign of one [perturbation] group: +1 or -1 when its errors agree (E = 0 under direction
+/// -1 is stored as -0.0 and keeps its sign), 0 when they have both signs (a point of a symmetric
+/// box): the group is then written signed link by link under direction +1.
+int group_sign(const Vec5& errors) {
   // A zero error has no direction (+0 and -0 alike): the sign is that of the nonzero ones.
   int sign = 0;
   for (int i = 0; i < kNumLinks; ++i) {
     if (errors[i] == 0.0) continue;
     const int s = errors[i] < 0.0 ? -1 : 1;
-    if (sign != 0 && s != sign)
-      throw std::invalid_argument(path +
-                                  ": errors of mixed sign cannot be written (one direction per group)");
+    if (sign != 0 && s != sign) return 0;
     sign = s;
   }
   if (sign == 0) return std::signbit(errors[0]) ? -1 : 1; // all zero: as written (-0 reads back -0)
@@ -156,15 +155,16 @@ public:
     field(key2, value2, Meta{});
   }
 
-  /// The magnitudes |E| of each group, then the direction of each as an inline table.
+  /// The magnitudes |E| of each group, then the direction of each as an inline table; a group
+  /// with errors of both signs as its signed errors under direction +1 (read back bit for bit).
   template <std::size_t G>
   void signed_groups(const char* direction_key, const std::array<SignedGroup, G>& groups, const Meta&) {
     std::string direction = "{ ";
     for (std::size_t k = 0; k < G; ++k) {
       const Vec5& errors = *groups[k].values;
-      line(groups[k].key, vec(Vec5(errors.cwiseAbs())));
-      direction += std::string(k ? ", " : "") + groups[k].key + " = " +
-                   std::to_string(group_sign(errors, path_of(groups[k].key)));
+      const int sign = group_sign(errors);
+      line(groups[k].key, vec(sign == 0 ? errors : Vec5(errors.cwiseAbs())));
+      direction += std::string(k ? ", " : "") + groups[k].key + " = " + std::to_string(sign == 0 ? 1 : sign);
     }
     line(direction_key, direction + " }");
   }

@@ -76,6 +76,53 @@ Bracket bisect_bracket(const std::function<bool(double)>& passes, double k_pass,
   return b;
 }
 
+Scan scan_margin(const std::function<bool(double)>& passes, double k_first, const std::vector<double>& grid,
+                 double cap, double tolerance) {
+  Scan scan;
+  std::map<double, bool> seen;
+  const auto eval = [&](double k) {
+    if (auto it = seen.find(k); it != seen.end()) return it->second;
+    const bool p = passes(k);
+    seen.emplace(k, p);
+    scan.steps.push_back({k, p});
+    return p;
+  };
+  eval(std::min(k_first, cap));
+  for (double k : grid)
+    if (k > 0.0 && k <= cap) eval(k);
+  // The scan points in increasing k (k_first among them), then each change refined.
+  const std::vector<std::pair<double, bool>> points(seen.begin(), seen.end());
+  for (size_t i = 0; i + 1 < points.size(); ++i) {
+    if (points[i].second == points[i + 1].second) continue;
+    Change c{points[i].first, points[i + 1].first, points[i].second};
+    while (c.k_hi - c.k_lo > tolerance * c.k_hi) {
+      const double k = 0.5 * (c.k_lo + c.k_hi);
+      (eval(k) == c.pass_below ? c.k_lo : c.k_hi) = k;
+    }
+    scan.changes.push_back(c);
+  }
+  Bracket& b = scan.margin;
+  b.cap = cap;
+  const auto last_pass =
+      std::find_if(points.rbegin(), points.rend(), [](const std::pair<double, bool>& p) { return p.second; });
+  if (last_pass == points.rend()) {
+    b.below_min = true;
+    b.k_fail = points.front().first;
+  } else if (last_pass == points.rbegin()) {
+    b.capped = true;
+    b.k_pass = last_pass->first;
+  } else {
+    for (const Change& c : scan.changes)
+      if (c.pass_below && c.k_lo >= last_pass->first) {
+        b.k_pass = c.k_lo;
+        b.k_fail = c.k_hi;
+        break;
+      }
+  }
+  b.steps = scan.steps;
+  return scan;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Boxes
 
@@ -400,6 +447,24 @@ void check_stop() {
   if (const int s = g_stop_signal.load(); s != 0) throw SearchInterrupted(s);
 }
 
+/// A deterministic level of the nominal robot alone (a box of scale 0): one simulation on the
+/// sensing stream (campaign.seed, 0).
+DeterministicLevel nominal_level(const Context& x, const UncertaintyConfig& box, double k) {
+  check_stop();
+  DeterministicLevel L;
+  L.k = k;
+  L.worst = check_point(x.study, box, x.reqs, {}, no_factors(), SensingStream{x.study.campaign.seed, 0});
+  L.evaluations = 1;
+  ++x.simulations;
+  L.pass = L.worst.all_met;
+  if (!L.pass) {
+    L.found_by = "the nominal robot";
+    L.worst_requirement = L.worst.first_failed;
+    L.violators.push_back(L.worst);
+  }
+  return L;
+}
+
 /// The corners a deterministic level always evaluates: the 16 structured corners of the
 /// parameter box, or the 2^6 vertices of the initial-state box.
 std::vector<std::pair<std::string, std::array<double, kNumSampled>>>
@@ -608,6 +673,12 @@ struct AxisSpec {
   std::string cap_reason;
   double k_start = 1.0;
   double k_min = 1.0 / 1024.0;
+  /// Scan k_start and k = 4^j k_min up to the cap before bisecting (scan_margin), for an axis
+  /// whose answer need not be monotone in k; else bisect_margin from k_start.
+  bool scan = false;
+  /// Each deterministic level is one simulation of the nominal robot (a box of scale 0: the
+  /// corners and the search would repeat that one point).
+  bool nominal_only = false;
 };
 
 void margin_axis(const Context& x, AxisMargin& a, const AxisSpec& spec) {
@@ -661,7 +732,9 @@ void margin_axis(const Context& x, AxisMargin& a, const AxisSpec& spec) {
     CampaignStudy s = x.study;
     spec.limit(s);
     const Context y{s, x.c, x.o, x.reqs, x.simulations};
-    DeterministicLevel L = deterministic_level(y, spec.box_at(1.0), spec.initial_corners, 0.0);
+    DeterministicLevel L = spec.nominal_only
+                               ? nominal_level(y, spec.box_at(1.0), 0.0)
+                               : deterministic_level(y, spec.box_at(1.0), spec.initial_corners, 0.0);
     if (!L.pass) {
       a.limit_fails = true;
       a.det.k_pass = 0.0;
@@ -673,18 +746,29 @@ void margin_axis(const Context& x, AxisMargin& a, const AxisSpec& spec) {
     }
   }
   if (x.o.deterministic && !a.limit_fails) {
-    a.det = bisect_margin(
-        [&](double k) {
-          if (x.o.progress)
-            std::fprintf(stderr, "margin: %s, deterministic, k = %s\n", name, fmt(k, 5).c_str());
-          DeterministicLevel L = with_study(k, [&](const Context& y) {
-            return deterministic_level(y, spec.box_at(k), spec.initial_corners, k);
-          });
-          const bool p = L.pass;
-          a.det_levels.push_back(std::move(L));
-          return p;
-        },
-        spec.k_start, a.cap, x.c.tolerance, spec.k_min);
+    const auto level_passes = [&](double k) {
+      if (x.o.progress) std::fprintf(stderr, "margin: %s, deterministic, k = %s\n", name, fmt(k, 5).c_str());
+      DeterministicLevel L = with_study(k, [&](const Context& y) {
+        return spec.nominal_only ? nominal_level(y, spec.box_at(k), k)
+                                 : deterministic_level(y, spec.box_at(k), spec.initial_corners, k);
+      });
+      const bool p = L.pass;
+      a.det_levels.push_back(std::move(L));
+      return p;
+    };
+    if (spec.scan) {
+      std::vector<double> grid;
+      for (double k = spec.k_min; k < a.cap; k *= 4.0)
+        grid.push_back(k);
+      grid.push_back(a.cap);
+      const Scan scan = scan_margin(level_passes, spec.k_start, grid, a.cap, x.c.tolerance);
+      a.det = scan.margin;
+      a.det_changes = scan.changes;
+      for (const Change& c : scan.changes)
+        a.faster_fails = a.faster_fails || !c.pass_below;
+    } else {
+      a.det = bisect_margin(level_passes, spec.k_start, a.cap, x.c.tolerance, spec.k_min);
+    }
     for (const DeterministicLevel& L : a.det_levels)
       if (!L.pass && L.k == a.det.k_fail) a.det_fail = L;
   }
@@ -761,6 +845,7 @@ AxisSpec implementation_axis_spec(const Context& x, bool delay_axis) {
       s.implementation.actuator_lag = 0.0;
       s.implementation.rate_limit = 0.0;
     };
+    spec.scan = true; // not monotone: differenced encoders (src/margin/README.md)
     spec.cap = control_period_cap(x.study, x.c);
     spec.cap_reason =
         spec.cap < x.c.k_max ? "a control period longer than reference.duration" : "k_max of [margin]";
@@ -775,6 +860,48 @@ AxisSpec implementation_axis_spec(const Context& x, bool delay_axis) {
     if (x.study.implementation.delay > 0.0) spec.k_start = x.study.implementation.delay;
   }
   return spec;
+}
+
+/// Why a faster control rate can fail where a slower one passes, from the study's sensing.
+std::string faster_rate_reason(const ImplementationConfig& im) {
+  if (im.velocity == SensedVelocity::kDifference && (im.encoder_resolution().array() > 0.0).any())
+    return "the controller differences quantized angles: its velocity error is up to q f_c (q = 2 pi / "
+           "counts), so it grows with the rate f_c";
+  if (im.velocity == SensedVelocity::kDifference && (im.noise_theta.array() > 0.0).any())
+    return "the controller differences noisy angles: the noise of its velocity is sqrt(2) sd f_c, so it "
+           "grows with the rate f_c";
+  return "not the sensing (no differenced encoders or noise): the held torque's phase against the motion, "
+         "e.g. a control instant that lands on the worst moment of the reference";
+}
+
+/// The control-period axis at the study's box, then the same axis (deterministic) for the
+/// nominal robot and, when the study's box has no minimum rate, at the parameter axis's
+/// k*_det (its worst case holds at the study's own rate or in continuous time).
+void control_rate_axis(const Context& x, MarginResult& r) {
+  margin_axis(x, r.control_period, implementation_axis_spec(x, false));
+  AxisMargin& a = r.control_period;
+  if (a.faster_fails) a.faster_fails_reason = faster_rate_reason(x.study.implementation);
+  if (!x.o.deterministic) return;
+  std::vector<double> scales;
+  const bool no_rate = a.limit_fails || a.det.below_min;
+  const double k_box = r.parameters.det.k_pass;
+  if (no_rate && !r.parameters.det_levels.empty() && k_box > 0.0 && k_box < 1.0) scales.push_back(k_box);
+  scales.push_back(0.0);
+  MarginOptions det_only = x.o;
+  det_only.probabilistic = false;
+  for (double scale : scales) {
+    CampaignStudy smaller = x.study;
+    smaller.uncertainty = scaled_parameter_box(x.study.uncertainty, scale);
+    const Context y{smaller, x.c, det_only, x.reqs, x.simulations, nullptr};
+    AxisSpec spec = implementation_axis_spec(y, false);
+    spec.nominal_only = scale == 0.0;
+    spec.label = scale == 0.0 ? "control period, nominal robot" : "control period, box at k*_det";
+    AxisMargin sub;
+    sub.box_scale = scale;
+    margin_axis(y, sub, spec);
+    if (sub.faster_fails) sub.faster_fails_reason = faster_rate_reason(x.study.implementation);
+    a.smaller_boxes.push_back(std::move(sub));
+  }
 }
 
 } // namespace
@@ -809,7 +936,9 @@ MarginResult run_margins(const CampaignStudy& study, const MarginConfig& c, cons
   r.seed = o.seed;
   r.samples = c.samples;
   r.initial_from_study = study_has_initial_bounds(study.uncertainty);
-  r.nominal = check_point(study, scaled_parameter_box(study.uncertainty, 0.0), r.requirements, {});
+  // The sensing stream (campaign.seed, 0) of every point that is no sample (evaluate_point).
+  r.nominal = check_point(study, scaled_parameter_box(study.uncertainty, 0.0), r.requirements, {},
+                          no_factors(), SensingStream{study.campaign.seed, 0});
   ++r.simulations;
   Context x{study, c, o, r.requirements, r.simulations, &r.nominal};
   if (o.progress)
@@ -823,14 +952,15 @@ MarginResult run_margins(const CampaignStudy& study, const MarginConfig& c, cons
     r.oat = one_at_a_time(
         [&](const std::array<double, kNumSampled>& v) {
           ++sims;
-          return check_point(study, nominal_box, r.requirements, v);
+          return check_point(study, nominal_box, r.requirements, v, no_factors(),
+                             SensingStream{study.campaign.seed, 0});
         },
         r.requirements, study.uncertainty, c, o.threads, [&](long done) { progress.update(done, 0); });
     progress.finish(2 * kNumOatItems, 0);
     r.simulations += sims.load();
   }
   if (o.initial) margin_axis(x, r.initial, box_axis_spec(x, true));
-  if (o.control_rate) margin_axis(x, r.control_period, implementation_axis_spec(x, false));
+  if (o.control_rate) control_rate_axis(x, r);
   if (o.delay) margin_axis(x, r.delay, implementation_axis_spec(x, true));
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;

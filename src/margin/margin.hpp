@@ -49,6 +49,28 @@ Bracket bisect_margin(const std::function<bool(double)>& passes, double k_start,
 Bracket bisect_bracket(const std::function<bool(double)>& passes, double k_pass, double k_fail, double cap,
                        double tolerance);
 
+/// One change of the answer of a predicate between k_lo and k_hi (k_hi - k_lo <= tolerance k_hi
+/// once refined): it passes at k_lo and fails at k_hi (`pass_below`), or the other way round.
+struct Change {
+  double k_lo = 0.0, k_hi = 0.0;
+  bool pass_below = true;
+};
+
+/// A predicate that need not be monotone (the control-period axis under differenced encoders:
+/// a faster rate can fail where a slower one passes), scanned before it is bisected.
+struct Scan {
+  Bracket margin;              ///< at the largest passing scan point (capped: the last; below_min: none)
+  std::vector<Change> changes; ///< every change between neighbouring scan points, refined, in increasing k
+  std::vector<BisectionStep> steps; ///< every evaluation, in order
+};
+
+/// Evaluates `passes` at `k_first` and at every k of `grid` (increasing, within (0, cap]), once
+/// each; bisects every neighbouring pair whose answers differ down to `tolerance` (relative to
+/// the larger k).  The margin is the bracket of the change above the largest passing scan point.
+/// Changes narrower than the grid spacing can be missed (two changes between neighbours).
+Scan scan_margin(const std::function<bool(double)>& passes, double k_first, const std::vector<double>& grid,
+                 double cap, double tolerance);
+
 // ---------------------------------------------------------------------------------------------
 // The scaled box and its cap
 
@@ -183,6 +205,20 @@ struct AxisMargin {
   Bracket det;
   std::vector<DeterministicLevel> det_levels; ///< in evaluation order
   DeterministicLevel det_fail;                ///< the level at det.k_fail (when it failed)
+  // the control-period axis only (issue #29): the rate axis is not monotone under differenced
+  // encoders, so its deterministic margin is scanned (k = 1 and k = 4^j k_min up to the cap)
+  // before it is bisected
+  /// Every change of the deterministic answer between neighbouring scan points, refined, in
+  /// increasing k (det is the one above the largest passing point).
+  std::vector<Change> det_changes;
+  /// Some faster rate fails where a slower one passes (a change with pass_below false), and why.
+  bool faster_fails = false;
+  std::string faster_fails_reason;
+  double box_scale = 1.0; ///< the scale of the study's parameter box this axis ran at
+  /// The same axis on smaller boxes, deterministic only: at the parameter axis's k*_det when the
+  /// study's box gives no minimum rate, and for the nominal robot (box scale 0, one simulation
+  /// per level), so that a box that fails at every rate still says which rate would do.
+  std::vector<AxisMargin> smaller_boxes;
   // probabilistic (empty when the study has no yield)
   bool has_prob = false;
   Bracket prob_pass;                           ///< pass vs not pass (fail or inconclusive)

@@ -120,11 +120,65 @@ double rate_of(const AxisMargin& a, double k) {
   return k > 0.0 ? 1.0 / (k * a.unit) : kInf;
 }
 
+/// The changes of the control-period axis's answer: each as the rate that passes and the
+/// neighbouring rate that fails [Hz], and whether the failure is below (too slow) or above (too
+/// fast: more rate is worse).
+Json rate_changes_json(const AxisMargin& a) {
+  Json changes = Json::array();
+  for (const Change& c : a.det_changes) {
+    const double pass_k = c.pass_below ? c.k_lo : c.k_hi, fail_k = c.pass_below ? c.k_hi : c.k_lo;
+    changes.push_back({{"f_pass_hz", num(rate_of(a, pass_k))},
+                       {"f_fail_hz", num(rate_of(a, fail_k))},
+                       {"fails", c.pass_below ? "below" : "above"}});
+  }
+  return changes;
+}
+
+std::string implementation_text(const AxisMargin& a, const Bracket& b);
+
+/// "passes from 2830 Hz up (fails at 2800 Hz), fails from 21300 Hz up (passes at 21100 Hz)":
+/// each change of the answer, slowest first.
+std::string rate_changes_text(const AxisMargin& a) {
+  std::string out;
+  for (auto it = a.det_changes.rbegin(); it != a.det_changes.rend(); ++it) {
+    const Change& c = *it;
+    // k_lo is the faster rate of the two.
+    out += (out.empty() ? "" : ", ") + (c.pass_below
+                                            ? "passes from " + fmt(rate_of(a, c.k_lo), 4) +
+                                                  " Hz up (fails at " + fmt(rate_of(a, c.k_hi), 4) + " Hz)"
+                                            : "fails from " + fmt(rate_of(a, c.k_lo), 4) +
+                                                  " Hz up (passes at " + fmt(rate_of(a, c.k_hi), 4) + " Hz)");
+  }
+  return out;
+}
+
+/// "nominal robot: f_min = 410 Hz; the box at k*_det = 0.496: f_min = 2830 Hz" of the smaller boxes.
+std::string smaller_boxes_text(const AxisMargin& a) {
+  std::string out;
+  for (const AxisMargin& b : a.smaller_boxes) {
+    out +=
+        (out.empty() ? "" : "; ") +
+        (b.box_scale == 0.0 ? std::string("the nominal robot: ")
+                            : "the box at k*_det = " + fmt(b.box_scale, 3) + " (the largest that passes): ") +
+        implementation_text(b, b.det);
+    if (!b.det_changes.empty() && b.faster_fails) out += " (" + rate_changes_text(b) + ")";
+  }
+  return out;
+}
+
 /// axis_json plus what k means on an implementation axis: the rates [Hz] of the control-period
 /// axis, the delays [periods] of the delay axis.
 Json implementation_axis_json(const std::vector<Requirement>& reqs, const AxisMargin& a) {
   Json j = axis_json(reqs, a);
   if (a.axis == "control_period") {
+    j["box_scale"] = a.box_scale;
+    j["deterministic"]["changes"] = rate_changes_json(a);
+    j["deterministic"]["faster_fails"] = a.faster_fails;
+    if (a.faster_fails) j["deterministic"]["faster_fails_reason"] = a.faster_fails_reason;
+    Json smaller = Json::array();
+    for (const AxisMargin& b : a.smaller_boxes)
+      smaller.push_back(implementation_axis_json(reqs, b));
+    j["smaller_boxes"] = smaller;
     j["unit_period_s"] = a.unit;
     j["unit_rate_hz"] = 1.0 / a.unit;
     j["deterministic"]["fails_in_continuous_time"] = a.limit_fails;
@@ -150,7 +204,10 @@ std::string implementation_text(const AxisMargin& a, const Bracket& b) {
     return a.axis == "control_period" ? "fails already with the continuous-time law (no rate can pass)"
                                       : "fails already without delay (no delay can pass)";
   if (a.axis == "control_period") {
-    if (b.below_min)
+    if (b.below_min && &b == &a.det && !a.det_levels.empty())
+      s << "fails at every rate scanned, " << fmt(rate_of(a, a.cap), 4) << " to "
+        << fmt(rate_of(a, b.k_fail), 4) << " Hz";
+    else if (b.below_min)
       s << "fails even at " << fmt(rate_of(a, b.k_fail), 4) << " Hz";
     else if (b.capped)
       s << "holds down to " << fmt(rate_of(a, b.k_pass), 4) << " Hz (the cap: " << a.cap_reason << ")";
@@ -253,6 +310,9 @@ std::string implementation_sentence(const MarginResult& r, const AxisMargin& a) 
   else if (!a.det_fail.pass)
     s << "; at " << (rate ? fmt(rate_of(a, a.det.k_fail), 4) + " Hz" : fmt(a.det.k_fail, 3) + " periods")
       << ": " << failure_mode(r.requirements, a.det_fail.worst);
+  if (rate && a.faster_fails)
+    s << "; more rate is worse here (" << rate_changes_text(a) << "): " << a.faster_fails_reason;
+  if (rate && !a.smaller_boxes.empty()) s << "; " << smaller_boxes_text(a);
   return s.str();
 }
 
@@ -357,6 +417,21 @@ std::string margin_markdown(const CampaignStudy& study, const MarginConfig& c, c
        << (a->has_prob ? implementation_text(*a, a->prob_pass) + "; " + prob_text(*a)
                        : std::string("not computed (no yield in [requirements])"))
        << " |\n";
+  }
+  if (ran(r.control_period) && !r.control_period.det_levels.empty()) {
+    const AxisMargin& a = r.control_period;
+    if (a.limit_fails)
+      md << "\nControl rate, deterministic: the study's box fails with the continuous-time law, so no rate "
+            "passes and none was scanned.";
+    else
+      md << "\nControl rate, deterministic: scanned at k = 1 and k = 4^j / 64 up to the cap before bisecting "
+            "(the answer need not be monotone in the rate); "
+         << (a.det_changes.empty() ? std::string("no change of the answer between the scanned rates")
+                                   : "the answer changes: " + rate_changes_text(a))
+         << ".";
+    if (a.faster_fails) md << "  More rate is worse here: " << a.faster_fails_reason << ".";
+    if (!a.smaller_boxes.empty()) md << "  Minimum rates of smaller boxes: " << smaller_boxes_text(a) << ".";
+    md << "\n";
   }
   for (const AxisMargin* a : {&r.parameters, &r.initial, &r.control_period, &r.delay}) {
     if (a->det_fail.pass) continue;

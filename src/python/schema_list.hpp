@@ -83,7 +83,8 @@ public:
       names += std::string(k ? ", " : "") + groups[k].key;
     }
     Meta direction;
-    direction.doc = "sign of the errors: errors.<group> = direction.<group> * magnitude of <group>";
+    direction.doc = "sign of a group: errors.<group> = direction.<group> * <group> (each link's E may carry "
+                    "its own sign)";
     add(direction_key, "+1 or -1, or a table {" + names + "} of +1 or -1", direction, "missing groups: +1");
   }
   template <class Fields> void section(const char* key, const char* doc, Fields&& fields) {

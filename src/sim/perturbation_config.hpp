@@ -18,8 +18,10 @@ inline const char* to_string(UncertaintyMode mode) {
   return choice_name(kUncertaintyModeChoices, mode);
 }
 
-/// One fixed parameter error, used by `simulate`.  Relative errors are signed:
-/// the study gives magnitudes E in [0, 1) and a direction +1 or -1 per group.
+/// One fixed parameter error, used by `simulate`.  Relative errors are signed: the study gives
+/// E in (-1, 1) per link and a direction +1 or -1 per group that multiplies them, so a group's
+/// errors may be written as magnitudes with one direction (the paper's +-40 %) or signed link by
+/// link (any point of a symmetric box, e.g. a searched worst point, and its replay).
 struct PerturbationConfig {
   UncertaintyMode mode = UncertaintyMode::kModelError;
   RelativeErrors errors; ///< signed relative errors, all zero by default
@@ -32,11 +34,11 @@ template <class Archive> void describe(Archive& a, PerturbationConfig& p) {
       {"", "model_error: controller estimate = (1 + E) nominal; plant_variation: plant = (1 + E) nominal"});
   a.signed_groups(
       "direction",
-      std::array<SignedGroup, 4>{{{"m", &p.errors.m, "relative error magnitudes E of the link masses"},
-                                  {"I", &p.errors.I, "relative error magnitudes E of the link inertias"},
-                                  {"l", &p.errors.l, "relative error magnitudes E of the link lengths"},
-                                  {"d", &p.errors.d, "relative error magnitudes E of the CoM offsets"}}},
-      {"1", "", range::kUnitFraction});
+      std::array<SignedGroup, 4>{{{"m", &p.errors.m, "signed relative errors E of the link masses"},
+                                  {"I", &p.errors.I, "signed relative errors E of the link inertias"},
+                                  {"l", &p.errors.l, "signed relative errors E of the link lengths"},
+                                  {"d", &p.errors.d, "signed relative errors E of the CoM offsets"}}},
+      {"1", "", range::kSignedUnit});
 }
 
 } // namespace bipedmc

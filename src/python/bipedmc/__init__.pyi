@@ -81,15 +81,15 @@ class PerturbationSection:
     mode: str
     """Model_error: controller estimate = (1 + E) nominal; plant_variation: plant = (1 + E) nominal.  Type: string.  Range: one of 'model_error', 'plant_variation'."""
     m: _Vec
-    """Relative error magnitudes E of the link masses.  Type: vec5.  Unit: 1.  Range: in [0, 1) (each)."""
+    """Signed relative errors E of the link masses.  Type: vec5.  Unit: 1.  Range: in (-1, 1) (each)."""
     I: _Vec
-    """Relative error magnitudes E of the link inertias.  Type: vec5.  Unit: 1.  Range: in [0, 1) (each)."""
+    """Signed relative errors E of the link inertias.  Type: vec5.  Unit: 1.  Range: in (-1, 1) (each)."""
     l: _Vec
-    """Relative error magnitudes E of the link lengths.  Type: vec5.  Unit: 1.  Range: in [0, 1) (each)."""
+    """Signed relative errors E of the link lengths.  Type: vec5.  Unit: 1.  Range: in (-1, 1) (each)."""
     d: _Vec
-    """Relative error magnitudes E of the CoM offsets.  Type: vec5.  Unit: 1.  Range: in [0, 1) (each)."""
+    """Signed relative errors E of the CoM offsets.  Type: vec5.  Unit: 1.  Range: in (-1, 1) (each)."""
     direction: Any
-    """Sign of the errors: errors.<group> = direction.<group> * magnitude of <group>.  Type: +1 or -1, or a table {m, I, l, d} of +1 or -1.  Range: missing groups: +1."""
+    """Sign of a group: errors.<group> = direction.<group> * <group> (each link's E may carry its own sign).  Type: +1 or -1, or a table {m, I, l, d} of +1 or -1.  Range: missing groups: +1."""
 
 class ControllerSection:
     Lambda: _Vec
