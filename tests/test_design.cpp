@@ -304,6 +304,90 @@ TEST(DesignSampledData, RateBoundRefusalAndTheWiderBoundaryLayerItSuggests) {
             study.implementation.control_rate);
 }
 
+TEST(DesignSensing, TheVelocityErrorBoundsAreTheClosedForms) {
+  // Differenced encoders: q f_c of quantization, 3 sqrt(2) sd f_c of noise, (h/2 + T) max|theta_ddot|
+  // of lag, the filter's white-noise gain sqrt(a / (2 - a)); a velocity sensor: 3 sd.
+  StudyConfig study = paper_study();
+  study.implementation.control_rate = 2000.0;
+  study.implementation.encoder_counts = Vec5::Constant(65536.0);
+  study.implementation.noise_theta = Vec5::Constant(1e-5);
+  study.implementation.velocity = SensedVelocity::kDifference;
+  const SensingErrorBound b = sensing_error_bound(study, 11);
+  ASSERT_TRUE(b.sensing);
+  const double q = 2.0 * M_PI / 65536.0;
+  for (int i = 0; i < kNumLinks; ++i) {
+    EXPECT_DOUBLE_EQ(b.theta[i], 0.5 * q + 3e-5);
+    EXPECT_DOUBLE_EQ(b.theta_dot_quantization[i], q * 2000.0);
+    EXPECT_DOUBLE_EQ(b.theta_dot_noise[i], 3.0 * std::sqrt(2.0) * 1e-5 * 2000.0);
+    EXPECT_DOUBLE_EQ(b.theta_dot_lag[i], 0.5 / 2000.0 * b.max_theta_ddot[i]);
+    EXPECT_GT(b.max_theta_ddot[i], 0.0);
+  }
+  // s = |R| theta_dot + 2 Lambda |R| theta, and what it adds to (20).
+  const Vec3 p_dot = b.R_max * b.theta_dot, p = b.R_max * b.theta;
+  const Vec3& L = study.controller.Lambda;
+  for (int i = 0; i < kNumCoords; ++i) {
+    EXPECT_DOUBLE_EQ(b.s[i], p_dot[i] + 2.0 * L[i] * p[i]);
+    EXPECT_DOUBLE_EQ(b.disturbance[i], 2.0 * L[i] * p_dot[i] + L[i] * L[i] * p[i] + (b.B_max * p_dot)[i]);
+  }
+  // A filter with a = 1/2 (T = h / ln 2): gain sqrt(1/3), lag h/2 + T.
+  study.implementation.velocity_filter = 1.0 / (2000.0 * std::log(2.0));
+  const SensingErrorBound f = sensing_error_bound(study, 11);
+  EXPECT_NEAR(f.filter_gain, std::sqrt(1.0 / 3.0), 1e-15);
+  EXPECT_NEAR(f.theta_dot_quantization[0], std::sqrt(1.0 / 3.0) * q * 2000.0, 1e-12);
+  EXPECT_DOUBLE_EQ(f.theta_dot_lag[0],
+                   (0.5 / 2000.0 + study.implementation.velocity_filter) * f.max_theta_ddot[0]);
+  // A velocity sensor: 3 sd, no lag.
+  study.implementation.velocity = SensedVelocity::kMeasured;
+  study.implementation.velocity_filter = 0.0;
+  study.implementation.noise_theta_dot = Vec5::Constant(0.01);
+  const SensingErrorBound m = sensing_error_bound(study, 11);
+  EXPECT_DOUBLE_EQ(m.theta_dot[2], 0.03);
+  // The ideal controller sees the true state: nothing.
+  EXPECT_FALSE(sensing_error_bound(paper_study(), 11).sensing);
+}
+
+TEST(DesignSensing, SigmaCoversTheSensingDisturbanceAndABlindControllerIsRefusedWithARemedy) {
+  StudyConfig study = paper_study();
+  const GainDesignResult ideal = design_gains(study, study.design, 2);
+  // 2^20 counts at 5 kHz, differenced: s error well inside the paper's epsilon; sigma grows so
+  // that nu of (20) with the sensing disturbance is the target again.
+  study.implementation.control_rate = 5000.0;
+  study.implementation.encoder_bits = Vec5::Constant(20.0);
+  study.implementation.velocity = SensedVelocity::kDifference;
+  const GainDesignResult r = design_gains(study, study.design, 2);
+  ASSERT_TRUE(r.sensing.sensing);
+  for (int i = 0; i < kNumCoords; ++i) {
+    EXPECT_GT(r.sensing.disturbance[i], 0.0);
+    EXPECT_LT(r.sensing.s[i], study.controller.epsilon[i]);
+    EXPECT_GT(r.sigma[i], ideal.sigma[i]) << i;
+    const double nu = (r.C_eta[i] + r.sensing.disturbance[i]) / (r.k_min * (r.C_eta[i] + r.sigma[i]));
+    EXPECT_NEAR(nu, study.design.nu_target, 1e-12) << i;
+    EXPECT_NEAR(r.nu[i], nu, 1e-15) << i;
+  }
+  // 2^12 counts: the sensing error of s exceeds the boundary layer; refused, naming the
+  // resolution that would do, and that resolution is accepted.
+  study.implementation.encoder_bits = Vec5::Constant(12.0);
+  int bits = 0;
+  try {
+    design_gains(study, study.design, 2);
+    FAIL() << "a controller blind to its boundary layer was designed";
+  } catch (const DesignRefused& e) {
+    EXPECT_EQ(e.kind(), DesignRefused::Kind::kSensing);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("cannot resolve its own boundary layer"), std::string::npos) << what;
+    const size_t at = what.find("encoder_bits = ");
+    ASSERT_NE(at, std::string::npos) << what;
+    bits = std::stoi(what.substr(at + 15));
+  }
+  EXPECT_GT(bits, 12);
+  study.implementation.encoder_bits = Vec5::Constant(bits);
+  EXPECT_TRUE(
+      boundary_layer_problem(sensing_error_bound(study, study.design.reference_points), study).empty());
+  study.implementation.encoder_bits = Vec5::Constant(bits - 1);
+  EXPECT_FALSE(
+      boundary_layer_problem(sensing_error_bound(study, study.design.reference_points), study).empty());
+}
+
 TEST(DesignSampledData, TheBoundSeparatesStableFromUnstableSampledRuns) {
   // The paper's case with the designed gains, simulated under zero-order hold at twice and at a
   // third of the design's bound: the boundary layer holds at the first rate and is lost (or

@@ -88,6 +88,11 @@ void print_table(const StudyConfig& study, const GainDesignResult& r, const Vec3
   std::cout << "K_min [-]                 " << std::setw(11) << r.k_min << "   = " << d.k_min_margin
             << " x worst min_i K_ii" << (r.k_min != r.k_min_raw ? " (clamped to 2)" : "") << "\n";
   std::cout << "(|C_hat| eta) worst       " << row(r.C_eta) << "   [m/s^2, m/s^2, rad/s^2]\n";
+  if (r.sensing.sensing)
+    std::cout << "sensing adds (20)         " << row(r.sensing.disturbance)
+              << "   [m/s^2, m/s^2, rad/s^2] to the disturbance: theta_dot error <= ["
+              << r.sensing.theta_dot.transpose() << "] rad/s, s error <= [" << r.sensing.s.transpose()
+              << "] < epsilon (src/design/README.md, \"Sensing\")\n";
   std::cout << "sigma                     " << row(r.sigma) << "   "
             << (r.sigma_kept ? "kept from [controller] (keep_sigma)"
                              : "(20) with max nu = nu_target = " + format_toml_float(d.nu_target))
@@ -179,6 +184,15 @@ nlohmann::ordered_json to_json(const StudyConfig& study, const GainDesignResult&
       voids.push_back(r.nu[i] + r.coupling[i] >= 1.0);
     j["coupling_voids_20"] = voids; // nu_i + coupling_i >= 1: the scalar argument of (20) fails for row i
   }
+  j["sensing"] = {{"sensing", r.sensing.sensing},
+                  {"theta_error", array(r.sensing.theta)},
+                  {"theta_dot_error", array(r.sensing.theta_dot)},
+                  {"theta_dot_quantization", array(r.sensing.theta_dot_quantization)},
+                  {"theta_dot_noise", array(r.sensing.theta_dot_noise)},
+                  {"theta_dot_lag", array(r.sensing.theta_dot_lag)},
+                  {"filter_gain", r.sensing.filter_gain},
+                  {"s_error", array(r.sensing.s)},
+                  {"disturbance", array(r.sensing.disturbance)}};
   const SampledDataBound b = sampled_data_bound(r, r.controller, study.implementation);
   j["sampled_data"] = {{"lambda", array(b.lambda)},
                        {"stability_limit", b.limit},

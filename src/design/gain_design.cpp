@@ -82,9 +82,10 @@ SearchBox search_box(const CampaignStudy& study, const Sampler& sampler) {
 /// Shared state of one design run.
 class Designer {
 public:
-  Designer(const CampaignStudy& study, const DesignConfig& design, int threads)
+  Designer(const CampaignStudy& study, const DesignConfig& design, int threads,
+           const SensingErrorBound& sensing)
       : study_(study), cfg_(design), reference_(study.reference), sampler_(make_sampler(study, design)),
-        box_(search_box(study, sampler_)), threads_(threads) {}
+        box_(search_box(study, sampler_)), threads_(threads), sensing_(sensing) {}
 
   GainDesignResult run() {
     const auto start = std::chrono::steady_clock::now();
@@ -93,6 +94,7 @@ public:
     r.reference_points = cfg_.reference_points;
     r.threads = threads_;
     r.sigma_kept = cfg_.keep_sigma;
+    r.sensing = sensing_;
     for (int q = 0; q < kNumDesignTargets; ++q)
       r.worst[static_cast<size_t>(q)].searched = q == kTargetKMin ? kInf : -kInf;
 
@@ -270,15 +272,21 @@ private:
     const double nu_t = cfg_.nu_target;
     for (int i = 0; i < kNumCoords; ++i) {
       const double c_eta = r.C_eta[i];
+      // The disturbance the switching term must cover: the model's (|C_hat| eta)_i plus what the
+      // sensing adds, d_i (design/sensing_error.hpp); the switching gain stays K (c_eta + sigma_i).
+      const double d = r.sensing.disturbance[i];
       if (cfg_.keep_sigma) {
         r.sigma[i] = base.sigma[i];
-      } else {
+      } else if (d == 0.0) {
         // (20): nu_i = c_eta / (K (c_eta + sigma_i)) = nu_t  <=>  sigma_i = c_eta (1 / (K nu_t) - 1);
         // when K nu_t >= 1 even sigma_i = 0 gives nu_i = 1/K <= nu_t.
         r.sigma[i] = std::max(0.0, c_eta * (1.0 / (K * nu_t) - 1.0));
+      } else {
+        // nu_i = (c_eta + d) / (K (c_eta + sigma_i)) = nu_t  <=>  sigma_i = (c_eta + d) / (K nu_t) - c_eta.
+        r.sigma[i] = std::max(0.0, (c_eta + d) / (K * nu_t) - c_eta);
       }
       // nu_i of (20) at the worst (|C_hat| eta)_i: nu grows with it, so this is the max over the box.
-      r.nu[i] = c_eta > 0.0 ? c_eta / (K * (c_eta + r.sigma[i])) : 0.0;
+      r.nu[i] = c_eta + d > 0.0 ? (c_eta + d) / (K * (c_eta + r.sigma[i])) : 0.0;
       if (!(r.nu[i] < 1.0)) {
         std::ostringstream msg;
         msg << "keep_sigma: the sliding condition (20) cannot hold for coordinate "
@@ -317,6 +325,7 @@ private:
   Sampler sampler_;
   SearchBox box_;
   int threads_;
+  SensingErrorBound sensing_;
   long evaluations_ = 0;
 };
 
@@ -457,7 +466,12 @@ Vec3 max_nu_over_samples(const CampaignStudy& study, const DesignConfig& design,
 
 GainDesignResult design_gains(const CampaignStudy& study, const DesignConfig& design, int threads) {
   threads = thread_count(threads);
-  GainDesignResult r = Designer(study, design, threads).run();
+  // A controller that cannot see its own boundary layer through its sensors is refused before
+  // any design (src/design/README.md, "Sensing").
+  const SensingErrorBound sensing = sensing_error_bound(study, design.reference_points);
+  if (const std::string problem = boundary_layer_problem(sensing, study); !problem.empty())
+    throw DesignRefused(DesignRefused::Kind::kSensing, problem);
+  GainDesignResult r = Designer(study, design, threads, sensing).run();
   // A design that holds in continuous time but whose boundary layer the study's sampled
   // controller cannot follow is refused (src/design/README.md, "Sampled-data control").
   const SampledDataBound b = sampled_data_bound(r, r.controller, study.implementation);

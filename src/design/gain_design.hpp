@@ -11,6 +11,7 @@
 #include "base/types.hpp"
 #include "config/campaign_study.hpp"
 #include "design/design_config.hpp"
+#include "design/sensing_error.hpp"
 #include "model/biped_model.hpp"
 #include "model/biped_params.hpp"
 #include "reference/dsp_reference.hpp"
@@ -27,6 +28,7 @@ public:
     kInfeasible,  ///< keep_sigma: some nu_i >= 1 with the study's sigma
     kBadInput,    ///< the study's box cannot be sampled
     kSampledData, ///< the study's control rate is below what the designed boundary layer needs
+    kSensing,     ///< the sensing error of s reaches the boundary layer (design/sensing_error.hpp)
   };
   DesignRefused(Kind kind, const std::string& what) : RefusalError(what), kind_(kind) {}
   Kind kind() const { return kind_; }
@@ -104,8 +106,11 @@ struct GainDesignResult {
   Vec3 sigma =
       Vec3::Zero();       ///< (20) with max_i nu_i = nu_target, or the study's (keep_sigma) [m/s^2, rad/s^2]
   Vec3 nu = Vec3::Zero(); ///< nu_i of (20) with these gains, max over the box points [-]
-  Vec3 alpha = Vec3::Zero();   ///< alpha_safety * (21) [s/m, s/m, s/rad]
-  Vec3 C_eta = Vec3::Zero();   ///< worst (|C_hat| eta)_i behind sigma and nu [m/s^2, rad/s^2]
+  Vec3 alpha = Vec3::Zero(); ///< alpha_safety * (21) [s/m, s/m, s/rad]
+  Vec3 C_eta = Vec3::Zero(); ///< worst (|C_hat| eta)_i behind sigma and nu [m/s^2, rad/s^2]
+  /// What the controller's sensing adds to the disturbance (20) must cover (issue #29): nu_i =
+  /// ((|C_hat| eta)_i + sensing.disturbance_i) / (K_min ((|C_hat| eta)_i + sigma_i)).
+  SensingErrorBound sensing;
   ControllerConfig controller; ///< the study's [controller] with eta, k_min, sigma, alpha designed,
                                ///< alpha_from_epsilon = false
 
