@@ -62,7 +62,8 @@ Replay replay_point(const CampaignData& d, const ReplayRequest& request) {
       }
     }
     if (best == nullptr)
-      throw UsageError(d.path + " has no searched worst point '" + request.worst + "'" +
+      throw UsageError((d.path.empty() ? std::string("the campaign") : d.path) +
+                       " has no searched worst point '" + request.worst + "'" +
                        (names.empty() ? std::string(" (no /worst_case: bipedmc search adds it)")
                                       : " (stored: " + names + ")"));
     r.values = best->best;
@@ -82,6 +83,8 @@ Replay replay_point(const CampaignData& d, const ReplayRequest& request) {
 
 Replay replay_study_sample(const StudyConfig& study, long sample, long samples,
                            std::optional<std::uint64_t> seed) {
+  if (sample < 0)
+    throw UsageError("sample " + std::to_string(sample) + " is negative: a campaign sample is 0 .. N - 1");
   // The 26 values are a pure function of (study, seed, N, i).  LHS and the corners design depend
   // on N: without the campaign's N the study's could silently replay another plant.
   const SamplingDesign design = study.campaign.design;

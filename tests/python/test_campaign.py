@@ -216,5 +216,12 @@ def test_verdict_requirements_and_worst_case_are_the_reports(tmp_path):
         assert w["best"]["best_status"] == "ok"
     with pytest.raises(KeyError, match="one of .*mu_required"):
         c.worst("mu_requird")
+    with pytest.raises(KeyError, match="stored: .*mu_required"):
+        c.worst_case["mu_requird"]
+    mem = bipedmc.campaign(bipedmc.Study.from_toml(text), samples=4, progress=False)  # no file, no search
+    with pytest.raises(ValueError, match="^the campaign has no searched worst point"):
+        mem.replay(worst="mu_required")
+    with pytest.raises(ValueError, match="is negative"):
+        bipedmc.simulate(bipedmc.Study.from_toml(text), sample=-1)
     with pytest.raises(ValueError, match="column 9 of peak_tau"):
         c.values("peak_tau", column=9)

@@ -441,6 +441,18 @@ def _metric_columns(name: str, cols: int, columns: List[str]) -> List[str]:
     return [f"{name}.{c}" for c in columns] if len(columns) == cols else [f"{name}.{k}" for k in range(cols)]
 
 
+class _Choices(dict):
+    """A dict whose missing key is a KeyError naming the keys it has."""
+
+    def __init__(self, what: str) -> None:
+        super().__init__()
+        self._what = what
+
+    def __missing__(self, key: Any) -> Any:
+        have = ", ".join(sorted(self)) or "none (no /worst_case: bipedmc search adds it)"
+        raise KeyError(f"no {self._what} {key!r}: stored: {have}")
+
+
 class Campaign:
     """A Monte Carlo campaign: per sample its status, its 26 sampled values and its metrics, as
     NumPy arrays (rows = samples).  From bipedmc.campaign() (in memory, or the file it wrote) or
@@ -587,7 +599,7 @@ class Campaign:
         sampled_max, searched_max, sampled_failures and the best run (its best_values, the
         nonzero sampled values by name, best_status, start_sample / start_corner); {} without a
         stored search."""
-        out = {}
+        out = _Choices("stored worst point")
         for name, o in self._report_json().get("worst_case_search", {}).items():
             runs = o.get("runs", [])
             best = max(runs, key=lambda r: float(r["best_value"])) if runs else None
