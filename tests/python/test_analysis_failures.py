@@ -570,3 +570,26 @@ def test_plot_campaign_without_requirements_draws_none(campaign, tmp_path, monke
     assert "requirement" not in p.stdout
     assert "requirements" not in json.loads((out / "plain_campaign_summary.json").read_text())
     assert (out / "plain_distributions.png").stat().st_size > 1000
+
+
+def test_plot_margin_writes_a_mixed_sign_worst_point_as_a_study():
+    # Issue #29: a worst point of a symmetric box has errors of both signs within a group; the
+    # replay study plot_margin.py writes states them signed per link (it used to exit 2), and the
+    # study reader gives them back exactly.
+    import bipedmc
+
+    pm = load_module("plot_margin")
+    point = {"%s%d" % (g, j): 0.0 for g in pm.GROUPS for j in range(1, 6)}
+    point.update({"m1": 0.4, "m2": -0.4, "I3": -0.25, "l5": 0.1, "d1": -0.0999999})
+    point.update({n: 0.0 for n in ("e_x_h", "e_y_h", "e_theta_3", "e_x_h_dot", "e_y_h_dot", "e_theta_3_dot")})
+    text = pm.replay_study((ROOT / "studies" / "paper.toml").read_text(), point, "model_error")
+    s = bipedmc.Study.from_toml(text)
+    # The study as bipedmc writes it back: a mixed group signed, a one-signed group as magnitudes
+    # with its direction.
+    assert list(s.perturbation.m) == [0.4, -0.4, 0.0, 0.0, 0.0]
+    assert list(s.perturbation.I) == [0.0, 0.0, 0.25, 0.0, 0.0]
+    assert list(s.perturbation.d) == [0.0999999, 0.0, 0.0, 0.0, 0.0]
+    assert s.perturbation.direction == {"m": 1, "I": -1, "l": 1, "d": -1}
+    point["m3"] = -1.0
+    with pytest.raises(pm.AnalysisError, match="magnitude >= 1"):
+        pm.replay_study("", point, "model_error")
