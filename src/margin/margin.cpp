@@ -915,8 +915,13 @@ double control_period_cap(const CampaignStudy& study, const MarginConfig& c) {
 }
 
 bool fails_own_implementation(const CampaignStudy& study, const MarginResult& r) {
+  // The rate axis need not be monotone: the study's own rate fails when its level (k = 1, always
+  // scanned) fails, whatever a slower rate does.
+  bool own_rate_fails = false;
+  for (const DeterministicLevel& L : r.control_period.det_levels)
+    if (L.k == 1.0 && !L.pass) own_rate_fails = true;
   const bool rate = study.implementation.sampled() && !r.control_period.det_levels.empty() &&
-                    r.control_period.det.k_pass < 1.0;
+                    (r.control_period.det.k_pass < 1.0 || own_rate_fails);
   const bool delay = !r.delay.det_levels.empty() && r.delay.det.k_pass < study.implementation.delay;
   return rate || delay;
 }

@@ -277,7 +277,8 @@ double control_rate_of_unit(const CampaignStudy& study, const MarginConfig& c);
 /// is refused by the study reader).
 double control_period_cap(const CampaignStudy& study, const MarginConfig& c);
 /// Whether the study fails at its own implementation on an implementation axis: the control
-/// period axis with k* < 1 for a sampled study; the delay axis with k* below the study's delay.
+/// period axis with k* < 1 or a failing level at the study's own rate (k = 1) for a sampled study;
+/// the delay axis with k* below the study's delay.
 bool fails_own_implementation(const CampaignStudy& study, const MarginResult& r);
 
 /// The result as JSON text and as a markdown summary.
