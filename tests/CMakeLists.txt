@@ -77,3 +77,13 @@ add_test(NAME fuzz_studies
                  --bin $<TARGET_FILE:bipedmc> --studies ${PROJECT_SOURCE_DIR}/studies
                  --budget ${BIPEDMC_FUZZ_SECONDS} --timeout 20 --save ${CMAKE_CURRENT_BINARY_DIR}/fuzz_failures)
 set_tests_properties(fuzz_studies PROPERTIES TIMEOUT 150)
+
+# Installation (issue #30): the already-built tree installed into a temporary prefix and used by a
+# project of its own (tests/install_consumer, find_package(bipedmc)) and by Debian's python3; and
+# the Debian packages built by CPack, checked by lintian, extracted and run.  Neither rebuilds
+# anything (cpack's preinstall step finds the tree built; run them after a full build).
+add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                              $<BOOL:$<TARGET_EXISTS:bipedmc_python>>)
+set_tests_properties(install PROPERTIES LABELS install TIMEOUT 300)
+add_test(NAME deb_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deb_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(deb_package PROPERTIES LABELS package TIMEOUT 300)

@@ -47,6 +47,8 @@ void expect_build_attributes(const std::string& file) {
   ASSERT_TRUE(f.root().has_attribute("isa"));
   EXPECT_EQ(f.root().read_string_attribute("isa"), kBuildIsa);
   EXPECT_EQ(f.root().read_string_attribute("version"), kBuildVersion);
+  EXPECT_EQ(f.root().read_string_attribute("commit"), build_commit());
+  EXPECT_EQ(f.root().read_string_attribute("libraries"), build_libraries());
 }
 
 bool contains(const std::string& text, const std::string& what) {
@@ -61,6 +63,18 @@ TEST(BuildIsa, IsOneOfTheOptionsAndTheVersionFlagSaysIt) {
   EXPECT_EQ(o.exit_code, 0) << o.all();
   EXPECT_TRUE(contains(o.out, std::string("bipedmc ") + kBuildVersion + " (instruction set " + isa + ")"))
       << o.all();
+  EXPECT_TRUE(contains(o.out, "\ncommit: " + build_commit() + "\n")) << o.all();
+  EXPECT_TRUE(contains(o.out, "\nlibraries: " + build_libraries())) << o.all();
+  // Every library the issue names, with a version number (not "unknown": CMake found each).
+  for (const char* library : {"Eigen 3.", "Boost 1.", "HDF5 1.", "NLopt 2."})
+    EXPECT_TRUE(contains(build_libraries(), library)) << build_libraries();
+  const std::string commit = build_commit();
+  EXPECT_TRUE(commit == "unknown" || commit.find_first_not_of("0123456789abcdef") >= 12) << commit;
+#ifdef BIPEDMC_WITH_MPI
+  EXPECT_TRUE(contains(build_libraries(), ", MPI 3.")) << build_libraries();
+#else
+  EXPECT_FALSE(contains(build_libraries(), "MPI")) << build_libraries();
+#endif
 }
 
 class BuildIsaFiles : public CampaignTest {};

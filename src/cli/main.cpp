@@ -13,8 +13,7 @@ int main(int argc, char** argv) {
   const bipedmc::MpiSession mpi(argc, argv);
   CLI::App app{"bipedmc: closed-loop simulation and robustness campaigns of a five-link biped in the "
                "double support phase under sliding mode control"};
-  app.set_version_flag("--version", std::string("bipedmc ") + bipedmc::kBuildVersion + " (instruction set " +
-                                        bipedmc::kBuildIsa + ")");
+  app.set_version_flag("--version", bipedmc::version_text()); // version, ISA, commit, libraries
   app.require_subcommand(1);
   // A command-line error is one line, like every other bad input (exit status 2).
   app.failure_message([](const CLI::App*, const CLI::Error& e) {

@@ -6,6 +6,8 @@
 // bit-identity across the nodes of a cluster and across a resume is a property of the tool.
 #pragma once
 
+#include <string>
+
 namespace bipedmc {
 
 #ifndef BIPEDMC_VERSION
@@ -23,5 +25,17 @@ inline constexpr char kBuildIsa[] = BIPEDMC_ISA;
 /// The instruction set of a file written before the attribute `isa` existed: every build was
 /// generic then.
 inline constexpr char kIsaOfUnrecordedFile[] = "generic";
+
+/// The git commit the build was made from: 12 hex digits, with "-dirty" when the work tree had
+/// changes to tracked files, or "unknown" (built outside a git work tree).  Refreshed at every
+/// build (cmake/bipedmc_commit.cmake).
+std::string build_commit();
+/// The versions of the libraries the build was configured with, as CMake found them:
+/// "Eigen 3.4.0, Boost 1.74.0, HDF5 1.10.8, NLopt 2.7.1, MPI 3.1 (Open MPI v4.1.4)", MPI only
+/// when the build has MPI campaigns.
+std::string build_libraries();
+/// The text of `bipedmc --version`: "bipedmc VERSION (instruction set ISA)" (the first line,
+/// unchanged since the flag exists), then "commit: ...", "libraries: ...".
+std::string version_text();
 
 } // namespace bipedmc

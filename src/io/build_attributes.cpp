@@ -9,6 +9,8 @@ namespace bipedmc {
 
 void write_build_attributes(H5Group& root) {
   root.write_string_attribute("version", kBuildVersion);
+  root.write_string_attribute("commit", build_commit());
+  root.write_string_attribute("libraries", build_libraries());
   root.write_string_attribute("isa", kBuildIsa);
 }
 
@@ -16,6 +18,8 @@ void write_provenance(H5Group& root, const std::string& kind, const CampaignStud
                       const std::string& isa) {
   root.write_string_attribute("tool", "bipedmc");
   root.write_string_attribute("version", kBuildVersion);
+  root.write_string_attribute("commit", build_commit());
+  root.write_string_attribute("libraries", build_libraries());
   root.write_string_attribute("isa", isa.empty() ? std::string(kBuildIsa) : isa);
   if (!kind.empty()) root.write_string_attribute("kind", kind);
   root.write_string_attribute("study_name", study.name);

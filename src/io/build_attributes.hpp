@@ -1,6 +1,6 @@
-// The build's identity as root attributes of an HDF5 output file: `version` and `isa`
-// (exec/build_info.hpp).  Every writer of the tool calls write_build_attributes; a resume or a
-// merge reads the file's instruction set with recorded_isa.
+// The build's identity as root attributes of an HDF5 output file: `version`, `commit`,
+// `libraries` and `isa` (exec/build_info.hpp).  Every writer of the tool calls write_build_attributes; a
+// resume or a merge reads the file's instruction set with recorded_isa.
 #pragma once
 
 #include <string>
@@ -9,14 +9,15 @@ namespace bipedmc {
 
 class H5Group;
 
-/// Writes the string attributes version (kBuildVersion) and isa (kBuildIsa) on `root`.
+/// Writes the string attributes version (kBuildVersion), commit (build_commit()), libraries
+/// (build_libraries()) and isa (kBuildIsa) on `root`.
 void write_build_attributes(H5Group& root);
 
 struct CampaignStudy;
 
 /// The provenance header of every output file, written once here: tool ("bipedmc"), version,
-/// isa (this build's, or for a merged campaign the shards' `isa`), kind ("campaign", "tune",
-/// "sensitivity"; none for a simulate file), study_name, study_text (the study verbatim) and
+/// commit, libraries, isa (this build's, or for a merged campaign the shards' `isa`), kind ("campaign",
+/// "tune", "sensitivity"; none for a simulate file), study_name, study_text (the study verbatim) and
 /// study_path.
 void write_provenance(H5Group& root, const std::string& kind, const CampaignStudy& study,
                       const std::string& isa = "");
