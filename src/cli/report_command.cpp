@@ -1,11 +1,17 @@
-// bipedmc report FILE [--no-search] [--threads K]: robustness report of a campaign, printed
-// and written as FILE-stem.report.json and .report.md beside the file.  Reads only: the
-// worst-case search is the one stored by the campaign (--no-search leaves it out of the
-// report; --threads is accepted for compatibility and unused).
+// bipedmc report FILE [--no-search] [--threads K] [--html [OUT]]: robustness report of a
+// campaign, printed and written as FILE-stem.report.json and .report.md beside the file, and with
+// --html as one self-contained HTML page (OUT, or FILE-stem.report.html beside the file).  Reads
+// only: the worst-case search is the one stored by the campaign (--no-search leaves it out of the
+// report; --threads is accepted for compatibility and unused); --html replays one sample, the
+// worst, for the page's trajectory figures (app/html_report.hpp).
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include "app/html_report.hpp"
 #include "campaign/campaign_data.hpp"
 #include "campaign/campaign_file.hpp"
 #include "cli/commands.hpp"
@@ -24,15 +30,19 @@ struct ReportArgs {
   std::string file;
   bool no_search = false;
   int threads = 0;
+  bool html = false;     ///< --html given
+  std::string html_path; ///< its value ("" : beside FILE)
 };
 
 int run(const ReportArgs& args) {
   RobustnessReport report;
+  CampaignData data;
   try {
     ReportOptions options;
     options.search = !args.no_search;
     options.threads = args.threads;
-    report = analyze(load_campaign(args.file), options);
+    data = load_campaign(args.file);
+    report = analyze(data, options);
   } catch (const StudyError& e) {
     std::cerr << "bipedmc: " << args.file << ": the stored study does not parse: " << e.what() << "\n";
     return kExitBadInput;
@@ -44,15 +54,24 @@ int run(const ReportArgs& args) {
   const std::filesystem::path base = path.parent_path() / path.stem();
   const std::string json_path = base.string() + ".report.json", md_path = base.string() + ".report.md";
   const std::string md = report_markdown(report);
-  for (const auto& [file, text] :
-       {std::pair{json_path, report_json(report).dump(2) + "\n"}, std::pair{md_path, md}}) {
+  std::vector<std::pair<std::string, std::string>> files = {{json_path, report_json(report).dump(2) + "\n"},
+                                                            {md_path, md}};
+  if (args.html) {
+    std::string warning; // the worst sample's replay failed: a page without its trajectories
+    files.emplace_back(args.html_path.empty() ? base.string() + ".report.html" : args.html_path,
+                       html_report(report, data, args.file, &warning));
+    if (!warning.empty()) std::cerr << "bipedmc: " << args.file << ": " << warning << "\n";
+  }
+  for (const auto& [file, text] : files) {
     try {
       write_text_file_atomically(file, text, true);
     } catch (...) {
       return report_error(); // OutputError: "cannot write <file>: <reason>", 3
     }
   }
-  std::cout << md << "\nwrote " << json_path << " and " << md_path << "\n";
+  std::cout << md << "\nwrote " << json_path << " and " << md_path;
+  if (args.html) std::cout << " and " << files.back().first;
+  std::cout << "\n";
   // A verdict decides the status of a complete campaign: 0 pass, 1 fail, 4 inconclusive.
   if (report.done == report.samples && report.requirements.has_target && !report.requirements.list.empty())
     return verdict_exit_status(report.requirements.verdict.verdict);
@@ -69,7 +88,13 @@ std::function<int()> add_report_command(CLI::App& app) {
   sub->add_flag("--no-search", args->no_search, "Leave the stored worst-case search out of the report");
   add_integer_option(sub, "--threads,-j", args->threads, 0, kMaxThreads,
                      "Unused: the report runs no simulation (the search is stored by the campaign)");
-  return [args] { return run(*args); };
+  sub->add_option("--html", args->html_path,
+                  "Also write the report as one self-contained HTML page (default: FILE-stem.report.html)")
+      ->expected(0, 1);
+  return [args, sub] {
+    args->html = sub->count("--html") > 0;
+    return run(*args);
+  };
 }
 
 } // namespace bipedmc::cli

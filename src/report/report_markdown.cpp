@@ -451,4 +451,10 @@ std::string report_markdown(const RobustnessReport& r) {
   return md.str();
 }
 
+std::string what_was_tested_markdown(const RobustnessReport& r) {
+  std::ostringstream md;
+  study_markdown(md, r);
+  return md.str();
+}
+
 } // namespace bipedmc

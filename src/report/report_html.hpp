@@ -1,0 +1,38 @@
+// The robustness report as one self-contained HTML page (`bipedmc report FILE --html [OUT]`):
+// the verdict, what was tested, the headline tables, the figures (inline SVG drawn here: no
+// script, no network, nothing outside the file) and the command that replays every point shown.
+// The numbers are the analysis' (robustness_report.hpp), as the Markdown and JSON reports give
+// them; the figures' per-sample values are the campaign's, read through headline_value.
+#pragma once
+
+#include <string>
+
+#include "report/robustness_report.hpp"
+
+namespace bipedmc {
+
+struct CampaignData;
+struct SimulationResult;
+
+/// A replayed campaign sample whose trajectories the page draws (the caller replays it: the
+/// report layer simulates nothing; `bipedmc report --html` replays worst_sample_to_replay).
+struct HtmlReplay {
+  const SimulationResult* result = nullptr; ///< none: no trajectory figure
+  long sample = -1;
+  std::string why; ///< "worst in 4 of the 11 headline metrics"
+};
+
+/// The HTML page of report `r` of campaign `d` (the file r was computed from).  `campaign_arg`:
+/// the campaign file as the replay commands name it (r.file when empty).
+std::string report_html(const RobustnessReport& r, const CampaignData& d,
+                        const std::string& campaign_arg = "", const HtmlReplay& replay = {});
+
+/// The sample whose trajectories the page shows: the first sample that failed in closed loop
+/// when one did, else the sample that is the worst of the most headline metrics (the lowest
+/// index among equals); -1 when no sample has a value.  `why` says which.
+long worst_sample_to_replay(const RobustnessReport& r, std::string& why);
+
+/// `text` with &, <, >, " and ' escaped for HTML.
+std::string html_escape(const std::string& text);
+
+} // namespace bipedmc
