@@ -87,3 +87,8 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh $
 set_tests_properties(install PROPERTIES LABELS install TIMEOUT 300)
 add_test(NAME deb_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deb_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(deb_package PROPERTIES LABELS package TIMEOUT 300)
+# The HTML report in a real browser (headless Chromium): no network, no console error, every table
+# and figure present and non-empty (tests/html_report_test.sh).
+add_test(NAME html_report_browser
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/html_report_test.sh $<TARGET_FILE:bipedmc> ${PROJECT_SOURCE_DIR})
+set_tests_properties(html_report_browser PROPERTIES LABELS browser TIMEOUT 240)

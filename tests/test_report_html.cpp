@@ -91,10 +91,10 @@ TEST_F(ReportHtml, OneFileWhoseFiguresCountTheAnalysisSamplesAndWhosePointsRepla
   int of = 0, most = 0;
   std::map<long, int> count;
   for (const HeadlineSummary& m : r.metrics)
-    if (m.n > 0) most = std::max(most, ++count[m.worst_sample.index]);
+    if (m.n > 0 && m.headline->compared) most = std::max(most, ++count[m.worst_sample.index]);
   of = count[worst];
   EXPECT_EQ(of, most);
-  EXPECT_EQ(why, "the worst sample of " + std::to_string(most) + " headline metrics");
+  EXPECT_EQ(why, "the worst sample of " + std::to_string(most) + " of the compared headline metrics");
   EXPECT_EQ(occurrences(html, "<svg class=\"figure\" data-metric=\"e_"), 3u);
   EXPECT_NE(html.find("id=\"trajectories\""), std::string::npos);
 }

@@ -190,7 +190,8 @@ std::string histogram_svg(const Headline& h, const std::vector<double>& values, 
   const long cmax = *std::max_element(count.begin(), count.end());
   const double pw = W - left - right, ph = H - top - bottom;
   const auto x = [&](double v) { return left + (v - lo) / (hi - lo) * pw; };
-  const auto y = [&](double c) { return top + ph - c / static_cast<double>(cmax) * ph; };
+  // Headroom above the tallest bar for the limits' labels.
+  const auto y = [&](double c) { return top + ph - c / (1.2 * static_cast<double>(cmax)) * ph; };
   for (int b = 0; b < kBins; ++b) {
     if (count[static_cast<size_t>(b)] == 0) continue;
     s << "<rect class=\"bar\" x=\"" << num(left + b * pw / kBins) << "\" y=\""
@@ -206,9 +207,9 @@ std::string histogram_svg(const Headline& h, const std::vector<double>& values, 
     s << "<text x=\"" << num(x(v)) << "\" y=\"" << top + ph + 14
       << "\" text-anchor=\"middle\" class=\"tick\">" << fmt(v, 3) << "</text>";
   }
-  s << "<text x=\"" << left - 4 << "\" y=\"" << top + 4 << "\" text-anchor=\"end\" class=\"tick\">" << cmax
-    << "</text><text x=\"" << left - 4 << "\" y=\"" << top + ph
-    << "\" text-anchor=\"end\" class=\"tick\">0</text>";
+  s << "<text x=\"" << left - 4 << "\" y=\"" << num(y(static_cast<double>(cmax)) + 4)
+    << "\" text-anchor=\"end\" class=\"tick\">" << cmax << "</text><text x=\"" << left - 4 << "\" y=\""
+    << top + ph << "\" text-anchor=\"end\" class=\"tick\">0</text>";
   if (std::isfinite(median))
     s << "<line class=\"median\" x1=\"" << num(x(median)) << "\" y1=\"" << top << "\" x2=\"" << num(x(median))
       << "\" y2=\"" << top + ph << "\"><title>median " << fmt(median) << "</title></line>";
@@ -278,7 +279,7 @@ std::string prcc_svg(const Headline& h, const Sensitivity& sens) {
 std::string line_chart_svg(const std::string& id, const std::string& title, const Eigen::VectorXd& t,
                            const std::vector<std::pair<std::string, std::vector<double>>>& series,
                            const std::vector<std::pair<double, std::string>>& hlines) {
-  const double W = 420, H = 230, left = 52, right = 10, top = 26, bottom = 36;
+  const double W = 420, H = 236, left = 52, right = 10, top = 26, bottom = 44;
   const char* colours[] = {"#4c78a8", "#f58518", "#54a24b", "#e45756", "#72b7b2", "#b279a2"};
   std::ostringstream s;
   s << "<svg class=\"figure\" data-metric=\"" << id << "\" width=\"" << W << "\" height=\"" << H
@@ -289,8 +290,19 @@ std::string line_chart_svg(const std::string& id, const std::string& title, cons
   for (const auto& [name, v] : series)
     for (const double x : v)
       if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
-  for (const auto& [v, name] : hlines)
-    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  // A reference line within the series' range again beyond it is drawn on the scale; one farther
+  // away is named at the edge it lies beyond, so that the series stay readable.
+  const double span = std::max(hi - lo, std::abs(hi) * 1e-3);
+  std::vector<std::pair<double, std::string>> on_scale, off_scale;
+  for (const auto& [v, name] : hlines) {
+    if (!std::isfinite(v)) continue;
+    if (std::isfinite(lo) && v >= lo - span && v <= hi + span)
+      on_scale.emplace_back(v, name);
+    else
+      off_scale.emplace_back(v, name);
+  }
+  for (const auto& [v, name] : on_scale)
+    lo = std::min(lo, v), hi = std::max(hi, v);
   if (n < 2 || !std::isfinite(lo)) {
     s << "<text x=\"" << W / 2 << "\" y=\"" << H / 2
       << "\" text-anchor=\"middle\">no time series</text></svg>";
@@ -312,12 +324,27 @@ std::string line_chart_svg(const std::string& id, const std::string& title, cons
       << fmt(v, 3) << "</text><text x=\"" << num(x(tv)) << "\" y=\"" << top + ph + 13
       << "\" text-anchor=\"middle\" class=\"tick\">" << fmt(tv, 3) << "</text>";
   }
-  s << "<text x=\"" << W - right << "\" y=\"" << H - 4
+  s << "<text x=\"" << W - right << "\" y=\"" << top + ph + 26
     << "\" text-anchor=\"end\" class=\"tick\">t [s]</text>";
-  for (const auto& [v, name] : hlines)
+  for (const auto& [v, name] : on_scale) {
     s << "<line class=\"limit\" x1=\"" << left << "\" y1=\"" << num(y(v)) << "\" x2=\"" << W - right
       << "\" y2=\"" << num(y(v)) << "\"><title>" << html_escape(name) << " " << fmt(v) << "</title></line>";
+    s << "<text class=\"lim\" x=\"" << W - right - 2 << "\" y=\"" << num(y(v) - 3)
+      << "\" text-anchor=\"end\">" << html_escape(name) << " " << fmt(v, 3) << "</text>";
+  }
+  int k_off = 0;
+  for (size_t k = 0; k < off_scale.size(); ++k) {
+    // A symmetric pair (+-b, one name) is one label "name +-b".
+    const auto& [v, name] = off_scale[k];
+    const bool pair =
+        k + 1 < off_scale.size() && off_scale[k + 1].first == -v && off_scale[k + 1].second == name;
+    s << "<text class=\"lim limit-off\" x=\"" << W - right - 2 << "\" y=\"" << top + 10 + 11 * k_off++
+      << "\" text-anchor=\"end\">" << html_escape(name) << " "
+      << (pair ? "&plusmn;" + fmt(std::abs(v), 3) : fmt(v, 3)) << " (off scale)</text>";
+    if (pair) ++k;
+  }
   const size_t stride = std::max<size_t>(1, n / 600);
+  double legend_x = left + 6;
   for (size_t k = 0; k < series.size(); ++k) {
     const std::vector<double>& v = series[k].second;
     s << "<polyline class=\"series\" fill=\"none\" stroke=\"" << colours[k % 6]
@@ -325,9 +352,10 @@ std::string line_chart_svg(const std::string& id, const std::string& title, cons
     for (size_t i = 0; i < n; i += stride)
       if (std::isfinite(v[i])) s << num(x(t[static_cast<Eigen::Index>(i)])) << "," << num(y(v[i])) << " ";
     s << "\"><title>" << html_escape(series[k].first) << "</title></polyline>";
-    s << "<text x=\"" << num(left + 6 + 62 * static_cast<double>(k)) << "\" y=\"" << H - 4
-      << "\" class=\"tick\" fill=\"" << colours[k % 6] << "\" style=\"fill:" << colours[k % 6]
-      << "\">&#9644; " << html_escape(series[k].first) << "</text>";
+    s << "<text x=\"" << num(legend_x) << "\" y=\"" << H - 4
+      << "\" class=\"tick\" style=\"fill:" << colours[k % 6] << "\">&#9644; " << html_escape(series[k].first)
+      << "</text>";
+    legend_x += 16 + 5.6 * static_cast<double>(series[k].first.size());
   }
   s << "</svg>";
   return s.str();
@@ -422,7 +450,7 @@ long worst_sample_to_replay(const RobustnessReport& r, std::string& why) {
   }
   std::vector<std::pair<long, int>> count; // sample, headlines it is the worst of
   for (const HeadlineSummary& m : r.metrics) {
-    if (m.n == 0 || m.worst_sample.index < 0) continue;
+    if (m.n == 0 || m.worst_sample.index < 0 || !m.headline->compared) continue;
     auto it = std::find_if(count.begin(), count.end(),
                            [&](const auto& c) { return c.first == m.worst_sample.index; });
     if (it == count.end())
@@ -434,7 +462,7 @@ long worst_sample_to_replay(const RobustnessReport& r, std::string& why) {
   const auto best = std::min_element(count.begin(), count.end(), [](const auto& a, const auto& b) {
     return a.second != b.second ? a.second > b.second : a.first < b.first;
   });
-  why = "the worst sample of " + std::to_string(best->second) + " headline metrics";
+  why = "the worst sample of " + std::to_string(best->second) + " of the compared headline metrics";
   return best->first;
 }
 

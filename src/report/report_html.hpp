@@ -28,8 +28,9 @@ std::string report_html(const RobustnessReport& r, const CampaignData& d,
                         const std::string& campaign_arg = "", const HtmlReplay& replay = {});
 
 /// The sample whose trajectories the page shows: the first sample that failed in closed loop
-/// when one did, else the sample that is the worst of the most headline metrics (the lowest
-/// index among equals); -1 when no sample has a value.  `why` says which.
+/// when one did, else the sample that is the worst of the most headline metrics of `compare`'s
+/// family (Headline::compared: not chatter_frequency nor torque_limit_active, often constant) (the
+/// lowest index among equals); -1 when no sample has a value.  `why` says which.
 long worst_sample_to_replay(const RobustnessReport& r, std::string& why);
 
 /// `text` with &, <, >, " and ' escaped for HTML.
