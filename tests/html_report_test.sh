@@ -116,6 +116,14 @@ PY
 for target in $(grep -Eo 'href="#p[0-9]+"' "$html" | sort -u | grep -Eo 'p[0-9]+'); do
   grep -q "<tr id=\"$target\">" "$tmp/dom.html" || fail "link #$target has no row"
 done
+# The comparison page (compare A B --html): loads without a console message, verdict and tables.
+"$bin" compare "$tmp/c.h5" "$tmp/c.h5" --html "$tmp/cmp.html" > /dev/null || fail "compare --html failed"
+if grep -Eio 'https?://|<script|src=' "$tmp/cmp.html"; then fail "the comparison page refers outside it (above)"; fi
+"${chrome[@]}" --dump-dom "file://$tmp/cmp.html" > "$tmp/cmp_dom.html" 2> "$tmp/cmp_console.log" || fail "chromium: comparison page"
+if grep -E 'CONSOLE|Uncaught|net::ERR' "$tmp/cmp_console.log"; then fail "the comparison page logged a console message"; fi
+grep -q '<div id="verdict" class="verdict none"><b>Verdict: same</b>' "$tmp/cmp_dom.html" || fail "no verdict on the comparison page"
+[ "$(grep -o '<table class="md">' "$tmp/cmp_dom.html" | wc -l)" -ge 2 ] || fail "the comparison page lacks its tables"
+[ "$(grep -o '<svg class="figure"' "$tmp/cmp_dom.html" | wc -l)" -ge 9 ] || fail "the comparison page lacks its shift figures"
 if [ -n "$shot" ]; then
   "${chrome[@]}" --hide-scrollbars --window-size=1200,3000 --screenshot="$shot" "file://$html" 2> "$tmp/shot.log" ||
     { cat "$tmp/shot.log"; fail "chromium --screenshot failed"; }

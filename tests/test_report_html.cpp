@@ -6,6 +6,7 @@
 
 #include "app/html_report.hpp"
 #include "campaign/campaign_data.hpp"
+#include "report/compare.hpp"
 #include "report/report_html.hpp"
 #include "report/robustness_report.hpp"
 
@@ -97,6 +98,30 @@ TEST_F(ReportHtml, OneFileWhoseFiguresCountTheAnalysisSamplesAndWhosePointsRepla
   EXPECT_EQ(why, "the worst sample of " + std::to_string(most) + " of the compared headline metrics");
   EXPECT_EQ(occurrences(html, "<svg class=\"figure\" data-metric=\"e_"), 3u);
   EXPECT_NE(html.find("id=\"trajectories\""), std::string::npos);
+}
+
+TEST_F(ReportHtml, ComparePageHasTheVerdictTheTablesAndAShiftFigurePerMetric) {
+  const std::string file = campaign();
+  const nlohmann::ordered_json c = compare_campaigns(file, file, {});
+  ASSERT_EQ(c["verdict"], "same"); // a campaign against itself: paired, every difference 0
+  const std::string html = compare_html(c);
+  for (const char* outside : {"http://", "https://", "<script", "<img", "<link", "src="})
+    EXPECT_EQ(html.find(outside), std::string::npos) << outside;
+  EXPECT_NE(html.find("<div id=\"verdict\" class=\"verdict none\"><b>Verdict: same</b>"), std::string::npos);
+  size_t figures = 0;
+  for (const auto& [name, m] : c["metrics"].items()) {
+    if (!m.contains("quantile_shifts")) continue;
+    ++figures;
+    EXPECT_NE(html.find("<svg class=\"figure\" data-metric=\"" + name + "\""), std::string::npos) << name;
+    EXPECT_NE(html.find("<td>" + name + " ["), std::string::npos) << name; // its row of the table
+  }
+  EXPECT_GT(figures, 0u);
+  EXPECT_EQ(occurrences(html, "<svg class=\"figure\""), figures);
+  // The command writes the same page.
+  const std::string out = path("cmp.html");
+  const Outcome o = run({"compare", file, file, "--html", out});
+  EXPECT_EQ(o.exit_code, 0) << o.all();
+  EXPECT_NE(o.out.find("wrote " + out), std::string::npos) << o.out;
 }
 
 TEST_F(ReportHtml, TheCommandWritesItBesideTheFileOrWhereAsked) {

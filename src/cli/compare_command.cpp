@@ -1,7 +1,8 @@
 // bipedmc compare BASELINE CANDIDATE [--alpha A] [--bootstrap B] [--tolerance NAME=VALUE[%]]...
-// [--allow-incomplete] [--unpaired] [--json FILE]: statistical regression test between two
-// campaigns of the same uncertainty box, paired when they share their samples
-// (src/report/compare.hpp), printed as Markdown.  Exit status 0 same or improved, 1 regressed,
+// [--allow-incomplete] [--unpaired] [--json FILE] [--html FILE]: statistical regression test
+// between two campaigns of the same uncertainty box, paired when they share their samples
+// (src/report/compare.hpp), printed as Markdown (--html: also as one self-contained page,
+// report/report_html.hpp).  Exit status 0 same or improved, 1 regressed,
 // 2 refused (another box, an incomplete campaign) or bad input.
 #include <iostream>
 #include <memory>
@@ -11,13 +12,14 @@
 #include "cli/integer_option.hpp"
 #include "exec/atomic_file.hpp"
 #include "report/compare.hpp"
+#include "report/report_html.hpp"
 
 namespace bipedmc::cli {
 
 namespace {
 
 struct CompareArgs {
-  std::string baseline, candidate, json;
+  std::string baseline, candidate, json, html;
   std::vector<std::string> tolerances;
   CompareOptions options;
 };
@@ -51,8 +53,16 @@ int run(CompareArgs args) {
       return report_error(); // OutputError: "cannot write <file>: <reason>", 3
     }
   }
+  if (!args.html.empty()) {
+    try {
+      write_text_file_atomically(args.html, compare_html(comparison), true);
+    } catch (...) {
+      return report_error();
+    }
+  }
   std::cout << compare_markdown(comparison);
   if (!args.json.empty()) std::cout << "\nwrote " << args.json << "\n";
+  if (!args.html.empty()) std::cout << "\nwrote " << args.html << "\n";
   return comparison["verdict"] == "regressed" ? kExitRunFailed : kExitOk;
 }
 
@@ -82,6 +92,7 @@ std::function<int()> add_compare_command(CLI::App& app) {
   sub->add_flag("--unpaired", args->options.unpaired,
                 "Use the unpaired tests (KS, Fisher) even when the campaigns share their samples");
   sub->add_option("--json", args->json, "Also write the comparison as JSON to FILE");
+  sub->add_option("--html", args->html, "Also write the comparison as one self-contained HTML page to FILE");
   return [args] { return run(*args); };
 }
 

@@ -9,6 +9,7 @@
 
 #include "campaign/campaign_data.hpp"
 #include "exec/build_info.hpp"
+#include "report/compare.hpp"
 #include "report/report_markdown.hpp"
 #include "sim/simulation_result.hpp"
 
@@ -72,7 +73,41 @@ std::string markdown_section(const std::string& md) {
     }
     if (list) out += "</ul>\n";
     list = false;
-    if (line.rfind("## ", 0) == 0)
+    if (line.rfind("|", 0) == 0) {
+      // A table: the header row, the |---| row, the body rows.
+      const auto cells = [](const std::string& row) {
+        std::vector<std::string> c;
+        std::string cell;
+        for (size_t i = 1; i < row.size(); ++i) {
+          if (row[i] == '\\' && i + 1 < row.size() && row[i + 1] == '|') {
+            cell += '|', ++i;
+          } else if (row[i] == '|') {
+            const size_t a = cell.find_first_not_of(' '), b = cell.find_last_not_of(' ');
+            c.push_back(a == std::string::npos ? std::string() : cell.substr(a, b - a + 1));
+            cell.clear();
+          } else {
+            cell += row[i];
+          }
+        }
+        return c;
+      };
+      out += "<table class=\"md\"><tr>";
+      for (const std::string& c : cells(line))
+        out += "<th>" + inline_markdown(c) + "</th>";
+      out += "</tr>\n";
+      std::getline(in, line); // |---|
+      while (in.peek() == '|' && std::getline(in, line)) {
+        out += "<tr>";
+        for (const std::string& c : cells(line))
+          out += "<td>" + inline_markdown(c) + "</td>";
+        out += "</tr>\n";
+      }
+      out += "</table>\n";
+      continue;
+    }
+    if (line.rfind("# ", 0) == 0)
+      out += "<h1>" + inline_markdown(line.substr(2)) + "</h1>\n";
+    else if (line.rfind("## ", 0) == 0)
       out += "<h2>" + inline_markdown(line.substr(3)) + "</h2>\n";
     else if (!line.empty())
       out += "<p>" + inline_markdown(line) + "</p>\n";
@@ -424,7 +459,86 @@ svg .pos{fill:#d95f02}svg .neg{fill:#1b9e77}svg text{font-size:11px;fill:#1b1f24
 svg .tick{font-size:10px;fill:#57606a}footer{margin-top:2em;color:#57606a;font-size:.85em}
 tr:target{background:#fff8c5})";
 
+/// The shifts of one metric of a comparison (q50, q90, q99 with their intervals) about zero.
+std::string shifts_svg(const std::string& name, const nlohmann::ordered_json& m) {
+  const Headline* h = nullptr;
+  for (const Headline& k : kHeadlines)
+    if (name == k.name) h = &k;
+  const double scale = h != nullptr ? h->display_scale : 1.0;
+  const std::string units = h != nullptr ? h->display_units : m.value("units", std::string("1"));
+  const double W = 300, row = 22, top = 26, left = 40, right = 12, H = top + 3 * row + 22;
+  std::vector<std::array<double, 3>> q; // shift, lo, hi
+  double extent = 0.0;
+  const auto number = [](const nlohmann::ordered_json& v) {
+    return v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+  };
+  for (const auto& shift : m["quantile_shifts"]) {
+    q.push_back(
+        {scale * number(shift["shift"]), scale * number(shift["ci"][0]), scale * number(shift["ci"][1])});
+    for (const double v : q.back())
+      if (std::isfinite(v)) extent = std::max(extent, std::abs(v));
+  }
+  if (extent == 0.0) extent = 1.0;
+  extent *= 1.1;
+  const double pw = W - left - right;
+  const auto x = [&](double v) { return left + (v + extent) / (2 * extent) * pw; };
+  const std::string verdict = m.value("verdict", std::string(""));
+  std::ostringstream s;
+  s << "<svg class=\"figure\" data-metric=\"" << html_escape(name) << "\" width=\"" << W << "\" height=\""
+    << H << "\" viewBox=\"0 0 " << W << " " << H << "\" role=\"img\"><title>" << html_escape(name)
+    << ": quantile shifts, candidate - baseline</title><text x=\"4\" y=\"16\" class=\"ft\">"
+    << html_escape(name) << " [" << html_escape(units) << "]: " << html_escape(verdict) << "</text>";
+  s << "<line class=\"axis\" x1=\"" << num(x(0)) << "\" y1=\"" << top - 4 << "\" x2=\"" << num(x(0))
+    << "\" y2=\"" << top + 3 * row << "\"/>";
+  const char* labels[] = {"q50", "q90", "q99"};
+  for (size_t k = 0; k < q.size() && k < 3; ++k) {
+    const double yk = top + row * static_cast<double>(k) + row / 2;
+    s << "<text x=\"" << left - 6 << "\" y=\"" << yk + 4 << "\" text-anchor=\"end\" class=\"tick\">"
+      << labels[k] << "</text>";
+    if (std::isfinite(q[k][1]) && std::isfinite(q[k][2]))
+      s << "<rect class=\""
+        << (q[k][1] > 0   ? "pos"
+            : q[k][2] < 0 ? "neg"
+                          : "bar")
+        << "\" x=\"" << num(x(q[k][1])) << "\" y=\"" << yk - 4 << "\" width=\""
+        << num(std::max(1.0, x(q[k][2]) - x(q[k][1]))) << "\" height=\"8\"><title>" << labels[k] << " shift "
+        << fmt(q[k][0]) << " [" << fmt(q[k][1]) << ", " << fmt(q[k][2]) << "] " << html_escape(units)
+        << "</title></rect>";
+    if (std::isfinite(q[k][0]))
+      s << "<line class=\"median\" x1=\"" << num(x(q[k][0])) << "\" y1=\"" << yk - 7 << "\" x2=\""
+        << num(x(q[k][0])) << "\" y2=\"" << yk + 7 << "\"/>";
+  }
+  s << "<text x=\"" << left << "\" y=\"" << H - 4 << "\" class=\"tick\">" << fmt(-extent, 3)
+    << "</text><text x=\"" << num(x(0)) << "\" y=\"" << H - 4 << "\" text-anchor=\"middle\" class=\"tick\">0 "
+    << "(better &larr; &rarr; worse)</text><text x=\"" << W - right << "\" y=\"" << H - 4
+    << "\" text-anchor=\"end\" class=\"tick\">" << fmt(extent, 3) << "</text></svg>";
+  return s.str();
+}
+
 } // namespace
+
+std::string compare_html(const nlohmann::ordered_json& c) {
+  const std::string verdict = c.value("verdict", std::string("n/a"));
+  const std::string banner = verdict == "regressed" ? "fail" : verdict == "improved" ? "pass" : "none";
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>Campaign "
+       "comparison</title>\n"
+    << "<style>" << kStyle << "</style>\n</head>\n<body>\n";
+  h << "<div id=\"verdict\" class=\"verdict " << banner << "\"><b>Verdict: " << html_escape(verdict)
+    << "</b> &mdash; " << html_escape(c.value("statement", std::string(""))) << "</div>\n";
+  h << "<section id=\"comparison\">" << markdown_section(compare_markdown(c)) << "</section>\n";
+  h << "<h2>Quantile shifts</h2>\n<p>Candidate - baseline per metric, positive = worse: the bar is the "
+       "interval, "
+       "the tick the shift (orange: entirely worse, green: entirely better).</p>\n<div class=\"figs\" "
+       "id=\"shifts\">\n";
+  for (const auto& [name, m] : c["metrics"].items())
+    if (m.contains("quantile_shifts")) h << shifts_svg(name, m) << "\n";
+  h << "</div>\n<footer>Written by bipedmc " << kBuildVersion << " (commit " << html_escape(build_commit())
+    << ", instruction set " << kBuildIsa
+    << ").  One file: no script, no network access.</footer>\n</body>\n</html>\n";
+  return h.str();
+}
 
 std::string html_escape(const std::string& text) {
   std::string out;

@@ -7,6 +7,8 @@
 
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "report/robustness_report.hpp"
 
 namespace bipedmc {
@@ -32,6 +34,11 @@ std::string report_html(const RobustnessReport& r, const CampaignData& d,
 /// family (Headline::compared: not chatter_frequency nor torque_limit_active, often constant) (the
 /// lowest index among equals); -1 when no sample has a value.  `why` says which.
 long worst_sample_to_replay(const RobustnessReport& r, std::string& why);
+
+/// The comparison of two campaigns (report/compare.hpp's JSON, `bipedmc compare A B --html OUT`)
+/// as one self-contained page: the verdict banner, compare_markdown's tables and text, and per
+/// metric a figure of the q50/q90/q99 shifts with their intervals about zero.
+std::string compare_html(const nlohmann::ordered_json& comparison);
 
 /// `text` with &, <, >, " and ' escaped for HTML.
 std::string html_escape(const std::string& text);
