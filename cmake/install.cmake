@@ -57,6 +57,9 @@ foreach(package_component bipedmc:runtime libbipedmc-dev:development python3-bip
   string(REPLACE ":" ";" pc ${package_component})
   list(GET pc 0 BIPEDMC_DEB_PACKAGE)
   list(GET pc 1 component)
+  if(component STREQUAL "python" AND NOT TARGET bipedmc_python)
+    continue()
+  endif()
   configure_file(${PROJECT_SOURCE_DIR}/packaging/changelog.in ${PROJECT_BINARY_DIR}/packaging/${BIPEDMC_DEB_PACKAGE}/changelog @ONLY)
   execute_process(COMMAND gzip -9nf ${PROJECT_BINARY_DIR}/packaging/${BIPEDMC_DEB_PACKAGE}/changelog)
   install(FILES ${PROJECT_SOURCE_DIR}/packaging/copyright ${PROJECT_BINARY_DIR}/packaging/${BIPEDMC_DEB_PACKAGE}/changelog.gz
@@ -115,16 +118,18 @@ string(CONCAT CPACK_DEBIAN_RUNTIME_DESCRIPTION
     "the double support phase under its sliding mode controller, Monte Carlo\n"
     "robustness campaigns with a worst-case search, requirements, margins and\n"
     "reports (Markdown, JSON and a self-contained HTML page), stored in HDF5.")
-set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-bipedmc)
-set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION python)
-# The module is built for one Python version (its ABI tag): python3 of that minor version.
-math(EXPR BIPEDMC_PYTHON_NEXT_MINOR "${Python3_VERSION_MINOR} + 1")
-set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS
-    "python3 (>= ${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}), python3 (<< ${Python3_VERSION_MAJOR}.${BIPEDMC_PYTHON_NEXT_MINOR})")
-string(CONCAT CPACK_DEBIAN_PYTHON_DESCRIPTION
-    "Python interface of bipedmc\n"
-    "The bipedmc engine as a Python 3 module: studies, closed-loop simulations\n"
-    "and campaigns from Python, with the results as arrays.")
+if(TARGET bipedmc_python)
+  set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-bipedmc)
+  set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION python)
+  # The module is built for one Python version (its ABI tag): python3 of that minor version.
+  math(EXPR BIPEDMC_PYTHON_NEXT_MINOR "${Python3_VERSION_MINOR} + 1")
+  set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS
+      "python3 (>= ${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}), python3 (<< ${Python3_VERSION_MAJOR}.${BIPEDMC_PYTHON_NEXT_MINOR})")
+  string(CONCAT CPACK_DEBIAN_PYTHON_DESCRIPTION
+      "Python interface of bipedmc\n"
+      "The bipedmc engine as a Python 3 module: studies, closed-loop simulations\n"
+      "and campaigns from Python, with the results as arrays.")
+endif()
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_NAME libbipedmc-dev)
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
 set(BIPEDMC_DEV_DEPENDS "libeigen3-dev, libboost-dev, libhdf5-dev, libnlopt-dev, libsleef-dev, nlohmann-json3-dev, libtoml11-dev, pkg-config")

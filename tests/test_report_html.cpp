@@ -136,6 +136,23 @@ TEST_F(ReportHtml, TheCommandWritesItBesideTheFileOrWhereAsked) {
   EXPECT_LE(asked.exit_code, 4) << asked.all();
   // The same page, wherever it is written.
   EXPECT_EQ(slurp(elsewhere), slurp(page));
+  // --margin: the margin result's section, its yield curves and tornado; a file that is not one is
+  // refused with one line naming it (exit 2), and nothing is written.
+  const std::string margin =
+      (fs::path(BIPEDMC_SOURCE_DIR) / "results" / "margin_paper" / "paper_margin.json").string();
+  const std::string with_margin = path("margin_report.html");
+  const Outcome m = run({"report", file, "--html", with_margin, "--margin", margin});
+  EXPECT_LE(m.exit_code, 4) << m.all();
+  const std::string page_m = slurp(with_margin);
+  for (const char* part :
+       {"<table id=\"margins\">", "data-metric=\"yield_parameters\"", "data-metric=\"tornado\""})
+    EXPECT_NE(page_m.find(part), std::string::npos) << part;
+  const std::string refused = path("refused.html");
+  const Outcome bad = run({"report", file, "--html", refused, "--margin", file});
+  EXPECT_EQ(bad.exit_code, 2) << bad.all();
+  EXPECT_NE(bad.err.find(file + ": not the JSON of bipedmc margin"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_FALSE(fs::exists(refused));
   // No file is left behind in the directory but the reports.
   for (const auto& entry : fs::directory_iterator(path("")))
     EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();

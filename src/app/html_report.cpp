@@ -9,7 +9,7 @@
 namespace bipedmc {
 
 std::string html_report(const RobustnessReport& r, const CampaignData& d, const std::string& campaign_arg,
-                        std::string* warning) {
+                        std::string* warning, const nlohmann::ordered_json* margin) {
   HtmlReplay shown;
   Replay replay;
   shown.sample = worst_sample_to_replay(r, shown.why);
@@ -23,7 +23,7 @@ std::string html_report(const RobustnessReport& r, const CampaignData& d, const 
                    "): the page has no trajectory figure";
     }
   }
-  return report_html(r, d, campaign_arg, shown);
+  return report_html(r, d, campaign_arg, shown, margin);
 }
 
 } // namespace bipedmc

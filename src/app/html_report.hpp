@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "report/robustness_report.hpp"
 
 namespace bipedmc {
@@ -13,8 +15,9 @@ struct CampaignData;
 
 /// The HTML page of report `r` of campaign `d` (loaded by load_campaign), with the trajectories of
 /// the replayed worst sample (bit for bit the campaign's row).  When that replay throws, the page
-/// has no trajectory figure and `warning` (when given) says why; `campaign_arg` as report_html.
+/// has no trajectory figure and `warning` (when given) says why; `campaign_arg` and `margin` (the
+/// JSON of `bipedmc margin`, or none) as report_html.
 std::string html_report(const RobustnessReport& r, const CampaignData& d, const std::string& campaign_arg,
-                        std::string* warning = nullptr);
+                        std::string* warning = nullptr, const nlohmann::ordered_json* margin = nullptr);
 
 } // namespace bipedmc

@@ -5,6 +5,7 @@
 // report; --threads is accepted for compatibility and unused); --html replays one sample, the
 // worst, for the page's trajectory figures (app/html_report.hpp).
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -18,6 +19,7 @@
 #include "cli/integer_option.hpp"
 #include "exec/atomic_file.hpp"
 #include "io/study_file.hpp"
+#include "report/report_html.hpp"
 #include "report/report_json.hpp"
 #include "report/report_markdown.hpp"
 #include "report/robustness_report.hpp"
@@ -32,6 +34,7 @@ struct ReportArgs {
   int threads = 0;
   bool html = false;     ///< --html given
   std::string html_path; ///< its value ("" : beside FILE)
+  std::string margin;    ///< --margin: the JSON of `bipedmc margin` drawn on the page
 };
 
 int run(const ReportArgs& args) {
@@ -56,10 +59,22 @@ int run(const ReportArgs& args) {
   const std::string md = report_markdown(report);
   std::vector<std::pair<std::string, std::string>> files = {{json_path, report_json(report).dump(2) + "\n"},
                                                             {md_path, md}};
+  nlohmann::ordered_json margin;
+  if (!args.margin.empty()) {
+    std::ifstream in(args.margin);
+    margin = nlohmann::ordered_json::parse(in, nullptr, false);
+    if (!in.is_open() || margin.is_discarded() || !is_margin_json(margin)) {
+      std::cerr
+          << "bipedmc: " << args.margin
+          << ": not the JSON of bipedmc margin (it needs the keys headline, parameters, one_at_a_time)\n";
+      return kExitBadInput;
+    }
+  }
   if (args.html) {
     std::string warning; // the worst sample's replay failed: a page without its trajectories
-    files.emplace_back(args.html_path.empty() ? base.string() + ".report.html" : args.html_path,
-                       html_report(report, data, args.file, &warning));
+    files.emplace_back(
+        args.html_path.empty() ? base.string() + ".report.html" : args.html_path,
+        html_report(report, data, args.file, &warning, args.margin.empty() ? nullptr : &margin));
     if (!warning.empty()) std::cerr << "bipedmc: " << args.file << ": " << warning << "\n";
   }
   for (const auto& [file, text] : files) {
@@ -91,6 +106,10 @@ std::function<int()> add_report_command(CLI::App& app) {
   sub->add_option("--html", args->html_path,
                   "Also write the report as one self-contained HTML page (default: FILE-stem.report.html)")
       ->expected(0, 1);
+  sub->add_option(
+         "--margin", args->margin,
+         "With --html: the JSON of bipedmc margin (--json FILE) drawn on the page: yield against k, tornado")
+      ->needs("--html");
   return [args, sub] {
     args->html = sub->count("--html") > 0;
     return run(*args);

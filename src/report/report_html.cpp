@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -455,7 +456,7 @@ code{background:#f3f5f7;padding:0 3px;border-radius:3px;font-size:.92em}
 .figs{display:flex;flex-wrap:wrap;gap:10px}svg.figure{border:1px solid #d0d7de;border-radius:4px;background:#fff}
 svg .bar{fill:#4c78a8}svg .axis{stroke:#57606a;stroke-width:1}svg .median{stroke:#8c959f;stroke-width:1.5}
 svg .limit{stroke:#cf222e;stroke-width:2;stroke-dasharray:5 3}svg .lim{fill:#cf222e;font-size:10px;paint-order:stroke;stroke:#fff;stroke-width:3px}
-svg .pos{fill:#d95f02}svg .neg{fill:#1b9e77}svg text{font-size:11px;fill:#1b1f24}svg .ft{font-weight:600;font-size:12px}
+svg .pos{fill:#d95f02}svg .capped{fill:#c8ccd0}svg .neg{fill:#1b9e77}svg text{font-size:11px;fill:#1b1f24}svg .ft{font-weight:600;font-size:12px}
 svg .tick{font-size:10px;fill:#57606a}footer{margin-top:2em;color:#57606a;font-size:.85em}
 tr:target{background:#fff8c5})";
 
@@ -515,7 +516,206 @@ std::string shifts_svg(const std::string& name, const nlohmann::ordered_json& m)
   return s.str();
 }
 
+double jnum(const nlohmann::ordered_json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>()
+                                                                : std::numeric_limits<double>::quiet_NaN();
+}
+
+/// The yield against the box scale k of one margin axis: each level's yield with its interval,
+/// the target, k*_prob and k*_det.
+std::string yield_svg(const std::string& axis, const nlohmann::ordered_json& a, double target) {
+  std::vector<std::array<double, 4>> pts; // k, yield, lo, hi
+  for (const auto& L : a["probabilistic"]["levels"]) {
+    if (!L.contains("interval") || !L["interval"].is_array() || L["interval"].size() != 2) continue;
+    const auto& ci = L["interval"];
+    pts.push_back({jnum(L, "k"), jnum(L, "yield"), ci[0].is_number() ? ci[0].get<double>() : 0.0,
+                   ci[1].is_number() ? ci[1].get<double>() : 1.0});
+  }
+  std::sort(pts.begin(), pts.end());
+  const double W = 420, H = 240, left = 44, right = 12, top = 26, bottom = 40;
+  std::ostringstream s;
+  s << "<svg class=\"figure\" data-metric=\"yield_" << html_escape(axis) << "\" width=\"" << W
+    << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << " " << H
+    << "\" role=\"img\"><title>yield against k, " << html_escape(axis) << " axis</title><text x=\"" << left
+    << "\" y=\"16\" class=\"ft\">yield P(every requirement met) against k: " << html_escape(axis)
+    << "</text>";
+  double kmax = 0.0;
+  for (const auto& p : pts)
+    if (std::isfinite(p[0])) kmax = std::max(kmax, p[0]);
+  const nlohmann::ordered_json det = a.value("deterministic", nlohmann::ordered_json::object());
+  const double kdet = jnum(det, "k_star"), kprob = jnum(a["probabilistic"], "k_star");
+  for (const double k : {kdet, kprob})
+    if (std::isfinite(k)) kmax = std::max(kmax, k);
+  if (pts.empty() || kmax <= 0.0) {
+    s << "<text x=\"" << W / 2 << "\" y=\"" << H / 2 << "\" text-anchor=\"middle\">no level</text></svg>";
+    return s.str();
+  }
+  // The initial-state axis spans decades (k = 1: 1 mm, 1 mrad, ...): a log scale, as plot_margin.py.
+  double kmin = kmax;
+  for (const auto& p : pts)
+    if (std::isfinite(p[0]) && p[0] > 0.0) kmin = std::min(kmin, p[0]);
+  for (const double k : {kdet, kprob})
+    if (std::isfinite(k) && k > 0.0) kmin = std::min(kmin, k);
+  const bool logx = axis == "initial_state" && kmin > 0.0 && kmax / kmin > 20.0;
+  kmax *= 1.05;
+  const double k0 = logx ? kmin / 1.3 : 0.0;
+  const double pw = W - left - right, ph = H - top - bottom;
+  const auto x = [&](double k) {
+    return logx ? left + std::log(std::max(k, k0) / k0) / std::log(kmax / k0) * pw : left + k / kmax * pw;
+  };
+  const auto y = [&](double v) { return top + ph - v * ph; };
+  s << "<line class=\"axis\" x1=\"" << left << "\" y1=\"" << top + ph << "\" x2=\"" << W - right << "\" y2=\""
+    << top + ph << "\"/><line class=\"axis\" x1=\"" << left << "\" y1=\"" << top << "\" x2=\"" << left
+    << "\" y2=\"" << top + ph << "\"/>";
+  for (int t = 0; t <= 4; ++t) {
+    const double kt = logx ? k0 * std::pow(kmax / k0, t / 4.0) : kmax * t / 4;
+    s << "<text x=\"" << num(x(kt)) << "\" y=\"" << top + ph + 13
+      << "\" text-anchor=\"middle\" class=\"tick\">" << fmt(kt, 3) << "</text><text x=\"" << left - 4
+      << "\" y=\"" << num(y(t / 4.0) + 3) << "\" text-anchor=\"end\" class=\"tick\">" << fmt(t / 4.0, 2)
+      << "</text>";
+  }
+  s << "<text x=\"" << W - right << "\" y=\"" << H - 4 << "\" text-anchor=\"end\" class=\"tick\">box scale k"
+    << (logx ? " (log)" : "") << "</text>";
+  if (std::isfinite(target))
+    s << "<line class=\"limit\" x1=\"" << left << "\" y1=\"" << num(y(target)) << "\" x2=\"" << W - right
+      << "\" y2=\"" << num(y(target)) << "\"/><text class=\"lim\" x=\"" << left + 4 << "\" y=\""
+      << num(y(target) + 12) << "\">target " << fmt(target) << "</text>";
+  for (const auto& p : pts)
+    s << "<line class=\"median\" x1=\"" << num(x(p[0])) << "\" y1=\"" << num(y(p[2])) << "\" x2=\""
+      << num(x(p[0])) << "\" y2=\"" << num(y(p[3])) << "\"/><rect class=\"bar\" x=\"" << num(x(p[0]) - 2.5)
+      << "\" y=\"" << num(y(p[1]) - 2.5) << "\" width=\"5\" height=\"5\"><title>k = " << fmt(p[0])
+      << ": yield " << fmt(p[1]) << " [" << fmt(p[2]) << ", " << fmt(p[3]) << "]</title></rect>";
+  int row = 0;
+  for (const auto& [k, name, colour] :
+       {std::tuple{kprob, "k*_prob", "#d95f02"}, std::tuple{kdet, "k*_det", "#1b9e77"}}) {
+    if (!std::isfinite(k)) continue;
+    s << "<line x1=\"" << num(x(k)) << "\" y1=\"" << top << "\" x2=\"" << num(x(k)) << "\" y2=\"" << top + ph
+      << "\" style=\"stroke:" << colour << ";stroke-width:1.5;stroke-dasharray:2 2\"/><text x=\""
+      << num(x(k) + 3) << "\" y=\"" << top + ph - 30 - 12 * row++ << "\" class=\"tick\">" << name << " = "
+      << fmt(k, 3) << "</text>";
+  }
+  s << "</svg>";
+  return s.str();
+}
+
+/// The one-at-a-time margins as a tornado: each item's margin down and up [%], the tightest on
+/// top, the requirement it breaks beside the bar (grey: no failure up to the cap).
+std::string tornado_svg(const nlohmann::ordered_json& rows) {
+  struct Item {
+    std::string name;
+    double down = std::numeric_limits<double>::quiet_NaN(), up = std::numeric_limits<double>::quiet_NaN();
+    std::string down_breaks, up_breaks;
+    bool down_capped = false, up_capped = false;
+  };
+  std::vector<Item> items;
+  double extent = 0.0;
+  for (const auto& r : rows) {
+    const std::string name = r.value("item", std::string("?"));
+    auto it = std::find_if(items.begin(), items.end(), [&](const Item& i) { return i.name == name; });
+    if (it == items.end()) {
+      items.emplace_back();
+      items.back().name = name;
+      it = items.end() - 1;
+    }
+    const double v = 100.0 * jnum(r, "margin");
+    const std::string breaks =
+        r.contains("breaks") && r["breaks"].is_string() ? r["breaks"].get<std::string>() : "";
+    const bool capped = r.contains("capped") && r["capped"].is_boolean() && r["capped"].get<bool>();
+    if (jnum(r, "direction") > 0)
+      it->up = v, it->up_breaks = breaks, it->up_capped = capped;
+    else
+      it->down = v, it->down_breaks = breaks, it->down_capped = capped;
+    if (std::isfinite(v)) extent = std::max(extent, std::abs(v));
+  }
+  const auto tight = [](const Item& i) {
+    const double a = std::isfinite(i.down) ? std::abs(i.down) : 1e300,
+                 b = std::isfinite(i.up) ? std::abs(i.up) : 1e300;
+    return std::min(a, b);
+  };
+  std::stable_sort(items.begin(), items.end(),
+                   [&](const Item& a, const Item& b) { return tight(a) < tight(b); });
+  const double W = 860, row = 16, top = 26, label = 130, n = static_cast<double>(items.size());
+  const double H = top + row * n + 12, half = (W - label - 220) / 2, mid = label + 110 + half;
+  if (extent == 0.0) extent = 1.0;
+  std::ostringstream s;
+  s << "<svg class=\"figure\" data-metric=\"tornado\" width=\"" << W << "\" height=\"" << H
+    << "\" viewBox=\"0 0 " << W << " " << H
+    << "\" role=\"img\"><title>one-at-a-time margins</title><text x=\"4\" y=\"16\" class=\"ft\">"
+    << "one-at-a-time margins: the relative error of the parameter alone before a requirement breaks "
+       "[%]</text>";
+  s << "<line class=\"axis\" x1=\"" << mid << "\" y1=\"" << top - 4 << "\" x2=\"" << mid << "\" y2=\""
+    << top + row * n << "\"/>";
+  for (size_t k = 0; k < items.size(); ++k) {
+    const Item& it = items[k];
+    const double yk = top + row * static_cast<double>(k);
+    // "I3 (inertia)", "l (length, all links)": I and l look alike in most fonts (plot_margin.py's labels).
+    const char g = it.name.empty() ? '?' : it.name[0];
+    const char* word = g == 'm'   ? "mass"
+                       : g == 'I' ? "inertia"
+                       : g == 'l' ? "length"
+                       : g == 'd' ? "CoM offset"
+                                  : "";
+    std::string shown_name = it.name;
+    if (*word != '\0') {
+      const size_t all = it.name.find(" (all links)");
+      shown_name = all != std::string::npos ? it.name.substr(0, all) + " (" + word + ", all links)"
+                                            : it.name + " (" + word + ")";
+    }
+    s << "<text x=\"" << label << "\" y=\"" << yk + 11 << "\" text-anchor=\"end\" class=\"tick\">"
+      << html_escape(shown_name) << "</text>";
+    for (const auto& [v, breaks, capped] : {std::tuple{it.down, it.down_breaks, it.down_capped},
+                                            std::tuple{it.up, it.up_breaks, it.up_capped}}) {
+      if (!std::isfinite(v)) continue;
+      const double w = std::abs(v) / extent * half;
+      const std::string what = capped ? std::string(" (cap)") : " " + html_escape(breaks);
+      s << "<rect class=\"" << (capped ? "capped" : "pos") << "\" x=\"" << num(v >= 0 ? mid : mid - w)
+        << "\" y=\"" << yk + 2 << "\" width=\"" << num(std::max(w, 0.5)) << "\" height=\"" << row - 4
+        << "\"><title>" << html_escape(it.name) << " " << fmt(v, 3) << " %" << what
+        << "</title></rect><text x=\"" << num(v >= 0 ? mid + w + 3 : mid - w - 3) << "\" y=\"" << yk + 11
+        << "\" text-anchor=\"" << (v >= 0 ? "start" : "end") << "\" class=\"tick\">" << fmt(v, 3) << " %"
+        << what << "</text>";
+    }
+  }
+  s << "</svg>";
+  return s.str();
+}
+
+/// The margin result's section: its headline, k* per axis, the yield curves and the tornado.
+std::string margin_section(const nlohmann::ordered_json& m) {
+  std::ostringstream h;
+  h << "<h2>Robustness margins</h2>\n<p><code>bipedmc margin</code> of <code>"
+    << html_escape(m.value("study", std::string("")))
+    << "</code>: " << html_escape(m.value("headline", std::string("")))
+    << ".</p>\n<table id=\"margins\"><tr><th>axis</th><th>k* deterministic (worst case "
+       "found)</th><th>binding "
+       "requirement</th><th>k* probabilistic (yield target)</th></tr>\n";
+  for (const char* axis : {"parameters", "initial_state"}) {
+    if (!m.contains(axis) || !m[axis].is_object()) continue;
+    const auto& a = m[axis];
+    const nlohmann::ordered_json det = a.value("deterministic", nlohmann::ordered_json::object());
+    const nlohmann::ordered_json prob = a.value("probabilistic", nlohmann::ordered_json::object());
+    const bool binding = det.contains("binding_requirement") && det["binding_requirement"].is_string();
+    h << "<tr><td>" << axis << "</td><td class=\"n\">" << fmt(jnum(det, "k_star")) << "</td><td>"
+      << (binding ? html_escape(det["binding_requirement"].get<std::string>()) : std::string("-"))
+      << "</td><td class=\"n\">" << fmt(jnum(prob, "k_star")) << "</td></tr>\n";
+  }
+  h << "</table>\n<div class=\"figs\" id=\"margin_figures\">\n";
+  for (const char* axis : {"parameters", "initial_state"})
+    if (m.contains(axis) && m[axis].is_object() && m[axis].contains("probabilistic") &&
+        m[axis]["probabilistic"].is_object() && m[axis]["probabilistic"].contains("levels") &&
+        m[axis]["probabilistic"]["levels"].is_array() && !m[axis]["probabilistic"]["levels"].empty())
+      h << yield_svg(axis, m[axis], jnum(m, "yield_target")) << "\n";
+  if (m.contains("one_at_a_time") && m["one_at_a_time"].is_array() && !m["one_at_a_time"].empty())
+    h << tornado_svg(m["one_at_a_time"]) << "\n";
+  h << "</div>\n";
+  return h.str();
+}
+
 } // namespace
+
+bool is_margin_json(const nlohmann::ordered_json& j) {
+  return j.is_object() && j.contains("headline") && j.contains("parameters") && j.contains("one_at_a_time");
+}
 
 std::string compare_html(const nlohmann::ordered_json& c) {
   const std::string verdict = c.value("verdict", std::string("n/a"));
@@ -581,7 +781,7 @@ long worst_sample_to_replay(const RobustnessReport& r, std::string& why) {
 }
 
 std::string report_html(const RobustnessReport& r, const CampaignData& d, const std::string& campaign_arg,
-                        const HtmlReplay& replay) {
+                        const HtmlReplay& replay, const nlohmann::ordered_json* margin) {
   Points points{campaign_arg.empty() ? r.file : campaign_arg, {}};
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
@@ -811,6 +1011,8 @@ std::string report_html(const RobustnessReport& r, const CampaignData& d, const 
               : std::string("Left out (--no-search)."))
       << "</p>\n";
   }
+
+  if (margin != nullptr) h << margin_section(*margin);
 
   // The implementation factors, when the campaign varies them.
   if (!d.factor_ids.empty()) {

@@ -25,9 +25,15 @@ struct HtmlReplay {
 };
 
 /// The HTML page of report `r` of campaign `d` (the file r was computed from).  `campaign_arg`:
-/// the campaign file as the replay commands name it (r.file when empty).
+/// the campaign file as the replay commands name it (r.file when empty).  `margin`: the JSON of
+/// `bipedmc margin` (is_margin_json), drawn as its yield-against-k curves and tornado.
 std::string report_html(const RobustnessReport& r, const CampaignData& d,
-                        const std::string& campaign_arg = "", const HtmlReplay& replay = {});
+                        const std::string& campaign_arg = "", const HtmlReplay& replay = {},
+                        const nlohmann::ordered_json* margin = nullptr);
+
+/// Whether `j` is the JSON of `bipedmc margin` (its keys headline, parameters, one_at_a_time):
+/// what `report --margin FILE` accepts.
+bool is_margin_json(const nlohmann::ordered_json& j);
 
 /// The sample whose trajectories the page shows: the first sample that failed in closed loop
 /// when one did, else the sample that is the worst of the most headline metrics of `compare`'s
