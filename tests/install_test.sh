@@ -65,7 +65,10 @@ import bipedmc, sys
 assert bipedmc.__file__.startswith(sys.argv[1]), bipedmc.__file__
 r = bipedmc.simulate(bipedmc.Study(sys.argv[2]))
 assert r.t.size > 0
-print(bipedmc.__version__, bipedmc.__file__)" "$prefix" "$prefix/share/bipedmc/studies/nominal.toml") ||
+# The module is the same build as the tool: its commit and libraries are --version's.
+assert 'commit: ' + bipedmc.commit in sys.argv[3].splitlines(), (bipedmc.commit, sys.argv[3])
+assert 'libraries: ' + bipedmc.libraries in sys.argv[3].splitlines(), (bipedmc.libraries, sys.argv[3])
+print(bipedmc.__version__, bipedmc.__file__)" "$prefix" "$prefix/share/bipedmc/studies/nominal.toml" "$version") ||
     fail "the installed Python module does not import or simulate"
   echo "python: $out"
 fi

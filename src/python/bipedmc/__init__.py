@@ -37,6 +37,10 @@ __version__ = _core.version
 #: Instruction set of the engine's build: "generic" or "x86-64-v3" (CMake option BIPEDMC_ISA; the
 #: root attribute isa of every file it writes).
 isa: str = _core.isa
+#: The git commit and the library versions of the engine's build, as `bipedmc --version` and the
+#: root attributes commit and libraries of every file it writes give them.
+commit: str = _core.commit
+libraries: str = _core.libraries
 __all__ = [
     "Study",
     "Simulation",

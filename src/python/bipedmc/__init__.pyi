@@ -6,6 +6,8 @@ import numpy as np
 
 __version__: str
 isa: str
+commit: str
+libraries: str
 SAMPLED_NAMES: List[str]
 STATUS_NAMES: List[str]
 STATUS_CLASSES: List[str]
