@@ -29,6 +29,7 @@ done
 [ ! -e "$prefix/include/bipedmc/cli" ] || fail "the command line's headers are installed"
 # The man page is the tool's help: every command has its section.
 man=$(gzip -dc "$prefix/share/man/man1/bipedmc.1.gz")
+if grep -qF "$(cd "$build" && pwd)" <<< "$man"; then fail "the man page names the build directory"; fi
 for c in simulate campaign report compare margin schema; do
   grep -q "^\.SS $c\$" <<< "$man" || fail "the man page has no section for $c"
 done
@@ -69,7 +70,7 @@ assert r.t.size > 0
 assert 'commit: ' + bipedmc.commit in sys.argv[3].splitlines(), (bipedmc.commit, sys.argv[3])
 assert 'libraries: ' + bipedmc.libraries in sys.argv[3].splitlines(), (bipedmc.libraries, sys.argv[3])
 print(bipedmc.__version__, bipedmc.__file__)" "$prefix" "$prefix/share/bipedmc/studies/nominal.toml" "$version") ||
-    fail "the installed Python module does not import or simulate"
+    fail "the installed Python module does not import, simulate, or come from the build of the installed tool (above)"
   echo "python: $out"
 fi
 echo "install_test: ok"
