@@ -570,8 +570,8 @@ PYBIND11_MODULE(_core, m) {
   using namespace bipedmc::python;
   m.doc() = "bipedmc C++ engine (use the package bipedmc, not this module)";
   m.attr("version") = kBuildVersion;
-  m.attr("isa") = kBuildIsa; // the instruction set of the build (BIPEDMC_ISA, exec/build_info.hpp)
-  m.attr("commit") = build_commit();       // the git commit of the build (`bipedmc --version`)
+  m.attr("isa") = kBuildIsa;         // the instruction set of the build (BIPEDMC_ISA, exec/build_info.hpp)
+  m.attr("commit") = build_commit(); // the git commit of the build (`bipedmc --version`)
   m.attr("libraries") = build_libraries(); // Eigen, Boost, HDF5, NLopt (and MPI) versions
 
   static py::exception<RefusalError> refused(m, "RefusedError", PyExc_RuntimeError);
