@@ -1,0 +1,42 @@
+# Writes OUTPUT (bipedmc.1) and OUTPUT.gz from the tool's own help: help2man on `BIPEDMC --help`
+# and `--version`, with a COMMANDS section holding `BIPEDMC CMD --help` of every command the
+# top-level help lists.  Run by the target bipedmc_man (cmake/install.cmake).
+execute_process(COMMAND ${BIPEDMC} --help OUTPUT_VARIABLE help RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${BIPEDMC} --help failed (${rc})")
+endif()
+string(REGEX REPLACE ".*SUBCOMMANDS:\n" "" listed "${help}")
+set(include_text "[COMMANDS]\n")
+set(commands)
+string(REPLACE "\n" ";" listed_lines "${listed}")
+foreach(line ${listed_lines})
+  if(line MATCHES "^  ([a-z]+) ")
+    list(APPEND commands ${CMAKE_MATCH_1})
+  endif()
+endforeach()
+if(NOT commands)
+  message(FATAL_ERROR "no command found in ${BIPEDMC} --help")
+endif()
+foreach(command ${commands})
+  execute_process(COMMAND ${BIPEDMC} ${command} --help OUTPUT_VARIABLE text RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${BIPEDMC} ${command} --help failed (${rc})")
+  endif()
+  string(REPLACE "${BIPEDMC}" "bipedmc" text "${text}") # "Usage: bipedmc simulate", not the build's path
+  string(REPLACE "\\" "\\e" text "${text}")
+  string(REGEX REPLACE "\n([.'])" "\n\\\\&\\1" text "${text}")
+  string(APPEND include_text ".SS ${command}\n.nf\n${text}.fi\n")
+endforeach()
+string(APPEND include_text "[SEE ALSO]\nThe README.md of the project, and /usr/share/bipedmc/studies for example studies.\n")
+file(WRITE ${OUTPUT}.include "${include_text}")
+execute_process(COMMAND ${HELP2MAN} --no-info --no-discard-stderr --section=1
+                        "--name=closed-loop simulation and robustness campaigns of a five-link biped"
+                        --include=${OUTPUT}.include --output=${OUTPUT} ${BIPEDMC} RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "help2man failed (${rc})")
+endif()
+# gzip -9n: no name or time stamp in the archive, as Debian's packages have (reproducible).
+execute_process(COMMAND gzip -9nf ${OUTPUT} RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "gzip ${OUTPUT} failed (${rc})")
+endif()
