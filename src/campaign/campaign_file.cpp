@@ -134,6 +134,16 @@ std::string metric_layout() {
 
 namespace {
 
+/// Rows of a chunk of the per-sample datasets: the write block (the campaign writes block b as
+/// rows [b * block, (b + 1) * block), so a block's write never rewrites another block's
+/// chunk), or the smallest multiple of it of at least 64 rows for a small block (a chunk's
+/// index entry and checksum cost about 20 bytes).
+hsize_t chunk_rows(long block) {
+  const long min_rows = 64;
+  const long b = std::max(1L, block);
+  return static_cast<hsize_t>(b * ((min_rows + b - 1) / b));
+}
+
 /// Writes a new campaign file's attributes, study groups and pre-allocated datasets, and every
 /// sample's perturbation, into the open `file`.
 void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler& sampler,
@@ -144,6 +154,7 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
     if (stop_requested()) throw CampaignCreationInterrupted(path, g_stop_signal.load());
   };
   const long n = id.samples;
+  const hsize_t chunk = chunk_rows(study.campaign.block);
   H5Group root = file.root();
   // The instruction set of the build that computes (or, merged, computed) the samples: this
   // build's for a new campaign, the shards' for a merge (exec/build_info.hpp).
@@ -161,12 +172,12 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
   write_study_groups(root, study);
 
   const auto N = static_cast<hsize_t>(n);
-  H5Dataset pert = root.create_fixed_dataset(kPerturbation, N, kNumSampledParams, 0.0);
+  H5Dataset pert = root.create_fixed_dataset(kPerturbation, N, kNumSampledParams, 0.0, chunk);
   pert.write_strings_attribute("columns", {kSampledNames.begin(), kSampledNames.begin() + kNumSampledParams});
   pert.write_string_attribute("units", "1");
   pert.write_string_attribute("description",
                               "relative parameter errors E of every sample: phi -> (1 + E) phi");
-  H5Dataset init = root.create_fixed_dataset(kInitialError, N, kNumSampled - kNumSampledParams, 0.0);
+  H5Dataset init = root.create_fixed_dataset(kInitialError, N, kNumSampled - kNumSampledParams, 0.0, chunk);
   init.write_strings_attribute("columns", {kSampledNames.begin() + kNumSampledParams, kSampledNames.end()});
   init.write_string_attribute("units", "m, m, rad, m/s, m/s, rad/s");
   init.write_string_attribute("description", "initial state error p(0) - p_d(0), p_dot(0) - p_dot_d(0)");
@@ -185,7 +196,7 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
       lo.push_back(fu.range[static_cast<size_t>(f)].lo);
       hi.push_back(fu.range[static_cast<size_t>(f)].hi);
     }
-    factors.emplace(root.create_fixed_dataset(kFactors, N, nf, 0.0));
+    factors.emplace(root.create_fixed_dataset(kFactors, N, nf, 0.0, chunk));
     factors->write_strings_attribute("columns", names);
     factors->write_strings_attribute("units", units);
     factors->write_strings_attribute("spacing", spacing);
@@ -195,17 +206,17 @@ void write_new_campaign(H5File& file, const CampaignStudy& study, const Sampler&
         "description", "implementation factors of every sample ([implementation_uncertainty]): the value "
                        "used in place of [implementation]'s; *_scale multiply its vector");
   }
-  H5Dataset status = root.create_fixed_dataset(kStatus, N, 0, kStatusPending);
+  H5Dataset status = root.create_fixed_dataset(kStatus, N, 0, kStatusPending, chunk);
   status.write_strings_attribute("codes", status_names());
   status.write_strings_attribute("classes", status_classes());
   status.write_string_attribute("description", "-1 pending, otherwise index into the attribute codes");
-  H5Dataset msg = root.create_fixed_strings(kMessage, N, kMessageWidth);
+  H5Dataset msg = root.create_fixed_strings(kMessage, N, kMessageWidth, chunk);
   msg.write_string_attribute("description", "reason of a failed sample (empty when ok)");
   for (const MetricInfo& m : kMetrics) {
     check_stop();
     H5Dataset d = root.create_fixed_dataset(std::string("metrics/") + m.name, N,
                                             m.cols == 1 ? 0 : static_cast<hsize_t>(m.cols),
-                                            std::numeric_limits<double>::quiet_NaN());
+                                            std::numeric_limits<double>::quiet_NaN(), chunk);
     d.write_string_attribute("units", m.units);
     d.write_string_attribute("description", m.description);
     if (m.cols > 1) d.write_strings_attribute("columns", column_names(m.column_set));

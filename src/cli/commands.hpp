@@ -89,4 +89,7 @@ std::function<int()> add_synthesize_command(CLI::App& app);
 /// Adds `schema`.
 std::function<int()> add_schema_command(CLI::App& app);
 
+/// Adds `verify` (campaign/file_verification.hpp).
+std::function<int()> add_verify_command(CLI::App& app);
+
 } // namespace bipedmc::cli

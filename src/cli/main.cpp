@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
       {"margin", bipedmc::cli::add_margin_command(app)},
       {"synthesize", bipedmc::cli::add_synthesize_command(app)},
       {"schema", bipedmc::cli::add_schema_command(app)},
+      {"verify", bipedmc::cli::add_verify_command(app)},
   };
   try {
     app.parse(argc, argv);

@@ -83,10 +83,22 @@ std::string error_detail() {
   return detail;
 }
 
+herr_t find_checksum_error(unsigned, const H5E_error2_t* err, void* client) {
+  if (err != nullptr && err->desc != nullptr && std::string(err->desc).find("checksum") != std::string::npos)
+    *static_cast<bool*>(client) = true;
+  return 0;
+}
+
 [[noreturn]] void fail(const std::string& action, const std::string& where) {
+  // A failed checksum (Fletcher-32 of a chunk, or of metadata) anywhere on the stack: the file
+  // is damaged, an input error (exit 2), not an I/O failure.
+  bool damaged = false;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, find_checksum_error, &damaged);
   const std::string detail = error_detail();
-  throw std::runtime_error("HDF5: cannot " + action + " '" + where + "'" +
-                           (detail.empty() ? "" : ": " + detail));
+  const std::string what =
+      "HDF5: cannot " + action + " '" + where + "'" + (detail.empty() ? "" : ": " + detail);
+  if (damaged) throw H5DamageError(what + " (the file is damaged)");
+  throw std::runtime_error(what);
 }
 
 hid_t check_id(hid_t id, const std::string& action, const std::string& where) {
@@ -100,6 +112,28 @@ void check(herr_t status, const std::string& action, const std::string& where) {
 
 H5Id owned(hid_t id, H5Id::Closer closer, const std::string& action, const std::string& where) {
   return H5Id(check_id(id, action, where), closer);
+}
+
+// ---------------------------------------------------------------------------------------
+// Format
+
+std::atomic<H5Format> g_created_format{H5Format::kChecksummed};
+
+/// Superblock version of the file holding `loc` (0 for the earliest format, 3 for v110).
+unsigned superblock_version(hid_t loc, const std::string& where) {
+  const H5Id file = owned(H5Iget_file_id(loc), H5Fclose, "find the file of", where);
+  H5F_info2_t info;
+  check(H5Fget_info2(file.get(), &info), "read the format of", where);
+  return info.super.version;
+}
+
+/// True when objects created in the file of `loc` get checksums: a file of the 1.10 format.
+bool checksummed_file(hid_t loc, const std::string& where) {
+  return superblock_version(loc, where) >= 3;
+}
+
+void set_fletcher32(hid_t dcpl, const std::string& where) {
+  check(H5Pset_fletcher32(dcpl), "set the checksum of", where);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -163,8 +197,9 @@ H5Id object_plist(hid_t cls, const std::string& where) {
   return plist;
 }
 
-/// Chunked layout, with shuffle + deflate when level > 0 and deflate is available.
-void set_chunking(hid_t dcpl, const std::vector<hsize_t>& chunk, int deflate_level,
+/// Chunked layout, with shuffle + deflate when level > 0 and deflate is available, then
+/// Fletcher-32 (of the stored bytes) when `checksum`.
+void set_chunking(hid_t dcpl, const std::vector<hsize_t>& chunk, int deflate_level, bool checksum,
                   const std::string& where) {
   if (deflate_level < 0 || deflate_level > 9)
     throw std::invalid_argument("deflate level " + std::to_string(deflate_level) + " outside 0..9 for '" +
@@ -175,6 +210,7 @@ void set_chunking(hid_t dcpl, const std::vector<hsize_t>& chunk, int deflate_lev
     check(H5Pset_deflate(dcpl, static_cast<unsigned>(deflate_level)), "set the filters of", where);
   }
   H5Eclear2(H5E_DEFAULT);
+  if (checksum) set_fletcher32(dcpl, where);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -302,11 +338,14 @@ H5Id create_dataset(hid_t loc, const std::string& name, const std::string& where
   if (total > 0 && data == nullptr) throw std::invalid_argument("null data for dataset '" + where + "'");
   H5Id space = simple_space(dims, nullptr, where);
   H5Id dcpl = object_plist(H5P_DATASET_CREATE, where);
+  const bool checksum = checksummed_file(loc, where);
   if (total * sizeof(T) > options.contiguous_max_bytes && !dims.empty()) {
     std::vector<hsize_t> chunk = dims;
     const hsize_t row_bytes = product(std::vector<hsize_t>(dims.begin() + 1, dims.end())) * sizeof(T);
     chunk[0] = std::clamp<hsize_t>(options.chunk_bytes / std::max<hsize_t>(row_bytes, 1), 1, dims[0]);
-    set_chunking(dcpl.get(), chunk, options.deflate_level, where);
+    set_chunking(dcpl.get(), chunk, options.deflate_level, checksum, where);
+  } else if (checksum && total > 0) {
+    set_chunking(dcpl.get(), dims, 0, true, where); // one chunk: the dataset and its checksum
   }
   H5Id lcpl = link_plist(where);
   H5Id dset = owned(
@@ -396,13 +435,24 @@ void read_dataset_rows(hid_t dset, const std::string& where, hsize_t first, T* d
         "read rows of dataset", where);
 }
 
-/// Contiguous, early-allocated dataset filled with `fill` at creation.
+/// Early-allocated dataset filled with `fill` at creation: chunks of chunk_rows rows (0: about
+/// 64 kB) with Fletcher-32 in a checksummed file, contiguous in a file of the earliest format.
 H5Id create_fixed(hid_t loc, const std::string& name, const std::string& where, hid_t file_type,
-                  hid_t mem_type, hsize_t rows, hsize_t cols, const void* fill) {
+                  hid_t mem_type, hsize_t rows, hsize_t cols, const void* fill, hsize_t chunk_rows) {
   const std::vector<hsize_t> dims = cols == 0 ? std::vector<hsize_t>{rows} : std::vector<hsize_t>{rows, cols};
   H5Id space = simple_space(dims, nullptr, where);
   H5Id dcpl = object_plist(H5P_DATASET_CREATE, where);
-  check(H5Pset_layout(dcpl.get(), H5D_CONTIGUOUS), "set the layout of", where);
+  if (checksummed_file(loc, where) && product(dims) > 0) {
+    std::vector<hsize_t> chunk = dims;
+    if (chunk_rows == 0) {
+      const std::size_t row_bytes = (cols == 0 ? 1 : cols) * H5Tget_size(file_type);
+      chunk_rows = DatasetOptions().chunk_bytes / std::max<std::size_t>(row_bytes, 1);
+    }
+    chunk[0] = std::clamp<hsize_t>(chunk_rows, 1, rows);
+    set_chunking(dcpl.get(), chunk, 0, true, where);
+  } else {
+    check(H5Pset_layout(dcpl.get(), H5D_CONTIGUOUS), "set the layout of", where);
+  }
   check(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_EARLY), "set the allocation of", where);
   check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_ALLOC), "set the fill time of", where);
   check(H5Pset_fill_value(dcpl.get(), mem_type, fill), "set the fill value of", where);
@@ -594,6 +644,20 @@ std::vector<std::string> H5Dataset::read_string_rows(hsize_t first, hsize_t rows
   return out;
 }
 
+bool H5Dataset::has_checksum() const {
+  const H5Id dcpl = owned(H5Dget_create_plist(id()), H5Pclose, "read the layout of dataset", where_);
+  const int n = H5Pget_nfilters(dcpl.get());
+  if (n < 0) fail("read the filters of dataset", where_);
+  for (int k = 0; k < n; ++k) {
+    unsigned flags = 0, config = 0;
+    std::size_t nelem = 0;
+    const H5Z_filter_t filter =
+        H5Pget_filter2(dcpl.get(), static_cast<unsigned>(k), &flags, &nelem, nullptr, 0, nullptr, &config);
+    if (filter == H5Z_FILTER_FLETCHER32) return true;
+  }
+  return false;
+}
+
 // ---------------------------------------------------------------------------------------
 // H5Group
 
@@ -663,7 +727,7 @@ H5Dataset H5Group::create_extendible_dataset(const std::string& name, hsize_t nc
   chunk[0] = chunk_rows;
   H5Id space = simple_space(dims, &maxdims, where);
   H5Id dcpl = object_plist(H5P_DATASET_CREATE, where);
-  set_chunking(dcpl.get(), chunk, deflate_level, where);
+  set_chunking(dcpl.get(), chunk, deflate_level, checksummed_file(id(), where), where);
   H5Id lcpl = link_plist(where);
   const hid_t file_type = type == H5Type::kDouble ? Traits<double>::file() : Traits<std::int64_t>::file();
   return H5Dataset(
@@ -672,27 +736,29 @@ H5Dataset H5Group::create_extendible_dataset(const std::string& name, hsize_t nc
       file_, child_path(name));
 }
 
-H5Dataset H5Group::create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, double fill) {
+H5Dataset H5Group::create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, double fill,
+                                        hsize_t chunk_rows) {
   const std::string where = child_where(name);
-  return H5Dataset(
-      create_fixed(id(), name, where, Traits<double>::file(), Traits<double>::mem(), rows, cols, &fill),
-      file_, child_path(name));
-}
-
-H5Dataset H5Group::create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols,
-                                        std::int64_t fill) {
-  const std::string where = child_where(name);
-  return H5Dataset(create_fixed(id(), name, where, Traits<std::int64_t>::file(), Traits<std::int64_t>::mem(),
-                                rows, cols, &fill),
+  return H5Dataset(create_fixed(id(), name, where, Traits<double>::file(), Traits<double>::mem(), rows, cols,
+                                &fill, chunk_rows),
                    file_, child_path(name));
 }
 
-H5Dataset H5Group::create_fixed_strings(const std::string& name, hsize_t rows, std::size_t width) {
+H5Dataset H5Group::create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols,
+                                        std::int64_t fill, hsize_t chunk_rows) {
+  const std::string where = child_where(name);
+  return H5Dataset(create_fixed(id(), name, where, Traits<std::int64_t>::file(), Traits<std::int64_t>::mem(),
+                                rows, cols, &fill, chunk_rows),
+                   file_, child_path(name));
+}
+
+H5Dataset H5Group::create_fixed_strings(const std::string& name, hsize_t rows, std::size_t width,
+                                        hsize_t chunk_rows) {
   const std::string where = child_where(name);
   H5Id type = fixed_string_type(width, where);
   const std::vector<char> fill(width, '\0');
-  return H5Dataset(create_fixed(id(), name, where, type.get(), type.get(), rows, 0, fill.data()), file_,
-                   child_path(name));
+  return H5Dataset(create_fixed(id(), name, where, type.get(), type.get(), rows, 0, fill.data(), chunk_rows),
+                   file_, child_path(name));
 }
 
 H5Dataset H5Group::open_dataset(const std::string& name) const {
@@ -704,17 +770,46 @@ H5Dataset H5Group::open_dataset(const std::string& name) const {
 // ---------------------------------------------------------------------------------------
 // H5File
 
+H5Format set_created_format(H5Format format) {
+  return g_created_format.exchange(format);
+}
+
 H5File H5File::create(const std::string& path, Create mode) {
   silence_hdf5_errors();
   const unsigned flags = mode == Create::kTruncate ? H5F_ACC_TRUNC : H5F_ACC_EXCL;
-  return H5File(
-      owned(H5Fcreate(path.c_str(), flags, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "create file", path), path);
+  H5Id fapl = owned(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "make a property list for", path);
+  if (g_created_format.load() == H5Format::kChecksummed)
+    check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST), "set the format of", path);
+  return H5File(owned(H5Fcreate(path.c_str(), flags, H5P_DEFAULT, fapl.get()), H5Fclose, "create file", path),
+                path);
 }
 
 H5File H5File::open(const std::string& path, Access access) {
   silence_hdf5_errors();
   const unsigned flags = access == Access::kReadWrite ? H5F_ACC_RDWR : H5F_ACC_RDONLY;
-  return H5File(owned(H5Fopen(path.c_str(), flags, H5P_DEFAULT), H5Fclose, "open file", path), path);
+  H5Id fapl = owned(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "make a property list for", path);
+  // The consistency flags a killed writer left in a 1.10 superblock are cleared (what h5clear
+  // does); two writers of one file are still kept apart by HDF5's file lock.
+  hbool_t clear = 1;
+  if (H5Pset(fapl.get(), "clear_status_flags", &clear) < 0) H5Eclear2(H5E_DEFAULT);
+  H5File file(owned(H5Fopen(path.c_str(), flags, fapl.get()), H5Fclose, "open file", path), path);
+  // Objects added to a 1.10 file get its checksummed headers too.
+  if (access == Access::kReadWrite && superblock_version(file.id_.get(), path) >= 3)
+    check(H5Fset_libver_bounds(file.id_.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST), "set the format of",
+          path);
+  return file;
+}
+
+bool H5File::checksummed() const {
+  if (!id_.valid()) throw std::runtime_error("HDF5: file '" + path_ + "' is closed");
+  return superblock_version(id_.get(), path_) >= 2;
+}
+
+std::string H5File::damage_note() const {
+  if (checksummed()) return "";
+  return "note: " + path_ +
+         " is of the earliest HDF5 format (written before bipedmc checksummed its files): it cannot be "
+         "checked for damage";
 }
 
 H5Group H5File::root() const {

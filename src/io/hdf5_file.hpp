@@ -10,6 +10,15 @@
 //   as str); readers also accept fixed-length strings.  Embedded NULs are not supported.
 // * Object modification times are not recorded, so the same content gives the same bytes.
 // * HDF5 here is the serial library: use one thread per file (or a lock around all calls).
+// * Files are created in the HDF5 1.10 format (libver bounds v110..latest: superblock, object
+//   headers and chunk indexes carry checksums) and every non-empty dataset is chunked with the
+//   Fletcher-32 filter, so that a damaged byte is an error on read (H5DamageError), never a
+//   wrong number (issue #31).  A file of the earliest format (written before) stays readable:
+//   H5File::checksummed() says it cannot be checked for damage.  Objects added to an open file
+//   follow its format.
+// * A file of the 1.10 format left "open for write" by a killed process (its superblock's
+//   consistency flags) is opened as any other: the flags are cleared on open (h5clear's
+//   property), so that a killed campaign can be resumed.
 #pragma once
 
 #include <hdf5.h>
@@ -20,7 +29,27 @@
 #include <utility>
 #include <vector>
 
+#include "base/errors.hpp"
+
 namespace bipedmc {
+
+/// The on-disk format of the files H5File::create makes.
+enum class H5Format {
+  kChecksummed, ///< HDF5 1.10 format, metadata checksums, datasets chunked with Fletcher-32 (the default)
+  kEarliest,    ///< the format before issue #31: earliest libver, contiguous datasets, no checksum
+};
+
+/// Sets the format of the files this process creates from now on and returns the previous one.
+/// kEarliest exists for the tests and the benchmark that compare the two formats; commands
+/// never set it.
+H5Format set_created_format(H5Format format);
+
+/// A checksum of the file failed on read (Fletcher-32 of a dataset chunk, or a metadata
+/// checksum): the file is damaged.  An input error (exit 2); what() names the file and object.
+class H5DamageError : public InputError {
+public:
+  using InputError::InputError;
+};
 
 /// Owns one HDF5 identifier and closes it on destruction.  Move-only.
 class H5Id {
@@ -126,6 +155,8 @@ public:
   /// Overwrites rows [first, first + rows) of a 1-D or 2-D dataset of cols columns.
   void write_rows(hsize_t first, const double* data, hsize_t rows, hsize_t cols);
   void write_rows(hsize_t first, const std::int64_t* data, hsize_t rows, hsize_t cols);
+  /// True when the dataset's data carries the Fletcher-32 checksum (chunked with the filter).
+  bool has_checksum() const;
   /// Reads rows [first, first + rows) into a row-major buffer of rows * cols values.
   void read_rows(hsize_t first, double* data, hsize_t rows, hsize_t cols) const;
   void read_rows(hsize_t first, std::int64_t* data, hsize_t rows, hsize_t cols) const;
@@ -167,13 +198,19 @@ public:
                                       H5Type type = H5Type::kDouble, int deflate_level = 4);
 
   /// A dataset of fixed shape rows x cols (cols == 0: 1-D) whose storage is allocated and
-  /// filled with `fill` when it is created (contiguous layout).  Writing rows later changes
-  /// raw data only, never the file's metadata: a process killed during such a write leaves
-  /// the file readable (the campaign store relies on this).
-  H5Dataset create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, double fill);
-  H5Dataset create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, std::int64_t fill);
+  /// filled with `fill` when it is created: chunks of `chunk_rows` rows (0: about 64 kB) with
+  /// Fletcher-32 in a checksummed file, contiguous in a file of the earliest format.  Writing
+  /// rows later changes raw data only, never the file's metadata (every chunk is allocated at
+  /// creation and keeps its size, data plus a 4-byte checksum): a process killed during such a
+  /// write leaves the file readable (the campaign store relies on this; its chunks are its
+  /// write blocks, so a write never rewrites rows of another block).
+  H5Dataset create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, double fill,
+                                 hsize_t chunk_rows = 0);
+  H5Dataset create_fixed_dataset(const std::string& name, hsize_t rows, hsize_t cols, std::int64_t fill,
+                                 hsize_t chunk_rows = 0);
   /// The same for `rows` fixed-length strings of `width` bytes (null padded, UTF-8), filled with "".
-  H5Dataset create_fixed_strings(const std::string& name, hsize_t rows, std::size_t width);
+  H5Dataset create_fixed_strings(const std::string& name, hsize_t rows, std::size_t width,
+                                 hsize_t chunk_rows = 0);
   H5Dataset open_dataset(const std::string& name) const;
   H5Array<double> read_doubles(const std::string& name) const { return open_dataset(name).read_doubles(); }
   H5Array<std::int64_t> read_ints(const std::string& name) const { return open_dataset(name).read_ints(); }
@@ -200,6 +237,14 @@ public:
   ~H5File() = default; ///< closes without reporting errors; call close() to see them
 
   const std::string& path() const { return path_; }
+  /// True when the file's metadata carries checksums (superblock version 2 or later: the 1.10
+  /// format bipedmc writes); false for a file of the earliest format, which cannot be checked
+  /// for damage.
+  bool checksummed() const;
+  /// The one-line note a reader prints for a file that cannot be checked for damage ("" when it
+  /// can): "note: <path> is of the earliest HDF5 format (written before bipedmc checksummed its
+  /// files): it cannot be checked for damage".
+  std::string damage_note() const;
   /// The root group "/"; open groups and datasets keep the file alive until closed.
   H5Group root() const;
   /// Writes all buffered data of the file to disk (H5Fflush, global scope).
