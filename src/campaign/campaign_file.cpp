@@ -3,8 +3,11 @@
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <iostream>
 #include <limits>
+#include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "campaign/campaign_size.hpp"
@@ -280,6 +283,21 @@ CampaignFile CampaignFile::create(const std::string& path, const CampaignStudy& 
   return CampaignFile(std::move(*file), path, id.samples);
 }
 
+namespace {
+
+/// Says once per file and process, on stderr, that a file of the earliest format cannot be
+/// checked for damage (H5File::damage_note): every reader of campaign files opens them here.
+void note_unchecked(const H5File& file) {
+  static std::mutex mutex;
+  static std::set<std::string> noted;
+  const std::string note = file.damage_note();
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (note.empty() || !noted.insert(file.path()).second) return;
+  std::cerr << "bipedmc: " << note << "\n";
+}
+
+} // namespace
+
 CampaignFile CampaignFile::open_for_resume(const std::string& path, const CampaignIdentity& id,
                                            const std::string& shard) {
   if (!std::filesystem::exists(path)) throw CampaignRefused(path + " does not exist: nothing to resume");
@@ -296,6 +314,7 @@ CampaignFile CampaignFile::open_for_resume(const std::string& path, const Campai
     }
   }();
   CampaignFile f(std::move(opened), path, 0);
+  note_unchecked(f.file_);
   try {
     f.n_ = static_cast<long>(f.file_.root().read_int_attribute("samples"));
   } catch (const std::exception& e) {
@@ -323,6 +342,7 @@ CampaignFile CampaignFile::open_for_resume(const std::string& path, const Campai
 
 CampaignFile CampaignFile::open_read(const std::string& path) {
   CampaignFile f(H5File::open(path, H5File::Access::kReadOnly), path, 0);
+  note_unchecked(f.file_);
   H5Group root = f.file_.root();
   if (!root.has_attribute("kind") || root.read_string_attribute("kind") != "campaign") {
     throw CampaignMismatch(path + " is not a bipedmc campaign file");
@@ -592,6 +612,26 @@ void write_worst_case_group(H5Group& root, const WorstCaseSearch& search) {
 
 } // namespace
 
+namespace {
+
+/// A /worst_case dataset of another size than its group says is a damaged file (issue #31):
+/// refused with the dataset named, before any value of it is used.
+void require_values(std::size_t have, std::size_t want, const std::string& where) {
+  if (have != want)
+    throw CampaignMismatch(where + ": " + std::to_string(have) + " values, not " + std::to_string(want) +
+                           " (a damaged file?)");
+}
+
+/// A stored index (sample or corner; -1 = none) outside [-1, count).
+void require_index(std::int64_t value, std::int64_t count, const std::string& what,
+                   const std::string& where) {
+  if (value < -1 || value >= count)
+    throw CampaignMismatch(where + ": " + what + " " + std::to_string(value) + " is outside -1.." +
+                           std::to_string(count - 1) + " (a damaged file?)");
+}
+
+} // namespace
+
 WorstCaseSearch CampaignFile::read_worst_case() const {
   const H5Group wc = file_.root().open_group(kWorstCase);
   WorstCaseSearch search;
@@ -602,9 +642,10 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
     for (SampleMetrics* r : rows)
       r->values.fill(std::numeric_limits<double>::quiet_NaN());
     for (int m = 0; m < kNumMetrics && same_layout; ++m) {
-      const std::vector<double> v =
-          g.read_doubles(std::string("metrics/") + kMetrics[static_cast<size_t>(m)].name).values;
+      const std::string name = std::string("metrics/") + kMetrics[static_cast<size_t>(m)].name;
+      const std::vector<double> v = g.read_doubles(name).values;
       const int cols = kMetrics[static_cast<size_t>(m)].cols;
+      require_values(v.size(), rows.size() * static_cast<size_t>(cols), g.where() + "/" + name);
       for (size_t r = 0; r < rows.size(); ++r)
         for (int c = 0; c < cols; ++c)
           rows[r]->at(static_cast<Metric>(m), c) =
@@ -618,6 +659,7 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
     const H5Group g = wc.open_group("corners");
     const std::vector<std::string> labels = g.read_strings_attribute("labels");
     const std::vector<double> points = g.read_doubles("points").values;
+    require_values(points.size(), labels.size() * kNumSampled, g.where() + "/points");
     search.corners.resize(labels.size());
     std::vector<SampleMetrics*> rows;
     for (size_t c = 0; c < labels.size(); ++c) {
@@ -631,6 +673,7 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
     search.has_status = g.contains("status");
     if (search.has_status) {
       const std::vector<std::int64_t> status = g.read_ints("status").values;
+      require_values(status.size(), labels.size(), g.where() + "/status");
       const std::vector<std::string> messages = g.open_dataset("message").read_string_rows(0, labels.size());
       for (size_t c = 0; c < labels.size(); ++c) {
         search.corners[c].metrics.status = status_of_code(status.at(c), g.where() + "/status");
@@ -651,12 +694,20 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
     }
     if (g.contains("summary")) {
       const std::vector<double> summary = g.read_doubles("summary").values;
+      require_values(summary.size(), 2, g.where() + "/summary");
       o.sampled_max = std::isinf(summary.at(0)) && summary.at(0) < 0.0
                           ? std::numeric_limits<double>::quiet_NaN()
                           : summary.at(0);
       o.searched_max = summary.at(1);
     }
-    const auto n = static_cast<size_t>(g.read_int_attribute("runs"));
+    const std::int64_t runs = g.read_int_attribute("runs");
+    if (runs < 0 || runs > n_ + static_cast<std::int64_t>(search.corners.size()))
+      throw CampaignMismatch(g.where() + "@runs: " + std::to_string(runs) +
+                             " is not a number of runs (a damaged file?)");
+    const auto n = static_cast<size_t>(runs);
+    if (o.corner_best != -1 || g.has_attribute("corner_best"))
+      require_index(o.corner_best, static_cast<std::int64_t>(search.corners.size()), "corner",
+                    g.where() + "@corner_best");
     if (n > 0) {
       const std::vector<std::int64_t> start = g.read_ints("start_sample").values,
                                       evaluations = g.read_ints("evaluations").values;
@@ -665,8 +716,17 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
                                 best = g.read_doubles("best_point").values;
       const std::vector<std::int64_t> start_corner =
           g.contains("start_corner") ? g.read_ints("start_corner").values : std::vector<std::int64_t>(n, -1);
+      require_values(start.size(), n, g.where() + "/start_sample");
+      require_values(evaluations.size(), n, g.where() + "/evaluations");
+      require_values(start_value.size(), n, g.where() + "/start_value");
+      require_values(best_value.size(), n, g.where() + "/best_value");
+      require_values(start_corner.size(), n, g.where() + "/start_corner");
+      require_values(best.size(), n * kNumSampled, g.where() + "/best_point");
       o.runs.resize(n);
       for (size_t r = 0; r < n; ++r) {
+        require_index(start[r], n_, "sample", g.where() + "/start_sample");
+        require_index(start_corner[r], static_cast<std::int64_t>(search.corners.size()), "corner",
+                      g.where() + "/start_corner");
         WorstCaseRun& run = o.runs[r];
         run.start_sample = static_cast<long>(start.at(r));
         run.start_corner = static_cast<int>(start_corner.at(r));
@@ -679,9 +739,10 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
       }
       // The best points' metrics, when this version's layout (else left NaN).
       for (int m = 0; m < kNumMetrics && same_layout; ++m) {
-        const std::vector<double> v =
-            g.read_doubles(std::string("metrics/") + kMetrics[static_cast<size_t>(m)].name).values;
+        const std::string name = std::string("metrics/") + kMetrics[static_cast<size_t>(m)].name;
+        const std::vector<double> v = g.read_doubles(name).values;
         const int cols = kMetrics[static_cast<size_t>(m)].cols;
+        require_values(v.size(), n * static_cast<size_t>(cols), g.where() + "/" + name);
         for (size_t r = 0; r < n; ++r)
           for (int c = 0; c < cols; ++c)
             o.runs[r].best_metrics.at(static_cast<Metric>(m), c) =
@@ -690,6 +751,8 @@ WorstCaseSearch CampaignFile::read_worst_case() const {
       if (g.contains("best_status")) {
         const std::vector<std::int64_t> status = g.read_ints("best_status").values,
                                         start_status = g.read_ints("start_status").values;
+        require_values(status.size(), n, g.where() + "/best_status");
+        require_values(start_status.size(), n, g.where() + "/start_status");
         const std::vector<std::string> messages = g.open_dataset("best_message").read_string_rows(0, n);
         for (size_t r = 0; r < n; ++r) {
           o.runs[r].best_metrics.status = status_of_code(status.at(r), g.where() + "/best_status");

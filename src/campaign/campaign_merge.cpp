@@ -4,6 +4,7 @@
 
 #include "base/errors.hpp"
 #include "campaign/campaign_file.hpp"
+#include "campaign/file_verification.hpp"
 #include "io/study_file.hpp"
 
 namespace bipedmc {
@@ -55,6 +56,7 @@ MergeSummary merge_campaigns(const std::string& out, const std::vector<std::stri
   if (inputs.empty()) throw UsageError("merge needs at least one input file");
   std::vector<CampaignFile> files;
   for (const std::string& in : inputs) {
+    require_sound_file(in); // checksums and consistency first (bipedmc verify): a damaged shard is refused
     try {
       files.push_back(CampaignFile::open_read(in));
     } catch (const CampaignRefused&) {

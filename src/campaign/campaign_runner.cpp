@@ -6,6 +6,7 @@
 #include "base/errors.hpp"
 #include "campaign/campaign_block.hpp"
 #include "campaign/campaign_file.hpp"
+#include "campaign/file_verification.hpp"
 #include "campaign/progress.hpp"
 #include "campaign/status_counts.hpp"
 #include "exec/thread_count.hpp"
@@ -50,6 +51,7 @@ CampaignRun::CampaignRun(const CampaignStudy& study, const CampaignOptions& opti
   const std::string shard = options.shard_count > 1 ? std::to_string(options.shard_index) + "/" +
                                                           std::to_string(options.shard_count)
                                                     : "";
+  if (options.resume) require_sound_file(options.out); // bipedmc verify first: a damaged file is refused
   file_ = std::make_unique<CampaignFile>(
       options.resume ? CampaignFile::open_for_resume(options.out, id, shard)
                      : CampaignFile::create(options.out, study, *sampler_, id, shard, options.force));

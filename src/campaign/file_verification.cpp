@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <filesystem>
 
 #include "base/errors.hpp"
 #include "campaign/campaign_file.hpp"
@@ -180,12 +181,9 @@ struct Verifier {
           const bool has_message = !messages[static_cast<size_t>(r)].empty();
           std::string wrong;
           if (code == kStatusPending) {
+            // Nothing to check: a write stopped between a row's metrics and its status (the
+            // commit order, campaign_file.hpp) leaves values and a message in a pending row.
             ++pending;
-            if (has_message) wrong = "pending with a failure message";
-            for (size_t k = 0; k < metrics.size() && wrong.empty(); ++k)
-              for (int c = 0; c < metrics[k]->cols && wrong.empty(); ++c)
-                if (!std::isnan(values[k][static_cast<size_t>(r * metrics[k]->cols + c)]))
-                  wrong = std::string("pending with a value of ") + metrics[k]->name;
           } else if (code == static_cast<std::int64_t>(SimStatus::kOk)) {
             if (has_message) wrong = "ok with a failure message";
             for (size_t k = 0; k < metrics.size() && wrong.empty(); ++k) {
@@ -206,7 +204,8 @@ struct Verifier {
     });
     check("/@complete", [&] {
       const std::int64_t complete = root.read_int_attribute("complete");
-      if ((complete == 1) != (pending == 0))
+      // complete 0 with nothing pending: a run stopped after its last sample, before it said so.
+      if (complete != 0 && (complete != 1 || pending > 0))
         find("/@complete: " + std::to_string(complete) + " with " + std::to_string(pending) +
              " pending samples");
     });
@@ -336,6 +335,13 @@ FileVerification verify_file(const std::string& path) {
 }
 
 void require_sound_file(const std::string& path) {
+  if (!std::filesystem::exists(path)) return; // the caller's open says it is missing
+  {
+    // A file that is not HDF5 at all is left to the caller's open, which names what it expected.
+    const htri_t hdf5 = H5Fis_hdf5(path.c_str());
+    H5Eclear2(H5E_DEFAULT);
+    if (hdf5 <= 0) return;
+  }
   const FileVerification v = verify_file(path);
   if (v.sound()) return;
   throw InputError(path + " is damaged (bipedmc verify " + path + ": " + std::to_string(v.findings.size()) +

@@ -7,9 +7,10 @@
 //   the stored study parsing, and matching its hash (study_hash, when stored); for a campaign
 //   file: N (samples) against every per-sample dataset's rows, each metric's shape against
 //   the metric table, the status codes and their names (codes) against this version's, every
-//   status against its row's pattern of missing metrics (pending: every metric NaN and no
-//   message; ok: every metric but failure_time finite, failure_time NaN, no message; failed: a
-//   message), `complete` against the pending rows, every sampled point (/samples) inside the
+//   done status against its row's pattern of missing metrics (ok: every metric but
+//   failure_time a number, failure_time NaN, no message; failed: a message; a pending row may
+//   hold the values of a write stopped before its status), `complete` = 1 only without pending
+//   rows, every sampled point (/samples) inside the
 //   study's box, and /worst_case: its counts (runs, sampled_failures against /samples), start
 //   samples and corners in range, status codes, and every corner and best point inside the box.
 #pragma once
@@ -39,7 +40,8 @@ FileVerification verify_file(const std::string& path);
 
 /// verify_file, for a command about to use `path` as input (merge, campaign --resume): throws
 /// InputError ("<path> is damaged (bipedmc verify <path>: N findings): <first finding>") when
-/// it is not sound.
+/// it is not sound.  A missing file or one that is not HDF5 is left to the caller's own open
+/// (which says what it expected).
 void require_sound_file(const std::string& path);
 
 } // namespace bipedmc

@@ -54,6 +54,9 @@ int report_phase_error(const std::string& file) {
   } catch (const StudyError& e) {
     std::cerr << "bipedmc: " << file << ": the stored study does not parse: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const InputError& e) { // a damaged or unreadable file (issue #31)
+    std::cerr << "bipedmc: cannot search " << file << ": " << e.what() << "\n";
+    return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "bipedmc: worst-case search of " << file
               << " failed (the file keeps its samples): " << e.what() << "\n";

@@ -1,7 +1,12 @@
 #include "io/hdf5_file.hpp"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <mutex>
 #include <stdexcept>
@@ -84,7 +89,9 @@ std::string error_detail() {
 }
 
 herr_t find_checksum_error(unsigned, const H5E_error2_t* err, void* client) {
-  if (err != nullptr && err->desc != nullptr && std::string(err->desc).find("checksum") != std::string::npos)
+  if (err == nullptr || err->desc == nullptr) return 0;
+  const std::string desc = err->desc;
+  if (desc.find("checksum") != std::string::npos || desc.find("truncated file") != std::string::npos)
     *static_cast<bool*>(client) = true;
   return 0;
 }
@@ -190,10 +197,22 @@ H5Id link_plist(const std::string& where) {
   return lcpl;
 }
 
-/// Object creation property list (group or dataset) without modification times.
-H5Id object_plist(hid_t cls, const std::string& where) {
+/// Links and attributes of a checksummed file are kept in their object's header (compact
+/// storage), never in a fractal heap: HDF5 checksums the headers but not the heaps' blocks, and
+/// reading a damaged heap block can crash the library instead of failing (issue #31).
+constexpr unsigned kMaxCompact = 65535;
+
+void set_compact_storage(hid_t plist, bool links, const std::string& where) {
+  check(H5Pset_attr_phase_change(plist, kMaxCompact, 0), "make a property list for", where);
+  if (links) check(H5Pset_link_phase_change(plist, kMaxCompact, 0), "make a property list for", where);
+}
+
+/// Object creation property list (group or dataset) without modification times; links and
+/// attributes compact in a checksummed file.
+H5Id object_plist(hid_t cls, const std::string& where, bool checksummed = false) {
   H5Id plist = owned(H5Pcreate(cls), H5Pclose, "make a property list for", where);
   check(H5Pset_obj_track_times(plist.get(), 0), "make a property list for", where);
+  if (checksummed) set_compact_storage(plist.get(), cls == H5P_GROUP_CREATE, where);
   return plist;
 }
 
@@ -337,8 +356,8 @@ H5Id create_dataset(hid_t loc, const std::string& name, const std::string& where
   const hsize_t total = product(dims);
   if (total > 0 && data == nullptr) throw std::invalid_argument("null data for dataset '" + where + "'");
   H5Id space = simple_space(dims, nullptr, where);
-  H5Id dcpl = object_plist(H5P_DATASET_CREATE, where);
   const bool checksum = checksummed_file(loc, where);
+  H5Id dcpl = object_plist(H5P_DATASET_CREATE, where, checksum);
   if (total * sizeof(T) > options.contiguous_max_bytes && !dims.empty()) {
     std::vector<hsize_t> chunk = dims;
     const hsize_t row_bytes = product(std::vector<hsize_t>(dims.begin() + 1, dims.end())) * sizeof(T);
@@ -441,8 +460,9 @@ H5Id create_fixed(hid_t loc, const std::string& name, const std::string& where, 
                   hid_t mem_type, hsize_t rows, hsize_t cols, const void* fill, hsize_t chunk_rows) {
   const std::vector<hsize_t> dims = cols == 0 ? std::vector<hsize_t>{rows} : std::vector<hsize_t>{rows, cols};
   H5Id space = simple_space(dims, nullptr, where);
-  H5Id dcpl = object_plist(H5P_DATASET_CREATE, where);
-  if (checksummed_file(loc, where) && product(dims) > 0) {
+  const bool checksum = checksummed_file(loc, where);
+  H5Id dcpl = object_plist(H5P_DATASET_CREATE, where, checksum);
+  if (checksum && product(dims) > 0) {
     std::vector<hsize_t> chunk = dims;
     if (chunk_rows == 0) {
       const std::size_t row_bytes = (cols == 0 ? 1 : cols) * H5Tget_size(file_type);
@@ -467,6 +487,59 @@ H5Id fixed_string_type(std::size_t width, const std::string& where) {
   check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "make a string type for", where);
   check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "make a string type for", where);
   return type;
+}
+
+// ---------------------------------------------------------------------------------------
+// The probe of a file before it is opened
+//
+// HDF5 1.10 does not checksum its global heap, where variable-length strings (our string
+// attributes) live, and reading a damaged global-heap object can crash the library (a memcpy of
+// a damaged length in H5HG_read) instead of failing.  So every file is first read by a child
+// process: it opens the file, visits every object and reads every attribute.  A child that dies
+// of a signal means the file is damaged where HDF5 cannot tell: the open is refused (exit 2).
+// HDF5 errors in the child are not its business (the open itself reports them).
+
+herr_t probe_attribute(hid_t obj, const char* name, const H5A_info_t*, void*) {
+  const hid_t attr = H5Aopen(obj, name, H5P_DEFAULT);
+  if (attr < 0) return 0;
+  const hid_t type = H5Aget_type(attr), space = H5Aget_space(attr);
+  const hid_t mem = type >= 0 ? H5Tget_native_type(type, H5T_DIR_ASCEND) : -1;
+  const hssize_t n = space >= 0 ? H5Sget_simple_extent_npoints(space) : -1;
+  if (mem >= 0 && n > 0 && n < (1 << 24)) {
+    std::vector<unsigned char> buf(static_cast<std::size_t>(n) * std::max<std::size_t>(H5Tget_size(mem), 1));
+    if (H5Aread(attr, mem, buf.data()) >= 0 &&
+        (H5Tdetect_class(mem, H5T_VLEN) > 0 || H5Tis_variable_str(mem) > 0))
+      H5Dvlen_reclaim(mem, space, H5P_DEFAULT, buf.data());
+  }
+  if (mem >= 0) H5Tclose(mem);
+  if (type >= 0) H5Tclose(type);
+  if (space >= 0) H5Sclose(space);
+  H5Aclose(attr);
+  return 0;
+}
+
+herr_t probe_object(hid_t root, const char* name, const H5O_info_t*, void*) {
+  const hid_t obj = H5Oopen(root, name, H5P_DEFAULT);
+  if (obj < 0) return 0;
+  H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, nullptr, probe_attribute, nullptr);
+  H5Oclose(obj);
+  return 0;
+}
+
+/// True when reading the metadata of `path` (every object, every attribute) kills the process.
+bool probe_crashes(const std::string& path, hid_t fapl) {
+  std::fflush(nullptr);
+  const pid_t child = ::fork();
+  if (child < 0) return false; // no probe possible: the open goes on unprobed
+  if (child == 0) {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl);
+    if (f >= 0) H5Ovisit2(f, H5_INDEX_NAME, H5_ITER_INC, probe_object, nullptr, H5O_INFO_BASIC);
+    ::_exit(0);
+  }
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  return WIFSIGNALED(status);
 }
 
 } // namespace
@@ -664,7 +737,7 @@ bool H5Dataset::has_checksum() const {
 H5Group H5Group::create_group(const std::string& name) {
   const std::string where = child_where(name);
   H5Id lcpl = link_plist(where);
-  H5Id gcpl = object_plist(H5P_GROUP_CREATE, where);
+  H5Id gcpl = object_plist(H5P_GROUP_CREATE, where, checksummed_file(id(), where));
   return H5Group(owned(H5Gcreate2(id(), name.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT), H5Gclose,
                        "create group", where),
                  file_, child_path(name));
@@ -726,8 +799,9 @@ H5Dataset H5Group::create_extendible_dataset(const std::string& name, hsize_t nc
   maxdims[0] = H5S_UNLIMITED;
   chunk[0] = chunk_rows;
   H5Id space = simple_space(dims, &maxdims, where);
-  H5Id dcpl = object_plist(H5P_DATASET_CREATE, where);
-  set_chunking(dcpl.get(), chunk, deflate_level, checksummed_file(id(), where), where);
+  const bool checksum = checksummed_file(id(), where);
+  H5Id dcpl = object_plist(H5P_DATASET_CREATE, where, checksum);
+  set_chunking(dcpl.get(), chunk, deflate_level, checksum, where);
   H5Id lcpl = link_plist(where);
   const hid_t file_type = type == H5Type::kDouble ? Traits<double>::file() : Traits<std::int64_t>::file();
   return H5Dataset(
@@ -778,9 +852,12 @@ H5File H5File::create(const std::string& path, Create mode) {
   silence_hdf5_errors();
   const unsigned flags = mode == Create::kTruncate ? H5F_ACC_TRUNC : H5F_ACC_EXCL;
   H5Id fapl = owned(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "make a property list for", path);
-  if (g_created_format.load() == H5Format::kChecksummed)
+  H5Id fcpl = owned(H5Pcreate(H5P_FILE_CREATE), H5Pclose, "make a property list for", path);
+  if (g_created_format.load() == H5Format::kChecksummed) {
     check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST), "set the format of", path);
-  return H5File(owned(H5Fcreate(path.c_str(), flags, H5P_DEFAULT, fapl.get()), H5Fclose, "create file", path),
+    set_compact_storage(fcpl.get(), true, path); // the root group's links and attributes
+  }
+  return H5File(owned(H5Fcreate(path.c_str(), flags, fcpl.get(), fapl.get()), H5Fclose, "create file", path),
                 path);
 }
 
@@ -792,7 +869,21 @@ H5File H5File::open(const std::string& path, Access access) {
   // does); two writers of one file are still kept apart by HDF5's file lock.
   hbool_t clear = 1;
   if (H5Pset(fapl.get(), "clear_status_flags", &clear) < 0) H5Eclear2(H5E_DEFAULT);
-  H5File file(owned(H5Fopen(path.c_str(), flags, fapl.get()), H5Fclose, "open file", path), path);
+  if (probe_crashes(path, fapl.get()))
+    throw H5DamageError("HDF5: cannot open file '" + path +
+                        "': reading its metadata crashes HDF5 (the file is damaged)");
+  // A file that cannot be opened is the user's input (missing, not HDF5, cut short): exit 2.
+  const hid_t id = H5Fopen(path.c_str(), flags, fapl.get());
+  if (id < 0) {
+    try {
+      fail("open file", path);
+    } catch (const H5DamageError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw InputError(e.what());
+    }
+  }
+  H5File file(H5Id(id, H5Fclose), path);
   // Objects added to a 1.10 file get its checksummed headers too.
   if (access == Access::kReadWrite && superblock_version(file.id_.get(), path) >= 3)
     check(H5Fset_libver_bounds(file.id_.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST), "set the format of",

@@ -45,7 +45,7 @@ enum class H5Format {
 H5Format set_created_format(H5Format format);
 
 /// A checksum of the file failed on read (Fletcher-32 of a dataset chunk, or a metadata
-/// checksum): the file is damaged.  An input error (exit 2); what() names the file and object.
+/// checksum), or the file is shorter than its superblock says: the file is damaged.  An input error (exit 2); what() names the file and object.
 class H5DamageError : public InputError {
 public:
   using InputError::InputError;
@@ -230,6 +230,8 @@ public:
   enum class Access { kReadOnly, kReadWrite };
 
   static H5File create(const std::string& path, Create mode = Create::kFailIfExists);
+  /// Opens an existing file; one that cannot be opened (missing, not HDF5, cut short, a damaged
+  /// superblock) throws InputError (H5DamageError when damaged): a file read is the user's input.
   static H5File open(const std::string& path, Access access = Access::kReadOnly);
 
   H5File(H5File&&) noexcept = default;
