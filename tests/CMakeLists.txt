@@ -77,3 +77,21 @@ add_test(NAME fuzz_studies
                  --bin $<TARGET_FILE:bipedmc> --studies ${PROJECT_SOURCE_DIR}/studies
                  --budget ${BIPEDMC_FUZZ_SECONDS} --timeout 20 --save ${CMAKE_CURRENT_BINARY_DIR}/fuzz_failures)
 set_tests_properties(fuzz_studies PROPERTIES TIMEOUT 150)
+
+# File fuzzer (issue #31, tests/tools/fuzz_files.py): BIPEDMC_FILE_FUZZ_SECONDS of damaged
+# campaign and simulation files (byte flips, truncations, deleted datasets and attributes, wrong
+# types and shapes, out-of-range codes and indices) through every reading command and, when it
+# is built, the Python module; seed printed, mutants caught logged by kind, failing mutants saved
+# in the build tree.  Fails on a signal, a timeout, an unknown status, a refusal of more than one
+# line, or an out-of-range or misshapen per-sample dataset that verify does not find.
+set(BIPEDMC_FILE_FUZZ_SECONDS 25 CACHE STRING "Seconds of mutants the fuzz_files test runs")
+set(BIPEDMC_FILE_FUZZ_PYTHON "")
+if(BIPEDMC_PYTHON)
+  set(BIPEDMC_FILE_FUZZ_PYTHON --python ${PROJECT_BINARY_DIR}/python)
+endif()
+add_test(NAME fuzz_files
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/fuzz_files.py
+                 --bin $<TARGET_FILE:bipedmc> --studies ${PROJECT_SOURCE_DIR}/studies
+                 --budget ${BIPEDMC_FILE_FUZZ_SECONDS} --save ${CMAKE_CURRENT_BINARY_DIR}/fuzz_file_failures
+                 ${BIPEDMC_FILE_FUZZ_PYTHON})
+set_tests_properties(fuzz_files PROPERTIES TIMEOUT 150)

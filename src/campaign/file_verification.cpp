@@ -102,12 +102,25 @@ struct Verifier {
       }
     });
     if (n < 0) return;
-    const auto rows_ok = [&](const std::string& name, long cols) {
+    const auto rows_ok = [&](const std::string& name, long cols, H5T_class_t type = H5T_FLOAT) {
       if (!root.contains(name)) {
         find("/" + name + ": missing");
         return false;
       }
-      const std::vector<hsize_t> shape = root.open_dataset(name).shape();
+      const H5Dataset d = root.open_dataset(name);
+      const H5Id t(H5Dget_type(d.id()), H5Tclose);
+      const H5T_class_t have = t.valid() ? H5Tget_class(t.get()) : H5T_NO_CLASS;
+      if (have != type) {
+        const auto type_name = [](H5T_class_t c) {
+          return c == H5T_FLOAT     ? "floating point"
+                 : c == H5T_INTEGER ? "integer"
+                 : c == H5T_STRING  ? "string"
+                                    : "other";
+        };
+        find("/" + name + ": of " + type_name(have) + " elements, not " + type_name(type));
+        return false;
+      }
+      const std::vector<hsize_t> shape = d.shape();
       const bool ok =
           !shape.empty() && static_cast<long>(shape[0]) == n &&
           (cols == 0 ? shape.size() == 1 : shape.size() == 2 && static_cast<long>(shape[1]) == cols);
@@ -125,14 +138,24 @@ struct Verifier {
     check("/samples", [&] {
       shapes &= rows_ok("samples/perturbation", kNumSampledParams);
       shapes &= rows_ok("samples/initial_error", kNumSampled - kNumSampledParams);
-      shapes &= rows_ok("samples/status", 0);
-      shapes &= rows_ok("samples/message", 0);
+      shapes &= rows_ok("samples/status", 0, H5T_INTEGER);
+      shapes &= rows_ok("samples/message", 0, H5T_STRING);
     });
     std::vector<const MetricInfo*> metrics;
     for (const MetricInfo& m : kMetrics) {
       const std::string name = std::string("metrics/") + m.name;
       check("/" + name, [&] {
-        if (!root.contains(name)) return; // an older file: a missing metric is said by report
+        // A metric the file's layout names must be there; one it does not (an older file) is
+        // said missing by report.
+        if (!root.contains(name)) {
+          const std::string layout =
+              root.has_attribute("metrics") ? root.read_string_attribute("metrics") : "";
+          const std::string entry =
+              m.name + (m.cols > 1 ? "[" + std::to_string(m.cols) + "]" : std::string());
+          if (("," + layout + ",").find("," + entry + ",") != std::string::npos)
+            find("/" + name + ": missing");
+          return;
+        }
         if (rows_ok(name, m.cols == 1 ? 0 : m.cols)) metrics.push_back(&m);
       });
     }

@@ -45,7 +45,8 @@ enum class H5Format {
 H5Format set_created_format(H5Format format);
 
 /// A checksum of the file failed on read (Fletcher-32 of a dataset chunk, or a metadata
-/// checksum), or the file is shorter than its superblock says: the file is damaged.  An input error (exit 2); what() names the file and object.
+/// checksum), or the file is shorter than its superblock says: the file is damaged.  An input
+/// error (exit 2); what() names the file and object.
 class H5DamageError : public InputError {
 public:
   using InputError::InputError;

@@ -13,3 +13,11 @@ target_compile_definitions(bipedmc_sampled_work_precision PRIVATE BIPEDMC_SOURCE
 if(NOT BIPEDMC_BUILD_TOOLS)
   set_target_properties(bipedmc_sampled_work_precision PROPERTIES EXCLUDE_FROM_ALL TRUE)
 endif()
+
+# The cost of the checksummed campaign file (issue #31, results/performance.md "Issue #31").
+add_executable(bipedmc_campaign_file_cost campaign_file_cost.cpp)
+target_link_libraries(bipedmc_campaign_file_cost PRIVATE bipedmc_core)
+target_compile_definitions(bipedmc_campaign_file_cost PRIVATE BIPEDMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(NOT BIPEDMC_BUILD_TOOLS)
+  set_target_properties(bipedmc_campaign_file_cost PROPERTIES EXCLUDE_FROM_ALL TRUE)
+endif()
