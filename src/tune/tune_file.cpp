@@ -351,6 +351,10 @@ void read_tune_rows(const std::string& path, const CampaignStudy& study, TuneSwe
   const std::string isa = recorded_isa(root); // "generic" for a file written before it was recorded
   if (isa != kBuildIsa) throw CampaignMismatch(another_isa_reason(path, isa, kBuildIsa, "rows", "sweep"));
   const H5Array<double> scale = root.read_doubles("gain_sets/scale");
+  // Every value read is checked before it is used (a damaged file, issue #31).
+  if (scale.shape.size() != 2 || scale.rows() != static_cast<size_t>(sweep.size()) ||
+      scale.cols() != static_cast<size_t>(kNumGainFactors))
+    throw CampaignMismatch(path + ": /gain_sets/scale has the wrong shape (a damaged file?)");
   for (long g = 0; g < sweep.size(); ++g)
     for (int f = 0; f < kNumGainFactors; ++f)
       if (scale(static_cast<size_t>(g), static_cast<size_t>(f)) !=
@@ -360,8 +364,13 @@ void read_tune_rows(const std::string& path, const CampaignStudy& study, TuneSwe
   const H5Array<std::int64_t> status = root.read_ints("metrics/status");
   if (status.values.size() != sweep.rows.size())
     throw CampaignMismatch(path + ": /metrics/status has the wrong shape");
-  for (size_t k = 0; k < sweep.rows.size(); ++k)
+  for (size_t k = 0; k < sweep.rows.size(); ++k) {
+    if (status.values[k] < -1 || status.values[k] >= kNumSimStatus)
+      throw CampaignMismatch(path + ": /metrics/status: code " + std::to_string(status.values[k]) +
+                             " of row " + std::to_string(k) + " is neither -1 (pending) nor one of the " +
+                             std::to_string(kNumSimStatus) + " codes (a damaged file?)");
     sweep.rows[k].status = status.values[k];
+  }
   if (!root.contains("metrics/requirements_met")) {
     if (sweep.constraints.requirements)
       throw CampaignMismatch(path +

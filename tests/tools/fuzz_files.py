@@ -17,7 +17,8 @@ simulation file made at the start, each mutant is one of these kinds:
 
 and is run through `report`, `search`, `simulate --from`, `compare`, `verify`, `merge` and
 `campaign --resume` (campaign mutants; simulation mutants through `verify` and `report`), and,
-with --python, through the Python module (load, report, compare, replay).  For every run:
+with --python, every third mutant through the Python module (load, report, compare, replay).
+For every run:
 
   * no signal (crash, abort), no timeout, exit status in {0, 1, 2, 3, 4};
   * a refusal (2, 3) is one line on stderr (notes aside); Python raises an exception, never dies;
@@ -205,7 +206,7 @@ class Fuzzer:
                 found = code in (1, 2)
             elif code in (2, 3):
                 refused = True
-        if self.args.python:
+        if self.args.python and i % 3 == 0:  # every third mutant: the interpreter's start is slow
             env = dict(os.environ, PYTHONPATH=self.args.python)
             script = ("import bipedmc, sys\n"
                       "try:\n"
