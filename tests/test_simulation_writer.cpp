@@ -445,9 +445,12 @@ TEST_F(H5FileTest, LargeDatasetIsChunkedCompressedAndExact) {
     H5Pclose(dcpl);
     return std::make_pair(l, filters);
   };
+  // Shuffle and deflate, then Fletcher-32 (issue #31); a small dataset is one checksummed chunk.
   EXPECT_EQ(layout("big").first, H5D_CHUNKED);
-  EXPECT_EQ(layout("big").second, H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0 ? 2 : 0);
-  EXPECT_EQ(layout("small").first, H5D_CONTIGUOUS);
+  EXPECT_EQ(layout("big").second, H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0 ? 3 : 1);
+  EXPECT_EQ(layout("small").first, H5D_CHUNKED);
+  EXPECT_EQ(layout("small").second, 1);
+  EXPECT_TRUE(root.open_dataset("small").has_checksum());
   EXPECT_LT(fs::file_size(path), rows * cols * sizeof(double)); // sin() values compress somewhat
 }
 

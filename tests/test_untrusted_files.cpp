@@ -132,7 +132,7 @@ TEST_F(UntrustedFiles, AStatusCodeOutOfRangeIsRefusedWithTheDatasetNamed) {
   }
   const Outcome v = run({"verify", file});
   EXPECT_EQ(v.exit_code, 1) << v.all();
-  EXPECT_NE(v.out.find("/samples/status: sample 5: code 63744"), std::string::npos) << v.all();
+  EXPECT_NE(v.out.find("/samples/status: code 63744 of sample 5"), std::string::npos) << v.all();
 }
 
 TEST_F(UntrustedFiles, ANegativeSampleIndexIsRefusedWithTheDatasetNamed) {

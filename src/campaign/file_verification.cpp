@@ -194,7 +194,7 @@ struct Verifier {
           const std::int64_t code = status[static_cast<size_t>(r)];
           const std::string sample = "sample " + std::to_string(i) + ": ";
           if (code < kStatusPending || code >= kNumSimStatus) {
-            bad_code.add(sample + "code " + std::to_string(code) +
+            bad_code.add("code " + std::to_string(code) + " of sample " + std::to_string(i) +
                          " is neither -1 (pending) nor one of the " + std::to_string(kNumSimStatus) +
                          " codes");
             continue;
