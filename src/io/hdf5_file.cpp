@@ -497,7 +497,9 @@ H5Id fixed_string_type(std::size_t width, const std::string& where) {
 // a damaged length in H5HG_read) instead of failing.  So every file is first read by a child
 // process: it opens the file, visits every object and reads every attribute.  A child that dies
 // of a signal means the file is damaged where HDF5 cannot tell: the open is refused (exit 2).
-// HDF5 errors in the child are not its business (the open itself reports them).
+// HDF5 errors in the child are not its business (the open itself reports them).  Not a
+// guarantee: a damaged object size makes H5HG_read copy past its buffer, which crashes or not
+// depending on the process's memory, so the child may survive what the reader then does not.
 
 herr_t probe_attribute(hid_t obj, const char* name, const H5A_info_t*, void*) {
   const hid_t attr = H5Aopen(obj, name, H5P_DEFAULT);
