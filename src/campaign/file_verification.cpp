@@ -346,6 +346,8 @@ FileVerification verify_file(const std::string& path) {
         "it cannot be checked for damage, only for consistency");
   else if (v.scan.unchecked_datasets > 0)
     v.notes.push_back(std::to_string(v.scan.unchecked_datasets) + " dataset(s) carry no checksum");
+  // Attributes of a damaged global heap are not read again: HDF5 1.10.8 can crash on them.
+  if (v.scan.heap_damaged) return v;
   const H5Group root = file.root();
   Verifier check{v, root};
   check.check("/@kind", [&] {

@@ -1,8 +1,12 @@
 #include "io/hdf5_scan.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <exception>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
+#include <string_view>
 
 namespace bipedmc {
 
@@ -21,6 +25,60 @@ std::string hdf5_reason() {
   return reason.empty() ? std::string("unreadable") : reason;
 }
 
+/// The global heap collections of the file at `path` ("GCOL", version 1), each walked object by
+/// object as HDF5 walks it (H5HG's deserialisation): every object must end inside its collection
+/// and the last exactly at its end.  HDF5 1.10.8 checks neither (an assertion only) and then
+/// copies a damaged object's size past its buffer; the collections hold the text of string
+/// attributes and carry no checksum.  One finding per damaged collection.
+std::vector<std::string> global_heap_damage(const std::string& path) {
+  std::vector<std::string> found;
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto u64 = [&](std::size_t at) {
+    std::uint64_t v = 0;
+    for (int k = 7; k >= 0; --k)
+      v = (v << 8) | static_cast<unsigned char>(data[at + static_cast<std::size_t>(k)]);
+    return v;
+  };
+  const auto u16 = [&](std::size_t at) {
+    return static_cast<unsigned>(static_cast<unsigned char>(data[at])) |
+           static_cast<unsigned>(static_cast<unsigned char>(data[at + 1])) << 8;
+  };
+  const std::string signature("GCOL\x01", 5);
+  for (std::size_t at = 0;
+       (at = std::string_view(data.data(), data.size()).find(signature, at)) != std::string_view::npos;
+       ++at) {
+    if (at + 16 > data.size()) break;
+    const std::uint64_t size = u64(at + 8);
+    if (size < 16 || size > data.size() - at) {
+      found.push_back("global heap collection at byte " + std::to_string(at) + ": size " +
+                      std::to_string(size) + " does not fit the file (damaged)");
+      continue;
+    }
+    const std::size_t end = at + static_cast<std::size_t>(size);
+    std::size_t p = at + 16;
+    bool ok = true;
+    while (p < end) {
+      if (p + 16 > end) { // too small for an object header: free space
+        p = end;
+        break;
+      }
+      const unsigned idx = u16(p);
+      const std::uint64_t obj = u64(p + 8);
+      const std::uint64_t need = idx > 0 ? 16 + ((obj + 7) / 8) * 8 : obj;
+      if (need == 0 || need > end - p) {
+        ok = false;
+        break;
+      }
+      p += static_cast<std::size_t>(need);
+    }
+    if (!ok || p != end)
+      found.push_back("global heap collection at byte " + std::to_string(at) +
+                      " (the text of string attributes): an object does not fit it (damaged)");
+  }
+  return found;
+}
+
 struct Scanner {
   H5Scan scan;
 
@@ -29,7 +87,10 @@ struct Scanner {
   }
 
   /// Reads every attribute of `obj` (raw bytes in the native type; variable-length data reclaimed).
+  bool skip_attributes = false;
+
   void attributes(hid_t obj, const std::string& path) {
+    if (skip_attributes) return;
     H5O_info_t info;
     if (H5Oget_info2(obj, &info, H5O_INFO_NUM_ATTRS) < 0) {
       finding(path, "cannot list the attributes: " + hdf5_reason());
@@ -196,6 +257,10 @@ struct Scanner {
 H5Scan scan_hdf5_file(const H5File& file) {
   Scanner s;
   s.scan.checksummed = file.checksummed();
+  // A damaged global heap first: reading the attributes of such a file can crash HDF5.
+  s.scan.findings = global_heap_damage(file.path());
+  s.scan.heap_damaged = !s.scan.findings.empty();
+  s.skip_attributes = s.scan.heap_damaged;
   const H5Group root = file.root();
   s.group(root.id(), "/");
   H5Eclear2(H5E_DEFAULT);

@@ -1,8 +1,9 @@
 // A full read of an HDF5 file, to find damage (issue #31, `bipedmc verify`): every group,
 // every dataset read whole (block by block, so that memory does not grow with the file) and
-// every attribute read.  In a checksummed file (H5File::checksummed) a damaged byte of
-// metadata or of a dataset's data then fails its checksum and becomes a finding; in a file of
-// the earliest format only what HDF5 cannot parse is found.
+// every attribute read, after a walk of the global heap collections that holds the attributes'
+// text (no checksum there; a damaged one is a finding, and its attributes are not read).  In a checksummed
+// file (H5File::checksummed) a damaged byte of metadata or of a dataset's data then fails its checksum and
+// becomes a finding; in a file of the earliest format only what HDF5 cannot parse is found.
 #pragma once
 
 #include <string>
@@ -20,6 +21,9 @@ struct H5Scan {
   long attributes = 0;      ///< attributes read
   /// Non-empty datasets whose data carries no checksum (every one in a file of the earliest format).
   long unchecked_datasets = 0;
+  /// A global heap collection (the text of string attributes, no checksum) is damaged: its
+  /// attributes were not read (HDF5 1.10.8 can crash reading them).
+  bool heap_damaged = false;
   /// One line per object that could not be read: "/samples/status: <HDF5's reason>".
   std::vector<std::string> findings;
 };
