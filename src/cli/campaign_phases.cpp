@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "app/campaign_pipeline.hpp"
+#include "campaign/worst_case_phase.hpp"
 #include "cli/commands.hpp"
 
 namespace bipedmc::cli {
@@ -21,6 +22,10 @@ int run_campaign_phases(const std::string& file, bool search, int threads, bool 
     verdict = phases.verdict_status();
     if (phases.search) print_search_line(*phases.search);
     return kExitOk;
+  } catch (const SearchInterrupted&) {
+    // A stop during the search of a study without requirements (on_requirements is then never
+    // called): 128 + signal, as after requirements.
+    return report_phase_error(file);
   } catch (...) {
     if (!requirements_done) return report_error("cannot evaluate the requirements of " + file + ": ");
     return report_phase_error(file);
