@@ -56,9 +56,7 @@ Replay replay_point(const CampaignData& d, const ReplayRequest& request) {
     if (d.worst_case) {
       for (const WorstCaseObjective& o : d.worst_case->objectives) {
         names += (names.empty() ? "" : ", ") + o.name;
-        if (o.name != request.worst) continue;
-        for (const WorstCaseRun& run : o.runs)
-          if (best == nullptr || run.best_value > best->best_value) best = &run;
+        if (o.name == request.worst) best = best_run(o);
       }
     }
     if (best == nullptr)

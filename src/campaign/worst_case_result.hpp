@@ -41,6 +41,23 @@ struct WorstCaseObjective {
   std::vector<WorstCaseRun> runs;
 };
 
+/// The run of `o` with the largest best value (the first of equal ones; nullptr without runs):
+/// the objective's stored worst point (report, replay --worst).
+inline const WorstCaseRun* best_run(const WorstCaseObjective& o) {
+  const WorstCaseRun* best = nullptr;
+  for (const WorstCaseRun& run : o.runs)
+    if (best == nullptr || run.best_value > best->best_value) best = &run;
+  return best;
+}
+
+/// Simulations the runs of `o` spent.
+inline int run_evaluations(const WorstCaseObjective& o) {
+  int evaluations = 0;
+  for (const WorstCaseRun& run : o.runs)
+    evaluations += run.evaluations;
+  return evaluations;
+}
+
 /// One structured corner of the parameter box (worst_case_search.hpp, structured_corner).
 struct WorstCaseCorner {
   std::string label;                       ///< "m+ I- l+ d-"

@@ -974,12 +974,8 @@ std::string report_html(const RobustnessReport& r, const CampaignData& d, const 
          "errors)</th>"
          "<th>replay</th></tr>\n";
     for (const WorstCaseObjective& o : r.search.objectives) {
-      int evals = 0;
-      const WorstCaseRun* best = nullptr;
-      for (const WorstCaseRun& run : o.runs) {
-        evals += run.evaluations;
-        if (best == nullptr || run.best_value > best->best_value) best = &run;
-      }
+      const int evals = run_evaluations(o);
+      const WorstCaseRun* best = best_run(o);
       std::string corner = "not evaluated";
       if (o.corner_best >= 0 && static_cast<size_t>(o.corner_best) < r.search.corners.size())
         corner = fmt(o.corner_max) + " (" + r.search.corners[static_cast<size_t>(o.corner_best)].label + ")";

@@ -399,12 +399,8 @@ std::string report_markdown(const RobustnessReport& r) {
           "| best point's status | "
           "evaluations |\n|---|---|---|---|---|---|\n";
     for (const WorstCaseObjective& o : r.search.objectives) {
-      int evals = 0;
-      const WorstCaseRun* best = nullptr;
-      for (const WorstCaseRun& run : o.runs) {
-        evals += run.evaluations;
-        if (best == nullptr || run.best_value > best->best_value) best = &run;
-      }
+      const int evals = run_evaluations(o);
+      const WorstCaseRun* best = best_run(o);
       std::string corner = "not evaluated";
       if (o.corner_best >= 0 && static_cast<size_t>(o.corner_best) < r.search.corners.size()) {
         const WorstCaseCorner& c = r.search.corners[static_cast<size_t>(o.corner_best)];
