@@ -107,7 +107,9 @@ std::string boundary_layer_problem(const SensingErrorBound& b, const CampaignStu
   SensingErrorBound trial = b;
   std::vector<std::string> remedies;
   if (im.velocity == SensedVelocity::kDifference) {
-    double lo = 0.0, hi = 0.0; // the rates on a log grid (10 Hz .. 1 MHz) that resolve it
+    // The rates on a log grid (10 Hz .. 1 MHz) that resolve it: s(f) = a f + b / f + c is convex
+    // in f, so they form one interval.
+    double lo = 0.0, hi = 0.0;
     for (double f = 10.0; f <= 1e6; f *= std::pow(10.0, 0.05)) {
       ImplementationConfig other = im;
       other.control_rate = f;
@@ -151,7 +153,10 @@ std::string boundary_layer_problem(const SensingErrorBound& b, const CampaignStu
   }
   {
     std::ostringstream r;
-    r << "controller.epsilon >= [" << b.s.cwiseMax(eps).transpose() * 1.01 << "] (a wider tracking bound)";
+    Vec3 wider = eps; // only the coordinates that need it, 1 % above their s error
+    for (int i = 0; i < kNumCoords; ++i)
+      if (b.s[i] >= eps[i]) wider[i] = 1.01 * b.s[i];
+    r << "controller.epsilon >= [" << wider.transpose() << "] (a wider tracking bound)";
     remedies.push_back(r.str());
   }
   out << "; each alone would do: ";
