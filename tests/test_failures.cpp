@@ -43,14 +43,6 @@ const WorstCaseObjective& objective(const CampaignData& d, const std::string& na
   throw std::runtime_error("no objective " + name);
 }
 
-/// The run of an objective reaching its searched maximum.
-const WorstCaseRun& best_run(const WorstCaseObjective& o) {
-  const WorstCaseRun* best = &o.runs.front();
-  for (const WorstCaseRun& r : o.runs)
-    if (r.best_value > best->best_value) best = &r;
-  return *best;
-}
-
 class FailuresTest : public CampaignTest {};
 
 TEST_F(FailuresTest, SlipsAreFrictionExceedancesAndTheSearchFindsTheSameWorstPointWithAndWithoutGroundMu) {
@@ -93,7 +85,10 @@ TEST_F(FailuresTest, SlipsAreFrictionExceedancesAndTheSearchFindsTheSameWorstPoi
   EXPECT_EQ(os.searched_max, on.searched_max);
   EXPECT_EQ(os.sampled_max, on.sampled_max);
   EXPECT_EQ(os.sampled_failures, slips);
-  const WorstCaseRun &ws = best_run(os), &wn = best_run(on);
+  // The run of each objective reaching its searched maximum (campaign/worst_case_result.hpp).
+  ASSERT_NE(best_run(os), nullptr);
+  ASSERT_NE(best_run(on), nullptr);
+  const WorstCaseRun &ws = *best_run(os), &wn = *best_run(on);
   EXPECT_EQ(ws.best, wn.best);
   EXPECT_EQ(ws.best_value, wn.best_value);
   EXPECT_EQ(ws.best_metrics.status, SimStatus::kSlip) << ws.best_message;
