@@ -11,6 +11,7 @@
 #include "campaign/campaign_data.hpp"
 #include "exec/build_info.hpp"
 #include "report/compare.hpp"
+#include "report/headline_text.hpp"
 #include "report/report_markdown.hpp"
 #include "sim/simulation_result.hpp"
 
@@ -18,26 +19,8 @@ namespace bipedmc {
 
 namespace {
 
-/// A number as the Markdown report writes it: `precision` significant digits, "inf", "n/a" (NaN).
-std::string fmt(double v, int precision = 4) {
-  if (std::isnan(v)) return "n/a";
-  return json_text(json_number(v), precision);
-}
-
-std::string shown(const Headline& h, double v, int precision = 4) {
-  return fmt(h.display_scale * v, precision);
-}
-
-/// A quantile or interval end: a number, or "> v" / "< v" (v the worst ok value) where it falls
-/// among the censored samples (the Markdown report's reading, src/campaign/README.md "Failures").
-std::string quantile_text(const HeadlineSummary& m, double v, int precision) {
-  const Headline& h = *m.headline;
-  if (m.censored > 0 && std::isinf(v) && (v > 0) == h.larger_is_worse) {
-    if (std::isnan(m.worst_completed)) return "failed";
-    return (h.larger_is_worse ? "&gt; " : "&lt; ") + shown(h, m.worst_completed, precision);
-  }
-  return shown(h, v, precision);
-}
+using report_text::fmt; // the report's numbers, as the Markdown report writes them (headline_text.hpp)
+using report_text::shown;
 
 /// Inline Markdown of the report's prose: **bold** and `code`, the rest escaped.
 std::string inline_markdown(const std::string& text) {
@@ -876,17 +859,8 @@ std::string report_html(const RobustnessReport& r, const CampaignData& d, const 
           << (m.worst_completed_sample.index >= 0 ? "; ok: " + shown(hl, m.worst_completed) : std::string());
       h << "</td><td class=\"n\">" << points.sample(m.worst_sample.index, "worst " + std::string(hl.name))
         << "</td>";
-      for (const QuantileRow& qr : m.quantiles) {
-        h << "<td class=\"n\">" << quantile_text(m, qr.value, 4);
-        if (qr.one_sided == "lower")
-          h << " [&ge; " << quantile_text(m, qr.lo, 3) << "]+";
-        else if (qr.one_sided == "upper")
-          h << " [&le; " << quantile_text(m, qr.hi, 3) << "]+";
-        else
-          h << " [" << quantile_text(m, qr.lo, 3) << ", " << quantile_text(m, qr.hi, 3) << "]"
-            << (qr.bounded ? "" : "*");
-        h << "</td>";
-      }
+      for (const QuantileRow& qr : m.quantiles)
+        h << "<td class=\"n\">" << report_text::quantile_cell(m, qr, report_text::kHtml) << "</td>";
       h << "<td>" << html_escape(hl.definition) << "</td></tr>\n";
     }
     h << "</table>\n";

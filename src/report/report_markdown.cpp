@@ -6,19 +6,14 @@
 #include <nlohmann/json.hpp>
 
 #include "campaign/sample_metrics.hpp"
+#include "report/headline_text.hpp"
 
 namespace bipedmc {
 
 namespace {
 
-/// A number with `precision` significant digits, "nan" / "inf" / "-inf" when not finite: the
-/// text of the JSON report's value (json_text of json_number).
-/// A number of the report: "inf" for +inf (a contact lost: the worst value), "n/a" where
-/// nothing could be computed (NaN), in every section alike.
-std::string fmt(double v, int precision = 4) {
-  if (std::isnan(v)) return "n/a";
-  return json_text(json_number(v), precision);
-}
+using report_text::fmt; // the report's numbers, as report_html writes them (headline_text.hpp)
+using report_text::shown;
 
 const HeadlineSummary* find_metric(const RobustnessReport& r, const std::string& name) {
   for (const HeadlineSummary& m : r.metrics) {
@@ -46,11 +41,6 @@ template <class V> std::string vec_text(const V& v, const char* all = nullptr, i
   for (Eigen::Index k = 0; k < v.size(); ++k)
     out += (k ? ", " : "") + fmt(v[k], precision);
   return out + ")";
-}
-
-/// A value of headline h in the report's engineering units (µm, mrad, N, N m).
-std::string shown(const Headline& h, double v, int precision = 4) {
-  return fmt(h.display_scale * v, precision);
 }
 
 /// Which actuator, foot or coordinate a multi-column headline's worst value is in.
@@ -203,17 +193,6 @@ std::string worst_cell(const HeadlineSummary& m) {
   return cell + " | " + std::to_string(m.worst_sample.index) + " (" + to_string(m.worst_status) + ")";
 }
 
-/// A quantile or interval end of a headline: a number, or "> v" / "< v" (v the worst value of
-/// the ok samples) where it falls among the censored samples.
-std::string quantile_text(const HeadlineSummary& m, double v, int precision) {
-  const Headline& h = *m.headline;
-  if (m.censored > 0 && std::isinf(v) && (v > 0) == h.larger_is_worse) {
-    if (std::isnan(m.worst_completed)) return "failed";
-    return (h.larger_is_worse ? "> " : "< ") + shown(h, m.worst_completed, precision);
-  }
-  return shown(h, v, precision);
-}
-
 } // namespace
 
 std::string report_markdown(const RobustnessReport& r) {
@@ -276,16 +255,8 @@ std::string report_markdown(const RobustnessReport& r) {
   // metric is its 90 / 99 % quantile, of a "low is bad" one its 10 / 1 % quantile.
   md << "## Headline metrics\n\n";
   const auto quantile_cells = [&md](const HeadlineSummary& m) {
-    for (const QuantileRow& q : m.quantiles) {
-      md << " | " << quantile_text(m, q.value, 4);
-      if (q.one_sided == "lower")
-        md << " [>= " << quantile_text(m, q.lo, 3) << "]+";
-      else if (q.one_sided == "upper")
-        md << " [<= " << quantile_text(m, q.hi, 3) << "]+";
-      else
-        md << " [" << quantile_text(m, q.lo, 3) << ", " << quantile_text(m, q.hi, 3) << "]"
-           << (q.bounded ? "" : "*");
-    }
+    for (const QuantileRow& q : m.quantiles)
+      md << " | " << report_text::quantile_cell(m, q, report_text::kPlain);
   };
   for (const bool larger_is_worse : {true, false}) {
     md << (larger_is_worse
