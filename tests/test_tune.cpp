@@ -619,6 +619,52 @@ TEST_F(TuneDir, CommonRandomNumbersReuseTheSameSamples) {
   EXPECT_NE(plan_sweep(other, other.tune, TuneOptions{}).perturbations[0], sweep.perturbations[0]);
 }
 
+TEST_F(TuneDir, EachSampleRunsWithItsImplementationFactorsAndNoiseStreamAsTheCampaignsRow) {
+  // A sampled controller whose rate, encoder resolution and noise level are factors of
+  // [implementation_uncertainty]: pair (0, j) must be the campaign's row j, factors and sensing
+  // stream (campaign.seed, j) included (the sweep ran every sample at the study's own
+  // implementation and stream 0 before issue #28).
+  StudyConfig study = parse_study(tune_text(kSmallBox) + "[implementation]\n"
+                                                         "control_rate = 5000\n"
+                                                         "noise_theta = [1e-7, 1e-7, 1e-7, 1e-7, 1e-7]\n"
+                                                         "[implementation_uncertainty]\n"
+                                                         "control_rate = [2500, 5000]\n"
+                                                         "encoder_bits = [22, 24]\n"
+                                                         "noise_scale = [0.5, 2]\n",
+                                  "factors_tune.toml");
+  study.source_path = study_file("factors_tune.toml", study.source_text);
+  TuneSweep sweep = plan_sweep(study, study.tune, TuneOptions{});
+  const Sampler sampler(study.campaign.design, study.uncertainty, sweep.samples, study.campaign.seed);
+  ASSERT_EQ(sweep.factors.size(), static_cast<size_t>(sweep.samples));
+  for (long j = 0; j < sweep.samples; ++j)
+    for (int k = 0; k < kNumFactors; ++k)
+      EXPECT_TRUE(same_bits(sweep.factors[static_cast<size_t>(j)][static_cast<size_t>(k)],
+                            sampler.factor_values(j)[static_cast<size_t>(k)]));
+  EXPECT_NE(sweep.factors[0][kFactorControlRate], sweep.factors[1][kFactorControlRate]);
+  evaluate_sweep(study, sweep, 2);
+  ASSERT_EQ(sweep.pending(), 0);
+  CampaignOptions co;
+  co.out = path("campaign.h5");
+  co.samples = sweep.samples;
+  co.threads = 2;
+  co.progress = false;
+  run_campaign(study, co);
+  const CampaignFile campaign = CampaignFile::open_read(co.out);
+  const std::vector<double> e = campaign.read_metric(kMetrics[kMaxAbsE], 0, sweep.samples);
+  const std::vector<double> mu = campaign.read_metric(kMetrics[kMuRequired], 0, sweep.samples);
+  const std::vector<double> nu = campaign.read_metric(kMetrics[kNuRealized], 0, sweep.samples);
+  const std::vector<std::int64_t> status = campaign.read_all_status();
+  for (long j = 0; j < sweep.samples; ++j) {
+    const TuneRow& r = sweep.row(0, j);
+    EXPECT_EQ(r.status, status[static_cast<size_t>(j)]) << j;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_TRUE(same_bits(r.max_abs_e[i], e[static_cast<size_t>(3 * j + i)])) << j;
+      EXPECT_TRUE(same_bits(r.nu_realized[i], nu[static_cast<size_t>(3 * j + i)])) << j;
+    }
+    EXPECT_TRUE(same_bits(r.mu_required, mu[static_cast<size_t>(j)])) << j;
+  }
+}
+
 TEST_F(TuneDir, TheSweepFileStoresTheSamplesOnceForEveryGainSet) {
   StudyConfig study = small_study();
   const TuneSweep sweep = run_tune(study, study.tune, quiet_options(path("t.h5"), 2));

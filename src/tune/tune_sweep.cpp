@@ -84,9 +84,14 @@ TuneSweep plan_valid_sweep(const CampaignStudy& study, const TuneConfig& tune, c
   // Common random numbers: the campaign's sampler, N = M; gain set g runs sample j on exactly
   // sampler.sample(j), computed once here.
   const Sampler sampler(study.campaign.design, study.uncertainty, s.samples, study.campaign.seed);
+  // Sample j is the campaign's row j: its values, its implementation factors and (at
+  // evaluation) its sensing-noise stream (campaign.seed, j).
   s.perturbations.reserve(static_cast<size_t>(s.samples));
-  for (long j = 0; j < s.samples; ++j)
+  s.factors.reserve(static_cast<size_t>(s.samples));
+  for (long j = 0; j < s.samples; ++j) {
     s.perturbations.push_back(sampler.sample(j));
+    s.factors.push_back(sampler.factor_values(j));
+  }
   s.rows.assign(static_cast<size_t>(s.size() * s.samples), TuneRow{});
   s.tracking_scale = tune.tracking_scale;
   s.constraints = tune_constraints(study, tune);
@@ -145,7 +150,9 @@ long evaluate_sweep(const CampaignStudy& study, TuneSweep& sweep, int threads,
         SampleMetrics metrics;
         try {
           metrics = evaluate_sample(scenarios[static_cast<size_t>(g)], study.uncertainty,
-                                    sweep.perturbations[static_cast<size_t>(j)], message, &g_stop_signal);
+                                    sweep.perturbations[static_cast<size_t>(j)],
+                                    sweep.factors[static_cast<size_t>(j)], message, &g_stop_signal,
+                                    SensingStream{study.campaign.seed, static_cast<std::uint64_t>(j)});
         } catch (const ode::Cancelled&) {
           ++cancelled; // stopped in flight: the pair stays pending
           return;

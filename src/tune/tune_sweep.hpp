@@ -37,8 +37,11 @@ struct TuneSweep {
   std::vector<ControllerConfig> controllers; ///< G: the base [controller] with each set's factors
   long samples = 0;                          ///< M
   std::vector<std::array<double, kNumSampled>> perturbations; ///< M: Sampler::sample(j), shared by every set
-  std::vector<TuneRow> rows;                                  ///< G x M, status -1 until computed
-  Vec3 tracking_scale = Vec3::Constant(1e-3);                 ///< tune.tracking_scale [m, m, rad]
+  /// M: Sampler::factor_values(j), sample j's implementation factors of [implementation_uncertainty]
+  /// (NaN: the study's own value), shared by every set
+  std::vector<FactorValues> factors;
+  std::vector<TuneRow> rows;                  ///< G x M, status -1 until computed
+  Vec3 tracking_scale = Vec3::Constant(1e-3); ///< tune.tracking_scale [m, m, rad]
   TuneConstraints constraints;
   TuneObjective objective = kEWorst;
   std::vector<int> pareto_objectives; ///< TuneObjective indices of the Pareto set
@@ -75,7 +78,8 @@ TuneSweep plan_sweep(const CampaignStudy& study, const TuneConfig& tune, const T
 CampaignStudy study_for_gain_set(const CampaignStudy& study, const TuneSweep& sweep, long g);
 
 /// Computes the pending pairs on `threads` threads (OpenMP, dynamic schedule).  Pair (g, j) is
-/// evaluate_sample(study for gain set g, perturbations[j]): a pure function of (study, g, j), so
+/// evaluate_sample(study for gain set g, perturbations[j], factors[j], sensing stream (campaign.seed,
+/// j)), campaign sample j with gain set g's controller: a pure function of (study, g, j), so
 /// the rows do not depend on the thread count.  Pairs not yet started when g_stop_signal is set
 /// stay pending.  Returns the pairs computed.  An exception of a pair (or of tick) is rethrown
 /// once the threads are done (exec/parallel_for_samples.hpp).
