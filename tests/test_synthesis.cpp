@@ -14,6 +14,8 @@
 #include "config/study_config.hpp"
 #include "io/study_file.hpp"
 #include "margin/margin.hpp"
+#include "synthesis/box_scale_front.hpp"
+#include "synthesis/box_scale_front_file.hpp"
 #include "synthesis/outer_approximation.hpp"
 #include "synthesis/robust_synthesis.hpp"
 #include "synthesis/synthesis_file.hpp"
@@ -352,6 +354,152 @@ TEST(SynthesisBiped, BadInputNamesTheKey) {
             "synthesis.alpha_safety_scale");
   EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\n", true), "requirements"); // no [requirements]
   EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\nmethod = \"simplex\"\n"), "synthesis.method");
+  // The robustness objective needs a range of box scales to maximise over.
+  EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\nobjective = \"box_scale\"\n"), "synthesis.box_scale");
+  EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\nobjective = \"box_scale\"\nbox_scale = 1.2\n"),
+            "synthesis.box_scale");
+  EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\nbox_scale = [0, 2]\n"), "synthesis.box_scale");
+  EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\nbox_scale = [0.5, 2]\nbox_scale_points = 1\n"),
+            "synthesis.box_scale_points");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The box-scale front and the robustness objective
+
+TEST(SynthesisFront, GridParetoAndScaledBoxHaveTheirKnownValues) {
+  SynthesisConfig c;
+  c.box_scale_lo = 0.5;
+  c.box_scale_hi = 1.5;
+  c.box_scale_points = 3;
+  EXPECT_EQ(synthesis::front_grid(c), (std::vector<double>{0.5, 1.0, 1.5}));
+  c.box_scale_points = 7;
+  const auto g = synthesis::front_grid(c);
+  ASSERT_EQ(g.size(), 7u);
+  EXPECT_EQ(g.front(), 0.5);
+  EXPECT_EQ(g.back(), 1.5); // exact ends
+  c.box_scale_lo = c.box_scale_hi = 1.25;
+  EXPECT_EQ(synthesis::front_grid(c), (std::vector<double>{1.25}));
+  EXPECT_TRUE(synthesis::front_requested(c));
+  c.box_scale_lo = c.box_scale_hi = 1.0;
+  EXPECT_FALSE(synthesis::front_requested(c));
+  c.objective = "box_scale";
+  EXPECT_TRUE(synthesis::front_requested(c));
+  // Pareto: certified and not dominated in (larger k, smaller J).
+  auto pt = [](double k, bool certified, double j) {
+    synthesis::FrontPoint p;
+    p.k = k, p.certified = certified, p.objective = j;
+    return p;
+  };
+  const std::vector<synthesis::FrontPoint> p = {pt(0.5, true, 0.0), pt(1.0, true, 0.1), pt(0.8, true, 0.3),
+                                                pt(1.5, false, 0.0), pt(1.2, true, 0.1)};
+  EXPECT_EQ(synthesis::front_pareto(p), (std::vector<char>{1, 0, 0, 0, 1}));
+  // The scaled box: every parameter bound times k, the initial-state box kept.
+  StudyConfig s = small_study(kSmall);
+  s.uncertainty.p_error_bound << 1e-3, 1e-3, 2e-3;
+  const CampaignStudy sk = synthesis::study_at_box_scale(s, 1.25);
+  EXPECT_EQ(sk.uncertainty.bound.m, 1.25 * s.uncertainty.bound.m);
+  EXPECT_EQ(sk.uncertainty.bound.d, 1.25 * s.uncertainty.bound.d);
+  EXPECT_EQ(sk.uncertainty.p_error_bound, s.uncertainty.p_error_bound);
+}
+
+TEST(SynthesisFront, MaximisesTheCertifiedBoxScaleAndResumesToTheSameFront) {
+  // mu_available 0.33 binds in the paper's box at the paper's gains (the synthesis tests above).
+  StudyConfig s = small_study(std::string(kSmall) +
+                              "objective = \"box_scale\"\nbox_scale = [0.5, 1.5]\nbox_scale_points = 3\n"
+                              "box_scale_tolerance = 0.25\n");
+  s.requirements.mu_available = 0.33;
+  synthesis::SynthesisOptions o;
+  o.threads = 2;
+  o.progress = false;
+  std::vector<synthesis::BoxScaleFront> states;
+  const auto whole = synthesis::synthesize_front(
+      s, s.synthesis, s.margin, o,
+      [&](const synthesis::BoxScaleFront& f, const synthesis::SynthesisResult&) { states.push_back(f); });
+  const synthesis::BoxScaleFront& f = whole.front;
+  ASSERT_GE(f.points.size(), 3u);
+  ASSERT_EQ(states.size(), f.points.size());
+  // The grid first, then bisection steps inside the bracket.
+  EXPECT_EQ(f.points[0].k, 0.5);
+  EXPECT_EQ(f.points[1].k, 1.0);
+  EXPECT_EQ(f.points[2].k, 1.5);
+  for (size_t i = 3; i < f.points.size(); ++i)
+    EXPECT_TRUE(f.points[i].bisection) << i;
+  // The point at k = 1 is the synthesis of the study itself (objective "change").
+  StudyConfig at_one = s;
+  at_one.synthesis.objective = "change";
+  at_one.synthesis.box_scale_lo = at_one.synthesis.box_scale_hi = 1.0;
+  synthesis::SynthesisOptions po = o;
+  po.verify = false;
+  const auto plain = synthesis::synthesize(at_one, at_one.synthesis, at_one.margin, po);
+  EXPECT_EQ(f.points[1].y, plain.y);
+  EXPECT_EQ(f.points[1].certified, plain.certified);
+  EXPECT_EQ(f.points[1].simulations, plain.simulations);
+  // The bracket: k_certified certified, k_failed not, to the tolerance (this case has both: the
+  // smallest box certifies, the largest does not).
+  ASSERT_TRUE(std::isfinite(f.k_certified) && std::isfinite(f.k_failed))
+      << synthesis::front_summary(s.synthesis, f);
+  EXPECT_LT(f.k_certified, f.k_failed);
+  EXPECT_LE(f.k_failed - f.k_certified, s.synthesis.box_scale_tolerance * f.k_failed);
+  ASSERT_GE(f.chosen, 0);
+  const synthesis::FrontPoint& chosen = f.points[static_cast<size_t>(f.chosen)];
+  if (std::isfinite(f.k_certified)) {
+    EXPECT_TRUE(chosen.certified);
+    EXPECT_EQ(chosen.k, f.k_certified);
+    EXPECT_TRUE(whole.result.certified);
+    EXPECT_EQ(whole.result.y, chosen.y);
+    EXPECT_TRUE(f.pareto[static_cast<size_t>(f.chosen)]);
+    // The certificate is the search's at the chosen scale: a fresh level there passes.
+    CampaignStudy sf = synthesis::study_at_box_scale(s, chosen.k);
+    sf.controller = whole.result.gains;
+    margin::MarginOptions mo;
+    mo.threads = 2;
+    mo.progress = false;
+    EXPECT_TRUE(margin::deterministic_level(sf, s.margin, mo, sf.uncertainty, false, 1.0).pass);
+  }
+  // The verification is of the study's own box (campaign.samples fresh samples).
+  EXPECT_EQ(whole.result.verification.samples, s.campaign.samples);
+  EXPECT_EQ(whole.result.simulations, f.simulations + whole.result.verification.simulations);
+  // Through the file: the front after its second point, resumed, ends as the uninterrupted run.
+  const std::string path = (std::filesystem::temp_directory_path() / "bipedmc_front_resume.h5").string();
+  synthesis::SynthesisResult root = plain;
+  root.complete = false;
+  synthesis::write_synthesis(path, s, s.synthesis, root, true, [&](H5Group& g) {
+    synthesis::write_front(g, states[1], root.variables.size());
+  });
+  const synthesis::BoxScaleFront read = synthesis::read_front(path, s, s.synthesis);
+  ASSERT_EQ(read.points.size(), 2u);
+  EXPECT_EQ(read.points[1].y, f.points[1].y);
+  const auto resumed = synthesis::synthesize_front(s, s.synthesis, s.margin, o, nullptr, &read);
+  ASSERT_EQ(resumed.front.points.size(), f.points.size());
+  for (size_t i = 0; i < f.points.size(); ++i) {
+    EXPECT_EQ(resumed.front.points[i].k, f.points[i].k) << i;
+    EXPECT_EQ(resumed.front.points[i].y, f.points[i].y) << i;
+    EXPECT_EQ(resumed.front.points[i].certified, f.points[i].certified) << i;
+  }
+  EXPECT_EQ(resumed.front.chosen, f.chosen);
+  expect_same(resumed.result, whole.result);
+  // A file without a front is refused for a front's resume, naming the file and /front.
+  synthesis::write_synthesis(path, s, s.synthesis, root, true);
+  try {
+    synthesis::read_front(path, s, s.synthesis);
+    FAIL() << "a file without /front was read as a front";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/front"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(SynthesisFront, RefusesAScaleThatMakesASymmetricBoundUnphysical) {
+  StudyConfig s = small_study(std::string(kSmall) + "box_scale = [1, 3]\n");
+  s.uncertainty.side = BoundSide::kSymmetric; // 3 x 0.4 = 1.2: a mass error below -1
+  synthesis::SynthesisOptions o;
+  o.progress = false;
+  try {
+    synthesis::synthesize_front(s, s.synthesis, s.margin, o, nullptr);
+    FAIL() << "k = 3 of a symmetric 40 % box was accepted";
+  } catch (const StudyError& e) {
+    EXPECT_EQ(e.key(), "synthesis.box_scale");
+  }
 }
 
 } // namespace

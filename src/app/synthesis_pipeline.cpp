@@ -7,9 +7,56 @@
 #include "exec/stop_signal.hpp"
 #include "exec/thread_count.hpp"
 #include "io/study_writer.hpp"
+#include "synthesis/box_scale_front_file.hpp"
 #include "synthesis/synthesis_file.hpp"
 
 namespace bipedmc {
+
+namespace {
+
+/// The front (synthesis/box_scale_front.hpp): checkpointed after every point (the root holds the
+/// point just run, marked incomplete, and /front the points so far), written complete with the
+/// chosen point's synthesis at the root.
+Synthesis synthesize_front_of_study(const StudyConfig& study, const SynthesisRequest& request, bool exists) {
+  Synthesis s;
+  s.has_front = true;
+  synthesis::BoxScaleFront previous;
+  if (request.resume && exists) {
+    previous = synthesis::read_front(request.out, study, study.synthesis);
+    s.resumed = true;
+  }
+  synthesis::SynthesisOptions o;
+  o.threads = thread_count(request.threads, study.campaign.threads);
+  o.progress = request.progress;
+  synthesis::FrontCheckpoint checkpoint;
+  if (!request.out.empty())
+    checkpoint = [&](const synthesis::BoxScaleFront& f, const synthesis::SynthesisResult& last) {
+      synthesis::SynthesisResult r = last;
+      r.complete = false;
+      synthesis::write_synthesis(request.out, study, study.synthesis, r, true,
+                                 [&](H5Group& root) { synthesis::write_front(root, f, r.variables.size()); });
+    };
+  synthesis::FrontOutcome out;
+  {
+    const StopSignalGuard signals;
+    out = synthesis::synthesize_front(study, study.synthesis, study.margin, o, checkpoint,
+                                      s.resumed ? &previous : nullptr);
+  }
+  s.result = std::move(out.result);
+  s.front = std::move(out.front);
+  if (!request.out.empty())
+    synthesis::write_synthesis(request.out, study, study.synthesis, s.result, true, [&](H5Group& root) {
+      synthesis::write_front(root, s.front, s.result.variables.size());
+    });
+  if (!request.write_study.empty())
+    write_text_file_atomically(request.write_study,
+                               synthesized_study_text(study, s.result, request.out, &s.front), true);
+  s.summary = synthesis::front_summary(study.synthesis, s.front) +
+              synthesis::synthesis_summary(study, study.synthesis, s.result);
+  return s;
+}
+
+} // namespace
 
 Synthesis synthesize_study(const StudyConfig& study, const SynthesisRequest& request) {
   synthesis::validate_synthesis(study, study.synthesis);
@@ -20,6 +67,7 @@ Synthesis synthesize_study(const StudyConfig& study, const SynthesisRequest& req
   if (!request.write_study.empty() && std::filesystem::exists(request.write_study) && !request.force)
     throw OutputExists(request.write_study);
   Synthesis s;
+  if (synthesis::front_requested(study.synthesis)) return synthesize_front_of_study(study, request, exists);
   synthesis::SynthesisResult previous;
   if (request.resume && exists) {
     previous = synthesis::read_synthesis(request.out, study, study.synthesis);
@@ -46,7 +94,7 @@ Synthesis synthesize_study(const StudyConfig& study, const SynthesisRequest& req
 }
 
 std::string synthesized_study_text(const StudyConfig& study, const synthesis::SynthesisResult& r,
-                                   const std::string& out) {
+                                   const std::string& out, const synthesis::BoxScaleFront* front) {
   StudyConfig w = study;
   w.controller = r.gains;
   w.implementation.velocity_filter = r.velocity_filter;
@@ -54,6 +102,10 @@ std::string synthesized_study_text(const StudyConfig& study, const synthesis::Sy
   std::string header = "Written by `bipedmc synthesize " + study.source_path + "`" +
                        (out.empty() ? std::string() : " (" + out + ")") + ": the study with the " +
                        (r.certified ? "certified" : "best (NOT certified)") + " gains of robust synthesis.";
+  if (front != nullptr && front->chosen >= 0)
+    header += "\nSynthesised on the parameter box scaled by k = " +
+              format_number(front->points[static_cast<size_t>(front->chosen)].k) +
+              " (synthesis.box_scale); " + "[uncertainty] below is the study's own box.";
   if (!r.certified) header += "\n" + r.infeasibility.statement;
   return format_study_toml(w, header);
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "config/study_config.hpp"
+#include "synthesis/box_scale_front.hpp"
 #include "synthesis/robust_synthesis.hpp"
 
 namespace bipedmc {
@@ -20,8 +21,12 @@ struct SynthesisRequest {
 };
 
 struct Synthesis {
-  synthesis::SynthesisResult result;
-  std::string summary; ///< synthesis_summary
+  synthesis::SynthesisResult result; ///< the synthesis (with a front: the chosen point's)
+  /// [synthesis] box_scale other than 1 or objective box_scale: the front, one synthesis per box
+  /// scale (synthesis/box_scale_front.hpp); `result` is its chosen point's.
+  bool has_front = false;
+  synthesis::BoxScaleFront front;
+  std::string summary; ///< synthesis_summary (and front_summary)
   bool resumed = false;
 };
 
@@ -33,6 +38,6 @@ Synthesis synthesize_study(const StudyConfig& study, const SynthesisRequest& req
 
 /// The study with the final gains of `r`, as a study file (its [synthesis] kept).
 std::string synthesized_study_text(const StudyConfig& study, const synthesis::SynthesisResult& r,
-                                   const std::string& out);
+                                   const std::string& out, const synthesis::BoxScaleFront* front = nullptr);
 
 } // namespace bipedmc

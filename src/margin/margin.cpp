@@ -152,6 +152,13 @@ UncertaintyConfig scaled_parameter_box(const UncertaintyConfig& u, double k) {
   return s;
 }
 
+UncertaintyConfig scaled_box(const UncertaintyConfig& u, double k) {
+  UncertaintyConfig s = u;
+  for (Vec5* g : groups(s.bound))
+    *g *= k;
+  return s;
+}
+
 bool study_has_initial_bounds(const UncertaintyConfig& u) {
   return (u.p_error_bound.array() > 0.0).any() || (u.p_dot_error_bound.array() > 0.0).any();
 }

@@ -80,6 +80,9 @@ double physical_cap(const UncertaintyConfig& u, double lower_cap);
 
 /// The parameter axis at scale k: every parameter bound E -> k E, the initial-state bounds 0.
 UncertaintyConfig scaled_parameter_box(const UncertaintyConfig& u, double k);
+/// The study's box with its parameter bounds scaled: every E -> k E, the initial-state bounds and
+/// the implementation factors kept (the box of robust synthesis at box scale k).
+UncertaintyConfig scaled_box(const UncertaintyConfig& u, double k);
 /// The initial-state axis at scale k: the parameter bounds 0 (nominal plant and estimate),
 /// p_error and p_dot_error -> k times the study's, or k times the unit direction of `c` when
 /// the study gives none.

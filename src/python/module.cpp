@@ -916,10 +916,38 @@ PYBIND11_MODULE(_core, m) {
           if (std::isfinite(v.k_delay)) ver["k_det_delay"] = v.k_delay;
         }
         d["verification"] = ver;
+        if (s.has_front) {
+          // The box-scale front (synthesis/box_scale_front.hpp): one synthesis per scale k.
+          py::dict fr;
+          py::list points;
+          for (size_t i = 0; i < s.front.points.size(); ++i) {
+            const synthesis::FrontPoint& p = s.front.points[i];
+            py::dict x;
+            x["k"] = p.k;
+            x["bisection"] = p.bisection;
+            x["certified"] = p.certified;
+            x["objective"] = p.objective;
+            x["y"] = p.y;
+            x["iterations"] = p.iterations;
+            x["simulations"] = p.simulations;
+            x["pareto"] = i < s.front.pareto.size() && s.front.pareto[i] != 0;
+            points.append(x);
+          }
+          fr["points"] = points;
+          fr["chosen"] = s.front.chosen;
+          fr["k_certified"] = std::isfinite(s.front.k_certified) ? py::object(py::float_(s.front.k_certified))
+                                                                 : py::object(py::none());
+          fr["k_failed"] = std::isfinite(s.front.k_failed) ? py::object(py::float_(s.front.k_failed))
+                                                           : py::object(py::none());
+          d["front"] = fr;
+        } else {
+          d["front"] = py::none();
+        }
         d["summary"] = s.summary;
         // The study --write-study writes, read back: Python's study is the CLI's file.
-        StudyConfig written = parse_study(synthesized_study_text(study, r, out), "<synthesize>");
-        written.source_text = synthesized_study_text(study, r, out);
+        const std::string text = synthesized_study_text(study, r, out, s.has_front ? &s.front : nullptr);
+        StudyConfig written = parse_study(text, "<synthesize>");
+        written.source_text = text;
         d["study"] = written;
         return d;
       },

@@ -87,12 +87,13 @@ public:
     r_.simulations += static_cast<long>(S.size());
     Evaluation out;
     out.constraints.reserve(reqs.size() * S.size());
-    out.objective = c_.objective == "change" ? gain_change(y) : -kObjectivePenalty;
+    // "box_scale" maximises k over runs of "change" (box_scale_front.hpp): within one run, "change".
+    const bool change = c_.objective == "change" || c_.objective == "box_scale";
+    out.objective = change ? gain_change(y) : -kObjectivePenalty;
     for (const PointEvaluation& pe : e) {
       const std::vector<double> g = scenario_constraints(reqs, r_.scales, pe.held);
       out.constraints.insert(out.constraints.end(), g.begin(), g.end());
-      if (c_.objective != "change")
-        out.objective = std::max(out.objective, scenario_objective(c_.objective, sy, pe.held));
+      if (!change) out.objective = std::max(out.objective, scenario_objective(c_.objective, sy, pe.held));
     }
     return out;
   }
@@ -186,8 +187,10 @@ private:
   SynthesisResult& r_;
 };
 
-Verification verify(const CampaignStudy& sy, const SynthesisConfig& c, const MarginConfig& mc,
-                    const SynthesisOptions& o, bool certified) {
+} // namespace
+
+Verification verify_gains(const CampaignStudy& sy, const SynthesisConfig& c, const MarginConfig& mc,
+                          const SynthesisOptions& o, bool certified) {
   Verification v;
   const std::vector<Requirement> reqs = requirement_list(sy.requirements, sy.controller);
   const long n = sy.campaign.samples;
@@ -234,6 +237,8 @@ Verification verify(const CampaignStudy& sy, const SynthesisConfig& c, const Mar
   v.simulations += m.simulations;
   return v;
 }
+
+namespace {
 
 Infeasibility explain(const SynthesisResult& r) {
   Infeasibility f;
@@ -336,6 +341,10 @@ void validate_synthesis(const CampaignStudy& study, const SynthesisConfig& c) {
     throw StudyError(
         file, "synthesis.seed",
         "equals campaign.seed: the verification campaign would reuse the samples the gains are tuned on");
+  if (c.objective == "box_scale" && !(c.box_scale_lo < c.box_scale_hi))
+    throw StudyError(
+        file, "synthesis.box_scale",
+        "objective \"box_scale\" maximises k in box_scale = [lo, hi]: give a range with lo < hi");
 }
 
 SynthesisResult synthesize(const CampaignStudy& study, const SynthesisConfig& c, const MarginConfig& mc,
@@ -373,8 +382,10 @@ SynthesisResult synthesize(const CampaignStudy& study, const SynthesisConfig& c,
   r.gains = sy.controller;
   r.velocity_filter = sy.implementation.velocity_filter;
   if (!r.certified) r.infeasibility = explain(r);
-  r.verification = verify(sy, c, mc, o, r.certified);
-  r.simulations += r.verification.simulations;
+  if (o.verify) {
+    r.verification = verify_gains(sy, c, mc, o, r.certified);
+    r.simulations += r.verification.simulations;
+  }
   r.complete = true;
   return r;
 }
@@ -385,7 +396,8 @@ std::string synthesis_summary(const CampaignStudy& study, const SynthesisConfig&
   s << "synthesis       " << (r.certified ? "certified" : "not certified") << " after "
     << r.oa.iterations.size() << " iteration(s), " << r.scenarios.size() << " scenarios, " << r.simulations
     << " simulations\n";
-  s << "objective       " << c.objective;
+  // objective box_scale: each point of its front minimises the change (box_scale_front.hpp).
+  s << "objective       " << (c.objective == "box_scale" ? std::string("change") : c.objective);
   if (const Iteration* last = r.oa.last()) s << " = " << fmt(last->objective);
   s << "\n";
   s << "gains          ";

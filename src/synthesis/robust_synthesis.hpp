@@ -95,6 +95,9 @@ struct SynthesisOptions {
   bool progress = true;
   /// Called after every outer iteration with the state so far (the file's checkpoint).
   std::function<void(const SynthesisResult&)> checkpoint;
+  /// Run the held-out verification at the end (verify_gains); off for the points of a front,
+  /// whose chosen gains are verified once (box_scale_front.hpp).
+  bool verify = true;
 };
 
 /// Refusals before anything runs (StudyError naming the key, exit 2): no [requirements], the
@@ -106,6 +109,12 @@ void validate_synthesis(const CampaignStudy& study, const SynthesisConfig& c);
 /// run.  Throws SearchInterrupted on a stop request (the checkpoint keeps what was complete).
 SynthesisResult synthesize(const CampaignStudy& study, const SynthesisConfig& c, const MarginConfig& mc,
                            const SynthesisOptions& o, const SynthesisResult* resume = nullptr);
+
+/// The held-out check of gains: `sy` is the study with the gains to check.  The study's own
+/// campaign (campaign.samples of campaign.seed), and when `certified` and c.verify_margins the
+/// k*_det of `bipedmc margin` on every axis the study has.
+Verification verify_gains(const CampaignStudy& sy, const SynthesisConfig& c, const MarginConfig& mc,
+                          const SynthesisOptions& o, bool certified);
 
 /// The normalised constraint values of one scenario's metrics (held, the contact held) under
 /// requirements `reqs` (of the candidate's gains): held_violation / scale, kPenalty for NaN/inf.

@@ -29,7 +29,10 @@ inline const char* to_string(InnerMethod m) {
 } // namespace synthesis
 
 /// Objectives of the synthesis: names of SynthesisObjective (src/synthesis/gain_variables.hpp).
-inline constexpr Names<4> kSynthesisObjectiveKeys = {"change", "tracking_ratio", "mu_required", "peak_tau"};
+/// "box_scale" is the robustness objective: the largest scale k of the parameter box at which
+/// gains are certified (box_scale_front.hpp).
+inline constexpr Names<5> kSynthesisObjectiveKeys = {"change", "tracking_ratio", "mu_required", "peak_tau",
+                                                     "box_scale"};
 
 /// Robust gain synthesis: per-coordinate gains (log-scale factors on the study's [controller])
 /// that meet every requirement of [requirements] at the worst case of the study's box.
@@ -59,6 +62,14 @@ struct SynthesisConfig {
   double constraint_margin = 0.02;
   /// After certification: k*_det of `bipedmc margin` on every axis the study has.
   bool verify_margins = true;
+  /// Scale k of the study's parameter box [uncertainty] (every bound E -> k E; the initial-state
+  /// box and the implementation factors stay the study's) at which the gains are synthesised:
+  /// a number, or [lo, hi] for the front of the objective against k at box_scale_points
+  /// evenly spaced scales (box_scale_front.hpp).  The objective "box_scale" maximises k in
+  /// [lo, hi]: the grid, then bisection to box_scale_tolerance.
+  double box_scale_lo = 1.0, box_scale_hi = 1.0;
+  int box_scale_points = 5;          ///< scales of the front's grid when box_scale is [lo, hi]
+  double box_scale_tolerance = 0.01; ///< relative width of the bracket of the largest certified k
 };
 
 template <class Archive> void describe(Archive& a, SynthesisConfig& c) {
@@ -81,7 +92,8 @@ template <class Archive> void describe(Archive& a, SynthesisConfig& c) {
                {"s", "range of implementation.velocity_filter (velocity = \"difference\"); 0: not varied",
                 range::closed(0.0, 1.0)});
   a.choice("objective", c.objective, kSynthesisObjectiveKeys,
-           {"", "minimised subject to [requirements]: change (sum of squared log factors) or a worst case"});
+           {"", "minimised subject to [requirements]: change (sum of squared log factors) or a worst case; "
+                "box_scale: the largest certified box scale k"});
   a.choice("method", c.method, synthesis::kInnerMethodChoices, {"", "NLopt method of the inner step"});
   a.field(
       "inner_evaluations", c.inner_evaluations,
@@ -98,6 +110,17 @@ template <class Archive> void describe(Archive& a, SynthesisConfig& c) {
       {"1", "the inner step asks every normalised violation <= -constraint_margin", range::closed(0.0, 1.0)});
   a.field("verify_margins", c.verify_margins,
           {"", "after certification, k*_det of bipedmc margin on every axis the study has"});
+  a.range_pair("box_scale", c.box_scale_lo, c.box_scale_hi,
+               {"1",
+                "scale k of the parameter box (bounds E -> k E): a number, or [lo, hi] for the front of the "
+                "objective against k (objective box_scale: the largest certified k)",
+                range::kPositive});
+  a.field(
+      "box_scale_points", c.box_scale_points,
+      {"", "scales of the front's grid in box_scale = [lo, hi], evenly spaced", range::closed(2.0, 100.0)});
+  a.field("box_scale_tolerance", c.box_scale_tolerance,
+          {"1", "objective box_scale: relative width of the bracket of the largest certified k",
+           range::closed(1e-4, 0.5)});
 }
 
 } // namespace bipedmc

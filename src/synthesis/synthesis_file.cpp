@@ -40,9 +40,13 @@ void write_groups(H5Group root, const CampaignStudy& study, const SynthesisConfi
                   const SynthesisResult& r);
 
 void write_file(const std::string& tmp, const CampaignStudy& study, const SynthesisConfig& c,
-                const SynthesisResult& r) {
+                const SynthesisResult& r, const std::function<void(H5Group&)>& extra) {
   H5File f = H5File::create(tmp, H5File::Create::kTruncate);
   write_groups(f.root(), study, c, r);
+  if (extra) {
+    H5Group root = f.root();
+    extra(root);
+  }
   f.close();
 }
 
@@ -232,9 +236,9 @@ std::size_t rows_of(const std::string& path, const H5Group& g, const std::string
 } // namespace
 
 void write_synthesis(const std::string& path, const CampaignStudy& study, const SynthesisConfig& c,
-                     const SynthesisResult& r, bool overwrite) {
+                     const SynthesisResult& r, bool overwrite, const std::function<void(H5Group&)>& extra) {
   write_file_atomically(
-      path, [&](const std::string& tmp) { write_file(tmp, study, c, r); }, overwrite);
+      path, [&](const std::string& tmp) { write_file(tmp, study, c, r, extra); }, overwrite);
 }
 
 SynthesisResult read_synthesis(const std::string& path, const CampaignStudy& study,

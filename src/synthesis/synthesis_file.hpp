@@ -4,16 +4,20 @@
 // Written whole and atomically after every outer iteration (the checkpoint a --resume reads).
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "config/campaign_study.hpp"
+#include "io/hdf5_file.hpp"
 #include "synthesis/robust_synthesis.hpp"
 
 namespace bipedmc::synthesis {
 
-/// Writes `r` to `path` (write_file_atomically; `overwrite` replaces an existing file).
+/// Writes `r` to `path` (write_file_atomically; `overwrite` replaces an existing file); `extra`,
+/// when given, adds its groups to the root before the file is closed (the box-scale front).
 void write_synthesis(const std::string& path, const CampaignStudy& study, const SynthesisConfig& c,
-                     const SynthesisResult& r, bool overwrite);
+                     const SynthesisResult& r, bool overwrite,
+                     const std::function<void(H5Group&)>& extra = {});
 
 /// Reads the state of a synthesis file of the same study (for --resume).  Every dataset is
 /// checked before it is used: InputError naming the file and the dataset when it is not a

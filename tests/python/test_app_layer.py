@@ -217,3 +217,42 @@ verify_margins = false
     assert list(s.gains) == [f"eta_{k}" for k in range(1, 6)]
     written = bipedmc.Study(tmp_path / "cli.toml")
     assert list(written.controller.eta) == s.values
+
+
+def test_synthesize_front_equals_the_cli_file(cli, factors_file, tmp_path):
+    """The box-scale front (issue #28): one synthesis per scale k of the parameter box.  Python's
+    file is the CLI's bit for bit, its typed front is the file's /front, and the written study is
+    the CLI's."""
+    import h5py
+
+    text = factors_file.read_text() + FACTORS_REQUIREMENTS + """
+[margin]
+evaluations = 4
+
+[synthesis]
+eta_scale = [0.5, 2]
+inner_evaluations = 6
+iterations = 2
+samples = 2
+verify_margins = false
+box_scale = [0.5, 1]
+box_scale_points = 2
+"""
+    study_path = tmp_path / "factors_front.toml"
+    study_path.write_text(text)
+    p = cli("synthesize", study_path, "-q", "--out", tmp_path / "cli.h5", "--write-study", tmp_path / "cli.toml",
+            check=False)
+    assert p.returncode in (0, 1), p.stderr
+    s = bipedmc.synthesize(bipedmc.Study(study_path), out=str(tmp_path / "py.h5"), progress=False)
+    assert same_h5(tmp_path / "cli.h5", tmp_path / "py.h5", skip={"/@study_path"}) == []
+    assert s.front is not None
+    assert [x["k"] for x in s.front["points"]] == [0.5, 1.0]
+    with h5py.File(tmp_path / "py.h5", "r") as f:
+        assert list(f["front/k"][()]) == [0.5, 1.0]
+        assert int(f["front"].attrs["chosen"]) == s.front["chosen"]
+        assert [bool(c) for c in f["front/certified"][()]] == [x["certified"] for x in s.front["points"]]
+        assert int(f["front"].attrs["complete"]) == 1
+    chosen = s.front["points"][s.front["chosen"]]
+    assert chosen["y"] == s.y
+    assert s.certified == chosen["certified"] == (p.returncode == 0)
+    assert (tmp_path / "cli.toml").read_text() == s.study.source_text.replace(str(tmp_path / "py.h5"), str(tmp_path / "cli.h5"))

@@ -846,6 +846,10 @@ class Synthesis:
     simulations: int
     infeasibility: Optional[str]
     verification: Dict[str, Any]  #: the study's own campaign (fresh samples) and the margins
+    #: [synthesis] box_scale other than 1 or objective "box_scale": the front, one synthesis per box
+    #: scale k ("points": k, certified, objective, y, iterations, simulations, pareto; "chosen": the
+    #: index whose gains these are; "k_certified", "k_failed": the bracket of the largest certified k)
+    front: Optional[Dict[str, Any]]
     summary: str  #: the command's summary lines
     study: Study
 

@@ -394,7 +394,7 @@ class SynthesisSection:
     velocity_filter: Any
     """Range of implementation.velocity_filter (velocity = "difference"); 0: not varied.  Type: number or [lo, hi].  Unit: s.  Range: in [0, 1], lo <= hi."""
     objective: str
-    """Minimised subject to [requirements]: change (sum of squared log factors) or a worst case.  Type: string.  Range: one of 'change', 'tracking_ratio', 'mu_required', 'peak_tau'."""
+    """Minimised subject to [requirements]: change (sum of squared log factors) or a worst case.  Type: string.  Range: one of 'change', 'tracking_ratio', 'mu_required', 'peak_tau', 'box_scale'."""
     method: str
     """NLopt method of the inner step.  Type: string.  Range: one of 'cobyla', 'auglag_bobyqa', 'auglag_cobyla', 'isres'."""
     inner_evaluations: int
@@ -411,6 +411,12 @@ class SynthesisSection:
     """The inner step asks every normalised violation <= -constraint_margin.  Type: number.  Unit: 1.  Range: in [0, 1]."""
     verify_margins: bool
     """After certification, k*_det of bipedmc margin on every axis the study has.  Type: boolean."""
+    box_scale: Any
+    """Scale k of the parameter box (bounds E -> k E): a number, or [lo, hi] for the front of the objective against k (objective box_scale: the largest certified k).  Type: number or [lo, hi].  Unit: 1.  Range: > 0, lo <= hi."""
+    box_scale_points: int
+    """Scales of the front's grid in box_scale = [lo, hi], evenly spaced.  Type: integer.  Range: in [2, 100]."""
+    box_scale_tolerance: float
+    """Objective box_scale: relative width of the bracket of the largest certified k.  Type: number.  Unit: 1.  Range: in [0.0001, 0.5]."""
 
 class Study:
     def __init__(self, source: Union[None, _Path, Dict[str, Any]] = ..., *, name: Optional[str] = ...) -> None: ...
@@ -638,6 +644,7 @@ class Synthesis:
     simulations: int
     infeasibility: Optional[str]
     verification: Dict[str, Any]
+    front: Optional[Dict[str, Any]]
     summary: str
     study: Study
     @property

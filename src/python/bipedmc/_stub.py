@@ -197,6 +197,7 @@ class Synthesis:
     simulations: int
     infeasibility: Optional[str]
     verification: Dict[str, Any]
+    front: Optional[Dict[str, Any]]
     summary: str
     study: Study
     @property
