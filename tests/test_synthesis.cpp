@@ -97,6 +97,53 @@ TEST(OuterApproximation, StopsAtOnceWhenTheStartPasses) {
   EXPECT_NEAR(r.last()->x[0], 1.0, 1e-5);
 }
 
+/// A tilted double well, min (x^2 - 1)^2 + x / 5 on [-2, 2] under x <= 1.5 for the one scenario
+/// (never binding): the global minimum near x = -1.02, a local one near x = 0.97.
+class DoubleWell final : public synthesis::SemiInfiniteProblem {
+public:
+  int dimension() const override { return 1; }
+  int num_constraints() const override { return 1; }
+  std::vector<double> lower() const override { return {-2.0}; }
+  std::vector<double> upper() const override { return {2.0}; }
+  long scenarios() const override { return 1; }
+  Evaluation evaluate(const std::vector<double>& x) override {
+    const double q = x[0] * x[0] - 1.0;
+    return Evaluation{q * q + x[0] / 5.0, {x[0] - 1.5}};
+  }
+  AdversaryOutcome adversary(const std::vector<double>&) override {
+    AdversaryOutcome a;
+    a.worst = {-1.0}; // nothing to add: certified at once
+    return a;
+  }
+};
+
+TEST(OuterApproximation, SeveralInnerStartsFindTheGlobalMinimumOneStartMisses) {
+  synthesis::Options o;
+  o.inner_evaluations = 200;
+  o.xtol_rel = 1e-10;
+  DoubleWell p;
+  const synthesis::Result one = synthesis::solve(p, {1.0}, o);
+  ASSERT_TRUE(one.certified);
+  EXPECT_GT(one.last()->x[0], 0.5); // from x = 1 a local method stays in the right-hand well
+  o.inner_starts = 4;
+  const synthesis::Result four = synthesis::solve(p, {1.0}, o);
+  ASSERT_TRUE(four.certified);
+  EXPECT_NEAR(four.last()->x[0], -1.0245, 1e-3); // d/dx: 4x(x^2 - 1) + 1/5 = 0
+  EXPECT_LT(four.last()->objective, one.last()->objective);
+  EXPECT_GT(four.iterations[0].inner_evaluations, one.iterations[0].inner_evaluations);
+  // The starts: inside the bounds, spread, a function of (seed, iteration, s) only.
+  const std::vector<double> lo = {-2.0, 0.0}, hi = {2.0, 1.0};
+  for (int s = 1; s < 8; ++s) {
+    const auto a = synthesis::inner_start_point(lo, hi, 1, 0, s);
+    EXPECT_EQ(a, synthesis::inner_start_point(lo, hi, 1, 0, s));
+    EXPECT_NE(a, synthesis::inner_start_point(lo, hi, 1, 1, s));
+    for (size_t i = 0; i < 2; ++i) {
+      EXPECT_GE(a[i], lo[i]);
+      EXPECT_LT(a[i], hi[i]);
+    }
+  }
+}
+
 /// The minimax (Chebyshev) fit of f(t) = t^3 on [-1, 1] by c0 + c1 t + c2 t^2: variables
 /// (c0, c1, c2, z), min z subject to +-(f(t) - p(t)) <= z.  The answer is p = 3 t / 4 (t^3 minus
 /// T_3 / 4), z = 1/4, equioscillating at t = -1, -1/2, 1/2, 1.

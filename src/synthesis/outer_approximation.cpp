@@ -7,6 +7,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "base/splitmix64.hpp"
+
 namespace bipedmc::synthesis {
 
 double Candidate::max_constraint() const {
@@ -40,6 +42,27 @@ std::size_t select_candidate(const std::vector<Candidate>& candidates, std::size
     if (better) best = i, best_feasible = feasible;
   }
   return best;
+}
+
+std::vector<double> inner_start_point(const std::vector<double>& lo, const std::vector<double>& hi,
+                                      unsigned long seed, int iteration, int s) {
+  // sqrt(p) mod 1 of the first primes: rationally independent, so every coordinate's sequence
+  // is equidistributed and the coordinates are not aligned.
+  static constexpr double kPrimes[] = {2,  3,  5,  7,  11, 13, 17, 19, 23, 29,  31,  37,  41,  43,  47,  53,
+                                       59, 61, 67, 71, 73, 79, 83, 89, 97, 101, 103, 107, 109, 113, 127, 131};
+  constexpr std::size_t kCount = sizeof kPrimes / sizeof kPrimes[0];
+  std::vector<double> x(lo.size());
+  for (std::size_t i = 0; i < lo.size(); ++i) {
+    const double root = std::sqrt(kPrimes[i % kCount]) + static_cast<double>(i / kCount);
+    const double a = root - std::floor(root);
+    const std::uint64_t key = splitmix64(
+        splitmix64(splitmix64(static_cast<std::uint64_t>(seed)) + static_cast<std::uint64_t>(iteration)) +
+        static_cast<std::uint64_t>(i));
+    const double v = static_cast<double>(s) * a + unit_double(key);
+    const double u = v - std::floor(v);
+    x[i] = lo[i] + u * (hi[i] - lo[i]);
+  }
+  return x;
 }
 
 namespace {
@@ -155,11 +178,20 @@ std::size_t inner_step(SemiInfiniteProblem& p, const Options& o, Result& r, int 
   }
   nlopt_set_maxeval(opt.get(), o.inner_evaluations);
   nlopt_set_xtol_rel(opt.get(), o.xtol_rel);
-  double f = 0.0;
-  (void)nlopt_optimize(opt.get(), x.data(), &f); // the solution is chosen from the candidates
-  if (r.candidates.size() == ctx.first && !ctx.stopped) {
-    // NLopt returned before any evaluation (a degenerate box): evaluate x itself.
-    (void)ctx.at(x.data());
+  const int starts = std::max(1, o.inner_starts);
+  for (int s = 0; s < starts && !ctx.stopped; ++s) {
+    // Start 0 is the previous solution; each start has its own budget of inner_evaluations.
+    std::vector<double> x_start = s == 0 ? x : inner_start_point(lo, hi, o.seed, iteration, s);
+    ctx.budget = static_cast<int>(r.candidates.size() - ctx.first) + o.inner_evaluations;
+    if (algorithm == NLOPT_GN_ISRES) nlopt_srand(o.seed + static_cast<unsigned long>(iteration) + 7919ul * s);
+    nlopt_set_force_stop(opt.get(), 0); // a start that ran out of budget was force-stopped
+    const std::size_t before = r.candidates.size();
+    double f = 0.0;
+    (void)nlopt_optimize(opt.get(), x_start.data(), &f); // the solution is chosen from the candidates
+    if (r.candidates.size() == before && !ctx.stopped) {
+      // NLopt returned before any evaluation (a degenerate box): evaluate the start itself.
+      (void)ctx.at(x_start.data());
+    }
   }
   for (std::size_t k = ctx.first; k < r.candidates.size(); ++k)
     r.candidates[k].per_scenario = {}; // the step's models only: the file keeps the maxima

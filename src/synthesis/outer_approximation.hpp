@@ -86,6 +86,10 @@ struct Options {
   /// not seen; 0: the plain finite program).
   double constraint_margin = 0.0;
   double xtol_rel = 1e-6; ///< NLopt's relative tolerance on x
+  /// Starts of each inner step: the previous solution, then inner_starts - 1 points spread over
+  /// the bounds (inner_start_point), each with inner_evaluations; the step's solution is chosen
+  /// among all of them (select_candidate).  1: the previous solution only.
+  int inner_starts = 1;
   unsigned long seed = 1; ///< ISRES's random seed (nlopt_srand)
 };
 
@@ -102,6 +106,13 @@ struct Result {
 /// the one that fails least: fewest violations (pairs of scenario and constraint), then least
 /// max_constraint (the size of the worst), then least objective.
 std::size_t select_candidate(const std::vector<Candidate>& candidates, std::size_t first, double margin);
+
+/// Start s >= 1 of the inner step of `iteration`: coordinate i at lo_i + u (hi_i - lo_i), u the
+/// fractional part of s a_i + shift_i (a Weyl sequence: a_i the fractional parts of the square
+/// roots of the primes, shift_i from (seed, iteration, i) by splitmix64), so the starts are spread
+/// evenly over the box, differ between iterations, and depend only on (seed, iteration, s).
+std::vector<double> inner_start_point(const std::vector<double>& lo, const std::vector<double>& hi,
+                                      unsigned long seed, int iteration, int s);
 
 /// Solves `p` from x0 (clamped into the bounds).  `resume`, when given, holds the iterations of
 /// an interrupted run (the problem's scenario set already restored to the state after the last

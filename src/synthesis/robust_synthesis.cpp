@@ -363,6 +363,7 @@ SynthesisResult synthesize(const CampaignStudy& study, const SynthesisConfig& c,
   Options oo;
   oo.method = c.method;
   oo.inner_evaluations = c.inner_evaluations;
+  oo.inner_starts = c.inner_starts;
   oo.max_iterations = c.iterations;
   oo.constraint_margin = c.constraint_margin;
   oo.seed = static_cast<unsigned long>(c.seed);

@@ -52,7 +52,10 @@ struct SynthesisConfig {
   /// tracking ratio, the required mu or the largest peak torque.
   std::string objective = "change";
   synthesis::InnerMethod method = synthesis::InnerMethod::kCobyla; ///< NLopt method of the inner step
-  int inner_evaluations = 200; ///< NLopt evaluations (each |S| simulations) per inner step
+  int inner_evaluations = 200; ///< NLopt evaluations (each |S| simulations) per inner step and start
+  /// Starts of each inner step: the previous solution, then points spread over the bounds
+  /// (outer_approximation.hpp, inner_start_point); the best candidate of all is the step's.
+  int inner_starts = 1;
   int iterations = 8;          ///< outer iterations (inner step + adversary) at most
   long samples = 16;           ///< M common-random-number samples in the first scenario set
   unsigned long long seed = 1; ///< seed of those samples (refused equal to campaign.seed)
@@ -95,9 +98,12 @@ template <class Archive> void describe(Archive& a, SynthesisConfig& c) {
            {"", "minimised subject to [requirements]: change (sum of squared log factors) or a worst case; "
                 "box_scale: the largest certified box scale k"});
   a.choice("method", c.method, synthesis::kInnerMethodChoices, {"", "NLopt method of the inner step"});
-  a.field(
-      "inner_evaluations", c.inner_evaluations,
-      {"", "NLopt evaluations per inner step (each one simulation per scenario)", range::closed(1.0, 1e6)});
+  a.field("inner_evaluations", c.inner_evaluations,
+          {"", "NLopt evaluations per inner step and start (each one simulation per scenario)",
+           range::closed(1.0, 1e6)});
+  a.field("inner_starts", c.inner_starts,
+          {"", "starts of each inner step: the previous solution, then points spread over the bounds",
+           range::closed(1.0, 100.0)});
   a.field("iterations", c.iterations, {"", "outer iterations at most", range::closed(1.0, 1000.0)});
   a.field("samples", c.samples,
           {"", "common-random-number samples of the first scenario set", range::closed(0.0, 1e5)});
