@@ -16,6 +16,7 @@
 #include "margin/margin.hpp"
 #include "synthesis/box_scale_front.hpp"
 #include "synthesis/box_scale_front_file.hpp"
+#include "synthesis/joint_adversary.hpp"
 #include "synthesis/outer_approximation.hpp"
 #include "synthesis/robust_synthesis.hpp"
 #include "synthesis/synthesis_file.hpp"
@@ -408,6 +409,89 @@ TEST(SynthesisBiped, BadInputNamesTheKey) {
   EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\nbox_scale = [0, 2]\n"), "synthesis.box_scale");
   EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\nbox_scale = [0.5, 2]\nbox_scale_points = 1\n"),
             "synthesis.box_scale_points");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The joint adversary: parameters, initial state and implementation factors at once
+
+TEST(SynthesisJoint, CoordinatesAndPointsOfTheBox) {
+  StudyConfig s = small_study(kSmall); // the paper's one-sided box, every link: 20 parameters
+  EXPECT_FALSE(synthesis::joint_search_applies(s.uncertainty));
+  s.uncertainty.p_error_bound << 1e-3, 0.0, 2e-3;
+  s.uncertainty.factors.range[kFactorGroundMu] = {0.3, 0.6};
+  ASSERT_TRUE(synthesis::joint_search_applies(s.uncertainty));
+  const auto c = synthesis::joint_coordinates(s.uncertainty);
+  ASSERT_EQ(c.size(), 20u + 2u + 1u);
+  EXPECT_EQ(c[0].lo, 0.0); // one-sided: [0, E]
+  EXPECT_EQ(c[0].hi, s.uncertainty.bound.m[0]);
+  EXPECT_EQ(c[20].index, kNumSampledParams); // x_h's initial error, [-b, b]
+  EXPECT_EQ(c[20].lo, -1e-3);
+  EXPECT_EQ(c[21].index, kNumSampledParams + 2);
+  EXPECT_EQ(c[22].index, kNumSampled + kFactorGroundMu);
+  std::vector<double> x(c.size(), 0.0);
+  x[0] = 0.1, x[20] = -5e-4, x[21] = 1.0 /* beyond the bound: clamped */, x[22] = 1.0;
+  const Point p = synthesis::joint_point(s.uncertainty, c, x);
+  EXPECT_EQ(p.values[0], 0.1);
+  EXPECT_EQ(p.values[kNumSampledParams], -5e-4);
+  EXPECT_EQ(p.values[kNumSampledParams + 2], 2e-3);
+  EXPECT_EQ(p.factors[kFactorGroundMu], 0.6);
+  EXPECT_TRUE(std::isnan(p.factors[kFactorControlRate])); // not varied: the study's
+  EXPECT_EQ(p.stream, 0u);
+}
+
+TEST(SynthesisJoint, ItsViolatorsViolateAndItDoesNotDependOnTheThreads) {
+  StudyConfig s = small_study(kSmall);
+  s.requirements.mu_available = 0.3; // binds in the paper's box at the paper's gains
+  s.uncertainty.p_error_bound << 1e-3, 1e-3, 2e-3;
+  const std::vector<Requirement> reqs = requirement_list(s.requirements, s.controller);
+  std::vector<double> scales;
+  for (const Requirement& q : reqs)
+    scales.push_back(std::isfinite(q.limit) && q.limit != 0.0 ? std::abs(q.limit) : 1.0);
+  const auto upper = structured_corner(s.uncertainty, kNumStructuredCorners - 1); // all upper
+  // 23 coordinates: BOBYQA's first model alone needs 2 n + 1 = 47 points.
+  const auto a = synthesis::joint_search(s, reqs, scales, upper, 120, 2);
+  const auto b = synthesis::joint_search(s, reqs, scales, upper, 120, 1);
+  EXPECT_EQ(a.worst, b.worst);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  ASSERT_EQ(a.violators.size(), b.violators.size());
+  ASSERT_FALSE(a.violators.empty()) << "mu_available 0.33 binds in the box; worst "
+                                    << ::testing::PrintToString(a.worst);
+  ASSERT_EQ(a.where.size(), a.violators.size());
+  for (size_t i = 0; i < a.violators.size(); ++i) {
+    EXPECT_EQ(a.violators[i].values, b.violators[i].values);
+    const auto e = evaluate_point(s, a.violators[i]);
+    const auto g = synthesis::scenario_constraints(reqs, scales, e.held);
+    EXPECT_GT(*std::max_element(g.begin(), g.end()), 0.0) << a.where[i];
+    EXPECT_NE(a.where[i].find("joint search of "), std::string::npos);
+  }
+}
+
+TEST(SynthesisJoint, TheAdversaryAddsTheJointSearchsViolatorsAndEachViolates) {
+  StudyConfig s = small_study(kSmall);
+  s.synthesis.iterations = 1;
+  s.requirements.mu_available = 0.3;
+  s.uncertainty.p_error_bound << 1e-3, 1e-3, 2e-3;
+  s.margin.evaluations = 120;
+  const auto r = run(s, 2);
+  ASSERT_EQ(r.oa.iterations.size(), 1u);
+  const auto& first = r.oa.iterations[0];
+  CampaignStudy s0 = s;
+  s0.controller = synthesis::apply_gains(s.controller, r.variables, first.x);
+  const std::vector<Requirement> reqs0 = requirement_list(s.requirements, s0.controller);
+  int joint = 0;
+  for (const auto& sc : r.scenarios) {
+    if (sc.iteration != 0) continue;
+    joint += sc.origin.rfind("joint search of ", 0) == 0 ? 1 : 0;
+    const auto g = synthesis::scenario_constraints(reqs0, r.scales, evaluate_point(s0, sc.point).held);
+    EXPECT_GT(*std::max_element(g.begin(), g.end()), 0.0) << sc.origin;
+  }
+  EXPECT_GT(joint, 0);
+  // Off, the adversary adds none of them.
+  s.synthesis.joint_search = false;
+  const auto off = run(s, 2);
+  for (const auto& sc : off.scenarios)
+    EXPECT_NE(sc.origin.rfind("joint search of ", 0), 0u) << sc.origin;
+  EXPECT_LT(off.simulations, r.simulations);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <sstream>
 
@@ -13,6 +14,7 @@
 #include "exec/parallel_for_samples.hpp"
 #include "exec/stop_signal.hpp"
 #include "io/study_file.hpp"
+#include "synthesis/joint_adversary.hpp"
 
 namespace bipedmc::synthesis {
 
@@ -131,6 +133,16 @@ public:
       if (!L.pass && out.found_by.empty())
         out.found_by = axis + ", " + L.found_by + ": " + margin::failure_mode(reqs, L.worst);
     }
+    // Then, when the box has implementation factors or both parameter and initial-state bounds,
+    // the joint search of all of them at once (joint_adversary.hpp).
+    if (c_.joint_search && joint_search_applies(study_.uncertainty)) {
+      const JointSearch J =
+          joint_search(sy, reqs, r_.scales, levels.front().first.worst.point, mc.evaluations, o_.threads);
+      out.evaluations += J.evaluations;
+      found.insert(found.end(), J.violators.begin(), J.violators.end());
+      where.insert(where.end(), J.where.begin(), J.where.end());
+      if (out.found_by.empty() && !J.where.empty()) out.found_by = J.where.front();
+    }
     r_.simulations += out.evaluations;
     // The violators' held values give the size of each violation (a slip's friction is the
     // motion's mu, not +inf): the cut the next inner step meets.
@@ -149,7 +161,9 @@ public:
       }
       const bool known = std::any_of(r_.scenarios.begin(), r_.scenarios.end(), [&](const Scenario& s) {
         return s.noise_seed == sy.campaign.seed && s.point.values == found[i].values &&
-               s.point.stream == found[i].stream;
+               s.point.stream == found[i].stream &&
+               std::memcmp(s.point.factors.data(), found[i].factors.data(), sizeof(double) * kNumFactors) ==
+                   0;
       });
       if (known) continue;
       r_.scenarios.push_back(Scenario{found[i], sy.campaign.seed, iteration, where[i]});

@@ -61,6 +61,9 @@ struct SynthesisConfig {
   unsigned long long seed = 1; ///< seed of those samples (refused equal to campaign.seed)
   /// Simulations of the adversary's search per requirement (0: margin.evaluations).
   int adversary_evaluations = 0;
+  /// The adversary also searches the parameters, the initial state and the implementation
+  /// factors at once when the box has factors or both kinds of bounds (joint_adversary.hpp).
+  bool joint_search = true;
   /// The inner step asks every normalised violation <= -constraint_margin on its scenarios.
   double constraint_margin = 0.02;
   /// After certification: k*_det of `bipedmc margin` on every axis the study has.
@@ -111,6 +114,8 @@ template <class Archive> void describe(Archive& a, SynthesisConfig& c) {
   a.field("adversary_evaluations", c.adversary_evaluations,
           {"", "simulations of the adversary's search per requirement; 0: margin.evaluations",
            range::closed(0.0, 1e6)});
+  a.field("joint_search", c.joint_search,
+          {"", "the adversary also searches parameters, initial state and implementation factors at once"});
   a.field(
       "constraint_margin", c.constraint_margin,
       {"1", "the inner step asks every normalised violation <= -constraint_margin", range::closed(0.0, 1.0)});
