@@ -19,6 +19,8 @@
 #include "synthesis/joint_adversary.hpp"
 #include "synthesis/outer_approximation.hpp"
 #include "synthesis/robust_synthesis.hpp"
+#include "synthesis/structure_choices.hpp"
+#include "synthesis/structure_choices_file.hpp"
 #include "synthesis/synthesis_file.hpp"
 
 namespace bipedmc {
@@ -492,6 +494,82 @@ TEST(SynthesisJoint, TheAdversaryAddsTheJointSearchsViolatorsAndEachViolates) {
   for (const auto& sc : off.scenarios)
     EXPECT_NE(sc.origin.rfind("joint search of ", 0), 0u) << sc.origin;
   EXPECT_LT(off.simulations, r.simulations);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Structural choices: the torque distribution and the integral's start
+
+TEST(SynthesisStructures, TheRuleRanksCertifiedByJAndFailingByHowBadly) {
+  auto run = [](bool certified, double j, int violated, double violation) {
+    synthesis::StructureRun r;
+    r.certified = certified, r.objective = j, r.violated = violated, r.violation = violation;
+    return r;
+  };
+  EXPECT_EQ(synthesis::choose_structure(
+                {run(false, 0.0, 1, 0.1), run(true, 2.0, 0, -0.1), run(true, 1.0, 0, -0.2)}),
+            2);
+  EXPECT_EQ(synthesis::choose_structure(
+                {run(false, 0.0, 2, 0.1), run(false, 5.0, 1, 3.0), run(false, 1.0, 1, 0.5)}),
+            2);
+  EXPECT_EQ(synthesis::choose_structure({run(true, 1.0, 0, -0.1), run(true, 1.0, 0, -0.3)}),
+            0); // first of equals
+}
+
+TEST(SynthesisStructures, EachRunIsThePlainSynthesisOfItsStructureAndResumesToTheSame) {
+  StudyConfig s =
+      small_study(std::string(kSmall) + "distribution = [\"pseudo_inverse\", \"friction_optimal\"]\n");
+  s.requirements.mu_available = 0.33;
+  const auto all = synthesis::structures(s, s.synthesis);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].distribution, TorqueDistribution::kPseudoInverse);
+  EXPECT_EQ(all[1].distribution, TorqueDistribution::kFrictionOptimal);
+  EXPECT_EQ(all[1].integral_start, s.controller.integral_start); // not listed: the study's
+  synthesis::SynthesisOptions o;
+  o.threads = 2;
+  o.progress = false;
+  std::vector<synthesis::StructureSet> states;
+  const auto whole = synthesis::synthesize_structures(
+      s, s.synthesis, s.margin, o,
+      [&](const synthesis::StructureSet& x, const synthesis::SynthesisResult&) { states.push_back(x); });
+  ASSERT_EQ(whole.set.runs.size(), 2u);
+  StudyConfig one = s;
+  one.synthesis.distributions.clear();
+  synthesis::SynthesisOptions po = o;
+  po.verify = false;
+  for (size_t k = 0; k < all.size(); ++k) {
+    StudyConfig sk = one;
+    sk.controller.distribution = all[k].distribution;
+    const auto plain = synthesis::synthesize(sk, sk.synthesis, sk.margin, po);
+    EXPECT_EQ(whole.set.runs[k].y, plain.y) << k;
+    EXPECT_EQ(whole.set.runs[k].certified, plain.certified) << k;
+  }
+  const int chosen = whole.set.chosen;
+  ASSERT_EQ(chosen, synthesis::choose_structure(whole.set.runs));
+  EXPECT_EQ(whole.result.y, whole.set.runs[static_cast<size_t>(chosen)].y);
+  EXPECT_EQ(whole.result.gains.distribution, all[static_cast<size_t>(chosen)].distribution);
+  EXPECT_EQ(whole.result.verification.samples, s.campaign.samples);
+  // Through the file after the first run, resumed: the same runs and the same result.
+  const std::string path = (std::filesystem::temp_directory_path() / "bipedmc_structures_resume.h5").string();
+  synthesis::SynthesisResult root = whole.result;
+  root.complete = false;
+  synthesis::write_synthesis(path, s, s.synthesis, root, true, [&](H5Group& g) {
+    synthesis::write_structures(g, states[0], root.variables.size());
+  });
+  const synthesis::StructureSet read = synthesis::read_structures(path, s, s.synthesis);
+  ASSERT_EQ(read.runs.size(), 1u);
+  EXPECT_EQ(read.runs[0].y, whole.set.runs[0].y);
+  EXPECT_EQ(read.runs[0].structure.distribution, TorqueDistribution::kPseudoInverse);
+  const auto resumed = synthesis::synthesize_structures(s, s.synthesis, s.margin, o, nullptr, &read);
+  ASSERT_EQ(resumed.set.runs.size(), 2u);
+  EXPECT_EQ(resumed.set.runs[1].y, whole.set.runs[1].y);
+  EXPECT_EQ(resumed.set.chosen, chosen);
+  expect_same(resumed.result, whole.result);
+  std::filesystem::remove(path);
+  // Refusals name the key: an unknown structure, structures with a box-scale front.
+  EXPECT_EQ(refusal_key("eta_scale = [0.5, 2]\ndistribution = [\"magic\"]\n"), "synthesis.distribution");
+  EXPECT_EQ(
+      refusal_key("eta_scale = [0.5, 2]\nintegral_start = [\"zero\", \"sliding\"]\nbox_scale = [1, 2]\n"),
+      "synthesis.integral_start");
 }
 
 // ---------------------------------------------------------------------------------------------

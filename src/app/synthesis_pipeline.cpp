@@ -8,6 +8,7 @@
 #include "exec/thread_count.hpp"
 #include "io/study_writer.hpp"
 #include "synthesis/box_scale_front_file.hpp"
+#include "synthesis/structure_choices_file.hpp"
 #include "synthesis/synthesis_file.hpp"
 
 namespace bipedmc {
@@ -56,6 +57,49 @@ Synthesis synthesize_front_of_study(const StudyConfig& study, const SynthesisReq
   return s;
 }
 
+/// The structural choices (synthesis/structure_choices.hpp), checkpointed after every run as the
+/// front is.
+Synthesis synthesize_structures_of_study(const StudyConfig& study, const SynthesisRequest& request,
+                                         bool exists) {
+  Synthesis s;
+  s.has_structures = true;
+  synthesis::StructureSet previous;
+  if (request.resume && exists) {
+    previous = synthesis::read_structures(request.out, study, study.synthesis);
+    s.resumed = true;
+  }
+  synthesis::SynthesisOptions o;
+  o.threads = thread_count(request.threads, study.campaign.threads);
+  o.progress = request.progress;
+  synthesis::StructureCheckpoint checkpoint;
+  if (!request.out.empty())
+    checkpoint = [&](const synthesis::StructureSet& set, const synthesis::SynthesisResult& last) {
+      synthesis::SynthesisResult r = last;
+      r.complete = false;
+      synthesis::write_synthesis(request.out, study, study.synthesis, r, true, [&](H5Group& root) {
+        synthesis::write_structures(root, set, r.variables.size());
+      });
+    };
+  synthesis::StructureOutcome out;
+  {
+    const StopSignalGuard signals;
+    out = synthesis::synthesize_structures(study, study.synthesis, study.margin, o, checkpoint,
+                                           s.resumed ? &previous : nullptr);
+  }
+  s.result = std::move(out.result);
+  s.structures = std::move(out.set);
+  if (!request.out.empty())
+    synthesis::write_synthesis(request.out, study, study.synthesis, s.result, true, [&](H5Group& root) {
+      synthesis::write_structures(root, s.structures, s.result.variables.size());
+    });
+  if (!request.write_study.empty())
+    write_text_file_atomically(request.write_study, synthesized_study_text(study, s.result, request.out),
+                               true);
+  s.summary = synthesis::structures_summary(s.structures) +
+              synthesis::synthesis_summary(study, study.synthesis, s.result);
+  return s;
+}
+
 } // namespace
 
 Synthesis synthesize_study(const StudyConfig& study, const SynthesisRequest& request) {
@@ -68,6 +112,8 @@ Synthesis synthesize_study(const StudyConfig& study, const SynthesisRequest& req
     throw OutputExists(request.write_study);
   Synthesis s;
   if (synthesis::front_requested(study.synthesis)) return synthesize_front_of_study(study, request, exists);
+  if (synthesis::structures_requested(study.synthesis))
+    return synthesize_structures_of_study(study, request, exists);
   synthesis::SynthesisResult previous;
   if (request.resume && exists) {
     previous = synthesis::read_synthesis(request.out, study, study.synthesis);

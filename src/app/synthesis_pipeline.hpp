@@ -8,6 +8,7 @@
 #include "config/study_config.hpp"
 #include "synthesis/box_scale_front.hpp"
 #include "synthesis/robust_synthesis.hpp"
+#include "synthesis/structure_choices.hpp"
 
 namespace bipedmc {
 
@@ -26,7 +27,11 @@ struct Synthesis {
   /// scale (synthesis/box_scale_front.hpp); `result` is its chosen point's.
   bool has_front = false;
   synthesis::BoxScaleFront front;
-  std::string summary; ///< synthesis_summary (and front_summary)
+  /// [synthesis] distribution or integral_start lists: one synthesis per structural choice
+  /// (synthesis/structure_choices.hpp); `result` is the chosen structure's.
+  bool has_structures = false;
+  synthesis::StructureSet structures;
+  std::string summary; ///< synthesis_summary (and front_summary or structures_summary)
   bool resumed = false;
 };
 

@@ -114,6 +114,14 @@ template <class T, std::size_t N> using Choices = std::array<std::pair<const cha
 /// Names of a setting whose value is the name itself (integrator.stepper, tune objectives).
 template <std::size_t N> using Names = std::array<const char*, N>;
 
+/// The names of a Choices table, in its order (a name_list over the choices of a setting).
+template <class T, std::size_t N> constexpr Names<N> choice_names(const Choices<T, N>& table) {
+  Names<N> names{};
+  for (std::size_t i = 0; i < N; ++i)
+    names[i] = table[i].first;
+  return names;
+}
+
 /// The name of `value` in `table`, "unknown" when it has none.
 template <class T, std::size_t N> const char* choice_name(const Choices<T, N>& table, const T& value) {
   for (const auto& [name, choice] : table) {

@@ -301,17 +301,17 @@ public:
                  const Meta&) {
     const Value* v = t_.find(key);
     if (v == nullptr) return;
-    if (!v->is_array()) t_.fail(key, "expected an array of objective names, got " + type_name(*v));
+    if (!v->is_array()) t_.fail(key, "expected an array of names, got " + type_name(*v));
     const auto& items = v->as_array();
     if (items.size() < min_size)
-      t_.fail(key, "needs at least " + std::to_string(min_size) + " objectives, got " +
-                       std::to_string(items.size()));
+      t_.fail(key,
+              "needs at least " + std::to_string(min_size) + " names, got " + std::to_string(items.size()));
     out.clear();
     for (std::size_t i = 0; i < items.size(); ++i) {
       const std::string name =
           named(key, items[i], names, element_label(static_cast<int>(i), static_cast<int>(items.size())));
       if (std::find(out.begin(), out.end(), name) != out.end())
-        t_.fail(key, "objective " + quoted(name) + " is listed twice");
+        t_.fail(key, quoted(name) + " is listed twice");
       out.push_back(name);
     }
   }

@@ -943,6 +943,29 @@ PYBIND11_MODULE(_core, m) {
         } else {
           d["front"] = py::none();
         }
+        if (s.has_structures) {
+          // The structural choices (synthesis/structure_choices.hpp): one synthesis per structure.
+          py::list runs;
+          for (const synthesis::StructureRun& x : s.structures.runs) {
+            py::dict e;
+            e["distribution"] = std::string(to_string(x.structure.distribution));
+            e["integral_start"] = std::string(to_string(x.structure.integral_start));
+            e["certified"] = x.certified;
+            e["objective"] = x.objective;
+            e["y"] = x.y;
+            e["iterations"] = x.iterations;
+            e["simulations"] = x.simulations;
+            e["violated"] = x.violated;
+            e["violation"] = x.violation;
+            runs.append(e);
+          }
+          py::dict st;
+          st["runs"] = runs;
+          st["chosen"] = s.structures.chosen;
+          d["structures"] = st;
+        } else {
+          d["structures"] = py::none();
+        }
         d["summary"] = s.summary;
         // The study --write-study writes, read back: Python's study is the CLI's file.
         const std::string text = synthesized_study_text(study, r, out, s.has_front ? &s.front : nullptr);

@@ -355,6 +355,12 @@ void validate_synthesis(const CampaignStudy& study, const SynthesisConfig& c) {
     throw StudyError(
         file, "synthesis.seed",
         "equals campaign.seed: the verification campaign would reuse the samples the gains are tuned on");
+  const bool front = c.objective == "box_scale" || c.box_scale_lo != 1.0 || c.box_scale_hi != 1.0;
+  if (front && (!c.distributions.empty() || !c.integral_starts.empty()))
+    throw StudyError(
+        file, c.distributions.empty() ? "synthesis.integral_start" : "synthesis.distribution",
+        "structural choices are enumerated at the study's own box: leave box_scale at 1 (and the "
+        "objective not box_scale), or run one study per choice");
   if (c.objective == "box_scale" && !(c.box_scale_lo < c.box_scale_hi))
     throw StudyError(
         file, "synthesis.box_scale",

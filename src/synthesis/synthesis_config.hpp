@@ -2,7 +2,11 @@
 // approximation (src/synthesis/README.md).  Units are SI.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "base/describe.hpp"
+#include "control/controller_config.hpp"
 #include "tune/tune_config.hpp"
 
 namespace bipedmc {
@@ -76,6 +80,11 @@ struct SynthesisConfig {
   double box_scale_lo = 1.0, box_scale_hi = 1.0;
   int box_scale_points = 5;          ///< scales of the front's grid when box_scale is [lo, hi]
   double box_scale_tolerance = 0.01; ///< relative width of the bracket of the largest certified k
+  /// Structural choices enumerated beside the gains (structure_choices.hpp): every combination
+  /// of these [controller] distribution and integral_start values is synthesised, and the best
+  /// is the result.  Empty: the study's own value.
+  std::vector<std::string> distributions;
+  std::vector<std::string> integral_starts;
 };
 
 template <class Archive> void describe(Archive& a, SynthesisConfig& c) {
@@ -132,6 +141,12 @@ template <class Archive> void describe(Archive& a, SynthesisConfig& c) {
   a.field("box_scale_tolerance", c.box_scale_tolerance,
           {"1", "objective box_scale: relative width of the bracket of the largest certified k",
            range::closed(1e-4, 0.5)});
+  a.name_list(
+      "distribution", c.distributions, choice_names(kTorqueDistributionChoices), 0,
+      {"", "controller.distribution values to synthesise each (structural choices); empty: the study's"});
+  a.name_list(
+      "integral_start", c.integral_starts, choice_names(kIntegralStartChoices), 0,
+      {"", "controller.integral_start values to synthesise each (structural choices); empty: the study's"});
 }
 
 } // namespace bipedmc

@@ -850,6 +850,10 @@ class Synthesis:
     #: scale k ("points": k, certified, objective, y, iterations, simulations, pareto; "chosen": the
     #: index whose gains these are; "k_certified", "k_failed": the bracket of the largest certified k)
     front: Optional[Dict[str, Any]]
+    #: [synthesis] distribution or integral_start lists: one synthesis per structural choice ("runs":
+    #: distribution, integral_start, certified, objective, y, iterations, simulations, violated,
+    #: violation; "chosen": the index whose gains and structure these are)
+    structures: Optional[Dict[str, Any]]
     summary: str  #: the command's summary lines
     study: Study
 

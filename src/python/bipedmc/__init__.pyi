@@ -394,11 +394,13 @@ class SynthesisSection:
     velocity_filter: Any
     """Range of implementation.velocity_filter (velocity = "difference"); 0: not varied.  Type: number or [lo, hi].  Unit: s.  Range: in [0, 1], lo <= hi."""
     objective: str
-    """Minimised subject to [requirements]: change (sum of squared log factors) or a worst case.  Type: string.  Range: one of 'change', 'tracking_ratio', 'mu_required', 'peak_tau', 'box_scale'."""
+    """Minimised subject to [requirements]: change (sum of squared log factors) or a worst case; box_scale: the largest certified box scale k.  Type: string.  Range: one of 'change', 'tracking_ratio', 'mu_required', 'peak_tau', 'box_scale'."""
     method: str
     """NLopt method of the inner step.  Type: string.  Range: one of 'cobyla', 'auglag_bobyqa', 'auglag_cobyla', 'isres'."""
     inner_evaluations: int
-    """NLopt evaluations per inner step (each one simulation per scenario).  Type: integer.  Range: in [1, 1e+06]."""
+    """NLopt evaluations per inner step and start (each one simulation per scenario).  Type: integer.  Range: in [1, 1e+06]."""
+    inner_starts: int
+    """Starts of each inner step: the previous solution, then points spread over the bounds.  Type: integer.  Range: in [1, 100]."""
     iterations: int
     """Outer iterations at most.  Type: integer.  Range: in [1, 1000]."""
     samples: int
@@ -407,6 +409,8 @@ class SynthesisSection:
     """Seed of those samples (not campaign.seed).  Type: integer.  Range: >= 0."""
     adversary_evaluations: int
     """Simulations of the adversary's search per requirement; 0: margin.evaluations.  Type: integer.  Range: in [0, 1e+06]."""
+    joint_search: bool
+    """The adversary also searches parameters, initial state and implementation factors at once.  Type: boolean."""
     constraint_margin: float
     """The inner step asks every normalised violation <= -constraint_margin.  Type: number.  Unit: 1.  Range: in [0, 1]."""
     verify_margins: bool
@@ -417,6 +421,10 @@ class SynthesisSection:
     """Scales of the front's grid in box_scale = [lo, hi], evenly spaced.  Type: integer.  Range: in [2, 100]."""
     box_scale_tolerance: float
     """Objective box_scale: relative width of the bracket of the largest certified k.  Type: number.  Unit: 1.  Range: in [0.0001, 0.5]."""
+    distribution: Any
+    """Controller.distribution values to synthesise each (structural choices); empty: the study's.  Type: array of strings.  Range: >= 0 distinct of 'pseudo_inverse', 'friction_optimal', 'min_actuator_torque'."""
+    integral_start: Any
+    """Controller.integral_start values to synthesise each (structural choices); empty: the study's.  Type: array of strings.  Range: >= 0 distinct of 'zero', 'sliding'."""
 
 class Study:
     def __init__(self, source: Union[None, _Path, Dict[str, Any]] = ..., *, name: Optional[str] = ...) -> None: ...
@@ -645,6 +653,7 @@ class Synthesis:
     infeasibility: Optional[str]
     verification: Dict[str, Any]
     front: Optional[Dict[str, Any]]
+    structures: Optional[Dict[str, Any]]
     summary: str
     study: Study
     @property

@@ -198,6 +198,7 @@ class Synthesis:
     infeasibility: Optional[str]
     verification: Dict[str, Any]
     front: Optional[Dict[str, Any]]
+    structures: Optional[Dict[str, Any]]
     summary: str
     study: Study
     @property
