@@ -735,7 +735,7 @@ def fig_distributions(d: dict, metrics: list, out: str, dpi: int) -> tuple:
         lines.append("campaign file is NOT complete")
     req = d.get("requirements")
     if req is not None:
-        verdict = req.attrs.get("verdict")
+        verdict = common.read_attr(req, "verdict")
         lines.append("requirements: %d in /requirements%s" % (len(req), ", verdict %s" % verdict if verdict else ""))
     ax.text(0.0, 1.0, "\n".join(lines), transform=ax.transAxes, ha="left", va="top", fontsize=9.5,
             family="monospace")
@@ -1205,7 +1205,7 @@ def requirements_summary(d: dict, metrics: list, dist_summaries: list) -> dict |
     done = req.attrs.get("done")
     return dict(source="/requirements/pass attributes columns, conditions, units, limits",
                 n=len(req), done=done, all_met=req.attrs.get("all_met"),
-                **{k: req.attrs[k] for k in ("verdict", "yield", "yield_target", "confidence", "yield_interval",
+                **{k: common.read_attr(req, k) for k in ("verdict", "yield", "yield_target", "confidence", "yield_interval",
                                             "more_samples") if k in req.attrs},
                 entries=entries)
 

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -548,6 +549,75 @@ TEST_F(H5FileTest, ReadsFixedLengthStrings) {
   }
   H5File f = H5File::open(path);
   EXPECT_EQ(f.root().read_strings_attribute("fixed"), (std::vector<std::string>{"abcd", "xy"}));
+}
+
+// String attributes are written fixed-length (issue #31): their text is in the object header,
+// which the 1.10 format checksums, not in the global heap, which has no checksum.  A text too
+// long for an object header stays variable-length.
+TEST_F(H5FileTest, StringAttributesAreWrittenFixedLengthInTheObjectHeader) {
+  const std::string path = file("fixed_written.h5");
+  const std::string long_text(60 * 1024, 'x');
+  {
+    H5File f = H5File::create(path);
+    H5Group root = f.root();
+    root.write_string_attribute("s", "replaced ✓");
+    root.write_strings_attribute("names", {"a", "", "ψ\nz"});
+    root.write_strings_attribute("no_names", {});
+    root.write_string_attribute("long", long_text);
+  }
+  H5File f = H5File::open(path);
+  const H5Group root = f.root();
+  for (const char* name : {"s", "names", "no_names", "long"}) {
+    const H5Id attr(H5Aopen(root.id(), name, H5P_DEFAULT), H5Aclose);
+    const H5Id type(H5Aget_type(attr.get()), H5Tclose);
+    EXPECT_EQ(H5Tget_class(type.get()), H5T_STRING) << name;
+    EXPECT_EQ(H5Tis_variable_str(type.get()), std::string(name) == "long" ? 1 : 0) << name;
+    EXPECT_EQ(H5Tget_cset(type.get()), H5T_CSET_UTF8) << name;
+  }
+  EXPECT_EQ(root.read_string_attribute("s"), "replaced ✓");
+  EXPECT_EQ(root.read_strings_attribute("names"), (std::vector<std::string>{"a", "", "ψ\nz"}));
+  EXPECT_TRUE(root.read_strings_attribute("no_names").empty());
+  EXPECT_EQ(root.read_string_attribute("long"), long_text);
+}
+
+// Files written before issue #31 hold variable-length string attributes: they still read, and
+// a damaged global heap (no checksum) is a refusal naming the attribute, not a crash.
+TEST_F(H5FileTest, ReadsVariableLengthStringsAndRefusesADamagedGlobalHeap) {
+  const std::string path = file("vlen.h5");
+  const std::string text = "a variable-length text of the older files";
+  {
+    H5File f = H5File::create(path);
+    H5Group root = f.root();
+    const H5Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+    ASSERT_GE(H5Tset_size(type.get(), H5T_VARIABLE), 0);
+    ASSERT_GE(H5Tset_cset(type.get(), H5T_CSET_UTF8), 0);
+    const H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
+    const H5Id attr(H5Acreate2(root.id(), "old", type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                    H5Aclose);
+    const char* value = text.c_str();
+    ASSERT_GE(H5Awrite(attr.get(), type.get(), &value), 0);
+  }
+  EXPECT_EQ(H5File::open(path).root().read_string_attribute("old"), text);
+  // The global heap collection's object: its size made larger than the collection.
+  std::fstream io(path, std::ios::binary | std::ios::in | std::ios::out);
+  const std::string bytes((std::istreambuf_iterator<char>(io)), std::istreambuf_iterator<char>());
+  const std::size_t at = bytes.find("GCOL");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t object_size = at + 16 + 8; // collection header 16 bytes, object's size at 8
+  io.seekp(static_cast<std::streamoff>(object_size + 3));
+  io.put('\x7f');
+  io.close();
+  try {
+    (void)H5File::open(path).root().read_string_attribute("old");
+    ADD_FAILURE() << "a damaged global heap was read";
+  } catch (const H5DamageError& e) {
+    // Refused when the attribute is read (the heap walked first) or, when reading the metadata
+    // kills H5File::open's probe, at the open.
+    const std::string what = e.what();
+    EXPECT_TRUE(what.find(path + ":/@old': global heap collection") != std::string::npos ||
+                what.find("reading its metadata crashes HDF5") != std::string::npos)
+        << what;
+  }
 }
 
 TEST_F(H5FileTest, ErrorsNameTheObject) {

@@ -206,6 +206,44 @@ TEST_F(UntrustedFiles, VerifyPassesOnEveryCommittedFile) {
   EXPECT_GE(files, 10);
 }
 
+// String attributes are fixed-length strings in their object's header (issue #31), which the
+// 1.10 format checksums: one flipped byte of a description, a unit or the study text is damage
+// that every reader of the object refuses (exit 2, one line) and verify finds.  (Written
+// variable-length, the text was in the global heap, without checksum: the flipped byte was read
+// as text.)
+TEST_F(UntrustedFiles, AFlippedByteInAStringAttributeIsRefusedOrDetectedNeverACrash) {
+  const std::string good = campaign();
+  std::vector<std::pair<std::string, std::string>> texts; // where, text
+  {
+    const H5File f = H5File::open(good);
+    const H5Group root = f.root();
+    texts.emplace_back("/samples/status@description",
+                       root.open_dataset("samples/status").read_string_attribute("description"));
+    texts.emplace_back("/metrics/peak_tau@description",
+                       root.open_dataset("metrics/peak_tau").read_string_attribute("description"));
+    texts.emplace_back("/@study_text", root.read_string_attribute("study_text").substr(0, 40));
+  }
+  const std::vector<char> bytes = bytes_of(good);
+  const std::string all(bytes.begin(), bytes.end());
+  for (const auto& [where, text] : texts) {
+    SCOPED_TRACE(where);
+    ASSERT_GE(text.size(), 10u);
+    const std::size_t at = all.find(text);
+    ASSERT_NE(at, std::string::npos);
+    std::vector<char> bad = bytes;
+    bad[at + text.size() / 2] = static_cast<char>(bad[at + text.size() / 2] ^ 0x01);
+    const std::string file = path("text.h5");
+    write_bytes(file, bad, bad.size());
+    const std::map<std::string, int> codes = read_with_every_command(good, file);
+    EXPECT_EQ(codes.at("report"), 2);
+    EXPECT_TRUE(codes.at("verify") == 1 || codes.at("verify") == 2) << codes.at("verify");
+    EXPECT_EQ(codes.at("merge"), 2);
+    EXPECT_EQ(codes.at("campaign --resume"), 2);
+    const Outcome v = run({"verify", file});
+    EXPECT_NE(v.all().find("checksum"), std::string::npos) << v.all();
+  }
+}
+
 /// File address of the first chunk of dataset `name` (its data, Fletcher-32 included) and of its
 /// object header.
 std::pair<haddr_t, haddr_t> addresses(const std::string& file, const std::string& name) {
@@ -260,6 +298,94 @@ TEST_F(UntrustedFiles, VerifyCatchesOneFlippedByteInEachDatasetClass) {
       EXPECT_EQ(v.term_signal, 0);
     }
   }
+}
+
+/// File address of chunk `index` of dataset `name`.
+haddr_t chunk_address(const std::string& file, const std::string& name, hsize_t index) {
+  const H5File f = H5File::open(file);
+  const H5Dataset d = f.root().open_dataset(name);
+  haddr_t chunk = HADDR_UNDEF;
+  unsigned mask = 0;
+  hsize_t size = 0;
+  const H5Id space(H5Dget_space(d.id()), H5Sclose);
+  EXPECT_GE(H5Dget_chunk_info(d.id(), space.get(), index, nullptr, &mask, &chunk, &size), 0) << name;
+  return chunk;
+}
+
+// A process killed while it writes a chunk leaves it failing its checksum.  campaign --resume
+// computes the rows of such a chunk of the datasets a run writes again (they were not finished),
+// says so in one line, and gives the uninterrupted file; verify still finds the torn chunk; any
+// other damage is refused with the file untouched.
+TEST_F(UntrustedFiles, ATornChunkOfAKilledWriteIsComputedAgainOnResume) {
+  const std::string study = study_file("paper", paper_text());
+  const long n = 96; // block 8: chunks of 64 rows, rows 64..95 in the last (an edge chunk)
+  const fs::path ref = reference(study, n);
+  const std::string partial = path("partial.h5");
+  fs::copy_file(ref, partial);
+  // The file of a run stopped before it wrote rows 64..95: pending, as a new file holds them.
+  {
+    H5File f = H5File::open(partial, H5File::Access::kReadWrite);
+    {
+      H5Group root = f.root();
+      const std::vector<std::int64_t> pending(32, -1);
+      root.open_dataset("samples/status").write_rows(64, pending.data(), 32, 1);
+      for (const MetricInfo& m : kMetrics) {
+        const std::vector<double> nan(32 * static_cast<std::size_t>(m.cols), std::nan(""));
+        root.open_dataset(std::string("metrics/") + m.name)
+            .write_rows(64, nan.data(), 32, static_cast<hsize_t>(m.cols));
+      }
+      root.open_dataset("samples/message").write_string_rows(64, std::vector<std::string>(32, ""));
+      root.write_int_attribute("complete", 0);
+    }
+    f.close();
+  }
+  // Killed while writing the last chunk of /metrics/peak_tau: a part of it new bytes.
+  const auto torn = [&](const std::string& name, const std::string& out) {
+    const haddr_t at = chunk_address(partial, name, 1);
+    std::vector<char> bytes = bytes_of(partial);
+    EXPECT_LT(at + 140, bytes.size());
+    for (haddr_t k = at + 100; k < at + 140 && k < bytes.size(); ++k)
+      bytes[k] = static_cast<char>(bytes[k] ^ 0x5a);
+    write_bytes(out, bytes, bytes.size());
+  };
+  const std::string file = path("torn.h5");
+  torn("metrics/peak_tau", file);
+  const Outcome v = run({"verify", file});
+  EXPECT_EQ(v.exit_code, 1) << v.all();
+  EXPECT_NE(v.out.find("/metrics/peak_tau"), std::string::npos) << v.all();
+  const Args resume{"campaign", study,     "--samples", std::to_string(n), "--threads",
+                    "2",        "--quiet", "--resume",  "--out",           file};
+  const Outcome r = run(resume);
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_NE(r.err.find("note: " + file +
+                       ": rows 64..95 (32 samples) failed their checksum (a write cut short): "
+                       "computed again"),
+            std::string::npos)
+      << r.all();
+  EXPECT_EQ(lines(r.err), 1u) << r.all();
+  EXPECT_NE(r.out.find("96 of 96 done (32 computed by this run"), std::string::npos) << r.all();
+  expect_same_campaign(ref, file);
+  EXPECT_EQ(run({"verify", file}).exit_code, 0);
+  // A torn status chunk: the same.
+  const std::string status_torn = path("status_torn.h5");
+  torn("samples/status", status_torn);
+  Args resume_status = resume;
+  resume_status.back() = status_torn;
+  const Outcome rs = run(resume_status);
+  ASSERT_EQ(rs.exit_code, 0) << rs.all();
+  expect_same_campaign(ref, status_torn);
+  // A damaged chunk of what the file was created with (the sampled points) is no torn write:
+  // refused, the file untouched.
+  const std::string other = path("other.h5");
+  torn("samples/perturbation", other);
+  const std::vector<char> before = bytes_of(other);
+  Args resume_other = resume;
+  resume_other.back() = other;
+  const Outcome ro = run(resume_other);
+  EXPECT_EQ(ro.exit_code, 2) << ro.all();
+  EXPECT_NE(ro.err.find("/samples/perturbation"), std::string::npos) << ro.all();
+  EXPECT_EQ(lines(ro.err), 1u) << ro.all();
+  EXPECT_EQ(bytes_of(other), before);
 }
 
 } // namespace

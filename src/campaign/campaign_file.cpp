@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -15,6 +16,7 @@
 #include "exec/build_info.hpp"
 #include "exec/stop_signal.hpp"
 #include "io/build_attributes.hpp"
+#include "io/damage_note.hpp"
 #include "io/hdf5_attribute_archive.hpp"
 #include "io/simulation_writer.hpp"
 
@@ -283,21 +285,6 @@ CampaignFile CampaignFile::create(const std::string& path, const CampaignStudy& 
   return CampaignFile(std::move(*file), path, id.samples);
 }
 
-namespace {
-
-/// Says once per file and process, on stderr, that a file of the earliest format cannot be
-/// checked for damage (H5File::damage_note): every reader of campaign files opens them here.
-void note_unchecked(const H5File& file) {
-  static std::mutex mutex;
-  static std::set<std::string> noted;
-  const std::string note = file.damage_note();
-  const std::lock_guard<std::mutex> lock(mutex);
-  if (note.empty() || !noted.insert(file.path()).second) return;
-  std::cerr << "bipedmc: " << note << "\n";
-}
-
-} // namespace
-
 CampaignFile CampaignFile::open_for_resume(const std::string& path, const CampaignIdentity& id,
                                            const std::string& shard) {
   if (!std::filesystem::exists(path)) throw CampaignRefused(path + " does not exist: nothing to resume");
@@ -314,7 +301,7 @@ CampaignFile CampaignFile::open_for_resume(const std::string& path, const Campai
     }
   }();
   CampaignFile f(std::move(opened), path, 0);
-  note_unchecked(f.file_);
+  note_damage_unchecked(f.file_);
   try {
     f.n_ = static_cast<long>(f.file_.root().read_int_attribute("samples"));
   } catch (const std::exception& e) {
@@ -342,7 +329,7 @@ CampaignFile CampaignFile::open_for_resume(const std::string& path, const Campai
 
 CampaignFile CampaignFile::open_read(const std::string& path) {
   CampaignFile f(H5File::open(path, H5File::Access::kReadOnly), path, 0);
-  note_unchecked(f.file_);
+  note_damage_unchecked(f.file_);
   H5Group root = f.file_.root();
   if (!root.has_attribute("kind") || root.read_string_attribute("kind") != "campaign") {
     throw CampaignMismatch(path + " is not a bipedmc campaign file");
@@ -791,7 +778,55 @@ template <class Write> void replace_group(const std::string& path, const char* n
       true);
 }
 
+/// The datasets a run writes, sample by sample (write_samples): every other dataset is written
+/// when the file is created.
+std::vector<std::string> written_datasets(const H5Group& root) {
+  std::vector<std::string> names{kStatus, kMessage};
+  for (const MetricInfo& m : kMetrics)
+    if (root.contains(std::string("metrics/") + m.name)) names.push_back(std::string("metrics/") + m.name);
+  return names;
+}
+
 } // namespace
+
+std::vector<std::pair<long, long>> CampaignFile::torn_rows(const std::string& path) {
+  std::map<long, long> torn; // first -> last
+  const H5File file = H5File::open(path);
+  if (!file.checksummed()) return {};
+  const H5Group root = file.root();
+  for (const std::string& name : written_datasets(root)) {
+    if (!root.contains(name)) continue;
+    for (const auto& [first, last] : root.open_dataset(name).damaged_chunk_rows()) {
+      long& end = torn[static_cast<long>(first)];
+      end = std::max(end, static_cast<long>(last));
+    }
+  }
+  return {torn.begin(), torn.end()};
+}
+
+void CampaignFile::mark_pending(const std::string& path, const std::vector<std::pair<long, long>>& rows,
+                                const std::function<void(const std::string& copy)>& accept) {
+  write_file_atomically(
+      path,
+      [&](const std::string& tmp) {
+        std::filesystem::copy_file(path, tmp, std::filesystem::copy_options::overwrite_existing);
+        {
+          H5File file = H5File::open(tmp, H5File::Access::kReadWrite);
+          {
+            H5Group root = file.root();
+            for (const std::string& name : written_datasets(root)) {
+              H5Dataset d = root.open_dataset(name);
+              for (const auto& [first, last] : rows)
+                d.refill_rows(static_cast<hsize_t>(first), static_cast<hsize_t>(last - first));
+            }
+          }
+          file.flush();
+          file.close();
+        }
+        accept(tmp);
+      },
+      true);
+}
 
 void CampaignFile::store_worst_case(const std::string& path, const WorstCaseSearch& search) {
   replace_group(path, kWorstCase, [&](H5Group& root) { write_worst_case_group(root, search); });

@@ -11,6 +11,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "base/errors.hpp"
@@ -122,6 +123,17 @@ public:
   /// (the pipeline's /requirements, app/campaign_pipeline.hpp) is stored through here.
   static void store_group(const std::string& path, const std::string& name,
                           const std::function<void(H5Group& root)>& write);
+
+  /// Rows [first, last) of the chunks of the datasets a run writes (statuses, messages, metrics)
+  /// that fail their Fletcher-32 checksum in the closed campaign file `path`: a chunk torn by a
+  /// process killed while writing it (issue #31).  Empty for a file without checksums.
+  static std::vector<std::pair<long, long>> torn_rows(const std::string& path);
+  /// Makes `rows` of the closed campaign file `path` pending again (status -1, metrics NaN,
+  /// message empty: the values a new file holds), whatever their chunks' checksums, as
+  /// store_group does (a copy renamed over `path`; `accept(copy)` runs on the closed copy before
+  /// the rename and may throw to keep `path` as it was).  Give whole chunks (torn_rows).
+  static void mark_pending(const std::string& path, const std::vector<std::pair<long, long>>& rows,
+                           const std::function<void(const std::string& copy)>& accept);
 
 private:
   CampaignFile(H5File file, std::string path, long n)

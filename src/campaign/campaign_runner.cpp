@@ -1,6 +1,8 @@
 #include "campaign/campaign_runner.hpp"
 
 #include <chrono>
+#include <filesystem>
+#include <iostream>
 #include <stdexcept>
 
 #include "base/errors.hpp"
@@ -20,6 +22,44 @@ void count_status(const std::vector<std::int64_t>& status, CampaignSummary& summ
   const StatusCounts c = StatusCounts::of(status);
   summary.counts = c.counts;
   summary.done = c.done;
+}
+
+/// campaign --resume of a file whose last write was cut short (issue #31): a kill while a chunk
+/// was written leaves it failing its Fletcher-32 checksum, and verify refuses the file.  Those
+/// rows were not finished (a status is written after its metrics, and a torn status chunk is no
+/// status at all): when the torn chunks of the datasets a run writes are the file's only
+/// damage, their rows are made pending again (in a copy renamed over the file) and computed anew
+/// (deterministic: the resumed file is the uninterrupted one), with a one-line note naming them.
+/// Any other damage is left to require_sound_file's refusal, the file untouched.
+void recover_torn_chunks(const std::string& path) {
+  if (!std::filesystem::exists(path)) return;
+  const htri_t hdf5 = H5Fis_hdf5(path.c_str());
+  H5Eclear2(H5E_DEFAULT);
+  if (hdf5 <= 0) return;
+  std::vector<std::pair<long, long>> torn;
+  std::string first_finding;
+  try {
+    const FileVerification v = verify_file(path);
+    if (v.sound() || v.kind != "campaign") return;
+    first_finding = v.findings.front();
+    torn = CampaignFile::torn_rows(path);
+  } catch (const std::exception&) {
+    return; // require_sound_file (or the open) says what is wrong
+  }
+  if (torn.empty()) return;
+  CampaignFile::mark_pending(path, torn, [&](const std::string& copy) {
+    const FileVerification again = verify_file(copy);
+    if (!again.sound())
+      throw InputError(path + " is damaged (bipedmc verify " + path + "): " + first_finding);
+  });
+  std::string rows;
+  long count = 0;
+  for (const auto& [first, last] : torn) {
+    rows += (rows.empty() ? "" : ", ") + std::to_string(first) + ".." + std::to_string(last - 1);
+    count += last - first;
+  }
+  std::cerr << "bipedmc: note: " << path << ": rows " << rows << " (" << count
+            << " samples) failed their checksum (a write cut short): computed again\n";
 }
 
 } // namespace
@@ -51,7 +91,10 @@ CampaignRun::CampaignRun(const CampaignStudy& study, const CampaignOptions& opti
   const std::string shard = options.shard_count > 1 ? std::to_string(options.shard_index) + "/" +
                                                           std::to_string(options.shard_count)
                                                     : "";
-  if (options.resume) require_sound_file(options.out); // bipedmc verify first: a damaged file is refused
+  if (options.resume) {
+    recover_torn_chunks(options.out); // rows of a write cut short: pending again
+    require_sound_file(options.out);  // bipedmc verify first: a damaged file is refused
+  }
   file_ = std::make_unique<CampaignFile>(
       options.resume ? CampaignFile::open_for_resume(options.out, id, shard)
                      : CampaignFile::create(options.out, study, *sampler_, id, shard, options.force));

@@ -1,5 +1,8 @@
 #include "io/hdf5_file.hpp"
 
+#include "io/global_heap_check.hpp"
+
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -8,6 +11,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 
@@ -260,21 +264,75 @@ void write_numeric_attribute(hid_t obj, const std::string& where, const std::str
   write_attribute(obj, where, name, Traits<T>::file(), Traits<T>::mem(), dims, data);
 }
 
+/// The longest string attribute (all its strings, in bytes) written fixed-length.  Fixed-length
+/// strings live in their object's header (checksummed in a file of the 1.10 format; an object
+/// header message holds at most 64 kB); a longer one is written variable-length, its text in the
+/// global heap (no checksum; walked by global_heap_damage before it is read).
+constexpr std::size_t kMaxFixedStringBytes = 48 * 1024;
+
+/// The one writer of string attributes (scalar or 1-D): fixed-length UTF-8, null padded, as wide
+/// as the longest string (at least 1 byte), so that the text is covered by the object header's
+/// checksum (issue #31: the global heap that holds variable-length text has none).
 void write_string_attribute_impl(hid_t obj, const std::string& where, const std::string& name,
                                  const std::vector<std::string>& values, bool scalar) {
   const std::string aw = attribute_where(where, name);
-  H5Id type = vlen_string_type(H5T_CSET_UTF8, aw);
-  std::vector<const char*> ptrs;
-  ptrs.reserve(values.size());
-  for (const std::string& v : values)
-    ptrs.push_back(v.c_str());
   const std::vector<hsize_t> dims = scalar ? std::vector<hsize_t>{} : std::vector<hsize_t>{values.size()};
-  write_attribute(obj, where, name, type.get(), type.get(), dims, ptrs.data());
+  std::size_t width = 1;
+  for (const std::string& v : values)
+    width = std::max(width, v.size());
+  if (width * std::max<std::size_t>(values.size(), 1) > kMaxFixedStringBytes) {
+    H5Id type = vlen_string_type(H5T_CSET_UTF8, aw);
+    std::vector<const char*> ptrs;
+    ptrs.reserve(values.size());
+    for (const std::string& v : values)
+      ptrs.push_back(v.c_str());
+    write_attribute(obj, where, name, type.get(), type.get(), dims, ptrs.data());
+    return;
+  }
+  const std::string action = "make a string type for";
+  H5Id type = owned(H5Tcopy(H5T_C_S1), H5Tclose, action, aw);
+  check(H5Tset_size(type.get(), width), action, aw);
+  check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), action, aw);
+  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), action, aw);
+  std::vector<char> buf(width * values.size(), '\0');
+  for (std::size_t i = 0; i < values.size(); ++i)
+    std::copy(values[i].begin(), values[i].end(), buf.begin() + static_cast<std::ptrdiff_t>(i * width));
+  write_attribute(obj, where, name, type.get(), type.get(), dims, buf.data());
+}
+
+/// Throws H5DamageError when the global heap of the file `path` (the text of variable-length
+/// strings) is damaged: HDF5 can crash reading a variable-length string from it.  The file is
+/// walked once per version of it (device, inode, size, modification time), so that a file
+/// written before issue #31, whose every string attribute is variable-length, is walked once.
+void check_global_heap(const std::string& path, const std::string& where) {
+  static std::mutex mutex;
+  static std::map<std::string, std::string> checked; // identity -> first finding ("" = sound)
+  struct stat st {};
+  std::string identity = path;
+  if (::stat(path.c_str(), &st) == 0)
+    identity += "|" + std::to_string(st.st_dev) + "|" + std::to_string(st.st_ino) + "|" +
+                std::to_string(st.st_size) + "|" + std::to_string(st.st_mtim.tv_sec) + "." +
+                std::to_string(st.st_mtim.tv_nsec);
+  std::string finding;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    const auto it = checked.find(identity);
+    if (it != checked.end()) {
+      finding = it->second;
+    } else {
+      const std::vector<std::string> found = global_heap_damage(path);
+      finding = found.empty() ? std::string() : found.front();
+      checked.emplace(identity, finding);
+    }
+  }
+  if (!finding.empty())
+    throw H5DamageError("HDF5: cannot read attribute '" + where + "': " + finding + " (the file is damaged)");
 }
 
 struct OpenAttribute {
   H5Id attr, type, space;
   hsize_t n = 0;
+  std::string file; ///< path of the file holding the attribute
   std::string where;
 };
 
@@ -287,6 +345,12 @@ OpenAttribute open_attribute(hid_t obj, const std::string& where, const std::str
   const hssize_t n = H5Sget_simple_extent_npoints(a.space.get());
   if (n < 0) fail("read the shape of attribute", a.where);
   a.n = static_cast<hsize_t>(n);
+  const ssize_t length = H5Fget_name(obj, nullptr, 0);
+  if (length > 0) {
+    std::vector<char> name_buf(static_cast<std::size_t>(length) + 1, '\0');
+    if (H5Fget_name(obj, name_buf.data(), name_buf.size()) > 0) a.file = name_buf.data();
+  }
+  H5Eclear2(H5E_DEFAULT);
   return a;
 }
 
@@ -300,6 +364,9 @@ std::vector<std::string> read_strings_impl(hid_t obj, const std::string& where, 
   const htri_t is_vlen = H5Tis_variable_str(a.type.get());
   if (is_vlen < 0) fail("read the type of attribute", a.where);
   if (is_vlen > 0) {
+    // The text is in the global heap (a file written before issue #31, or a text over
+    // kMaxFixedStringBytes): walk it before HDF5 reads from it.
+    check_global_heap(a.file, a.where);
     H5Id mem = vlen_string_type(H5Tget_cset(a.type.get()), a.where);
     std::vector<char*> buf(a.n, nullptr);
     check(H5Aread(a.attr.get(), mem.get(), buf.data()), "read attribute", a.where);
@@ -314,9 +381,16 @@ std::vector<std::string> read_strings_impl(hid_t obj, const std::string& where, 
   }
   // Fixed-length strings: read as NUL-terminated strings one byte longer.
   const std::size_t size = H5Tget_size(a.type.get()) + 1;
+  if (size < 2 || a.n > (std::size_t{64} << 20) / size)
+    throw H5DamageError("HDF5: attribute '" + a.where + "' holds " + std::to_string(a.n) + " strings of " +
+                        std::to_string(size - 1) +
+                        " bytes: not a string attribute bipedmc writes (the file is damaged)");
   H5Id mem = owned(H5Tcopy(H5T_C_S1), H5Tclose, "make a string type for", a.where);
   check(H5Tset_size(mem.get(), size), "make a string type for", a.where);
   check(H5Tset_strpad(mem.get(), H5T_STR_NULLTERM), "make a string type for", a.where);
+  const H5T_cset_t cset = H5Tget_cset(a.type.get());
+  if (cset < 0) fail("read the type of attribute", a.where);
+  check(H5Tset_cset(mem.get(), cset), "make a string type for", a.where);
   std::vector<char> buf(a.n * size, '\0');
   check(H5Aread(a.attr.get(), mem.get(), buf.data()), "read attribute", a.where);
   for (hsize_t i = 0; i < a.n; ++i)
@@ -731,6 +805,63 @@ bool H5Dataset::has_checksum() const {
     if (filter == H5Z_FILTER_FLETCHER32) return true;
   }
   return false;
+}
+
+std::vector<std::pair<hsize_t, hsize_t>> H5Dataset::damaged_chunk_rows() const {
+  std::vector<std::pair<hsize_t, hsize_t>> out;
+  if (!has_checksum()) return out;
+  const H5Id dcpl = owned(H5Dget_create_plist(id()), H5Pclose, "read the layout of dataset", where_);
+  const H5Id space = owned(H5Dget_space(id()), H5Sclose, "read the shape of dataset", where_);
+  const std::vector<hsize_t> dims = space_dims(space.get(), where_);
+  if (dims.empty() || dims.size() > 2 || dims[0] == 0) return out;
+  std::vector<hsize_t> chunk(dims.size(), 0);
+  if (H5Pget_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()) != static_cast<int>(dims.size()))
+    fail("read the chunks of dataset", where_);
+  const hsize_t cols = dims.size() == 2 ? dims[1] : 1;
+  if ((dims.size() == 2 && chunk[1] != cols) || chunk[0] == 0)
+    throw std::runtime_error("HDF5: dataset '" + where_ + "' is not chunked by whole rows");
+  const H5Id type = owned(H5Dget_type(id()), H5Tclose, "read the type of dataset", where_);
+  const std::size_t row_bytes = H5Tget_size(type.get()) * static_cast<std::size_t>(cols);
+  std::vector<unsigned char> buf;
+  for (hsize_t first = 0; first < dims[0]; first += chunk[0]) {
+    const hsize_t rows = std::min(chunk[0], dims[0] - first);
+    buf.assign(static_cast<std::size_t>(rows) * row_bytes, 0);
+    const RowSelection sel = select_rows(id(), where_, first, rows, cols);
+    if (H5Dread(id(), type.get(), sel.mem_space.get(), sel.file_space.get(), H5P_DEFAULT, buf.data()) >= 0)
+      continue;
+    bool damaged = false;
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, find_checksum_error, &damaged);
+    if (!damaged) fail("read rows of dataset", where_);
+    H5Eclear2(H5E_DEFAULT);
+    out.emplace_back(first, first + rows);
+  }
+  return out;
+}
+
+void H5Dataset::refill_rows(hsize_t first, hsize_t rows) {
+  if (rows == 0) return;
+  const H5Id dcpl = owned(H5Dget_create_plist(id()), H5Pclose, "read the layout of dataset", where_);
+  const H5Id space = owned(H5Dget_space(id()), H5Sclose, "read the shape of dataset", where_);
+  const std::vector<hsize_t> dims = space_dims(space.get(), where_);
+  if (dims.empty() || dims.size() > 2)
+    throw std::invalid_argument("refill_rows: dataset '" + where_ + "' is not 1-D or 2-D");
+  const hsize_t cols = dims.size() == 2 ? dims[1] : 1;
+  const H5Id type = owned(H5Dget_type(id()), H5Tclose, "read the type of dataset", where_);
+  const std::size_t size = H5Tget_size(type.get());
+  std::vector<unsigned char> fill(size, 0);
+  H5D_fill_value_t defined = H5D_FILL_VALUE_UNDEFINED;
+  check(H5Pfill_value_defined(dcpl.get(), &defined), "read the fill value of dataset", where_);
+  if (defined != H5D_FILL_VALUE_UNDEFINED)
+    check(H5Pget_fill_value(dcpl.get(), type.get(), fill.data()), "read the fill value of dataset", where_);
+  const std::size_t elements = static_cast<std::size_t>(rows * cols);
+  std::vector<unsigned char> buf(elements * size);
+  for (std::size_t k = 0; k < elements; ++k)
+    std::copy(fill.begin(), fill.end(), buf.begin() + static_cast<std::ptrdiff_t>(k * size));
+  const RowSelection sel = select_rows(id(), where_, first, rows, cols);
+  const H5Id dxpl = owned(H5Pcreate(H5P_DATASET_XFER), H5Pclose, "make a property list for", where_);
+  check(H5Pset_edc_check(dxpl.get(), H5Z_DISABLE_EDC), "make a property list for", where_);
+  check(H5Dwrite(id(), type.get(), sel.mem_space.get(), sel.file_space.get(), dxpl.get(), buf.data()),
+        "write rows of dataset", where_);
 }
 
 // ---------------------------------------------------------------------------------------

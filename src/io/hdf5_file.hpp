@@ -6,8 +6,13 @@
 //   its error stack is switched off (H5Eset_auto2) when a file is created or opened.
 // * Datasets are stored little-endian (IEEE f64 / i64), read back in native types, row
 //   major: an N x k dataset is a contiguous buffer of N*k values, row after row.
-// * Strings (scalar and array attributes) are variable-length UTF-8 (h5py reads them
-//   as str); readers also accept fixed-length strings.  Embedded NULs are not supported.
+// * String attributes (scalar and 1-D) are fixed-length UTF-8, null padded, as wide as their
+//   longest string (issue #31): their text is in the object header, which the 1.10 format
+//   checksums (h5py reads them as bytes: .decode()).  A text of more than 48 kB (an object
+//   header message holds at most 64 kB) is variable-length, in the global heap.  Readers accept
+//   both; a variable-length string is read only after the file's global heap was walked and
+//   found sound (io/global_heap_check.hpp): a damaged one is a refusal (H5DamageError), not a
+//   crash.  Embedded NULs are not supported.
 // * Object modification times are not recorded, so the same content gives the same bytes.
 // * HDF5 here is the serial library: use one thread per file (or a lock around all calls).
 // * Files are created in the HDF5 1.10 format (libver bounds v110..latest: superblock, object
@@ -158,6 +163,15 @@ public:
   void write_rows(hsize_t first, const std::int64_t* data, hsize_t rows, hsize_t cols);
   /// True when the dataset's data carries the Fletcher-32 checksum (chunked with the filter).
   bool has_checksum() const;
+  /// Rows [first, last) of every chunk whose stored data fails its Fletcher-32 checksum, in row
+  /// order (empty for a dataset without checksum).  Reads the dataset chunk by chunk; a failure
+  /// other than a checksum throws.  Chunks must hold whole rows (what this layer writes).
+  std::vector<std::pair<hsize_t, hsize_t>> damaged_chunk_rows() const;
+  /// Overwrites rows [first, first + rows) with the dataset's fill value without checking the
+  /// checksum of the chunks they fall in (H5Pset_edc_check off): the repair of a chunk torn by a
+  /// killed write (campaign --resume).  Rows of such a chunk outside the range keep bytes that
+  /// were never checked: give whole chunks (damaged_chunk_rows).
+  void refill_rows(hsize_t first, hsize_t rows);
   /// Reads rows [first, first + rows) into a row-major buffer of rows * cols values.
   void read_rows(hsize_t first, double* data, hsize_t rows, hsize_t cols) const;
   void read_rows(hsize_t first, std::int64_t* data, hsize_t rows, hsize_t cols) const;

@@ -7,6 +7,7 @@
 #include "base/errors.hpp"
 #include "exec/atomic_file.hpp"
 #include "io/build_attributes.hpp"
+#include "io/damage_note.hpp"
 #include "io/hdf5_file.hpp"
 
 namespace bipedmc::synthesis {
@@ -240,6 +241,7 @@ void write_synthesis(const std::string& path, const CampaignStudy& study, const 
 SynthesisResult read_synthesis(const std::string& path, const CampaignStudy& study,
                                const SynthesisConfig& c) {
   H5File f = H5File::open(path);
+  note_damage_unchecked(f);
   const H5Group root = f.root();
   if (!root.has_attribute("kind") || root.read_string_attribute("kind") != "synthesis")
     bad(path, "/", "is not a bipedmc synthesis file (root attribute kind)");

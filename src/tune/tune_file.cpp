@@ -11,6 +11,7 @@
 #include "exec/atomic_file.hpp"
 #include "exec/build_info.hpp"
 #include "io/build_attributes.hpp"
+#include "io/damage_note.hpp"
 #include "io/hdf5_attribute_archive.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/simulation_writer.hpp"
@@ -335,6 +336,7 @@ void write_tune_file(const std::string& path, const CampaignStudy& study, const 
 void read_tune_rows(const std::string& path, const CampaignStudy& study, TuneSweep& sweep) {
   if (!std::filesystem::exists(path)) throw CampaignRefused(path + " does not exist: nothing to resume");
   const H5File file = H5File::open(path);
+  note_damage_unchecked(file);
   const H5Group root = file.root();
   if (!root.has_attribute("kind") || root.read_string_attribute("kind") != "tune")
     throw CampaignMismatch(path + " is not a bipedmc tune file");

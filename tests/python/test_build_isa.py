@@ -10,5 +10,6 @@ def test_isa_is_the_cli_build_and_is_recorded(cli, paper_file, tmp_path):
     assert f"(instruction set {bipedmc.isa})" in cli("--version").stdout
     bipedmc.simulate(bipedmc.Study(paper_file)).write(tmp_path / "py.h5")
     with h5py.File(tmp_path / "py.h5", "r") as f:
-        assert f.attrs["isa"] == bipedmc.isa
-        assert f.attrs["version"] == bipedmc.__version__
+        # Fixed-length strings (issue #31): h5py reads them as bytes.
+        assert f.attrs["isa"].decode() == bipedmc.isa
+        assert f.attrs["version"].decode() == bipedmc.__version__
