@@ -93,7 +93,7 @@ add_test(NAME html_report_browser
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/html_report_test.sh $<TARGET_FILE:bipedmc> ${PROJECT_SOURCE_DIR})
 set_tests_properties(html_report_browser PROPERTIES LABELS browser TIMEOUT 240)
 # File fuzzer (issue #31, tests/tools/fuzz_files.py): BIPEDMC_FILE_FUZZ_SECONDS of damaged
-# campaign and simulation files (byte flips, truncations, deleted datasets and attributes, wrong
+# campaign, simulation and tune files (byte flips, truncations, deleted datasets and attributes, wrong
 # types and shapes, out-of-range codes and indices) through every reading command and, when it
 # is built, the Python module; seed printed, mutants caught logged by kind, failing mutants saved
 # in the build tree.  Fails on a signal, a timeout, an unknown status, a refusal of more than one

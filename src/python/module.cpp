@@ -38,6 +38,7 @@
 #include "exec/build_info.hpp"
 #include "exec/stop_signal.hpp"
 #include "exec/thread_count.hpp"
+#include "io/damage_note.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/simulation_writer.hpp"
 #include "io/study_file.hpp"
@@ -251,27 +252,59 @@ std::shared_ptr<SimulationHolder> replay_campaign_point(const CampaignData& d, l
   return h;
 }
 
+std::string shape_text(const std::vector<hsize_t>& shape) {
+  if (shape.empty()) return "scalar";
+  std::string out;
+  for (hsize_t d : shape)
+    out += (out.empty() ? "" : " x ") + std::to_string(d);
+  return out;
+}
+
 /// A simulate file read back: the study stored in it, the status and every trajectory series.
 std::shared_ptr<SimulationHolder> load_simulation(const std::string& path) {
   auto h = std::make_shared<SimulationHolder>();
   H5File f = H5File::open(path);
+  note_damage_unchecked(f);
   const H5Group root = f.root();
+  // A file is untrusted input (issue #31): what indexes anything is checked first, a problem
+  // is a ValueError naming the file and dataset.
+  const auto refuse = [&path](const std::string& where, const std::string& what) {
+    throw InputError(path + ": " + where + ": " + what + " (not a simulate file bipedmc writes: damaged?)");
+  };
+  if (root.has_attribute("kind"))
+    refuse("/@kind", "a " + root.read_string_attribute("kind") +
+                         " file: bipedmc.load reads campaign and simulate files");
   h->run.study = parse_study(root.read_string_attribute("study_text"), path);
   h->run.study.source_path = root.read_string_attribute("study_path");
-  h->run.result.status = static_cast<SimStatus>(root.read_int_attribute("status_code"));
+  const std::int64_t code = root.read_int_attribute("status_code");
+  if (code < 0 || code >= kNumSimStatus)
+    refuse("/@status_code", "code " + std::to_string(code) + " is not one of the " +
+                                std::to_string(kNumSimStatus) + " status codes");
+  h->run.result.status = static_cast<SimStatus>(code);
   h->run.result.message = root.read_string_attribute("message");
   h->run.result.steps = root.read_int_attribute("steps");
   h->run.result.rhs_evaluations = root.read_int_attribute("rhs_evaluations");
   h->run.result.wall_time = root.read_double_attribute("wall_time");
   const H5Group trajectory = root.open_group("trajectory");
+  std::optional<std::size_t> steps; // the rows of every series: those of the first one read
   for (const SeriesInfo& s : trajectory_series()) {
     if (!trajectory.contains(s.name)) {
       h->has_metrics = false;
       continue;
     }
     const H5Array<double> a = trajectory.read_doubles(s.name);
-    const auto rows = static_cast<Eigen::Index>(a.shape.empty() ? 0 : a.shape[0]);
-    const auto cols = static_cast<Eigen::Index>(a.shape.size() < 2 ? 1 : a.shape[1]);
+    const std::string set = s.columns;
+    const std::size_t want = set.empty() ? 1 : set == "xy" ? 2 : column_names(s.columns).size();
+    const std::string where = std::string("/trajectory/") + s.name;
+    if (a.shape.empty() || a.shape.size() > 2 || (set.empty() && a.shape.size() != 1) ||
+        (!set.empty() && (a.shape.size() != 2 || a.cols() != want)))
+      refuse(where,
+             "shape " + shape_text(a.shape) + ", not N" + (set.empty() ? "" : " x " + std::to_string(want)));
+    if (!steps) steps = a.rows();
+    if (a.rows() != *steps)
+      refuse(where, std::to_string(a.rows()) + " rows, not the " + std::to_string(*steps) + " of the others");
+    const auto rows = static_cast<Eigen::Index>(a.rows());
+    const auto cols = static_cast<Eigen::Index>(a.cols());
     double* out = s.resize(h->run.result, rows, cols);
     std::copy(a.values.begin(), a.values.end(), out);
   }
@@ -280,7 +313,9 @@ std::shared_ptr<SimulationHolder> load_simulation(const std::string& path) {
   h->run.result.controller = h->run.study.controller;
   const auto read3 = [&](const char* name, Vec3& out) {
     const H5Array<double> a = controller.read_doubles(name);
-    for (int i = 0; i < 3 && i < static_cast<int>(a.values.size()); ++i)
+    if (a.values.size() != 3)
+      refuse(std::string("/controller/") + name, std::to_string(a.values.size()) + " values, not 3");
+    for (int i = 0; i < 3; ++i)
       out[i] = a.values[static_cast<size_t>(i)];
   };
   read3("alpha", h->run.result.controller.alpha);

@@ -2,8 +2,9 @@
 """File fuzzer (issue #31): damaged bipedmc HDF5 files through every reading command, for a
 bounded time.
 
-From a small campaign (studies/paper.toml, 24 samples, a stored worst-case search) and a
-simulation file made at the start, each mutant is one of these kinds:
+From a small campaign (studies/paper.toml, 24 samples, a stored worst-case search), a
+simulation file and a small tune file (studies/paper_tune.toml, 3 gain sets of 4 samples) made
+at the start, each mutant is one of these kinds:
 
   flip          1..8 bits flipped at random offsets
   bytes         20 random bytes overwritten
@@ -15,15 +16,16 @@ simulation file made at the start, each mutant is one of these kinds:
   out_of_range  an integer dataset (status codes, sample and corner indices) or an integer
                 attribute given values outside its range (h5py)
 
-and is run through `report`, `search`, `simulate --from`, `compare`, `verify`, `merge` and
-`campaign --resume` (campaign mutants; simulation mutants through `verify` and `report`), and,
-with --python, every third mutant through the Python module (load, report, compare, replay).
-For every run:
+and is run through every command that reads its kind of file: campaign mutants through
+`report`, `search`, `simulate --from`, `compare`, `verify`, `merge` and `campaign --resume`;
+simulation mutants through `verify`, `report`, `simulate --from` and `compare`; tune mutants
+through `verify`, `tune --resume` and `report`; and, with --python, every campaign mutant of
+three and every simulation and tune mutant through the Python module (load; for a campaign also
+report, compare, replay; for a simulation its metrics).  `margin` writes no HDF5 file (JSON and
+Markdown): there is no margin file to damage.  For every run:
 
-  * no signal (crash, abort), no timeout, exit status in {0, 1, 2, 3, 4} -- except a crash of
-    HDF5 1.10.8 itself on a byte mutant inside a global heap collection (the text of string
-    attributes, which HDF5 does not checksum and reads without a bound in H5HG_read): counted
-    and logged as known, not failed (issue #31: not solved, see results/performance.md);
+  * no signal (crash, abort), no timeout, exit status in {0, 1, 2, 3, 4}: string attributes
+    are fixed-length (issue #31), the files have no global heap left, so no crash is excused;
   * a refusal (2, 3) is one line on stderr (notes aside); Python raises an exception, never dies;
   * an out_of_range or wrong_shape mutant of a per-sample dataset or index is found by `verify`.
 
@@ -39,7 +41,6 @@ import argparse
 import collections
 import os
 import random
-import re
 import shutil
 import subprocess
 import sys
@@ -69,34 +70,16 @@ def must_be_found(path):
     return any(path.endswith(s) for s in INDEX_SETS) or path.startswith("samples/") or path.startswith("metrics/")
 
 
-def global_heap(data):
-    """Byte ranges of the HDF5 global heap collections ("GCOL", version 1, then the collection's
-    size): where HDF5 keeps the text of variable-length string attributes, without a checksum."""
-    ranges = []
-    for m in re.finditer(b"GCOL\x01", bytes(data)):
-        size = int.from_bytes(data[m.start() + 8:m.start() + 16], "little")
-        if 0 < size < len(data):
-            ranges.append((m.start(), m.start() + size))
-    return ranges
-
-
-# Set by mutate: True when a byte mutant touched a global heap collection.
-IN_GLOBAL_HEAP = [False]
-
-
 def mutate(src, dst, kind, rng):
     """Writes the mutant of src to dst; returns (description, must verify find it)."""
     data = bytearray(open(src, "rb").read())
-    IN_GLOBAL_HEAP[0] = False
     if kind in ("flip", "bytes"):
-        heap = global_heap(data)
         offs = [rng.randrange(len(data)) for _ in range(rng.randint(1, 8) if kind == "flip" else 20)]
         for o in offs:
             if kind == "flip":
                 data[o] ^= 1 << rng.randrange(8)
             else:
                 data[o] = rng.randrange(256)
-        IN_GLOBAL_HEAP[0] = any(a <= o < b for o in offs for a, b in heap)
         open(dst, "wb").write(data)
         return ("bits flipped at %s" % offs if kind == "flip" else "20 bytes overwritten"), False
     if kind == "truncate":
@@ -169,6 +152,7 @@ class Fuzzer:
         self.args, self.work = args, work
         self.failures = []
         self.log = collections.defaultdict(collections.Counter)
+        self.by_file = collections.Counter()
 
     def run(self, cmd, timeout=60, env=None):
         try:
@@ -183,11 +167,18 @@ class Fuzzer:
             os.makedirs(self.args.save, exist_ok=True)
             shutil.copyfile(mutant, os.path.join(self.args.save, "mutant_%d_%s.h5" % (i, kind)))
 
-    def commands(self, mutant, good, study, is_campaign):
+    def commands(self, mutant, good, study, kind):
         b = self.args.bin
         copy = os.path.join(self.work, "copy.h5")
-        if not is_campaign:
-            return [("verify", [b, "verify", mutant], None), ("report", [b, "report", mutant], None)]
+        replay = os.path.join(self.work, "replay.h5")
+        if kind == "simulation":
+            return [("verify", [b, "verify", mutant], None), ("report", [b, "report", mutant], None),
+                    ("simulate --from", [b, "simulate", "--from", mutant, "--sample", "1", "--out", replay], None),
+                    ("compare", [b, "compare", good, mutant], None)]
+        if kind == "tune":
+            return [("verify", [b, "verify", mutant], None), ("report", [b, "report", mutant], None),
+                    ("tune --resume", [b, "tune", self.tune_study, "--gain-sets", "3", "--samples", "4",
+                                       "--threads", "1", "--quiet", "--resume", "--out", copy], copy)]
         return [
             ("verify", [b, "verify", mutant], None),
             ("report", [b, "report", mutant, "--no-search"], None),
@@ -200,7 +191,7 @@ class Fuzzer:
                                    "--resume", "--out", copy], copy),
         ]
 
-    def mutant(self, i, source, good, study, is_campaign):
+    def mutant(self, i, source, good, study, file_kind):
         rng = random.Random("%d:%d" % (self.args.seed, i))
         kind = rng.choice(KINDS)
         mutant = os.path.join(self.work, "mutant.h5")
@@ -210,16 +201,12 @@ class Fuzzer:
             self.log[kind]["not made"] += 1
             return
         self.log[kind]["mutants"] += 1
+        self.by_file[file_kind] += 1
         refused = found = False
-        for name, cmd, copy in self.commands(mutant, good, study, is_campaign):
+        for name, cmd, copy in self.commands(mutant, good, study, file_kind):
             if copy:
                 shutil.copyfile(mutant, copy)
             code, out, err = self.run(cmd)
-            if isinstance(code, int) and code < 0 and IN_GLOBAL_HEAP[0]:
-                # HDF5 1.10.8 reads a damaged object size of its (unchecksummed) global heap
-                # without a bound (H5HG_read): a known crash of the library, logged, not failed.
-                self.log[kind]["HDF5 global-heap crash (known)"] += 1
-                continue
             if code == "timeout" or not isinstance(code, int) or code < 0 or code not in (0, 1, 2, 3, 4):
                 self.fail(i, kind, what, "%s: exit %s\n%s" % (name, code, err[-400:]), mutant)
                 continue
@@ -230,19 +217,20 @@ class Fuzzer:
                 found = code in (1, 2)
             elif code in (2, 3):
                 refused = True
-        if self.args.python and i % 3 == 0:  # every third mutant: the interpreter's start is slow
+        # Every campaign mutant of three (the interpreter's start is slow), every other one.
+        if self.args.python and (file_kind != "campaign" or i % 3 == 0):
             env = dict(os.environ, PYTHONPATH=self.args.python)
             script = ("import bipedmc, sys\n"
                       "try:\n"
                       "    c = bipedmc.load(sys.argv[1])\n"
                       "    if isinstance(c, bipedmc.Campaign):\n"
                       "        bipedmc.report(c); bipedmc.compare(sys.argv[2], c); c.replay(1)\n"
+                      "    else:\n"
+                      "        c.metrics\n"
                       "except Exception as e:\n"
                       "    print(type(e).__name__, e, file=sys.stderr); sys.exit(2)\n")
             code, out, err = self.run([sys.executable, "-c", script, mutant, good], env=env)
-            if isinstance(code, int) and code < 0 and IN_GLOBAL_HEAP[0]:
-                self.log[kind]["HDF5 global-heap crash (known)"] += 1
-            elif code == "timeout" or code not in (0, 2):
+            if code == "timeout" or code not in (0, 2):
                 self.fail(i, kind, what, "python: exit %s\n%s" % (code, err[-400:]), mutant)
             elif code == 2:
                 refused = True
@@ -270,15 +258,21 @@ def main():
         text = text.replace("block = 128", "block = 8") if "block = 128" in text else text
         study = os.path.join(work, "paper_small.toml")
         open(study, "w").write(text)
+        tune_study = os.path.join(work, "paper_tune.toml")
+        shutil.copyfile(os.path.join(args.studies, "paper_tune.toml"), tune_study)
         good = os.path.join(work, "good.h5")
         sim = os.path.join(work, "sim.h5")
+        tune = os.path.join(work, "tune.h5")
         for cmd in ([args.bin, "campaign", study, "--samples", "24", "--threads", "1", "--quiet", "--out", good],
-                    [args.bin, "simulate", study, "--out", sim]):
+                    [args.bin, "simulate", study, "--out", sim],
+                    [args.bin, "tune", tune_study, "--gain-sets", "3", "--samples", "4", "--threads", "2",
+                     "--quiet", "--out", tune]):
             p = subprocess.run(cmd, capture_output=True, text=True, cwd=work)
             if p.returncode not in (0, 1):
                 print("cannot make the input: %s\n%s" % (" ".join(cmd), p.stderr))
                 return 1
         fz = Fuzzer(args, work)
+        fz.tune_study = tune_study
         t0 = time.time()
         i = 0
         while True:
@@ -286,19 +280,19 @@ def main():
                 i = args.only
             elif time.time() - t0 > args.budget:
                 break
-            source, is_campaign = (sim, False) if i % 5 == 4 else (good, True)
-            fz.mutant(i, source, good, study, is_campaign)
+            source, file_kind = (sim, "simulation") if i % 5 == 4 else (tune, "tune") if i % 5 == 3 else \
+                (good, "campaign")
+            fz.mutant(i, source, good, study, file_kind)
             i += 1
             if args.only is not None:
                 break
         print("%d mutants in %.1f s (seed %d)" % (i, time.time() - t0, args.seed))
         for kind in KINDS:
             c = fz.log[kind]
-            print("  %-13s %3d mutants: %3d found by verify, %3d refused by a reader only, %3d not found%s%s" % (
+            print("  %-13s %3d mutants: %3d found by verify, %3d refused by a reader only, %3d not found%s" % (
                 kind, c["mutants"], c["found by verify"], c["refused by a reader"], c["not found"],
-                ", %d not made" % c["not made"] if c["not made"] else "",
-                ", %d runs crashed in HDF5's global heap (known, not failed)" % c["HDF5 global-heap crash (known)"]
-                if c["HDF5 global-heap crash (known)"] else ""))
+                ", %d not made" % c["not made"] if c["not made"] else ""))
+        print("  by file: " + ", ".join("%s %d" % (k, fz.by_file[k]) for k in ("campaign", "simulation", "tune")))
         for i, kind, what, why in fz.failures:
             print("FAIL mutant %d (%s: %s): %s" % (i, kind, what, why))
         return 1 if fz.failures else 0
