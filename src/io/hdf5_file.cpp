@@ -566,10 +566,11 @@ H5Id fixed_string_type(std::size_t width, const std::string& where) {
 // ---------------------------------------------------------------------------------------
 // The probe of a file before it is opened
 //
-// HDF5 1.10 does not checksum its global heap, where variable-length strings (our string
-// attributes) live, and reading a damaged global-heap object can crash the library (a memcpy of
-// a damaged length in H5HG_read) instead of failing.  So every file is first read by a child
-// process: it opens the file, visits every object and reads every attribute.  A child that dies
+// HDF5 1.10 does not checksum its global heap, where variable-length strings (the string
+// attributes of files written before issue #31) live, and reading a damaged global-heap object
+// can crash the library (a memcpy of a damaged length in H5HG_read) instead of failing.  So
+// every file is first read by a child process: it opens the file, visits every object and reads
+// every attribute.  A child that dies
 // of a signal means the file is damaged where HDF5 cannot tell: the open is refused (exit 2).
 // HDF5 errors in the child are not its business (the open itself reports them).  Not a
 // guarantee: a damaged object size makes H5HG_read copy past its buffer, which crashes or not
