@@ -194,6 +194,42 @@ TEST_F(UntrustedFiles, AnOldFormatFileStillReportsWithTheNote) {
   EXPECT_EQ(n.err.find("cannot be checked for damage"), std::string::npos) << n.all();
 }
 
+// A file written before string attributes were fixed-length keeps their text in the global
+// heap (no checksum): a damaged object size there is a refusal by every reader, never a crash
+// (the heap is walked before HDF5 reads a variable-length string).
+TEST_F(UntrustedFiles, ADamagedGlobalHeapOfAnOldFileIsRefusedNeverACrash) {
+  const std::string old = path("old.h5");
+  fs::copy_file(fs::path(BIPEDMC_SOURCE_DIR) / "results" / "regression_baseline.h5", old);
+  const std::vector<char> good = bytes_of(old);
+  const std::string all(good.begin(), good.end());
+  const std::size_t at = all.find(std::string("GCOL\x01", 5));
+  ASSERT_NE(at, std::string::npos) << "the committed old file has no global heap";
+  // The size of the collection's first object made far too large (HDF5 would copy gigabytes:
+  // H5File::open's probe dies of it) or a few kB too large (a copy past the buffer that need not
+  // crash: the walk of the heap finds it).
+  for (const int byte : {3, 1}) {
+    SCOPED_TRACE("byte " + std::to_string(byte) + " of the object size");
+    std::vector<char> bytes = good;
+    bytes[at + 16 + 8 + static_cast<std::size_t>(byte)] = '\x20';
+    const std::string bad = path("old_heap.h5");
+    write_bytes(bad, bytes, bytes.size());
+    for (const Args& args : {Args{"report", bad, "--no-search"}, Args{"compare", old, bad},
+                             Args{"simulate", "--from", bad, "--sample", "1", "--out", path("r.h5")}}) {
+      const Outcome o = run(args);
+      EXPECT_EQ(o.term_signal, 0) << o.all();
+      EXPECT_EQ(o.exit_code, 2) << o.all();
+      std::istringstream err(o.err);
+      std::size_t refusals = 0; // the old-format notes aside
+      for (std::string line; std::getline(err, line);)
+        refusals += line.rfind("bipedmc: note:", 0) != 0 && line.find(bad) != std::string::npos;
+      EXPECT_EQ(refusals, 1u) << o.all();
+    }
+    const Outcome v = run({"verify", bad});
+    EXPECT_TRUE(v.exit_code == 1 || v.exit_code == 2) << v.all();
+    EXPECT_EQ(v.term_signal, 0) << v.all();
+  }
+}
+
 TEST_F(UntrustedFiles, VerifyPassesOnEveryCommittedFile) {
   long files = 0;
   for (const auto& e : fs::recursive_directory_iterator(fs::path(BIPEDMC_SOURCE_DIR) / "results")) {
