@@ -19,6 +19,7 @@
 #include "campaign/sample_evaluation.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/study_file.hpp"
+#include "report/report_json.hpp"
 #include "report/report_markdown.hpp"
 #include "report/robustness_report.hpp"
 #include "requirements/requirements.hpp"
@@ -44,6 +45,35 @@ const WorstCaseObjective& objective(const CampaignData& d, const std::string& na
 }
 
 class FailuresTest : public CampaignTest {};
+
+// `bipedmc report` streams the file column by column from its header (issue #33, item 5): the
+// report is the one of the loaded file, byte for byte, on a campaign of more than one block of
+// rows with censored samples (slips), and on the committed campaign that varies an
+// implementation factor (a coordinate read from /samples/implementation_factors).
+TEST_F(FailuresTest, TheReportStreamedColumnByColumnIsTheReportOfTheLoadedFileByteForByte) {
+  const long n = kSampleBlockRows + 808;
+  const std::string slip = path("slip.h5");
+  const Outcome o = run({"campaign", study_file("slip", paper_on_ground(0.28, 0.28)), "--samples",
+                         std::to_string(n), "--quiet", "--no-search", "--out", slip});
+  ASSERT_EQ(o.exit_code, 1) << o.all(); // samples slipped
+  const std::string factors =
+      (fs::path(BIPEDMC_SOURCE_DIR) / "results" / "implementation_factors" / "paper_rate_factor.h5").string();
+  for (const std::string& file : {slip, factors}) {
+    const CampaignData loaded = load_campaign(file), header = load_campaign_header(file);
+    ASSERT_EQ(header.rows(), 0) << file; // nothing per sample in memory: analyze reads the columns
+    const RobustnessReport a = analyze(loaded, {}), b = analyze(header, {});
+    if (file == slip) {
+      ASSERT_GT(a.friction.slip, 0u);
+      ASSERT_GT(a.metrics[0].censored, 0u);
+      ASSERT_TRUE(a.sensitivity[0].computed);
+    } else {
+      ASSERT_FALSE(loaded.factor_ids.empty());
+      ASSERT_TRUE(a.sensitivity[0].computed);
+    }
+    EXPECT_EQ(report_json(a).dump(2), report_json(b).dump(2)) << file;
+    EXPECT_EQ(report_markdown(a), report_markdown(b)) << file;
+  }
+}
 
 TEST_F(FailuresTest, SlipsAreFrictionExceedancesAndTheSearchFindsTheSameWorstPointWithAndWithoutGroundMu) {
   // 0.28 is below what about 1 % of the paper's box needs at t = 0 (results: 20 of 2000).

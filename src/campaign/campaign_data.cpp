@@ -103,37 +103,43 @@ CampaignData read_header(const CampaignFile& f, const std::string& path) {
   return d;
 }
 
+/// Rows [first, first + count) of metric m of f (d: its header), checked: NaN in every row for
+/// a metric newer than the file.
+std::vector<double> read_metric_rows(const CampaignFile& f, const CampaignData& d, int m, long first,
+                                     long count) {
+  const H5Group root = f.file().root();
+  const std::string name = std::string("metrics/") + kMetrics[m].name;
+  const auto cols = static_cast<hsize_t>(kMetrics[m].cols);
+  if (!root.contains(name)) {
+    // A metric newer than the file: NaN in every row (missing_metrics says so), so that every
+    // reader indexes a full row and none reads a value that was never computed.
+    return std::vector<double>(static_cast<size_t>(count) * cols, std::numeric_limits<double>::quiet_NaN());
+  }
+  // A dataset of another shape is a damaged or foreign file (a file is untrusted input).
+  const std::vector<hsize_t> shape = root.open_dataset(name).shape();
+  const auto n = static_cast<hsize_t>(d.n);
+  if (shape != (cols == 1 ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, cols})) {
+    std::string dims;
+    for (hsize_t x : shape)
+      dims += (dims.empty() ? "" : " x ") + std::to_string(x);
+    throw CampaignMismatch(d.path + ": /" + name + " is " + (dims.empty() ? "a scalar" : dims) + ", not " +
+                           std::to_string(n) + (cols == 1 ? "" : " x " + std::to_string(cols)) +
+                           " (N samples x the metric's columns): a damaged file?");
+  }
+  return f.read_metric(kMetrics[m], first, count);
+}
+
 /// Fills d's per-sample arrays with rows [first, first + count) of f.
 void read_rows(const CampaignFile& f, CampaignData& d, long first, long count) {
-  const H5Group root = f.file().root();
   d.first = first;
   d.status = f.read_status(first, count); // checked on read (CampaignFile::read_status)
   d.perturbation = f.read_perturbations(first, count);
   d.messages = f.read_messages(first, count);
   d.factors = f.read_factors(first, count);
   for (int m = 0; m < kNumMetrics; ++m) {
-    const std::string name = std::string("metrics/") + kMetrics[m].name;
-    const auto cols = static_cast<hsize_t>(kMetrics[m].cols);
     std::vector<double>& values = d.metric[static_cast<size_t>(m)];
     values.clear();
-    if (!root.contains(name)) {
-      // A metric newer than the file: NaN in every row (missing_metrics says so), so that every
-      // reader indexes a full row and none reads a value that was never computed.
-      values.assign(static_cast<size_t>(count) * cols, std::numeric_limits<double>::quiet_NaN());
-      continue;
-    }
-    // A dataset of another shape is a damaged or foreign file (a file is untrusted input).
-    const std::vector<hsize_t> shape = root.open_dataset(name).shape();
-    const auto n = static_cast<hsize_t>(d.n);
-    if (shape != (cols == 1 ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, cols})) {
-      std::string dims;
-      for (hsize_t x : shape)
-        dims += (dims.empty() ? "" : " x ") + std::to_string(x);
-      throw CampaignMismatch(d.path + ": /" + name + " is " + (dims.empty() ? "a scalar" : dims) + ", not " +
-                             std::to_string(n) + (cols == 1 ? "" : " x " + std::to_string(cols)) +
-                             " (N samples x the metric's columns): a damaged file?");
-    }
-    values = f.read_metric(kMetrics[m], first, count);
+    values = read_metric_rows(f, d, m, first, count);
   }
   d.index_rows();
 }
@@ -169,6 +175,46 @@ void for_each_sample_block(const CampaignData& d, const std::function<void(const
     read_rows(f, block, first, std::min(rows, d.n - first));
     visit(block);
   }
+}
+
+std::vector<std::int64_t> read_status_column(const CampaignData& header) {
+  return CampaignFile::open_read(header.path).read_all_status();
+}
+
+std::vector<double> read_metric_column(const CampaignData& header, Metric m) {
+  const CampaignFile f = CampaignFile::open_read(header.path);
+  return read_metric_rows(f, header, m, 0, header.n);
+}
+
+std::vector<double> read_coordinate_column(const CampaignData& header, int c) {
+  const CampaignFile f = CampaignFile::open_read(header.path);
+  std::vector<double> out;
+  out.reserve(static_cast<size_t>(header.n));
+  const size_t nf = header.factor_ids.size();
+  const auto j =
+      static_cast<size_t>(std::find(header.factor_ids.begin(), header.factor_ids.end(), c - kNumSampled) -
+                          header.factor_ids.begin());
+  for (long first = 0; first < header.n; first += kSampleBlockRows) {
+    const long count = std::min(kSampleBlockRows, header.n - first);
+    const std::vector<double> block =
+        c < kNumSampled ? f.read_perturbations(first, count) : f.read_factors(first, count);
+    const size_t stride = c < kNumSampled ? kNumSampled : nf;
+    const size_t col = c < kNumSampled ? static_cast<size_t>(c) : j;
+    for (long k = 0; k < count; ++k)
+      out.push_back(block[static_cast<size_t>(k) * stride + col]);
+  }
+  return out;
+}
+
+std::array<double, kNumSampled> read_sample(const CampaignData& header, long i) {
+  const std::vector<double> row = CampaignFile::open_read(header.path).read_perturbations(i, 1);
+  std::array<double, kNumSampled> v{};
+  std::copy(row.begin(), row.begin() + kNumSampled, v.begin());
+  return v;
+}
+
+std::string read_message(const CampaignData& header, long i) {
+  return CampaignFile::open_read(header.path).read_messages(i, 1).front();
 }
 
 void CampaignData::index_rows() {

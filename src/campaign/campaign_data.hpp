@@ -83,7 +83,8 @@ struct CampaignData {
 /// metrics, and the stored worst-case search.  Metric datasets the file lacks stay empty.
 /// Throws CampaignMismatch for a file that is not a campaign, StudyError when the stored study
 /// does not parse, std::runtime_error for HDF5 errors.  Memory grows with N (about 1 kB a
-/// sample): what visits every sample once reads the header and streams the rows instead.
+/// sample): what visits every sample once reads the header and streams the rows instead, and the
+/// report reads the header's columns one at a time (campaign_columns.hpp).
 CampaignData load_campaign(const std::string& path);
 
 /// The header of a campaign file: what load_campaign reads except the per-sample arrays (the
@@ -100,6 +101,20 @@ inline constexpr long kSampleBlockRows = 8192;
 /// grow with N.  Throws as load_campaign does.
 void for_each_sample_block(const CampaignData& d, const std::function<void(const CampaignData&)>& visit,
                            long rows = kSampleBlockRows);
+
+/// Columns of a campaign file read one at a time from header.path (`header` from
+/// load_campaign_header), so that an analysis that visits one column after another holds one
+/// column, not the whole file (campaign_columns.hpp).  Each is checked as load_campaign checks
+/// it and throws as it does.  Every sample's status:
+std::vector<std::int64_t> read_status_column(const CampaignData& header);
+/// Metric m of every sample, n x cols row major (NaN in every row for a metric the file lacks).
+std::vector<double> read_metric_column(const CampaignData& header, Metric m);
+/// Coordinate c of every sample (coordinate_name: a sampled coordinate c < kNumSampled, else the
+/// implementation factor c - kNumSampled, which the file must hold), read block by block.
+std::vector<double> read_coordinate_column(const CampaignData& header, int c);
+/// Sample i's sampled values, and its failure message.
+std::array<double, kNumSampled> read_sample(const CampaignData& header, long i);
+std::string read_message(const CampaignData& header, long i);
 
 /// Throws CampaignMismatch unless `d` has a compatible metric layout (compatible_layout: this
 /// version's, or an older one that lacks newer metrics); `use` says what needs it ("report on it").

@@ -44,7 +44,9 @@ int run(const ReportArgs& args) {
     ReportOptions options;
     options.search = !args.no_search;
     options.threads = args.threads;
-    data = load_campaign(args.file);
+    // Streamed column by column from the header alone; the HTML page still reads every row
+    // (its histograms and the replay of the worst sample take them from memory).
+    data = args.html ? load_campaign(args.file) : load_campaign_header(args.file);
     report = analyze(data, options);
   } catch (const StudyError& e) {
     std::cerr << "bipedmc: " << args.file << ": the stored study does not parse: " << e.what() << "\n";

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 
+#include "campaign/campaign_columns.hpp"
 #include "campaign/campaign_data.hpp"
 #include "uq/statistics.hpp"
 
@@ -17,11 +18,12 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// Headline value h of sample i.
-double value(const CampaignData& d, const Headline& h, long i) {
-  return headline_value(h, d.row(h.metric, i));
+/// Headline value h of sample i; `column` is cols.metric(h.metric).
+double value(const std::vector<double>& column, const Headline& h, long i) {
+  return headline_value(h, &column[static_cast<size_t>(i * kMetrics[h.metric].cols)]);
 }
 
+/// The largest and smallest column of metric m in row i of a block.
 double max_over(const CampaignData& d, Metric m, long i) {
   double v = -std::numeric_limits<double>::infinity();
   for (int c = 0; c < kMetrics[m].cols; ++c)
@@ -72,38 +74,40 @@ double censored_value(const Headline& h) {
                            : -std::numeric_limits<double>::infinity();
 }
 
-HeadlineSummary headline_summary(const CampaignData& d, const Headline& h, double level) {
+HeadlineSummary headline_summary(const CampaignColumns& cols, const Headline& h, double level) {
+  const CampaignData& d = cols.data();
   HeadlineSummary out;
   out.headline = &h;
   // A metric the file does not hold (written by an older bipedmc): no observation at all, rather
   // than the failures alone ranked as if they were the distribution.
   if (std::find(d.missing_metrics.begin(), d.missing_metrics.end(), h.metric) != d.missing_metrics.end())
     return out;
+  const std::vector<double>& column = cols.metric(h.metric);
   std::vector<double> values;
   long worst = -1;
   double worst_v = kNaN;
-  for (long i : d.ok_rows) {
-    const double v = value(d, h, i);
+  for (long i : cols.ok_rows()) {
+    const double v = value(column, h, i);
     if (std::isnan(v)) continue;
     values.push_back(v);
     if (worst < 0 || (h.larger_is_worse ? v > worst_v : v < worst_v)) worst = i, worst_v = v;
   }
   out.worst_completed = worst_v;
-  if (worst >= 0) out.worst_completed_sample = {worst, d.sample(worst)};
-  out.censored = d.failed_rows.size();
+  if (worst >= 0) out.worst_completed_sample = {worst, cols.sample(worst)};
+  out.censored = cols.failed_rows().size();
   for (size_t k = 0; k < out.censored; ++k)
     values.push_back(censored_value(h));
   out.n = values.size();
   if (values.empty()) return out;
   if (out.censored > 0) {
-    const long first = d.failed_rows.front();
+    const long first = cols.failed_rows().front();
     out.worst = censored_value(h);
-    out.worst_sample = {first, d.sample(first)};
-    out.worst_status = static_cast<SimStatus>(d.status[static_cast<size_t>(first)]);
+    out.worst_sample = {first, cols.sample(first)};
+    out.worst_status = static_cast<SimStatus>(cols.status()[static_cast<size_t>(first)]);
   } else {
     out.worst = worst_v;
     out.worst_sample = out.worst_completed_sample;
-    out.worst_column = headline_column(h, d.row(h.metric, worst));
+    out.worst_column = headline_column(h, &column[static_cast<size_t>(worst * kMetrics[h.metric].cols)]);
   }
   const std::vector<double> sorted = stats::sorted_finite_or_inf(values);
   for (double p : {0.5, 0.9, 0.99}) {
@@ -128,29 +132,20 @@ struct CoordinateRanks {
   Eigen::MatrixXd ranks; ///< rows x coordinates
 };
 
-/// Sample i's value of coordinate c: a sampled coordinate (c < kNumSampled) or the
-/// implementation factor c - kNumSampled (coordinate_name).
-double coordinate_value(const CampaignData& d, long i, int c) {
-  if (c < kNumSampled) return d.perturbation[static_cast<size_t>(i * kNumSampled + c)];
-  const size_t nf = d.factor_ids.size();
-  const auto j = static_cast<size_t>(std::find(d.factor_ids.begin(), d.factor_ids.end(), c - kNumSampled) -
-                                     d.factor_ids.begin());
-  return d.factors[static_cast<size_t>(i) * nf + j];
-}
-
 /// Spearman's rho and the PRCC of headline h with every active coordinate (statistics.hpp),
 /// from the ranks: the same numbers as stats::spearman and stats::prcc on the values.
-Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vector<int>& coords,
+Sensitivity sensitivity(const CampaignColumns& cols, const Headline& h, const std::vector<int>& coords,
                         CoordinateRanks& cache) {
   Sensitivity out;
+  const std::vector<double>& column = cols.metric(h.metric);
   // The ok samples with a value, and the closed-loop failures tied beyond every value (their
   // mid-rank): a coordinate that drives samples into failure ranks as influential.
   std::vector<long> rows;
-  for (long i : d.ok_rows) {
-    if (!std::isnan(value(d, h, i))) rows.push_back(i);
+  for (long i : cols.ok_rows()) {
+    if (!std::isnan(value(column, h, i))) rows.push_back(i);
   }
   const size_t ok_count = rows.size();
-  rows.insert(rows.end(), d.failed_rows.begin(), d.failed_rows.end());
+  rows.insert(rows.end(), cols.failed_rows().begin(), cols.failed_rows().end());
   const auto k = static_cast<Eigen::Index>(coords.size());
   // Every sample failed (all tied): no rank correlation exists.
   if (ok_count == 0 || rows.size() < static_cast<size_t>(k) + 3) return out;
@@ -159,15 +154,17 @@ Sensitivity sensitivity(const CampaignData& d, const Headline& h, const std::vec
     cache.rows = rows;
     cache.ranks.resize(n, k);
     std::vector<double> xc(rows.size());
+    // One coordinate at a time: read (streamed), gathered, ranked.
     for (Eigen::Index c = 0; c < k; ++c) {
+      const std::vector<double> x = cols.coordinate(coords[static_cast<size_t>(c)]);
       for (size_t r = 0; r < rows.size(); ++r)
-        xc[r] = coordinate_value(d, rows[r], coords[static_cast<size_t>(c)]);
+        xc[r] = x[static_cast<size_t>(rows[r])];
       cache.ranks.col(c) = rank_column(xc);
     }
   }
   std::vector<double> yv(rows.size());
   for (size_t r = 0; r < rows.size(); ++r)
-    yv[r] = r < ok_count ? value(d, h, rows[r]) : censored_value(h);
+    yv[r] = r < ok_count ? value(column, h, rows[r]) : censored_value(h);
   // A response that never moves (torque_limit_active without a limit): no coordinate ranks
   // above another, and a ranking of tied values would name arbitrary ones.
   if (std::all_of(yv.begin(), yv.end(), [&](double y) { return y == yv.front(); })) {
@@ -203,24 +200,44 @@ RateEstimate rate(long k, long n, double level) {
   return {p.k, p.n, p.estimate, p.lo, p.hi, p.level};
 }
 
-LyapunovSummary lyapunov(const CampaignData& d) {
-  LyapunovSummary out;
-  // Over the samples with a controller: a closed-loop failure is not a sample where (20)-(21)
-  // held, whatever its values up to the failure.
-  out.failed = static_cast<long>(d.failed_rows.size());
-  out.n = static_cast<long>(d.ok_rows.size()) + out.failed;
-  for (long i : d.ok_rows) {
-    const bool nu_below = max_over(d, kNuRealized, i) < 1.0;
-    const bool margin_held = min_over(d, kAlphaMargin, i) >= 1.0;
+/// The Lyapunov summary and the required friction, in one pass over the samples' blocks
+/// (every metric of a block at once, memory flat in N); the ok rows in increasing order, as
+/// the analysis of a loaded campaign visits them.
+struct BlockPass {
+  LyapunovSummary lyapunov;
+  std::vector<double> mu, bound, excess; ///< of the ok rows with both values (friction)
+  long mu_exceed = 0;                    ///< ok rows above mu_limit
+};
+
+void visit_block(const CampaignData& b, double mu_limit, BlockPass& p) {
+  LyapunovSummary& out = p.lyapunov;
+  for (long k : b.ok_rows) {
+    const bool nu_below = max_over(b, kNuRealized, k) < 1.0;
+    const bool margin_held = min_over(b, kAlphaMargin, k) >= 1.0;
     out.nu_below_one += nu_below;
     out.alpha_margin_at_least_one += margin_held;
-    if (margin_held && max_over(d, kSOutsideFraction, i) > 0.0 && out.margin_held_but_left_layer.size() < 50)
-      out.margin_held_but_left_layer.push_back(i);
+    if (margin_held && max_over(b, kSOutsideFraction, k) > 0.0 && out.margin_held_but_left_layer.size() < 50)
+      out.margin_held_but_left_layer.push_back(b.first + k);
   }
-  out.k_min_realized = d.ok_rows.empty() ? kNaN : std::numeric_limits<double>::infinity();
-  for (long i : d.ok_rows)
-    out.k_min_realized = std::min(out.k_min_realized, min_over(d, kKMinRealized, i));
-  out.k_min_design = d.study.controller.k_min;
+  for (long k : b.ok_rows)
+    out.k_min_realized = std::min(out.k_min_realized, min_over(b, kKMinRealized, k));
+  for (long k : b.ok_rows) {
+    const double m = b.at(kMuRequired, k), c = b.at(kMuComBound, k);
+    p.mu_exceed += m > mu_limit;
+    if (std::isnan(m) || std::isnan(c)) continue;
+    p.mu.push_back(m);
+    p.bound.push_back(c);
+    if (std::isfinite(m) && std::isfinite(c) && c > 0.0) p.excess.push_back(m / c - 1.0);
+  }
+}
+
+LyapunovSummary lyapunov(const CampaignColumns& cols, LyapunovSummary out) {
+  // Over the samples with a controller: a closed-loop failure is not a sample where (20)-(21)
+  // held, whatever its values up to the failure.
+  out.failed = static_cast<long>(cols.failed_rows().size());
+  out.n = static_cast<long>(cols.ok_rows().size()) + out.failed;
+  if (cols.ok_rows().empty()) out.k_min_realized = kNaN;
+  out.k_min_design = cols.data().study.controller.k_min;
   return out;
 }
 
@@ -237,35 +254,29 @@ double worst(const std::vector<double>& v) {
   return v.empty() ? kNaN : *std::max_element(v.begin(), v.end());
 }
 
-FrictionSummary friction(const CampaignData& d) {
+FrictionSummary friction(const CampaignColumns& cols, BlockPass& p) {
+  const CampaignData& d = cols.data();
   FrictionSummary out;
-  std::vector<double> mu, bound, excess;
-  for (long i : d.ok_rows) {
-    const double m = d.at(kMuRequired, i), b = d.at(kMuComBound, i);
-    if (std::isnan(m) || std::isnan(b)) continue;
-    mu.push_back(m);
-    bound.push_back(b);
-    if (std::isfinite(m) && std::isfinite(b) && b > 0.0) excess.push_back(m / b - 1.0);
-  }
+  std::vector<double>& mu = p.mu;
   out.mu_required_worst_completed = worst(mu);
   // A closed-loop failure needed more than the ground gives (slip), more than any mu (contact
   // lost), or cannot say (another failure): ranked beyond every value, as in the headline.
-  for (long i : d.failed_rows) {
-    const auto s = static_cast<SimStatus>(d.status[static_cast<size_t>(i)]);
+  for (long i : cols.failed_rows()) {
+    const auto s = static_cast<SimStatus>(cols.status()[static_cast<size_t>(i)]);
     out.slip += s == SimStatus::kSlip;
     out.contact_lost += s == SimStatus::kContactLost;
     mu.push_back(std::numeric_limits<double>::infinity());
   }
-  out.failed = d.failed_rows.size();
+  out.failed = cols.failed_rows().size();
   out.ground_mu = d.study.implementation.ground_mu;
   out.distribution = to_string(d.study.controller.distribution);
   out.n = mu.size();
   out.mu_required_median = median(mu);
-  out.mu_required_worst = worst(mu);
-  out.mu_com_bound_median = median(bound);
-  out.mu_com_bound_worst = worst(bound);
-  out.excess_median = median(excess);
-  out.excess_worst = worst(excess);
+  out.mu_required_worst = worst(p.mu);
+  out.mu_com_bound_median = median(p.bound);
+  out.mu_com_bound_worst = worst(p.bound);
+  out.excess_median = median(p.excess);
+  out.excess_worst = worst(p.excess);
   return out;
 }
 
@@ -292,6 +303,7 @@ private:
 RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
   require_current_layout(d, "report on it");
   const SingleThreadedEigen one_thread;
+  const CampaignColumns cols(d); // every row of a loaded campaign, or read from a header's file
   RobustnessReport r;
   r.file = d.path;
   r.missing_metrics = d.missing_metric_names();
@@ -308,11 +320,11 @@ RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
   r.distribution = distribution_summary(d.study.uncertainty);
   r.samples = d.n;
   r.done = d.counts.done;
-  r.complete_trajectories = d.ok_rows.size();
+  r.complete_trajectories = cols.ok_rows().size();
   r.status = d.counts.counts;
   for (long i = 0; i < d.n && r.first_failures.size() < 20; ++i) {
-    const std::int64_t s = d.status[static_cast<size_t>(i)];
-    if (s > 0) r.first_failures.push_back({i, static_cast<SimStatus>(s), d.messages[static_cast<size_t>(i)]});
+    const std::int64_t s = cols.status()[static_cast<size_t>(i)];
+    if (s > 0) r.first_failures.push_back({i, static_cast<SimStatus>(s), cols.message(i)});
   }
   r.failure_rate = rate(d.counts.failed(), d.counts.done, options.level);
   r.design_failure_rate = rate(d.counts.design_failures(), d.counts.done, options.level);
@@ -321,14 +333,16 @@ RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
   r.requirements = evaluate_requirements(d);
   r.requirements.pass.clear(); // the per-sample table is the campaign file's (/requirements)
   r.requirements.all.clear();
+  // One pass over the blocks: the Lyapunov summary, the friction's values, the exceedances.
+  BlockPass pass;
+  pass.lyapunov.k_min_realized = std::numeric_limits<double>::infinity();
+  for_each_sample_block(d, [&](const CampaignData& block) { visit_block(block, d.mu_limit(), pass); });
   // Exceedances: the ok samples above the limit and every closed-loop failure (censored).
-  long mu_exceed = static_cast<long>(d.failed_rows.size());
-  for (long i : d.ok_rows)
-    mu_exceed += d.at(kMuRequired, i) > d.mu_limit();
+  const long mu_exceed = static_cast<long>(cols.failed_rows().size()) + pass.mu_exceed;
   r.mu_limit = d.mu_limit();
   r.mu_exceedance_rate =
-      rate(mu_exceed, static_cast<long>(d.ok_rows.size() + d.failed_rows.size()), options.level);
-  r.worst_case_n = static_cast<long>(d.ok_rows.size());
+      rate(mu_exceed, static_cast<long>(cols.ok_rows().size() + cols.failed_rows().size()), options.level);
+  r.worst_case_n = static_cast<long>(cols.ok_rows().size());
   r.delta = options.delta;
   r.epsilon = r.worst_case_n > 0 ? stats::worst_case_epsilon(r.worst_case_n, options.delta) : kNaN;
   r.valid_for_design = d.id.design == "random" ? "yes (independent samples)"
@@ -339,11 +353,11 @@ RobustnessReport analyze(const CampaignData& d, const ReportOptions& options) {
     coords.push_back(kNumSampled + f);
   CoordinateRanks ranks;
   for (size_t k = 0; k < kHeadlines.size(); ++k) {
-    r.metrics[k] = headline_summary(d, kHeadlines[k], options.level);
-    r.sensitivity[k] = sensitivity(d, kHeadlines[k], coords, ranks);
+    r.metrics[k] = headline_summary(cols, kHeadlines[k], options.level);
+    r.sensitivity[k] = sensitivity(cols, kHeadlines[k], coords, ranks);
   }
-  r.lyapunov = lyapunov(d);
-  r.friction = friction(d);
+  r.lyapunov = lyapunov(cols, pass.lyapunov);
+  r.friction = friction(cols, pass);
   if (!options.search) {
     r.search_section = SearchSection::kOmitted;
   } else if (d.worst_case) {

@@ -165,8 +165,10 @@ struct RobustnessReport {
   RequirementResults requirements;
 };
 
-/// The report of a loaded campaign; runs no simulation.  Throws CampaignMismatch for a file
-/// of another metric layout.
+/// The report of a campaign; runs no simulation.  `d` is loaded (load_campaign: every row in
+/// memory) or a header (load_campaign_header): then the file is read one column at a time
+/// (campaign/campaign_columns.hpp), and the report is the same, bit for bit.  Throws
+/// CampaignMismatch for a file of another metric layout.
 RobustnessReport analyze(const CampaignData& d, const ReportOptions& options);
 
 } // namespace bipedmc
