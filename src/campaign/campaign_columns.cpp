@@ -38,6 +38,12 @@ std::vector<double> CampaignColumns::coordinate(int c) const {
   return out;
 }
 
+std::vector<double> CampaignColumns::samples(long first, long count) const {
+  if (!in_memory_) return read_samples(d_, first, count);
+  return std::vector<double>(d_.perturbation.begin() + first * kNumSampled,
+                             d_.perturbation.begin() + (first + count) * kNumSampled);
+}
+
 std::array<double, kNumSampled> CampaignColumns::sample(long i) const {
   return in_memory_ ? d_.sample(i) : read_sample(d_, i);
 }

@@ -36,6 +36,8 @@ public:
   const std::vector<double>& metric(Metric m) const;
   /// Coordinate c of every sample (coordinate_name), a copy.
   std::vector<double> coordinate(int c) const;
+  /// The sampled values of samples [first, first + count), count x kNumSampled row major.
+  std::vector<double> samples(long first, long count) const;
   /// Sample i's sampled values and failure message.
   std::array<double, kNumSampled> sample(long i) const;
   std::string message(long i) const;

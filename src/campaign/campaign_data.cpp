@@ -206,6 +206,10 @@ std::vector<double> read_coordinate_column(const CampaignData& header, int c) {
   return out;
 }
 
+std::vector<double> read_samples(const CampaignData& header, long first, long count) {
+  return CampaignFile::open_read(header.path).read_perturbations(first, count);
+}
+
 std::array<double, kNumSampled> read_sample(const CampaignData& header, long i) {
   const std::vector<double> row = CampaignFile::open_read(header.path).read_perturbations(i, 1);
   std::array<double, kNumSampled> v{};

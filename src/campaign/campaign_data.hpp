@@ -112,6 +112,8 @@ std::vector<double> read_metric_column(const CampaignData& header, Metric m);
 /// Coordinate c of every sample (coordinate_name: a sampled coordinate c < kNumSampled, else the
 /// implementation factor c - kNumSampled, which the file must hold), read block by block.
 std::vector<double> read_coordinate_column(const CampaignData& header, int c);
+/// The sampled values of samples [first, first + count), count x kNumSampled row major.
+std::vector<double> read_samples(const CampaignData& header, long first, long count);
 /// Sample i's sampled values, and its failure message.
 std::array<double, kNumSampled> read_sample(const CampaignData& header, long i);
 std::string read_message(const CampaignData& header, long i);

@@ -11,6 +11,7 @@
 #include <boost/math/distributions/binomial.hpp>
 #include <boost/math/distributions/normal.hpp>
 
+#include "campaign/campaign_columns.hpp"
 #include "campaign/campaign_data.hpp"
 #include "campaign/campaign_file.hpp"
 #include "campaign/sample_metrics.hpp"
@@ -41,8 +42,10 @@ int verdict_tests() {
 constexpr double kIntervalLevel = 0.95;
 const char* const kRateNames[] = {"failure_rate", "mu_exceedance_rate"};
 
-/// What the comparison needs of one campaign, per sample (index = sample index).
+/// What the comparison needs of one campaign, per sample (index = sample index); the headline
+/// values and the sampled values are read from `columns` when needed, one headline at a time.
 struct Campaign {
+  const CampaignColumns* columns = nullptr;
   std::string path;
   CampaignIdentity id;
   long n = 0, done = 0, ok = 0, mu_exceed = 0, complete = 0;
@@ -51,43 +54,47 @@ struct Campaign {
   /// -1 pending or without a controller (design failure), else mu > mu_limit: a closed-loop
   /// failure counts as an exceedance (censored: a slip needed more than the ground has).
   std::vector<signed char> exceed;
-  std::vector<std::vector<double>> headline; ///< per headline, oriented (larger = worse); NaN if absent
-  std::vector<double> perturbation;          ///< n x kNumSampled
 };
 
-Campaign summarize(const CampaignData& d) {
+/// The headline values of the samples that ended ok, oriented (larger = worse), NaN for the
+/// others: the headline tests compare them; the failures enter through the two rates.
+std::vector<double> headline_values(const Campaign& c, const Headline& h) {
+  const CampaignColumns& cols = *c.columns;
+  const std::vector<double>& column = cols.metric(h.metric);
+  std::vector<double> v(static_cast<size_t>(c.n), std::numeric_limits<double>::quiet_NaN());
+  for (long i : cols.ok_rows()) {
+    const double x = headline_value(h, &column[static_cast<size_t>(i * kMetrics[h.metric].cols)]);
+    if (!std::isnan(x)) v[static_cast<size_t>(i)] = h.larger_is_worse ? x : -x;
+  }
+  return v;
+}
+
+Campaign summarize(const CampaignColumns& cols) {
+  const CampaignData& d = cols.data();
   Campaign c;
+  c.columns = &cols;
   c.path = d.path;
   c.id = d.id;
   c.n = d.n;
   c.mu_limit = d.mu_limit();
   c.done = d.counts.done;
   c.ok = d.counts.ok();
-  c.complete = static_cast<long>(d.ok_rows.size());
-  c.perturbation = d.perturbation;
+  c.complete = static_cast<long>(cols.ok_rows().size());
   c.failed.assign(static_cast<size_t>(d.n), -1);
   c.exceed.assign(static_cast<size_t>(d.n), -1);
+  const std::vector<std::int64_t>& status = cols.status();
   for (long i = 0; i < d.n; ++i)
-    if (d.status[static_cast<size_t>(i)] >= 0)
-      c.failed[static_cast<size_t>(i)] = d.status[static_cast<size_t>(i)] != static_cast<int>(SimStatus::kOk);
-  for (long i : d.ok_rows) {
-    const bool e = d.at(kMuRequired, i) > c.mu_limit;
+    if (status[static_cast<size_t>(i)] >= 0)
+      c.failed[static_cast<size_t>(i)] = status[static_cast<size_t>(i)] != static_cast<int>(SimStatus::kOk);
+  const std::vector<double>& mu = cols.metric(kMuRequired);
+  for (long i : cols.ok_rows()) {
+    const bool e = mu[static_cast<size_t>(i)] > c.mu_limit;
     c.exceed[static_cast<size_t>(i)] = e;
     c.mu_exceed += e;
   }
-  for (long i : d.failed_rows) {
+  for (long i : cols.failed_rows()) {
     c.exceed[static_cast<size_t>(i)] = 1;
     ++c.mu_exceed;
-  }
-  // The headline tests compare the values of the samples that ended ok; the failures enter
-  // through the two rates.
-  for (const Headline& h : kHeadlines) {
-    std::vector<double> v(static_cast<size_t>(d.n), std::numeric_limits<double>::quiet_NaN());
-    for (long i : d.ok_rows) {
-      const double x = headline_value(h, d.row(h.metric, i));
-      if (!std::isnan(x)) v[static_cast<size_t>(i)] = h.larger_is_worse ? x : -x;
-    }
-    c.headline.push_back(std::move(v));
   }
   return c;
 }
@@ -148,15 +155,20 @@ Pairing pairing(const Campaign& a, const Campaign& b, bool unpaired) {
     p.why = "different seed or N: independent samples";
     return p;
   }
-  for (long i = 0; i < a.n; ++i) {
-    if (a.failed[static_cast<size_t>(i)] < 0 || b.failed[static_cast<size_t>(i)] < 0) continue;
-    ++p.shared;
-    const size_t off = static_cast<size_t>(i) * kNumSampled;
-    if (std::memcmp(&a.perturbation[off], &b.perturbation[off], kNumSampled * sizeof(double)) != 0) {
-      p.shared = 0;
-      p.why = "same seed, design and N but the sampled values of sample " + std::to_string(i) +
-              " differ (another sampler version?): independent samples";
-      return p;
+  // The sampled values read block by block from both files.
+  for (long first = 0; first < a.n; first += kSampleBlockRows) {
+    const long count = std::min(kSampleBlockRows, a.n - first);
+    const std::vector<double> pa = a.columns->samples(first, count), pb = b.columns->samples(first, count);
+    for (long i = first; i < first + count; ++i) {
+      if (a.failed[static_cast<size_t>(i)] < 0 || b.failed[static_cast<size_t>(i)] < 0) continue;
+      ++p.shared;
+      const size_t off = static_cast<size_t>(i - first) * kNumSampled;
+      if (std::memcmp(&pa[off], &pb[off], kNumSampled * sizeof(double)) != 0) {
+        p.shared = 0;
+        p.why = "same seed, design and N but the sampled values of sample " + std::to_string(i) +
+                " differ (another sampler version?): independent samples";
+        return p;
+      }
     }
   }
   p.paired = true;
@@ -387,7 +399,9 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
   if (command_line.bootstrap < 1) throw std::invalid_argument("bootstrap must be at least 1");
   for (const auto& [name, t] : command_line.tolerances)
     if (!known_name(name)) throw std::invalid_argument("tolerance of an unknown metric: " + name);
-  const CampaignData da = load_campaign(baseline), db = load_campaign(candidate);
+  // Headers: the columns are read one at a time (campaign/campaign_columns.hpp), memory flat
+  // in all but the one headline compared and the per-sample flags.
+  const CampaignData da = load_campaign_header(baseline), db = load_campaign_header(candidate);
   check_comparable(da, db);
   // The candidate study's [compare] margins (src/report/compare_config.hpp) under those of the
   // command line: emplace keeps a NAME the command line gave.
@@ -397,7 +411,8 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
     const auto [name, t] = parse_tolerance(item, candidate + ": compare.tolerance");
     if (options.tolerances.emplace(name, t).second) from_study[name] = item;
   }
-  const Campaign a = summarize(da), b = summarize(db);
+  const CampaignColumns ca(da), cb(db);
+  const Campaign a = summarize(ca), b = summarize(cb);
   json incomplete = json::array();
   for (const Campaign* c : {&a, &b}) {
     if (c->done >= c->id.samples) continue;
@@ -454,7 +469,7 @@ json compare_campaigns(const std::string& baseline, const std::string& candidate
     const Headline& h = kHeadlines[k];
     if (!h.compared) continue;
     json m =
-        metric_json(h, a.headline[k], b.headline[k], pair.paired, options,
+        metric_json(h, headline_values(a, h), headline_values(b, h), pair.paired, options,
                     options.seed + static_cast<std::uint64_t>(k), threshold, tolerance_of(options, h.name));
     regressed |= m["verdict"] == "regressed";
     improved |= m["verdict"] == "improved";
