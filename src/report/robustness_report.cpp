@@ -153,12 +153,35 @@ Sensitivity sensitivity(const CampaignColumns& cols, const Headline& h, const st
   if (cache.rows != rows) {
     cache.rows = rows;
     cache.ranks.resize(n, k);
-    std::vector<double> xc(rows.size());
-    // One coordinate at a time: read (streamed), gathered, ranked.
+    // The values gathered into the matrix of the ranks: the sampled coordinates in one pass
+    // over blocks of rows (streamed: one read of the sampled values), a factor column by column.
+    std::vector<long> position(static_cast<size_t>(cols.data().n), -1);
+    for (size_t r = 0; r < rows.size(); ++r)
+      position[static_cast<size_t>(rows[r])] = static_cast<long>(r);
+    const long total = cols.data().n;
+    for (long first = 0; first < total; first += kSampleBlockRows) {
+      const long count = std::min(kSampleBlockRows, total - first);
+      const std::vector<double> block = cols.samples(first, count);
+      for (long i = first; i < first + count; ++i) {
+        const long at = position[static_cast<size_t>(i)];
+        if (at < 0) continue;
+        for (Eigen::Index c = 0; c < k; ++c)
+          if (coords[static_cast<size_t>(c)] < kNumSampled)
+            cache.ranks(at, c) =
+                block[static_cast<size_t>((i - first) * kNumSampled + coords[static_cast<size_t>(c)])];
+      }
+    }
     for (Eigen::Index c = 0; c < k; ++c) {
+      if (coords[static_cast<size_t>(c)] < kNumSampled) continue;
       const std::vector<double> x = cols.coordinate(coords[static_cast<size_t>(c)]);
       for (size_t r = 0; r < rows.size(); ++r)
-        xc[r] = x[static_cast<size_t>(rows[r])];
+        cache.ranks(static_cast<Eigen::Index>(r), c) = x[static_cast<size_t>(rows[r])];
+    }
+    // Then ranked one coordinate at a time, in place.
+    std::vector<double> xc(rows.size());
+    for (Eigen::Index c = 0; c < k; ++c) {
+      for (size_t r = 0; r < rows.size(); ++r)
+        xc[r] = cache.ranks(static_cast<Eigen::Index>(r), c);
       cache.ranks.col(c) = rank_column(xc);
     }
   }
