@@ -496,6 +496,34 @@ TEST(SynthesisJoint, TheAdversaryAddsTheJointSearchsViolatorsAndEachViolates) {
   EXPECT_LT(off.simulations, r.simulations);
 }
 
+TEST(SynthesisJoint, WithRandomSensingNoiseTheAdversaryTriesFreshStreams) {
+  StudyConfig s = small_study(kSmall);
+  s.synthesis.iterations = 1;
+  s.requirements.mu_available = 0.3;
+  s.implementation.control_rate = 1000.0;
+  s.implementation.noise_theta = Vec5::Constant(1e-4); // rad
+  const auto r = run(s, 2);
+  ASSERT_EQ(r.oa.iterations.size(), 1u);
+  CampaignStudy s0 = s;
+  s0.controller = synthesis::apply_gains(s.controller, r.variables, r.oa.iterations[0].x);
+  CampaignStudy tuning = s0; // the streams are synthesis.seed's, never the verification's
+  tuning.campaign.seed = s.synthesis.seed;
+  const std::vector<Requirement> reqs0 = requirement_list(s.requirements, s0.controller);
+  int noise = 0;
+  for (const auto& sc : r.scenarios) {
+    if (sc.origin.rfind("noise stream ", 0) != 0) continue;
+    ++noise;
+    EXPECT_EQ(sc.noise_seed, s.synthesis.seed);
+    EXPECT_GE(sc.point.stream, static_cast<std::uint64_t>(s.synthesis.samples)); // not a sample's stream
+    const auto g = synthesis::scenario_constraints(reqs0, r.scales, evaluate_point(tuning, sc.point).held);
+    EXPECT_GT(*std::max_element(g.begin(), g.end()), 0.0) << sc.origin;
+  }
+  EXPECT_GT(noise, 0);
+  s.synthesis.adversary_noise_streams = 0;
+  for (const auto& sc : run(s, 2).scenarios)
+    EXPECT_NE(sc.origin.rfind("noise stream ", 0), 0u) << sc.origin;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Structural choices: the torque distribution and the integral's start
 

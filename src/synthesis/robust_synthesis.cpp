@@ -24,6 +24,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// The objective of a scenario that has no value (a design failure): worse than any value.
 constexpr double kObjectivePenalty = 1e3;
 
+/// Whether the sensors add random noise (the stream matters): noise_theta or noise_theta_dot.
+bool has_random_noise(const ImplementationConfig& c) {
+  return (c.noise_theta.array() > 0.0).any() || (c.noise_theta_dot.array() > 0.0).any();
+}
+
 double clamp_penalty(double v) {
   if (std::isnan(v) || v == std::numeric_limits<double>::infinity()) return kPenalty;
   return std::clamp(v, -kViolationCap, kViolationCap);
@@ -144,6 +149,60 @@ public:
       if (out.found_by.empty() && !J.where.empty()) out.found_by = J.where.front();
     }
     r_.simulations += out.evaluations;
+    // The sensing noise: a stream is not a coordinate of the box, so the adversary samples it.
+    // At the parameter search's worst point and at each joint violator, adversary_noise_streams
+    // fresh streams of synthesis.seed (after the M samples' streams, new ones each iteration;
+    // never campaign.seed's, the verification's); the worst stream of a point that violates is
+    // added with its stream.
+    if (c_.adversary_noise_streams > 0 && has_random_noise(sy.implementation)) {
+      CampaignStudy tuning = sy;
+      tuning.campaign.seed = c_.seed;
+      std::vector<Point> bases = {Point::free(levels.front().first.worst.point)};
+      std::vector<std::string> base_where = {"the parameter search's worst point"};
+      for (size_t i = 0; i < found.size(); ++i)
+        if (where[i].rfind("joint search of ", 0) == 0)
+          bases.push_back(found[i]), base_where.push_back(where[i]);
+      const auto N = static_cast<long>(c_.adversary_noise_streams);
+      const long total = static_cast<long>(bases.size()) * N;
+      std::vector<std::vector<double>> g(static_cast<size_t>(total));
+      const auto stream_of = [&](long s) {
+        return static_cast<std::uint64_t>(c_.samples + static_cast<long>(iteration) * N + s);
+      };
+      parallel_for_samples(
+          total, LoopSchedule{o_.threads, 1},
+          [&](long t) {
+            Point p = bases[static_cast<size_t>(t / N)];
+            p.stream = stream_of(t % N);
+            g[static_cast<size_t>(t)] = scenario_constraints(reqs, r_.scales, evaluate_point(tuning, p).held);
+          },
+          [] { return stop_requested(); });
+      if (stop_requested()) throw SearchInterrupted(g_stop_signal.load());
+      out.evaluations += total;
+      r_.simulations += total;
+      for (size_t b = 0; b < bases.size(); ++b) {
+        long worst_t = -1;
+        double worst_g = 0.0;
+        for (long s = 0; s < N; ++s) {
+          const std::vector<double>& x = g[b * static_cast<size_t>(N) + static_cast<size_t>(s)];
+          for (size_t k = 0; k < x.size(); ++k) {
+            out.worst[k] = std::max(out.worst[k], x[k]);
+            if (x[k] > worst_g) worst_g = x[k], worst_t = s;
+          }
+        }
+        if (worst_t < 0) continue;
+        Point p = bases[b];
+        p.stream = stream_of(worst_t);
+        const bool known = std::any_of(r_.scenarios.begin(), r_.scenarios.end(), [&](const Scenario& x) {
+          return x.noise_seed == c_.seed && x.point.values == p.values && x.point.stream == p.stream;
+        });
+        if (known) continue;
+        const std::string origin =
+            "noise stream " + std::to_string(p.stream) + " of synthesis.seed at " + base_where[b];
+        if (out.found_by.empty()) out.found_by = origin;
+        r_.scenarios.push_back(Scenario{p, c_.seed, iteration, origin});
+        ++out.added;
+      }
+    }
     // The violators' held values give the size of each violation (a slip's friction is the
     // motion's mu, not +inf): the cut the next inner step meets.
     std::vector<PointEvaluation> e(found.size());

@@ -68,6 +68,9 @@ struct SynthesisConfig {
   /// The adversary also searches the parameters, the initial state and the implementation
   /// factors at once when the box has factors or both kinds of bounds (joint_adversary.hpp).
   bool joint_search = true;
+  /// With random sensing noise, the streams the adversary tries at its worst points each
+  /// iteration (fresh streams of synthesis.seed); 0: none.
+  int adversary_noise_streams = 8;
   /// The inner step asks every normalised violation <= -constraint_margin on its scenarios.
   double constraint_margin = 0.02;
   /// After certification: k*_det of `bipedmc margin` on every axis the study has.
@@ -123,6 +126,10 @@ template <class Archive> void describe(Archive& a, SynthesisConfig& c) {
   a.field("adversary_evaluations", c.adversary_evaluations,
           {"", "simulations of the adversary's search per requirement; 0: margin.evaluations",
            range::closed(0.0, 1e6)});
+  a.field("adversary_noise_streams", c.adversary_noise_streams,
+          {"",
+           "with random sensing noise: noise streams the adversary tries at its worst points per iteration",
+           range::closed(0.0, 1000.0)});
   a.field("joint_search", c.joint_search,
           {"", "the adversary also searches parameters, initial state and implementation factors at once"});
   a.field(

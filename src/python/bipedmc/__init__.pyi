@@ -409,6 +409,8 @@ class SynthesisSection:
     """Seed of those samples (not campaign.seed).  Type: integer.  Range: >= 0."""
     adversary_evaluations: int
     """Simulations of the adversary's search per requirement; 0: margin.evaluations.  Type: integer.  Range: in [0, 1e+06]."""
+    adversary_noise_streams: int
+    """With random sensing noise: noise streams the adversary tries at its worst points per iteration.  Type: integer.  Range: in [0, 1000]."""
     joint_search: bool
     """The adversary also searches parameters, initial state and implementation factors at once.  Type: boolean."""
     constraint_margin: float
