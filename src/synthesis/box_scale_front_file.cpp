@@ -4,39 +4,10 @@
 #include <cstdint>
 
 #include "base/errors.hpp"
+#include "synthesis/checked_datasets.hpp"
 #include "synthesis/synthesis_file.hpp"
 
 namespace bipedmc::synthesis {
-
-namespace {
-
-[[noreturn]] void bad(const std::string& path, const std::string& where, const std::string& what) {
-  throw InputError(path + ": " + where + ": " + what);
-}
-
-std::vector<double> doubles(const std::string& path, const H5Group& g, const std::string& name,
-                            std::size_t rows, std::size_t cols) {
-  if (!g.contains(name)) bad(path, "/front/" + name, "missing");
-  const H5Array<double> a = g.read_doubles(name);
-  const bool shape_ok = cols == 0 ? (a.shape.size() == 1 && a.shape[0] == rows)
-                                  : (a.shape.size() == 2 && a.shape[0] == rows && a.shape[1] == cols);
-  if (!shape_ok) bad(path, "/front/" + name, "has the wrong shape");
-  for (double v : a.values)
-    if (!std::isfinite(v)) bad(path, "/front/" + name, "holds a value that is not finite");
-  return a.values;
-}
-
-std::vector<std::int64_t> integers(const std::string& path, const H5Group& g, const std::string& name,
-                                   std::size_t rows, std::int64_t lo, std::int64_t hi) {
-  if (!g.contains(name)) bad(path, "/front/" + name, "missing");
-  const H5Array<std::int64_t> a = g.read_ints(name);
-  if (a.shape.size() != 1 || a.shape[0] != rows) bad(path, "/front/" + name, "has the wrong shape");
-  for (std::int64_t v : a.values)
-    if (v < lo || v > hi) bad(path, "/front/" + name, "holds a value out of range");
-  return a.values;
-}
-
-} // namespace
 
 void write_front(H5Group& root, const BoxScaleFront& f, std::size_t variables) {
   H5Group g = root.create_group("front");
@@ -80,24 +51,22 @@ BoxScaleFront read_front(const std::string& path, const CampaignStudy& study, co
   const auto R = static_cast<std::int64_t>(root.requirements.size());
   const H5File file = H5File::open(path);
   if (!file.root().contains("front"))
-    bad(path, "/front", "missing: the file was not written by a box-scale front (use --force to start anew)");
+    bad_dataset(path, "/front",
+                "missing: the file was not written by a box-scale front (use --force to start anew)");
   const H5Group g = file.root().open_group("front");
-  if (!g.contains("k")) bad(path, "/front/k", "missing");
-  const auto shape = g.open_dataset("k").shape();
-  if (shape.size() != 1 || shape[0] == 0 || shape[0] > 10000) bad(path, "/front/k", "has the wrong shape");
-  const auto P = static_cast<std::size_t>(shape[0]);
-  const auto k = doubles(path, g, "k", P, 0);
-  const auto objective = doubles(path, g, "objective", P, 0);
-  const auto y = doubles(path, g, "y", P, n);
-  const auto bisection = integers(path, g, "bisection", P, 0, 1);
-  const auto certified = integers(path, g, "certified", P, 0, 1);
-  const auto iterations = integers(path, g, "iterations", P, 0, 1000000);
-  const auto scenarios = integers(path, g, "scenarios", P, 0, INT64_MAX);
-  const auto simulations = integers(path, g, "simulations", P, 0, INT64_MAX);
-  const auto binding = integers(path, g, "binding", P, -1, R - 1);
+  const std::size_t P = checked_rows(path, "/front", g, "k", 10000);
+  const auto k = checked_doubles(path, "/front", g, "k", P, 0);
+  const auto objective = checked_doubles(path, "/front", g, "objective", P, 0);
+  const auto y = checked_doubles(path, "/front", g, "y", P, n);
+  const auto bisection = checked_integers(path, "/front", g, "bisection", P, 0, 1);
+  const auto certified = checked_integers(path, "/front", g, "certified", P, 0, 1);
+  const auto iterations = checked_integers(path, "/front", g, "iterations", P, 0, 1000000);
+  const auto scenarios = checked_integers(path, "/front", g, "scenarios", P, 0, INT64_MAX);
+  const auto simulations = checked_integers(path, "/front", g, "simulations", P, 0, INT64_MAX);
+  const auto binding = checked_integers(path, "/front", g, "binding", P, -1, R - 1);
   BoxScaleFront f;
   for (std::size_t i = 0; i < P; ++i) {
-    if (!(k[i] > 0.0)) bad(path, "/front/k", "holds a scale that is not positive");
+    if (!(k[i] > 0.0)) bad_dataset(path, "/front/k", "holds a scale that is not positive");
     FrontPoint p;
     p.k = k[i];
     p.bisection = bisection[i] != 0;

@@ -4,37 +4,12 @@
 #include <cstdint>
 
 #include "base/errors.hpp"
+#include "synthesis/checked_datasets.hpp"
 #include "synthesis/synthesis_file.hpp"
 
 namespace bipedmc::synthesis {
 
 namespace {
-
-[[noreturn]] void bad(const std::string& path, const std::string& where, const std::string& what) {
-  throw InputError(path + ": " + where + ": " + what);
-}
-
-std::vector<double> doubles(const std::string& path, const H5Group& g, const std::string& name,
-                            std::size_t rows, std::size_t cols) {
-  if (!g.contains(name)) bad(path, "/structures/" + name, "missing");
-  const H5Array<double> a = g.read_doubles(name);
-  const bool shape_ok = cols == 0 ? (a.shape.size() == 1 && a.shape[0] == rows)
-                                  : (a.shape.size() == 2 && a.shape[0] == rows && a.shape[1] == cols);
-  if (!shape_ok) bad(path, "/structures/" + name, "has the wrong shape");
-  for (double v : a.values)
-    if (!std::isfinite(v)) bad(path, "/structures/" + name, "holds a value that is not finite");
-  return a.values;
-}
-
-std::vector<std::int64_t> integers(const std::string& path, const H5Group& g, const std::string& name,
-                                   std::size_t rows, std::int64_t lo, std::int64_t hi) {
-  if (!g.contains(name)) bad(path, "/structures/" + name, "missing");
-  const H5Array<std::int64_t> a = g.read_ints(name);
-  if (a.shape.size() != 1 || a.shape[0] != rows) bad(path, "/structures/" + name, "has the wrong shape");
-  for (std::int64_t v : a.values)
-    if (v < lo || v > hi) bad(path, "/structures/" + name, "holds a value out of range");
-  return a.values;
-}
 
 template <class T, std::size_t N> std::int64_t index_of(const Choices<T, N>& table, T value) {
   for (std::size_t i = 0; i < N; ++i)
@@ -88,25 +63,21 @@ StructureSet read_structures(const std::string& path, const CampaignStudy& study
   const auto R = static_cast<std::int64_t>(root.requirements.size());
   const H5File file = H5File::open(path);
   if (!file.root().contains("structures"))
-    bad(path, "/structures",
-        "missing: the file was not written by a synthesis of structural choices (use --force)");
+    bad_dataset(path, "/structures",
+                "missing: the file was not written by a synthesis of structural choices (use --force)");
   const H5Group g = file.root().open_group("structures");
-  if (!g.contains("certified")) bad(path, "/structures/certified", "missing");
-  const auto shape = g.open_dataset("certified").shape();
-  if (shape.size() != 1 || shape[0] == 0 || shape[0] > 1000)
-    bad(path, "/structures/certified", "has the wrong shape");
-  const auto P = static_cast<std::size_t>(shape[0]);
-  const auto d = integers(path, g, "distribution", P, 0,
-                          static_cast<std::int64_t>(kTorqueDistributionChoices.size()) - 1);
-  const auto i =
-      integers(path, g, "integral_start", P, 0, static_cast<std::int64_t>(kIntegralStartChoices.size()) - 1);
-  const auto certified = integers(path, g, "certified", P, 0, 1);
-  const auto objective = doubles(path, g, "objective", P, 0);
-  const auto y = doubles(path, g, "y", P, n);
-  const auto iterations = integers(path, g, "iterations", P, 0, 1000000);
-  const auto simulations = integers(path, g, "simulations", P, 0, INT64_MAX);
-  const auto violated = integers(path, g, "violated", P, 0, R);
-  const auto violation = doubles(path, g, "violation", P, 0);
+  const std::size_t P = checked_rows(path, "/structures", g, "certified", 1000);
+  const auto d = checked_integers(path, "/structures", g, "distribution", P, 0,
+                                  static_cast<std::int64_t>(kTorqueDistributionChoices.size()) - 1);
+  const auto i = checked_integers(path, "/structures", g, "integral_start", P, 0,
+                                  static_cast<std::int64_t>(kIntegralStartChoices.size()) - 1);
+  const auto certified = checked_integers(path, "/structures", g, "certified", P, 0, 1);
+  const auto objective = checked_doubles(path, "/structures", g, "objective", P, 0);
+  const auto y = checked_doubles(path, "/structures", g, "y", P, n);
+  const auto iterations = checked_integers(path, "/structures", g, "iterations", P, 0, 1000000);
+  const auto simulations = checked_integers(path, "/structures", g, "simulations", P, 0, INT64_MAX);
+  const auto violated = checked_integers(path, "/structures", g, "violated", P, 0, R);
+  const auto violation = checked_doubles(path, "/structures", g, "violation", P, 0);
   StructureSet s;
   for (std::size_t k = 0; k < P; ++k) {
     StructureRun r;
