@@ -1,6 +1,9 @@
 #include "app/synthesis_pipeline.hpp"
 
 #include <filesystem>
+#include <functional>
+#include <tuple>
+#include <utility>
 
 #include "base/errors.hpp"
 #include "exec/atomic_file.hpp"
@@ -15,40 +18,62 @@ namespace bipedmc {
 
 namespace {
 
-/// The front (synthesis/box_scale_front.hpp): checkpointed after every point (the root holds the
-/// point just run, marked incomplete, and /front the points so far), written complete with the
-/// chosen point's synthesis at the root.
-Synthesis synthesize_front_of_study(const StudyConfig& study, const SynthesisRequest& request, bool exists) {
-  Synthesis s;
-  s.has_front = true;
-  synthesis::BoxScaleFront previous;
+/// A synthesis made of a table of runs (the front's points, the structures): the table of an
+/// interrupted file read for --resume, every run checkpointed (the root holds the run just
+/// finished, marked incomplete, and the table the runs so far), the file written complete with
+/// the chosen run's synthesis at the root.  `read`, `write` and `run` are the table's own; `run`
+/// returns the table and the chosen run's synthesis.
+template <class Table> struct TableRun {
+  Table table;
+  synthesis::SynthesisResult result;
+  bool resumed = false;
+};
+
+template <class Table, class Read, class Write, class Run>
+TableRun<Table> run_table(const StudyConfig& study, const SynthesisRequest& request, bool exists,
+                          const Read& read, const Write& write, const Run& run) {
+  TableRun<Table> t;
+  Table previous;
   if (request.resume && exists) {
-    previous = synthesis::read_front(request.out, study, study.synthesis);
-    s.resumed = true;
+    previous = read(request.out, study, study.synthesis);
+    t.resumed = true;
   }
   synthesis::SynthesisOptions o;
   o.threads = thread_count(request.threads, study.campaign.threads);
   o.progress = request.progress;
-  synthesis::FrontCheckpoint checkpoint;
+  std::function<void(const Table&, const synthesis::SynthesisResult&)> checkpoint;
   if (!request.out.empty())
-    checkpoint = [&](const synthesis::BoxScaleFront& f, const synthesis::SynthesisResult& last) {
+    checkpoint = [&](const Table& table, const synthesis::SynthesisResult& last) {
       synthesis::SynthesisResult r = last;
       r.complete = false;
       synthesis::write_synthesis(request.out, study, study.synthesis, r, true,
-                                 [&](H5Group& root) { synthesis::write_front(root, f, r.variables.size()); });
+                                 [&](H5Group& root) { write(root, table, r.variables.size()); });
     };
-  synthesis::FrontOutcome out;
   {
     const StopSignalGuard signals;
-    out = synthesis::synthesize_front(study, study.synthesis, study.margin, o, checkpoint,
-                                      s.resumed ? &previous : nullptr);
+    std::tie(t.table, t.result) = run(o, checkpoint, t.resumed ? &previous : nullptr);
   }
-  s.result = std::move(out.result);
-  s.front = std::move(out.front);
   if (!request.out.empty())
-    synthesis::write_synthesis(request.out, study, study.synthesis, s.result, true, [&](H5Group& root) {
-      synthesis::write_front(root, s.front, s.result.variables.size());
-    });
+    synthesis::write_synthesis(request.out, study, study.synthesis, t.result, true,
+                               [&](H5Group& root) { write(root, t.table, t.result.variables.size()); });
+  return t;
+}
+
+/// The front (synthesis/box_scale_front.hpp).
+Synthesis synthesize_front_of_study(const StudyConfig& study, const SynthesisRequest& request, bool exists) {
+  auto t = run_table<synthesis::BoxScaleFront>(
+      study, request, exists, synthesis::read_front, synthesis::write_front,
+      [&](const synthesis::SynthesisOptions& o, const synthesis::FrontCheckpoint& c,
+          const synthesis::BoxScaleFront* resume) {
+        synthesis::FrontOutcome x =
+            synthesis::synthesize_front(study, study.synthesis, study.margin, o, c, resume);
+        return std::make_pair(std::move(x.front), std::move(x.result));
+      });
+  Synthesis s;
+  s.has_front = true;
+  s.resumed = t.resumed;
+  s.result = std::move(t.result);
+  s.front = std::move(t.table);
   if (!request.write_study.empty())
     write_text_file_atomically(request.write_study,
                                synthesized_study_text(study, s.result, request.out, &s.front), true);
@@ -57,41 +82,22 @@ Synthesis synthesize_front_of_study(const StudyConfig& study, const SynthesisReq
   return s;
 }
 
-/// The structural choices (synthesis/structure_choices.hpp), checkpointed after every run as the
-/// front is.
+/// The structural choices (synthesis/structure_choices.hpp).
 Synthesis synthesize_structures_of_study(const StudyConfig& study, const SynthesisRequest& request,
                                          bool exists) {
+  auto t = run_table<synthesis::StructureSet>(
+      study, request, exists, synthesis::read_structures, synthesis::write_structures,
+      [&](const synthesis::SynthesisOptions& o, const synthesis::StructureCheckpoint& c,
+          const synthesis::StructureSet* resume) {
+        synthesis::StructureOutcome x =
+            synthesis::synthesize_structures(study, study.synthesis, study.margin, o, c, resume);
+        return std::make_pair(std::move(x.set), std::move(x.result));
+      });
   Synthesis s;
   s.has_structures = true;
-  synthesis::StructureSet previous;
-  if (request.resume && exists) {
-    previous = synthesis::read_structures(request.out, study, study.synthesis);
-    s.resumed = true;
-  }
-  synthesis::SynthesisOptions o;
-  o.threads = thread_count(request.threads, study.campaign.threads);
-  o.progress = request.progress;
-  synthesis::StructureCheckpoint checkpoint;
-  if (!request.out.empty())
-    checkpoint = [&](const synthesis::StructureSet& set, const synthesis::SynthesisResult& last) {
-      synthesis::SynthesisResult r = last;
-      r.complete = false;
-      synthesis::write_synthesis(request.out, study, study.synthesis, r, true, [&](H5Group& root) {
-        synthesis::write_structures(root, set, r.variables.size());
-      });
-    };
-  synthesis::StructureOutcome out;
-  {
-    const StopSignalGuard signals;
-    out = synthesis::synthesize_structures(study, study.synthesis, study.margin, o, checkpoint,
-                                           s.resumed ? &previous : nullptr);
-  }
-  s.result = std::move(out.result);
-  s.structures = std::move(out.set);
-  if (!request.out.empty())
-    synthesis::write_synthesis(request.out, study, study.synthesis, s.result, true, [&](H5Group& root) {
-      synthesis::write_structures(root, s.structures, s.result.variables.size());
-    });
+  s.resumed = t.resumed;
+  s.result = std::move(t.result);
+  s.structures = std::move(t.table);
   if (!request.write_study.empty())
     write_text_file_atomically(request.write_study, synthesized_study_text(study, s.result, request.out),
                                true);
