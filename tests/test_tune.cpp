@@ -28,6 +28,7 @@
 
 #include "campaign/campaign_file.hpp"
 #include "campaign/campaign_runner.hpp"
+#include "campaign/file_verification.hpp"
 #include "campaign/sample_evaluation.hpp"
 #include "cli_test_util.hpp"
 #include "io/hdf5_file.hpp"
@@ -663,6 +664,24 @@ TEST_F(TuneDir, EachSampleRunsWithItsImplementationFactorsAndNoiseStreamAsTheCam
     }
     EXPECT_TRUE(same_bits(r.mu_required, mu[static_cast<size_t>(j)])) << j;
   }
+}
+
+TEST_F(TuneDir, VerifyFindsAStatusCodeOrAShapeOutOfPlaceInATuneFile) {
+  // The file fuzzer's mutant (seed 18060, mutant 18): /metrics/status with a value -2.
+  StudyConfig study = small_study();
+  run_tune(study, study.tune, quiet_options(path("t.h5"), 2));
+  EXPECT_TRUE(verify_file(path("t.h5")).sound());
+  {
+    H5File f = H5File::open(path("t.h5"), H5File::Access::kReadWrite);
+    H5Dataset status = f.root().open_group("metrics").open_dataset("status");
+    H5Array<std::int64_t> codes = status.read_ints();
+    ASSERT_EQ(codes.shape.size(), 2u);
+    codes.values[0] = -2;
+    status.write_rows(0, codes.values.data(), codes.shape[0], codes.shape[1]);
+  }
+  const FileVerification v = verify_file(path("t.h5"));
+  ASSERT_FALSE(v.sound());
+  EXPECT_NE(v.findings.front().find("/metrics/status"), std::string::npos) << v.findings.front();
 }
 
 TEST_F(TuneDir, TheSweepFileStoresTheSamplesOnceForEveryGainSet) {

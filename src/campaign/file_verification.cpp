@@ -250,6 +250,44 @@ struct Verifier {
         outside.add("row " + std::to_string(r) + " is outside the study's uncertainty box");
   }
 
+  /// A tune file (src/tune/README.md, "File"): /metrics/status holds G x M codes, each pending
+  /// (-1) or one of the codes; /metrics/requirements_met each -1, 0 or 1; every other /metrics
+  /// dataset has the G x M leading shape of /metrics/status.
+  void tune() {
+    check("/metrics", [&] {
+      const H5Group g = root.open_group("metrics");
+      const H5Dataset status = g.open_dataset("status");
+      const std::vector<hsize_t> shape = status.shape();
+      if (shape.size() != 2) {
+        find("/metrics/status: " + std::to_string(shape.size()) + " dimensions, not 2 (gain set, sample)");
+        return;
+      }
+      const auto in_range = [&](const std::string& name, std::int64_t lo, std::int64_t hi) {
+        const H5Array<std::int64_t> a = g.read_ints(name);
+        Counter bad{*this, "/metrics/" + name};
+        for (size_t r = 0; r < a.values.size(); ++r)
+          if (a.values[r] < lo || a.values[r] > hi)
+            bad.add("value " + std::to_string(r) + " is " + std::to_string(a.values[r]) + ", not in [" +
+                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      };
+      in_range("status", -1, kNumSimStatus - 1);
+      if (g.contains("requirements_met")) in_range("requirements_met", -1, 1);
+      std::vector<std::string> names;
+      const auto collect = [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+        return 0;
+      };
+      H5Literate(g.id(), H5_INDEX_NAME, H5_ITER_NATIVE, nullptr, collect, &names);
+      for (const std::string& name : names)
+        check("/metrics/" + name, [&] {
+          const std::vector<hsize_t> d = g.open_dataset(name).shape();
+          if (d.size() < 2 || d[0] != shape[0] || d[1] != shape[1])
+            find("/metrics/" + name + ": its leading shape is not the " + std::to_string(shape[0]) + " x " +
+                 std::to_string(shape[1]) + " (gain set, sample) of /metrics/status");
+        });
+    });
+  }
+
   void codes_in_range(const H5Group& g, const std::string& name, long rows) {
     const H5Array<std::int64_t> s = g.read_ints(name);
     if (s.values.size() != static_cast<size_t>(rows))
@@ -356,6 +394,7 @@ FileVerification verify_file(const std::string& path) {
   check.provenance();
   const std::optional<CampaignStudy> study = check.study();
   if (v.kind == "campaign") check.campaign(study);
+  if (v.kind == "tune") check.tune();
   return v;
 }
 
