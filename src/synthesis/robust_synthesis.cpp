@@ -193,7 +193,8 @@ public:
         Point p = bases[b];
         p.stream = stream_of(worst_t);
         const bool known = std::any_of(r_.scenarios.begin(), r_.scenarios.end(), [&](const Scenario& x) {
-          return x.noise_seed == c_.seed && x.point.values == p.values && x.point.stream == p.stream;
+          return x.noise_seed == c_.seed && x.point.values == p.values && x.point.stream == p.stream &&
+                 std::memcmp(x.point.factors.data(), p.factors.data(), sizeof(double) * kNumFactors) == 0;
         });
         if (known) continue;
         const std::string origin =
