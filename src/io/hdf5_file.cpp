@@ -987,6 +987,9 @@ H5File H5File::create(const std::string& path, Create mode) {
   const unsigned flags = mode == Create::kTruncate ? H5F_ACC_TRUNC : H5F_ACC_EXCL;
   H5Id fapl = owned(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "make a property list for", path);
   H5Id fcpl = owned(H5Pcreate(H5P_FILE_CREATE), H5Pclose, "make a property list for", path);
+  // The root group without modification times, as every other object (object_plist): a v2
+  // object header stores them, and two writes of the same content a second apart differed.
+  check(H5Pset_obj_track_times(fcpl.get(), 0), "make a property list for", path);
   if (g_created_format.load() == H5Format::kChecksummed) {
     check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST), "set the format of", path);
     set_compact_storage(fcpl.get(), true, path); // the root group's links and attributes

@@ -78,6 +78,8 @@ H5Dataset write_pair_dataset(H5Group& group, const std::string& name, const std:
   const std::string where = group.where() + "/" + name;
   const H5Id space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
   const H5Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (dcpl.valid())
+    check(H5Pset_obj_track_times(dcpl.get(), 0), "untrack the times of " + where); // same bytes
   const H5Id lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   if (!space.valid() || !dcpl.valid() || !lcpl.valid())
     throw std::runtime_error("HDF5: cannot prepare " + where);
